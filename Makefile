@@ -1,0 +1,37 @@
+# The few commands a person types. Each creates .venv on first use.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+HOST ?= 127.0.0.1
+PORT ?= 8000
+
+.PHONY: serve test bench openapi lint
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+
+.stamp-runtime: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e .
+	touch $@
+
+.stamp-test: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[test,bench]'
+	touch $@ .stamp-runtime
+
+serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
+	$(BIN)/uvicorn app.main:app --host $(HOST) --port $(PORT)
+
+test: .stamp-test ## install the test extras and run the whole suite
+	$(BIN)/pytest
+
+bench: .stamp-test ## run the benchmarks and write BENCHMARKS.md
+	$(BIN)/python -m bench
+
+openapi: .stamp-runtime ## export openapi/openapi.json from the app
+	$(BIN)/python -m app.openapi_export openapi/openapi.json
+
+lint: .stamp-test ## ruff and mypy on app/
+	$(BIN)/ruff check app tests bench
+	$(BIN)/ruff format --check app tests bench
+	$(BIN)/mypy app

@@ -1,0 +1,1 @@
+"""Measurements, comparison, estimation and diagnosis: plain arrays in and out."""

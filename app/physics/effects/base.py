@@ -1,0 +1,101 @@
+"""What every physical effect is: named parameters with units and bounds, and one method that
+adds the effect's terms to the model at given frequencies."""
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from app.physics.aircraft import Aircraft, Value
+from app.physics.errors import ParameterError
+from app.physics.terms import LateralTerms
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of an effect.
+
+    Attributes
+    ----------
+    name : the parameter's name inside its effect (the model calls it ``<effect>.<name>``)
+    unit : its physical unit, as text
+    default : the value used when a request gives none, in ``unit``
+    lower, upper : physical bounds (inclusive), in ``unit``
+    description : one line on what it is
+    """
+
+    name: str
+    unit: str
+    default: float
+    lower: float
+    upper: float
+    description: str
+
+    def check(self, value: float, *, field: str) -> None:
+        """Raise ``ParameterError`` unless ``value`` is finite and inside the bounds."""
+        if not math.isfinite(value):
+            raise ParameterError(f"{field} must be finite, got {value}", field=field)
+        if not self.lower <= value <= self.upper:
+            raise ParameterError(
+                f"{field}={value} is outside its physical bounds "
+                f"[{self.lower}, {self.upper}] {self.unit}",
+                field=field,
+            )
+
+
+class Effect:
+    """A physical effect added to the quasi-steady lateral model.
+
+    Subclasses set the class attributes and implement :meth:`apply`. An instance holds one
+    value per parameter (floats, validated against the bounds); :meth:`apply` also accepts
+    other values (complex or arrays broadcasting against ``s``) for batched evaluation.
+
+    Class attributes
+    ----------------
+    name : identifier used in requests, e.g. ``"unsteady_sidewash"``
+    description : one line served by ``GET /v1/effects``
+    parameters : the effect's parameters
+    replaces : the term of :class:`LateralTerms` it replaces (``"sidewash"``,
+        ``"tail_sideforce"``) or None when it only adds; two effects may not replace one term
+    rational : whether the effect keeps ``A(s)`` a ratio of polynomials in ``s``
+    """
+
+    name: ClassVar[str]
+    description: ClassVar[str]
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
+    replaces: ClassVar[str | None] = None
+    rational: ClassVar[bool] = True
+    changes_dynamics: ClassVar[bool] = True
+    """False for effects that act only on the input or the sensors (they move no mode)."""
+
+    def __init__(self, params: Mapping[str, float] | None = None, **settings: Any) -> None:
+        params = dict(params or {})
+        known = {p.name: p for p in self.parameters}
+        for key in params:
+            if key not in known:
+                raise ParameterError(
+                    f"unknown parameter {key!r} for effect {self.name!r}; "
+                    f"expected one of {sorted(known)}",
+                    field=f"{self.name}.{key}",
+                )
+        self.values: dict[str, float] = {}
+        for p in self.parameters:
+            value = float(params.get(p.name, p.default))
+            p.check(value, field=f"{self.name}.{p.name}")
+            self.values[p.name] = value
+        self.settings = settings
+
+    def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
+        """Add the effect's contribution to ``terms`` (in place), with parameter ``values``."""
+        raise NotImplementedError
+
+    def with_values(self, values: Mapping[str, float]) -> "Effect":
+        """A validated copy with some parameter values replaced."""
+        return type(self)({**self.values, **values}, **self.settings)
+
+    def describe(self) -> dict[str, Any]:
+        """The effect as data: name, parameter values and settings."""
+        return {"name": self.name, "params": dict(self.values), **self.settings}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.values!r})"

@@ -1,0 +1,30 @@
+"""Unsteady side force on the vertical tail (seed eqs. 2, 4 and 14)."""
+
+from collections.abc import Mapping
+
+from app.physics.aircraft import Aircraft, Value
+from app.physics.effects.base import Effect, Parameter
+from app.physics.terms import LateralTerms
+
+
+class UnsteadyTailSideforce(Effect):
+    """Side force on the tail that builds up after a change of its angle of attack (Wagner-like).
+
+    The indicial side force (seed eq. 2) is
+    ``dCy_v(t) = (Cy_beta)_ss,v [1 - y exp(-z V t / (cv / 2))]``; through Duhamel's integral
+    (eq. 4), ``(Cy)_v = Hy(s) (beta - sigma)`` with (eq. 14)
+    ``Hy(s) = (Cy_beta)_ss,v [1 - y s / (s + 2 z V / cv)]``.
+    """
+
+    name = "unsteady_tail_sideforce"
+    description = "Lagging build-up of the tail side force, seed eq. 2 (y, z)."
+    parameters = (
+        Parameter("y", "1", 0.151, 0.0, 1.0, "Fraction of the side force that lags"),
+        Parameter("z", "1", 0.680, 1e-3, 20.0, "Decay rate, per semi-chord travelled cv/(2V)"),
+    )
+    replaces = "tail_sideforce"
+
+    def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
+        s = terms.s
+        pole = 2.0 * values["z"] * aircraft.V / aircraft.tail_chord
+        terms.tail_sideforce = aircraft.Cy_beta_v * (1.0 - values["y"] * s / (s + pole))

@@ -1,0 +1,102 @@
+"""The lateral modes (roll, spiral, Dutch roll) of a model: roots of ``det(s I - A(s)) = 0``."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.physics.model import LateralModel
+
+NEWTON_TOLERANCE = 1e-12  # relative step size at which the root refinement stops
+NEWTON_MAX_STEPS = 60
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One lateral mode.
+
+    Attributes
+    ----------
+    name : ``"roll"``, ``"spiral"``, ``"dutch_roll"``, or ``"roll_spiral"`` when the two real
+        roots have merged into an oscillatory pair
+    eigenvalue : the root, 1/s (upper half-plane member of a complex pair)
+    natural_frequency_rad_s, damping_ratio : of an oscillatory mode, else None
+    time_constant_s : ``-1 / Re(eigenvalue)`` of a real root, s (negative: divergent), else None
+    converged : False when the root refinement of a non-rational model did not converge
+    """
+
+    name: str
+    eigenvalue: complex
+    natural_frequency_rad_s: float | None
+    damping_ratio: float | None
+    time_constant_s: float | None
+    converged: bool = True
+
+    @classmethod
+    def from_root(cls, name: str, root: complex, converged: bool = True) -> "Mode":
+        """Fill the derived fields from the root ``root`` (1/s)."""
+        if root.imag > 0:
+            wn = abs(root)
+            return cls(name, complex(root), float(wn), float(-root.real / wn), None, converged)
+        root = complex(root.real, 0.0)
+        time_constant = float(-1.0 / root.real) if root.real else None
+        return cls(name, root, None, None, time_constant, converged)
+
+
+def classify(eigenvalues: np.ndarray) -> list[tuple[str, complex]]:
+    """Name the four eigenvalues of the lateral ``A``: roll, spiral and Dutch roll.
+
+    The oscillatory pair is the Dutch roll; of the real roots the fastest is the roll
+    subsidence and the slowest the spiral. When two pairs are complex, the one of higher
+    frequency is the Dutch roll and the other a coupled roll-spiral oscillation.
+    """
+    eigenvalues = np.asarray(eigenvalues, dtype=complex)
+    pairs = sorted((z for z in eigenvalues if z.imag > 1e-9), key=abs)
+    reals = sorted((z for z in eigenvalues if abs(z.imag) <= 1e-9), key=lambda z: abs(z.real))
+    named: list[tuple[str, complex]] = []
+    if len(pairs) == 2:
+        named.append(("roll_spiral", pairs[0]))
+    if pairs:
+        named.append(("dutch_roll", pairs[-1]))
+    if len(reals) >= 2:
+        named += [("roll", reals[-1]), ("spiral", reals[0])]
+    return named
+
+
+def modes(model: LateralModel) -> list[Mode]:
+    """The model's modes.
+
+    For a model whose ``A`` does not depend on ``s`` these are the eigenvalues of ``A``. Else
+    each mode of the quasi-steady aircraft is followed to the nearby root of
+    ``det(s I - A(s)) = 0`` by a complex Newton iteration (derivative by central difference),
+    which shows how the effects move it. Effects that act only on the input or the sensors do
+    not move the modes.
+    """
+    steady = LateralModel(model.aircraft)
+    named = classify(np.linalg.eigvals(steady.system_matrices(0j)[0]))
+    dynamic = [e for e in model.effects if e.changes_dynamics]
+    if not dynamic:
+        return [Mode.from_root(name, root) for name, root in named]
+    dynamic_model = LateralModel(model.aircraft, tuple(dynamic))
+    return [Mode.from_root(name, *_refine(dynamic_model, root)) for name, root in named]
+
+
+def characteristic(model: LateralModel, s: complex) -> complex:
+    """``det(s I - A(s))`` at one complex ``s`` (1/s)."""
+    A = model.system_matrices(np.array([s]))[0][0]
+    return complex(np.linalg.det(s * np.eye(4) - A))
+
+
+def _refine(model: LateralModel, root: complex) -> tuple[complex, bool]:
+    """Newton's method on ``det(s I - A(s))`` from ``root``; returns the root and convergence."""
+    s = complex(root)
+    for _ in range(NEWTON_MAX_STEPS):
+        h = 1e-6 * max(abs(s), 1e-3)
+        f = characteristic(model, s)
+        df = (characteristic(model, s + h) - characteristic(model, s - h)) / (2 * h)
+        if not np.isfinite(f) or df == 0:
+            return s, False
+        step = f / df
+        s -= step
+        if abs(step) <= NEWTON_TOLERANCE * max(abs(s), 1e-3):
+            return s, True
+    return s, False
