@@ -1,0 +1,28 @@
+"""The service's settings: one pydantic-settings object, read from the environment."""
+
+from functools import lru_cache
+
+from pydantic import Field
+from pydantic_settings import BaseSettings
+
+
+class Settings(BaseSettings):
+    """Limits and options of the HTTP service; each field may be set by an environment variable
+    of the same name (case-insensitive), e.g. ``MAX_FREQUENCY_POINTS=5000``."""
+
+    max_frequency_points: int = Field(
+        20_000, gt=0, description="Most frequencies one request may ask for (points per grid)."
+    )
+    max_body_bytes: int = Field(
+        16 * 1024 * 1024, gt=0, description="Largest accepted request body, bytes."
+    )
+    cors_origins: list[str] = Field(
+        default_factory=list,
+        description="Origins allowed to call the API from a browser (CORS); empty: none.",
+    )
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The settings, read once from the environment."""
+    return Settings()
