@@ -1,0 +1,1 @@
+"""The HTTP layer: routers, one module per resource, and the mapping of domain errors."""

@@ -1,0 +1,13 @@
+"""Liveness of the service."""
+
+from fastapi import APIRouter
+
+from app.schemas.health import Health
+
+router = APIRouter(tags=["service"])
+
+
+@router.get("/health", summary="Service liveness")
+def health() -> Health:
+    """Report that the service is up; cheap enough for container health checks."""
+    return Health()
