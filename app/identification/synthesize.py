@@ -1,0 +1,206 @@
+"""Synthetic measurements from a truth model: frequency responses with H1-like scatter, and time
+histories computed exactly as periodic steady states.
+
+Both are reproducible: every random number comes from ``numpy.random.default_rng(seed)``, drawn
+in a fixed order (channels in ``beta, p, r, phi`` order), so one seed gives one data set.
+"""
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.identification.measurement import (
+    ChannelMeasurement,
+    FrequencyMeasurement,
+    h1_relative_error,
+)
+from app.identification.signals import SignalError
+from app.physics.model import CHANNELS, LateralModel
+
+
+@dataclass(frozen=True)
+class TimeRecord:
+    """One manoeuvre, uniformly sampled.
+
+    Attributes
+    ----------
+    t : sample times, s, from 0 in steps of ``1 / sample_rate``
+    delta_a : aileron input, rad (noise-free)
+    outputs : channel -> measured response with sensor noise (rad, rad/s, rad/s, rad)
+    """
+
+    t: np.ndarray
+    delta_a: np.ndarray
+    outputs: dict[str, np.ndarray]
+
+
+def _check_channels(channels: Sequence[str]) -> tuple[str, ...]:
+    """Requested channels in state order; raise on unknown, duplicated or none."""
+    unknown = [c for c in channels if c not in CHANNELS]
+    if unknown or not channels or len(set(channels)) != len(channels):
+        raise SignalError(
+            f"channels must be distinct names among {CHANNELS}, got {list(channels)}",
+            field="channels",
+        )
+    return tuple(c for c in CHANNELS if c in channels)
+
+
+def noisy_frequency_response(
+    model: LateralModel,
+    omega: np.ndarray,
+    coherence: float | np.ndarray | Mapping[str, float | np.ndarray],
+    averages: float,
+    seed: int,
+    *,
+    channels: Sequence[str] = CHANNELS,
+) -> FrequencyMeasurement:
+    """A frequency-response measurement of ``model`` with the random error of an H1 estimate.
+
+    Parameters
+    ----------
+    model : the truth
+    omega : frequencies, rad/s, positive and strictly increasing
+    coherence : magnitude-squared coherence in (0, 1]: one number, one value per frequency,
+        or a mapping channel -> either
+    averages : number of independent averages ``n_d`` (>= 1)
+    seed : seed of ``numpy.random.default_rng``
+    channels : which of ``beta, p, r, phi`` to return
+
+    Returns
+    -------
+    FrequencyMeasurement with the given coherence and ``averages``
+
+    Notes
+    -----
+    ``T_meas = T exp(eps (a + j b))`` with ``a, b ~ N(0, 1)`` independent and
+    ``eps = sqrt(1 - gamma^2) / (|gamma| sqrt(2 n_d))`` (``h1_relative_error``): ``ln|T|`` and
+    the phase (rad) each scatter with standard deviation ``eps``, i.e. ``8.686 eps`` dB and
+    ``57.3 eps`` deg. For each channel in state order, ``a`` then ``b`` are drawn.
+    """
+    names = _check_channels(channels)
+    if not (np.isfinite(averages) and averages >= 1):
+        raise SignalError(f"averages must be >= 1, got {averages}", field="averages")
+    omega = np.asarray(omega, dtype=float)
+    truth = model.frequency_response(omega)
+    rng = np.random.default_rng(seed)
+    measured = {}
+    for name in names:
+        gamma2 = _coherence_of(coherence, name, omega.size)
+        eps = h1_relative_error(gamma2, averages)
+        a, b = rng.standard_normal(omega.size), rng.standard_normal(omega.size)
+        response = truth[CHANNELS.index(name)] * np.exp(eps * (a + 1j * b))
+        measured[name] = ChannelMeasurement(response=response, coherence=gamma2)
+    return FrequencyMeasurement(omega=omega, channels=measured, averages=float(averages))
+
+
+def _coherence_of(
+    coherence: float | np.ndarray | Mapping[str, float | np.ndarray], channel: str, n: int
+) -> np.ndarray:
+    """The coherence of ``channel`` on ``n`` points; raise unless every value is in (0, 1]."""
+    field = "coherence"
+    if isinstance(coherence, Mapping):
+        if channel not in coherence:
+            raise SignalError(f"coherence gives no value for channel {channel!r}", field=field)
+        coherence, field = coherence[channel], f"coherence.{channel}"
+    values = np.asarray(coherence, dtype=float)
+    if values.ndim > 1 or values.size not in (1, n):
+        raise SignalError(
+            f"{field} must be one number or {n} values (one per frequency), got shape "
+            f"{values.shape}",
+            field=field,
+        )
+    if not np.all((values > 0) & (values <= 1)):
+        raise SignalError(
+            f"{field} must be in (0, 1], got {values.min()}..{values.max()}", field=field
+        )
+    return np.broadcast_to(values, (n,)).copy()
+
+
+def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: float) -> np.ndarray:
+    """The periodic steady-state response of ``model`` to one period of a periodic input.
+
+    Parameters
+    ----------
+    model : any lateral model, rational or not (e.g. the seed's unsteady model, eq. 14)
+    delta_a : one period of the aileron input, rad, ``N`` uniform samples, zero mean
+    sample_rate : Hz
+
+    Returns
+    -------
+    x : shape ``(4, N)``: ``beta`` (rad), ``p`` (rad/s), ``r`` (rad/s), ``phi`` (rad)
+
+    Notes
+    -----
+    On the DFT grid ``omega_k = 2 pi k sample_rate / N``, ``X_k = T(j omega_k) U_k``, then the
+    inverse FFT: exact for an input that is the band-limited (trigonometric) interpolant of its
+    samples, with no transient and no time-stepping error, for any ``T`` (no state-space form
+    is needed). ``T(j 0)`` is infinite for ``phi`` (``1/s``) and the input has zero mean, so
+    ``X_0 = 0``: each output is its zero-mean periodic part. The Nyquist bin (even ``N``) is
+    made real, as a real signal's must be.
+    """
+    delta_a = np.asarray(delta_a, dtype=float)
+    n = delta_a.size
+    U = np.fft.rfft(delta_a)
+    if abs(U[0]) > 1e-9 * np.sqrt(n) * np.max(np.abs(delta_a)):
+        raise SignalError("delta_a must have zero mean (no DC component)", field="delta_a")
+    omega = 2.0 * np.pi * sample_rate * np.arange(1, U.size) / n
+    X = np.zeros((len(CHANNELS), U.size), dtype=complex)
+    X[:, 1:] = model.frequency_response(omega) * U[1:]
+    if n % 2 == 0:
+        X[:, -1] = X[:, -1].real
+    return np.fft.irfft(X, n=n, axis=-1)
+
+
+def noisy_time_histories(
+    model: LateralModel,
+    delta_a: np.ndarray,
+    sample_rate: float,
+    noise_std: Mapping[str, float],
+    seed: int,
+    *,
+    records: int = 1,
+    channels: Sequence[str] = CHANNELS,
+) -> list[TimeRecord]:
+    """Manoeuvres of ``model`` flying a periodic input, with white sensor noise.
+
+    Parameters
+    ----------
+    model : the truth
+    delta_a : one period of the aileron input, rad (e.g. from :mod:`signals`), zero mean
+    sample_rate : Hz
+    noise_std : channel -> standard deviation of its additive Gaussian sensor noise, in the
+        channel's unit (rad, rad/s, rad/s, rad); a channel absent is noise-free
+    seed : seed of ``numpy.random.default_rng``
+    records : number of manoeuvres; each repeats the input with new noise
+    channels : which of ``beta, p, r, phi`` to record
+
+    Returns
+    -------
+    list of :class:`TimeRecord`, each one period of the periodic steady state
+    (:func:`periodic_response`), as if the input had been flown periodically before the record
+    began; record by record, then channel by channel in state order, ``N`` normals are drawn.
+    """
+    names = _check_channels(channels)
+    for name, std in noise_std.items():
+        if name not in CHANNELS or not (np.isfinite(std) and std >= 0):
+            raise SignalError(
+                f"noise.{name} must be a channel of {CHANNELS} with a finite std >= 0, got {std}",
+                field=f"noise.{name}",
+            )
+    if records < 1:
+        raise SignalError(f"records must be >= 1, got {records}", field="records")
+    x = periodic_response(model, delta_a, sample_rate)
+    t = np.arange(delta_a.size) / sample_rate
+    rng = np.random.default_rng(seed)
+    return [
+        TimeRecord(
+            t=t,
+            delta_a=np.array(delta_a, dtype=float),
+            outputs={
+                c: x[CHANNELS.index(c)] + noise_std.get(c, 0.0) * rng.standard_normal(t.size)
+                for c in names
+            },
+        )
+        for _ in range(records)
+    ]
