@@ -16,6 +16,12 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(
         16 * 1024 * 1024, gt=0, description="Largest accepted request body, bytes."
     )
+    max_synthesis_samples: int = Field(
+        100_000,
+        gt=0,
+        description="Most time samples (over all records) one synthesis may produce; the "
+        "default keeps the answer, POSTed back as a measurement, under max_body_bytes.",
+    )
     cors_origins: list[str] = Field(
         default_factory=list,
         description="Origins allowed to call the API from a browser (CORS); empty: none.",
