@@ -22,6 +22,13 @@ class Settings(BaseSettings):
         description="Most time samples (over all records) one synthesis may produce; the "
         "default keeps the answer, POSTed back as a measurement, under max_body_bytes.",
     )
+    database_url: str = Field(
+        "sqlite:///./data/studies.db",
+        description=(
+            "SQLAlchemy URL of the study store: sqlite:///<path> (the default; file and folder "
+            "created on start) or postgresql+psycopg://<user>:<password>@<host>/<database>."
+        ),
+    )
     cors_origins: list[str] = Field(
         default_factory=list,
         description="Origins allowed to call the API from a browser (CORS); empty: none.",

@@ -1,0 +1,73 @@
+"""Connecting to the study store: one engine per ``DATABASE_URL``, its schema kept at head.
+
+SQLite (``sqlite:///<path>``, the embedded default) and PostgreSQL
+(``postgresql+psycopg://...``, for replicas sharing one store) are both supported. On SQLite
+every connection runs in WAL mode (readers never block the writer), with foreign keys enforced
+and ``synchronous=FULL`` (a committed transaction survives a crash of the process or of the
+machine), and every transaction begins ``IMMEDIATE``: SQLite admits one writer at a time, and
+taking its lock at ``BEGIN`` makes "read the last iteration number, insert the next" atomic.
+"""
+
+import json
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+from alembic import command
+from alembic.config import Config
+from sqlalchemy import Engine, create_engine, event
+from sqlalchemy.engine import URL, make_url
+
+MIGRATIONS = Path(__file__).with_name("migrations")
+"""The Alembic environment and versions of the store's schema."""
+
+SQLITE_BUSY_TIMEOUT_S = 30.0
+"""How long a SQLite connection waits for the write lock before failing, s."""
+
+
+def create_store_engine(url: str | URL) -> Engine:
+    """An engine for ``url``; for a SQLite file, its folder is created when missing.
+
+    JSON is written strictly (``allow_nan=False``): a NaN or infinity in a result is a bug to
+    surface, not a value PostgreSQL could store.
+    """
+    url = make_url(url)
+    serializer = partial(json.dumps, allow_nan=False)
+    if url.get_backend_name() != "sqlite":
+        return create_engine(url, json_serializer=serializer, pool_pre_ping=True)
+    if url.database and url.database != ":memory:":
+        Path(url.database).parent.mkdir(parents=True, exist_ok=True)
+    engine = create_engine(
+        url,
+        json_serializer=serializer,
+        connect_args={"timeout": SQLITE_BUSY_TIMEOUT_S, "check_same_thread": False},
+    )
+    event.listen(engine, "connect", _configure_sqlite)
+    event.listen(engine, "begin", _begin_immediate)
+    return engine
+
+
+def _configure_sqlite(dbapi_connection: Any, _record: Any) -> None:
+    # Autocommit at the driver level, so that SQLAlchemy's "begin" event issues BEGIN itself.
+    dbapi_connection.isolation_level = None
+    cursor = dbapi_connection.cursor()
+    for pragma in ("journal_mode=WAL", "foreign_keys=ON", "synchronous=FULL"):
+        cursor.execute(f"PRAGMA {pragma}")
+    cursor.close()
+
+
+def _begin_immediate(connection: Any) -> None:
+    connection.exec_driver_sql("BEGIN IMMEDIATE")
+
+
+def migrate(engine: Engine, revision: str = "head") -> None:
+    """Upgrade the store behind ``engine`` to ``revision`` with Alembic, in one transaction.
+
+    Safe to run from several processes at once: on PostgreSQL the migration environment holds
+    an advisory lock, on SQLite the write lock, while it reads the version and migrates.
+    """
+    config = Config()
+    config.set_main_option("script_location", str(MIGRATIONS))
+    with engine.begin() as connection:
+        config.attributes["connection"] = connection
+        command.upgrade(config, revision)

@@ -1,0 +1,228 @@
+"""The study store's operations, each one transaction.
+
+Rows come back detached and fully loaded (``expire_on_commit=False``), so callers read them
+after the session is gone. Computations (fits, diagnoses) run before a write begins: a
+transaction only inserts what was computed, which keeps write locks short.
+
+    StoreError (Exception)
+    ├── StudyNotFoundError (LookupError)   no study has the id (or it is another owner's)
+    ├── IterationNotFoundError (LookupError)  the study has no iteration with that number
+    └── WriteConflictError                 concurrent writers kept taking the next number
+"""
+
+import random
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+from uuid import uuid4
+
+from sqlalchemy import Engine, delete, func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session, load_only, selectinload, sessionmaker
+
+from app.store.tables import Iteration, Study, utc_now
+
+WRITE_ATTEMPTS = 20
+"""Tries to insert an iteration before giving up on a study that concurrent writers keep
+extending (each try takes the then-next number)."""
+
+
+class StoreError(Exception):
+    """Base class of the store's errors."""
+
+
+class StudyNotFoundError(StoreError, LookupError):
+    """No study has the given id."""
+
+    def __init__(self, study_id: str) -> None:
+        super().__init__(f"no study with id {study_id!r}")
+        self.study_id = study_id
+
+
+class IterationNotFoundError(StoreError, LookupError):
+    """The study has no iteration with the given number."""
+
+
+class WriteConflictError(StoreError):
+    """An iteration could not be given a number after :data:`WRITE_ATTEMPTS` tries."""
+
+
+@dataclass(frozen=True)
+class IterationContent:
+    """What one iteration holds (see :class:`app.store.tables.Iteration`); JSON-ready data."""
+
+    change: dict[str, Any]
+    model: dict[str, Any]
+    parameters: dict[str, Any]
+    costs: dict[str, Any]
+    failing_bands: list[Any]
+    fit: dict[str, Any] | None = None
+    diagnosis: dict[str, Any] | None = None
+    parent: int | None = None
+
+
+@dataclass(frozen=True)
+class StudyContent:
+    """What a new study holds besides its iterations (see :class:`app.store.tables.Study`)."""
+
+    measurement: dict[str, Any]
+    measurement_data: dict[str, Any]
+    starting_model: dict[str, Any]
+    name: str | None = None
+    truth: dict[str, Any] | None = None
+    owner: str | None = None
+
+
+@dataclass(frozen=True)
+class StudySummary:
+    """One line of the study list: the study (heavy columns not loaded) and its latest step."""
+
+    study: Study
+    challenge: bool
+    iteration_count: int
+    latest: Iteration
+
+
+class Store:
+    """The studies behind one engine (see :func:`app.store.database.create_store_engine`)."""
+
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        self._sessions = sessionmaker(engine, expire_on_commit=False)
+
+    def create_study(self, content: StudyContent, iterations: Sequence[IterationContent]) -> Study:
+        """Store a new study with its first ``iterations`` (numbered 0, 1, ...); return it."""
+        study = Study(id=uuid4().hex, **asdict(content))
+        study.iterations = [
+            Iteration(number=number, **asdict(item)) for number, item in enumerate(iterations)
+        ]
+        with self._sessions.begin() as session:
+            session.add(study)
+        return study
+
+    def get_study(self, study_id: str) -> Study:
+        """The study with all its iterations, in order."""
+        with self._sessions.begin() as session:
+            return _require(session, study_id, selectinload(Study.iterations))
+
+    def list_studies(self, *, limit: int, offset: int = 0) -> list[StudySummary]:
+        """Studies, newest first, each with its iteration count and latest iteration."""
+        counts = (
+            select(
+                Iteration.study_id,
+                func.max(Iteration.number).label("last"),
+                func.count().label("count"),
+            )
+            .group_by(Iteration.study_id)
+            .subquery()
+        )
+        query = (
+            select(Study, Study.truth.is_not(None), counts.c.count, Iteration)
+            .join(counts, counts.c.study_id == Study.id)
+            .join(
+                Iteration,
+                (Iteration.study_id == Study.id) & (Iteration.number == counts.c.last),
+            )
+            .options(
+                load_only(Study.id, Study.name, Study.owner, Study.created_at, Study.revealed_at),
+                load_only(
+                    Iteration.number, Iteration.change, Iteration.costs, Iteration.created_at
+                ),
+            )
+            .order_by(Study.created_at.desc(), Study.id)
+            .limit(limit)
+            .offset(offset)
+        )
+        with self._sessions.begin() as session:
+            rows = session.execute(query).all()
+        return [StudySummary(*row) for row in rows]
+
+    def latest_iteration(self, study_id: str) -> Iteration:
+        """The study's highest-numbered iteration."""
+        with self._sessions.begin() as session:
+            _require(session, study_id)
+            query = (
+                select(Iteration)
+                .where(Iteration.study_id == study_id)
+                .order_by(Iteration.number.desc())
+                .limit(1)
+            )
+            return session.scalars(query).one()
+
+    def history(self, study_id: str) -> list[Iteration]:
+        """The study's iterations in order, with only their numbers, changes and costs loaded."""
+        with self._sessions.begin() as session:
+            _require(session, study_id)
+            query = (
+                select(Iteration)
+                .where(Iteration.study_id == study_id)
+                .options(load_only(Iteration.number, Iteration.change, Iteration.costs))
+                .order_by(Iteration.number)
+            )
+            return list(session.scalars(query))
+
+    def add_iteration(self, study_id: str, content: IterationContent) -> Iteration:
+        """Append an iteration with the next free number; return it.
+
+        The number is ``max + 1`` read and inserted in one transaction. Two writers that read
+        the same maximum cannot both insert it (the unique constraint on the study and number
+        refuses the second), so the loser tries again with the new maximum: concurrent
+        iterations both land, on consecutive numbers. On SQLite the write lock taken at
+        ``BEGIN`` already serialises them.
+        """
+        for attempt in range(WRITE_ATTEMPTS):
+            try:
+                return self._insert_next(study_id, content)
+            except IntegrityError:
+                time.sleep(random.uniform(0.0, 0.005 * (attempt + 1)))
+        raise WriteConflictError(
+            f"could not number a new iteration of study {study_id!r} after "
+            f"{WRITE_ATTEMPTS} attempts: too many concurrent writers"
+        )
+
+    def _insert_next(self, study_id: str, content: IterationContent) -> Iteration:
+        with self._sessions.begin() as session:
+            _require(session, study_id)
+            last = session.scalar(
+                select(func.max(Iteration.number)).where(Iteration.study_id == study_id)
+            )
+            row = Iteration(
+                study_id=study_id, number=(-1 if last is None else last) + 1, **asdict(content)
+            )
+            session.add(row)
+        return row
+
+    def set_diagnosis(self, study_id: str, number: int, diagnosis: dict[str, Any]) -> Iteration:
+        """Record the diagnosis of iteration ``number`` (replacing an earlier one)."""
+        with self._sessions.begin() as session:
+            _require(session, study_id)
+            query = select(Iteration).where(
+                Iteration.study_id == study_id, Iteration.number == number
+            )
+            row = session.scalars(query).one_or_none()
+            if row is None:
+                raise IterationNotFoundError(f"study {study_id!r} has no iteration {number}")
+            row.diagnosis = diagnosis
+        return row
+
+    def reveal(self, study_id: str) -> Study:
+        """Mark the study's truth revealed (the first time) and return the study."""
+        with self._sessions.begin() as session:
+            study = _require(session, study_id)
+            if study.truth is not None and study.revealed_at is None:
+                study.revealed_at = utc_now()
+        return study
+
+    def delete_study(self, study_id: str) -> None:
+        """Delete the study and (by the foreign key's cascade) its iterations."""
+        with self._sessions.begin() as session:
+            if session.execute(delete(Study).where(Study.id == study_id)).rowcount == 0:
+                raise StudyNotFoundError(study_id)
+
+
+def _require(session: Session, study_id: str, *options: Any) -> Study:
+    study = session.get(Study, study_id, options=options)
+    if study is None:
+        raise StudyNotFoundError(study_id)
+    return study

@@ -1,0 +1,46 @@
+"""The Alembic migrations build exactly the schema the ORM declares, on both backends."""
+
+from alembic import command
+from alembic.autogenerate import compare_metadata
+from alembic.config import Config
+from alembic.migration import MigrationContext
+from sqlalchemy import inspect, text
+
+from app.store import create_store_engine, migrate
+from app.store.database import MIGRATIONS
+from app.store.tables import Base
+
+
+def test_migration_creates_the_schema_the_tables_declare(database_url):
+    engine = create_store_engine(database_url)
+    migrate(engine)
+    with engine.connect() as connection:
+        differences = compare_metadata(MigrationContext.configure(connection), Base.metadata)
+    engine.dispose()
+    assert differences == []
+
+
+def test_migrating_twice_is_a_no_op_and_downgrade_drops_the_tables(database_url):
+    engine = create_store_engine(database_url)
+    migrate(engine)
+    migrate(engine)
+    with engine.connect() as connection:
+        assert connection.scalar(text("SELECT version_num FROM alembic_version")) == "0001"
+    assert {"studies", "iterations"} <= set(inspect(engine).get_table_names())
+    config = Config()
+    config.set_main_option("script_location", str(MIGRATIONS))
+    with engine.begin() as connection:
+        config.attributes["connection"] = connection
+        command.downgrade(config, "base")
+    assert set(inspect(engine).get_table_names()) == {"alembic_version"}
+    engine.dispose()
+
+
+def test_sqlite_runs_in_wal_mode_with_foreign_keys_in_a_created_folder(tmp_path):
+    engine = create_store_engine(f"sqlite:///{tmp_path}/new/folder/studies.db")
+    with engine.connect() as connection:
+        assert connection.exec_driver_sql("PRAGMA journal_mode").scalar() == "wal"
+        assert connection.exec_driver_sql("PRAGMA foreign_keys").scalar() == 1
+        assert connection.exec_driver_sql("PRAGMA synchronous").scalar() == 2  # FULL
+    engine.dispose()
+    assert (tmp_path / "new" / "folder" / "studies.db").is_file()
