@@ -1,0 +1,34 @@
+"""``python -m bench``: run every section, print its table, write BENCHMARKS.md.
+
+A section is a title and a function returning :class:`bench.report.Row` s; its docstring is
+the method printed above its table. Add one by appending a line to ``SECTIONS``.
+"""
+
+from pathlib import Path
+
+from bench import core
+from bench.report import Section, document, markdown_table
+
+SECTIONS: list[Section] = [
+    ("Compute core, in process", core.in_process),
+    ("HTTP service, POST /v1/frequency-response", core.http),
+]
+
+OUTPUT = Path(__file__).resolve().parent.parent / "BENCHMARKS.md"
+
+
+def main() -> None:
+    """Run the sections in order, then say which figures miss their goals."""
+    results = []
+    for title, measure in SECTIONS:
+        print(f"## {title}", flush=True)
+        rows = measure()
+        print(markdown_table(rows), end="\n\n", flush=True)
+        results.append((title, " ".join((measure.__doc__ or "").split()), rows))
+    OUTPUT.write_text(document(results))
+    misses = [row.measurement for _, _, rows in results for row in rows if row.passed is False]
+    print(f"wrote {OUTPUT}; " + (f"goals missed: {misses}" if misses else "every goal met"))
+
+
+if __name__ == "__main__":
+    main()
