@@ -1,16 +1,30 @@
 """The ASGI application: ``uvicorn app.main:app``."""
 
 from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
 
+from app.api import errors
 from app.api.main import api_router
+from app.api.middleware import BodySizeLimit
+from app.config import get_settings
 
-app = FastAPI(
-    title="Lateral dynamics",
-    version="0.1.0",
-    description=(
-        "Frequency response and modes of an aircraft's lateral-directional motion to aileron "
-        "input, with and without unsteady vertical-tail aerodynamics (seed: J. Aircraft "
-        "C80-122)."
-    ),
-)
-app.include_router(api_router)
+DESCRIPTION = """Frequency response and modes of an aircraft's lateral-directional motion to
+aileron input, with and without unsteady vertical-tail aerodynamics, after the seed paper
+(J. Aircraft synoptic C80-122, "Model for Unsteadiness in Lateral Dynamics for Use in Parameter
+Estimation"). A model is an aircraft (a preset plus overrides) and a list of physical effects
+(GET /v1/effects). Every bad input is a 422 whose `detail[].loc` names the field."""
+
+
+def create_app() -> FastAPI:
+    """The application with its routers, error handlers and middleware."""
+    settings = get_settings()
+    app = FastAPI(title="Lateral dynamics", version="0.1.0", description=DESCRIPTION)
+    app.include_router(api_router)
+    errors.install(app)
+    app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    if settings.cors_origins:
+        app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins)
+    return app
+
+
+app = create_app()

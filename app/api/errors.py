@@ -1,13 +1,16 @@
-"""The one place where compute-core errors become HTTP responses.
+"""The one place where errors become HTTP responses.
 
-Request validation converts most ``PhysicsError``s already (app/schemas); one that escapes a
-route, such as a frequency landing on a pole, is a 422 in FastAPI's validation-error shape.
+Request validation converts most compute-core ``PhysicsError``s already (app/schemas); one that
+escapes a route, such as a frequency landing on a pole, is a 422 in FastAPI's validation-error
+shape ``{"detail": [{"loc", "msg", "type"}]}``.
 """
 
 import re
 
-from fastapi import FastAPI, Request, status
-from fastapi.responses import JSONResponse
+import pydantic_core
+from fastapi import FastAPI, Request, Response, status
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
 
 from app.physics.errors import PhysicsError
 
@@ -18,14 +21,26 @@ def error_type(err: PhysicsError) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
 
 
-async def physics_error_handler(request: Request, err: Exception) -> JSONResponse:
+def unprocessable(detail: list) -> Response:
+    """A 422 with ``detail``; non-finite inputs echoed in it are written as strings."""
+    body = pydantic_core.to_json({"detail": detail}, inf_nan_mode="strings")
+    return Response(body, status.HTTP_422_UNPROCESSABLE_CONTENT, media_type="application/json")
+
+
+async def physics_error_handler(request: Request, err: Exception) -> Response:
     """A 422 whose ``loc`` is the error's field (``"unsteady_sidewash.F"`` -> two parts)."""
     assert isinstance(err, PhysicsError)
     loc = err.field.split(".") if err.field else []
-    detail = [{"loc": loc, "msg": str(err), "type": error_type(err)}]
-    return JSONResponse({"detail": detail}, status_code=status.HTTP_422_UNPROCESSABLE_CONTENT)
+    return unprocessable([{"loc": loc, "msg": str(err), "type": error_type(err)}])
+
+
+async def validation_error_handler(request: Request, err: Exception) -> Response:
+    """FastAPI's 422, which can also echo an input of ``Infinity`` or ``NaN``."""
+    assert isinstance(err, RequestValidationError)
+    return unprocessable(jsonable_encoder(err.errors()))
 
 
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(PhysicsError, physics_error_handler)
+    app.add_exception_handler(RequestValidationError, validation_error_handler)

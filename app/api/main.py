@@ -2,7 +2,11 @@
 
 from fastapi import APIRouter
 
-from app.api.routes import health
+from app.api.routes import effects, frequency_response, health, presets, web
 
 api_router = APIRouter()
 api_router.include_router(health.router)
+api_router.include_router(frequency_response.router)
+api_router.include_router(presets.router)
+api_router.include_router(effects.router)
+api_router.include_router(web.router, include_in_schema=False)

@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from app.physics.aircraft import NUMERIC_FIELDS, Aircraft
 from app.schemas.errors import invalid
-from app.schemas.presets import PRESETS, preset_values
+from app.schemas.presets import DESCRIPTIONS, PRESETS, preset_values
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 """A strictly positive finite number."""
@@ -122,4 +122,32 @@ class AircraftSpec(BaseModel):
         values = {name: getattr(self, name) for name in NUMERIC_FIELDS}
         return Aircraft(
             **values, units=self.units, tail_moment_reference=self.tail_moment_reference
+        )
+
+
+class Preset(BaseModel):
+    """A named aircraft (GET /v1/presets), every field resolved in the requested units."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "navion",
+                    "description": DESCRIPTIONS["navion"],
+                    "aircraft": {"preset": "navion", "units": "imperial", "mass": 91.55},
+                }
+            ]
+        }
+    )
+
+    name: str = Field(description="The preset's name, for AircraftSpec.preset.")
+    description: str = Field(description="What aircraft and flight condition it is.")
+    aircraft: AircraftSpec = Field(description="Every field of the aircraft.")
+
+    @classmethod
+    def named(cls, name: str, units: Literal["imperial", "si"] = "imperial") -> "Preset":
+        """The preset ``name`` in ``units``; raises ``KeyError`` for an unknown name."""
+        description = DESCRIPTIONS[name]
+        return cls(
+            name=name, description=description, aircraft=AircraftSpec(preset=name, units=units)
         )

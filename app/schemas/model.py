@@ -54,11 +54,10 @@ class EffectSpec(BaseModel):
             self._effect = CATALOG[self.name](self.params, **self.settings)
         except PhysicsError as err:
             key = (err.field or "").removeprefix(f"{self.name}.")
-            section = "settings" if key in self.settings else "params"
+            parameters = {p.name for p in CATALOG[self.name].parameters}
+            section = "params" if key in self.params or key in parameters else "settings"
             value = getattr(self, section).get(key)
             raise invalid("EffectSpec", [((section, key), str(err), value)]) from err
-        except TypeError as err:  # a setting the effect's constructor does not take
-            raise invalid("EffectSpec", [(("settings",), str(err), self.settings)]) from err
         return self
 
     @classmethod

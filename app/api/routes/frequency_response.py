@@ -1,0 +1,29 @@
+"""Bode data and modes of an aircraft under several models."""
+
+from typing import Annotated
+
+from fastapi import APIRouter, Body
+
+from app.api.responses import FastJSONResponse
+from app.schemas.frequency_response import (
+    EXAMPLE_REQUESTS,
+    FrequencyResponse,
+    FrequencyResponseRequest,
+    compute,
+)
+
+router = APIRouter(tags=["frequency response"])
+
+
+@router.post(
+    "/v1/frequency-response",
+    response_model=FrequencyResponse,
+    response_class=FastJSONResponse,
+    summary="Bode data and modes per model",
+)
+def frequency_response(
+    request: Annotated[FrequencyResponseRequest, Body(openapi_examples=EXAMPLE_REQUESTS)],
+) -> FastJSONResponse:
+    """Frequency response of beta, p, r and phi to aileron, and the lateral modes, of the
+    aircraft under each model (default: the seed's steady and unsteady models)."""
+    return FastJSONResponse(compute(request))

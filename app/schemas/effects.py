@@ -1,0 +1,104 @@
+"""The catalog of physical effects (``GET /v1/effects``)."""
+
+import inspect
+from dataclasses import asdict
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from app.physics.effects import CATALOG, Effect, Parameter
+
+
+class ParameterOut(BaseModel):
+    """One parameter of an effect."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "F",
+                    "unit": "1",
+                    "default": 0.318,
+                    "lower": -5.0,
+                    "upper": 5.0,
+                    "description": "Strength of the singular (wake-passage) term",
+                }
+            ]
+        }
+    )
+
+    name: str = Field(description="Name inside the effect (a fit calls it <effect>.<name>).")
+    unit: str = Field(description="Physical unit ('1': dimensionless).")
+    default: float = Field(description="Value used when a request gives none, in unit.")
+    lower: float = Field(description="Lower physical bound (inclusive), in unit.")
+    upper: float = Field(description="Upper physical bound (inclusive), in unit.")
+    description: str = Field(description="What the parameter is.")
+
+    @classmethod
+    def from_parameter(cls, parameter: Parameter) -> "ParameterOut":
+        """The parameter as served."""
+        return cls(**asdict(parameter))
+
+
+class EffectOut(BaseModel):
+    """One physical effect a model may add to the quasi-steady aircraft."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "unsteady_tail_sideforce",
+                    "description": "Lagging build-up of the tail side force, seed eq. 2 (y, z).",
+                    "documentation": "Side force on the tail that builds up after ...",
+                    "rational": True,
+                    "replaces": "tail_sideforce",
+                    "changes_dynamics": True,
+                    "parameters": [
+                        {
+                            "name": "y",
+                            "unit": "1",
+                            "default": 0.151,
+                            "lower": 0.0,
+                            "upper": 1.0,
+                            "description": "Fraction of the side force that lags",
+                        }
+                    ],
+                }
+            ]
+        }
+    )
+
+    name: str = Field(description="Name used in EffectSpec.name.")
+    description: str = Field(description="One line on the physics and its source.")
+    documentation: str = Field(
+        description="The effect's full docstring: equations, settings, references."
+    )
+    rational: bool = Field(
+        description="Whether the model stays a ratio of polynomials in s (some effects decide "
+        "it from their settings)."
+    )
+    replaces: str | None = Field(
+        description="Term of the model the effect replaces (two effects of one model may not "
+        "replace the same term); null when it only adds."
+    )
+    changes_dynamics: bool = Field(
+        description="False for effects acting only on the input or the sensors (no mode moves)."
+    )
+    parameters: list[ParameterOut] = Field(description="Its numeric parameters.")
+
+    @classmethod
+    def from_effect(cls, effect: type[Effect]) -> "EffectOut":
+        """The effect class as served."""
+        return cls(
+            name=effect.name,
+            description=effect.description,
+            documentation=inspect.cleandoc(effect.__doc__ or ""),
+            rational=effect.rational,
+            replaces=effect.replaces,
+            changes_dynamics=effect.changes_dynamics,
+            parameters=[ParameterOut.from_parameter(p) for p in effect.parameters],
+        )
+
+
+def catalog() -> list[EffectOut]:
+    """Every effect of the catalog."""
+    return [EffectOut.from_effect(effect) for effect in CATALOG.values()]

@@ -1,0 +1,273 @@
+"""The body and the answer of ``POST /v1/frequency-response``: Bode data and modes of one
+aircraft under several models (sets of effects)."""
+
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, StringConstraints, model_validator
+
+from app.physics.effects import SEED_UNSTEADY
+from app.physics.errors import PhysicsError
+from app.physics.model import CHANNELS, LateralModel
+from app.physics.modes import Mode, modes
+from app.schemas.aircraft import AircraftSpec
+from app.schemas.frequency import FrequencySpec
+from app.schemas.model import EffectSpec, EffectsSpec, build_model
+
+ModelName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
+Channel = Literal["beta", "p", "r", "phi"]
+
+DEFAULT_MODELS = {
+    "steady": EffectsSpec(),
+    "unsteady": EffectsSpec(effects=[EffectSpec(name=name) for name in SEED_UNSTEADY]),
+}
+"""The seed's two models: quasi-steady, and with both unsteady tail effects (seed eqs. 1-2)."""
+
+EXAMPLE_REQUESTS: dict[str, Any] = {
+    "seed": {
+        "summary": "The seed's steady and unsteady models of the Navion",
+        "value": {
+            "aircraft": {"preset": "navion"},
+            "frequency": {"start": 0.1, "stop": 100.0, "points": 500, "spacing": "log"},
+        },
+    },
+    "custom": {
+        "summary": "A faster Navion, sidewash lag only, at four frequencies",
+        "value": {
+            "aircraft": {"preset": "navion", "V": 260.0},
+            "models": {"sidewash_only": {"effects": [{"name": "unsteady_sidewash"}]}},
+            "frequency": {"omega": [1.0, 4.0, 5.0, 10.0]},
+        },
+    },
+}
+"""Example bodies of ``POST /v1/frequency-response``."""
+
+MAX_MODELS = 16
+"""Most models one request may compare."""
+
+
+class FrequencyResponseRequest(BaseModel):
+    """One aircraft, the models to evaluate on it, and the frequencies."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [e["value"] for e in EXAMPLE_REQUESTS.values()]},
+    )
+
+    aircraft: AircraftSpec = Field(
+        default_factory=AircraftSpec, description="The aircraft; default: the navion preset."
+    )
+    models: dict[ModelName, EffectsSpec] | None = Field(
+        None,
+        max_length=MAX_MODELS,
+        description="Models by name, each a list of effects on the aircraft; null: the seed's "
+        "'steady' (no effects) and 'unsteady' (unsteady_sidewash and unsteady_tail_sideforce "
+        "with the seed's parameters).",
+    )
+    frequency: FrequencySpec = Field(
+        default_factory=lambda: FrequencySpec(start=0.1, stop=100.0, points=500),
+        description="The frequencies; default: 500 log-spaced from 0.1 to 100 rad/s.",
+    )
+    _models: dict[str, LateralModel] = PrivateAttr()
+
+    @model_validator(mode="after")
+    def _build(self) -> "FrequencyResponseRequest":
+        aircraft = self.aircraft.to_aircraft()
+        specs = DEFAULT_MODELS if self.models is None else self.models
+        self._models = {
+            name: build_model(aircraft, spec.effects, at=("models", name))
+            for name, spec in specs.items()
+        }
+        return self
+
+    def to_models(self) -> dict[str, LateralModel]:
+        """The compute core's models, by name."""
+        return self._models
+
+
+class ChannelResponse(BaseModel):
+    """One channel's response ``x / delta_a`` at every frequency, in the order of omega."""
+
+    magnitude_db: list[float] = Field(description="20 log10 |x / delta_a|, dB.")
+    phase_deg: list[float] = Field(
+        description="Phase, degrees, unwrapped along frequency (continuous; it starts in "
+        "(-180, 180] at the first frequency)."
+    )
+    real: list[float] = Field(description="Real part of x / delta_a (unit of x per rad).")
+    imag: list[float] = Field(description="Imaginary part of x / delta_a (unit of x per rad).")
+
+
+class Eigenvalue(BaseModel):
+    """A root of det(s I - A(s)) = 0, 1/s."""
+
+    real: float = Field(description="Real part, 1/s (negative: the mode decays).")
+    imag: float = Field(description="Imaginary part, rad/s (zero for a real root).")
+
+
+class ModeOut(BaseModel):
+    """One lateral mode; fields that do not apply to it are null."""
+
+    name: Literal["roll", "spiral", "dutch_roll", "roll_spiral"] = Field(
+        description="The mode; roll_spiral when roll and spiral merge into an oscillation."
+    )
+    eigenvalue: Eigenvalue = Field(description="Its root (upper member of a complex pair).")
+    natural_frequency_rad_s: float | None = Field(
+        description="Natural frequency |s| of an oscillatory mode, rad/s."
+    )
+    damping_ratio: float | None = Field(description="-Re(s) / |s| of an oscillatory mode.")
+    time_constant_s: float | None = Field(
+        description="-1 / s of a real root, s (negative: the mode diverges)."
+    )
+    converged: bool = Field(
+        description="False when the root search of a non-rational model did not converge."
+    )
+
+
+class ResolvedInput(BaseModel):
+    """What was computed: every aircraft value, every effect with all its parameters."""
+
+    aircraft: AircraftSpec = Field(description="The aircraft with every field filled.")
+    models: dict[str, EffectsSpec] = Field(description="Every model, with all parameters.")
+    frequency: FrequencySpec = Field(description="The frequencies as requested.")
+
+
+class FrequencyResponse(BaseModel):
+    """Bode data and modes per model, on one frequency grid."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "omega_rad_s": [5.0],
+                    "responses": {
+                        "steady": {
+                            "beta": {
+                                "magnitude_db": [-3.162],
+                                "phase_deg": [-73.8],
+                                "real": [0.1946],
+                                "imag": [-0.6681],
+                            }
+                        }
+                    },
+                    "modes": {
+                        "steady": [
+                            {
+                                "name": "dutch_roll",
+                                "eigenvalue": {"real": -0.5951, "imag": 4.8559},
+                                "natural_frequency_rad_s": 4.8922,
+                                "damping_ratio": 0.1216,
+                                "time_constant_s": None,
+                                "converged": True,
+                            }
+                        ]
+                    },
+                    "resolved": {
+                        "aircraft": {"preset": "navion", "mass": 91.55},
+                        "models": {"steady": {"effects": []}},
+                        "frequency": {"omega": [5.0]},
+                    },
+                }
+            ]
+        }
+    )
+
+    omega_rad_s: list[float] = Field(description="The frequencies, rad/s, increasing.")
+    responses: dict[str, dict[Channel, ChannelResponse]] = Field(
+        description="Per model, per channel (beta rad, p rad/s, r rad/s, phi rad; per rad of "
+        "aileron), the response at every frequency."
+    )
+    modes: dict[str, list[ModeOut]] = Field(description="Per model, its lateral modes.")
+    resolved: ResolvedInput = Field(description="The fully resolved input.")
+
+
+def compute(request: FrequencyResponseRequest) -> dict[str, Any]:
+    """The :class:`FrequencyResponse` of ``request``, as plain data (lists, floats, None).
+
+    Raises
+    ------
+    PhysicsError
+        When a frequency lands on a pole (``field="frequency"``) or a result is not finite.
+    """
+    omega = request.frequency.omega_rad_s()
+    models = request.to_models()
+    return {"omega_rad_s": omega.tolist(), **evaluate(models, omega), "resolved": resolved(request)}
+
+
+def evaluate(models: dict[str, LateralModel], omega: np.ndarray) -> dict[str, Any]:
+    """The ``responses`` and ``modes`` of every model at ``omega`` (rad/s).
+
+    Raises
+    ------
+    PhysicsError
+        When a frequency lands on a pole, a result is not finite or the inputs overflow.
+    """
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            return {
+                "responses": {name: bode(name, m, omega) for name, m in models.items()},
+                "modes": {
+                    name: [mode_data(name, x) for x in modes(m)] for name, m in models.items()
+                },
+            }
+    except ArithmeticError as err:  # OverflowError of Python floats, FloatingPointError of numpy
+        raise PhysicsError(
+            f"the inputs overflow double precision ({err}): check the magnitudes of the aircraft "
+            "values and of the frequencies",
+            field="aircraft",
+        ) from err
+
+
+def resolved(request: FrequencyResponseRequest) -> dict[str, Any]:
+    """The request fully resolved: every aircraft value, every effect with all parameters."""
+    return {
+        "aircraft": request.aircraft.model_dump(),
+        "models": {
+            name: EffectsSpec.from_model(m).model_dump() for name, m in request.to_models().items()
+        },
+        "frequency": request.frequency.model_dump(exclude_none=True),
+    }
+
+
+def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[str, list]]:
+    """Per channel: magnitude (dB), unwrapped phase (deg), real and imaginary parts."""
+    response = model.frequency_response(omega)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        magnitude_db = 20.0 * np.log10(np.abs(response))
+    finite = np.isfinite(magnitude_db) & np.isfinite(response)
+    if not finite.all():
+        channel, i = np.argwhere(~finite)[0]
+        raise PhysicsError(
+            f"model {name!r}: the {CHANNELS[channel]} response at omega = {omega[i]:.6g} rad/s "
+            f"is {response[channel, i]}, which has no finite magnitude in dB (inputs that "
+            "overflow double precision, or a channel without control power)",
+            field=f"models.{name}",
+        )
+    phase_deg = np.degrees(np.unwrap(np.angle(response), axis=-1))
+    return {
+        channel: {
+            "magnitude_db": magnitude_db[k].tolist(),
+            "phase_deg": phase_deg[k].tolist(),
+            "real": response[k].real.tolist(),
+            "imag": response[k].imag.tolist(),
+        }
+        for k, channel in enumerate(CHANNELS)
+    }
+
+
+def mode_data(name: str, mode: Mode) -> dict[str, Any]:
+    """One mode of model ``name`` as plain data; raises ``PhysicsError`` if not finite."""
+    numbers = (mode.natural_frequency_rad_s, mode.damping_ratio, mode.time_constant_s)
+    if not np.isfinite([mode.eigenvalue, *(x for x in numbers if x is not None)]).all():
+        raise PhysicsError(
+            f"model {name!r}: the {mode.name} root search ended at {mode.eigenvalue}, which "
+            "is not finite (inputs that overflow double precision)",
+            field=f"models.{name}",
+        )
+    return {
+        "name": mode.name,
+        "eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag},
+        "natural_frequency_rad_s": mode.natural_frequency_rad_s,
+        "damping_ratio": mode.damping_ratio,
+        "time_constant_s": mode.time_constant_s,
+        "converged": mode.converged,
+    }
