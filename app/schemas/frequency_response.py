@@ -88,6 +88,19 @@ class FrequencyResponseRequest(BaseModel):
 class ChannelResponse(BaseModel):
     """One channel's response ``x / delta_a`` at every frequency, in the order of omega."""
 
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "magnitude_db": [-3.162],
+                    "phase_deg": [-73.8],
+                    "real": [0.1939],
+                    "imag": [-0.6672],
+                }
+            ]
+        }
+    )
+
     magnitude_db: list[float] = Field(description="20 log10 |x / delta_a|, dB.")
     phase_deg: list[float] = Field(
         description="Phase, degrees, unwrapped along frequency (continuous; it starts in "
@@ -100,12 +113,29 @@ class ChannelResponse(BaseModel):
 class Eigenvalue(BaseModel):
     """A root of det(s I - A(s)) = 0, 1/s."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [{"real": -0.5951, "imag": 4.8559}]})
+
     real: float = Field(description="Real part, 1/s (negative: the mode decays).")
     imag: float = Field(description="Imaginary part, rad/s (zero for a real root).")
 
 
 class ModeOut(BaseModel):
     """One lateral mode; fields that do not apply to it are null."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "roll",
+                    "eigenvalue": {"real": -9.2381, "imag": 0.0},
+                    "natural_frequency_rad_s": None,
+                    "damping_ratio": None,
+                    "time_constant_s": 0.10825,
+                    "converged": True,
+                }
+            ]
+        }
+    )
 
     name: Literal["roll", "spiral", "dutch_roll", "roll_spiral"] = Field(
         description="The mode; roll_spiral when roll and spiral merge into an oscillation."
@@ -126,6 +156,28 @@ class ModeOut(BaseModel):
 class ResolvedInput(BaseModel):
     """What was computed: every aircraft value, every effect with all its parameters."""
 
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "aircraft": {"preset": "navion", "units": "imperial", "mass": 91.55},
+                    "models": {
+                        "sidewash_only": {
+                            "effects": [
+                                {
+                                    "name": "unsteady_sidewash",
+                                    "params": {"F": 0.318, "G": 3.04, "H": 1.33},
+                                    "settings": {},
+                                }
+                            ]
+                        }
+                    },
+                    "frequency": {"omega": [5.0], "spacing": "log", "unit": "rad/s"},
+                }
+            ]
+        }
+    )
+
     aircraft: AircraftSpec = Field(description="The aircraft with every field filled.")
     models: dict[str, EffectsSpec] = Field(description="Every model, with all parameters.")
     frequency: FrequencySpec = Field(description="The frequencies as requested.")
@@ -144,8 +196,8 @@ class FrequencyResponse(BaseModel):
                             "beta": {
                                 "magnitude_db": [-3.162],
                                 "phase_deg": [-73.8],
-                                "real": [0.1946],
-                                "imag": [-0.6681],
+                                "real": [0.1939],
+                                "imag": [-0.6672],
                             }
                         }
                     },
