@@ -192,13 +192,14 @@ def coherence_weight(coherence: np.ndarray) -> np.ndarray:
     return (1.58 * (1.0 - np.exp(-np.asarray(coherence, dtype=float)))) ** 2
 
 
-def random_error(coherence: np.ndarray, averages: float | None) -> np.ndarray:
+def random_error(coherence: np.ndarray, averages: float | np.ndarray | None) -> np.ndarray:
     """Relative random error ``eps`` of an H1 estimate (``h1_relative_error``), floored at 1 %.
 
     ``eps`` is the standard deviation of ``ln|H|`` (``8.686 eps`` dB) and of the phase (``eps``
-    rad). With ``averages`` None it is the shape for one average, to be scaled.
+    rad). ``averages`` may differ per point; None gives the shape for one average, to be scaled.
     """
-    return np.maximum(h1_relative_error(coherence, averages), RELATIVE_ERROR_FLOOR)
+    n_d = 1.0 if averages is None else np.asarray(averages, dtype=float)
+    return np.maximum(h1_relative_error(coherence, None) / np.sqrt(n_d), RELATIVE_ERROR_FLOOR)
 
 
 def residuals(model: np.ndarray, measured: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -231,9 +232,11 @@ def cost(model_response: Mapping[str, np.ndarray], measurement: FrequencyMeasure
     return float(np.mean(per_channel))
 
 
-def check_usable(measurement: FrequencyMeasurement) -> None:
+def check_usable(
+    measurement: FrequencyMeasurement, field: str = "channels.{channel}.coherence"
+) -> None:
     """Raise ``MeasurementError`` unless every channel keeps at least 3 points of coherence
-    >= 0.6 (``field``: ``channels.<name>.coherence``)."""
+    >= 0.6; ``field`` is the error's location, ``{channel}`` standing for the channel's name."""
     if not measurement.channels:
         raise MeasurementError("the measurement has no channel", field="channels")
     for name, ch in measurement.channels.items():
@@ -243,7 +246,7 @@ def check_usable(measurement: FrequencyMeasurement) -> None:
                 f"channel {name!r} has {kept} of {ch.coherence.size} points with coherence >= "
                 f"{COHERENCE_THRESHOLD}; at least {MIN_USABLE_POINTS} are needed (drop the "
                 "channel, or excite it more strongly in this band)",
-                field=f"channels.{name}.coherence",
+                field=field.format(channel=name),
             )
 
 

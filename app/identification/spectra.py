@@ -1,0 +1,413 @@
+"""Frequency responses estimated from measured time histories: H1 spectral estimates.
+
+Every record (manoeuvre) is cut into Hann-windowed, overlapping segments; the auto and cross
+spectra of all segments of all records are summed (so each record counts by its number of
+segments), then summed again over log-spaced frequency bins, and the estimate in each bin is
+
+    H1 = G_xy / G_xx,    gamma^2 = |G_xy|^2 / (G_xx G_yy)
+
+with ``x`` the aileron and ``y`` the output (Bendat and Piersol, *Random Data*, 4th ed.,
+sec. 9.2). Summing the raw spectra over a bin, rather than interpolating the estimates, is
+frequency-domain smoothing: it adds averages where the log grid is coarser than the spectral
+resolution (the high frequencies) and leaves single spectral lines where it is finer (the low
+frequencies, where an empty bin is left out).
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft, signal
+
+from app.identification.compare import MIN_USABLE_POINTS, check_usable, random_error, usable
+from app.identification.errors import MeasurementError
+from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
+from app.identification.synthesize import TimeRecord
+
+MIN_SAMPLES = 16
+"""Fewest samples a record may have."""
+
+UNIFORM_TOLERANCE = 0.01
+"""Largest departure of one sampling step from the record's mean step, as a fraction of it."""
+
+CYCLES_PER_SEGMENT = 2.0
+"""The band starts where a segment holds this many cycles: below, the Hann window leaves too
+few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
+
+TARGET_SEGMENTS = 8
+"""The default segment length is the longest giving at least this many segments in all."""
+
+MIN_SEGMENTS = 4
+"""Fewest segments an estimate may average: with one, the coherence is 1 whatever the noise."""
+
+TOP_OF_BAND = 0.2
+"""Default upper band edge as a fraction of the sample rate (0.4 of Nyquist): data systems
+sample at five or more times the highest frequency of interest, and their anti-aliasing
+filters distort the response well below Nyquist."""
+
+DEFAULT_POINTS = 100
+"""Default number of log-spaced frequency bins."""
+
+
+@dataclass(frozen=True)
+class SegmentPlan:
+    """How the records are cut into segments.
+
+    Attributes
+    ----------
+    sample_rate : Hz
+    nperseg, noverlap : samples per segment and samples shared by consecutive segments
+    band : ``(low, high)`` of the reported grid, rad/s
+    segments : segments per record
+    """
+
+    sample_rate: float
+    nperseg: int
+    noverlap: int
+    band: tuple[float, float]
+    segments: tuple[int, ...]
+
+
+def estimate_frequency_response(
+    records: Sequence[TimeRecord],
+    *,
+    band_rad_s: tuple[float, float] | None = None,
+    points: int | None = None,
+    nperseg: int | None = None,
+    overlap: float = 0.5,
+) -> FrequencyMeasurement:
+    """H1 estimates of ``output / delta_a`` and the coherence, from uniformly sampled records.
+
+    Parameters
+    ----------
+    records : manoeuvres, all at one sample rate and with the same outputs (rad, rad/s)
+    band_rad_s : ``(low, high)`` of the reported grid, rad/s; None: from ``2 * 2 pi / T_seg``
+        (two cycles per segment) to ``2 pi * 0.2 * sample_rate``
+    points : number of log-spaced bins in the band (default 100); bins that hold no spectral
+        line are left out, so the grid may be shorter
+    nperseg : samples per segment; None: the shortest that holds two cycles of the band's low
+        edge when a band is given, else the longest that cuts the records into 8 segments
+    overlap : fraction of a segment shared with the next, in [0, 1)
+
+    Returns
+    -------
+    FrequencyMeasurement
+        on the bin centres (mean frequency of the lines in each bin), rad/s; per channel the
+        H1 response, the coherence, and ``std_magnitude_db`` / ``std_phase_deg`` from the H1
+        random error with each point's own number of averages; ``averages`` is the smallest of
+        those; ``dropped_points`` counts, per channel, the points of coherence < 0.6 (kept in
+        the measurement for plotting, left out of every comparison and fit)
+
+    Raises
+    ------
+    MeasurementError
+        naming the field (``records.<i>.<signal>``, ``band_rad_s``...): signals of different
+        lengths, non-finite samples (a gap), non-uniform time (the first bad index), records at
+        different sample rates or with different outputs, a band outside what the records can
+        resolve, records too short for the band, fewer than 3 points of coherence >= 0.6
+
+    Notes
+    -----
+    The number of averages behind a point, ``n_d``, is the number of segments times the
+    number of lines merged into its bin, each corrected for correlation: consecutive segments
+    overlap (Welch 1967: a Hann window at 50 % overlap correlates neighbours' spectra by
+    ``rho = 0.028``), and neighbouring lines of one Hann-windowed segment are correlated
+    (``rho = 4/9`` for adjacent lines), so ``n_d`` is the equivalent number of independent
+    averages ``K / (1 + 2 sum_j (1 - j/K) rho_j)``. The random error follows from
+    ``h1_relative_error(gamma^2, n_d)``.
+
+    References
+    ----------
+    P. D. Welch, "The use of fast Fourier transform for the estimation of power spectra",
+    IEEE Trans. Audio Electroacoustics 15 (1967) 70-73.
+    """
+    names = _check_records(records)
+    if points is not None and points < MIN_USABLE_POINTS:
+        raise MeasurementError(f"{points=} must be at least {MIN_USABLE_POINTS}", field="points")
+    plan = plan_segments(records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap)
+    lines = _lines_in_band(plan)
+    gxx, gxy, gyy = _spectra(records, names, plan, lines)
+    bins = _bin_index(_omega(lines, plan), plan.band, points or DEFAULT_POINTS)
+    count = np.bincount(bins)
+    keep = (count > 0) & (_bin_sum(bins, gxx) > 0)  # a bin without input power has no estimate
+    window = signal.get_window("hann", plan.nperseg)
+    averages = _segment_averages(window, plan) * _line_averages(window, count[keep])
+    channels = {
+        name: _channel(*(_bin_sum(bins, g)[keep] for g in (gxx, gxy[i], gyy[i])), averages)
+        for i, name in enumerate(names)
+    }
+    measurement = FrequencyMeasurement(
+        omega=(_bin_sum(bins, _omega(lines, plan)) / np.maximum(count, 1))[keep],
+        channels=channels,
+        averages=float(np.min(averages)),
+        dropped_points={
+            n: int(np.count_nonzero(~usable(c.coherence))) for n, c in channels.items()
+        },
+    )
+    check_usable(measurement, field="records.0.{channel}")
+    return measurement
+
+
+def _omega(lines: np.ndarray, plan: SegmentPlan) -> np.ndarray:
+    """Frequencies of the spectral lines ``lines``, rad/s."""
+    return 2.0 * np.pi * plan.sample_rate * lines / plan.nperseg
+
+
+def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
+    """Indices of the spectral lines inside the band; raise if fewer than 3."""
+    omega = _omega(np.arange(plan.nperseg // 2 + 1), plan)
+    lines = np.flatnonzero((omega >= plan.band[0] * (1 - 1e-9)) & (omega <= plan.band[1]))
+    if lines.size < MIN_USABLE_POINTS:
+        raise MeasurementError(
+            f"band_rad_s {list(plan.band)} holds {lines.size} spectral lines (spacing "
+            f"{_omega(1, plan):.4g} rad/s); at least {MIN_USABLE_POINTS} are needed: widen it",
+            field="band_rad_s",
+        )
+    return lines
+
+
+# -- checks --------------------------------------------------------------------------------------
+def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
+    """Validate every record; return the output names (the same in every record)."""
+    if not records:
+        raise MeasurementError("at least one record is needed", field="records")
+    names = tuple(records[0].outputs)
+    if not names:
+        raise MeasurementError("the record has no output signal", field="records.0")
+    for i, record in enumerate(records):
+        if tuple(record.outputs) != names:
+            raise MeasurementError(
+                f"records.{i} has outputs {list(record.outputs)}, records.0 has {list(names)}; "
+                "every record must hold the same outputs",
+                field=f"records.{i}",
+            )
+        _check_record(i, record)
+    return names
+
+
+def _check_record(i: int, record: TimeRecord) -> None:
+    t = np.asarray(record.t, dtype=float)
+    if t.ndim != 1 or t.size < MIN_SAMPLES:
+        raise MeasurementError(
+            f"a record needs at least {MIN_SAMPLES} samples, got {t.size}", field=f"records.{i}.t"
+        )
+    for name, values in (("t", t), ("delta_a", record.delta_a), *record.outputs.items()):
+        values = np.asarray(values, dtype=float)
+        if values.shape != t.shape:
+            raise MeasurementError(
+                f"{name} has {values.size} samples, t has {t.size}", field=f"records.{i}.{name}"
+            )
+        _check_finite(values, t, f"records.{i}.{name}")
+    _check_uniform(t, f"records.{i}.t")
+
+
+def _check_finite(values: np.ndarray, t: np.ndarray, field: str) -> None:
+    """Raise on a run of non-finite samples (a gap), naming its first and last index."""
+    bad = ~np.isfinite(values)
+    if not bad.any():
+        return
+    first = int(np.argmax(bad))
+    last = first + int(np.argmax(~bad[first:])) - 1 if not bad[first:].all() else bad.size - 1
+    at = f" (t = {t[first]:.6g} s)" if np.isfinite(t[first]) else ""
+    raise MeasurementError(
+        f"samples {first} to {last}{at} are not finite (a gap of {last - first + 1}); "
+        "split the record at the gap into two records",
+        field=field,
+    )
+
+
+def _check_uniform(t: np.ndarray, field: str) -> None:
+    step = (t[-1] - t[0]) / (t.size - 1)
+    if not step > 0:
+        raise MeasurementError("time must increase", field=field)
+    bad = np.flatnonzero(np.abs(np.diff(t) - step) > UNIFORM_TOLERANCE * step)
+    if bad.size:
+        k = int(bad[0]) + 1
+        raise MeasurementError(
+            f"time is not uniformly sampled: first bad index {k}, t[{k}] - t[{k - 1}] = "
+            f"{t[k] - t[k - 1]:.6g} s against a mean step of {step:.6g} s",
+            field=field,
+        )
+
+
+def _sample_rate(records: Sequence[TimeRecord]) -> float:
+    """The common sample rate, Hz; raise if records differ by more than 1 %."""
+    rates = [(r.t.size - 1) / (r.t[-1] - r.t[0]) for r in records]
+    for i, rate in enumerate(rates):
+        if abs(rate - rates[0]) > UNIFORM_TOLERANCE * rates[0]:
+            raise MeasurementError(
+                f"records.{i} is sampled at {rate:.6g} Hz, records.0 at {rates[0]:.6g} Hz; "
+                "resample to one rate",
+                field=f"records.{i}.t",
+            )
+    return float(np.mean(rates))
+
+
+# -- the segment plan ----------------------------------------------------------------------------
+def _count_segments(sizes: Sequence[int], nperseg: int, noverlap: int) -> tuple[int, ...]:
+    return tuple(max((n - noverlap) // (nperseg - noverlap), 0) for n in sizes)
+
+
+def _default_nperseg(sizes: Sequence[int], overlap: float) -> int:
+    """The longest segment (at most the shortest record) giving ``TARGET_SEGMENTS`` in all."""
+    low, high = MIN_SAMPLES, min(sizes)
+    while low < high:
+        mid = (low + high + 1) // 2
+        if sum(_count_segments(sizes, mid, int(overlap * mid))) >= TARGET_SEGMENTS:
+            low = mid
+        else:
+            high = mid - 1
+    return low
+
+
+def _fast_nperseg(
+    sizes: Sequence[int], overlap: float, band: tuple[float, float] | None, rate: float
+) -> int:
+    """Default segment length, moved to a nearby FFT-friendly size (a large prime length can
+    make the FFT ten times slower): down from the 8-segment length, up from the length that
+    holds two cycles of the band's low edge (unless that no longer fits the records)."""
+    if band is None:
+        return max(fft.prev_fast_len(_default_nperseg(sizes, overlap), real=True), MIN_SAMPLES)
+    needed = int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
+    fast = fft.next_fast_len(needed, real=True)
+    return fast if fast <= min(sizes) else needed
+
+
+def plan_segments(
+    records: Sequence[TimeRecord],
+    *,
+    band_rad_s: tuple[float, float] | None = None,
+    nperseg: int | None = None,
+    overlap: float = 0.5,
+) -> SegmentPlan:
+    """The segment length, overlap and band of an estimate (see
+    :func:`estimate_frequency_response`); raise ``MeasurementError`` when the records cannot
+    resolve the band."""
+    if not 0.0 <= overlap < 1.0:
+        raise MeasurementError(f"{overlap=} must be in [0, 1)", field="overlap")
+    rate = _sample_rate(records)
+    sizes = [r.t.size for r in records]
+    if band_rad_s is not None:
+        _check_band(band_rad_s, rate, max(sizes))
+    if nperseg is None:
+        nperseg = _fast_nperseg(sizes, overlap, band_rad_s, rate)
+    lowest = CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / nperseg
+    band = band_rad_s or (lowest, 2.0 * np.pi * TOP_OF_BAND * rate)
+    if band[0] < lowest * (1.0 - 1e-9):
+        raise MeasurementError(
+            f"{nperseg=} samples hold {band[0] * nperseg / (2 * np.pi * rate):.3g} cycles of "
+            f"the band's low edge; at least {CYCLES_PER_SEGMENT:g} are needed",
+            field="nperseg",
+        )
+    noverlap = int(overlap * nperseg)
+    segments = _count_segments(sizes, nperseg, noverlap)
+    _check_segments(segments, sizes, nperseg, rate, band)
+    return SegmentPlan(rate, nperseg, noverlap, (float(band[0]), float(band[1])), segments)
+
+
+def _check_band(band: tuple[float, float], rate: float, longest: int) -> None:
+    """Raise unless the band lies between one cycle per longest record and Nyquist."""
+    low, high = (float(b) for b in band)
+    floor, nyquist = 2.0 * np.pi * rate / longest, np.pi * rate
+    if not (np.isfinite(low) and np.isfinite(high) and 0.0 < low < high):
+        raise MeasurementError(
+            f"band_rad_s must satisfy 0 < low < high, got {band}", field="band_rad_s"
+        )
+    if low < floor or high > nyquist:
+        raise MeasurementError(
+            f"band_rad_s {[low, high]} is outside what the records can resolve: from "
+            f"{floor:.4g} rad/s (one cycle of the longest record) to {nyquist:.4g} rad/s "
+            f"(Nyquist at {rate:.6g} Hz)",
+            field="band_rad_s",
+        )
+
+
+def _check_segments(
+    segments: Sequence[int], sizes: Sequence[int], nperseg: int, rate: float, band: tuple
+) -> None:
+    if sum(segments) >= MIN_SEGMENTS:
+        return
+    shortest = int(np.argmin(sizes))
+    raise MeasurementError(
+        f"the records are too short for the band from {band[0]:.4g} rad/s: it needs segments "
+        f"of {nperseg / rate:.4g} s (two cycles) and the records hold {sum(segments)}, at "
+        f"least {MIN_SEGMENTS} are needed (records.{shortest} lasts {sizes[shortest] / rate:.4g}"
+        " s); lengthen or add records, or raise the band's low edge",
+        field=f"records.{shortest}.t",
+    )
+
+
+# -- spectra -------------------------------------------------------------------------------------
+def _spectra(
+    records: Sequence[TimeRecord], names: Sequence[str], plan: SegmentPlan, lines: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``G_xx`` (lines), ``G_xy`` and ``G_yy`` (channels x lines), summed over every segment."""
+    gxx = np.zeros(lines.size)
+    gxy = np.zeros((len(names), lines.size), dtype=complex)
+    gyy = np.zeros((len(names), lines.size))
+    for record, count in zip(records, plan.segments, strict=True):
+        if count == 0:
+            continue
+        signals = np.stack([record.delta_a, *(record.outputs[n] for n in names)])
+        with fft.set_workers(-1):
+            _, _, Z = signal.stft(
+                signals, window="hann", nperseg=plan.nperseg, noverlap=plan.noverlap,
+                detrend="constant", boundary=None, padded=False,
+            )  # fmt: skip
+        Z = Z[:, lines, :]  # scaling is common to every spectrum and cancels in H1, gamma^2
+        x, y = Z[0], Z[1:]
+        gxx += np.einsum("fk,fk->f", x.conj(), x).real
+        gxy += np.einsum("fk,cfk->cf", x.conj(), y)
+        gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
+    return gxx, gxy, gyy
+
+
+def _bin_index(omega: np.ndarray, band: tuple[float, float], points: int) -> np.ndarray:
+    """Log-spaced bin (0 ... points - 1) of each frequency ``omega`` (rad/s) in the band."""
+    edges = np.geomspace(band[0], band[1], points + 1)
+    return np.clip(np.searchsorted(edges, omega, side="right") - 1, 0, points - 1)
+
+
+def _bin_sum(bins: np.ndarray, values: np.ndarray) -> np.ndarray:
+    if np.iscomplexobj(values):
+        return _bin_sum(bins, values.real) + 1j * _bin_sum(bins, values.imag)
+    return np.bincount(bins, values)
+
+
+def _channel(gxx: np.ndarray, gxy: np.ndarray, gyy: np.ndarray, averages: np.ndarray):
+    """One channel's H1 estimate, coherence and standard deviations from summed spectra."""
+    coherence = np.clip(np.abs(gxy) ** 2 / (gxx * gyy), 0.0, 1.0)
+    eps = random_error(coherence, averages)
+    return ChannelMeasurement(
+        response=gxy / gxx,
+        coherence=coherence,
+        std_magnitude_db=DB_PER_NEPER * eps,
+        std_phase_deg=np.degrees(eps),
+    )
+
+
+# -- equivalent number of averages ---------------------------------------------------------------
+def _equivalent(count: np.ndarray, rho: np.ndarray) -> np.ndarray:
+    """``K / (1 + 2 sum_j (1 - j/K) rho_j)``: independent averages equivalent to ``K``
+    correlated ones whose lag-``j`` correlation of spectra is ``rho_j`` (Welch 1967)."""
+    count = np.asarray(count, dtype=float)
+    j = np.arange(1, rho.size + 1)
+    weights = np.clip(1.0 - j / count[..., None], 0.0, None)
+    return count / (1.0 + 2.0 * np.sum(weights * rho, axis=-1))
+
+
+def _segment_averages(window: np.ndarray, plan: SegmentPlan) -> float:
+    """Equivalent independent segments, summed over records (records are independent)."""
+    step = plan.nperseg - plan.noverlap
+    lags = range(1, int(np.ceil(plan.nperseg / step)))
+    power = np.sum(window**2)
+    rho = np.array([(np.sum(window[j * step :] * window[: -j * step]) / power) ** 2 for j in lags])
+    return float(sum(_equivalent(np.array(k), rho) for k in plan.segments))
+
+
+def _line_averages(window: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Equivalent independent lines in bins of ``count`` adjacent lines of one segment."""
+    leakage = np.abs(np.fft.fft(window**2)) ** 2
+    rho = leakage[1 : max(int(count.max()), 1)] / leakage[0]
+    rho = rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1]  # Hann: two non-zero lags
+    return _equivalent(count, rho)
