@@ -150,11 +150,11 @@ def test_unsteadiness_shifts_phase_by_5_to_10_deg_off_the_resonance(
 
 
 def test_unsteady_tends_to_steady_as_omega_falls(steady, unsteady):
-    omega = np.logspace(-1, -5, 5)  # rad/s, falling
+    omega = np.array([1e-1, 1e-2, 1e-3, 1e-4, 1e-5])  # rad/s, falling
     difference = np.abs(unsteady.frequency_response(omega) / steady.frequency_response(omega) - 1)
 
     assert np.all(np.diff(difference, axis=1) < 0), difference
-    assert np.all(difference[:, omega == 1e-4] < 1e-3), difference
+    assert np.all(difference[:, 3] < 1e-3), difference  # at 1e-4 rad/s
 
 
 def _dutch_roll(aircraft: Aircraft) -> complex:
