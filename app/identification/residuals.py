@@ -1,0 +1,124 @@
+"""Weighted log-magnitude and phase residuals of a model against a measured frequency response.
+
+The fit minimises ``chi^2 = sum r^2`` over the usable points of every measured channel, with
+
+    r_mag   = (ln|T_model| - ln|T_meas|) / sigma_ln      (= dB difference / (8.686 sigma_ln))
+    r_phase = wrap(arg T_model - arg T_meas) / sigma_phase
+
+and the standard deviations from the measurement: a per-point standard deviation the user gave,
+else the random error of an H1 estimate from its coherence and number of averages
+(:func:`~app.identification.measurement.h1_relative_error`: ``sigma_ln = sigma_phase = eps``).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.identification.measurement import (
+    DB_PER_NEPER,
+    ChannelMeasurement,
+    FrequencyMeasurement,
+    h1_relative_error,
+)
+from app.physics.model import CHANNELS
+
+MIN_COHERENCE = 0.6
+"""Points whose magnitude-squared coherence is below this are left out (the flight-test
+convention, as in the compare cost of issue 3)."""
+
+RELATIVE_ERROR_FLOOR = 1e-3
+"""Smallest standard deviation of ``ln|T|`` (Np) and of the phase (rad) a point is given:
+0.0087 dB and 0.057 deg. Coherence 1 (or a user's zero standard deviation) would otherwise give
+an infinite weight."""
+
+
+@dataclass(frozen=True)
+class WeightedData:
+    """The usable points of a measurement, with their standard deviations.
+
+    Attributes
+    ----------
+    omega : frequencies, rad/s, shape ``(n,)``
+    channels : indices into ``CHANNELS`` of the measured channels, in state order, ``(C,)``
+    usable : shape ``(C, n)``: True where the point enters the fit (coherence >= 0.6)
+    log_magnitude : ``ln|T_meas|``, Np, ``(C, n)``
+    phase : ``arg T_meas``, rad, ``(C, n)``
+    sigma_log_magnitude, sigma_phase : standard deviations of ``ln|T|`` (Np) and of the phase
+        (rad), ``(C, n)``
+    scale_known : False when some standard deviation came from the coherence without a number
+        of averages: then it has the right shape over frequency but an unknown common factor
+        (``n_d = 1`` is used), which the fit estimates from the residuals
+    """
+
+    omega: np.ndarray
+    channels: np.ndarray
+    usable: np.ndarray
+    log_magnitude: np.ndarray
+    phase: np.ndarray
+    sigma_log_magnitude: np.ndarray
+    sigma_phase: np.ndarray
+    scale_known: bool
+
+    @property
+    def size(self) -> int:
+        """Number of residuals: two (magnitude, phase) per usable point."""
+        return 2 * int(np.count_nonzero(self.usable))
+
+    @classmethod
+    def from_measurement(cls, measurement: FrequencyMeasurement) -> "WeightedData":
+        """The usable points of ``measurement`` and their standard deviations."""
+        names = [c for c in CHANNELS if c in measurement.channels]
+        data = [measurement.channels[c] for c in names]
+        sigmas = [_sigmas(channel, measurement.averages) for channel in data]
+        response = np.stack([channel.response for channel in data])
+        return cls(
+            omega=np.asarray(measurement.omega, dtype=float),
+            channels=np.array([CHANNELS.index(c) for c in names]),
+            usable=np.stack([channel.coherence >= MIN_COHERENCE for channel in data]),
+            log_magnitude=np.log(np.abs(response)),
+            phase=np.angle(response),
+            sigma_log_magnitude=np.stack([s[0] for s in sigmas]),
+            sigma_phase=np.stack([s[1] for s in sigmas]),
+            scale_known=measurement.averages is not None
+            or all(c.std_magnitude_db is not None and c.std_phase_deg is not None for c in data),
+        )
+
+    def residuals(self, log_response: np.ndarray) -> np.ndarray:
+        """The weighted residuals of a model, shape ``(size,)``: magnitudes, then phases.
+
+        Parameters
+        ----------
+        log_response : ``ln T_model`` on ``omega`` for all four channels, shape ``(4, n)``:
+            real part ``ln|T|`` (Np), imaginary part the phase (rad, any branch)
+        """
+        model = log_response[self.channels]
+        magnitude = (model.real - self.log_magnitude) / self.sigma_log_magnitude
+        phase = wrap(model.imag - self.phase) / self.sigma_phase
+        return np.concatenate([magnitude[self.usable], phase[self.usable]])
+
+    def jacobian(self, log_derivatives: np.ndarray) -> np.ndarray:
+        """The derivatives of :meth:`residuals`, shape ``(size, P)``.
+
+        Parameters
+        ----------
+        log_derivatives : ``d ln T_model / d theta_k`` for each of ``P`` parameters, shape
+            ``(P, 4, n)``: real part ``d ln|T|``, imaginary part ``d arg T`` (per unit of
+            ``theta_k``)
+        """
+        model = log_derivatives[:, self.channels]
+        magnitude = model.real / self.sigma_log_magnitude
+        phase = model.imag / self.sigma_phase
+        return np.concatenate([magnitude[:, self.usable], phase[:, self.usable]], axis=1).T
+
+
+def _sigmas(channel: ChannelMeasurement, averages: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Standard deviations of ``ln|T|`` (Np) and of the phase (rad) of one channel."""
+    eps = h1_relative_error(channel.coherence, averages)
+    magnitude = eps if channel.std_magnitude_db is None else channel.std_magnitude_db / DB_PER_NEPER
+    phase = eps if channel.std_phase_deg is None else np.deg2rad(channel.std_phase_deg)
+    return np.maximum(magnitude, RELATIVE_ERROR_FLOOR), np.maximum(phase, RELATIVE_ERROR_FLOOR)
+
+
+def wrap(angle: np.ndarray) -> np.ndarray:
+    """``angle`` (rad) wrapped into ``[-pi, pi)``: a phase difference on any 360-degree branch."""
+    return np.mod(np.asarray(angle) + np.pi, 2.0 * np.pi) - np.pi

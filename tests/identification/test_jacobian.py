@@ -1,0 +1,105 @@
+"""The contour (complex-parameter) derivatives of ln T against three independent references:
+central finite differences, an exact Moebius fit, and a hand derivation (seed eq. 8)."""
+
+import numpy as np
+import pytest
+
+from app.identification.jacobian import log_response, log_response_derivatives
+from app.physics.aircraft import NAVION
+from app.physics.effects import CATALOG, SEED_UNSTEADY
+from app.physics.model import LateralModel
+
+OMEGA = np.logspace(-1, np.log10(20.0), 60)  # rad/s
+
+SETTINGS = {
+    "custom_transfer": {"target": "Cn_beta", "numerator": [0.2, 0.0], "denominator": [1.0, 6.0]},
+    "tabulated_indicial": {
+        "replaces_term": "sidewash",
+        "time_s": [0.0, 0.05, 0.1, 0.2, 0.4, 0.8],
+        "value": [-0.3, -0.25, -0.2, -0.15, -0.12, -0.1177],
+    },
+}
+"""Example settings for the catalog effects that need some."""
+
+
+def _model(*effects: str) -> LateralModel:
+    return LateralModel(NAVION, tuple(CATALOG[e]({}, **SETTINGS.get(e, {})) for e in effects))
+
+
+def _derivatives(model: LateralModel, names: list[str]) -> np.ndarray:
+    theta = np.array([model.parameter_values()[n] for n in names])
+    return log_response_derivatives(model, OMEGA, names, theta)[1]
+
+
+def _central_difference(model: LateralModel, name: str) -> np.ndarray:
+    """``d ln T / d theta`` by central differences of ``T`` (step 1e-6 relative)."""
+    value = model.parameter_values()[name]
+    h = 1e-6 * max(abs(value), 1e-2)
+    s = 1j * OMEGA
+    up, down = model.response(s, {name: value + h}), model.response(s, {name: value - h})
+    return (up - down) / (2.0 * h) / model.response(s)
+
+
+def _relative_error(estimate: np.ndarray, reference: np.ndarray) -> float:
+    """Largest error relative to the largest reference value over channels and frequencies."""
+    return float(np.max(np.abs(estimate - reference)) / np.max(np.abs(reference)))
+
+
+@pytest.mark.parametrize("effect", sorted(CATALOG))
+def test_derivatives_match_central_differences_for_every_catalog_effect(effect: str) -> None:
+    model = _model(effect)
+    names = [f"{effect}.{p.name}" for p in CATALOG[effect].parameters] + ["Cn_r", "Cy_beta_v"]
+    derivatives = _derivatives(model, names)
+    for k, name in enumerate(names):
+        assert _relative_error(derivatives[k], _central_difference(model, name)) < 1e-6, name
+
+
+def test_derivatives_match_central_differences_for_every_parameter_of_the_seed_model() -> None:
+    model = _model(*SEED_UNSTEADY)
+    names = list(model.parameter_values())
+    derivatives = _derivatives(model, names)
+    for k, name in enumerate(names):
+        assert _relative_error(derivatives[k], _central_difference(model, name)) < 1e-6, name
+
+
+@pytest.mark.parametrize("damping_cn_r", [-0.09, 0.0])
+@pytest.mark.parametrize("name", ["Cl_p", "Cn_r", "Cy_beta_v", "Cn_beta_wf"])
+def test_derivatives_are_exact_for_parameters_entering_one_column(
+    name: str, damping_cn_r: float
+) -> None:
+    """A parameter that changes one column of ``s I - A`` makes each ``T`` a Moebius function
+    ``f(x) = f0 + k x / (1 + m x)`` of it. From ``u = f(d) - f0`` and ``v = f0 - f(-d)``,
+    ``1/u + 1/v = 2 / (k d)`` for any step ``d``: ``f'(0) = k = 2 u v / (d (u + v))`` exactly.
+    ``Cn_r = 0`` lowers the Dutch-roll damping ratio to 0.05 (poles near the axis)."""
+    model = LateralModel(NAVION.with_values(Cn_r=damping_cn_r))
+    value, s = model.parameter_values()[name], 1j * OMEGA
+    d = 0.3 * max(abs(value), 1e-2)
+    T0 = model.response(s)
+    u = model.response(s, {name: value + d}) - T0
+    v = T0 - model.response(s, {name: value - d})
+    exact = 2.0 * u * v / (d * (u + v)) / T0
+    assert _relative_error(_derivatives(model, [name])[0], exact) < 1e-10
+
+
+def test_aileron_derivative_matches_hand_derivation() -> None:
+    """Seed eq. 8: ``Cl_da`` enters only ``B``, as ``dB/dCl_da = [0, rho V^2 Sw bw / (2 Ix), 0,
+    0]``, so ``dx/dCl_da = (s I - A)^-1 dB/dCl_da`` and ``d ln x = dx / x``."""
+    model = LateralModel(NAVION)
+    a = NAVION
+    s = 1j * OMEGA
+    A, B = model.system_matrices(s)
+    dB = np.array([0.0, a.rho * a.V**2 * a.wing_area * a.span / (2.0 * a.Ix), 0.0, 0.0])
+    shifted = s[:, None, None] * np.eye(4) - A
+    x = np.linalg.solve(shifted, B[..., None])[..., 0].T
+    dx = np.linalg.solve(shifted, np.broadcast_to(dB, B.shape)[..., None])[..., 0].T
+    assert _relative_error(_derivatives(model, ["Cl_da"])[0], dx / x) < 1e-11
+
+
+def test_log_response_is_the_log_of_the_frequency_response() -> None:
+    model = _model(*SEED_UNSTEADY)
+    values = model.parameter_values()
+    names = ["Cn_r", "unsteady_sidewash.F"]
+    log_T, _ = log_response_derivatives(model, OMEGA, names, np.array([values[n] for n in names]))
+    T = model.frequency_response(OMEGA)
+    np.testing.assert_allclose(np.exp(log_T), T, rtol=1e-13)
+    np.testing.assert_allclose(log_response(model, OMEGA, {}), log_T, rtol=1e-13)
