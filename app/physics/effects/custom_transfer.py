@@ -1,0 +1,140 @@
+"""A user-given rational term, with an optional delay, added to one derivative."""
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from app.physics.aircraft import Aircraft, Value
+from app.physics.effects.base import Effect, Parameter
+from app.physics.effects.settings import check_names, finite_number, finite_vector
+from app.physics.errors import ParameterError
+from app.physics.terms import DERIVATIVE_SLOTS, LateralTerms
+
+MAX_DEGREE = 4
+"""Highest denominator degree accepted."""
+
+MAX_DELAY_S = 10.0
+"""Longest delay accepted, s."""
+
+AXIS_TOLERANCE = 1e-9
+"""A root with ``|Re| <= AXIS_TOLERANCE * max(1, |root|)`` counts as on the imaginary axis."""
+
+
+class CustomTransfer(Effect):
+    """A rational transfer ``k N(s) / D(s) exp(-s delay)`` added to one derivative slot.
+
+    For aerodynamics the catalog does not name: the user gives the term as data (never code)
+    and a fit estimates its gain ``k``. The term is validated when the effect is made.
+
+    Parameters
+    ----------
+    k : float
+        Gain of the term, dimensionless (it scales the user's ``N / D``). Default 1: the term
+        as given; bounds +-100.
+    target : str (setting)
+        The derivative slot it adds to: one of ``Cy_beta, Cl_beta, Cn_beta, Cy_p, Cl_p, Cn_p,
+        Cy_r, Cl_r, Cn_r, Cy_da, Cl_da, Cn_da``; the term has that derivative's unit (per rad;
+        per ``p bw / 2V`` or ``r bw / 2V`` for the rate derivatives).
+    numerator, denominator : list of float (settings)
+        Coefficients of ``N`` and ``D``, highest power first, ``s`` in rad/s. ``D`` has
+        degree 1 to 4 and a non-zero leading coefficient; ``N`` is non-zero and of degree at
+        most that of ``D`` (a proper term).
+    delay_s : float (setting, optional)
+        Delay of the term, s, 0 to 10; default 0. A non-zero delay makes the model
+        non-rational.
+    stable : bool (setting, optional)
+        Default True: every root of ``D`` must lie in the open left half-plane. When False,
+        unstable roots are allowed, roots on the imaginary axis never are (the term would be
+        infinite at a real frequency).
+
+    Notes
+    -----
+    ``C_target(s) -> C_target(s) + k N(s) / D(s) exp(-s delay_s)``. A term on a ``*_da``
+    slot acts through the input only and moves no mode (``changes_dynamics`` is False).
+
+    References
+    ----------
+    .. [1] Seed: "Model for Unsteadiness in Lateral Dynamics for Use in Parameter
+       Estimation", J. Aircraft synoptic C80-122, eqs. 11-14 (derivatives that depend on
+       frequency).
+    """
+
+    name = "custom_transfer"
+    description = "User-given rational term k N(s)/D(s) exp(-s delay) added to one derivative."
+    parameters = (Parameter("k", "1", 1.0, -100.0, 100.0, "Gain of the user's term"),)
+
+    def __init__(self, params: Mapping[str, float] | None = None, **settings: Any) -> None:
+        check_names(
+            self.name, settings, required=("target", "numerator", "denominator"),
+            optional=("delay_s", "stable"),
+        )  # fmt: skip
+        self.target = _target(settings["target"])
+        self.denominator = _denominator(settings["denominator"], settings.get("stable", True))
+        self.numerator = _numerator(settings["numerator"], degree=self.denominator.size - 1)
+        self.delay_s = finite_number(
+            settings.get("delay_s", 0.0), field=f"{self.name}.delay_s", lower=0.0,
+            upper=MAX_DELAY_S, unit="s",
+        )  # fmt: skip
+        # What the effect does to the model follows from its settings, so these are set per
+        # instance (the base declares them per class).
+        self.rational = self.delay_s == 0.0  # type: ignore[misc]
+        self.changes_dynamics = not self.target.endswith("_da")  # type: ignore[misc]
+        super().__init__(params, **settings)
+
+    def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
+        s = terms.s
+        ratio = np.polyval(self.numerator, s) / np.polyval(self.denominator, s)
+        terms.add(self.target, values["k"] * ratio * np.exp(-s * self.delay_s))
+
+
+def _target(value: Any) -> str:
+    if value not in DERIVATIVE_SLOTS:
+        raise ParameterError(
+            f"custom_transfer.target={value!r} must be one of {list(DERIVATIVE_SLOTS)}",
+            field="custom_transfer.target",
+        )
+    return str(value)
+
+
+def _denominator(value: Any, stable: Any) -> np.ndarray:
+    field = "custom_transfer.denominator"
+    den = finite_vector(value, field=field, min_length=2, max_length=MAX_DEGREE + 1)
+    if den[0] == 0.0:
+        raise ParameterError(f"{field} must have a non-zero leading coefficient", field=field)
+    if not isinstance(stable, bool):
+        raise ParameterError(
+            f"custom_transfer.stable must be true or false, got {stable!r}",
+            field="custom_transfer.stable",
+        )
+    roots = np.roots(den)
+    on_axis = np.abs(roots.real) <= AXIS_TOLERANCE * np.maximum(1.0, np.abs(roots))
+    if np.any(on_axis):
+        raise ParameterError(
+            f"{field} has a root on the imaginary axis ({roots[on_axis][0]:.6g} rad/s): the "
+            "term would be infinite at a real frequency",
+            field=field,
+        )
+    if stable and np.any(roots.real > 0.0):
+        raise ParameterError(
+            f"{field} has a root in the right half-plane ({roots[roots.real > 0][0]:.6g} "
+            "rad/s) while custom_transfer.stable is true",
+            field=field,
+        )
+    return den
+
+
+def _numerator(value: Any, *, degree: int) -> np.ndarray:
+    field = "custom_transfer.numerator"
+    num = np.trim_zeros(
+        finite_vector(value, field=field, min_length=1, max_length=MAX_DEGREE + 1), "f"
+    )
+    if num.size == 0:
+        raise ParameterError(f"{field} must have a non-zero coefficient", field=field)
+    if num.size - 1 > degree:
+        raise ParameterError(
+            f"{field} has degree {num.size - 1} above the denominator's {degree}: the term "
+            "must be proper",
+            field=field,
+        )
+    return num
