@@ -110,7 +110,8 @@ def http() -> list[Row]:
     a subprocess. After a warm-up, ``POST /v1/frequency-response`` (the Navion, 500 log-spaced
     points, both default models) and ``GET /health`` are timed alternately, one keep-alive httpx
     client, one request at a time; then a burst of requests from concurrent clients, each with
-    its own connection, gives the throughput under load."""
+    its own connection, gives the throughput under load (clients and server share the
+    machine's CPUs)."""
     with _server() as base_url, httpx.Client(base_url=base_url, timeout=30.0) as client:
         _check_frequency_response(client)
         for _ in range(WARMUP_REQUESTS):

@@ -40,7 +40,10 @@ Section = tuple[str, Callable[[], list[Row]]]
 def markdown_table(rows: Sequence[Row]) -> str:
     """The rows as a Markdown table: measurement, value, goal, result."""
     lines = ["| Measurement | Value | Goal | Result |", "|---|---:|---|---|"]
-    lines += [f"| {r.measurement} | {r.value:.4g} {r.unit} | {r.goal} | {r.result} |" for r in rows]
+    lines += [
+        f"| {r.measurement} | {f'{r.value:.4g} {r.unit}'.strip()} | {r.goal} | {r.result} |"
+        for r in rows
+    ]
     return "\n".join(lines)
 
 
@@ -50,7 +53,7 @@ def machine() -> str:
         f"{name} {metadata.version(name)}" for name in ("numpy", "scipy", "control", "fastapi")
     )
     return (
-        f"{platform.machine()} {_cpu_model()}, {os.cpu_count()} CPUs (nproc), "
+        f"{platform.machine()} {_cpu_model()}, {len(os.sched_getaffinity(0))} CPUs (nproc), "
         f"{platform.system()} {platform.release()}; Python {platform.python_version()}, "
         f"{versions}"
     )
