@@ -49,6 +49,10 @@ SIGNIFICANCE = 0.01
 MIN_RUN = 3
 """Fewest consecutive significant points that make a failing band (no single noise spikes)."""
 
+MAX_GAP = 3
+"""Failing runs separated by at most this many points are one band: where the error changes
+sign inside a band, a few points near its zero crossing are within noise."""
+
 MODE_MARGIN = 1.25
 """A band names a mode whose frequency lies in ``[start / 1.25, stop * 1.25]``."""
 
@@ -129,6 +133,7 @@ class FailingBand:
     share_of_J : fraction of the overall J contributed by the band's points
     magnitude_error_db, phase_error_deg : mean residuals over the band, dB and deg (model minus
         measurement)
+    magnitude_peak_db, phase_peak_deg : the residuals of largest size in the band, dB and deg
     magnitude_significant, phase_significant : whether each alone exceeds the noise in the band
     mode : name of the mode whose frequency lies in or near the band, or None
     mode_frequency : that mode's frequency, rad/s (natural frequency, or ``|eigenvalue|`` of a
@@ -142,6 +147,8 @@ class FailingBand:
     share_of_J: float
     magnitude_error_db: float
     phase_error_deg: float
+    magnitude_peak_db: float
+    phase_peak_deg: float
     magnitude_significant: bool
     phase_significant: bool
     mode: str | None
@@ -293,7 +300,8 @@ def compare(
     scale it is ``2 F(2, nu)``, ``nu = 2 N`` for the ``N`` points behind the scale. A point is
     significant above the 99 % quantile; a failing band is a run of at least 3 consecutive used
     points that are all significant, so pure noise makes one with probability about
-    ``N 0.01^3`` (0.1 % for 4 channels of 200 points). Within a band, the magnitude (phase)
+    ``N 0.01^3`` (0.1 % for 4 channels of 200 points); runs of one channel separated by at
+    most 3 points are joined into one band. Within a band, the magnitude (phase)
     error alone is called significant when ``sum (dB / sigma_dB)^2`` over its ``m`` points
     exceeds the 99 % quantile of chi-square with ``m`` degrees of freedom (``m F(m, nu)``).
     """
@@ -354,10 +362,15 @@ def _noise(
         if _source(ch, measurement.averages) == "residuals"
     ]
     k, nu = _residual_scale({n: (*shapes[n], *raw[n]) for n in scaled})
-    noise = {
-        name: (sigma_db * k, sigma_deg * k, nu) if name in scaled else (sigma_db, sigma_deg, None)
-        for name, (sigma_db, sigma_deg) in shapes.items()
-    }
+    floor_db, floor_deg = DB_PER_NEPER * RELATIVE_ERROR_FLOOR, np.degrees(RELATIVE_ERROR_FLOOR)
+    noise = {}
+    for name, (sigma_db, sigma_deg) in shapes.items():
+        if name in scaled:  # the 1 % floor holds after scaling too
+            sigma_db, sigma_deg = (
+                np.maximum(k * sigma_db, floor_db),
+                np.maximum(k * sigma_deg, floor_deg),
+            )
+        noise[name] = (sigma_db, sigma_deg, nu if name in scaled else None)
     return noise, sources.pop() if len(sources) == 1 else "mixed"
 
 
@@ -388,7 +401,7 @@ def _residual_scale(parts: Mapping[str, tuple]) -> tuple[float, float | None]:
         for s_db, s_deg, db, deg, coh in parts.values()
     ])  # fmt: skip
     k = np.sqrt(np.median(q) / (2.0 * np.log(2.0)))
-    return float(max(k, np.finfo(float).tiny)), 2.0 * q.size
+    return float(k), 2.0 * q.size
 
 
 def _critical(dof: int, nu: float | None) -> float:
@@ -436,11 +449,20 @@ def _channel(
 
 
 # -- failing bands -------------------------------------------------------------------------------
-def _runs(flags: np.ndarray, min_length: int) -> list[tuple[int, int]]:
-    """``(first, last)`` index of each run of True in ``flags`` at least ``min_length`` long."""
+def _runs(flags: np.ndarray, min_length: int, max_gap: int) -> list[tuple[int, int]]:
+    """``(first, last)`` index of each run of True in ``flags`` at least ``min_length`` long,
+    runs separated by at most ``max_gap`` False entries joined into one."""
     edges = np.diff(np.concatenate([[0], flags.astype(int), [0]]))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    return [(int(a), int(b) - 1) for a, b in zip(starts, stops, strict=True) if b - a >= min_length]
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    runs: list[tuple[int, int]] = []
+    for a, b in zip(starts, stops, strict=True):
+        if b - a + 1 < min_length:
+            continue
+        if runs and a - runs[-1][1] - 1 <= max_gap:
+            runs[-1] = (runs[-1][0], int(b))
+        else:
+            runs.append((int(a), int(b)))
+    return runs
 
 
 def _failing_bands(
@@ -453,7 +475,7 @@ def _failing_bands(
     bands = []
     for name, c in channels.items():
         index = np.flatnonzero(c.used)  # runs are counted over used points only
-        for first, last in _runs(c.significant[index], MIN_RUN):
+        for first, last in _runs(c.significant[index], MIN_RUN, MAX_GAP):
             points = index[first : last + 1]
             bands.append(_band(omega, c, points, noise[name][2], J, len(channels), modes))
     return sorted(bands, key=lambda b: b.share_of_J, reverse=True)
@@ -479,6 +501,8 @@ def _band(
         share_of_J=float(contribution / J) if J > 0 else 0.0,
         magnitude_error_db=float(np.mean(c.magnitude_db[points])),
         phase_error_deg=float(np.mean(c.phase_deg[points])),
+        magnitude_peak_db=_peak(c.magnitude_db[points]),
+        phase_peak_deg=_peak(c.phase_deg[points]),
         magnitude_significant=bool(
             np.sum((c.magnitude_db[points] / c.sigma_magnitude_db[points]) ** 2) > _critical(m, nu)
         ),
@@ -514,15 +538,24 @@ def _number(x: float) -> str:
     return f"{x:.0f}" if abs(x) >= 10 else f"{x:.2g}"
 
 
-def _error_words(what: str, value: float, unit: str) -> str:
-    return f"{what} {_number(abs(value))} {unit} too {'high' if value > 0 else 'low'}"
+def _peak(values: np.ndarray) -> float:
+    """The entry of largest size, with its sign."""
+    return float(values[np.argmax(np.abs(values))])
+
+
+def _error_words(what: str, mean: float, peak: float, unit: str) -> str:
+    """ "phase 8 deg too low" when the error keeps one sign (``|mean| >= |peak| / 2``), else
+    "phase off by up to 5.5 deg (changing sign)"."""
+    if abs(mean) >= 0.5 * abs(peak):
+        return f"{what} {_number(abs(mean))} {unit} too {'high' if mean > 0 else 'low'}"
+    return f"{what} off by up to {_number(abs(peak))} {unit} (changing sign)"
 
 
 def describe(band: FailingBand) -> str:
     """One sentence: "r/delta_a: phase 8 deg too low between 3.2 and 7.5 rad/s, around the
     Dutch-roll frequency (4.9 rad/s); magnitude within noise" (the errors are the model's)."""
-    magnitude = _error_words("magnitude", band.magnitude_error_db, "dB")
-    phase = _error_words("phase", band.phase_error_deg, "deg")
+    magnitude = _error_words("magnitude", band.magnitude_error_db, band.magnitude_peak_db, "dB")
+    phase = _error_words("phase", band.phase_error_deg, band.phase_peak_deg, "deg")
     where = f"between {_number(band.start)} and {_number(band.stop)} rad/s"
     if band.mode is not None and band.mode_frequency is not None:
         label = MODE_LABELS.get(band.mode, band.mode)
