@@ -1,0 +1,140 @@
+// The preset picker and the parameter editor: builds the ModelSpec pieces that every request
+// sends (an aircraft, and the effects of the unsteady model), from GET /v1/presets and
+// GET /v1/effects, with field descriptions (units) from the OpenAPI document.
+
+import { get } from "./api.js";
+
+export const SEED_UNSTEADY = ["unsteady_sidewash", "unsteady_tail_sideforce"];
+
+const NON_NUMERIC = new Set(["preset", "units", "tail_moment_reference"]);
+
+function numberInput(id, value, title) {
+  const input = document.createElement("input");
+  Object.assign(input, { type: "number", id, step: "any", value: String(value), title });
+  return input;
+}
+
+function labelled(container, input, text) {
+  const label = document.createElement("label");
+  label.htmlFor = input.id;
+  label.textContent = text;
+  container.append(label, input);
+}
+
+// The value of a number input; text that is not a number is sent as it is, so that the
+// service's 422 names the field.
+function inputValue(input) {
+  const number = Number(input.value);
+  return input.value.trim() !== "" && Number.isFinite(number) ? number : input.value;
+}
+
+export class ModelEditor {
+  constructor({ presetSelect, presetDescription, aircraftFields, effectFields, onChange }) {
+    Object.assign(this, { presetSelect, presetDescription, aircraftFields, effectFields });
+    this.onChange = onChange;
+    this.presets = [];
+    this.effects = [];
+    this.descriptions = {};
+  }
+
+  async load() {
+    const [presets, effects, openapi] = await Promise.all([
+      get("/v1/presets", "Loading presets"),
+      get("/v1/effects", "Loading the effect catalog"),
+      get("/openapi.json", "Loading field descriptions"),
+    ]);
+    Object.assign(this, { presets, effects });
+    this.descriptions = openapi.components?.schemas?.AircraftSpec?.properties ?? {};
+    this.presetSelect.replaceChildren(
+      ...presets.map((preset) => new Option(preset.name, preset.name)),
+    );
+    this.presetSelect.addEventListener("change", () => this.reset());
+    this.reset();
+  }
+
+  effect(name) {
+    return this.effects.find((effect) => effect.name === name);
+  }
+
+  // Redraw the fields with the chosen preset's values and the effects' defaults.
+  reset() {
+    const preset = this.presets.find((p) => p.name === this.presetSelect.value);
+    this.presetDescription.textContent = preset.description;
+    this.renderAircraft(preset.aircraft);
+    this.renderEffects();
+    this.onChange();
+  }
+
+  renderAircraft(aircraft) {
+    this.aircraftFields.querySelectorAll("label, input").forEach((node) => node.remove());
+    Object.entries(aircraft)
+      .filter(([name]) => !NON_NUMERIC.has(name))
+      .forEach(([name, value]) => {
+        const title = this.descriptions[name]?.description ?? name;
+        const input = numberInput(`param-${name}`, value, title);
+        input.dataset.field = name;
+        input.addEventListener("change", () => this.onChange());
+        labelled(this.aircraftFields, input, name);
+      });
+  }
+
+  // One group per effect of the unsteady model; inputs are bounded by the catalog's bounds.
+  renderEffects() {
+    this.effectFields.querySelectorAll("fieldset").forEach((node) => node.remove());
+    SEED_UNSTEADY.map((name) => this.effect(name)).forEach((effect) => {
+      const group = document.createElement("fieldset");
+      group.className = "parameter-grid";
+      const legend = document.createElement("legend");
+      legend.textContent = effect.name;
+      legend.title = effect.description;
+      group.append(legend);
+      effect.parameters.forEach((parameter) => {
+        const bounds = `[${parameter.lower}, ${parameter.upper}]`;
+        const title = `${parameter.description} (unit ${parameter.unit}; bounds ${bounds})`;
+        const input = numberInput(`param-${effect.name}-${parameter.name}`, parameter.default, title);
+        Object.assign(input, { min: parameter.lower, max: parameter.upper });
+        Object.assign(input.dataset, {
+          field: `${effect.name}.${parameter.name}`,
+          effect: effect.name,
+          parameter: parameter.name,
+        });
+        input.addEventListener("change", () => this.onChange());
+        labelled(group, input, parameter.name);
+      });
+      this.effectFields.append(group);
+    });
+  }
+
+  // AircraftSpec: the preset plus every field as edited.
+  aircraft() {
+    const spec = { preset: this.presetSelect.value };
+    this.aircraftFields.querySelectorAll("input").forEach((input) => {
+      spec[input.dataset.field] = inputValue(input);
+    });
+    return spec;
+  }
+
+  // The effects of the seed's unsteady model, with the parameters as edited.
+  unsteadyEffects() {
+    return SEED_UNSTEADY.map((name) => {
+      const params = {};
+      this.effectFields.querySelectorAll(`input[data-effect="${name}"]`).forEach((input) => {
+        params[input.dataset.parameter] = inputValue(input);
+      });
+      return { name, params };
+    });
+  }
+
+  // Mark the inputs named by a 422's detail (loc like ["aircraft", "Cn_r"]) as invalid.
+  markInvalid(detail) {
+    const inputs = [...document.querySelectorAll("input[data-field]")];
+    inputs.forEach((input) => input.removeAttribute("aria-invalid"));
+    if (!Array.isArray(detail)) return;
+    detail.forEach((item) => {
+      const loc = (item.loc ?? []).map(String);
+      inputs
+        .filter((input) => loc.includes(input.dataset.field) || loc.includes(input.dataset.parameter))
+        .forEach((input) => input.setAttribute("aria-invalid", "true"));
+    });
+  }
+}
