@@ -19,9 +19,8 @@ def invalid(
 ) -> ValidationError:
     """A ``ValidationError`` with one error per ``(location, message, input)``."""
     details = [
-        InitErrorDetails(
-            type=PydanticCustomError(kind, "{reason}", {"reason": message}), loc=loc, input=value
-        )
+        # without a context, the message is not a template: braces in it stay as they are
+        InitErrorDetails(type=PydanticCustomError(kind, message), loc=loc, input=value)
         for loc, message, value in errors
     ]
     return ValidationError.from_exception_data(title, details)

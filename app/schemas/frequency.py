@@ -1,6 +1,6 @@
 """The frequencies of a request: an explicit list or a log/linear range, in rad/s or Hz."""
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
@@ -77,6 +77,11 @@ class FrequencySpec(BaseModel):
             raise invalid("FrequencySpec", [(("stop",), message, self.stop)])
         spaced = np.geomspace if self.spacing == "log" else np.linspace
         return spaced(self.start, self.stop, self.points)
+
+    def resolved(self) -> dict[str, Any]:
+        """The fields that define the grid (no range options beside an explicit list)."""
+        defining = ("omega",) if self.omega is not None else (*RANGE_FIELDS, "spacing")
+        return self.model_dump(include={*defining, "unit"})
 
     def omega_rad_s(self) -> np.ndarray:
         """The frequencies, rad/s: strictly increasing, positive, finite."""

@@ -172,7 +172,7 @@ class ResolvedInput(BaseModel):
                             ]
                         }
                     },
-                    "frequency": {"omega": [5.0], "spacing": "log", "unit": "rad/s"},
+                    "frequency": {"omega": [5.0], "unit": "rad/s"},
                 }
             ]
         }
@@ -276,7 +276,7 @@ def resolved(request: FrequencyResponseRequest) -> dict[str, Any]:
         "models": {
             name: EffectsSpec.from_model(m).model_dump() for name, m in request.to_models().items()
         },
-        "frequency": request.frequency.model_dump(exclude_none=True),
+        "frequency": request.frequency.resolved(),
     }
 
 

@@ -133,7 +133,7 @@ def test_named_models_and_overrides_are_resolved(client):
     assert set(NUMERIC_FIELDS) <= set(resolved["aircraft"])
     (effect,) = resolved["models"]["sidewash"]["effects"]
     assert effect["params"] == {"F": 0.2, "G": 3.04, "H": 1.33}
-    assert resolved["frequency"]["unit"] == "rad/s"
+    assert resolved["frequency"] == {"omega": [5.0], "unit": "rad/s"}
 
 
 def test_default_models_are_the_seed_steady_and_unsteady(seed_answer):
