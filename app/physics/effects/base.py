@@ -58,15 +58,17 @@ class Effect:
     replaces : the term of :class:`LateralTerms` it replaces (``"sidewash"``,
         ``"tail_sideforce"``) or None when it only adds; two effects may not replace one term
     rational : whether the effect keeps ``A(s)`` a ratio of polynomials in ``s``
+    changes_dynamics : False for effects acting only on the input or the sensors (they move
+        no mode)
     """
 
     name: ClassVar[str]
     description: ClassVar[str]
     parameters: ClassVar[tuple[Parameter, ...]] = ()
-    replaces: ClassVar[str | None] = None
-    rational: ClassVar[bool] = True
-    changes_dynamics: ClassVar[bool] = True
-    """False for effects that act only on the input or the sensors (they move no mode)."""
+    # Class defaults that an effect's settings may override per instance.
+    replaces: str | None = None
+    rational: bool = True
+    changes_dynamics: bool = True
 
     def __init__(self, params: Mapping[str, float] | None = None, **settings: Any) -> None:
         params = dict(params or {})

@@ -78,8 +78,8 @@ class CustomTransfer(Effect):
         )  # fmt: skip
         # What the effect does to the model follows from its settings, so these are set per
         # instance (the base declares them per class).
-        self.rational = self.delay_s == 0.0  # type: ignore[misc]
-        self.changes_dynamics = not self.target.endswith("_da")  # type: ignore[misc]
+        self.rational = self.delay_s == 0.0
+        self.changes_dynamics = not self.target.endswith("_da")
         super().__init__(params, **settings)
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:

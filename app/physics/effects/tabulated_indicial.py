@@ -111,7 +111,7 @@ class TabulatedIndicial(Effect):
         )  # fmt: skip
         # The replaced term is data of the instance; LateralModel reads it per instance to
         # reject a second effect replacing the same term.
-        self.replaces = term  # type: ignore[misc]
+        self.replaces = term
         self.time_s, self.value = _samples(settings["time_s"], settings["value"])
         self._last: tuple[np.ndarray, np.ndarray] | None = None
         super().__init__(params, **settings)

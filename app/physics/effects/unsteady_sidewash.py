@@ -58,8 +58,10 @@ class UnsteadySidewash(Effect):
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         a, s = aircraft, terms.s
-        singular = (2.0 * values["F"] * a.wing_chord / a.V) * s * shifted_exponential_integral(
-            s, a.singular_time
+        singular = (
+            (2.0 * values["F"] * a.wing_chord / a.V)
+            * s
+            * shifted_exponential_integral(s, a.singular_time)
         )
         lag = values["G"] * s / (s + values["H"] * a.V / a.wing_chord)
         terms.sidewash = a.dsigma_dbeta * (1.0 - singular - lag)
