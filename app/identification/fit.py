@@ -1,0 +1,440 @@
+"""Estimate a model's parameters from a measured frequency response: weighted least squares on
+log-magnitude and phase residuals, with Cramer-Rao standard errors.
+
+The cost is ``chi^2 = sum r^2`` over the residuals of :mod:`app.identification.residuals`, plus
+one residual ``(theta_k - mean_k) / std_k`` per prior. It is minimised by scipy's trust-region
+reflective least squares (a Levenberg-Marquardt-like method that keeps every iterate inside the
+bounds), with the Jacobian of :mod:`app.identification.jacobian` (exact to about 1e-12) and the
+variables scaled by the Jacobian's columns. It starts from the model's own values; a fit that
+stops early (iterations, time) or fails returns its best point and says so.
+"""
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from app.identification.jacobian import log_response, log_response_derivatives
+from app.identification.measurement import FrequencyMeasurement
+from app.identification.residuals import WeightedData
+from app.physics.aircraft import DERIVATIVES
+from app.physics.effects import CATALOG
+from app.physics.errors import ParameterError, SingularFrequencyError
+from app.physics.model import LateralModel
+
+DEFAULT_FREE_DERIVATIVES = (
+    "Cl_p", "Cl_r", "Cl_da", "Cn_p", "Cn_r", "Cn_da", "Cy_p", "Cy_r", "Cl_beta_wf", "Cn_beta_wf",
+)  # fmt: skip
+"""The aircraft derivatives free by default: those that aileron-input responses identify.
+
+The roll, yaw and side-force rate derivatives, the aileron control derivatives and the
+wing-fuselage sideslip moments. On the Navion, with 4 channels x 100 frequencies from 0.1 to
+20 rad/s, they are well conditioned (largest correlation 0.89, ``Cl_p`` with ``Cl_da``). Held
+at the model's values: ``dsigma_dbeta``, which in the steady model enters only through the
+product ``Cy_beta_v (1 - dsigma_dbeta)`` (exactly aliased with ``Cy_beta_v``), and
+``Cy_beta_v``, whose only effect besides ``Cn_beta_wf`` and ``Cl_beta_wf`` is the small
+sideslip side force: freed with them it correlates at 0.9999 with ``Cn_beta_wf`` (standard
+errors of 25 to 50 % at coherence 0.9 and 20 averages, against 1 to 9 % without it)."""
+
+DERIVATIVE_BOUND = 50.0
+"""Aircraft derivatives (non-dimensional, per rad) are kept within +-50: ten times the seed's
+largest (``Cy_r = 5.24``), wide enough for any aircraft, and narrow enough to stop a model that
+cannot fit the data from running its derivatives to absurd values (a fit of the steady model
+to data with an actuator lead otherwise drives ``Cl_p`` to -8000)."""
+
+MIN_CONDITION = 1e-10
+"""Eigenvalues of the (unit-diagonal) information matrix below this fraction of the largest
+are directions the data do not determine; a parameter with a component above
+``NULL_COMPONENT`` in one of them gets no standard error."""
+NULL_COMPONENT = 1e-2
+
+
+@dataclass(frozen=True)
+class Prior:
+    """Prior knowledge of one parameter: a normal distribution (parameter's unit)."""
+
+    mean: float
+    std: float
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One estimated parameter.
+
+    Attributes
+    ----------
+    value : the estimate, in the parameter's unit
+    std : Cramer-Rao standard error (data and priors), same unit; None when the data and
+        priors do not determine the parameter (singular information)
+    std_percent : ``100 std / |value|``; None when ``std`` is None or the value is 0
+    insensitivity_percent : ``100 / (|value| sqrt(M_kk))`` with ``M`` the information of the
+        data alone (Maine and Iliff): the standard error if every other parameter were known;
+        None when the data do not depend on it or the value is 0
+    prior_tension_sigma : ``(value - prior mean) / prior std``; None without a prior
+    """
+
+    value: float
+    std: float | None
+    std_percent: float | None
+    insensitivity_percent: float | None
+    prior_tension_sigma: float | None
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The outcome of :func:`fit`.
+
+    Attributes
+    ----------
+    status : ``"converged"``, ``"max_iterations"``, ``"time_limit"`` or ``"failed"``
+    message : what the optimiser said, in words
+    model : the model with the estimates
+    estimates : parameter name -> :class:`Estimate`, in the order of the free set
+    correlation : ``(P, P)`` correlation of the estimates; NaN in the rows and columns of
+        parameters without a standard error
+    chi_square_before, chi_square_after : ``sum r^2`` over the data residuals (priors
+        excluded) at the start and at the estimate, in the measurement's weights (with ``n_d = 1``
+        when the number of averages is unknown)
+    degrees_of_freedom : number of data residuals minus number of free parameters
+    noise_scale_estimated : True when the measurement's noise scale was unknown: standard errors
+        are then scaled by ``sqrt(noise_variance_factor)`` and significance tests must use F
+        rather than chi-square statistics
+    noise_variance_factor : ``chi_square_after / degrees_of_freedom`` when estimated, else 1
+    iterations : Jacobian evaluations (accepted steps, plus one)
+    """
+
+    status: str
+    message: str
+    model: LateralModel
+    estimates: dict[str, Estimate]
+    correlation: np.ndarray
+    chi_square_before: float
+    chi_square_after: float
+    degrees_of_freedom: int
+    noise_scale_estimated: bool
+    noise_variance_factor: float
+    iterations: int
+
+    @property
+    def reduced_chi_square_before(self) -> float:
+        """``chi_square_before / degrees_of_freedom``."""
+        return self.chi_square_before / self.degrees_of_freedom
+
+    @property
+    def reduced_chi_square_after(self) -> float:
+        """``chi_square_after / degrees_of_freedom``: about 1 when the model is within the noise
+        (when the noise scale is known)."""
+        return self.chi_square_after / self.degrees_of_freedom
+
+
+def default_free(model: LateralModel) -> tuple[str, ...]:
+    """The parameters a fit frees when none are named.
+
+    :data:`DEFAULT_FREE_DERIVATIVES`, then every parameter of every effect in the model (the
+    effects a user adds are what the fit is asked to estimate; the correlation matrix shows
+    when two of them cannot be told apart).
+    """
+    return DEFAULT_FREE_DERIVATIVES + tuple(
+        name for name in model.parameter_values() if "." in name
+    )
+
+
+def parameter_problems(
+    model: LateralModel, free: Sequence[str], priors: Mapping[str, Prior]
+) -> list[tuple[tuple[str | int, ...], str]]:
+    """Every problem with a free set and priors, each ``(location, message)``.
+
+    Locations are ``("free", i)`` or ``("priors", name[, "mean" | "std"])``: unknown or
+    duplicated names, parameters not in the model, priors on parameters that are not free,
+    non-finite means and non-positive standard deviations.
+    """
+    known = model.parameter_values()
+    problems: list[tuple[tuple[str | int, ...], str]] = []
+    if not free:
+        problems.append((("free",), "at least one parameter must be free"))
+    for i, name in enumerate(free):
+        if name not in known:
+            problems.append((("free", i), _not_in_model(name)))
+        elif name in free[:i]:
+            problems.append((("free", i), f"{name!r} is listed twice"))
+    for name, prior in priors.items():
+        if name not in known:
+            problems.append((("priors", name), _not_in_model(name)))
+        elif name not in free:
+            problems.append((("priors", name), f"prior on {name!r}, which is not free"))
+        if not math.isfinite(prior.mean):
+            problems.append((("priors", name, "mean"), f"mean must be finite, got {prior.mean}"))
+        if not (math.isfinite(prior.std) and prior.std > 0):
+            problems.append((("priors", name, "std"), f"std must be > 0, got {prior.std}"))
+    return problems
+
+
+def _not_in_model(name: str) -> str:
+    """Why ``name`` is not a parameter of the model."""
+    effect, _, param = name.rpartition(".")
+    if effect in CATALOG and param in {p.name for p in CATALOG[effect].parameters}:
+        return f"{name!r} is not in the model: add the effect {effect!r} to free it"
+    return (
+        f"unknown parameter {name!r}: expected an aircraft derivative {DERIVATIVES} or "
+        "<effect>.<param> of an effect in the model"
+    )
+
+
+def fit(
+    model: LateralModel,
+    measurement: FrequencyMeasurement,
+    free: Sequence[str] | None = None,
+    priors: Mapping[str, Prior] | None = None,
+    *,
+    max_iterations: int = 100,
+    time_limit_s: float = 10.0,
+) -> FitResult:
+    """Estimate the free parameters of ``model`` from ``measurement``.
+
+    Parameters
+    ----------
+    model : the model to fit; its parameter values are the starting point
+    measurement : the measured frequency response (any subset of channels)
+    free : parameters to estimate (names as in :meth:`LateralModel.parameter_values`); None:
+        :func:`default_free`
+    priors : parameter name -> :class:`Prior`, each on a free parameter
+    max_iterations : most Jacobian evaluations (>= 1)
+    time_limit_s : wall-clock budget, s
+
+    Returns
+    -------
+    FitResult; a fit that does not converge returns its best point with its status.
+
+    Raises
+    ------
+    ParameterError
+        For the problems of :func:`parameter_problems` (field ``"free"`` or ``"priors"``), or
+        when there are no more residuals than free parameters.
+    SingularFrequencyError
+        When the starting model has a pole on a measured frequency.
+
+    Notes
+    -----
+    Bounds: an effect's parameters stay inside their physical bounds, aircraft derivatives
+    inside +-:data:`DERIVATIVE_BOUND`; the start is clipped into them. When the noise scale is
+    unknown (no number of averages, no user standard deviations) and there are priors, the fit
+    is repeated once with the data weights rescaled by the noise factor of the first fit, so
+    that data and priors are weighed consistently.
+    """
+    names = tuple(default_free(model) if free is None else free)
+    priors = dict(priors or {})
+    for location, message in parameter_problems(model, names, priors):
+        raise ParameterError(message, field=".".join(str(part) for part in location))
+    data = WeightedData.from_measurement(measurement)
+    if data.size <= len(names):
+        raise ParameterError(
+            f"{len(names)} free parameters need more than {data.size} residuals "
+            "(two per usable point)",
+            field="free",
+        )
+    problem = _Problem(model, data, names, priors)
+    given = np.array([model.parameter_values()[name] for name in names])
+    before = _chi_square(problem, given)
+    start = np.clip(given, *problem.bounds)
+    budget = _Budget(max_iterations, time_limit_s)
+    theta, status, message = _solve(problem, start, budget)
+    if not data.scale_known and priors and status == "converged":
+        problem.noise_variance = _chi_square(problem, theta) / (data.size - len(names))
+        theta, status, message = _solve(problem, theta, budget)
+    return _result(problem, theta, before, status, message, budget.iterations)
+
+
+class _Problem:
+    """The residuals and Jacobian of one fit, in the parameters ``names``."""
+
+    def __init__(
+        self,
+        model: LateralModel,
+        data: WeightedData,
+        names: tuple[str, ...],
+        priors: Mapping[str, Prior],
+    ) -> None:
+        self.model, self.data, self.names = model, data, names
+        self.noise_variance = 1.0  # the data weights' scale factor (only ever != 1 with priors)
+        self.prior_index = np.array([names.index(name) for name in priors], dtype=int)
+        self.prior_mean = np.array([p.mean for p in priors.values()], dtype=float)
+        self.prior_std = np.array([p.std for p in priors.values()], dtype=float)
+        effects = {e.name: e for e in model.effects}
+        self.bounds = np.array([_bounds(effects, name) for name in names]).T
+
+    def data_residuals(self, theta: np.ndarray) -> np.ndarray:
+        """The measurement's weighted residuals at ``theta`` (in its own weights)."""
+        values = dict(zip(self.names, theta, strict=True))
+        return self.data.residuals(log_response(self.model, self.data.omega, values))
+
+    def residuals(self, theta: np.ndarray) -> np.ndarray:
+        """The cost's residuals: data (rescaled), then priors."""
+        data = self.data_residuals(theta) / math.sqrt(self.noise_variance)
+        prior = (theta[self.prior_index] - self.prior_mean) / self.prior_std
+        return np.concatenate([data, prior])
+
+    def jacobians(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobians of the data residuals (own weights) and of the prior residuals."""
+        _, derivatives = log_response_derivatives(self.model, self.data.omega, self.names, theta)
+        prior = np.eye(theta.size)[self.prior_index] / self.prior_std[:, None]
+        return self.data.jacobian(derivatives), prior
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Jacobian of :meth:`residuals`."""
+        data, prior = self.jacobians(theta)
+        return np.vstack([data / math.sqrt(self.noise_variance), prior])
+
+
+def _bounds(effects: Mapping, name: str) -> tuple[float, float]:
+    """An effect parameter's physical bounds; +-DERIVATIVE_BOUND for an aircraft derivative."""
+    effect, _, param = name.rpartition(".")
+    if not effect:
+        return -DERIVATIVE_BOUND, DERIVATIVE_BOUND
+    spec = next(p for p in effects[effect].parameters if p.name == param)
+    return spec.lower, spec.upper
+
+
+def _chi_square(problem: _Problem, theta: np.ndarray) -> float:
+    return float(np.sum(problem.data_residuals(theta) ** 2))
+
+
+class _BudgetSpentError(Exception):
+    """Raised inside the optimiser's callbacks when the budget is spent."""
+
+    def __init__(self, status: str, message: str) -> None:
+        super().__init__(message)
+        self.status, self.message = status, message
+
+
+class _Budget:
+    """Iterations and time left, and the best point evaluated so far."""
+
+    def __init__(self, max_iterations: int, time_limit_s: float) -> None:
+        self.max_iterations = max_iterations
+        self.time_limit_s = time_limit_s
+        self.deadline = time.perf_counter() + time_limit_s
+        self.iterations = 0
+        self.begin(np.empty(0))
+
+    def begin(self, start: np.ndarray) -> None:
+        """Start a new minimisation (its costs are not comparable with the last one's)."""
+        self.best_cost, self.best_theta = math.inf, start.copy()
+
+    def record(self, theta: np.ndarray, residuals: np.ndarray) -> None:
+        """Remember ``theta`` if it is the best so far; stop when time is up."""
+        cost = float(residuals @ residuals)
+        if cost < self.best_cost:
+            self.best_cost, self.best_theta = cost, theta.copy()
+        if time.perf_counter() > self.deadline:
+            raise _BudgetSpentError(
+                "time_limit", f"stopped at the time limit of {self.time_limit_s} s"
+            )
+
+    def iterate(self) -> None:
+        """Count one Jacobian evaluation; stop when the iterations are spent."""
+        if self.iterations >= self.max_iterations:
+            raise _BudgetSpentError(
+                "max_iterations", f"stopped after {self.max_iterations} iterations"
+            )
+        self.iterations += 1
+
+
+def _solve(problem: _Problem, start: np.ndarray, budget: _Budget) -> tuple[np.ndarray, str, str]:
+    """Minimise the cost from ``start``: ``(best theta, status, message)``."""
+    budget.begin(start)
+
+    def residuals(theta: np.ndarray) -> np.ndarray:
+        try:
+            r = problem.residuals(theta)
+        except SingularFrequencyError:  # a trial step put a pole on a frequency: reject it
+            return np.full(problem.data.size + problem.prior_index.size, np.inf)
+        budget.record(theta, r)
+        return r
+
+    def jacobian(theta: np.ndarray) -> np.ndarray:
+        budget.iterate()
+        return problem.jacobian(theta)
+
+    try:
+        result = least_squares(
+            residuals, start, jac=jacobian, bounds=problem.bounds, method="trf",
+            x_scale="jac", max_nfev=20 * budget.max_iterations,
+        )  # fmt: skip
+    except _BudgetSpentError as stop:
+        return budget.best_theta, stop.status, stop.message
+    except (SingularFrequencyError, np.linalg.LinAlgError) as err:
+        return budget.best_theta, "failed", f"the optimiser failed: {err}"
+    status = (
+        "failed" if result.status < 0 else "max_iterations" if result.status == 0 else "converged"
+    )
+    return result.x, status, str(result.message)
+
+
+def _result(
+    problem: _Problem, theta: np.ndarray, before: float, status: str, message: str, iterations: int
+) -> FitResult:
+    """Statistics at the estimate ``theta``."""
+    data = problem.data
+    dof = data.size - theta.size
+    after = _chi_square(problem, theta)
+    estimated = not data.scale_known
+    factor = after / dof if estimated else 1.0
+    data_jacobian, prior_jacobian = problem.jacobians(theta)
+    data_information = data_jacobian.T @ data_jacobian / factor
+    covariance = _covariance(data_information + prior_jacobian.T @ prior_jacobian)
+    std = np.sqrt(np.diag(covariance))
+    with np.errstate(divide="ignore"):
+        insensitivity = 1.0 / np.sqrt(np.diag(data_information))
+    tension = np.full(theta.size, np.nan)
+    tension[problem.prior_index] = (
+        theta[problem.prior_index] - problem.prior_mean
+    ) / problem.prior_std
+    return FitResult(
+        status=status, message=message,
+        model=problem.model.with_values(dict(zip(problem.names, theta.tolist(), strict=True))),
+        estimates={name: _estimate(theta[k], std[k], insensitivity[k], tension[k])
+                   for k, name in enumerate(problem.names)},
+        correlation=covariance / np.outer(std, std),
+        chi_square_before=before, chi_square_after=after, degrees_of_freedom=dof,
+        noise_scale_estimated=estimated, noise_variance_factor=factor, iterations=iterations,
+    )  # fmt: skip
+
+
+def _estimate(value: float, std: float, insensitivity: float, tension: float) -> Estimate:
+    """One :class:`Estimate`; NaN or infinite figures become None."""
+    percent = 100.0 / abs(value) if value else math.nan
+    return Estimate(
+        value=float(value),
+        std=_finite(std),
+        std_percent=_finite(std * percent),
+        insensitivity_percent=_finite(insensitivity * percent),
+        prior_tension_sigma=_finite(tension),
+    )
+
+
+def _covariance(information: np.ndarray) -> np.ndarray:
+    """Inverse of the information matrix on the directions it determines.
+
+    Rows and columns of parameters in an undetermined direction (see :data:`MIN_CONDITION`),
+    or on which nothing depends, are NaN.
+    """
+    scale = np.sqrt(np.diag(information))
+    covariance = np.full_like(information, np.nan)
+    known = np.flatnonzero(scale > 0)
+    unit = information[np.ix_(known, known)] / np.outer(scale[known], scale[known])
+    eigenvalues, vectors = np.linalg.eigh(unit)
+    null = eigenvalues < MIN_CONDITION * eigenvalues[-1]
+    determined = ~np.any(np.abs(vectors[:, null]) > NULL_COMPONENT, axis=1)
+    kept = vectors[:, ~null]
+    inverse = (kept / eigenvalues[~null]) @ kept.T / np.outer(scale[known], scale[known])
+    keep = known[determined]
+    covariance[np.ix_(keep, keep)] = inverse[np.ix_(determined, determined)]
+    return covariance
+
+
+def _finite(value: float) -> float | None:
+    """``value`` as a float, or None when it is not finite."""
+    return float(value) if math.isfinite(value) else None
