@@ -7,29 +7,18 @@ The fit minimises ``chi^2 = sum r^2`` over the usable points of every measured c
 
 and the standard deviations from the measurement: a per-point standard deviation the user gave,
 else the random error of an H1 estimate from its coherence and number of averages
-(:func:`~app.identification.measurement.h1_relative_error`: ``sigma_ln = sigma_phase = eps``).
+(``sigma_ln = sigma_phase = eps``, floored at 1 %). The noise model and the coherence cut are
+those of the comparison (:mod:`app.identification.compare`), so that the fit's chi-square and
+the comparison's failing bands judge a model by the same standard deviations.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from app.identification.measurement import (
-    DB_PER_NEPER,
-    ChannelMeasurement,
-    FrequencyMeasurement,
-    h1_relative_error,
-)
+from app.identification import compare
+from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
 from app.physics.model import CHANNELS
-
-MIN_COHERENCE = 0.6
-"""Points whose magnitude-squared coherence is below this are left out (the flight-test
-convention, as in the compare cost of issue 3)."""
-
-RELATIVE_ERROR_FLOOR = 1e-3
-"""Smallest standard deviation of ``ln|T|`` (Np) and of the phase (rad) a point is given:
-0.0087 dB and 0.057 deg. Coherence 1 (or a user's zero standard deviation) would otherwise give
-an infinite weight."""
 
 
 @dataclass(frozen=True)
@@ -40,7 +29,8 @@ class WeightedData:
     ----------
     omega : frequencies, rad/s, shape ``(n,)``
     channels : indices into ``CHANNELS`` of the measured channels, in state order, ``(C,)``
-    usable : shape ``(C, n)``: True where the point enters the fit (coherence >= 0.6)
+    usable : shape ``(C, n)``: True where the point enters the fit (coherence >= 0.6, the
+        flight-test convention of the comparison)
     log_magnitude : ``ln|T_meas|``, Np, ``(C, n)``
     phase : ``arg T_meas``, rad, ``(C, n)``
     sigma_log_magnitude, sigma_phase : standard deviations of ``ln|T|`` (Np) and of the phase
@@ -66,7 +56,11 @@ class WeightedData:
 
     @classmethod
     def from_measurement(cls, measurement: FrequencyMeasurement) -> "WeightedData":
-        """The usable points of ``measurement`` and their standard deviations."""
+        """The usable points of ``measurement`` and their standard deviations.
+
+        Raises ``MeasurementError`` when a channel keeps fewer than 3 usable points.
+        """
+        compare.check_usable(measurement)
         names = [c for c in CHANNELS if c in measurement.channels]
         data = [measurement.channels[c] for c in names]
         sigmas = [_sigmas(channel, measurement.averages) for channel in data]
@@ -74,7 +68,7 @@ class WeightedData:
         return cls(
             omega=np.asarray(measurement.omega, dtype=float),
             channels=np.array([CHANNELS.index(c) for c in names]),
-            usable=np.stack([channel.coherence >= MIN_COHERENCE for channel in data]),
+            usable=np.stack([compare.usable(channel.coherence) for channel in data]),
             log_magnitude=np.log(np.abs(response)),
             phase=np.angle(response),
             sigma_log_magnitude=np.stack([s[0] for s in sigmas]),
@@ -112,11 +106,12 @@ class WeightedData:
 
 
 def _sigmas(channel: ChannelMeasurement, averages: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """Standard deviations of ``ln|T|`` (Np) and of the phase (rad) of one channel."""
-    eps = h1_relative_error(channel.coherence, averages)
+    """Standard deviations of ``ln|T|`` (Np) and of the phase (rad) of one channel: the given
+    ones, else the H1 random error (coherence 1 gives the 1 % floor, a finite weight)."""
+    eps = compare.random_error(channel.coherence, averages)
     magnitude = eps if channel.std_magnitude_db is None else channel.std_magnitude_db / DB_PER_NEPER
     phase = eps if channel.std_phase_deg is None else np.deg2rad(channel.std_phase_deg)
-    return np.maximum(magnitude, RELATIVE_ERROR_FLOOR), np.maximum(phase, RELATIVE_ERROR_FLOOR)
+    return np.broadcast_to(magnitude, eps.shape), np.broadcast_to(phase, eps.shape)
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:

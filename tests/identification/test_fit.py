@@ -203,8 +203,7 @@ def test_bad_free_sets_and_priors_name_the_field(free, priors, field, match) -> 
 
 
 def test_more_free_parameters_than_residuals_is_refused() -> None:
-    omega = OMEGA[:2]
-    measurement = noisy_frequency_response(TRUTH, omega, 0.9, 20, 0, channels=["p"])
-    with pytest.raises(ParameterError, match="need more than 4 residuals") as error:
-        fit(TRUTH, measurement, ["Cl_p", "Cl_da", "Cl_r", "Cn_r"])
+    measurement = noisy_frequency_response(TRUTH, OMEGA[:3], 0.9, 20, 0, channels=["p"])
+    with pytest.raises(ParameterError, match="need more than 6 residuals") as error:
+        fit(TRUTH, measurement, list(DEFAULT_FREE_DERIVATIVES[:6]))
     assert error.value.field == "free"

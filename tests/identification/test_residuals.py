@@ -61,7 +61,8 @@ def test_points_below_coherence_0_6_are_left_out() -> None:
 
 def test_coherence_one_is_floored_at_a_finite_weight() -> None:
     data = WeightedData.from_measurement(_measurement(0.01, 0.0, 1.0, 5))
-    np.testing.assert_allclose(data.residuals(MODEL)[:20], -0.01 / (20.0 / np.log(10.0)) / 1e-3)
+    """The comparison's 1 % floor: 0.087 dB and 0.57 deg."""
+    np.testing.assert_allclose(data.residuals(MODEL)[:20], -0.01 / (20.0 / np.log(10.0)) / 1e-2)
 
 
 @pytest.mark.parametrize("branch", [-2, 1, 3])
