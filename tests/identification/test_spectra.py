@@ -1,0 +1,192 @@
+"""H1 estimation against independent references: python-control's time simulation and
+frequency response of the steady model, analytic coherence of a known signal-to-noise ratio,
+and the Monte Carlo scatter of repeated estimates."""
+
+import control
+import numpy as np
+import pytest
+
+from app.identification.errors import MeasurementError
+from app.identification.spectra import (
+    TARGET_SEGMENTS,
+    estimate_frequency_response,
+    plan_segments,
+)
+from app.identification.synthesize import TimeRecord
+from app.physics.aircraft import NAVION
+from app.physics.model import CHANNELS, LateralModel
+
+RATE_HZ = 50.0
+
+
+def steady_system() -> control.StateSpace:
+    """The steady Navion as a python-control state space, outputs ``beta, p, r, phi``."""
+    A, B = LateralModel(NAVION).system_matrices(0j)
+    return control.ss(A.real, B.real[:, None], np.eye(4), np.zeros((4, 1)))
+
+
+def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, seed: int = 1):
+    """Manoeuvres of white-noise aileron (0.02 rad), simulated by ``forced_response``, each
+    output with white sensor noise of ``noise`` times its standard deviation. Records are
+    short because the Navion's spiral diverges (+0.026 1/s)."""
+    system = steady_system()
+    t = np.arange(int(duration * RATE_HZ)) / RATE_HZ
+    rng = np.random.default_rng(seed)
+    records = []
+    for _ in range(count):
+        u = 0.02 * rng.standard_normal(t.size)
+        y = control.forced_response(system, t, u).outputs
+        outputs = {
+            c: y[i] + noise * np.std(y[i]) * rng.standard_normal(t.size)
+            for i, c in enumerate(CHANNELS)
+        }
+        records.append(TimeRecord(t, u, outputs))
+    return records
+
+
+def white_record(n: int = 4096, gain: float = 2.0, noise: float = 4.0, seed: int = 0):
+    """``y = gain x + n``, ``x`` and ``n`` white: H = gain, coherence = 1 / (1 + noise / gain^2)
+    with ``noise`` the variance ratio of ``n`` to ``x``."""
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(n)
+    y = gain * x + np.sqrt(noise) * rng.standard_normal(n)
+    return TimeRecord(np.arange(n) / 10.0, x, {"p": y})
+
+
+def test_estimate_recovers_the_simulated_response_where_coherence_is_high():
+    records = flight_records()
+    measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0))
+    truth = control.frequency_response(steady_system(), measurement.omega)
+    for i, name in enumerate(CHANNELS):
+        ch = measurement.channels[name]
+        high = ch.coherence >= 0.9
+        assert high.sum() >= 20, name
+        ratio = ch.response[high] / truth.complex[i, 0][high]
+        z_db = 20 * np.log10(np.abs(ratio)) / ch.std_magnitude_db[high]
+        z_deg = np.degrees(np.angle(ratio)) / ch.std_phase_deg[high]
+        # the errors are what the stated random error says: within 4.5 sigma at every point
+        assert np.abs(z_db).max() < 4.5 and np.abs(z_deg).max() < 4.5, name
+        assert np.sqrt(np.mean(z_db**2)) < 1.5 and np.sqrt(np.mean(z_deg**2)) < 1.5, name
+
+
+def test_coherence_and_gain_match_a_known_signal_to_noise_ratio():
+    measurement = estimate_frequency_response([white_record(n=65536)], points=30)
+    ch = measurement.channels["p"]
+    # gamma^2 = 4 / (4 + 4) = 0.5. The estimate's bias (1 - gamma^2)^2 / n_d and scatter are
+    # small only with many averages: the upper bins, which merge hundreds of lines.
+    averages = (1 - ch.coherence) / (2 * ch.coherence * (ch.std_magnitude_db / 8.686) ** 2)
+    many = averages > 100
+    assert np.mean(ch.coherence[many]) == pytest.approx(0.5, abs=0.01)
+    assert np.mean(np.abs(ch.response[many])) == pytest.approx(2.0, rel=0.01)
+    # every point, within 4.5 of its stated standard deviations of H = 2
+    assert np.all(np.abs(20 * np.log10(np.abs(ch.response) / 2)) < 4.5 * ch.std_magnitude_db)
+    assert np.all(np.abs(np.degrees(np.angle(ch.response))) < 4.5 * ch.std_phase_deg)
+
+
+def test_stated_random_error_matches_the_scatter_of_repeated_estimates():
+    estimates = [
+        estimate_frequency_response([white_record(gain=1.0, noise=0.25, seed=s)], points=40)
+        for s in range(200)
+    ]
+    magnitude_db = np.array([20 * np.log10(np.abs(m.channels["p"].response)) for m in estimates])
+    phase_deg = np.array([np.degrees(np.angle(m.channels["p"].response)) for m in estimates])
+    stated_db = np.sqrt(np.mean([m.channels["p"].std_magnitude_db ** 2 for m in estimates], 0))
+    stated_deg = np.sqrt(np.mean([m.channels["p"].std_phase_deg ** 2 for m in estimates], 0))
+    # per point the equivalent number of averages corrects for overlap and merged lines
+    assert np.mean(magnitude_db.std(0) / stated_db) == pytest.approx(1.0, abs=0.1)
+    assert np.mean(phase_deg.std(0) / stated_deg) == pytest.approx(1.0, abs=0.1)
+
+
+def test_records_are_summed_by_their_segments():
+    # A record given twice: the same spectra ratios, twice the averages.
+    record = white_record()
+    once = estimate_frequency_response([record])
+    nperseg = plan_segments([record]).nperseg
+    twice = estimate_frequency_response([record, record], nperseg=nperseg)
+    np.testing.assert_allclose(twice.channels["p"].response, once.channels["p"].response)
+    np.testing.assert_allclose(twice.channels["p"].coherence, once.channels["p"].coherence)
+    assert twice.averages == pytest.approx(2 * once.averages)
+
+
+def test_default_band_runs_from_two_cycles_per_segment_to_a_fifth_of_the_sample_rate():
+    record = white_record(n=8192)
+    plan = plan_segments([record])
+    assert sum(plan.segments) >= TARGET_SEGMENTS
+    assert plan.band[0] == pytest.approx(2 * 2 * np.pi * 10.0 / plan.nperseg)
+    assert plan.band[1] == pytest.approx(2 * np.pi * 0.2 * 10.0)
+    measurement = estimate_frequency_response([record])
+    assert plan.band[0] <= measurement.omega[0] and measurement.omega[-1] <= plan.band[1]
+    assert np.all(np.diff(measurement.omega) > 0)
+
+
+def test_low_coherence_points_are_kept_and_counted_as_dropped():
+    records = flight_records(count=4, noise=0.3)
+    measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0))
+    for name, ch in measurement.channels.items():
+        assert measurement.dropped_points[name] == np.count_nonzero(ch.coherence < 0.6)
+    assert measurement.dropped_points["phi"] > 0  # phi rolls off as 1/omega^2 into its noise
+
+
+# -- refusals ------------------------------------------------------------------------------------
+def record(n: int = 2000, **changes) -> TimeRecord:
+    rng = np.random.default_rng(3)
+    fields = {"t": np.arange(n) / 10.0, "delta_a": rng.standard_normal(n)}
+    fields["outputs"] = {"p": fields["delta_a"] + 0.1 * rng.standard_normal(n)}
+    fields.update(changes)
+    return TimeRecord(**fields)
+
+
+def test_signals_of_different_lengths_are_refused():
+    with pytest.raises(MeasurementError, match="delta_a has 1999 samples, t has 2000") as err:
+        estimate_frequency_response([record(delta_a=np.zeros(1999))])
+    assert err.value.field == "records.0.delta_a"
+
+
+def test_a_gap_is_refused_naming_its_samples():
+    p = record().outputs["p"].copy()
+    p[100:120] = np.nan
+    with pytest.raises(MeasurementError, match=r"samples 100 to 119 \(t = 10 s\)") as err:
+        estimate_frequency_response([record(), record(outputs={"p": p})])
+    assert err.value.field == "records.1.p"
+
+
+def test_non_uniform_time_is_refused_naming_the_first_bad_index():
+    t = np.arange(2000) / 10.0
+    t[700:] += 0.05
+    with pytest.raises(MeasurementError, match="first bad index 700") as err:
+        estimate_frequency_response([record(t=t)])
+    assert err.value.field == "records.0.t"
+
+
+def test_records_at_different_sample_rates_are_refused():
+    with pytest.raises(MeasurementError, match="records.1 is sampled at 20 Hz") as err:
+        estimate_frequency_response([record(), record(t=np.arange(2000) / 20.0)])
+    assert err.value.field == "records.1.t"
+
+
+def test_records_with_different_outputs_are_refused():
+    other = record(outputs={"r": record().outputs["p"]})
+    with pytest.raises(MeasurementError, match="every record must hold the same outputs"):
+        estimate_frequency_response([record(), other])
+
+
+@pytest.mark.parametrize("band", [(0.001, 1.0), (0.5, 40.0)])
+def test_a_band_outside_what_the_record_resolves_is_refused(band):
+    # 200 s at 10 Hz: from one cycle per record, 0.0314 rad/s, to Nyquist, 31.4 rad/s
+    with pytest.raises(MeasurementError, match="outside what the records can resolve") as err:
+        estimate_frequency_response([record()], band_rad_s=band)
+    assert err.value.field == "band_rad_s"
+
+
+def test_a_record_too_short_for_the_band_is_refused():
+    # 0.1 rad/s needs segments of 2 cycles = 126 s, and the 200 s record holds only one
+    with pytest.raises(MeasurementError, match="too short for the band") as err:
+        estimate_frequency_response([record()], band_rad_s=(0.1, 10.0))
+    assert err.value.field == "records.0.t"
+
+
+def test_a_channel_without_coherence_is_refused():
+    noise = {"p": np.random.default_rng(9).standard_normal(2000)}
+    with pytest.raises(MeasurementError, match="'p' has [0-2] of") as err:
+        estimate_frequency_response([record(outputs=noise)])
+    assert err.value.field == "records.0.p"
