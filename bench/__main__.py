@@ -6,12 +6,13 @@ the method printed above its table. Add one by appending a line to ``SECTIONS``.
 
 from pathlib import Path
 
-from bench import core
+from bench import core, identification
 from bench.report import Section, document, markdown_table
 
 SECTIONS: list[Section] = [
     ("Compute core, in process", core.in_process),
     ("HTTP service, POST /v1/frequency-response", core.http),
+    ("Fit: 11 parameters, 4 channels x 100 frequencies", identification.fit_rows),
 ]
 
 OUTPUT = Path(__file__).resolve().parent.parent / "BENCHMARKS.md"

@@ -264,6 +264,7 @@ class _Problem:
         self.prior_std = np.array([p.std for p in priors.values()], dtype=float)
         effects = {e.name: e for e in model.effects}
         self.bounds = np.array([_bounds(effects, name) for name in names]).T
+        self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def data_residuals(self, theta: np.ndarray) -> np.ndarray:
         """The measurement's weighted residuals at ``theta`` (in its own weights)."""
@@ -277,10 +278,16 @@ class _Problem:
         return np.concatenate([data, prior])
 
     def jacobians(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Jacobians of the data residuals (own weights) and of the prior residuals."""
-        _, derivatives = log_response_derivatives(self.model, self.data.omega, self.names, theta)
-        prior = np.eye(theta.size)[self.prior_index] / self.prior_std[:, None]
-        return self.data.jacobian(derivatives), prior
+        """Jacobians of the data residuals (own weights) and of the prior residuals.
+
+        The last one is kept: the optimiser's final Jacobian serves the statistics.
+        """
+        if self._last is None or not np.array_equal(self._last[0], theta):
+            omega = self.data.omega
+            _, derivatives = log_response_derivatives(self.model, omega, self.names, theta)
+            prior = np.eye(theta.size)[self.prior_index] / self.prior_std[:, None]
+            self._last = (theta.copy(), self.data.jacobian(derivatives), prior)
+        return self._last[1], self._last[2]
 
     def jacobian(self, theta: np.ndarray) -> np.ndarray:
         """Jacobian of :meth:`residuals`."""
