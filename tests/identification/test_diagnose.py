@@ -1,0 +1,111 @@
+"""The diagnosis finds hidden effects in synthetic data, names none when none is missing, and
+says when an effect cannot be told from the free parameters."""
+
+import numpy as np
+import pytest
+
+from app.identification.diagnose import compare_model, diagnose
+from app.identification.fit import DEFAULT_FREE_DERIVATIVES, fit
+from app.identification.synthesize import noisy_frequency_response
+from app.physics.aircraft import NAVION
+from app.physics.effects import CATALOG, SEED_UNSTEADY
+from app.physics.model import LateralModel
+
+OMEGA = np.logspace(np.log10(0.3), np.log10(30.0), 100)  # rad/s
+MOMENT_DERIVATIVES = ("Cl_p", "Cl_r", "Cl_da", "Cn_p", "Cn_r", "Cn_da", "Cl_beta_wf", "Cn_beta_wf")
+
+
+def perturbed(model: LateralModel, seed: int, low: float = 0.1, high: float = 0.3):
+    """``model`` with each default-free derivative moved by 10-30 % of its value, either way."""
+    rng = np.random.default_rng(seed)
+    values = model.parameter_values()
+    return model.with_values(
+        {k: values[k] * (1 + rng.uniform(low, high) * rng.choice([-1, 1]))
+         for k in DEFAULT_FREE_DERIVATIVES}
+    )  # fmt: skip
+
+
+def with_effect(name: str, **params: float) -> LateralModel:
+    return LateralModel(NAVION, (CATALOG[name](params),))
+
+
+def test_seed_case_names_an_unsteady_tail_effect_and_the_error_falls_at_every_step():
+    truth = LateralModel(NAVION, tuple(CATALOG[n]() for n in SEED_UNSTEADY))
+    data = noisy_frequency_response(truth, OMEGA, coherence=0.99, averages=50, seed=3)
+    user = perturbed(LateralModel(NAVION), seed=3)
+
+    diagnosis = diagnose(user, data)
+
+    assert diagnosis.missing_effect in SEED_UNSTEADY
+    best = diagnosis.ranking[0]
+    assert best.effect == diagnosis.missing_effect and best.p_value < 1e-9
+    J_baseline = compare_model(user, data).J
+    J_fitted = diagnosis.baseline_comparison.J
+    J_with_effect = best.comparison.J
+    assert J_baseline > J_fitted > J_with_effect
+    # The refit with the effect is within the noise: reduced chi-square ~ 1 (its standard
+    # deviation is sqrt(2 / dof) ~ 0.07 for 400 residuals).
+    assert abs(best.fit.reduced_chi_square_after - 1.0) < 0.25
+    assert diagnosis.baseline.reduced_chi_square_after > 2.0
+
+
+@pytest.mark.parametrize(
+    "hidden, params, coherence",
+    [
+        ("time_delay", {"tau": 0.04}, 0.95),
+        ("sideslip_vane_lag", {"tau": 0.05}, 0.95),
+        ("wing_body_sideforce", {"Cy_beta_wf": -0.6}, 0.95),
+        ("actuator_lag", {"tau": 0.08}, 0.99),
+    ],
+)
+def test_hidden_effect_is_found(hidden, params, coherence):
+    truth = with_effect(hidden, **params)
+    data = noisy_frequency_response(truth, OMEGA, coherence=coherence, averages=30, seed=7)
+    diagnosis = diagnose(perturbed(LateralModel(NAVION), seed=7), data)
+    assert diagnosis.missing_effect == hidden, diagnosis.explanation
+    found = diagnosis.ranking[0].parameters
+    for name, value in params.items():
+        estimate = found[f"{hidden}.{name}"]
+        assert abs(estimate.value - value) < 4 * estimate.std
+
+
+def test_inertia_coupling_is_indistinguishable_while_moment_derivatives_are_free():
+    truth = with_effect("inertia_coupling", Ixz=-150.0)
+    data = noisy_frequency_response(truth, OMEGA, coherence=0.99, averages=50, seed=11)
+    diagnosis = diagnose(LateralModel(NAVION), data, effects=["inertia_coupling"])
+    (candidate,) = diagnosis.ranking
+    assert not candidate.identifiable
+    assert set(candidate.aliases) <= set(MOMENT_DERIVATIVES) and candidate.aliases
+    assert diagnosis.missing_effect is None
+    assert "not identifiable" in candidate.explanation
+    assert all(name in candidate.explanation for name in candidate.aliases)
+
+
+def test_inertia_coupling_is_found_when_moment_derivatives_are_held():
+    truth = with_effect("inertia_coupling", Ixz=-150.0)
+    data = noisy_frequency_response(truth, OMEGA, coherence=0.99, averages=50, seed=11)
+    diagnosis = diagnose(LateralModel(NAVION), data, free=["Cy_p", "Cy_r"])
+    assert diagnosis.missing_effect == "inertia_coupling", diagnosis.explanation
+    estimate = diagnosis.ranking[0].parameters["inertia_coupling.Ixz"]
+    assert abs(estimate.value + 150.0) < 4 * estimate.std
+
+
+@pytest.mark.slow
+def test_null_case_names_no_effect_in_at_least_95_percent_of_40_trials():
+    grid = np.logspace(np.log10(0.3), np.log10(30.0), 50)
+    named = []
+    for seed in range(40):
+        truth = perturbed(LateralModel(NAVION), seed=100 + seed, low=0.0, high=0.15)
+        data = noisy_frequency_response(truth, grid, coherence=0.95, averages=20, seed=seed)
+        named.append(diagnose(LateralModel(NAVION), data).missing_effect)
+    false_positives = [n for n in named if n is not None]
+    assert len(false_positives) <= 2, false_positives
+
+
+def test_fit_then_add_effect_reaches_the_noise_floor_from_time_limited_diagnosis():
+    truth = with_effect("time_delay", tau=0.04)
+    data = noisy_frequency_response(truth, OMEGA, coherence=0.95, averages=30, seed=5)
+    diagnosis = diagnose(LateralModel(NAVION), data, time_limit_s=1e-9)
+    assert diagnosis.status == "time_limit" and diagnosis.untried
+    refit = fit(LateralModel(NAVION, (CATALOG["time_delay"](),)), data)
+    assert abs(refit.reduced_chi_square_after - 1.0) < 0.25
