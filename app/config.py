@@ -22,6 +22,15 @@ class Settings(BaseSettings):
         description="Most time samples (over all records) one synthesis may produce; the "
         "default keeps the answer, POSTed back as a measurement, under max_body_bytes.",
     )
+    max_time_samples: int = Field(
+        2_000_000,
+        gt=0,
+        description="Most time samples (per signal, over all records) one measured time history "
+        "may hold; uploads are also bounded by max_body_bytes.",
+    )
+    max_records: int = Field(
+        100, gt=0, description="Most records (manoeuvres) one measured time history may hold."
+    )
     database_url: str = Field(
         "sqlite:///./data/studies.db",
         description=(
