@@ -106,6 +106,7 @@ class AircraftSpec(BaseModel):
         if missing:
             message = "required when preset is null (no preset fills it)"
             raise invalid("AircraftSpec", [((name,), message, None) for name in missing])
+        assert self.lv is not None and self.wing_chord is not None  # filled above
         if self.lv <= self.wing_chord:
             raise invalid("AircraftSpec", [(("lv",), self._short_tail_arm(), self.lv)])
         return self

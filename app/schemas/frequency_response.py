@@ -18,7 +18,7 @@ ModelName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
 Channel = Literal["beta", "p", "r", "phi"]
 
 DEFAULT_MODELS = {
-    "steady": EffectsSpec(),
+    "steady": EffectsSpec(effects=[]),
     "unsteady": EffectsSpec(effects=[EffectSpec(name=name) for name in SEED_UNSTEADY]),
 }
 """The seed's two models: quasi-steady, and with both unsteady tail effects (seed eqs. 1-2)."""
