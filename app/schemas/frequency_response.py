@@ -59,6 +59,7 @@ class FrequencyResponseRequest(BaseModel):
     )
     models: dict[ModelName, EffectsSpec] | None = Field(
         None,
+        min_length=1,
         max_length=MAX_MODELS,
         description="Models by name, each a list of effects on the aircraft; null: the seed's "
         "'steady' (no effects) and 'unsteady' (unsteady_sidewash and unsteady_tail_sideforce "

@@ -223,6 +223,12 @@ def test_unknown_spacing_is_rejected(client):
     assert_rejected(response, ["body", "frequency", "spacing"], "log", "linear")
 
 
+def test_more_than_16_models_is_rejected_naming_the_limit(client):
+    models = {f"m{i}": {"effects": []} for i in range(17)}
+    response = client.post(URL, json={"models": models})
+    assert_rejected(response, ["body", "models"], "16")
+
+
 def test_unknown_effect_is_rejected(client):
     models = {"m": {"effects": [{"name": "ground_effect"}]}}
     response = client.post(URL, json={"models": models})
