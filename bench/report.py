@@ -75,6 +75,9 @@ def document(sections: Sequence[tuple[str, str, list[Row]]]) -> str:
         "# Benchmarks",
         f"Written by `make bench` (`python -m bench`) on {now}; every figure from that one run.",
         f"Machine: {machine()}.",
+        "Load average (1, 5, 15 min) at the end of the run: "
+        + ", ".join(f"{x:.2f}" for x in os.getloadavg())
+        + " (other processes inflate both the timings and their baselines).",
     ]
     for title, method, rows in sections:
         parts += [f"## {title}", method, markdown_table(rows)]
