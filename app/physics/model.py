@@ -167,6 +167,24 @@ class LateralModel:
         return A, B
 
     # -- solution ---------------------------------------------------------------------------
+    def _reduced(
+        self, s: np.ndarray, values: Mapping[str, Value] | None
+    ) -> tuple[LateralTerms, StateSpaceRows, tuple[tuple[Value, Value, Value], ...]]:
+        """The terms, the rows and the 3x3 matrix left of ``s I - A(s)`` after ``phi = p / s``."""
+        aircraft, terms = self._resolve(s, values)
+        r = StateSpaceRows.assemble(aircraft, terms)
+        matrix = (
+            (s - r.Yb, -(r.Yp + r.Yphi / s), -r.Yr),
+            (-r.Lb, s - r.Lp, -r.Lr),
+            (-r.Nb, -r.Np, s - r.Nr),
+        )
+        return terms, r, matrix
+
+    def characteristic(self, s: Value) -> np.ndarray:
+        """``det(s I - A(s))`` at each ``s`` (1/s^4): ``s`` times the reduced 3x3 determinant."""
+        s = np.asarray(s, dtype=complex)
+        return s * _first_column_cofactors(self._reduced(s, None)[2])[0]
+
     def response(self, s: np.ndarray, values: Mapping[str, Value] | None = None) -> np.ndarray:
         """``x / delta_a`` at ``s``: shape ``(4, ..., n)``, channels ``beta, p, r, phi``.
 
@@ -175,14 +193,10 @@ class LateralModel:
         Raises ``SingularFrequencyError`` where the system is singular.
         """
         s = np.asarray(s)
-        aircraft, terms = self._resolve(s, values)
-        r = StateSpaceRows.assemble(aircraft, terms)
-        m11, m12, m13 = s - r.Yb, -(r.Yp + r.Yphi / s), -r.Yr
-        m21, m22, m23 = -r.Lb, s - r.Lp, -r.Lr
-        m31, m32, m33 = -r.Nb, -r.Np, s - r.Nr
-        c11, c21, c31 = m22 * m33 - m23 * m32, m13 * m32 - m12 * m33, m12 * m23 - m13 * m22
-        det = m11 * c11 + m21 * c21 + m31 * c31
-        _check_regular(s, det, (m11, m12, m13), (m21, m22, m23), (m31, m32, m33))
+        terms, r, matrix = self._reduced(s, values)
+        (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
+        det, c11, c21, c31 = _first_column_cofactors(matrix)
+        _check_regular(s, det, *matrix)
         b1, b2, b3 = r.Yda, r.Lda, r.Nda
         gain = terms.input_filter / det
         beta = (c11 * b1 + c21 * b2 + c31 * b3) * gain
@@ -191,11 +205,19 @@ class LateralModel:
         yaw = ((m21 * m32 - m22 * m31) * b1 + (m12 * m31 - m11 * m32) * b2
                + (m11 * m22 - m12 * m21) * b3) * gain  # fmt: skip
         states = (beta, p, yaw, p / s)
-        return np.stack(np.broadcast_arrays(*(f * x for f, x in zip(terms.output_filter, states))))
+        filtered = (f * x for f, x in zip(terms.output_filter, states, strict=True))
+        return np.stack(np.broadcast_arrays(*filtered))
 
     def frequency_response(self, omega: np.ndarray) -> np.ndarray:
         """``x / delta_a`` at ``s = j omega`` (omega in rad/s, > 0): shape ``(4, n)``."""
         return self.response(1j * np.asarray(omega, dtype=float))
+
+
+def _first_column_cofactors(matrix: tuple) -> tuple[Value, Value, Value, Value]:
+    """Determinant of a 3x3 ``matrix`` (of arrays) and the cofactors of its first column."""
+    (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
+    c11, c21, c31 = m22 * m33 - m23 * m32, m13 * m32 - m12 * m33, m12 * m23 - m13 * m22
+    return m11 * c11 + m21 * c21 + m31 * c31, c11, c21, c31
 
 
 def _check_regular(s: np.ndarray, det: np.ndarray, *rows: tuple) -> None:

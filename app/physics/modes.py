@@ -65,38 +65,37 @@ def classify(eigenvalues: np.ndarray) -> list[tuple[str, complex]]:
 def modes(model: LateralModel) -> list[Mode]:
     """The model's modes.
 
-    For a model whose ``A`` does not depend on ``s`` these are the eigenvalues of ``A``. Else
-    each mode of the quasi-steady aircraft is followed to the nearby root of
-    ``det(s I - A(s)) = 0`` by a complex Newton iteration (derivative by central difference),
-    which shows how the effects move it. Effects that act only on the input or the sensors do
-    not move the modes.
+    For the quasi-steady aircraft these are the eigenvalues of ``A``. With effects, each mode
+    of the quasi-steady aircraft is followed to the nearby root of ``det(s I - A(s)) = 0`` by
+    a complex Newton iteration (all modes at once, derivative by central difference), which
+    shows how the effects move it. Effects acting only on the input or the sensors move no mode.
     """
     steady = LateralModel(model.aircraft)
     named = classify(np.linalg.eigvals(steady.system_matrices(0j)[0]))
-    dynamic = [e for e in model.effects if e.changes_dynamics]
+    dynamic = tuple(e for e in model.effects if e.changes_dynamics)
     if not dynamic:
         return [Mode.from_root(name, root) for name, root in named]
-    dynamic_model = LateralModel(model.aircraft, tuple(dynamic))
-    return [Mode.from_root(name, *_refine(dynamic_model, root)) for name, root in named]
+    roots, converged = _refine(LateralModel(model.aircraft, dynamic), [r for _, r in named])
+    return [
+        Mode.from_root(name, complex(root), bool(ok))
+        for (name, _), root, ok in zip(named, roots, converged, strict=True)
+    ]
 
 
-def characteristic(model: LateralModel, s: complex) -> complex:
-    """``det(s I - A(s))`` at one complex ``s`` (1/s)."""
-    A = model.system_matrices(np.array([s]))[0][0]
-    return complex(np.linalg.det(s * np.eye(4) - A))
-
-
-def _refine(model: LateralModel, root: complex) -> tuple[complex, bool]:
-    """Newton's method on ``det(s I - A(s))`` from ``root``; returns the root and convergence."""
-    s = complex(root)
+def _refine(model: LateralModel, starts: list[complex]) -> tuple[np.ndarray, np.ndarray]:
+    """Newton's method on ``det(s I - A(s))`` from each start: the roots and which converged."""
+    s = np.array(starts, dtype=complex)
+    active = np.ones(s.size, dtype=bool)
+    converged = np.zeros(s.size, dtype=bool)
     for _ in range(NEWTON_MAX_STEPS):
-        h = 1e-6 * max(abs(s), 1e-3)
-        f = characteristic(model, s)
-        df = (characteristic(model, s + h) - characteristic(model, s - h)) / (2 * h)
-        if not np.isfinite(f) or df == 0:
-            return s, False
-        step = f / df
-        s -= step
-        if abs(step) <= NEWTON_TOLERANCE * max(abs(s), 1e-3):
-            return s, True
-    return s, False
+        h = 1e-6 * np.maximum(np.abs(s), 1e-3)
+        f, above, below = model.characteristic(np.stack([s, s + h, s - h])).reshape(3, -1)
+        step = f / ((above - below) / (2 * h))
+        active &= np.isfinite(step)
+        s = np.where(active, s - step, s)
+        done = active & (np.abs(step) <= NEWTON_TOLERANCE * np.maximum(np.abs(s), 1e-3))
+        converged |= done
+        active &= ~done
+        if not active.any():
+            break
+    return s, converged

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from app.physics.aircraft import Aircraft, Value
+from app.physics.effects.settings import check_names
 from app.physics.errors import ParameterError
 from app.physics.terms import LateralTerms
 
@@ -55,6 +56,8 @@ class Effect:
     name : identifier used in requests, e.g. ``"unsteady_sidewash"``
     description : one line served by ``GET /v1/effects``
     parameters : the effect's parameters
+    required_settings, optional_settings : names of the settings (data never fitted, such as a
+        transfer function's coefficients) the effect takes; :meth:`configure` validates them
     replaces : the term of :class:`LateralTerms` it replaces (``"sidewash"``,
         ``"tail_sideforce"``) or None when it only adds; two effects may not replace one term
     rational : whether the effect keeps ``A(s)`` a ratio of polynomials in ``s``
@@ -65,12 +68,18 @@ class Effect:
     name: ClassVar[str]
     description: ClassVar[str]
     parameters: ClassVar[tuple[Parameter, ...]] = ()
+    required_settings: ClassVar[tuple[str, ...]] = ()
+    optional_settings: ClassVar[tuple[str, ...]] = ()
     # Class defaults that an effect's settings may override per instance.
     replaces: str | None = None
     rational: bool = True
     changes_dynamics: bool = True
 
     def __init__(self, params: Mapping[str, float] | None = None, **settings: Any) -> None:
+        check_names(
+            self.name, settings, required=self.required_settings, optional=self.optional_settings
+        )
+        self.configure(settings)
         params = dict(params or {})
         known = {p.name: p for p in self.parameters}
         for key in params:
@@ -86,6 +95,9 @@ class Effect:
             p.check(value, field=f"{self.name}.{p.name}")
             self.values[p.name] = value
         self.settings = settings
+
+    def configure(self, settings: Mapping[str, Any]) -> None:
+        """Validate and store the settings (names already checked); none by default."""
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         """Add the effect's contribution to ``terms`` (in place), with parameter ``values``."""

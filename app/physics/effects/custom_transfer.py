@@ -7,7 +7,7 @@ import numpy as np
 
 from app.physics.aircraft import Aircraft, Value
 from app.physics.effects.base import Effect, Parameter
-from app.physics.effects.settings import check_names, finite_number, finite_vector
+from app.physics.effects.settings import finite_number, finite_vector
 from app.physics.errors import ParameterError
 from app.physics.terms import DERIVATIVE_SLOTS, LateralTerms
 
@@ -64,11 +64,10 @@ class CustomTransfer(Effect):
     description = "User-given rational term k N(s)/D(s) exp(-s delay) added to one derivative."
     parameters = (Parameter("k", "1", 1.0, -100.0, 100.0, "Gain of the user's term"),)
 
-    def __init__(self, params: Mapping[str, float] | None = None, **settings: Any) -> None:
-        check_names(
-            self.name, settings, required=("target", "numerator", "denominator"),
-            optional=("delay_s", "stable"),
-        )  # fmt: skip
+    required_settings = ("target", "numerator", "denominator")
+    optional_settings = ("delay_s", "stable")
+
+    def configure(self, settings: Mapping[str, Any]) -> None:
         self.target = _target(settings["target"])
         self.denominator = _denominator(settings["denominator"], settings.get("stable", True))
         self.numerator = _numerator(settings["numerator"], degree=self.denominator.size - 1)
@@ -80,7 +79,6 @@ class CustomTransfer(Effect):
         # instance (the base declares them per class).
         self.rational = self.delay_s == 0.0
         self.changes_dynamics = not self.target.endswith("_da")
-        super().__init__(params, **settings)
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         s = terms.s

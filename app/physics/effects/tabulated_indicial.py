@@ -7,7 +7,7 @@ import numpy as np
 
 from app.physics.aircraft import Aircraft, Value
 from app.physics.effects.base import Effect, Parameter
-from app.physics.effects.settings import check_names, choice, finite_vector
+from app.physics.effects.settings import choice, finite_vector
 from app.physics.errors import ParameterError
 from app.physics.terms import LateralTerms
 
@@ -103,8 +103,9 @@ class TabulatedIndicial(Effect):
     parameters = (Parameter("k", "1", 1.0, 0.0, 5.0, "Scale of the tabulated response"),)
     rational = False
 
-    def __init__(self, params: Mapping[str, float] | None = None, **settings: Any) -> None:
-        check_names(self.name, settings, required=("replaces_term", "time_s", "value"), optional=())
+    required_settings = ("replaces_term", "time_s", "value")
+
+    def configure(self, settings: Mapping[str, Any]) -> None:
         term = choice(
             settings["replaces_term"], field=f"{self.name}.replaces_term",
             options=("sidewash", "tail_sideforce"),
@@ -114,7 +115,6 @@ class TabulatedIndicial(Effect):
         self.replaces = term
         self.time_s, self.value = _samples(settings["time_s"], settings["value"])
         self._last: tuple[np.ndarray, np.ndarray] | None = None
-        super().__init__(params, **settings)
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         response = values["k"] * self._transform(np.asarray(terms.s))
