@@ -6,8 +6,7 @@
                                         non-numeric cell or a ragged row (names the line)
 
 ``field`` is a dotted path relative to the measurement (``"records.0.t"``,
-``"channels.r.coherence"``); :meth:`MeasurementError.within` prefixes it when the measurement is
-part of a larger request, so that the API can point at the exact place in the body.
+``"channels.r.coherence"``), so that the schemas can locate the error in a request body.
 """
 
 from app.physics.errors import PhysicsError
@@ -15,11 +14,6 @@ from app.physics.errors import PhysicsError
 
 class MeasurementError(PhysicsError):
     """A measurement that is malformed or cannot support the requested estimate."""
-
-    def within(self, prefix: str) -> "MeasurementError":
-        """The same error with ``field`` located under ``prefix`` (e.g. ``"measurement"``)."""
-        field = f"{prefix}.{self.field}" if self.field else prefix
-        return type(self)(str(self), field=field)
 
 
 class CsvFormatError(MeasurementError):

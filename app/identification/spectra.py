@@ -35,7 +35,9 @@ CYCLES_PER_SEGMENT = 2.0
 few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
 
 TARGET_SEGMENTS = 8
-"""The default segment length is the longest giving at least this many segments in all."""
+"""The default segment length is the longest giving at least this many segments in all: longer
+segments resolve a lightly damped mode with less smoothing bias (which the random error does
+not include), more segments average the noise."""
 
 MIN_SEGMENTS = 4
 """Fewest segments an estimate may average: with one, the coherence is 1 whatever the noise."""
@@ -85,8 +87,8 @@ def estimate_frequency_response(
         (two cycles per segment) to ``2 pi * 0.2 * sample_rate``
     points : number of log-spaced bins in the band (default 100); bins that hold no spectral
         line are left out, so the grid may be shorter
-    nperseg : samples per segment; None: the shortest that holds two cycles of the band's low
-        edge when a band is given, else the longest that cuts the records into 8 segments
+    nperseg : samples per segment; None: the longest that cuts the records into 8 segments in
+        all, but at least two cycles of the band's low edge
     overlap : fraction of a segment shared with the next, in [0, 1)
 
     Returns
@@ -116,6 +118,14 @@ def estimate_frequency_response(
     averages ``K / (1 + 2 sum_j (1 - j/K) rho_j)``. The random error follows from
     ``h1_relative_error(gamma^2, n_d)``.
 
+    Two errors are outside it. Smoothing (resolution) bias: each line averages the response
+    over the window's main lobe, ``+-2`` lines of ``2 pi / T_segment``, which flattens a mode
+    whose half-power width ``2 zeta omega_n`` is not well above that; hence the long default
+    segments. Common-mode leakage: the averages assume segments with independent input
+    content; the same input flown identically in every record (one multisine repeated) gives
+    every record the same leakage error, which the coherence cannot show; give such data as one
+    record, or average the records in time first.
+
     References
     ----------
     P. D. Welch, "The use of fast Fourier transform for the estimation of power spectra",
@@ -132,8 +142,11 @@ def estimate_frequency_response(
     keep = (count > 0) & (_bin_sum(bins, gxx) > 0)  # a bin without input power has no estimate
     window = signal.get_window("hann", plan.nperseg)
     averages = _segment_averages(window, plan) * _line_averages(window, count[keep])
+    summed_gxx = _bin_sum(bins, gxx)[keep]
     channels = {
-        name: _channel(*(_bin_sum(bins, g)[keep] for g in (gxx, gxy[i], gyy[i])), averages)
+        name: _channel(
+            summed_gxx, _bin_sum(bins, gxy[i])[keep], _bin_sum(bins, gyy[i])[keep], averages
+        )
         for i, name in enumerate(names)
     }
     measurement = FrequencyMeasurement(
@@ -148,9 +161,9 @@ def estimate_frequency_response(
     return measurement
 
 
-def _omega(lines: np.ndarray, plan: SegmentPlan) -> np.ndarray:
+def _omega(lines: np.ndarray | int, plan: SegmentPlan) -> np.ndarray:
     """Frequencies of the spectral lines ``lines``, rad/s."""
-    return 2.0 * np.pi * plan.sample_rate * lines / plan.nperseg
+    return np.asarray(2.0 * np.pi * plan.sample_rate * np.asarray(lines) / plan.nperseg)
 
 
 def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
@@ -263,14 +276,17 @@ def _default_nperseg(sizes: Sequence[int], overlap: float) -> int:
 def _fast_nperseg(
     sizes: Sequence[int], overlap: float, band: tuple[float, float] | None, rate: float
 ) -> int:
-    """Default segment length, moved to a nearby FFT-friendly size (a large prime length can
-    make the FFT ten times slower): down from the 8-segment length, up from the length that
-    holds two cycles of the band's low edge (unless that no longer fits the records)."""
-    if band is None:
-        return max(fft.prev_fast_len(_default_nperseg(sizes, overlap), real=True), MIN_SAMPLES)
-    needed = int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
-    fast = fft.next_fast_len(needed, real=True)
-    return fast if fast <= min(sizes) else needed
+    """Default segment length: the longest giving ``TARGET_SEGMENTS`` in all (the finest
+    resolution, hence the least smoothing of lightly damped modes, that keeps 8 averages), but
+    at least two cycles of the band's low edge; moved to a nearby FFT-friendly size (a large
+    prime length can make the FFT ten times slower) when that keeps both conditions."""
+    longest = _default_nperseg(sizes, overlap)
+    needed = 0 if band is None else int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
+    if needed > longest:
+        fast = fft.next_fast_len(needed, real=True)
+        return fast if fast <= min(sizes) else needed
+    fast = fft.prev_fast_len(longest, real=True)
+    return fast if fast >= max(needed, MIN_SAMPLES) else longest
 
 
 def plan_segments(

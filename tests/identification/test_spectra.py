@@ -28,7 +28,9 @@ def steady_system() -> control.StateSpace:
 def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, seed: int = 1):
     """Manoeuvres of white-noise aileron (0.02 rad), simulated by ``forced_response``, each
     output with white sensor noise of ``noise`` times its standard deviation. Records are
-    short because the Navion's spiral diverges (+0.026 1/s)."""
+    short because the Navion's spiral diverges (+0.026 1/s). forced_response interpolates the
+    input linearly between samples, lowering the sampled response by sinc^2(omega dt / 2): at
+    most 0.12 dB at 20 rad/s and 50 Hz, inside the noise."""
     system = steady_system()
     t = np.arange(int(duration * RATE_HZ)) / RATE_HZ
     rng = np.random.default_rng(seed)

@@ -1,0 +1,367 @@
+"""A measurement in a request: a measured frequency response, or time histories from which the
+service estimates one (``kind`` tells which).
+
+Validation builds the identification layer's :class:`FrequencyMeasurement` (estimating it from
+time histories), so that every bad input, including those only the estimation can find (a gap,
+non-uniform time, a band the records cannot resolve), is a 422 located at the field.
+"""
+
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+
+from app.config import get_settings
+from app.identification.compare import check_usable
+from app.identification.errors import MeasurementError
+from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
+from app.identification.spectra import estimate_frequency_response
+from app.identification.synthesize import TimeRecord
+from app.schemas.aircraft import Finite, Positive
+from app.schemas.errors import Location, invalid
+
+Channel = Literal["beta", "p", "r", "phi"]
+Coherence = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+Sample = float | None
+"""A time sample; null (or NaN) marks a missing one, which the estimation refuses as a gap."""
+
+EXAMPLE_FREQUENCY_RESPONSE: dict[str, Any] = {
+    "kind": "frequency_response",
+    "omega_rad_s": [1.0, 4.0, 5.0],
+    "channels": {
+        "r": {
+            "magnitude_db": [1.7, 7.7, 11.4],
+            "phase_deg": [-53.5, -84.2, -159.9],
+            "coherence": [0.95, 0.97, 0.98],
+        }
+    },
+    "averages": 20,
+}
+
+CHANNEL_UNITS = {"beta": "rad", "p": "rad/s", "r": "rad/s", "phi": "rad"}
+
+
+def _location(field: str | None) -> Location:
+    """``"records.0.t"`` -> ``("records", 0, "t")``."""
+    return tuple(int(part) if part.isdigit() else part for part in (field or "").split(".") if part)
+
+
+def located(title: str, err: MeasurementError) -> ValidationError:
+    """The ``ValidationError`` of a ``MeasurementError``, at its field."""
+    return invalid(title, [(_location(err.field), str(err), None)])
+
+
+# -- frequency responses -------------------------------------------------------------------------
+class MeasuredChannel(BaseModel):
+    """One channel's measured ``x / delta_a`` at every frequency, in the order of omega: either
+    ``magnitude_db`` and ``phase_deg`` (on any 360-degree branch) or ``real`` and ``imag``."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"magnitude_db": [11.4, 15.1], "phase_deg": [-160.0, -175.0]},
+                {"real": [0.19], "imag": [-0.67], "coherence": [0.93]},
+            ]
+        },
+    )
+
+    magnitude_db: list[Finite] | None = Field(None, description="20 log10 |x / delta_a|, dB.")
+    phase_deg: list[Finite] | None = Field(
+        None, description="Phase, deg, wrapped or unwrapped (any 360-degree branch)."
+    )
+    real: list[Finite] | None = Field(
+        None, description="Real part of x / delta_a (rad/rad, or (rad/s)/rad for p and r)."
+    )
+    imag: list[Finite] | None = Field(None, description="Imaginary part, in the unit of real.")
+    coherence: list[Coherence] | None = Field(
+        None,
+        description="Magnitude-squared coherence in [0, 1] (as scipy.signal.coherence returns "
+        "it); null: 1. Points below 0.6 are left out of the comparison.",
+    )
+    std_magnitude_db: list[Positive] | None = Field(
+        None,
+        description="Standard deviation of each magnitude, dB; with std_phase_deg it replaces "
+        "the random error that the coherence and averages imply.",
+    )
+    std_phase_deg: list[Positive] | None = Field(
+        None, description="Standard deviation of each phase, deg."
+    )
+
+    @model_validator(mode="after")
+    def _one_form(self) -> "MeasuredChannel":
+        polar = self.magnitude_db is not None or self.phase_deg is not None
+        cartesian = self.real is not None or self.imag is not None
+        if polar == cartesian:
+            message = "give magnitude_db and phase_deg, or real and imag (one pair)"
+            raise invalid("MeasuredChannel", [((), message, None)])
+        pair = ("magnitude_db", "phase_deg") if polar else ("real", "imag")
+        stds = ("std_magnitude_db", "std_phase_deg")
+        for group in (pair, stds):
+            given = [name for name in group if getattr(self, name) is not None]
+            if len(given) == 1:
+                missing = next(name for name in group if name not in given)
+                message = f"required with {given[0]}"
+                raise invalid("MeasuredChannel", [((missing,), message, None)])
+        return self
+
+    def arrays(self) -> dict[str, list[float]]:
+        """The lists given, by name."""
+        return {name: v for name, v in self.model_dump(exclude_none=True).items()}
+
+    def response(self) -> np.ndarray:
+        """Complex ``x / delta_a``."""
+        if self.real is not None and self.imag is not None:
+            return np.asarray(self.real) + 1j * np.asarray(self.imag)
+        assert self.magnitude_db is not None and self.phase_deg is not None
+        return 10.0 ** (np.asarray(self.magnitude_db) / 20.0) * np.exp(
+            1j * np.radians(self.phase_deg)
+        )
+
+
+class FrequencyResponseMeasurement(BaseModel):
+    """A measured frequency response: any subset of the four channels on one grid."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [EXAMPLE_FREQUENCY_RESPONSE]},
+    )
+
+    kind: Literal["frequency_response"] = Field(description="A measured frequency response.")
+    omega_rad_s: list[Positive] = Field(
+        description="Frequencies, rad/s, positive and strictly increasing; at most "
+        "MAX_FREQUENCY_POINTS (default 20000)."
+    )
+    channels: dict[Channel, MeasuredChannel] = Field(
+        min_length=1,
+        description="Per channel (beta rad, p rad/s, r rad/s, phi rad; per rad of aileron), "
+        "its measured response; any subset of the four.",
+    )
+    averages: float | None = Field(
+        None,
+        gt=0,
+        allow_inf_nan=False,
+        description="Number of independent averages behind each estimate (n_d of the H1 random "
+        "error); null: unknown, the noise scale is then estimated from the residuals.",
+    )
+    _measurement: FrequencyMeasurement = PrivateAttr()
+
+    @model_validator(mode="after")
+    def _build(self) -> "FrequencyResponseMeasurement":
+        omega = np.asarray(self.omega_rad_s, dtype=float)
+        _check_grid(omega)
+        channels: dict[str, ChannelMeasurement] = {
+            name: _channel(name, ch, omega.size) for name, ch in self.channels.items()
+        }
+        self._measurement = FrequencyMeasurement(omega, channels, averages=self.averages)
+        try:
+            check_usable(self._measurement)
+        except MeasurementError as err:
+            raise located("FrequencyResponseMeasurement", err) from err
+        return self
+
+    def to_measurement(self) -> FrequencyMeasurement:
+        """The identification layer's measurement."""
+        return self._measurement
+
+
+def _check_grid(omega: np.ndarray) -> None:
+    limit = get_settings().max_frequency_points
+    if omega.size > limit:
+        message = f"at most {limit} frequencies (MAX_FREQUENCY_POINTS), got {omega.size}"
+        raise invalid("FrequencyResponseMeasurement", [(("omega_rad_s",), message, omega.size)])
+    rising = np.diff(omega) > 0
+    if not rising.all():
+        i = int(np.argmin(rising)) + 1
+        message = f"must be strictly increasing: {omega[i - 1]} precedes it"
+        raise invalid("FrequencyResponseMeasurement", [(("omega_rad_s", i), message, omega[i])])
+
+
+def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
+    """Check the lengths and the response of one channel and build it."""
+    for key, values in channel.arrays().items():
+        if len(values) != n:
+            message = f"has {len(values)} values, omega_rad_s has {n}"
+            raise invalid(
+                "FrequencyResponseMeasurement", [(("channels", name, key), message, None)]
+            )
+    response = channel.response()
+    bad = ~(np.isfinite(response) & (response != 0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        key = "real" if channel.real is not None else "magnitude_db"
+        message = f"the response {response[i]} has no finite magnitude in dB"
+        raise invalid("FrequencyResponseMeasurement", [(("channels", name, key, i), message, None)])
+
+    def optional(values: list[float] | None) -> np.ndarray | None:
+        return None if values is None else np.asarray(values, dtype=float)
+
+    return ChannelMeasurement(
+        response=response,
+        coherence=np.ones(n) if channel.coherence is None else np.asarray(channel.coherence),
+        std_magnitude_db=optional(channel.std_magnitude_db),
+        std_phase_deg=optional(channel.std_phase_deg),
+    )
+
+
+# -- time histories ------------------------------------------------------------------------------
+class MeasuredRecord(BaseModel):
+    """One manoeuvre, uniformly sampled: time, aileron, and any of the four outputs."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"t": [0.0, 0.02, 0.04], "delta_a": [0.0, 0.01, 0.02], "p": [0.0, 0.001, 0.004]}
+            ]
+        },
+    )
+
+    t: list[Sample] = Field(description="Sample times, s, uniformly spaced.")
+    delta_a: list[Sample] = Field(description="Aileron deflection, rad.")
+    beta: list[Sample] | None = Field(None, description="Sideslip, rad.")
+    p: list[Sample] | None = Field(None, description="Roll rate, rad/s.")
+    r: list[Sample] | None = Field(None, description="Yaw rate, rad/s.")
+    phi: list[Sample] | None = Field(None, description="Bank angle, rad.")
+
+    def to_record(self) -> TimeRecord:
+        """The identification layer's record (null samples as NaN)."""
+        present = [c for c in CHANNEL_UNITS if getattr(self, c) is not None]
+        outputs = {c: _floats(getattr(self, c)) for c in present}
+        return TimeRecord(_floats(self.t), _floats(self.delta_a), outputs)
+
+
+def _floats(values: list[Sample] | None) -> np.ndarray:
+    return np.array([np.nan if v is None else v for v in values or []], dtype=float)
+
+
+class TimeHistoryMeasurement(BaseModel):
+    """Measured time histories; the service estimates the frequency responses and coherences
+    (H1, Hann window, 50 % overlap, averaged over records) on a log-spaced grid."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "kind": "time_history",
+                    "records": [
+                        {
+                            "t": [0.0, 0.02, 0.04],
+                            "delta_a": [0.0, 0.01, 0.02],
+                            "p": [0.0, 0.001, 0.004],
+                        }
+                    ],
+                    "band_rad_s": [0.5, 15.0],
+                    "points": 60,
+                }
+            ]
+        },
+    )
+
+    kind: Literal["time_history"] = Field(description="Measured time histories.")
+    records: list[MeasuredRecord] = Field(
+        min_length=1,
+        description="Records (manoeuvres), all at one sample rate and with the same outputs; at "
+        "most MAX_RECORDS (default 100), MAX_TIME_SAMPLES (default 2000000) samples in all.",
+    )
+    band_rad_s: tuple[Positive, Positive] | None = Field(
+        None,
+        description="Band of the estimate, rad/s; null: from two cycles per segment to a fifth "
+        "of the sample rate (2 pi 0.2 fs). It must lie between one cycle of the longest record "
+        "and Nyquist, and the records must hold at least 4 segments of two cycles of its low "
+        "edge.",
+    )
+    points: int | None = Field(
+        None,
+        ge=3,
+        description="Number of log-spaced bins in the band (default 100); bins finer than the "
+        "spectral resolution hold no line and are left out.",
+    )
+    _measurement: FrequencyMeasurement = PrivateAttr()
+
+    @model_validator(mode="after")
+    def _build(self) -> "TimeHistoryMeasurement":
+        _check_size(self.records)
+        records = [r.to_record() for r in self.records]
+        band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
+        try:
+            self._measurement = estimate_frequency_response(
+                records, band_rad_s=band, points=self.points
+            )
+        except MeasurementError as err:
+            raise located("TimeHistoryMeasurement", err) from err
+        return self
+
+    def to_measurement(self) -> FrequencyMeasurement:
+        """The estimated frequency response."""
+        return self._measurement
+
+
+def _check_size(records: list[MeasuredRecord]) -> None:
+    settings = get_settings()
+    samples = sum(len(r.t) for r in records)
+    if len(records) > settings.max_records:
+        message = f"at most {settings.max_records} records (MAX_RECORDS), got {len(records)}"
+        raise invalid("TimeHistoryMeasurement", [(("records",), message, len(records))])
+    if samples > settings.max_time_samples:
+        message = (
+            f"at most {settings.max_time_samples} samples in all records (MAX_TIME_SAMPLES), got "
+            f"{samples}"
+        )
+        raise invalid("TimeHistoryMeasurement", [(("records",), message, samples)])
+
+
+Measurement = Annotated[
+    FrequencyResponseMeasurement | TimeHistoryMeasurement,
+    Field(
+        discriminator="kind",
+        description="A measured frequency response, or time histories to estimate one from.",
+    ),
+]
+
+
+def measurement_data(measured: FrequencyMeasurement) -> dict[str, Any]:
+    """A measurement as the JSON of a ``frequency_response`` measurement: magnitude (dB), phase
+    unwrapped along frequency (deg), coherence, standard deviations when known, averages."""
+    channels = {}
+    for name, ch in measured.channels.items():
+        channels[name] = {
+            "magnitude_db": (20.0 * np.log10(np.abs(ch.response))).tolist(),
+            "phase_deg": np.degrees(np.unwrap(np.angle(ch.response))).tolist(),
+            "coherence": ch.coherence.tolist(),
+        }
+        if ch.std_magnitude_db is not None and ch.std_phase_deg is not None:
+            channels[name]["std_magnitude_db"] = ch.std_magnitude_db.tolist()
+            channels[name]["std_phase_deg"] = ch.std_phase_deg.tolist()
+    return {
+        "kind": "frequency_response",
+        "omega_rad_s": measured.omega.tolist(),
+        "channels": channels,
+        "averages": measured.averages,
+    }
+
+
+class EstimateResponse(BaseModel):
+    """The frequency response estimated from time histories, ready to POST to /v1/compare."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"measurement": EXAMPLE_FREQUENCY_RESPONSE, "dropped_points": {"r": 0}}]
+        }
+    )
+
+    measurement: FrequencyResponseMeasurement = Field(
+        description="H1 estimate per channel with its coherence and per-point standard "
+        "deviations (from each point's equivalent number of averages); averages is the smallest."
+    )
+    dropped_points: dict[Channel, int] = Field(
+        description="Per channel, points of coherence below 0.6 (kept, but left out of every "
+        "comparison and fit)."
+    )
+
+
+def estimate_data(request: TimeHistoryMeasurement) -> dict[str, Any]:
+    """The :class:`EstimateResponse` of ``request``, as plain data."""
+    measured = request.to_measurement()
+    return {"measurement": measurement_data(measured), "dropped_points": measured.dropped_points}

@@ -1,0 +1,321 @@
+"""POST /v1/compare and /v1/compare/upload: the answer's shape and meaning, and one refusal per
+bad-input rule (each a 422 naming the field and the reason)."""
+
+import json
+
+import control
+import numpy as np
+import pytest
+
+from app.config import get_settings
+from app.physics.aircraft import NAVION
+from app.physics.model import CHANNELS, LateralModel
+
+OMEGA = np.geomspace(0.3, 30.0, 120)
+NAVION_SPEC = {"aircraft": {"preset": "navion"}}
+
+
+def bode(model: LateralModel, omega: np.ndarray = OMEGA, phase_offset_deg: float = 0.0) -> dict:
+    """The exact response as a JSON measurement, coherence 0.9 and 30 averages."""
+    response = model.frequency_response(omega)
+    return {
+        "kind": "frequency_response",
+        "omega_rad_s": omega.tolist(),
+        "channels": {
+            c: {
+                "magnitude_db": (20 * np.log10(np.abs(response[i]))).tolist(),
+                "phase_deg": (np.degrees(np.angle(response[i])) + phase_offset_deg).tolist(),
+                "coherence": [0.9] * omega.size,
+            }
+            for i, c in enumerate(CHANNELS)
+        },
+        "averages": 30,
+    }
+
+
+def csv_of(measurement: dict) -> str:
+    lines = ["omega_rad_s,channel,mag_db,phase_deg,coherence"]
+    for name, ch in measurement["channels"].items():
+        for k, w in enumerate(measurement["omega_rad_s"]):
+            lines.append(f"{w!r},{name},{ch['magnitude_db'][k]!r},{ch['phase_deg'][k]!r},0.9")
+    return "\n".join(lines) + "\n"
+
+
+def flight_records(count: int = 4, duration: float = 40.0, rate: float = 50.0) -> list[dict]:
+    """White-noise aileron manoeuvres of the steady Navion by python-control, 2 % sensor noise.
+
+    forced_response interpolates the input linearly between samples, which lowers the sampled
+    response by sinc^2(omega dt / 2): 0.05 dB at 13 rad/s at 50 Hz, well inside the noise."""
+    A, B = LateralModel(NAVION).system_matrices(0j)
+    system = control.ss(A.real, B.real[:, None], np.eye(4), np.zeros((4, 1)))
+    t = np.arange(int(duration * rate)) / rate
+    rng = np.random.default_rng(5)
+    records = []
+    for _ in range(count):
+        u = 0.02 * rng.standard_normal(t.size)
+        y = control.forced_response(system, t, u).outputs
+        y += 0.02 * y.std(axis=1, keepdims=True) * rng.standard_normal(y.shape)
+        records.append(
+            {"t": t.tolist(), "delta_a": u.tolist(), **dict(zip(CHANNELS, y.tolist(), strict=True))}
+        )
+    return records
+
+
+def post(client, measurement, model=NAVION_SPEC):
+    return client.post("/v1/compare", json={"model": model, "measurement": measurement})
+
+
+def refusal(response) -> tuple[list, str]:
+    """The first error's location and message of a 422."""
+    assert response.status_code == 422, response.text
+    error = response.json()["detail"][0]
+    return error["loc"], error["msg"]
+
+
+# -- answers ------------------------------------------------------------------------------------
+def test_a_model_against_its_own_response_has_zero_cost_and_no_failing_band(client):
+    response = post(client, bode(LateralModel(NAVION)))
+    assert response.status_code == 200
+    body = response.json()
+    assert body["overall"]["J"] < 1e-20
+    assert body["failing_bands"] == []
+    assert body["verdict"].startswith("The model matches the measurement within its noise")
+    assert body["dropped_points"] == {c: 0 for c in CHANNELS}
+    for name in CHANNELS:
+        channel = body["channels"][name]
+        assert {"J", "rms_magnitude_db", "rms_phase_deg", "max_error", "residuals"} <= set(channel)
+        residuals = channel["residuals"]
+        assert {"omega_rad_s", "magnitude_db", "phase_deg"} <= set(residuals)
+        assert len(residuals["phase_deg"]) == OMEGA.size
+
+
+def test_a_changed_yaw_damping_is_found_around_the_dutch_roll_in_r(client):
+    data = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)))
+    response = post(client, data)
+    assert response.status_code == 200
+    bands = response.json()["failing_bands"]
+    r = [b for b in bands if b["channel"] == "r" and b["start_rad_s"] <= 4.89 <= b["stop_rad_s"]]
+    assert r and r[0]["mode"] == "dutch_roll"
+    expected = {"channel", "start_rad_s", "stop_rad_s", "share_of_J", "magnitude_error_db"}
+    assert expected | {"phase_error_deg", "mode", "description"} <= set(r[0])
+    assert "around the Dutch-roll frequency (4.9 rad/s)" in r[0]["description"]
+
+
+@pytest.mark.parametrize("offset", [360.0, -360.0, 720.0])
+def test_phases_on_another_branch_give_the_same_cost(client, offset):
+    changed = LateralModel(NAVION.with_values(Cn_r=-0.12))
+    reference = post(client, bode(changed)).json()
+    shifted = post(client, bode(changed, phase_offset_deg=offset)).json()
+    assert shifted["overall"]["J"] == pytest.approx(reference["overall"]["J"], rel=1e-9)
+    phase = np.array(shifted["channels"]["r"]["residuals"]["phase_deg"])
+    assert np.all((phase >= -180) & (phase < 180)) and np.abs(phase).max() < 30
+
+
+def test_a_csv_upload_gives_the_answer_of_the_json_body(client):
+    data = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)))
+    files = [("measurement", ("fr.csv", csv_of(data), "text/csv"))]
+    form = {"model": json.dumps(NAVION_SPEC), "averages": "30"}
+    upload = client.post("/v1/compare/upload", data=form, files=files)
+    assert upload.status_code == 200, upload.text
+    assert upload.json()["overall"]["J"] == pytest.approx(post(client, data).json()["overall"]["J"])
+
+
+def test_time_histories_of_the_model_match_it_within_noise(client):
+    measurement = {"kind": "time_history", "records": flight_records(), "band_rad_s": [0.8, 15]}
+    response = post(client, measurement)
+    assert response.status_code == 200, response.text
+    body = response.json()
+    assert body["failing_bands"] == [], body["verdict"]
+    assert body["noise_source"] == "given"  # per-point errors of the estimate
+    assert set(body["dropped_points"]) == set(CHANNELS)
+    assert body["measurement"]["omega_rad_s"][0] >= 0.8
+
+
+def test_time_histories_upload_one_file_per_record(client):
+    files = []
+    for i, record in enumerate(flight_records(count=3)):
+        rows = ["t,delta_a,p,r"] + [
+            f"{t!r},{u!r},{p!r},{r!r}"
+            for t, u, p, r in zip(
+                record["t"], record["delta_a"], record["p"], record["r"], strict=True
+            )
+        ]
+        files.append(("measurement", (f"run{i}.csv", "\n".join(rows), "text/csv")))
+    form = {"model": json.dumps(NAVION_SPEC), "band_low_rad_s": "1", "band_high_rad_s": "12"}
+    response = client.post("/v1/compare/upload", data=form, files=files)
+    assert response.status_code == 200, response.text
+    assert set(response.json()["channels"]) == {"p", "r"}
+
+
+# -- refusals: measured frequency responses -----------------------------------------------------
+def small(**changes) -> dict:
+    """A 3-point yaw-rate measurement with some fields changed."""
+    channel = {"magnitude_db": [1.7, 7.7, 11.4], "phase_deg": [-53.5, -84.2, -159.9]}
+    channel.update(changes.pop("channel", {}))
+    return {
+        "kind": "frequency_response",
+        "omega_rad_s": [1.0, 4.0, 5.0],
+        "channels": {"r": channel},
+        **changes,
+    }
+
+
+def test_arrays_of_different_lengths_are_refused(client):
+    loc, msg = refusal(post(client, small(channel={"phase_deg": [-53.5, -84.2]})))
+    assert loc[-3:] == ["channels", "r", "phase_deg"] and "has 2 values, omega_rad_s has 3" in msg
+
+
+def test_non_finite_values_are_refused(client):
+    body = json.dumps({"model": NAVION_SPEC, "measurement": small()}).replace("11.4", "NaN")
+    response = client.post(
+        "/v1/compare", content=body, headers={"content-type": "application/json"}
+    )
+    loc, msg = refusal(response)
+    assert loc[-4:] == ["channels", "r", "magnitude_db", 2] and "finite" in msg
+
+
+def test_frequencies_not_increasing_are_refused(client):
+    loc, msg = refusal(post(client, small(omega_rad_s=[1.0, 5.0, 4.0])))
+    assert loc[-2:] == ["omega_rad_s", 2] and "strictly increasing" in msg
+
+
+def test_frequencies_not_positive_are_refused(client):
+    loc, msg = refusal(post(client, small(omega_rad_s=[0.0, 4.0, 5.0])))
+    assert loc[-2:] == ["omega_rad_s", 0] and "greater than 0" in msg
+
+
+def test_coherence_outside_zero_to_one_is_refused(client):
+    loc, msg = refusal(post(client, small(channel={"coherence": [0.9, 1.2, 0.9]})))
+    assert loc[-4:] == ["channels", "r", "coherence", 1] and "less than or equal to 1" in msg
+
+
+def test_fewer_than_three_usable_points_are_refused(client):
+    loc, msg = refusal(post(client, small(channel={"coherence": [0.9, 0.5, 0.9]})))
+    assert loc[-3:] == ["channels", "r", "coherence"] and "'r' has 2 of 3 points" in msg
+
+
+def test_unknown_channel_names_are_refused(client):
+    measurement = small()
+    measurement["channels"]["yaw"] = measurement["channels"]["r"]
+    loc, msg = refusal(post(client, measurement))
+    assert loc[-3:-1] == ["channels", "yaw"] and "'beta', 'p', 'r' or 'phi'" in msg
+
+
+def test_a_channel_with_both_or_neither_form_is_refused(client):
+    loc, msg = refusal(post(client, small(channel={"real": [1, 2, 3], "imag": [0, 0, 0]})))
+    assert loc[-2:] == ["channels", "r"] and "one pair" in msg
+
+
+# -- refusals: CSV -------------------------------------------------------------------------------
+def upload(client, text: str):
+    files = [("measurement", ("m.csv", text, "text/csv"))]
+    return client.post("/v1/compare/upload", data={"model": "{}"}, files=files)
+
+
+def test_csv_with_a_missing_column_is_refused(client):
+    loc, msg = refusal(upload(client, "omega_rad_s,channel,mag_db\n1,r,2\n"))
+    assert loc == ["body", "measurement", 0] and "line 1: missing column(s) ['phase_deg']" in msg
+
+
+def test_csv_with_an_unknown_column_is_refused(client):
+    loc, msg = refusal(upload(client, "t,delta_a,yaw\n0,1,2\n"))
+    assert loc == ["body", "measurement", 0] and "line 1: unknown column(s) ['yaw']" in msg
+
+
+def test_csv_with_a_non_numeric_cell_is_refused(client):
+    text = "omega_rad_s,channel,mag_db,phase_deg\n1,r,2,3\n2,r,two,3\n"
+    loc, msg = refusal(upload(client, text))
+    assert "line 3, column 'mag_db': 'two' is not a number" in msg
+
+
+def test_csv_with_a_ragged_row_is_refused(client):
+    text = "t,delta_a,p\n0,1,2\n0.1,1,2\n0.2,1\n"
+    loc, msg = refusal(upload(client, text))
+    assert "line 4: 2 cells where the header has 3" in msg
+
+
+def test_model_form_field_that_is_not_json_is_refused(client):
+    files = [("measurement", ("m.csv", "t,delta_a,p\n0,1,2\n", "text/csv"))]
+    loc, msg = refusal(client.post("/v1/compare/upload", data={"model": "{"}, files=files))
+    assert loc == ["body", "model"] and "not valid JSON" in msg
+
+
+# -- refusals: time histories --------------------------------------------------------------------
+def history(n: int = 400, rate: float = 10.0, **changes) -> dict:
+    rng = np.random.default_rng(2)
+    u = rng.standard_normal(n)
+    record = {
+        "t": (np.arange(n) / rate).tolist(),
+        "delta_a": u.tolist(),
+        "p": (u + 0.1 * rng.standard_normal(n)).tolist(),
+    }
+    record.update(changes.pop("record", {}))
+    return {"kind": "time_history", "records": [record], **changes}
+
+
+def test_non_uniform_time_is_refused_naming_the_first_bad_index(client):
+    t = np.arange(400) / 10.0
+    t[5:] += 0.03
+    loc, msg = refusal(post(client, history(record={"t": t.tolist()})))
+    assert loc[-3:] == ["records", 0, "t"] and "first bad index 5" in msg
+
+
+def test_a_gap_of_missing_samples_is_refused(client):
+    p = history()["records"][0]["p"]
+    p[10:15] = [None] * 5
+    loc, msg = refusal(post(client, history(record={"p": p})))
+    assert loc[-3:] == ["records", 0, "p"] and "samples 10 to 14 (t = 1 s) are not finite" in msg
+
+
+def test_a_record_too_short_for_the_band_is_refused(client):
+    # 40 s at 10 Hz; a band from 0.5 rad/s needs segments of 25 s and 4 of them
+    loc, msg = refusal(post(client, history(band_rad_s=[0.5, 5.0])))
+    assert loc[-3:] == ["records", 0, "t"] and "too short for the band" in msg
+
+
+def test_a_band_outside_what_the_record_resolves_is_refused(client):
+    loc, msg = refusal(post(client, history(band_rad_s=[1.0, 40.0])))  # Nyquist 31.4 rad/s
+    assert loc[-1] == "band_rad_s" and "outside what the records can resolve" in msg
+
+
+def test_records_at_different_sample_rates_are_refused(client):
+    measurement = history()
+    measurement["records"].append(history(rate=20.0)["records"][0])
+    loc, msg = refusal(post(client, measurement))
+    assert loc[-3:] == ["records", 1, "t"] and "resample to one rate" in msg
+
+
+# -- size limits ---------------------------------------------------------------------------------
+@pytest.fixture
+def settings(monkeypatch):
+    """Set environment variables of the settings for one test."""
+
+    def set_env(**values):
+        for name, value in values.items():
+            monkeypatch.setenv(name, str(value))
+        get_settings.cache_clear()
+
+    yield set_env
+    monkeypatch.undo()
+    get_settings.cache_clear()
+
+
+def test_more_frequencies_than_the_limit_are_refused(client, settings):
+    settings(MAX_FREQUENCY_POINTS=100)
+    loc, msg = refusal(post(client, bode(LateralModel(NAVION))))
+    assert loc[-1] == "omega_rad_s" and "at most 100 frequencies (MAX_FREQUENCY_POINTS)" in msg
+
+
+def test_more_time_samples_than_the_limit_are_refused(client, settings):
+    settings(MAX_TIME_SAMPLES=300)
+    loc, msg = refusal(post(client, history()))
+    assert loc[-1] == "records" and "at most 300 samples" in msg
+
+
+def test_an_upload_over_the_byte_limit_is_refused_with_413(client_of, settings):
+    from app.main import create_app
+
+    settings(MAX_BODY_BYTES=1000)
+    files = [("measurement", ("m.csv", csv_of(bode(LateralModel(NAVION))), "text/csv"))]
+    response = client_of(create_app()).post("/v1/compare/upload", data={"model": "{}"}, files=files)
+    assert response.status_code == 413

@@ -1,0 +1,71 @@
+"""POST /v1/measurements/estimate: frequency responses estimated from time histories."""
+
+import numpy as np
+
+from app.identification.synthesize import noisy_time_histories
+from app.physics.aircraft import NAVION
+from app.physics.model import CHANNELS, LateralModel
+
+NOISE = {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}  # rad, rad/s
+
+
+def flight_records(count: int = 4) -> list[dict]:
+    """Manoeuvres of the steady Navion, each a different white-noise aileron input (0.02 rad,
+    40 s at 25 Hz) flown periodically (the periodic steady state), as JSON, with sensor noise."""
+    rng = np.random.default_rng(6)
+    runs = []
+    for seed in range(count):
+        u = 0.02 * rng.standard_normal(1000)
+        runs += noisy_time_histories(LateralModel(NAVION), u - u.mean(), 25.0, NOISE, seed=seed)
+    return [
+        {
+            "t": r.t.tolist(),
+            "delta_a": r.delta_a.tolist(),
+            **{c: v.tolist() for c, v in r.outputs.items()},
+        }
+        for r in runs
+    ]
+
+
+def test_estimate_returns_a_measurement_that_compare_accepts(client):
+    body = {
+        "kind": "time_history",
+        "records": flight_records(),
+        "band_rad_s": [0.8, 15.0],
+        "points": 50,
+    }
+    response = client.post("/v1/measurements/estimate", json=body)
+    assert response.status_code == 200, response.text
+    estimate = response.json()
+    measurement = estimate["measurement"]
+    assert measurement["kind"] == "frequency_response"
+    omega = np.array(measurement["omega_rad_s"])
+    assert omega[0] >= 0.8 and omega[-1] <= 15.0 and omega.size <= 50
+    # the estimate is the simulated system's response within its stated errors
+    truth = LateralModel(NAVION).frequency_response(omega)
+    r = measurement["channels"]["r"]
+    good = np.array(r["coherence"]) >= 0.9
+    error_db = np.array(r["magnitude_db"]) - 20 * np.log10(np.abs(truth[2]))
+    assert np.all(np.abs(error_db[good]) < 4.5 * np.array(r["std_magnitude_db"])[good])
+    assert set(estimate["dropped_points"]) == set(CHANNELS)
+    compared = client.post("/v1/compare", json={"model": {}, "measurement": measurement})
+    assert compared.status_code == 200
+    assert compared.json()["failing_bands"] == []
+
+
+def test_records_with_different_outputs_are_refused(client):
+    two = flight_records(count=2)
+    del two[1]["phi"]
+    body = {"kind": "time_history", "records": two}
+    response = client.post("/v1/measurements/estimate", json=body)
+    assert response.status_code == 422
+    error = response.json()["detail"][0]
+    assert error["loc"][-2:] == ["records", 1] and "same outputs" in error["msg"]
+
+
+def test_a_record_without_time_is_refused(client):
+    response = client.post(
+        "/v1/measurements/estimate", json={"kind": "time_history", "records": [{"delta_a": [0]}]}
+    )
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"][-1] == "t"
