@@ -56,6 +56,10 @@ RELATIVE_RADIUS = 1e-3
 ABSOLUTE_RADIUS = 1e-4
 """... and its floor, in the parameter's unit, for parameters at or near zero."""
 
+BATCH_ELEMENTS = 2**17
+"""Parameter sets x frequencies evaluated in one call: bounds the model's temporary arrays
+(a few MB each) for long grids; frequencies are taken in chunks."""
+
 
 def log_response(model: LateralModel, omega: np.ndarray, values: Mapping[str, float]) -> np.ndarray:
     """``ln T`` at ``s = j omega`` with some parameters set to ``values``: shape ``(4, n)``.
@@ -93,7 +97,22 @@ def log_response_derivatives(
     batch = theta + np.eye(P)[:, None, :] * (radius[:, None, None] * circle[None, :, None])
     batch = batch.reshape(P * N, P)
     values = {name: batch[:, k : k + 1] for k, name in enumerate(names)}
-    T = model.response(1j * omega, values).reshape(4, P, N, omega.size)
-    dT = np.einsum("cpqn,q->pcn", T, circle.conj()) / (N * radius[:, None, None])
+    chunk = max(1, BATCH_ELEMENTS // (P * N))
+    dT = np.concatenate(
+        [
+            _contour_sum(model, omega[i : i + chunk], values, circle) / (N * radius[:, None, None])
+            for i in range(0, omega.size, chunk)
+        ],
+        axis=-1,
+    )
     T0 = model.response(1j * omega, dict(zip(names, theta, strict=True)))
     return np.log(T0), dT / T0
+
+
+def _contour_sum(
+    model: LateralModel, omega: np.ndarray, values: Mapping[str, np.ndarray], circle: np.ndarray
+) -> np.ndarray:
+    """``sum_q T(theta_k + r_k w^q) w^-q`` for each parameter ``k``: shape ``(P, 4, n)``."""
+    P = next(iter(values.values())).shape[0] // circle.size
+    T = model.response(1j * omega, values).reshape(4, P, circle.size, omega.size)
+    return np.einsum("cpqn,q->pcn", T, circle.conj())

@@ -4,6 +4,7 @@ central finite differences, an exact Moebius fit, and a hand derivation (seed eq
 import numpy as np
 import pytest
 
+from app.identification import jacobian
 from app.identification.jacobian import log_response, log_response_derivatives
 from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
@@ -103,3 +104,11 @@ def test_log_response_is_the_log_of_the_frequency_response() -> None:
     T = model.frequency_response(OMEGA)
     np.testing.assert_allclose(np.exp(log_T), T, rtol=1e-13)
     np.testing.assert_allclose(log_response(model, OMEGA, {}), log_T, rtol=1e-13)
+
+
+def test_long_grids_are_taken_in_chunks_with_the_same_result(monkeypatch) -> None:
+    model = _model(*SEED_UNSTEADY)
+    names = ["Cn_r", "Cl_p", "unsteady_sidewash.F"]
+    whole = _derivatives(model, names)
+    monkeypatch.setattr(jacobian, "BATCH_ELEMENTS", 3 * 8 * 7)  # 7 frequencies per call
+    np.testing.assert_array_equal(_derivatives(model, names), whole)
