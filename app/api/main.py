@@ -2,13 +2,23 @@
 
 from fastapi import APIRouter
 
-from app.api.routes import compare, effects, frequency_response, health, measurements, presets, web
+from app.api.routes import (
+    compare,
+    effects,
+    fit,
+    frequency_response,
+    health,
+    measurements,
+    presets,
+    web,
+)
 
 api_router = APIRouter()
 api_router.include_router(health.router)
 api_router.include_router(frequency_response.router)
 api_router.include_router(presets.router)
 api_router.include_router(effects.router)
+api_router.include_router(fit.router)
 api_router.include_router(compare.router)
 api_router.include_router(measurements.router)
 api_router.include_router(web.router, include_in_schema=False)

@@ -7,6 +7,7 @@ in a fixed order (channels in ``beta, p, r, phi`` order), so one seed gives one 
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -17,6 +18,9 @@ from app.identification.measurement import (
 )
 from app.identification.signals import SignalError
 from app.physics.model import CHANNELS, LateralModel
+
+MIN_MODEL_COHERENCE = 1e-3
+"""Floor of the output-noise coherence model (keeps ``exp(eps (a + j b))`` finite)."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +58,7 @@ def noisy_frequency_response(
     seed: int,
     *,
     channels: Sequence[str] = CHANNELS,
+    coherence_model: Literal["given", "output_noise"] = "given",
 ) -> FrequencyMeasurement:
     """A frequency-response measurement of ``model`` with the random error of an H1 estimate.
 
@@ -66,10 +71,13 @@ def noisy_frequency_response(
     averages : number of independent averages ``n_d`` (>= 1)
     seed : seed of ``numpy.random.default_rng``
     channels : which of ``beta, p, r, phi`` to return
+    coherence_model : ``"given"``: ``coherence`` is used as it is; ``"output_noise"``: it is
+        each channel's peak coherence, falling where ``|T|`` is small
+        (:func:`output_noise_coherence`)
 
     Returns
     -------
-    FrequencyMeasurement with the given coherence and ``averages``
+    FrequencyMeasurement with the coherence used and ``averages``
 
     Notes
     -----
@@ -86,10 +94,13 @@ def noisy_frequency_response(
     rng = np.random.default_rng(seed)
     measured = {}
     for name in names:
+        exact = truth[CHANNELS.index(name)]
         gamma2 = _coherence_of(coherence, name, omega.size)
+        if coherence_model == "output_noise":
+            gamma2 = output_noise_coherence(exact, gamma2)
         eps = h1_relative_error(gamma2, averages)
         a, b = rng.standard_normal(omega.size), rng.standard_normal(omega.size)
-        response = truth[CHANNELS.index(name)] * np.exp(eps * (a + 1j * b))
+        response = exact * np.exp(eps * (a + 1j * b))
         measured[name] = ChannelMeasurement(response=response, coherence=gamma2)
     return FrequencyMeasurement(omega=omega, channels=measured, averages=float(averages))
 
@@ -115,6 +126,38 @@ def _coherence_of(
             f"{field} must be in (0, 1], got {values.min()}..{values.max()}", field=field
         )
     return np.broadcast_to(values, (n,)).copy()
+
+
+def output_noise_coherence(response: np.ndarray, peak: float | np.ndarray) -> np.ndarray:
+    """Coherence of a channel measured with white output noise under a flat input spectrum.
+
+    Parameters
+    ----------
+    response : the channel's true ``x / delta_a`` at each frequency
+    peak : coherence in (0, 1] where ``|response|`` is largest: one number (or equal values)
+
+    Returns
+    -------
+    gamma^2 at each frequency, in [MIN_MODEL_COHERENCE, peak]
+
+    Notes
+    -----
+    With noise ``n`` on the output only, ``gamma^2 = 1 / (1 + G_nn / (|T|^2 G_xx))`` (Bendat
+    and Piersol, *Random Data*, sec. 9.2.3). With ``G_nn / G_xx`` constant this is
+    ``|T|^2 / (|T|^2 + k^2)``, ``k^2 = max|T|^2 (1 - peak) / peak``: the coherence drops where
+    the response is small relative to its peak (anti-resonances, roll-off). It is floored at
+    ``MIN_MODEL_COHERENCE``, far below the 0.6 under which comparisons drop a point, so that
+    the random error stays finite.
+    """
+    peak = np.asarray(peak, dtype=float)
+    if np.ptp(peak) > 0:
+        raise SignalError(
+            "with coherence_model 'output_noise', the coherence is one peak value per channel",
+            field="coherence",
+        )
+    magnitude2 = np.abs(response) ** 2
+    floor = np.max(magnitude2) * (1.0 - peak.flat[0]) / peak.flat[0]
+    return np.maximum(magnitude2 / (magnitude2 + floor), MIN_MODEL_COHERENCE)
 
 
 def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: float) -> np.ndarray:

@@ -123,11 +123,16 @@ def test_h1_scatter_of_synthesized_frequency_responses_matches_the_random_error_
     omega = np.array([0.5, 2.0, 5.0])
     coherence = np.array([0.95, 0.8, 0.5])
     eps = np.array([0.0512989, 0.1118034, 0.2236068])  # with n_d = 10
-    samples = np.array([
-        synthesize.noisy_frequency_response(UNSTEADY, omega, coherence, 10, seed)
-        .channels["r"].response
-        for seed in range(2000)
-    ])  # fmt: skip
+    samples = np.array(
+        [
+            synthesize.noisy_frequency_response(
+                UNSTEADY, omega, coherence, 10, seed, channels=["r"]
+            )
+            .channels["r"]
+            .response
+            for seed in range(2000)
+        ]
+    )
     error = np.log(samples / UNSTEADY.frequency_response(omega)[2])
     np.testing.assert_allclose(error.real.std(axis=0), eps, rtol=0.05)  # ln|T|
     np.testing.assert_allclose(error.imag.std(axis=0), eps, rtol=0.05)  # phase, rad
@@ -142,9 +147,43 @@ def test_frequency_response_with_coherence_one_is_the_truth_and_keeps_its_metada
     )
     assert list(measured.channels) == ["beta", "phi"]
     assert measured.averages == 4
-    np.testing.assert_array_equal(measured.channels["beta"].response,
-                                  UNSTEADY.frequency_response(omega)[0])  # fmt: skip
+    exact = UNSTEADY.frequency_response(omega)
+    np.testing.assert_array_equal(measured.channels["beta"].response, exact[0])
     np.testing.assert_array_equal(measured.channels["phi"].coherence, 0.9)
+
+
+def test_output_noise_coherence_is_peak_at_the_peak_and_falls_with_the_magnitude():
+    """Peak 0.99: k^2 = max^2 / 99, so gamma^2 = 1 / (1 + 100/99) at max/10, 4 / (4 + 100/99)
+    at max/5, by hand."""
+    response = np.array([1.0, 10.0j, -2.0, 1e-9])
+    gamma2 = synthesize.output_noise_coherence(response, 0.99)
+    np.testing.assert_allclose(gamma2[:3], [0.4974874, 0.99, 0.7983871], rtol=1e-6)
+    assert gamma2[3] == synthesize.MIN_MODEL_COHERENCE
+    with pytest.raises(synthesize.SignalError, match="one peak value"):
+        synthesize.output_noise_coherence(response, np.array([0.9, 0.8, 0.9, 0.9]))
+
+
+def test_output_noise_coherence_is_what_welch_finds_for_white_input_and_output_noise():
+    """scipy.signal.coherence of white aileron noise and the response plus white sensor noise.
+
+    Each estimate has random error sqrt(2) (1 - g2) sqrt(g2) / sqrt(n_d) (Bendat and Piersol,
+    Random Data, eq. 9.82); 0.01 more allows for the Hann window's leakage bias.
+    """
+    rng = np.random.default_rng(0)
+    sample_rate, n, nperseg, noise = 20.0, 80_000, 1600, 0.2
+    u = rng.standard_normal(n)
+    u -= u.mean()
+    x = synthesize.periodic_response(UNSTEADY, u, sample_rate)
+    for k, name in enumerate(CHANNELS):
+        y = x[k] + noise * rng.standard_normal(n)
+        f, estimated = scipy_signal.coherence(u, y, fs=sample_rate, nperseg=nperseg)
+        band = (2 * np.pi * f > 0.5) & (2 * np.pi * f < 25)
+        T = UNSTEADY.frequency_response(2 * np.pi * f[band])[k]
+        top = np.max(np.abs(T)) ** 2
+        gamma2 = synthesize.output_noise_coherence(T, top / (top + noise**2))  # G_nn/G_xx
+        std = np.sqrt(2) * (1 - gamma2) * np.sqrt(gamma2) / np.sqrt(2 * n / nperseg - 1)
+        inside = np.abs(estimated[band] - gamma2) <= 3 * std + 0.01
+        assert np.mean(inside) >= 0.95, name
 
 
 def test_same_seed_same_data_and_another_seed_other_data():

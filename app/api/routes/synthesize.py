@@ -1,0 +1,19 @@
+"""Synthetic measurements from a truth model."""
+
+from fastapi import APIRouter
+
+from app.api.responses import FastJSONResponse
+from app.schemas.synthesize import SynthesizeRequest, SynthesizeResponse, compute
+
+router = APIRouter(tags=["measurements"])
+
+
+@router.post(
+    "/v1/synthesize",
+    response_model=SynthesizeResponse,
+    response_class=FastJSONResponse,
+    summary="Make a measurement from a truth model",
+)
+def synthesize(request: SynthesizeRequest) -> FastJSONResponse:
+    """A noisy frequency response or time histories from the truth model; same seed, same data."""
+    return FastJSONResponse(compute(request))
