@@ -36,14 +36,14 @@ TENSION_SIGMA = 3.0
 """Estimates further than this many prior standard deviations from the prior mean are listed
 in ``prior_tension``."""
 
-EXAMPLE_ESTIMATE = {
+EXAMPLE_ESTIMATE: dict[str, Any] = {
     "value": -0.0912,
     "std": 0.0014,
     "std_percent": 1.5,
     "insensitivity_percent": 1.2,
     "prior_tension_sigma": -0.06,
 }
-EXAMPLE_COST = {
+EXAMPLE_COST: dict[str, Any] = {
     "J": 3.1,
     "chi_square": 770.2,
     "reduced_chi_square": 0.98,
