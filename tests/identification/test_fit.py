@@ -207,3 +207,15 @@ def test_more_free_parameters_than_residuals_is_refused() -> None:
     with pytest.raises(ParameterError, match="need more than 6 residuals") as error:
         fit(TRUTH, measurement, list(DEFAULT_FREE_DERIVATIVES[:6]))
     assert error.value.field == "free"
+
+
+def test_the_default_derivatives_are_identifiable_and_the_held_tail_slope_is_not() -> None:
+    """The reason for the default free set, checked: on the Navion's 4 x 100 points the ten
+    default derivatives correlate at most 0.9; freeing Cy_beta_v as well correlates it with
+    Cn_beta_wf beyond 0.999."""
+    measurement = _measurement(TRUTH, seed=11)
+    default = fit(TRUTH, measurement, list(DEFAULT_FREE_DERIVATIVES))
+    off_diagonal = default.correlation - np.eye(len(DEFAULT_FREE_DERIVATIVES))
+    assert np.max(np.abs(off_diagonal)) < 0.9
+    eleven = fit(TRUTH, measurement, ELEVEN)
+    assert abs(eleven.correlation[ELEVEN.index("Cy_beta_v"), ELEVEN.index("Cn_beta_wf")]) > 0.999
