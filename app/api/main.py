@@ -10,6 +10,7 @@ from app.api.routes import (
     health,
     measurements,
     presets,
+    synthesize,
     web,
 )
 
@@ -19,6 +20,7 @@ api_router.include_router(frequency_response.router)
 api_router.include_router(presets.router)
 api_router.include_router(effects.router)
 api_router.include_router(fit.router)
+api_router.include_router(synthesize.router)
 api_router.include_router(compare.router)
 api_router.include_router(measurements.router)
 api_router.include_router(web.router, include_in_schema=False)
