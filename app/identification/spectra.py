@@ -121,10 +121,13 @@ def estimate_frequency_response(
     Two errors are outside it. Smoothing (resolution) bias: each line averages the response
     over the window's main lobe, ``+-2`` lines of ``2 pi / T_segment``, which flattens a mode
     whose half-power width ``2 zeta omega_n`` is not well above that; hence the long default
-    segments. Common-mode leakage: the averages assume segments with independent input
-    content; the same input flown identically in every record (one multisine repeated) gives
-    every record the same leakage error, which the coherence cannot show; give such data as one
-    record, or average the records in time first.
+    segments. A log bin averages likewise over its width, a fraction
+    ``(high / low)^(1 / points) - 1`` of its frequency (11 % for 100 bins over 4.6 decades):
+    choose ``points`` so that it stays well below ``2 zeta`` (24 % for the Navion's Dutch roll)
+    where the averages are many and the random error small. Common-mode leakage: the averages
+    assume segments with independent input content; the same input flown identically in every
+    record (one multisine repeated) gives every record the same leakage error, which the
+    coherence cannot show; give such data as one record, or average the records in time first.
 
     References
     ----------

@@ -1,0 +1,132 @@
+"""Measurement benchmarks (issue 3): frequency responses estimated from long time histories, and
+the latency of ``POST /v1/compare``."""
+
+import time
+
+import httpx
+import numpy as np
+
+from app.identification.compare import compare
+from app.identification.measurement import FrequencyMeasurement
+from app.identification.spectra import estimate_frequency_response
+from app.identification.synthesize import noisy_time_histories
+from app.physics.aircraft import NAVION
+from app.physics.model import CHANNELS, LateralModel
+from app.physics.modes import modes
+from app.schemas.measurement import FrequencyResponseMeasurement
+from bench.core import _server
+from bench.report import Row
+from bench.timing import best_of, percentile_ms
+
+SAMPLES, RATE_HZ = 1_000_000, 100.0  # one record: aileron and four outputs, 10,000 s
+NOISE = {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}  # rad, rad/s
+ESTIMATE_GOAL_S = 1.0
+ESTIMATE_REPEATS = 5
+
+COMPARE_OMEGA = np.geomspace(0.3, 30.0, 200)  # 4 channels x 200 frequencies
+COMPARE_REQUESTS, WARMUP_REQUESTS = 200, 20
+COMPARE_GOAL_MS = 20.0
+
+
+# -- estimation ---------------------------------------------------------------------------------
+def estimation() -> list[Row]:
+    """One record of 1,000,000 samples of aileron and four outputs (white-noise aileron flown
+    periodically by the steady Navion, the periodic steady state computed exactly by FFT, plus
+    sensor noise; 100 Hz), estimated with the default segments and band (H1, Hann, 50 %
+    overlap, 100 log bins): the first call, then the median and best of 5. The largest
+    standardised error of the estimate against the model (points of coherence >= 0.9) checks
+    that the timed call computes the right thing; above 4 it is the smoothing bias of an 11 %
+    log bin on the Dutch-roll peak, which the random error does not include."""
+    model = LateralModel(NAVION)
+    u = 0.02 * np.random.default_rng(0).standard_normal(SAMPLES)
+    records = noisy_time_histories(model, u - u.mean(), RATE_HZ, NOISE, seed=1)
+    start = time.perf_counter()
+    measurement = estimate_frequency_response(records)
+    first = time.perf_counter() - start
+    times = [
+        best_of(lambda: estimate_frequency_response(records), 1) for _ in range(ESTIMATE_REPEATS)
+    ]
+    median = float(np.median(times))
+    return [
+        Row("estimation, 1,000,000 samples x 5 channels, first call", first, "s"),
+        Row(
+            f"estimation, 1,000,000 samples x 5 channels, median of {ESTIMATE_REPEATS}",
+            median, "s", f"< {ESTIMATE_GOAL_S:g} s", median < ESTIMATE_GOAL_S,
+        ),
+        Row(f"estimation, best of {ESTIMATE_REPEATS}", min(times), "s"),
+        Row("largest error / stated sigma, coherence >= 0.9", _largest_z(model, measurement), ""),
+    ]  # fmt: skip
+
+
+def _largest_z(model: LateralModel, measurement: FrequencyMeasurement) -> float:
+    """Largest |error| / stated sigma (magnitude or phase) where the coherence is >= 0.9."""
+    truth = dict(zip(CHANNELS, model.frequency_response(measurement.omega), strict=True))
+    worst = 0.0
+    for name, ch in measurement.channels.items():
+        assert ch.std_magnitude_db is not None and ch.std_phase_deg is not None
+        good = ch.coherence >= 0.9
+        ratio = ch.response[good] / truth[name][good]
+        z_db = 20 * np.log10(np.abs(ratio)) / ch.std_magnitude_db[good]
+        z_deg = np.degrees(np.angle(ratio)) / ch.std_phase_deg[good]
+        worst = max(worst, float(np.abs(z_db).max()), float(np.abs(z_deg).max()))
+    return worst
+
+
+# -- compare ------------------------------------------------------------------------------------
+def compare_latency() -> list[Row]:
+    """``POST /v1/compare`` of the steady Navion against a measurement of 4 channels x 200
+    log-spaced frequencies (0.3 to 30 rad/s; the Navion with Cn_r = -0.12, coherence 0.9, 30
+    averages), on the uvicorn server of the HTTP section (one worker, loopback, one keep-alive
+    httpx client, one request at a time, after a warm-up). The in-process ``compare`` (J,
+    residuals, failing bands, no HTTP, modes given) is shown for context."""
+    measurement = _compare_measurement()
+    body = {"model": {"aircraft": {"preset": "navion"}}, "measurement": measurement}
+    with _server() as base_url, httpx.Client(base_url=base_url, timeout=30.0) as client:
+        for _ in range(WARMUP_REQUESTS):
+            _post(client, body)
+        latencies = [_post(client, body) for _ in range(COMPARE_REQUESTS)]
+    p50 = percentile_ms(latencies, 50)
+    return [
+        Row("POST /v1/compare p50, 4 x 200", p50, "ms", f"< {COMPARE_GOAL_MS:g} ms",
+            p50 < COMPARE_GOAL_MS),
+        Row("POST /v1/compare p99, 4 x 200", percentile_ms(latencies, 99), "ms"),
+        Row("compare() in process, 4 x 200", _in_process_ms(), "ms"),
+    ]  # fmt: skip
+
+
+def _compare_measurement() -> dict:
+    truth = LateralModel(NAVION.with_values(Cn_r=-0.12))
+    response = truth.frequency_response(COMPARE_OMEGA)
+    return {
+        "kind": "frequency_response",
+        "omega_rad_s": COMPARE_OMEGA.tolist(),
+        "channels": {
+            c: {
+                "magnitude_db": (20 * np.log10(np.abs(response[i]))).tolist(),
+                "phase_deg": np.degrees(np.angle(response[i])).tolist(),
+                "coherence": [0.9] * COMPARE_OMEGA.size,
+            }
+            for i, c in enumerate(CHANNELS)
+        },
+        "averages": 30,
+    }
+
+
+def _post(client: httpx.Client, body: dict) -> float:
+    start = time.perf_counter()
+    response = client.post("/v1/compare", json=body)
+    seconds = time.perf_counter() - start
+    if response.status_code != 200 or not response.json()["failing_bands"]:
+        raise RuntimeError(
+            f"POST /v1/compare answered {response.status_code}: {response.text[:300]}"
+        )
+    return seconds
+
+
+def _in_process_ms() -> float:
+    measurement = FrequencyResponseMeasurement.model_validate(_compare_measurement())
+    data = measurement.to_measurement()
+    model = LateralModel(NAVION)
+    response = dict(zip(CHANNELS, model.frequency_response(data.omega), strict=True))
+    found = modes(model)
+    return best_of(lambda: compare(response, data, found), 20) * 1e3
