@@ -319,3 +319,9 @@ def test_an_upload_over_the_byte_limit_is_refused_with_413(client_of, settings):
     files = [("measurement", ("m.csv", csv_of(bode(LateralModel(NAVION))), "text/csv"))]
     response = client_of(create_app()).post("/v1/compare/upload", data={"model": "{}"}, files=files)
     assert response.status_code == 413
+
+
+def test_a_model_without_control_power_is_refused(client):
+    model = {"aircraft": {"preset": "navion", "Cl_da": 0.0, "Cn_da": 0.0}}
+    loc, msg = refusal(post(client, small(), model=model))
+    assert loc == ["model"] and "no finite magnitude in dB" in msg
