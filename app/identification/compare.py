@@ -28,7 +28,8 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     h1_relative_error,
 )
-from app.physics.modes import Mode
+from app.physics.model import CHANNELS, LateralModel
+from app.physics.modes import Mode, modes
 
 COHERENCE_THRESHOLD = 0.6
 """Points with a smaller magnitude-squared coherence are left out of J and of every test."""
@@ -327,6 +328,12 @@ def compare(
         noise_source=source,
         verdict=_verdict(J, bands, source),
     )
+
+
+def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Comparison:
+    """:func:`compare` of ``model``'s own response, naming the model's modes near failing bands."""
+    response = dict(zip(CHANNELS, model.frequency_response(measurement.omega), strict=True))
+    return compare(response, measurement, modes(model))
 
 
 def _model_channel(model_response: Mapping[str, np.ndarray], name: str, ch: ChannelMeasurement):

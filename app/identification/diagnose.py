@@ -19,14 +19,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import stats
 
-from app.identification.compare import Comparison, compare
+from app.identification.compare import Comparison, compare_model
 from app.identification.fit import Estimate, FitResult, Prior, default_free, fit
 from app.identification.jacobian import log_response_derivatives
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.residuals import WeightedData
 from app.physics.effects import CATALOG, Effect
-from app.physics.model import CHANNELS, LateralModel
-from app.physics.modes import modes
+from app.physics.model import LateralModel
 
 SIGNIFICANCE = 0.01
 """Family-wise significance level of the diagnosis (after the Bonferroni correction)."""
@@ -123,13 +122,6 @@ def candidates(model: LateralModel) -> list[str]:
         for name, effect in CATALOG.items()
         if name not in present and name not in REQUIRES_SETTINGS and effect.replaces not in replaced
     ]
-
-
-def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Comparison:
-    """Compare ``model`` with ``measurement`` (J, failing bands naming the model's modes)."""
-    response = model.frequency_response(measurement.omega)
-    channels = {c: response[i] for i, c in enumerate(CHANNELS) if c in measurement.channels}
-    return compare(channels, measurement, modes(model))
 
 
 def diagnose(

@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from app.identification.compare import compare
+from app.identification.compare import compare_model
 from app.identification.fit import (
     DEFAULT_FREE_DERIVATIVES,
     FitResult,
@@ -24,8 +24,7 @@ from app.identification.fit import (
 )
 from app.identification.measurement import FrequencyMeasurement
 from app.physics.aircraft import DERIVATIVES
-from app.physics.model import CHANNELS, LateralModel
-from app.physics.modes import modes
+from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.compare import FailingBandOut, comparison_data
 from app.schemas.errors import invalid
@@ -281,16 +280,16 @@ def compute(request: FitRequest) -> dict[str, Any]:
         model, measurement, request.free, request.to_priors(),
         max_iterations=request.max_iterations, time_limit_s=request.time_limit_s,
     )  # fmt: skip
-    before = _comparison(model, measurement)
-    after = _comparison(result.model, measurement)
+    before = comparison_of(model, measurement)
+    after = comparison_of(result.model, measurement)
     return {
         "status": result.status,
         "message": result.message,
         "iterations": result.iterations,
         "estimates": {name: asdict(e) for name, e in result.estimates.items()},
         "correlation": _correlation(result),
-        "before": _cost(before, result.chi_square_before, result.reduced_chi_square_before),
-        "after": _cost(after, result.chi_square_after, result.reduced_chi_square_after),
+        "before": cost_data(before, result.chi_square_before, result.reduced_chi_square_before),
+        "after": cost_data(after, result.chi_square_after, result.reduced_chi_square_after),
         "failing_bands_before": before["failing_bands"],
         "failing_bands_after": after["failing_bands"],
         "prior_tension": _tensions(result, request.to_priors()),
@@ -301,13 +300,13 @@ def compute(request: FitRequest) -> dict[str, Any]:
     }
 
 
-def _comparison(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, Any]:
+def comparison_of(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, Any]:
     """POST /v1/compare's answer for ``model``, as plain data."""
-    response = dict(zip(CHANNELS, model.frequency_response(measurement.omega), strict=True))
-    return comparison_data(compare(response, measurement, modes(model)))
+    return comparison_data(compare_model(model, measurement))
 
 
-def _cost(comparison: dict[str, Any], chi_square: float, reduced: float) -> dict[str, Any]:
+def cost_data(comparison: dict[str, Any], chi_square: float, reduced: float) -> dict[str, Any]:
+    """A :class:`Cost` from a comparison's plain data and a fit's chi-square."""
     channels = {
         name: {key: c[key] for key in ("J", "rms_magnitude_db", "rms_phase_deg", "points")}
         for name, c in comparison["channels"].items()
