@@ -31,6 +31,41 @@ class Settings(BaseSettings):
     max_records: int = Field(
         100, gt=0, description="Most records (manoeuvres) one measured time history may hold."
     )
+    max_compute_points: int = Field(
+        100_000,
+        gt=0,
+        description="Compute budget of one frequency-response request: frequencies x models "
+        "(each model evaluated at each frequency); above it the request is a 422.",
+    )
+    max_identification_work: int = Field(
+        200_000,
+        gt=0,
+        description="Compute budget of one fit or diagnosis: measured frequencies x free "
+        "parameters x candidate effects (1 for a fit); above it the request is a 422.",
+    )
+    fit_time_limit_s: float = Field(
+        10.0,
+        gt=0,
+        description="Wall-clock limit of one fit, s; a fit stopped by it returns its best point "
+        "with status 'time_limit'.",
+    )
+    diagnosis_time_limit_s: float = Field(
+        30.0,
+        gt=0,
+        description="Wall-clock limit of one diagnosis, s; candidates not reached are listed as "
+        "untried, with status 'time_limit'.",
+    )
+    max_concurrent_heavy: int = Field(
+        2,
+        gt=0,
+        description="Most fits and diagnoses one server process runs at once; the others wait.",
+    )
+    heavy_queue_wait_s: float = Field(
+        5.0,
+        ge=0,
+        description="Longest wait for a free slot of max_concurrent_heavy, s; after it the "
+        "request is a 503 with Retry-After.",
+    )
     database_url: str = Field(
         "sqlite:///./data/studies.db",
         description=(

@@ -4,7 +4,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body
 
+from app.api import limits
 from app.api.responses import FastJSONResponse
+from app.identification.fit import default_free
 from app.schemas.fit import EXAMPLE_REQUESTS, FitRequest, FitResponse, compute
 
 router = APIRouter(tags=["identification"])
@@ -23,4 +25,7 @@ def fit(
     standard errors, insensitivities, correlation, prior tensions, the cost (J and chi-square)
     and failing bands before and after, the fitted model, and a convergence status; a fit that
     does not converge returns its best point."""
-    return FastJSONResponse(compute(request))
+    free = request.free if request.free is not None else default_free(request.model.to_model())
+    limits.check_identification_budget(request.measurement.to_measurement().omega.size, len(free))
+    with limits.heavy("fit", request.time_limit_s) as time_limit_s:
+        return FastJSONResponse(compute(request.model_copy(update={"time_limit_s": time_limit_s})))

@@ -4,6 +4,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body
 
+from app.api import limits
 from app.api.responses import FastJSONResponse
 from app.schemas.frequency_response import (
     EXAMPLE_REQUESTS,
@@ -26,4 +27,6 @@ def frequency_response(
 ) -> FastJSONResponse:
     """Frequency response of beta, p, r and phi to aileron, and the lateral modes, of the
     aircraft under each model (default: the seed's steady and unsteady models)."""
+    points, models = request.frequency.omega_rad_s().size, len(request.to_models())
+    limits.check_frequency_response_budget(points, models)
     return FastJSONResponse(compute(request))

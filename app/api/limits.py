@@ -1,0 +1,125 @@
+"""Limits on the work of one request: compute budgets checked before computing, and a bounded
+number of concurrent heavy computations (fits, diagnoses), each run with its time limit.
+
+Every number is a field of :class:`app.config.Settings` (README, "Limits and configuration").
+Route usage::
+
+    limits.check_identification_budget(points, len(free), candidates=len(tried))
+    with limits.heavy("fit", request.time_limit_s) as time_limit_s:
+        result = fit(model, measurement, free, priors, time_limit_s=time_limit_s)
+
+``heavy`` blocks while it waits for a slot, so call it from a plain ``def`` route (FastAPI
+runs those in its thread pool), never from an ``async def`` one.
+"""
+
+import math
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from functools import lru_cache
+from typing import Literal
+
+from fastapi import HTTPException, status
+from fastapi.exceptions import RequestValidationError
+
+from app.config import get_settings
+
+HeavyKind = Literal["fit", "diagnosis"]
+
+
+def check_frequency_response_budget(points: int, models: int) -> None:
+    """422 at ``frequency`` when ``points x models`` exceeds ``MAX_COMPUTE_POINTS``."""
+    _check_budget("max_compute_points", ("body", "frequency"), frequencies=points, models=models)
+
+
+def check_identification_budget(points: int, free: int, *, candidates: int = 1) -> None:
+    """422 at ``free`` when ``points x free x candidates`` exceeds ``MAX_IDENTIFICATION_WORK``.
+
+    ``points`` counts the measured frequencies, ``free`` the free parameters of one fit and
+    ``candidates`` the effects a diagnosis tries (1 for a fit).
+    """
+    _check_budget(
+        "max_identification_work",
+        ("body", "free"),
+        frequencies=points,
+        free_parameters=max(free, 1),
+        candidate_effects=max(candidates, 1),
+    )
+
+
+def _check_budget(setting: str, loc: tuple[str, ...], **factors: int) -> None:
+    limit = getattr(get_settings(), setting)
+    work = math.prod(factors.values())
+    if work <= limit:
+        return
+    terms = " x ".join(f"{value} {name.replace('_', ' ')}" for name, value in factors.items())
+    message = (
+        f"this request needs {terms} = {work} evaluations, over the compute budget "
+        f"{setting.upper()}={limit}: ask for fewer"
+    )
+    raise RequestValidationError([{"loc": loc, "msg": message, "type": "compute_budget"}])
+
+
+class HeavySlots:
+    """At most ``slots`` heavy computations at once in this process.
+
+    A request waits up to ``wait_s`` for a free slot, then gets a 503 whose ``Retry-After``
+    (whole seconds) is when the earliest running computation reaches its time limit.
+    """
+
+    def __init__(self, slots: int, wait_s: float) -> None:
+        self.wait_s = wait_s
+        self._semaphore = threading.BoundedSemaphore(slots)
+        self._lock = threading.Lock()
+        self._deadlines: dict[object, float] = {}  # running computation -> time.monotonic()
+
+    @contextmanager
+    def slot(self, time_limit_s: float) -> Iterator[None]:
+        """Hold one slot for a computation limited to ``time_limit_s``; 503 if none frees."""
+        if not self._semaphore.acquire(timeout=self.wait_s):
+            raise HTTPException(
+                status.HTTP_503_SERVICE_UNAVAILABLE,
+                detail="the server is running as many fits and diagnoses as it may "
+                "(MAX_CONCURRENT_HEAVY); retry after the Retry-After delay",
+                headers={"Retry-After": str(self.retry_after_s())},
+            )
+        token = object()
+        with self._lock:
+            self._deadlines[token] = time.monotonic() + time_limit_s
+        try:
+            yield
+        finally:
+            with self._lock:
+                del self._deadlines[token]
+            self._semaphore.release()
+
+    def retry_after_s(self) -> int:
+        """Whole seconds until the earliest running computation's time limit (at least 1)."""
+        with self._lock:
+            earliest = min(self._deadlines.values(), default=time.monotonic())
+        return max(1, math.ceil(earliest - time.monotonic()))
+
+
+@lru_cache
+def heavy_slots() -> HeavySlots:
+    """This process's slots, sized by ``MAX_CONCURRENT_HEAVY`` and ``HEAVY_QUEUE_WAIT_S``."""
+    settings = get_settings()
+    return HeavySlots(settings.max_concurrent_heavy, settings.heavy_queue_wait_s)
+
+
+@contextmanager
+def heavy(kind: HeavyKind, requested_s: float | None = None) -> Iterator[float]:
+    """Hold one of this process's slots for a fit or a diagnosis; yield its time limit, s.
+
+    The limit is ``FIT_TIME_LIMIT_S`` or ``DIAGNOSIS_TIME_LIMIT_S``, or ``requested_s`` when
+    the request asks for less. :func:`app.identification.fit.fit` and
+    :func:`app.identification.diagnose.diagnose` stop at it and return their best result so
+    far with a status. Raises a 503 with ``Retry-After`` when no slot frees in time.
+    """
+    settings = get_settings()
+    limit = settings.fit_time_limit_s if kind == "fit" else settings.diagnosis_time_limit_s
+    if requested_s is not None:
+        limit = min(limit, requested_s)
+    with heavy_slots().slot(limit):
+        yield limit

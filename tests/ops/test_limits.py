@@ -1,0 +1,140 @@
+"""The request limits through the ASGI app: the body size (declared or streamed), the compute
+budgets of frequency responses and fits, the fit time limit, and the 503 of a saturated server.
+"""
+
+import time
+from collections.abc import Iterator
+
+import pytest
+from fastapi import HTTPException
+from fastapi.testclient import TestClient
+
+from app.api.limits import HeavySlots, heavy_slots
+from app.config import get_settings
+from app.main import create_app
+from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
+
+FIT = FIT_EXAMPLES["fit"]["value"]  # 1 free parameter
+FIT_POINTS = len(FIT["measurement"]["omega_rad_s"])
+
+
+@pytest.fixture
+def service(monkeypatch) -> Iterator:
+    """``service(NAME=value, ...)``: a client of an app built with those settings."""
+
+    def configured(**environment: object) -> TestClient:
+        for name, value in environment.items():
+            monkeypatch.setenv(name, str(value))
+        get_settings.cache_clear()
+        heavy_slots.cache_clear()
+        return TestClient(create_app())
+
+    yield configured
+    get_settings.cache_clear()
+    heavy_slots.cache_clear()
+
+
+def chunks(body: bytes, size: int = 16) -> Iterator[bytes]:
+    """``body`` in pieces: httpx sends it chunked, without a Content-Length."""
+    for start in range(0, len(body), size):
+        yield body[start : start + size]
+
+
+def frequency_response_body(points: int) -> bytes:
+    omega = ", ".join(str(k) for k in range(1, points + 1))
+    return f'{{"frequency": {{"omega": [{omega}]}}}}'.encode()
+
+
+def test_a_chunked_body_over_max_body_bytes_is_refused_with_413(service):
+    client = service(MAX_BODY_BYTES=200)
+    body = frequency_response_body(80)
+    assert len(body) > 200
+
+    response = client.post(
+        "/v1/frequency-response", content=chunks(body), headers={"content-type": "application/json"}
+    )
+
+    assert response.status_code == 413
+    assert "MAX_BODY_BYTES=200" in response.json()["detail"]
+    assert "content-length" not in response.request.headers
+
+
+def test_a_chunked_body_under_max_body_bytes_is_served(service):
+    client = service(MAX_BODY_BYTES=200)
+    body = frequency_response_body(5)
+
+    response = client.post(
+        "/v1/frequency-response", content=chunks(body), headers={"content-type": "application/json"}
+    )
+
+    assert response.status_code == 200
+    assert len(response.json()["omega_rad_s"]) == 5
+
+
+def test_frequency_points_times_models_over_the_budget_is_a_422_naming_it(service):
+    client = service(MAX_COMPUTE_POINTS=100)
+    frequency = {"start": 1.0, "stop": 10.0, "points": 51}  # x 2 default models = 102
+
+    response = client.post("/v1/frequency-response", json={"frequency": frequency})
+
+    assert response.status_code == 422
+    [error] = response.json()["detail"]
+    assert error["loc"] == ["body", "frequency"]
+    assert error["type"] == "compute_budget"
+    assert "51 frequencies x 2 models = 102" in error["msg"]
+    assert "MAX_COMPUTE_POINTS=100" in error["msg"]
+
+
+def test_frequency_response_at_the_budget_is_served(service):
+    client = service(MAX_COMPUTE_POINTS=100)
+    frequency = {"start": 1.0, "stop": 10.0, "points": 50}
+
+    assert client.post("/v1/frequency-response", json={"frequency": frequency}).status_code == 200
+
+
+def test_a_fit_over_the_identification_budget_is_a_422_naming_it(service):
+    client = service(MAX_IDENTIFICATION_WORK=FIT_POINTS - 1)
+
+    response = client.post("/v1/fit", json=FIT)
+
+    assert response.status_code == 422
+    [error] = response.json()["detail"]
+    assert error["loc"] == ["body", "free"]
+    assert f"{FIT_POINTS} frequencies x 1 free parameters" in error["msg"]
+    assert f"MAX_IDENTIFICATION_WORK={FIT_POINTS - 1}" in error["msg"]
+
+
+def test_a_fit_stops_at_the_configured_time_limit_with_its_best_point(service):
+    client = service(FIT_TIME_LIMIT_S=1e-9)
+
+    response = client.post("/v1/fit", json=FIT)
+
+    assert response.status_code == 200
+    body = response.json()
+    assert body["status"] == "time_limit"
+    assert set(body["estimates"]) == {"Cn_r"}
+
+
+def test_a_fit_on_a_saturated_server_is_a_503_with_retry_after(service):
+    client = service(MAX_CONCURRENT_HEAVY=1, HEAVY_QUEUE_WAIT_S=0, FIT_TIME_LIMIT_S=30)
+
+    with heavy_slots().slot(30.0):  # another request's computation
+        response = client.post("/v1/fit", json=FIT)
+    after = client.post("/v1/fit", json=FIT)
+
+    assert response.status_code == 503
+    assert 29 <= int(response.headers["retry-after"]) <= 30
+    assert "MAX_CONCURRENT_HEAVY" in response.json()["detail"]
+    assert after.status_code == 200
+
+
+def test_heavy_slots_wait_for_a_slot_to_free_before_refusing():
+    slots = HeavySlots(1, wait_s=0.05)
+    with slots.slot(10.0):
+        start = time.monotonic()
+        with pytest.raises(HTTPException) as refusal, slots.slot(1.0):
+            pass
+        assert refusal.value.status_code == 503
+        assert time.monotonic() - start >= 0.05
+    with slots.slot(1.0):  # released: free again
+        pass
