@@ -9,6 +9,8 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 from app.config import get_settings
 from app.identification import signals
+from app.identification.errors import MeasurementError
+from app.identification.spectra import plan_segments
 from app.identification.synthesize import (
     TimeRecord,
     noisy_frequency_response,
@@ -170,7 +172,9 @@ class SensorNoise(BaseModel):
 class TimeHistoryRecipe(BaseModel):
     """Time histories: each record one period of the truth's periodic steady-state response to
     the input (computed exactly through the frequency response and an inverse FFT, so right
-    for non-rational models too), plus sensor noise; records differ only in their noise."""
+    for non-rational models too), plus sensor noise; records differ only in their noise. The
+    measurement's band_rad_s is the input's band when the records can resolve it (else left
+    out: the estimation's default band)."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -356,7 +360,14 @@ def _time_history(model: LateralModel, recipe: TimeHistoryRecipe) -> dict[str, A
         records=recipe.records,
         channels=recipe.channels,
     )
-    return {"kind": "time_history", "records": [_record_data(r) for r in records]}
+    data: dict[str, Any] = {"kind": "time_history", "records": [_record_data(r) for r in records]}
+    band = (float(recipe.input.band_rad_s[0]), float(recipe.input.band_rad_s[1]))
+    try:  # estimate inside the excited band when the records can resolve it
+        plan_segments(records, band_rad_s=band)
+        data["band_rad_s"] = list(band)
+    except MeasurementError:
+        pass  # the estimation's default band, derived from the record length
+    return data
 
 
 def _record_data(record: TimeRecord) -> dict[str, list[float]]:

@@ -103,6 +103,8 @@ def test_time_histories_are_what_ingestion_accepts(client, kind):
     measurement = response.json()["measurement"]
     estimated = TimeHistoryMeasurement.model_validate(measurement).to_measurement()
     assert set(estimated.channels) == {"beta", "p", "r", "phi"}
+    assert measurement["band_rad_s"] == [0.5, 15.0]  # estimated where the input excites
+    assert estimated.omega[0] >= 0.5 and estimated.omega[-1] <= 15.0
     records = measurement["records"]
     assert len(records) == 2
     assert set(records[0]) == {"t", "delta_a", "beta", "p", "r", "phi"}
@@ -116,11 +118,15 @@ def test_time_histories_are_what_ingestion_accepts(client, kind):
     assert again.json() == response.json()
 
 
-def test_time_history_channels_subset(client):
+def test_time_history_channels_subset_and_a_band_too_low_for_the_estimation(client):
+    """One 60 s record holds under 4 segments of two cycles at 0.5 rad/s: no band is set."""
     body = {"truth": {}, "time_history": {"input": MULTISINE, "channels": ["r", "beta"]}}
     response = client.post(URL, json=body)
     assert response.status_code == 200, response.text
-    assert set(response.json()["measurement"]["records"][0]) == {"t", "delta_a", "beta", "r"}
+    measurement = response.json()["measurement"]
+    assert set(measurement["records"][0]) == {"t", "delta_a", "beta", "r"}
+    assert "band_rad_s" not in measurement
+    TimeHistoryMeasurement.model_validate(measurement)
 
 
 FR = {"frequency": {"omega": [1.0, 2.0, 3.0]}}
