@@ -13,6 +13,7 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 
 from app.physics.errors import PhysicsError
+from app.store import StoreError
 
 
 def error_type(err: PhysicsError) -> str:
@@ -40,7 +41,20 @@ async def validation_error_handler(request: Request, err: Exception) -> Response
     return unprocessable(jsonable_encoder(err.errors()))
 
 
+async def store_error_handler(request: Request, err: Exception) -> Response:
+    """404 for an unknown study (or iteration), 503 when concurrent writers kept colliding."""
+    code = (
+        status.HTTP_404_NOT_FOUND
+        if isinstance(err, LookupError)
+        else status.HTTP_503_SERVICE_UNAVAILABLE
+    )
+    return Response(
+        pydantic_core.to_json({"detail": str(err)}), code, media_type="application/json"
+    )
+
+
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(PhysicsError, physics_error_handler)
     app.add_exception_handler(RequestValidationError, validation_error_handler)
+    app.add_exception_handler(StoreError, store_error_handler)

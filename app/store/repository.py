@@ -14,6 +14,7 @@ import random
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from datetime import datetime
 from typing import Any
 from uuid import uuid4
 
@@ -26,6 +27,10 @@ from app.store.tables import Iteration, Study, utc_now
 WRITE_ATTEMPTS = 20
 """Tries to insert an iteration before giving up on a study that concurrent writers keep
 extending (each try takes the then-next number)."""
+
+
+_HISTORY_COLUMNS = (Iteration.number, Iteration.parent, Iteration.change, Iteration.costs)
+"""What the history and the study list read of an iteration."""
 
 
 class StoreError(Exception):
@@ -71,6 +76,7 @@ class StudyContent:
     starting_model: dict[str, Any]
     name: str | None = None
     truth: dict[str, Any] | None = None
+    revealed_at: datetime | None = None
     owner: str | None = None
 
 
@@ -126,9 +132,7 @@ class Store:
             )
             .options(
                 load_only(Study.id, Study.name, Study.owner, Study.created_at, Study.revealed_at),
-                load_only(
-                    Iteration.number, Iteration.change, Iteration.costs, Iteration.created_at
-                ),
+                load_only(*_HISTORY_COLUMNS),
             )
             .order_by(Study.created_at.desc(), Study.id)
             .limit(limit)
@@ -151,13 +155,13 @@ class Store:
             return session.scalars(query).one()
 
     def history(self, study_id: str) -> list[Iteration]:
-        """The study's iterations in order, with only their numbers, changes and costs loaded."""
+        """The study's iterations in order, with only :data:`_HISTORY_COLUMNS` loaded."""
         with self._sessions.begin() as session:
             _require(session, study_id)
             query = (
                 select(Iteration)
                 .where(Iteration.study_id == study_id)
-                .options(load_only(Iteration.number, Iteration.change, Iteration.costs))
+                .options(load_only(*_HISTORY_COLUMNS))
                 .order_by(Iteration.number)
             )
             return list(session.scalars(query))
@@ -207,9 +211,9 @@ class Store:
         return row
 
     def reveal(self, study_id: str) -> Study:
-        """Mark the study's truth revealed (the first time) and return the study."""
+        """Mark the study's truth revealed (the first time) and return it, iterations loaded."""
         with self._sessions.begin() as session:
-            study = _require(session, study_id)
+            study = _require(session, study_id, selectinload(Study.iterations))
             if study.truth is not None and study.revealed_at is None:
                 study.revealed_at = utc_now()
         return study

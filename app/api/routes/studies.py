@@ -1,0 +1,160 @@
+"""Studies: a measurement, a starting model and the iterations that improve it, persisted."""
+
+from collections.abc import AsyncIterator, Iterator
+from contextlib import asynccontextmanager, contextmanager
+from functools import lru_cache
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, FastAPI, HTTPException, Query, Response, status
+from fastapi.exceptions import RequestValidationError
+from pydantic import ValidationError
+
+from app.api.responses import FastJSONResponse
+from app.config import get_settings
+from app.schemas import study as schema
+from app.schemas.study import (
+    History,
+    HistoryPoint,
+    IterationOut,
+    IterationRequest,
+    Reveal,
+    StudyCreate,
+    StudyDocument,
+    StudyList,
+    StudyListItem,
+    StudyOut,
+    SyntheticStudyCreate,
+)
+from app.store import Store, StudyContent, open_store
+
+
+@lru_cache
+def _store(url: str) -> Store:
+    return open_store(url)
+
+
+def get_store() -> Store:
+    """The store at ``DATABASE_URL``, opened (and migrated) on first use."""
+    return _store(get_settings().database_url)
+
+
+StoreDep = Annotated[Store, Depends(get_store)]
+
+
+@asynccontextmanager
+async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
+    """Open the store, creating or migrating its schema, when the service starts."""
+    store = get_store()
+    yield
+    store.engine.dispose()
+
+
+router = APIRouter(prefix="/v1/studies", tags=["studies"], lifespan=lifespan)
+NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"description": "No study has this id."}}
+
+
+@contextmanager
+def _body_errors() -> Iterator[None]:
+    """A ``ValidationError`` found after parsing, as the 422 of the request body."""
+    try:
+        yield
+    except ValidationError as err:
+        errors = err.errors(include_url=False, include_context=False)
+        raise RequestValidationError([{**e, "loc": ("body", *e["loc"])} for e in errors]) from err
+
+
+def _created(store: Store, content: StudyContent) -> StudyOut:
+    study = store.create_study(content, [schema.baseline(content)])
+    return StudyOut.from_row(study)
+
+
+@router.post("", status_code=status.HTTP_201_CREATED, summary="Create a study")
+def create_study(request: StudyCreate, store: StoreDep) -> StudyOut:
+    """Store the measurement and the starting model, with iteration 0: the starting model
+    compared with the measurement."""
+    return _created(store, schema.new_study(request))
+
+
+@router.post("/synthetic", status_code=status.HTTP_201_CREATED, summary="Create a challenge")
+def create_challenge(request: SyntheticStudyCreate, store: StoreDep) -> StudyOut:
+    """A study of data synthesised from a truth model (as POST /v1/synthesize); the truth is
+    stored but not returned until POST /v1/studies/{id}/reveal."""
+    return _created(store, schema.new_challenge(request))
+
+
+@router.post("/import", status_code=status.HTTP_201_CREATED, summary="Import a study")
+def import_study(document: StudyDocument, store: StoreDep) -> StudyOut:
+    """Store a study exported by GET /v1/studies/{id}/export, as a new study."""
+    study, iterations = document.content()
+    return StudyOut.from_row(store.create_study(study, iterations))
+
+
+@router.get("", summary="List studies")
+def list_studies(
+    store: StoreDep,
+    limit: Annotated[int, Query(ge=1, le=1000, description="Studies per page.")] = 100,
+    offset: Annotated[int, Query(ge=0, description="Studies to skip.")] = 0,
+) -> StudyList:
+    """Studies, newest first, each with its latest iteration's error."""
+    summaries = store.list_studies(limit=limit, offset=offset)
+    return StudyList(studies=[StudyListItem.from_summary(s) for s in summaries])
+
+
+@router.get("/{study_id}", response_model=StudyOut, responses=NOT_FOUND, summary="Get a study")
+def get_study(study_id: str, store: StoreDep) -> FastJSONResponse:
+    """The study, whole: measurement, starting model and every iteration."""
+    study = StudyOut.from_row(store.get_study(study_id))
+    return FastJSONResponse(study.model_dump(mode="json"))
+
+
+@router.delete(
+    "/{study_id}", status_code=status.HTTP_204_NO_CONTENT, responses=NOT_FOUND, summary="Delete"
+)
+def delete_study(study_id: str, store: StoreDep) -> Response:
+    """Delete the study and its iterations."""
+    store.delete_study(study_id)
+    return Response(status_code=status.HTTP_204_NO_CONTENT)
+
+
+@router.post(
+    "/{study_id}/iterations",
+    status_code=status.HTTP_201_CREATED,
+    responses=NOT_FOUND,
+    summary="Change the model and refit",
+)
+def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> IterationOut:
+    """Apply the change to the latest iteration's model, fit it (as POST /v1/fit), and store
+    the result as the next iteration."""
+    with _body_errors():
+        content = schema.next_iteration(store.get_study(study_id), request)
+    return IterationOut.from_row(store.add_iteration(study_id, content))
+
+
+@router.get("/{study_id}/history", responses=NOT_FOUND, summary="The error at each iteration")
+def history(study_id: str, store: StoreDep) -> History:
+    """J overall and per channel and the reduced chi-square of every iteration, in order: the
+    data of the "error falls" chart."""
+    points = [HistoryPoint.from_row(row) for row in store.history(study_id)]
+    return History(study_id=study_id, points=points)
+
+
+@router.get(
+    "/{study_id}/export", response_model=StudyDocument, responses=NOT_FOUND, summary="Export"
+)
+def export_study(study_id: str, store: StoreDep) -> FastJSONResponse:
+    """The whole study as one JSON document (schema_version 1) that POST /v1/studies/import
+    takes back; a challenge's truth only once revealed."""
+    return FastJSONResponse(StudyDocument.of(store.get_study(study_id)))
+
+
+@router.post(
+    "/{study_id}/reveal",
+    responses={**NOT_FOUND, 409: {"description": "The study is not a challenge."}},
+    summary="Reveal a challenge's truth",
+)
+def reveal(study_id: str, store: StoreDep) -> Reveal:
+    """The truth model and recipe of a challenge, against the study's latest model."""
+    study = store.reveal(study_id)
+    if study.truth is None:
+        raise HTTPException(status.HTTP_409_CONFLICT, f"study {study_id!r} is not a challenge")
+    return Reveal.of(study)

@@ -1,0 +1,534 @@
+"""The bodies and answers of ``/v1/studies``: a measurement, a starting model, and the iterations
+that improve it, kept by the store (:mod:`app.store`).
+
+Iteration 0 is the starting model compared with the measurement, unchanged. Every later one
+applies a change (effects added or removed, a free set, priors) to the model of the latest
+iteration and fits it (as ``POST /v1/fit``); it records the fitted model, the fit, the costs
+(J of ``POST /v1/compare``, the fit's chi-square) and the failing bands. The functions here turn
+requests into what the store keeps and the store's rows into answers; they never touch the
+store themselves.
+"""
+
+from datetime import UTC, datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    TypeAdapter,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from app.identification.diagnose import compare_model
+from app.identification.measurement import FrequencyMeasurement
+from app.identification.study import chi_square
+from app.schemas.compare import FailingBandOut, comparison_data
+from app.schemas.errors import invalid
+from app.schemas.fit import Cost, FitRequest, FitResponse, PriorSpec, fitted_model
+from app.schemas.fit import compute as fit
+from app.schemas.measurement import (
+    Channel,
+    FrequencyResponseMeasurement,
+    Measurement,
+    measurement_data,
+)
+from app.schemas.model import EffectSpec, ModelSpec
+from app.schemas.synthesize import SynthesizeRequest
+from app.schemas.synthesize import compute as synthesize
+from app.store import Iteration, IterationContent, Study, StudyContent, StudySummary
+
+SCHEMA_VERSION = 1
+"""Version of the export document; an import of any other version is refused."""
+
+Name = Annotated[
+    str | None, Field(None, max_length=200, description="A name for people; optional.")
+]
+
+
+# -- requests ------------------------------------------------------------------------------------
+class StudyCreate(BaseModel):
+    """A measurement and the model to start from."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: Name
+    measurement: Measurement
+    model: ModelSpec = Field(description="The starting model (iteration 0).")
+
+
+class SyntheticStudyCreate(SynthesizeRequest):
+    """A challenge: data made as ``POST /v1/synthesize`` makes it, from a truth that the study
+    keeps hidden until ``POST /v1/studies/{id}/reveal``, and the user's starting model."""
+
+    name: Name
+    model: ModelSpec = Field(description="The user's starting model (iteration 0).")
+
+
+class IterationRequest(BaseModel):
+    """A change to the latest iteration's model, which is then fitted."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"add_effects": ["unsteady_sidewash"]},
+                {"remove_effects": ["time_delay"], "free": ["Cn_r", "Cl_p"]},
+                {"priors": {"Cn_r": {"mean": -0.09, "std": 0.02}}},
+            ]
+        },
+    )
+
+    add_effects: list[EffectSpec] = Field(
+        default_factory=list,
+        description="Effects to add, each not yet in the model: an effect spec, or just its "
+        "name (default parameter values, the fit's start).",
+    )
+    remove_effects: list[str] = Field(
+        default_factory=list, description="Names of effects of the model to remove."
+    )
+    free: list[str] | None = Field(
+        None,
+        description="Parameters to estimate, as in POST /v1/fit. Null: those of the latest "
+        "iteration's fit, without the removed effects' parameters and with every parameter "
+        "of the added effects (after iteration 0: POST /v1/fit's default).",
+    )
+    priors: dict[str, PriorSpec] | None = Field(
+        None,
+        description="Priors by parameter name, as in POST /v1/fit. Null: the latest "
+        "iteration's, on the parameters still free.",
+    )
+    label: str | None = Field(
+        None, max_length=200, description="What the change is, for the history; null: derived."
+    )
+
+    @field_validator("add_effects", mode="before")
+    @classmethod
+    def _names_as_specs(cls, value: Any) -> Any:
+        if isinstance(value, list):
+            return [{"name": v} if isinstance(v, str) else v for v in value]
+        return value
+
+    def apply_to(self, base: ModelSpec) -> ModelSpec:
+        """``base`` with the effects removed and added; errors name ``add_effects[i]`` or
+        ``remove_effects[i]`` (an effect already present, absent, listed twice, or in conflict
+        with another)."""
+        present = [e.name for e in base.effects]
+        errors = [
+            (("add_effects", i, "name"), f"effect {e.name!r} is already in the model", e.name)
+            for i, e in enumerate(self.add_effects)
+            if e.name in present
+        ]
+        for i, name in enumerate(self.remove_effects):
+            if name not in present or name in self.remove_effects[:i]:
+                why = "listed twice" if name in present else f"not in the model (it has {present})"
+                errors.append((("remove_effects", i), f"effect {name!r} is {why}", name))
+        if errors:
+            raise invalid("IterationRequest", errors)
+        kept = [e for e in base.effects if e.name not in self.remove_effects]
+        effects = [e.model_dump() for e in (*kept, *self.add_effects)]
+        try:
+            return ModelSpec.model_validate(
+                {"aircraft": base.aircraft.model_dump(), "effects": effects}
+            )
+        except ValidationError as err:
+            raise _as_added(err, len(kept)) from err
+
+    def resolved_free(self, base: Iteration) -> list[str] | None:
+        """The free set (see ``free``); None: the fit's default for the new model."""
+        if self.free is not None:
+            return self.free
+        if not base.change["free"]:
+            return None
+        removed = set(self.remove_effects)
+        kept = [n for n in base.change["free"] if n.rpartition(".")[0] not in removed]
+        added = [f"{e.name}.{p}" for e in self.add_effects for p in e.to_effect().values]
+        return kept + added
+
+    def resolved_priors(self, base: Iteration, free: list[str]) -> dict[str, Any]:
+        """The priors (see ``priors``), as JSON."""
+        if self.priors is not None:
+            return {name: p.model_dump() for name, p in self.priors.items()}
+        return {name: p for name, p in base.change["priors"].items() if name in free}
+
+    def describe(self) -> str:
+        """The label of the change."""
+        parts = [f"+{e.name}" for e in self.add_effects] + [f"-{n}" for n in self.remove_effects]
+        return self.label or " ".join(parts) or "refit"
+
+
+def _as_added(err: ValidationError, kept: int) -> ValidationError:
+    """A model error at ``effects[j]`` as one at ``add_effects[j - kept]`` (the kept effects
+    were valid together)."""
+    errors = []
+    for e in err.errors():
+        loc = e["loc"]
+        if loc[:1] == ("effects",) and len(loc) > 1 and isinstance(loc[1], int) and loc[1] >= kept:
+            loc = ("add_effects", loc[1] - kept, *loc[2:])
+        errors.append((loc, e["msg"], e.get("input")))
+    return invalid("IterationRequest", errors)
+
+
+# -- answers -------------------------------------------------------------------------------------
+class Change(BaseModel):
+    """What an iteration changed from its parent."""
+
+    label: str = Field(description="For people: '+effect', '-effect', 'refit' or 'baseline'.")
+    add_effects: list[str] = Field(description="Names of the effects added.")
+    remove_effects: list[str] = Field(description="Names of the effects removed.")
+    free: list[str] = Field(description="The parameters the fit estimated (empty: no fit).")
+    priors: dict[str, PriorSpec] = Field(description="The priors of the fit.")
+
+
+class IterationOut(BaseModel):
+    """One step of a study."""
+
+    number: int = Field(ge=0, description="0 (the starting model), 1, 2, ... in storage order.")
+    parent: int | None = Field(
+        description="The iteration whose model the change was applied to: the one before, "
+        "unless two were requested at once; null for iteration 0."
+    )
+    created_at: datetime | None = Field(None, description="When it was stored (UTC).")
+    change: Change = Field(description="What changed from the parent.")
+    model: ModelSpec = Field(description="The model, every parameter's value; ready to POST.")
+    parameters: dict[str, float] = Field(
+        description="Every parameter of the model, flat ('Cn_r', 'unsteady_sidewash.F'), in "
+        "its unit (per rad for derivatives; GET /v1/effects for effects)."
+    )
+    fit: FitResponse | None = Field(description="The fit, as POST /v1/fit; null for 0.")
+    costs: Cost = Field(
+        description="The model against the measurement: J (as POST /v1/compare) and the "
+        "weighted chi-square; for iteration 0 the reduced chi-square divides by the number of "
+        "residuals (no free parameter)."
+    )
+    failing_bands: list[FailingBandOut] = Field(description="Where the model fails, ranked.")
+    diagnosis: dict[str, Any] | None = Field(
+        None, description="The diagnosis of this iteration's model, once asked for."
+    )
+
+    @classmethod
+    def from_row(cls, row: Iteration) -> "IterationOut":
+        """The answer for a stored iteration."""
+        return cls.model_validate(row, from_attributes=True)
+
+
+class StudyOut(BaseModel):
+    """A study, whole."""
+
+    id: str = Field(description="The study's id.")
+    name: str | None = Field(description="Its name.")
+    created_at: datetime = Field(description="When it was created (UTC).")
+    challenge: bool = Field(description="True when the data come from a hidden truth.")
+    revealed: bool = Field(description="True once a challenge's truth has been revealed.")
+    measurement: dict[str, Any] = Field(description="The measurement as it was sent.")
+    frequency_response: dict[str, Any] = Field(
+        description="The measurement as the fits use it: a frequency_response measurement "
+        "(estimated from the time histories, when those were sent)."
+    )
+    starting_model: ModelSpec = Field(description="The model the study started from.")
+    iterations: list[IterationOut] = Field(description="Every iteration, in order.")
+
+    @classmethod
+    def from_row(cls, study: Study) -> "StudyOut":
+        """The answer for a stored study."""
+        return cls(
+            id=study.id,
+            name=study.name,
+            created_at=study.created_at,
+            challenge=study.truth is not None,
+            revealed=study.revealed_at is not None,
+            measurement=study.measurement,
+            frequency_response=study.measurement_data,
+            starting_model=ModelSpec.model_validate(study.starting_model),
+            iterations=[IterationOut.from_row(i) for i in study.iterations],
+        )
+
+
+class HistoryPoint(BaseModel):
+    """The error of one iteration: a point of the "error falls" chart."""
+
+    number: int = Field(description="The iteration.")
+    parent: int | None = Field(description="The iteration it changed.")
+    label: str = Field(description="What it changed.")
+    J: float = Field(description="Overall J (mean of the channels'), dimensionless.")
+    channels: dict[Channel, float] = Field(description="J per measured channel.")
+    reduced_chi_square: float = Field(description="Weighted chi-square per degree of freedom.")
+
+    @classmethod
+    def from_row(cls, row: Iteration) -> "HistoryPoint":
+        """The point of a stored iteration."""
+        costs = row.costs
+        return cls(
+            number=row.number,
+            parent=row.parent,
+            label=row.change["label"],
+            J=costs["J"],
+            channels={name: c["J"] for name, c in costs["channels"].items()},
+            reduced_chi_square=costs["reduced_chi_square"],
+        )
+
+
+class History(BaseModel):
+    """The error at each iteration, in order."""
+
+    study_id: str = Field(description="The study.")
+    points: list[HistoryPoint] = Field(description="One per iteration.")
+
+
+class StudyListItem(BaseModel):
+    """One study of the list, with its latest error."""
+
+    id: str = Field(description="The study's id.")
+    name: str | None = Field(description="Its name.")
+    created_at: datetime = Field(description="When it was created (UTC).")
+    challenge: bool = Field(description="True when the data come from a hidden truth.")
+    iterations: int = Field(description="Number of iterations.")
+    latest: HistoryPoint = Field(description="The latest iteration's error.")
+
+    @classmethod
+    def from_summary(cls, summary: StudySummary) -> "StudyListItem":
+        """The item of a stored study."""
+        study = summary.study
+        return cls(
+            id=study.id,
+            name=study.name,
+            created_at=study.created_at,
+            challenge=summary.challenge,
+            iterations=summary.iteration_count,
+            latest=HistoryPoint.from_row(summary.latest),
+        )
+
+
+class StudyList(BaseModel):
+    """Studies, newest first."""
+
+    studies: list[StudyListItem] = Field(description="A page of studies.")
+
+
+class Truth(BaseModel):
+    """A challenge's hidden truth: the model that made the data, and how."""
+
+    model: ModelSpec = Field(description="The truth model, every parameter's value.")
+    recipe: dict[str, Any] = Field(
+        description="The synthesis recipe: frequency_response or time_history, as in POST "
+        "/v1/synthesize."
+    )
+
+
+class Reveal(BaseModel):
+    """A challenge's truth, against the study's latest model."""
+
+    truth: Truth = Field(description="The model that made the data, and the recipe.")
+    latest_iteration: int = Field(description="The iteration compared with the truth.")
+    missing_effects: list[str] = Field(description="Effects of the truth the model lacks.")
+    extra_effects: list[str] = Field(description="Effects of the model the truth lacks.")
+    parameters: dict[str, dict[str, float]] = Field(
+        description="Parameters of both, by name: {'truth': ..., 'model': ...}, in their unit."
+    )
+
+    @classmethod
+    def of(cls, study: Study) -> "Reveal":
+        """The truth of ``study`` (which must be a challenge) against its latest model."""
+        assert study.truth is not None
+        truth = Truth.model_validate(study.truth)
+        latest = study.iterations[-1]
+        truth_values = truth.model.to_model().parameter_values()
+        in_truth = {e.name for e in truth.model.effects}
+        in_model = {e["name"] for e in latest.model["effects"]}
+        return cls(
+            truth=truth,
+            latest_iteration=latest.number,
+            missing_effects=sorted(in_truth - in_model),
+            extra_effects=sorted(in_model - in_truth),
+            parameters={
+                name: {"truth": truth_values[name], "model": value}
+                for name, value in latest.parameters.items()
+                if name in truth_values
+            },
+        )
+
+
+# -- the export document -------------------------------------------------------------------------
+class StudyDocument(BaseModel):
+    """A whole study as one JSON document: what ``GET /v1/studies/{id}/export`` writes and
+    ``POST /v1/studies/import`` reads. A challenge's truth is included only once revealed."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    schema_version: Literal[1] = Field(description="Version of this document's layout: 1.")
+    name: Name
+    created_at: datetime | None = Field(None, description="When the study was created (UTC).")
+    measurement: Measurement
+    starting_model: ModelSpec = Field(description="The model the study started from.")
+    iterations: list[IterationOut] = Field(min_length=1, description="Every iteration, in order.")
+    truth: Truth | None = Field(None, description="A revealed challenge's truth; else null.")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "StudyDocument":
+        errors = []
+        for i, item in enumerate(self.iterations):
+            errors.extend(_iteration_problems(i, item))
+        if self.iterations[0].model.model_dump() != self.starting_model.model_dump():
+            message = "iteration 0 must hold the starting model unchanged"
+            errors.append((("iterations", 0, "model"), message, None))
+        if errors:
+            raise invalid("StudyDocument", errors)
+        return self
+
+    @classmethod
+    def of(cls, study: Study) -> dict[str, Any]:
+        """The document of a stored study, as plain data."""
+        iterations = [IterationOut.from_row(i).model_dump(mode="json") for i in study.iterations]
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "name": study.name,
+            "created_at": study.created_at.isoformat(),
+            "measurement": study.measurement,
+            "starting_model": study.starting_model,
+            "iterations": iterations,
+            "truth": study.truth if study.revealed_at is not None else None,
+        }
+
+    def content(self) -> tuple[StudyContent, list[IterationContent]]:
+        """What the store keeps of the document (the frequency response re-derived)."""
+        revealed = None if self.truth is None else datetime.now(UTC)  # its holder knows it
+        study = _study_content(
+            self.name, self.measurement, self.starting_model, self.truth, revealed
+        )
+        return study, [_content(item) for item in self.iterations]
+
+
+def _iteration_problems(i: int, item: IterationOut) -> list[tuple[tuple, str, Any]]:
+    """What is inconsistent in the ``i``-th iteration of a document."""
+    at = ("iterations", i)
+    problems = []
+    if item.number != i:
+        problems.append(
+            ((*at, "number"), f"must be {i}: iterations are numbered 0..n-1", item.number)
+        )
+    if (i == 0) != (item.parent is None) or (item.parent is not None and not 0 <= item.parent < i):
+        problems.append(((*at, "parent"), f"must be null for 0, else in 0..{i - 1}", item.parent))
+    if (i == 0) != (item.fit is None):
+        problems.append(((*at, "fit"), "must be null for iteration 0 only", None))
+    if item.fit is not None and item.fit.model.model_dump() != item.model.model_dump():
+        problems.append(((*at, "model"), "must be the fit's model", None))
+    if item.parameters != item.model.to_model().parameter_values():
+        problems.append(((*at, "parameters"), "must be the values of the model's parameters", None))
+    return problems
+
+
+def _content(item: IterationOut) -> IterationContent:
+    data = item.model_dump(mode="json")
+    return IterationContent(
+        change=data["change"],
+        model=data["model"],
+        parameters=data["parameters"],
+        costs=data["costs"],
+        failing_bands=data["failing_bands"],
+        fit=data["fit"],
+        diagnosis=data["diagnosis"],
+        parent=data["parent"],
+    )
+
+
+# -- what the store keeps ------------------------------------------------------------------------
+_MEASUREMENT: TypeAdapter[Any] = TypeAdapter(Measurement)
+
+
+def frequency_response(study: Study) -> FrequencyMeasurement:
+    """The study's measurement as the fits use it."""
+    return FrequencyResponseMeasurement.model_validate(study.measurement_data).to_measurement()
+
+
+def _study_content(
+    name: str | None,
+    measurement: Any,
+    model: ModelSpec,
+    truth: Truth | None = None,
+    revealed_at: datetime | None = None,
+) -> StudyContent:
+    return StudyContent(
+        measurement=measurement.model_dump(mode="json", exclude_unset=True),
+        measurement_data=measurement_data(measurement.to_measurement()),
+        starting_model=model.model_dump(mode="json"),
+        name=name,
+        truth=None if truth is None else truth.model_dump(mode="json"),
+        revealed_at=revealed_at,
+    )
+
+
+def baseline(content: StudyContent) -> IterationContent:
+    """Iteration 0: the starting model, unchanged, against the measurement."""
+    spec = ModelSpec.model_validate(content.starting_model)
+    model = spec.to_model()
+    measured = FrequencyResponseMeasurement.model_validate(content.measurement_data)
+    comparison = comparison_data(compare_model(model, measured.to_measurement()))
+    chi2, residuals = chi_square(model, measured.to_measurement())
+    costs = Cost(
+        J=comparison["overall"]["J"],
+        chi_square=chi2,
+        reduced_chi_square=chi2 / residuals,
+        channels=comparison["channels"],
+    )
+    change = Change(label="baseline", add_effects=[], remove_effects=[], free=[], priors={})
+    return IterationContent(
+        change=change.model_dump(mode="json"),
+        model=fitted_model(spec, model),
+        parameters=model.parameter_values(),
+        costs=costs.model_dump(mode="json"),
+        failing_bands=comparison["failing_bands"],
+    )
+
+
+def new_study(request: StudyCreate) -> StudyContent:
+    """What the store keeps of a new study (its iterations apart)."""
+    return _study_content(request.name, request.measurement, request.model)
+
+
+def new_challenge(request: SyntheticStudyCreate) -> StudyContent:
+    """What the store keeps of a challenge: the synthesised data, and the truth, hidden."""
+    recipe = request.model_dump(mode="json", include={"frequency_response", "time_history"})
+    made = synthesize(request)
+    truth = Truth(model=ModelSpec.model_validate(made["truth"]), recipe=_given(recipe))
+    measurement = _MEASUREMENT.validate_python(made["measurement"])
+    return _study_content(request.name, measurement, request.model, truth)
+
+
+def _given(recipe: dict[str, Any]) -> dict[str, Any]:
+    return {kind: value for kind, value in recipe.items() if value is not None}
+
+
+def next_iteration(study: Study, request: IterationRequest) -> IterationContent:
+    """Apply ``request`` to the study's latest iteration and fit (as ``POST /v1/fit``).
+
+    Raises
+    ------
+    pydantic.ValidationError
+        At ``add_effects``, ``remove_effects``, ``free`` or ``priors`` (locations relative to
+        the request), before anything is fitted.
+    """
+    base = study.iterations[-1]
+    model = request.apply_to(ModelSpec.model_validate(base.model))
+    free = request.resolved_free(base)
+    body = {"model": model.model_dump(), "measurement": study.measurement_data, "free": free}
+    body["priors"] = request.resolved_priors(base, free or [])
+    result = fit(FitRequest.model_validate(body))
+    fitted = ModelSpec.model_validate(result["model"])
+    change = Change(
+        label=request.describe(),
+        add_effects=[e.name for e in request.add_effects],
+        remove_effects=request.remove_effects,
+        free=list(result["estimates"]),
+        priors=body["priors"],
+    )
+    return IterationContent(
+        change=change.model_dump(mode="json"),
+        model=result["model"],
+        parameters=fitted.to_model().parameter_values(),
+        costs=result["after"],
+        failing_bands=result["failing_bands_after"],
+        fit=FitResponse.model_validate(result).model_dump(mode="json"),
+        parent=base.number,
+    )
