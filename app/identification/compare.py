@@ -28,6 +28,7 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     h1_relative_error,
 )
+from app.physics.errors import PhysicsError
 from app.physics.model import CHANNELS, LateralModel
 from app.physics.modes import Mode, modes
 
@@ -331,9 +332,27 @@ def compare(
 
 
 def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Comparison:
-    """:func:`compare` of ``model``'s own response, naming the model's modes near failing bands."""
-    response = dict(zip(CHANNELS, model.frequency_response(measurement.omega), strict=True))
-    return compare(response, measurement, modes(model))
+    """:func:`compare` of ``model``'s own response, naming the model's modes near failing bands.
+
+    Raises
+    ------
+    PhysicsError
+        (``field="model"``) where the model's response has no finite magnitude in dB (a channel
+        without control power, or values that overflow); ``SingularFrequencyError`` where a
+        measured frequency lands on a pole.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        response = model.frequency_response(measurement.omega)
+    bad = ~(np.isfinite(response) & (response != 0))
+    if bad.any():
+        channel, i = np.argwhere(bad)[0]
+        raise PhysicsError(
+            f"the model's {CHANNELS[channel]} response at omega = {measurement.omega[i]:.6g} "
+            f"rad/s is {response[channel, i]}, which has no finite magnitude in dB (no control "
+            "power in that channel, or values that overflow)",
+            field="model",
+        )
+    return compare(dict(zip(CHANNELS, response, strict=True)), measurement, modes(model))
 
 
 def _model_channel(model_response: Mapping[str, np.ndarray], name: str, ch: ChannelMeasurement):

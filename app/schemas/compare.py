@@ -15,12 +15,10 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.identification.compare import ChannelComparison, Comparison, FailingBand, compare
+from app.identification.compare import ChannelComparison, Comparison, FailingBand, compare_model
 from app.identification.csv_io import read_measurement
 from app.identification.errors import MeasurementError
-from app.physics.errors import PhysicsError, SingularFrequencyError
-from app.physics.model import CHANNELS, LateralModel
-from app.physics.modes import modes
+from app.physics.errors import SingularFrequencyError
 from app.schemas.errors import invalid
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
@@ -253,31 +251,12 @@ def compute(request: CompareRequest) -> dict[str, Any]:
         When a measured frequency lands on a pole of the model (``measurement.omega_rad_s``),
         or the model's response is zero or not finite there (``model``).
     """
-    model = request.model.to_model()
     measurement = request.measurement.to_measurement()
-    response = model_response(model, measurement.omega)
-    result = compare(response, measurement, modes(model))
-    return {**comparison_data(result), "measurement": measurement_data(measurement)}
-
-
-def model_response(model: LateralModel, omega: np.ndarray) -> dict[str, np.ndarray]:
-    """The model's response per channel at ``omega`` (rad/s), refused where it has no finite
-    magnitude in dB (a channel without control power, or values that overflow)."""
     try:
-        with np.errstate(over="ignore", invalid="ignore"):
-            response = model.frequency_response(omega)
+        result = compare_model(request.model.to_model(), measurement)
     except SingularFrequencyError as err:
         raise SingularFrequencyError(str(err), field="measurement.omega_rad_s") from err
-    bad = ~(np.isfinite(response) & (response != 0))
-    if bad.any():
-        channel, i = np.argwhere(bad)[0]
-        raise PhysicsError(
-            f"the model's {CHANNELS[channel]} response at omega = {omega[i]:.6g} rad/s is "
-            f"{response[channel, i]}, which has no finite magnitude in dB (no control power in "
-            "that channel, or values that overflow)",
-            field="model",
-        )
-    return dict(zip(CHANNELS, response, strict=True))
+    return {**comparison_data(result), "measurement": measurement_data(measurement)}
 
 
 def comparison_data(result: Comparison) -> dict[str, Any]:
