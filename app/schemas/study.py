@@ -26,8 +26,10 @@ from app.identification.diagnose import compare_model
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
 from app.schemas.compare import FailingBandOut, comparison_data
+from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
+from app.schemas.diagnose import compute as diagnose
 from app.schemas.errors import invalid
-from app.schemas.fit import Cost, FitRequest, FitResponse, PriorSpec, fitted_model
+from app.schemas.fit import Cost, FitRequest, FitResponse, PriorSpec, cost_data, fitted_model
 from app.schemas.fit import compute as fit
 from app.schemas.measurement import (
     Channel,
@@ -171,6 +173,20 @@ def _as_added(err: ValidationError, kept: int) -> ValidationError:
     return invalid("IterationRequest", errors)
 
 
+class StudyDiagnoseRequest(BaseModel):
+    """Options of the diagnosis of a study's latest model (its free set and priors are those of
+    the latest iteration's fit)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    effects: list[str] | None = Field(
+        None, description="Candidate effects to try, as in POST /v1/diagnose; null: all."
+    )
+    time_limit_s: float = Field(
+        30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
+    )
+
+
 # -- answers -------------------------------------------------------------------------------------
 class Change(BaseModel):
     """What an iteration changed from its parent."""
@@ -204,8 +220,10 @@ class IterationOut(BaseModel):
         "residuals (no free parameter)."
     )
     failing_bands: list[FailingBandOut] = Field(description="Where the model fails, ranked.")
-    diagnosis: dict[str, Any] | None = Field(
-        None, description="The diagnosis of this iteration's model, once asked for."
+    diagnosis: DiagnoseResponse | None = Field(
+        None,
+        description="The diagnosis of this iteration's model (as POST /v1/diagnose), once "
+        "asked for by POST /v1/studies/{id}/diagnose.",
     )
 
     @classmethod
@@ -437,9 +455,9 @@ def _content(item: IterationOut) -> IterationContent:
 _MEASUREMENT: TypeAdapter[Any] = TypeAdapter(Measurement)
 
 
-def frequency_response(study: Study) -> FrequencyMeasurement:
-    """The study's measurement as the fits use it."""
-    return FrequencyResponseMeasurement.model_validate(study.measurement_data).to_measurement()
+def _measured(measurement_data: dict[str, Any]) -> FrequencyMeasurement:
+    """A stored frequency response (:attr:`Study.measurement_data`) as the fits use it."""
+    return FrequencyResponseMeasurement.model_validate(measurement_data).to_measurement()
 
 
 def _study_content(
@@ -463,21 +481,15 @@ def baseline(content: StudyContent) -> IterationContent:
     """Iteration 0: the starting model, unchanged, against the measurement."""
     spec = ModelSpec.model_validate(content.starting_model)
     model = spec.to_model()
-    measured = FrequencyResponseMeasurement.model_validate(content.measurement_data)
-    comparison = comparison_data(compare_model(model, measured.to_measurement()))
-    chi2, residuals = chi_square(model, measured.to_measurement())
-    costs = Cost(
-        J=comparison["overall"]["J"],
-        chi_square=chi2,
-        reduced_chi_square=chi2 / residuals,
-        channels=comparison["channels"],
-    )
+    measured = _measured(content.measurement_data)
+    comparison = comparison_data(compare_model(model, measured))
+    chi2, residuals = chi_square(model, measured)
     change = Change(label="baseline", add_effects=[], remove_effects=[], free=[], priors={})
     return IterationContent(
         change=change.model_dump(mode="json"),
         model=fitted_model(spec, model),
         parameters=model.parameter_values(),
-        costs=costs.model_dump(mode="json"),
+        costs=cost_data(comparison, chi2, chi2 / residuals),
         failing_bands=comparison["failing_bands"],
     )
 
@@ -532,3 +544,23 @@ def next_iteration(study: Study, request: IterationRequest) -> IterationContent:
         fit=FitResponse.model_validate(result).model_dump(mode="json"),
         parent=base.number,
     )
+
+
+def diagnosis(study: Study, request: StudyDiagnoseRequest) -> tuple[int, dict[str, Any]]:
+    """The latest iteration's number and the diagnosis of its model (as ``POST /v1/diagnose``,
+    with the iteration's free set and priors; iteration 0: the default free set).
+
+    Raises
+    ------
+    pydantic.ValidationError
+        At ``effects`` (an unknown effect, or one that cannot be tried on the model).
+    """
+    latest = study.iterations[-1]
+    body = {
+        "model": latest.model,
+        "measurement": study.measurement_data,
+        "free": latest.change["free"] or None,
+        "priors": latest.change["priors"],
+        **request.model_dump(),
+    }
+    return latest.number, diagnose(DiagnoseRequest.model_validate(body))

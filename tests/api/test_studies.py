@@ -148,10 +148,38 @@ def test_adding_an_effect_already_present_is_a_422_and_stores_nothing(client, st
     assert len(client.get(f"/v1/studies/{study_id}").json()["iterations"]) == 1
 
 
+def test_the_diagnosis_is_stored_on_the_latest_iteration_and_its_effect_lowers_J(client, store):
+    study_id = create(client)["id"]
+    iterate(client, study_id, free=FREE)
+    response = client.post(f"/v1/studies/{study_id}/diagnose", json={"time_limit_s": 60})
+    assert response.status_code == 200, response.text
+    diagnosed = response.json()
+    assert diagnosed["number"] == 1
+    missing = diagnosed["diagnosis"]["verdict"]["missing_effect"]
+    assert missing in ("unsteady_sidewash", "unsteady_tail_sideforce")
+    assert (
+        list(diagnosed["diagnosis"]["ranking"][0]["parameters"])
+        == [f"{missing}.{p}" for p in diagnosed["diagnosis"]["ranking"][0]["parameters"]]
+        or diagnosed["diagnosis"]["ranking"][0]["effect"] == missing
+    )
+    stored = client.get(f"/v1/studies/{study_id}").json()["iterations"]
+    assert stored[1]["diagnosis"] == diagnosed["diagnosis"] and stored[0]["diagnosis"] is None
+    added = iterate(client, study_id, add_effects=[missing])
+    assert added["costs"]["J"] < stored[1]["costs"]["J"]
+
+
+def test_a_diagnosis_of_an_unknown_candidate_is_a_422_and_stores_nothing(client, store):
+    study_id = create(client)["id"]
+    response = client.post(f"/v1/studies/{study_id}/diagnose", json={"effects": ["warp_drive"]})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "effects", 0]
+    assert client.get(f"/v1/studies/{study_id}").json()["iterations"][0]["diagnosis"] is None
+
+
 def test_an_unknown_study_is_404_everywhere(client, store):
     for method, path in [
         ("GET", ""), ("DELETE", ""), ("POST", "/iterations"), ("GET", "/history"),
-        ("GET", "/export"), ("POST", "/reveal"),
+        ("GET", "/export"), ("POST", "/reveal"), ("POST", "/diagnose"),
     ]:  # fmt: skip
         response = client.request(method, f"/v1/studies/{MISSING}{path}", json={})
         assert response.status_code == 404, (method, path)

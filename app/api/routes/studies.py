@@ -5,7 +5,7 @@ from contextlib import asynccontextmanager, contextmanager
 from functools import lru_cache
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Depends, FastAPI, HTTPException, Query, Response, status
+from fastapi import APIRouter, Body, Depends, FastAPI, HTTPException, Query, Response, status
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
@@ -19,6 +19,7 @@ from app.schemas.study import (
     IterationRequest,
     Reveal,
     StudyCreate,
+    StudyDiagnoseRequest,
     StudyDocument,
     StudyList,
     StudyListItem,
@@ -128,6 +129,21 @@ def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> 
     with _body_errors():
         content = schema.next_iteration(store.get_study(study_id), request)
     return IterationOut.from_row(store.add_iteration(study_id, content))
+
+
+@router.post("/{study_id}/diagnose", responses=NOT_FOUND, summary="Diagnose the latest model")
+def diagnose(
+    study_id: str,
+    store: StoreDep,
+    request: Annotated[StudyDiagnoseRequest | None, Body()] = None,
+) -> IterationOut:
+    """Diagnose the latest iteration's model (as POST /v1/diagnose, with that iteration's
+    free set and priors) and store the diagnosis on that iteration."""
+    with _body_errors():
+        number, found = schema.diagnosis(
+            store.get_study(study_id), request or StudyDiagnoseRequest()
+        )
+    return IterationOut.from_row(store.set_diagnosis(study_id, number, found))
 
 
 @router.get("/{study_id}/history", responses=NOT_FOUND, summary="The error at each iteration")
