@@ -157,11 +157,7 @@ def test_the_diagnosis_is_stored_on_the_latest_iteration_and_its_effect_lowers_J
     assert diagnosed["number"] == 1
     missing = diagnosed["diagnosis"]["verdict"]["missing_effect"]
     assert missing in ("unsteady_sidewash", "unsteady_tail_sideforce")
-    assert (
-        list(diagnosed["diagnosis"]["ranking"][0]["parameters"])
-        == [f"{missing}.{p}" for p in diagnosed["diagnosis"]["ranking"][0]["parameters"]]
-        or diagnosed["diagnosis"]["ranking"][0]["effect"] == missing
-    )
+    assert diagnosed["diagnosis"]["ranking"][0]["effect"] == missing
     stored = client.get(f"/v1/studies/{study_id}").json()["iterations"]
     assert stored[1]["diagnosis"] == diagnosed["diagnosis"] and stored[0]["diagnosis"] is None
     added = iterate(client, study_id, add_effects=[missing])
