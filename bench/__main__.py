@@ -6,13 +6,15 @@ the method printed above its table. Add one by appending a line to ``SECTIONS``.
 
 from pathlib import Path
 
-from bench import core, identification, measurements
+from bench import core, diagnosis, identification, measurements
 from bench.report import Section, document, markdown_table
 
 SECTIONS: list[Section] = [
     ("Compute core, in process", core.in_process),
     ("HTTP service, POST /v1/frequency-response", core.http),
     ("Fit: 11 parameters, 4 channels x 100 frequencies", identification.fit_rows),
+    ("Diagnosis: the whole catalog", diagnosis.timing_rows),
+    ("Diagnosis: identification and false-positive rates", diagnosis.rate_rows),
     ("Measurements: estimation from 1,000,000 samples x 5 channels", measurements.estimation),
     ("Measurements: POST /v1/compare, 4 channels x 200 frequencies", measurements.compare_latency),
 ]
