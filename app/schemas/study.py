@@ -28,7 +28,7 @@ from app.identification.study import chi_square
 from app.schemas.compare import FailingBandOut, comparison_data
 from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
 from app.schemas.diagnose import compute as diagnose
-from app.schemas.errors import invalid
+from app.schemas.errors import Location, invalid
 from app.schemas.fit import Cost, FitRequest, FitResponse, PriorSpec, cost_data, fitted_model
 from app.schemas.fit import compute as fit
 from app.schemas.measurement import (
@@ -118,7 +118,7 @@ class IterationRequest(BaseModel):
         ``remove_effects[i]`` (an effect already present, absent, listed twice, or in conflict
         with another)."""
         present = [e.name for e in base.effects]
-        errors = [
+        errors: list[tuple[Location, str, Any]] = [
             (("add_effects", i, "name"), f"effect {e.name!r} is already in the model", e.name)
             for i, e in enumerate(self.add_effects)
             if e.name in present
@@ -164,7 +164,7 @@ class IterationRequest(BaseModel):
 def _as_added(err: ValidationError, kept: int) -> ValidationError:
     """A model error at ``effects[j]`` as one at ``add_effects[j - kept]`` (the kept effects
     were valid together)."""
-    errors = []
+    errors: list[tuple[Location, str, Any]] = []
     for e in err.errors():
         loc = e["loc"]
         if loc[:1] == ("effects",) and len(loc) > 1 and isinstance(loc[1], int) and loc[1] >= kept:
@@ -418,10 +418,10 @@ class StudyDocument(BaseModel):
         return study, [_content(item) for item in self.iterations]
 
 
-def _iteration_problems(i: int, item: IterationOut) -> list[tuple[tuple, str, Any]]:
+def _iteration_problems(i: int, item: IterationOut) -> list[tuple[Location, str, Any]]:
     """What is inconsistent in the ``i``-th iteration of a document."""
     at = ("iterations", i)
-    problems = []
+    problems: list[tuple[Location, str, Any]] = []
     if item.number != i:
         problems.append(
             ((*at, "number"), f"must be {i}: iterations are numbered 0..n-1", item.number)

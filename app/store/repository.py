@@ -18,7 +18,7 @@ from datetime import datetime
 from typing import Any
 from uuid import uuid4
 
-from sqlalchemy import Engine, delete, func, select
+from sqlalchemy import Engine, func, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session, load_only, selectinload, sessionmaker
 
@@ -221,8 +221,7 @@ class Store:
     def delete_study(self, study_id: str) -> None:
         """Delete the study and (by the foreign key's cascade) its iterations."""
         with self._sessions.begin() as session:
-            if session.execute(delete(Study).where(Study.id == study_id)).rowcount == 0:
-                raise StudyNotFoundError(study_id)
+            session.delete(_require(session, study_id))
 
 
 def _require(session: Session, study_id: str, *options: Any) -> Study:
