@@ -25,13 +25,22 @@ from pydantic import (
 from app.identification.diagnose import compare_model
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
-from app.schemas.compare import FailingBandOut, comparison_data
+from app.schemas.compare import EXAMPLE_BAND, FailingBandOut, comparison_data
 from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
 from app.schemas.diagnose import compute as diagnose
 from app.schemas.errors import Location, invalid
-from app.schemas.fit import Cost, FitRequest, FitResponse, PriorSpec, cost_data, fitted_model
+from app.schemas.fit import (
+    EXAMPLE_COST,
+    Cost,
+    FitRequest,
+    FitResponse,
+    PriorSpec,
+    cost_data,
+    fitted_model,
+)
 from app.schemas.fit import compute as fit
 from app.schemas.measurement import (
+    EXAMPLE_FREQUENCY_RESPONSE,
     Channel,
     FrequencyResponseMeasurement,
     Measurement,
@@ -50,11 +59,81 @@ Name = Annotated[
 ]
 
 
+STARTING_MODEL: dict[str, Any] = {"aircraft": {"preset": "navion"}, "effects": []}
+EXAMPLE_BASELINE: dict[str, Any] = {
+    "label": "baseline", "add_effects": [], "remove_effects": [], "free": [], "priors": {}
+}  # fmt: skip
+EXAMPLE_CHANGE: dict[str, Any] = {
+    "label": "+unsteady_sidewash",
+    "add_effects": ["unsteady_sidewash"],
+    "remove_effects": [],
+    "free": ["Cn_r", "Cl_p", "unsteady_sidewash.F", "unsteady_sidewash.G", "unsteady_sidewash.H"],
+    "priors": {"Cn_r": {"mean": -0.09, "std": 0.02}},
+}
+EXAMPLE_ITERATION: dict[str, Any] = {
+    "number": 0,
+    "parent": None,
+    "created_at": "2026-12-13T05:30:07Z",
+    "change": EXAMPLE_BASELINE,
+    "model": STARTING_MODEL,
+    "parameters": ModelSpec.model_validate(STARTING_MODEL).to_model().parameter_values(),
+    "fit": None,
+    "costs": EXAMPLE_COST,
+    "failing_bands": [EXAMPLE_BAND],
+    "diagnosis": None,
+}
+EXAMPLE_POINT: dict[str, Any] = {
+    "number": 2,
+    "parent": 1,
+    "label": "+unsteady_sidewash",
+    "J": 6.3,
+    "channels": {"beta": 7.6, "p": 5.6, "r": 6.4, "phi": 5.8},
+    "reduced_chi_square": 1.01,
+}
+EXAMPLE_LIST_ITEM: dict[str, Any] = {
+    "id": "7eb7dd1a316a457bbe40a81c8a23907a",
+    "name": "Navion, flight 12",
+    "created_at": "2026-12-13T05:30:07Z",
+    "challenge": False,
+    "iterations": 3,
+    "latest": EXAMPLE_POINT,
+}
+EXAMPLE_TRUTH: dict[str, Any] = {
+    "model": {
+        "aircraft": {"preset": "navion"},
+        "effects": [{"name": "time_delay", "params": {"tau": 0.08}}],
+    },
+    "recipe": {"frequency_response": {"coherence": 0.9, "averages": 20, "seed": 5}},
+}
+EXAMPLE_STUDY: dict[str, Any] = {
+    "id": "7eb7dd1a316a457bbe40a81c8a23907a",
+    "name": "Navion, flight 12",
+    "created_at": "2026-12-13T05:30:07Z",
+    "challenge": False,
+    "revealed": False,
+    "measurement": EXAMPLE_FREQUENCY_RESPONSE,
+    "frequency_response": EXAMPLE_FREQUENCY_RESPONSE,
+    "starting_model": STARTING_MODEL,
+    "iterations": [EXAMPLE_ITERATION],
+}
+
+
 # -- requests ------------------------------------------------------------------------------------
 class StudyCreate(BaseModel):
     """A measurement and the model to start from."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "Navion, flight 12",
+                    "measurement": EXAMPLE_FREQUENCY_RESPONSE,
+                    "model": {"aircraft": {"preset": "navion"}},
+                }
+            ]
+        },
+    )
 
     name: Name
     measurement: Measurement
@@ -64,6 +143,20 @@ class StudyCreate(BaseModel):
 class SyntheticStudyCreate(SynthesizeRequest):
     """A challenge: data made as ``POST /v1/synthesize`` makes it, from a truth that the study
     keeps hidden until ``POST /v1/studies/{id}/reveal``, and the user's starting model."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "Find the missing effect",
+                    "truth": {"effects": [{"name": "unsteady_sidewash"}]},
+                    "frequency_response": {"coherence": 0.9, "averages": 20, "seed": 7},
+                    "model": {"aircraft": {"preset": "navion"}},
+                }
+            ]
+        },
+    )
 
     name: Name
     model: ModelSpec = Field(description="The user's starting model (iteration 0).")
@@ -95,7 +188,8 @@ class IterationRequest(BaseModel):
         None,
         description="Parameters to estimate, as in POST /v1/fit. Null: those of the latest "
         "iteration's fit, without the removed effects' parameters and with every parameter "
-        "of the added effects (after iteration 0: POST /v1/fit's default).",
+        "of the added effects; when the latest is iteration 0 (no fit yet), POST /v1/fit's "
+        "default for the changed model.",
     )
     priors: dict[str, PriorSpec] | None = Field(
         None,
@@ -177,7 +271,9 @@ class StudyDiagnoseRequest(BaseModel):
     """Options of the diagnosis of a study's latest model (its free set and priors are those of
     the latest iteration's fit)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(
+        extra="forbid", json_schema_extra={"examples": [{"time_limit_s": 30.0}]}
+    )
 
     effects: list[str] | None = Field(
         None, description="Candidate effects to try, as in POST /v1/diagnose; null: all."
@@ -191,6 +287,8 @@ class StudyDiagnoseRequest(BaseModel):
 class Change(BaseModel):
     """What an iteration changed from its parent."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_CHANGE]})
+
     label: str = Field(description="For people: '+effect', '-effect', 'refit' or 'baseline'.")
     add_effects: list[str] = Field(description="Names of the effects added.")
     remove_effects: list[str] = Field(description="Names of the effects removed.")
@@ -200,6 +298,8 @@ class Change(BaseModel):
 
 class IterationOut(BaseModel):
     """One step of a study."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_ITERATION]})
 
     number: int = Field(ge=0, description="0 (the starting model), 1, 2, ... in storage order.")
     parent: int | None = Field(
@@ -235,6 +335,8 @@ class IterationOut(BaseModel):
 class StudyOut(BaseModel):
     """A study, whole."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_STUDY]})
+
     id: str = Field(description="The study's id.")
     name: str | None = Field(description="Its name.")
     created_at: datetime = Field(description="When it was created (UTC).")
@@ -267,6 +369,8 @@ class StudyOut(BaseModel):
 class HistoryPoint(BaseModel):
     """The error of one iteration: a point of the "error falls" chart."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_POINT]})
+
     number: int = Field(description="The iteration.")
     parent: int | None = Field(description="The iteration it changed.")
     label: str = Field(description="What it changed.")
@@ -291,12 +395,20 @@ class HistoryPoint(BaseModel):
 class History(BaseModel):
     """The error at each iteration, in order."""
 
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"study_id": EXAMPLE_STUDY["id"], "points": [EXAMPLE_POINT]}]
+        }
+    )
+
     study_id: str = Field(description="The study.")
     points: list[HistoryPoint] = Field(description="One per iteration.")
 
 
 class StudyListItem(BaseModel):
     """One study of the list, with its latest error."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_LIST_ITEM]})
 
     id: str = Field(description="The study's id.")
     name: str | None = Field(description="Its name.")
@@ -322,11 +434,15 @@ class StudyListItem(BaseModel):
 class StudyList(BaseModel):
     """Studies, newest first."""
 
+    model_config = ConfigDict(json_schema_extra={"examples": [{"studies": [EXAMPLE_LIST_ITEM]}]})
+
     studies: list[StudyListItem] = Field(description="A page of studies.")
 
 
 class Truth(BaseModel):
     """A challenge's hidden truth: the model that made the data, and how."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_TRUTH]})
 
     model: ModelSpec = Field(description="The truth model, every parameter's value.")
     recipe: dict[str, Any] = Field(
@@ -337,6 +453,20 @@ class Truth(BaseModel):
 
 class Reveal(BaseModel):
     """A challenge's truth, against the study's latest model."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "truth": EXAMPLE_TRUTH,
+                    "latest_iteration": 2,
+                    "missing_effects": [],
+                    "extra_effects": [],
+                    "parameters": {"time_delay.tau": {"truth": 0.08, "model": 0.0797}},
+                }
+            ]
+        }
+    )
 
     truth: Truth = Field(description="The model that made the data, and the recipe.")
     latest_iteration: int = Field(description="The iteration compared with the truth.")
@@ -373,7 +503,22 @@ class StudyDocument(BaseModel):
     """A whole study as one JSON document: what ``GET /v1/studies/{id}/export`` writes and
     ``POST /v1/studies/import`` reads. A challenge's truth is included only once revealed."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "schema_version": SCHEMA_VERSION,
+                    "name": EXAMPLE_STUDY["name"],
+                    "created_at": EXAMPLE_STUDY["created_at"],
+                    "measurement": EXAMPLE_FREQUENCY_RESPONSE,
+                    "starting_model": STARTING_MODEL,
+                    "iterations": [EXAMPLE_ITERATION],
+                    "truth": None,
+                }
+            ]
+        },
+    )
 
     schema_version: Literal[1] = Field(description="Version of this document's layout: 1.")
     name: Name
