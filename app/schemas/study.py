@@ -27,7 +27,6 @@ from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut, comparison_data
 from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
-from app.schemas.diagnose import compute as diagnose
 from app.schemas.errors import Location, invalid
 from app.schemas.fit import (
     EXAMPLE_COST,
@@ -38,7 +37,6 @@ from app.schemas.fit import (
     cost_data,
     fitted_model,
 )
-from app.schemas.fit import compute as fit
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     Channel,
@@ -657,8 +655,8 @@ def _given(recipe: dict[str, Any]) -> dict[str, Any]:
     return {kind: value for kind, value in recipe.items() if value is not None}
 
 
-def next_iteration(study: Study, request: IterationRequest) -> IterationContent:
-    """Apply ``request`` to the study's latest iteration and fit (as ``POST /v1/fit``).
+def fit_request(study: Study, request: IterationRequest) -> FitRequest:
+    """The fit (``POST /v1/fit``'s body) of the latest iteration's model changed by ``request``.
 
     Raises
     ------
@@ -669,31 +667,37 @@ def next_iteration(study: Study, request: IterationRequest) -> IterationContent:
     base = study.iterations[-1]
     model = request.apply_to(ModelSpec.model_validate(base.model))
     free = request.resolved_free(base)
+    priors = request.resolved_priors(base, free or [])
     body = {"model": model.model_dump(), "measurement": study.measurement_data, "free": free}
-    body["priors"] = request.resolved_priors(base, free or [])
-    result = fit(FitRequest.model_validate(body))
-    fitted = ModelSpec.model_validate(result["model"])
+    return FitRequest.model_validate({**body, "priors": priors})
+
+
+def next_iteration(
+    study: Study, request: IterationRequest, fitted: FitRequest, result: dict[str, Any]
+) -> IterationContent:
+    """The iteration that ``request`` makes: the ``result`` (``POST /v1/fit``'s answer) of the
+    ``fitted`` request that :func:`fit_request` built."""
     change = Change(
         label=request.describe(),
         add_effects=[e.name for e in request.add_effects],
         remove_effects=request.remove_effects,
         free=list(result["estimates"]),
-        priors=body["priors"],
+        priors=fitted.priors,
     )
     return IterationContent(
         change=change.model_dump(mode="json"),
         model=result["model"],
-        parameters=fitted.to_model().parameter_values(),
+        parameters=ModelSpec.model_validate(result["model"]).to_model().parameter_values(),
         costs=result["after"],
         failing_bands=result["failing_bands_after"],
         fit=FitResponse.model_validate(result).model_dump(mode="json"),
-        parent=base.number,
+        parent=study.iterations[-1].number,
     )
 
 
-def diagnosis(study: Study, request: StudyDiagnoseRequest) -> tuple[int, dict[str, Any]]:
-    """The latest iteration's number and the diagnosis of its model (as ``POST /v1/diagnose``,
-    with the iteration's free set and priors; iteration 0: the default free set).
+def diagnose_request(study: Study, request: StudyDiagnoseRequest) -> DiagnoseRequest:
+    """``POST /v1/diagnose``'s body for the study's latest model, with that iteration's free
+    set and priors (iteration 0: the default free set).
 
     Raises
     ------
@@ -708,4 +712,4 @@ def diagnosis(study: Study, request: StudyDiagnoseRequest) -> tuple[int, dict[st
         "priors": latest.change["priors"],
         **request.model_dump(),
     }
-    return latest.number, diagnose(DiagnoseRequest.model_validate(body))
+    return DiagnoseRequest.model_validate(body)

@@ -9,9 +9,12 @@ from fastapi import APIRouter, Body, Depends, FastAPI, HTTPException, Query, Res
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
+from app.api import limits
 from app.api.responses import FastJSONResponse
 from app.config import get_settings
 from app.schemas import study as schema
+from app.schemas.diagnose import compute as diagnose
+from app.schemas.fit import compute as fit
 from app.schemas.study import (
     History,
     HistoryPoint,
@@ -126,23 +129,31 @@ def delete_study(study_id: str, store: StoreDep) -> Response:
 def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> IterationOut:
     """Apply the change to the latest iteration's model, fit it (as POST /v1/fit), and store
     the result as the next iteration."""
+    study = store.get_study(study_id)
     with _body_errors():
-        content = schema.next_iteration(store.get_study(study_id), request)
+        fitting = schema.fit_request(study, request)
+    limits.check_fit_budget(fitting)
+    with limits.heavy("fit", fitting.time_limit_s) as time_limit_s:
+        result = fit(fitting.model_copy(update={"time_limit_s": time_limit_s}))
+    content = schema.next_iteration(study, request, fitting, result)
     return IterationOut.from_row(store.add_iteration(study_id, content))
 
 
 @router.post("/{study_id}/diagnose", responses=NOT_FOUND, summary="Diagnose the latest model")
-def diagnose(
+def diagnose_latest(
     study_id: str,
     store: StoreDep,
     request: Annotated[StudyDiagnoseRequest | None, Body()] = None,
 ) -> IterationOut:
     """Diagnose the latest iteration's model (as POST /v1/diagnose, with that iteration's
     free set and priors) and store the diagnosis on that iteration."""
+    study = store.get_study(study_id)
     with _body_errors():
-        number, found = schema.diagnosis(
-            store.get_study(study_id), request or StudyDiagnoseRequest()
-        )
+        diagnosing = schema.diagnose_request(study, request or StudyDiagnoseRequest())
+    limits.check_diagnosis_budget(diagnosing)
+    with limits.heavy("diagnosis", diagnosing.time_limit_s) as time_limit_s:
+        found = diagnose(diagnosing.model_copy(update={"time_limit_s": time_limit_s}))
+    number = study.iterations[-1].number
     return IterationOut.from_row(store.set_diagnosis(study_id, number, found))
 
 
