@@ -1,9 +1,10 @@
 // The dashboard's entry point: wires the model editor, the study and the figures to the page.
 // window.dashboard holds the last answers of the service, for people and tests to inspect.
 
-import { ApiError, onBusy, post } from "./api.js";
+import { ApiError, get, onBusy, post } from "./api.js";
 import { ModelEditor } from "./model-editor.js";
 import { drawBode } from "./plots.js";
+import { StudyView } from "./study.js";
 
 const $ = (id) => document.getElementById(id);
 
@@ -13,12 +14,13 @@ export const dashboard = { bode: null, bodeDrawn: 0, errors: 0 };
 window.dashboard = dashboard;
 
 function showProgress(labels) {
-  $("progress").hidden = labels.length === 0;
-  $("progress-label").textContent = labels.length ? `${labels.join(", ")}…` : "";
-  document.body.setAttribute("aria-busy", labels.length ? "true" : "false");
+  const busy = labels.length > 0;
+  $("progress").hidden = !busy;
+  $("progress-label").textContent = busy ? `${labels.join(", ")}…` : "";
+  document.body.setAttribute("aria-busy", busy ? "true" : "false");
 }
 
-export function showError(error) {
+function showError(error) {
   dashboard.errors += 1;
   const refused = error instanceof ApiError;
   $("error-title").textContent = refused
@@ -26,12 +28,28 @@ export function showError(error) {
     : "The page failed";
   $("error-message").textContent = refused ? error.message : String(error);
   $("error-box").hidden = false;
-  if (error instanceof ApiError) editor.markInvalid(error.detail);
+  if (refused) editor.markInvalid(error.detail);
 }
 
 function clearError() {
   $("error-box").hidden = true;
   editor.markInvalid([]);
+}
+
+// Run an action of a button or form; one at a time (a second click while one runs does
+// nothing); its error is shown.
+let running = false;
+async function act(action) {
+  if (running) return;
+  running = true;
+  clearError();
+  try {
+    await action();
+  } catch (error) {
+    showError(error);
+  } finally {
+    running = false;
+  }
 }
 
 function modeCells(model, mode) {
@@ -81,6 +99,34 @@ async function redrawBode() {
   }
 }
 
+// The catalog as a checklist (starting model) and as options (hidden effect).
+function renderCatalog(effects) {
+  const boxes = effects.flatMap((effect) => {
+    const box = Object.assign(document.createElement("input"), {
+      type: "checkbox",
+      id: `start-${effect.name}`,
+      value: effect.name,
+      title: effect.description,
+    });
+    const label = Object.assign(document.createElement("label"), { htmlFor: box.id });
+    label.append(box, ` ${effect.name}`);
+    return [label];
+  });
+  $("start-effects").append(...boxes);
+  $("challenge-effect").append(...effects.map((e) => new Option(e.name, e.name)));
+}
+
+async function loadStudyList() {
+  const { studies } = await get("/v1/studies?limit=50", "Listing the stored studies");
+  const options = studies.map((s) => {
+    const when = new Date(s.created_at).toLocaleString();
+    const text = `${s.name ?? s.id.slice(0, 8)} (${when}; J ${s.latest.J.toFixed(2)})`;
+    return new Option(text, s.id);
+  });
+  $("study-picker").replaceChildren(...options);
+  $("open-button").disabled = options.length === 0;
+}
+
 const editor = new ModelEditor({
   presetSelect: $("preset-select"),
   presetDescription: $("preset-description"),
@@ -88,9 +134,55 @@ const editor = new ModelEditor({
   effectFields: $("effect-editor"),
   onChange: redrawBode,
 });
-dashboard.editor = editor;
+
+const study = new StudyView(
+  {
+    startEffects: $("start-effects"),
+    summary: $("study-summary"),
+    overlay: $("overlay-plot"),
+    history: $("history-plot"),
+    diagnosisTable: $("diagnosis-table"),
+    diagnosisExplanation: $("diagnosis-explanation"),
+    revealOutput: $("reveal-output"),
+    diagnose: $("diagnose-button"),
+    addEffect: $("add-effect-button"),
+    refit: $("refit-button"),
+    reveal: $("reveal-button"),
+  },
+  editor,
+  dashboard,
+  act,
+);
+Object.assign(dashboard, { editor, study });
+
+function onSubmit(formId, action) {
+  $(formId).addEventListener("submit", (event) => {
+    event.preventDefault();
+    act(async () => {
+      await action();
+      await loadStudyList();
+    });
+  });
+}
 
 onBusy(showProgress);
 $("error-dismiss").addEventListener("click", clearError);
 $("reset-parameters").addEventListener("click", () => editor.reset());
-editor.load().catch(showError);
+onSubmit("upload-form", () => study.createFromCsv($("csv-file").files, $("csv-averages").value));
+onSubmit("challenge-form", () => {
+  const seed = $("challenge-seed").value;
+  const coherence = Number($("challenge-coherence").value);
+  return study.createChallenge($("challenge-effect").value, coherence,
+    seed === "" ? Math.floor(Math.random() * 1e9) : Number(seed));
+});
+onSubmit("open-form", () => study.open($("study-picker").value));
+$("diagnose-button").addEventListener("click", () => act(() => study.diagnose()));
+$("add-effect-button").addEventListener("click", () => act(() => study.addSuggested()));
+$("refit-button").addEventListener("click", () => act(() => study.refit()));
+$("reveal-button").addEventListener("click", () => act(() => study.reveal()));
+
+act(async () => {
+  await editor.load();
+  renderCatalog(editor.effects);
+  await loadStudyList();
+});

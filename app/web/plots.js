@@ -20,6 +20,9 @@ export const COLORS = {
 
 const CONFIG = { responsive: true, displaylogo: false };
 
+// Ticks of a log frequency axis, rad/s: plotly's default labels 0.5 and 20 as "5" and "2".
+const LOG_TICKS = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000];
+
 // Axis names of cell (row, column) of a grid with CHANNELS.length columns: "x", "x2", ...
 function axisIndex(row, column) {
   return row * CHANNELS.length + column + 1;
@@ -44,7 +47,7 @@ function gridLayout(rows, height) {
     CHANNELS.forEach((channel, c) => {
       const suffix = axisSuffix(r, c);
       const last = r === rows.length - 1;
-      const xaxis = { type: "log" };
+      const xaxis = { type: "log", tickvals: LOG_TICKS, ticktext: LOG_TICKS.map(String) };
       if (last) xaxis.title = { text: "ω, rad/s" };
       if (suffix) xaxis.matches = "x";
       layout[`xaxis${suffix}`] = xaxis;
@@ -65,7 +68,7 @@ function gridLayout(rows, height) {
 }
 
 // A trace of one series in cell (row, column); style: {name, color, dash, markers}.
-function cellTrace(omega, values, row, column, style) {
+function cellTrace(omega, values, row, column, style, showlegend) {
   const suffix = axisSuffix(row, column);
   const trace = {
     x: omega,
@@ -74,7 +77,7 @@ function cellTrace(omega, values, row, column, style) {
     yaxis: `y${suffix}`,
     name: style.name,
     legendgroup: style.name,
-    showlegend: row === 0 && column === 0,
+    showlegend,
   };
   if (style.markers) {
     return { ...trace, mode: "markers", marker: { color: style.color, size: 4 } };
@@ -82,21 +85,24 @@ function cellTrace(omega, values, row, column, style) {
   return { ...trace, mode: "lines", line: { color: style.color, dash: style.dash ?? "solid" } };
 }
 
-// rows: [{key, title}], series: [{omega, channels: {beta: {<key>: [...]}}, style}].
+// rows: [{key, title}], series: [{omega, channels: {beta: {<key>: [...]}}, style}]; one
+// legend entry per series name.
 function gridTraces(rows, series) {
   const traces = [];
   series.forEach(({ omega, channels, style }) => {
     rows.forEach((row, r) => {
       CHANNELS.forEach((channel, c) => {
         const values = channels[channel]?.[row.key];
-        if (values) traces.push(cellTrace(omega, values, r, c, style));
+        if (!values) return;
+        const first = !traces.some((trace) => trace.legendgroup === style.name);
+        traces.push(cellTrace(omega, values, r, c, style, first));
       });
     });
   });
   return traces;
 }
 
-// Shaded frequency bands, [{channel, omega_low, omega_high}], over every row of the channel.
+// Shaded frequency bands, [{channel, start_rad_s, stop_rad_s}], over every row of the channel.
 function bandShapes(bands, rowCount) {
   const shapes = [];
   bands.forEach((band) => {
@@ -107,8 +113,8 @@ function bandShapes(bands, rowCount) {
         type: "rect",
         xref: `x${suffix}`,
         yref: `y${suffix} domain`,
-        x0: band.omega_low,
-        x1: band.omega_high,
+        x0: band.start_rad_s,
+        x1: band.stop_rad_s,
         y0: 0,
         y1: 1,
         fillcolor: COLORS.band,
@@ -149,17 +155,22 @@ export function drawHistory(element, points) {
     x: points.map((point) => point.iteration),
     y: points.map((point) => point.cost),
     text: points.map((point) => point.label),
+    customdata: points.map((point) => point.cost.toFixed(2)),
+    hovertemplate: "iteration %{x}: %{text}<br>J = %{customdata}<extra></extra>",
     mode: "lines+markers+text",
-    textposition: "top right",
+    textposition: "top center",
+    cliponaxis: false,
     name: "J",
     line: { color: COLORS.model },
     marker: { size: 9 },
   };
+  const last = Math.max(1, points.length - 1);
   const layout = {
     height: 320,
-    margin: { l: 70, r: 20, t: 20, b: 50 },
-    xaxis: { title: { text: "Iteration" }, dtick: 1 },
-    yaxis: { title: { text: "Cost J" }, type: "log" },
+    margin: { l: 70, r: 30, t: 30, b: 50 },
+    xaxis: { title: { text: "Iteration" }, dtick: 1, range: [-0.4, last + 0.4] },
+    yaxis: { title: { text: "Cost J (log scale)" }, type: "log" },
+    showlegend: false,
   };
   window.Plotly.react(element, [trace], layout, CONFIG);
 }

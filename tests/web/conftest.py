@@ -100,7 +100,13 @@ def page(browser, server: str) -> Iterator[object]:
 
 
 @pytest.fixture
-def artifacts() -> Path:
-    """tests/artifacts/ (ignored by git), for screenshots."""
-    ARTIFACTS.mkdir(exist_ok=True)
-    return ARTIFACTS
+def screenshot(page):
+    """Save the whole page as tests/artifacts/<name>.png (ignored by git), scrolled to the top
+    so the sticky title bar is drawn where it belongs."""
+
+    def save(name: str) -> None:
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.evaluate("window.scrollTo(0, 0)")
+        page.screenshot(path=ARTIFACTS / f"{name}.png", full_page=True)
+
+    return save

@@ -36,7 +36,7 @@ def peak_frequency(trace: dict) -> float:
     return trace["x"][max(range(len(trace["y"])), key=trace["y"].__getitem__)]
 
 
-def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, artifacts):
+def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, screenshot):
     traces = wait_for_bode(page, 1)
     assert len(traces) == 2 * 2 * len(CHANNELS)  # steady and unsteady; magnitude and phase
     steady = bode_trace(traces, "steady", "beta", 0)
@@ -46,7 +46,7 @@ def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, artifac
     assert 4.6 < peak_frequency(steady) < 5.2
     assert 4.6 < peak_frequency(unsteady) < 5.2
     assert max(unsteady["y"]) - max(steady["y"]) > 2.0
-    page.screenshot(path=artifacts / "dashboard-model.png", full_page=True)
+    screenshot("dashboard-model")
 
 
 def test_editing_a_derivative_redraws_the_plots(page):
@@ -66,3 +66,81 @@ def test_a_refused_value_shows_the_422_detail_and_marks_the_field(page):
     assert "HTTP 422" in page.inner_text("#error-title")
     assert "params.H" in page.inner_text("#error-message")
     assert page.get_attribute("#param-unsteady_sidewash-H", "aria-invalid") == "true"
+
+
+def history_costs(page) -> list[float]:
+    """J at each iteration, as plotted in the error-history chart."""
+    return page.evaluate("document.getElementById('history-plot').data[0].y")
+
+
+def wait_idle(page, timeout_ms: float = 60_000) -> None:
+    """Until no request of the page is in flight."""
+    page.wait_for_function(
+        "document.body.getAttribute('aria-busy') === 'false'", timeout=timeout_ms
+    )
+
+
+def expect_progress(page) -> None:
+    """The progress indicator is shown while a request runs."""
+    page.wait_for_selector("#progress:not([hidden])", timeout=5_000)
+
+
+def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screenshot):
+    wait_for_bode(page, 1)
+    page.select_option("#challenge-effect", "unsteady_sidewash")
+    page.fill("#challenge-seed", "1")
+    page.click("#challenge-button")
+    page.wait_for_function("window.dashboard.history && window.dashboard.history.length === 1")
+    wait_idle(page)
+    # The steady model misses the sidewash lag: the overlay shades where it fails.
+    assert page.evaluate("document.getElementById('overlay-plot').layout.shapes.length") > 0
+    (baseline,) = history_costs(page)
+    screenshot("dashboard-study")
+
+    page.click("#diagnose-button")
+    expect_progress(page)
+    page.wait_for_selector("#add-effect-button:not([disabled])", timeout=60_000)
+    # The diagnosis names a tail effect: sidewash lag, or the tail side-force lag that the
+    # data may not tell from it (both lower the Dutch-roll damping, MODEL.md).
+    suggested = page.evaluate("window.dashboard.diagnosis.verdict.missing_effect")
+    assert suggested in ("unsteady_sidewash", "unsteady_tail_sideforce")
+    assert suggested in page.inner_text("#add-effect-button")
+    assert page.inner_text("#diagnosis-explanation").startswith("Missing")
+    ranked = page.eval_on_selector_all("#diagnosis-table tbody tr", "rows => rows.length")
+    assert ranked >= 2
+
+    page.click("#add-effect-button")
+    page.wait_for_function("window.dashboard.history.length === 2", timeout=60_000)
+    wait_idle(page)
+    costs = history_costs(page)
+    assert costs[0] == pytest.approx(baseline)
+    assert costs[1] < costs[0]
+    labels = page.evaluate("document.getElementById('history-plot').data[0].text")
+    assert labels == ["baseline", f"+{suggested}"]
+    screenshot("dashboard-challenge")
+
+
+# MODEL.md's reference table, steady model: r / delta_a at five frequencies (dB, deg).
+STEADY_YAW_RATE_CSV = """omega_rad_s,channel,mag_db,phase_deg
+1,r,1.723,-53.48
+4,r,7.730,-84.17
+5,r,11.376,-159.93
+7,r,-1.456,126.13
+10,r,-10.707,101.82
+"""
+
+
+def test_a_csv_upload_of_the_reference_values_matches_the_steady_model(page, screenshot):
+    wait_for_bode(page, 1)
+    csv = {"name": "steady-r.csv", "mimeType": "text/csv", "buffer": STEADY_YAW_RATE_CSV.encode()}
+    page.set_input_files("#csv-file", files=[csv])
+    page.click("#upload-button")
+    page.wait_for_function("window.dashboard.history && window.dashboard.history.length === 1")
+    wait_idle(page)
+    (J,) = history_costs(page)
+    # The table is rounded to 0.001 dB and 0.01 deg: J = (20/n) sum(dB^2 + 0.01745 deg^2)
+    # is then at most 20 (0.0005^2 + 0.01745 * 0.005^2) = 1.4e-5.
+    assert J < 1.5e-5
+    assert page.evaluate("window.dashboard.study.name") == "steady-r.csv"
+    assert "r" in page.evaluate("Object.keys(window.dashboard.study.frequency_response.channels)")
+    screenshot("dashboard-upload")

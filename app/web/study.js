@@ -1,0 +1,214 @@
+// A study on the page: create it (from a CSV file, or as a challenge with a hidden effect),
+// show the latest iteration against the measurement, diagnose it, add an effect and refit,
+// and chart the error at every iteration. Every step is one or two calls of the public API.
+
+import { ApiError, get, post, request } from "./api.js";
+import { clearDiagnosis, renderDiagnosis } from "./diagnosis.js";
+import { drawStudyOverlay } from "./overlay.js";
+import { drawHistory } from "./plots.js";
+
+const CURVE_POINTS = 400;
+const CHALLENGE_RECIPE = { frequency: { start: 0.3, stop: 30.0, points: 100 }, averages: 20 };
+
+const atTruth = (detail) => Array.isArray(detail) && detail.some((d) => d.loc?.includes("truth"));
+
+function modelLabel(iteration) {
+  return `model ${iteration.number} (${iteration.change.label})`;
+}
+
+export class StudyView {
+  // el: the page's elements by role; editor: the ModelEditor (aircraft and catalog); state:
+  // where the answers are kept; run(action): how the page runs a user's action.
+  constructor(el, editor, state, run) {
+    Object.assign(this, { el, editor, state, run });
+    this.unusable = new Set(); // effects the service cannot build from defaults alone
+  }
+
+  // The starting model: the editor's aircraft plus the effects ticked for the study.
+  startingModel() {
+    const ticked = [...this.el.startEffects.querySelectorAll("input:checked")];
+    return { aircraft: this.editor.aircraft(), effects: ticked.map((box) => ({ name: box.value })) };
+  }
+
+  // CSV upload: POST /v1/compare/upload reads the file(s) into a measurement, which then
+  // starts the study.
+  async createFromCsv(files, averages) {
+    const model = this.startingModel();
+    const form = new FormData();
+    form.append("model", JSON.stringify(model));
+    [...files].forEach((file) => form.append("measurement", file));
+    if (averages !== "") form.append("averages", averages);
+    const read = await request("POST", "/v1/compare/upload", form, "Reading the measurement");
+    const name = [...files].map((file) => file.name).join(", ");
+    const body = { name, measurement: read.measurement, model };
+    await this.show(await post("/v1/studies", body, "Creating the study"));
+  }
+
+  // A challenge: data from the starting model plus one hidden effect (the one chosen, or one
+  // drawn from the catalog), with measurement noise. A drawn effect that the service cannot
+  // build from its defaults (it needs settings: a 422 at truth) is set aside and another drawn.
+  async createChallenge(effect, coherence, seed) {
+    const model = this.startingModel();
+    const hidden = effect || this.randomEffect(model);
+    const body = {
+      name: `challenge, hidden effect ${effect ? "chosen" : "drawn at random"}`,
+      truth: { aircraft: model.aircraft, effects: [...model.effects, { name: hidden }] },
+      model,
+      frequency_response: { ...CHALLENGE_RECIPE, coherence, seed },
+    };
+    let study;
+    try {
+      study = await post("/v1/studies/synthetic", body, "Making the challenge's data");
+    } catch (error) {
+      if (effect || !(error instanceof ApiError) || !atTruth(error.detail)) throw error;
+      this.unusable.add(hidden);
+      return this.createChallenge(effect, coherence, seed);
+    }
+    return this.show(study);
+  }
+
+  // An effect not in the model, not replacing a term the model already replaces, and with a
+  // parameter whose default is not zero (an effect at zero strength would hide nothing).
+  randomEffect(model) {
+    const present = model.effects.map((e) => this.editor.effect(e.name));
+    const replaced = new Set(present.map((e) => e.replaces).filter(Boolean));
+    const pool = this.editor.effects.filter(
+      (e) =>
+        !present.includes(e) &&
+        !this.unusable.has(e.name) &&
+        !(e.replaces && replaced.has(e.replaces)) &&
+        e.parameters.some((p) => p.default !== 0),
+    );
+    if (!pool.length) throw new Error("no effect of the catalog is left to hide in this model");
+    return pool[Math.floor(Math.random() * pool.length)].name;
+  }
+
+  async open(id) {
+    await this.show(await get(`/v1/studies/${id}`, "Loading the study"));
+  }
+
+  async show(study) {
+    Object.assign(this.state, { study, diagnosis: null, previous: null });
+    clearDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation);
+    this.el.revealOutput.hidden = true;
+    await this.refresh();
+  }
+
+  latest() {
+    const { iterations } = this.state.study;
+    return iterations[iterations.length - 1];
+  }
+
+  // Redraw everything that depends on the latest iteration (and the one before it, when this
+  // page made the latest).
+  async refresh() {
+    const { study } = this.state;
+    const latest = this.latest();
+    this.summarise(study, latest);
+    this.el.diagnose.disabled = false;
+    this.el.refit.disabled = false;
+    this.el.reveal.disabled = !study.challenge;
+    this.el.addEffect.disabled = true;
+    await Promise.all([this.drawOverlay(latest), this.drawHistory()]);
+  }
+
+  summarise(study, latest) {
+    const kind = study.challenge ? "challenge (hidden truth)" : "measurement";
+    const bands = latest.failing_bands.length;
+    this.el.summary.textContent =
+      `Study ${study.id.slice(0, 8)}… “${study.name ?? "unnamed"}”, a ${kind}: ` +
+      `${study.iterations.length} iteration(s); ${modelLabel(latest)} has J = ` +
+      `${latest.costs.J.toFixed(2)} and ${bands} failing band(s).`;
+  }
+
+  async drawOverlay(latest) {
+    const measurement = this.state.study.frequency_response;
+    const shown = [this.state.previous, latest].filter(Boolean);
+    const omega = measurement.omega_rad_s;
+    const frequency = { start: omega[0], stop: omega[omega.length - 1], points: CURVE_POINTS };
+    const models = Object.fromEntries(
+      shown.map((it) => [modelLabel(it), { effects: it.model.effects }]),
+    );
+    const [curves, comparison] = await Promise.all([
+      post("/v1/frequency-response", { aircraft: latest.model.aircraft, models, frequency },
+        "Computing the model's response"),
+      post("/v1/compare", { model: latest.model, measurement }, "Comparing with the measurement"),
+    ]);
+    this.state.comparison = comparison;
+    const drawn = shown.map((it) => ({
+      label: modelLabel(it),
+      omega: curves.omega_rad_s,
+      channels: curves.responses[modelLabel(it)],
+    }));
+    drawStudyOverlay(this.el.overlay, measurement, drawn, comparison);
+  }
+
+  async drawHistory() {
+    const history = await get(`/v1/studies/${this.state.study.id}/history`, "Loading the history");
+    this.state.history = history.points;
+    const points = history.points.map((p) => ({ iteration: p.number, cost: p.J, label: p.label }));
+    drawHistory(this.el.history, points);
+  }
+
+  // Diagnose the latest iteration; the service stores the diagnosis on it.
+  async diagnose() {
+    const { study } = this.state;
+    const iteration = await post(`/v1/studies/${study.id}/diagnose`, {},
+      "Running the diagnosis (a refit per candidate effect)");
+    study.iterations[study.iterations.length - 1] = iteration;
+    const answer = iteration.diagnosis;
+    this.state.diagnosis = answer;
+    renderDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation, answer, (effect) =>
+      this.run(() => this.addEffectNamed(effect)),
+    );
+    const suggested = answer.verdict.missing_effect;
+    this.el.addEffect.disabled = !suggested;
+    this.el.addEffect.textContent = suggested ? `Add this effect: ${suggested}` : "Add this effect";
+  }
+
+  addSuggested() {
+    return this.addEffectNamed(this.state.diagnosis.verdict.missing_effect);
+  }
+
+  addEffectNamed(effect) {
+    return this.iterate({ add_effects: [effect] }, `Adding ${effect} and refitting`);
+  }
+
+  refit() {
+    return this.iterate({}, "Refitting the model");
+  }
+
+  // POST an iteration (the change), then show it beside the iteration before it.
+  async iterate(change, label) {
+    const { study } = this.state;
+    const iteration = await post(`/v1/studies/${study.id}/iterations`, change, label);
+    const previous = this.latest();
+    this.state.previous = previous;
+    study.iterations.push(iteration);
+    this.state.diagnosis = null;
+    clearDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation);
+    this.el.diagnosisExplanation.textContent =
+      `${modelLabel(iteration)}: J went from ${previous.costs.J.toFixed(2)} to ` +
+      `${iteration.costs.J.toFixed(2)} (fit ${iteration.fit.status}). Run the diagnosis again ` +
+      "to check the new model.";
+    await this.refresh();
+  }
+
+  async reveal() {
+    const answer = await post(`/v1/studies/${this.state.study.id}/reveal`, {}, "Revealing");
+    this.state.reveal = answer;
+    const names = (effects) => effects.map((e) => e.name ?? e).join(", ") || "none";
+    const lines = [
+      `Truth: the starting aircraft with ${names(answer.truth.model.effects)}`,
+      `Missing from model ${answer.latest_iteration}: ${names(answer.missing_effects)}`,
+      `Extra in the model: ${names(answer.extra_effects)}`,
+      "Parameter          truth       model",
+      ...Object.entries(answer.parameters).map(
+        ([name, v]) =>
+          `${name.padEnd(18)} ${v.truth.toPrecision(4).padStart(10)}  ${v.model.toPrecision(4)}`,
+      ),
+    ];
+    this.el.revealOutput.textContent = lines.join("\n");
+    this.el.revealOutput.hidden = false;
+  }
+}
