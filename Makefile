@@ -4,6 +4,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 HOST ?= 127.0.0.1
 PORT ?= 8000
+# The app writes its own JSON access lines; on SIGTERM, requests in flight get 30 s to finish.
+UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30
 
 .PHONY: serve test bench openapi lint
 
@@ -20,7 +22,7 @@ $(BIN)/python:
 	touch $@ .stamp-runtime
 
 serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
-	$(BIN)/uvicorn app.main:app --host $(HOST) --port $(PORT)
+	$(BIN)/uvicorn app.main:app --host $(HOST) --port $(PORT) $(UVICORN_OPTIONS)
 
 test: .stamp-test ## install the test extras and run the whole suite
 	$(BIN)/pytest

@@ -66,6 +66,11 @@ class Settings(BaseSettings):
         description="Longest wait for a free slot of max_concurrent_heavy, s; after it the "
         "request is a 503 with Retry-After.",
     )
+    access_log: bool = Field(
+        True,
+        description="Write one JSON line per request (request id, method, route, status, "
+        "duration) to stderr.",
+    )
     database_url: str = Field(
         "sqlite:///./data/studies.db",
         description=(

@@ -6,6 +6,7 @@ from fastapi.middleware.cors import CORSMiddleware
 from app.api import errors
 from app.api.main import api_router
 from app.api.middleware import BodySizeLimit
+from app.api.observability import RequestObservation, configure_logging
 from app.config import get_settings
 
 DESCRIPTION = """Frequency response and modes of an aircraft's lateral-directional motion to
@@ -18,12 +19,14 @@ Estimation"). A model is an aircraft (a preset plus overrides) and a list of phy
 def create_app() -> FastAPI:
     """The application with its routers, error handlers and middleware."""
     settings = get_settings()
+    configure_logging(access_log=settings.access_log)
     app = FastAPI(title="Lateral dynamics", version="0.1.0", description=DESCRIPTION)
     app.include_router(api_router)
     errors.install(app)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins)
+    app.add_middleware(RequestObservation)  # outermost: sees every answer, 413s included
     return app
 
 

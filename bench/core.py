@@ -15,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
+from typing import IO
 
 import control
 import httpx
@@ -140,17 +141,20 @@ def http() -> list[Row]:
 
 
 @contextmanager
-def _server() -> Iterator[str]:
-    """Start uvicorn on a free loopback port, wait for ``/health``, yield its base URL."""
+def _server(workers: int = 1, environment: dict[str, str] | None = None) -> Iterator[str]:
+    """Start uvicorn (``workers`` processes, extra ``environment`` variables) on a free
+    loopback port, wait for ``/health``, yield its base URL. Its output (the app's JSON access
+    lines among it) goes to a file, which a pipe nobody reads would not hold."""
     port = _free_port()
-    with tempfile.TemporaryDirectory() as scratch:
-        env = {**os.environ, "DATABASE_URL": f"sqlite:///{scratch}/bench.db"}
+    with tempfile.TemporaryDirectory() as scratch, open(f"{scratch}/server.log", "w+") as log:
+        env = {**os.environ, "DATABASE_URL": f"sqlite:///{scratch}/bench.db", **(environment or {})}
         command = [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1",
-                   "--port", str(port), "--log-level", "warning"]  # fmt: skip
-        process = subprocess.Popen(command, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+                   "--port", str(port), "--log-level", "warning", "--no-access-log",
+                   "--workers", str(workers)]  # fmt: skip
+        process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=log, stderr=log, text=True)
         try:
             base_url = f"http://127.0.0.1:{port}"
-            _wait_healthy(base_url, process)
+            _wait_healthy(base_url, process, log)
             yield base_url
         finally:
             process.terminate()
@@ -167,11 +171,12 @@ def _free_port() -> int:
         return int(probe.getsockname()[1])
 
 
-def _wait_healthy(base_url: str, process: subprocess.Popen) -> None:
+def _wait_healthy(base_url: str, process: subprocess.Popen, log: IO[str]) -> None:
     deadline = time.monotonic() + STARTUP_TIMEOUT_S
     while time.monotonic() < deadline:
         if process.poll() is not None:
-            raise RuntimeError(f"uvicorn exited with {process.returncode}: {process.stderr.read()}")
+            log.seek(0)
+            raise RuntimeError(f"uvicorn exited with {process.returncode}: {log.read()}")
         try:
             if httpx.get(f"{base_url}/health", timeout=1.0).status_code == 200:
                 return

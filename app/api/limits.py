@@ -4,7 +4,7 @@ number of concurrent heavy computations (fits, diagnoses), each run with its tim
 Every number is a field of :class:`app.config.Settings` (README, "Limits and configuration").
 Route usage::
 
-    limits.check_identification_budget(points, len(free), candidates=len(tried))
+    limits.check_fit_budget(request)
     with limits.heavy("fit", request.time_limit_s) as time_limit_s:
         result = fit(model, measurement, free, priors, time_limit_s=time_limit_s)
 
@@ -23,7 +23,12 @@ from typing import Literal
 from fastapi import HTTPException, status
 from fastapi.exceptions import RequestValidationError
 
+from app.api.observability import timed_identification
 from app.config import get_settings
+from app.identification.diagnose import candidates
+from app.identification.fit import default_free
+from app.schemas.diagnose import DiagnoseRequest
+from app.schemas.fit import FitRequest
 
 HeavyKind = Literal["fit", "diagnosis"]
 
@@ -33,17 +38,28 @@ def check_frequency_response_budget(points: int, models: int) -> None:
     _check_budget("max_compute_points", ("body", "frequency"), frequencies=points, models=models)
 
 
-def check_identification_budget(points: int, free: int, *, candidates: int = 1) -> None:
-    """422 at ``free`` when ``points x free x candidates`` exceeds ``MAX_IDENTIFICATION_WORK``.
+def check_fit_budget(request: FitRequest) -> None:
+    """422 at ``free`` when measured frequencies x free parameters exceeds
+    ``MAX_IDENTIFICATION_WORK``."""
+    _check_identification_budget(request, candidates=1)
 
-    ``points`` counts the measured frequencies, ``free`` the free parameters of one fit and
-    ``candidates`` the effects a diagnosis tries (1 for a fit).
-    """
+
+def check_diagnosis_budget(request: DiagnoseRequest) -> None:
+    """422 at ``free`` when measured frequencies x free parameters x candidate effects exceeds
+    ``MAX_IDENTIFICATION_WORK``."""
+    tried = request.effects
+    if tried is None:
+        tried = candidates(request.model.to_model())
+    _check_identification_budget(request, candidates=len(tried))
+
+
+def _check_identification_budget(request: FitRequest, *, candidates: int) -> None:
+    free = default_free(request.model.to_model()) if request.free is None else request.free
     _check_budget(
         "max_identification_work",
         ("body", "free"),
-        frequencies=points,
-        free_parameters=max(free, 1),
+        frequencies=request.measurement.to_measurement().omega.size,
+        free_parameters=max(len(free), 1),
         candidate_effects=max(candidates, 1),
     )
 
@@ -121,5 +137,5 @@ def heavy(kind: HeavyKind, requested_s: float | None = None) -> Iterator[float]:
     limit = settings.fit_time_limit_s if kind == "fit" else settings.diagnosis_time_limit_s
     if requested_s is not None:
         limit = min(limit, requested_s)
-    with heavy_slots().slot(limit):
+    with heavy_slots().slot(limit), timed_identification(kind):
         yield limit

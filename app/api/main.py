@@ -10,6 +10,7 @@ from app.api.routes import (
     frequency_response,
     health,
     measurements,
+    ops,
     presets,
     studies,
     synthesize,
@@ -18,6 +19,7 @@ from app.api.routes import (
 
 api_router = APIRouter()
 api_router.include_router(health.router)
+api_router.include_router(ops.router)
 api_router.include_router(frequency_response.router)
 api_router.include_router(presets.router)
 api_router.include_router(effects.router)

@@ -4,6 +4,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body
 
+from app.api import limits
 from app.api.responses import FastJSONResponse
 from app.schemas.diagnose import EXAMPLE_REQUESTS, DiagnoseRequest, DiagnoseResponse, compute
 
@@ -23,4 +24,6 @@ def diagnose(
     in chi-square with a likelihood-ratio or F test (Bonferroni-corrected), Delta BIC,
     identifiability against the free parameters, plausibility, a ranking and a verdict in
     words; missing_effect is null when nothing is significant."""
-    return FastJSONResponse(compute(request))
+    limits.check_diagnosis_budget(request)
+    with limits.heavy("diagnosis", request.time_limit_s) as time_limit_s:
+        return FastJSONResponse(compute(request.model_copy(update={"time_limit_s": time_limit_s})))

@@ -6,7 +6,6 @@ from fastapi import APIRouter, Body
 
 from app.api import limits
 from app.api.responses import FastJSONResponse
-from app.identification.fit import default_free
 from app.schemas.fit import EXAMPLE_REQUESTS, FitRequest, FitResponse, compute
 
 router = APIRouter(tags=["identification"])
@@ -25,7 +24,6 @@ def fit(
     standard errors, insensitivities, correlation, prior tensions, the cost (J and chi-square)
     and failing bands before and after, the fitted model, and a convergence status; a fit that
     does not converge returns its best point."""
-    free = request.free if request.free is not None else default_free(request.model.to_model())
-    limits.check_identification_budget(request.measurement.to_measurement().omega.size, len(free))
+    limits.check_fit_budget(request)
     with limits.heavy("fit", request.time_limit_s) as time_limit_s:
         return FastJSONResponse(compute(request.model_copy(update={"time_limit_s": time_limit_s})))

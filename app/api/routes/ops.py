@@ -1,0 +1,67 @@
+"""Operations: liveness and readiness probes for orchestrators, and Prometheus metrics."""
+
+import logging
+from typing import Any
+
+from fastapi import APIRouter, Response, status
+from fastapi.responses import JSONResponse
+
+from app.api.observability import metrics_text
+from app.api.routes.studies import get_store
+from app.schemas.operations import Liveness, Readiness
+
+router = APIRouter(tags=["operations"])
+logger = logging.getLogger(__name__)
+
+METRICS_MEDIA_TYPE = "text/plain; version=0.0.4; charset=utf-8"
+"""Prometheus' text exposition format."""
+UNAVAILABLE: dict[int | str, dict[str, Any]] = {
+    503: {"model": Readiness, "description": "A dependency failed its check."}
+}
+
+
+@router.get("/livez", summary="Liveness probe")
+def livez() -> Liveness:
+    """Report that the process is up; checks nothing else, so that an orchestrator restarts
+    the process only when it no longer answers."""
+    return Liveness()
+
+
+@router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")
+def readyz() -> Response:
+    """Check that the study store answers ``SELECT 1``: 200 when it does, 503 when it does
+    not (a load balancer then sends this replica no traffic)."""
+    try:
+        check_store()
+    except Exception as err:  # whatever the driver raises, the store cannot serve requests
+        logger.warning("readiness: the store failed its check", exc_info=err)
+        body = Readiness(
+            status="unavailable", checks={"store": f"unreachable ({type(err).__name__})"}
+        )
+        return JSONResponse(body.model_dump(), status_code=status.HTTP_503_SERVICE_UNAVAILABLE)
+    return JSONResponse(Readiness(status="ready", checks={"store": "ok"}).model_dump())
+
+
+def check_store() -> None:
+    """``SELECT 1`` on a pooled connection of the store, outside any transaction (so that on
+    SQLite it takes no write lock)."""
+    connection = get_store().engine.raw_connection()
+    try:
+        cursor = connection.cursor()
+        cursor.execute("SELECT 1")
+        cursor.fetchone()
+        cursor.close()
+    finally:
+        connection.close()
+
+
+@router.get(
+    "/metrics",
+    summary="Prometheus metrics",
+    response_class=Response,
+    responses={200: {"content": {METRICS_MEDIA_TYPE: {}}, "description": "The metrics."}},
+)
+def metrics() -> Response:
+    """Request counts and latency histograms per route template, fit and diagnosis durations,
+    and the process's own metrics, in Prometheus' text format."""
+    return Response(metrics_text(), media_type=METRICS_MEDIA_TYPE)

@@ -1,0 +1,145 @@
+"""Request ids, JSON access logs, Prometheus metrics and the probes, through the ASGI app."""
+
+import io
+import json
+import logging
+import re
+from collections.abc import Iterator
+
+import pytest
+from fastapi.testclient import TestClient
+from prometheus_client import REGISTRY
+
+from app.api.observability import ACCESS_LOGGER, JSONFormatter
+from app.config import get_settings
+from app.main import app, create_app
+from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
+
+client = TestClient(app)
+
+
+@pytest.fixture
+def access_lines() -> Iterator[io.StringIO]:
+    """The JSON access lines written while the test runs."""
+    stream = io.StringIO()
+    handler = logging.StreamHandler(stream)
+    handler.setFormatter(JSONFormatter())
+    logger = logging.getLogger(ACCESS_LOGGER)
+    logger.addHandler(handler)
+    yield stream
+    logger.removeHandler(handler)
+
+
+def sample(name: str, **labels: str) -> float:
+    """A metric's current value in this process (0 when the series does not exist yet)."""
+    return REGISTRY.get_sample_value(name, labels) or 0.0
+
+
+def test_a_client_request_id_is_echoed_and_logged(access_lines):
+    response = client.get("/health", headers={"X-Request-ID": "trace-42.a:b"})
+
+    assert response.headers["x-request-id"] == "trace-42.a:b"
+    [line] = access_lines.getvalue().splitlines()
+    entry = json.loads(line)
+    assert entry["request_id"] == "trace-42.a:b"
+    assert entry["method"] == "GET" and entry["route"] == "/health" and entry["status"] == 200
+    assert 0 < entry["duration_ms"] < 10_000
+
+
+@pytest.mark.parametrize("given", [None, "x" * 129, "bad id", "inject\\nline"])
+def test_a_missing_or_unsafe_request_id_is_replaced_by_a_generated_one(given):
+    headers = {} if given is None else {"X-Request-ID": given}
+
+    request_id = client.get("/health", headers=headers).headers["x-request-id"]
+
+    assert re.fullmatch(r"[0-9a-f]{32}", request_id)
+
+
+def test_the_log_line_names_the_route_template_and_the_status(access_lines):
+    client.get("/v1/presets/navion")
+    client.get("/v1/presets/nonesuch")
+
+    entries = [json.loads(line) for line in access_lines.getvalue().splitlines()]
+    assert [(e["route"], e["path"], e["status"]) for e in entries] == [
+        ("/v1/presets/{name}", "/v1/presets/navion", 200),
+        ("/v1/presets/{name}", "/v1/presets/nonesuch", 404),
+    ]
+    assert entries[0]["request_id"] != entries[1]["request_id"]
+    assert {"time", "level", "logger", "message"} <= set(entries[0])
+
+
+def test_requests_are_counted_and_timed_per_route_template():
+    labels = {"method": "GET", "route": "/v1/presets/{name}"}
+    count = sample("http_requests_total", **labels, status="200")
+    timed = sample("http_request_duration_seconds_count", **labels)
+
+    client.get("/v1/presets/navion")
+    client.get("/v1/presets/navion", params={"units": "si"})
+
+    assert sample("http_requests_total", **labels, status="200") == count + 2
+    assert sample("http_request_duration_seconds_count", **labels) == timed + 2
+
+
+def test_unknown_paths_share_one_series():
+    before = sample("http_requests_total", method="GET", route="unmatched", status="404")
+
+    for path in ("/a", "/b/c", "/v1/nothing-here"):
+        assert client.get(path).status_code == 404
+
+    after = sample("http_requests_total", method="GET", route="unmatched", status="404")
+    assert after == before + 3
+
+
+def test_a_fit_records_its_duration():
+    before = sample("identification_duration_seconds_count", kind="fit")
+
+    assert client.post("/v1/fit", json=FIT_EXAMPLES["fit"]["value"]).status_code == 200
+
+    assert sample("identification_duration_seconds_count", kind="fit") == before + 1
+    assert sample("identification_duration_seconds_sum", kind="fit") > 0
+
+
+def test_metrics_are_served_in_prometheus_text_format():
+    client.get("/health")
+
+    response = client.get("/metrics")
+
+    assert response.status_code == 200
+    assert response.headers["content-type"].startswith("text/plain; version=0.0.4")
+    assert 'http_requests_total{method="GET",route="/health",status="200"}' in response.text
+    assert "# TYPE http_request_duration_seconds histogram" in response.text
+
+
+def test_liveness_checks_only_that_the_process_answers():
+    response = client.get("/livez")
+
+    assert response.status_code == 200
+    assert response.json() == {"status": "alive"}
+
+
+def test_readiness_is_200_when_the_store_answers(tmp_path, monkeypatch):
+    monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path}/ready.db")
+    get_settings.cache_clear()
+    try:
+        response = TestClient(create_app()).get("/readyz")
+    finally:
+        get_settings.cache_clear()
+
+    assert response.status_code == 200
+    assert response.json() == {"status": "ready", "checks": {"store": "ok"}}
+
+
+def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
+    # nothing listens on port 1: the connection is refused at once
+    monkeypatch.setenv("DATABASE_URL", "postgresql+psycopg://user:secret@127.0.0.1:1/studies")
+    get_settings.cache_clear()
+    try:
+        response = TestClient(create_app()).get("/readyz")
+    finally:
+        get_settings.cache_clear()
+
+    assert response.status_code == 503
+    body = response.json()
+    assert body["status"] == "unavailable"
+    assert body["checks"]["store"].startswith("unreachable")
+    assert "secret" not in response.text
