@@ -2,8 +2,9 @@
 
 PostgreSQL is ``TEST_DATABASE_URL`` when set (``.ci/run`` sets it), else the local server that
 ``.ci/run`` creates (role and password ``studies``, database ``studies_test`` on
-127.0.0.1:5432). Each test gets a schema of its own, dropped afterwards. When no server
-answers, the PostgreSQL cases are skipped, saying why.
+127.0.0.1:5432). Each test gets a schema of its own, dropped afterwards. When no local server
+answers, the PostgreSQL cases are skipped, saying why; when ``TEST_DATABASE_URL`` names a server
+that does not answer, they fail (CI must not pass by skipping them).
 """
 
 import os
@@ -44,6 +45,8 @@ def database_url(request: pytest.FixtureRequest, tmp_path) -> Iterator[str]:
         yield f"sqlite:///{tmp_path}/store/studies.db"
         return
     url, reason = _postgres()
+    if url is None and "TEST_DATABASE_URL" in os.environ:
+        pytest.fail(reason)
     if url is None:
         pytest.skip(reason)
     schema = f"test_{uuid4().hex[:16]}"
