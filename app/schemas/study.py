@@ -520,7 +520,11 @@ class StudyDocument(BaseModel):
 
     schema_version: Literal[1] = Field(description="Version of this document's layout: 1.")
     name: Name
-    created_at: datetime | None = Field(None, description="When the study was created (UTC).")
+    created_at: datetime | None = Field(
+        None,
+        description="When the exported study was created (UTC); for information: an import "
+        "is a new study, created when imported.",
+    )
     measurement: Measurement
     starting_model: ModelSpec = Field(description="The model the study started from.")
     iterations: list[IterationOut] = Field(min_length=1, description="Every iteration, in order.")
@@ -531,7 +535,7 @@ class StudyDocument(BaseModel):
         errors = []
         for i, item in enumerate(self.iterations):
             errors.extend(_iteration_problems(i, item))
-        if self.iterations[0].model.model_dump() != self.starting_model.model_dump():
+        if _resolved(self.iterations[0].model) != _resolved(self.starting_model):
             message = "iteration 0 must hold the starting model unchanged"
             errors.append((("iterations", 0, "model"), message, None))
         if errors:
@@ -573,11 +577,16 @@ def _iteration_problems(i: int, item: IterationOut) -> list[tuple[Location, str,
         problems.append(((*at, "parent"), f"must be null for 0, else in 0..{i - 1}", item.parent))
     if (i == 0) != (item.fit is None):
         problems.append(((*at, "fit"), "must be null for iteration 0 only", None))
-    if item.fit is not None and item.fit.model.model_dump() != item.model.model_dump():
+    if item.fit is not None and _resolved(item.fit.model) != _resolved(item.model):
         problems.append(((*at, "model"), "must be the fit's model", None))
     if item.parameters != item.model.to_model().parameter_values():
         problems.append(((*at, "parameters"), "must be the values of the model's parameters", None))
     return problems
+
+
+def _resolved(spec: ModelSpec) -> dict[str, Any]:
+    """``spec`` with every value filled in (defaults included), to compare two specs."""
+    return fitted_model(spec, spec.to_model())
 
 
 def _content(item: IterationOut) -> IterationContent:

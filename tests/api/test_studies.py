@@ -238,6 +238,18 @@ def test_export_then_import_gives_the_same_study(client, store):
     ]
 
 
+def test_a_starting_model_with_default_effect_values_exports_and_imports(client, store):
+    model = {**START, "effects": [{"name": "unsteady_tail_sideforce"}]}
+    study_id = create(client, model=model)["id"]
+    document = client.get(f"/v1/studies/{study_id}/export").json()
+    assert document["starting_model"]["effects"] == [
+        {"name": "unsteady_tail_sideforce", "params": {}, "settings": {}}
+    ]
+    imported = client.post("/v1/studies/import", json=document)
+    assert imported.status_code == 201, imported.text
+    assert imported.json()["iterations"][0]["parameters"]["unsteady_tail_sideforce.y"] == 0.151
+
+
 def _document(client) -> dict[str, Any]:
     study_id = create(client)["id"]
     iterate(client, study_id, free=["Cn_r"])
