@@ -10,13 +10,17 @@ const $ = (id) => document.getElementById(id);
 
 const FREQUENCY = { start: 0.1, stop: 100.0, points: 400, spacing: "log" };
 
-export const dashboard = { bode: null, bodeDrawn: 0, errors: 0 };
+// progress: every label the progress line has shown, in order.
+export const dashboard = { bode: null, bodeDrawn: 0, errors: 0, progress: [] };
 window.dashboard = dashboard;
 
 function showProgress(labels) {
   const busy = labels.length > 0;
   $("progress").hidden = !busy;
   $("progress-label").textContent = busy ? `${labels.join(", ")}…` : "";
+  labels.filter((label) => !dashboard.progress.includes(label)).forEach((label) => {
+    dashboard.progress.push(label);
+  });
   document.body.setAttribute("aria-busy", busy ? "true" : "false");
 }
 

@@ -10,7 +10,9 @@ import { drawHistory } from "./plots.js";
 const CURVE_POINTS = 400;
 const CHALLENGE_RECIPE = { frequency: { start: 0.3, stop: 30.0, points: 100 }, averages: 20 };
 
-const atTruth = (detail) => Array.isArray(detail) && detail.some((d) => d.loc?.includes("truth"));
+// A 422 located at one of the truth's effects (["body", "truth", "effects", i, ...]).
+const atTruthEffect = (detail) =>
+  Array.isArray(detail) && detail.some((d) => d.loc?.[1] === "truth" && d.loc[2] === "effects");
 
 function modelLabel(iteration) {
   return `model ${iteration.number} (${iteration.change.label})`;
@@ -60,7 +62,7 @@ export class StudyView {
     try {
       study = await post("/v1/studies/synthetic", body, "Making the challenge's data");
     } catch (error) {
-      if (effect || !(error instanceof ApiError) || !atTruth(error.detail)) throw error;
+      if (effect || !(error instanceof ApiError) || !atTruthEffect(error.detail)) throw error;
       this.unusable.add(hidden);
       return this.createChallenge(effect, coherence, seed);
     }

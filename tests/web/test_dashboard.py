@@ -80,11 +80,6 @@ def wait_idle(page, timeout_ms: float = 60_000) -> None:
     )
 
 
-def expect_progress(page) -> None:
-    """The progress indicator is shown while a request runs."""
-    page.wait_for_selector("#progress:not([hidden])", timeout=5_000)
-
-
 def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screenshot):
     wait_for_bode(page, 1)
     page.select_option("#challenge-effect", "unsteady_sidewash")
@@ -98,7 +93,6 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
     screenshot("dashboard-study")
 
     page.click("#diagnose-button")
-    expect_progress(page)
     page.wait_for_selector("#add-effect-button:not([disabled])", timeout=60_000)
     # The diagnosis names a tail effect: sidewash lag, or the tail side-force lag that the
     # data may not tell from it (both lower the Dutch-roll damping, MODEL.md).
@@ -108,6 +102,8 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
     assert page.inner_text("#diagnosis-explanation").startswith("Missing")
     ranked = page.eval_on_selector_all("#diagnosis-table tbody tr", "rows => rows.length")
     assert ranked >= 2
+    shown = page.evaluate("window.dashboard.progress")
+    assert any(label.startswith("Running the diagnosis") for label in shown)
 
     page.click("#add-effect-button")
     page.wait_for_function("window.dashboard.history.length === 2", timeout=60_000)
@@ -117,6 +113,8 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
     assert costs[1] < costs[0]
     labels = page.evaluate("document.getElementById('history-plot').data[0].text")
     assert labels == ["baseline", f"+{suggested}"]
+    assert f"Adding {suggested} and refitting" in page.evaluate("window.dashboard.progress")
+    assert page.is_hidden("#progress")
     screenshot("dashboard-challenge")
 
 
@@ -144,3 +142,28 @@ def test_a_csv_upload_of_the_reference_values_matches_the_steady_model(page, scr
     assert page.evaluate("window.dashboard.study.name") == "steady-r.csv"
     assert "r" in page.evaluate("Object.keys(window.dashboard.study.frequency_response.channels)")
     screenshot("dashboard-upload")
+
+
+def test_a_hidden_effect_the_service_cannot_build_shows_its_422(page):
+    wait_for_bode(page, 1)
+    page.select_option("#challenge-effect", "custom_transfer")  # needs a user's transfer
+    page.click("#challenge-button")
+    page.wait_for_selector("#error-box:not([hidden])")
+    assert "HTTP 422" in page.inner_text("#error-title")
+    assert "truth.effects.0" in page.inner_text("#error-message")
+
+
+def test_a_random_challenge_hides_one_effect_until_revealed(page):
+    wait_for_bode(page, 1)
+    page.click("#challenge-button")  # the default option: drawn at random
+    page.wait_for_selector("#reveal-button:not([disabled])")
+    wait_idle(page)
+    assert page.is_hidden("#error-box")
+    study = page.evaluate("window.dashboard.study")
+    assert study["challenge"] and not study["revealed"]
+    assert study["starting_model"]["effects"] == []
+    page.click("#reveal-button")
+    page.wait_for_selector("#reveal-output:not([hidden])")
+    (hidden,) = page.evaluate("window.dashboard.reveal.missing_effects")
+    assert hidden in page.inner_text("#reveal-output")
+    assert hidden not in study["name"]
