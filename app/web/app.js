@@ -2,7 +2,9 @@
 // window.dashboard holds the last answers of the service, for people and tests to inspect.
 
 import { ApiError, get, onBusy, post } from "./api.js";
+import { formatCost } from "./format.js";
 import { ModelEditor } from "./model-editor.js";
+import { renderModes } from "./modes-table.js";
 import { drawBode } from "./plots.js";
 import { StudyView } from "./study.js";
 
@@ -56,29 +58,6 @@ async function act(action) {
   }
 }
 
-function modeCells(model, mode) {
-  const number = (value, digits) => (value === null ? "–" : value.toFixed(digits));
-  const { real, imag } = mode.eigenvalue;
-  const root = imag ? `${real.toFixed(4)} ± ${Math.abs(imag).toFixed(4)}j` : real.toFixed(4);
-  return [model, mode.name.replace("_", " "), root, number(mode.natural_frequency_rad_s, 3),
-    number(mode.damping_ratio, 4), number(mode.time_constant_s, 3)];
-}
-
-function renderModes(modes) {
-  const rows = Object.entries(modes).flatMap(([model, list]) =>
-    list.map((mode) => {
-      const row = document.createElement("tr");
-      modeCells(model, mode).forEach((text) => {
-        const cell = document.createElement("td");
-        cell.textContent = text;
-        row.append(cell);
-      });
-      return row;
-    }),
-  );
-  $("modes-table").tBodies[0].replaceChildren(...rows);
-}
-
 let bodeRequest = 0;
 
 // Steady (no effects) and unsteady (the seed's two tail effects, as edited) models; an answer
@@ -97,7 +76,7 @@ async function redrawBode() {
     dashboard.bode = answer;
     drawBode($("bode-plot"), answer);
     dashboard.bodeDrawn += 1;
-    renderModes(answer.modes);
+    renderModes($("modes-table"), answer.modes);
   } catch (error) {
     showError(error);
   }
@@ -124,7 +103,7 @@ async function loadStudyList() {
   const { studies } = await get("/v1/studies?limit=50", "Listing the stored studies");
   const options = studies.map((s) => {
     const when = new Date(s.created_at).toLocaleString();
-    const text = `${s.name ?? s.id.slice(0, 8)} (${when}; J ${s.latest.J.toFixed(2)})`;
+    const text = `${s.name ?? s.id.slice(0, 8)} (${when}; J ${formatCost(s.latest.J)})`;
     return new Option(text, s.id);
   });
   $("study-picker").replaceChildren(...options);

@@ -2,19 +2,17 @@
 // with its test, its BIC, whether it can be told from the free parameters, and its J after the
 // refit; and the verdict in words.
 
+import { formatCost, formatP } from "./format.js";
+
 const COLUMNS = [
   ["Effect", (c) => c.effect],
-  ["J after refit", (c) => c.after.J.toFixed(2)],
+  ["J after refit", (c) => formatCost(c.after.J)],
   ["Δχ²", (c) => c.delta_chi_square.toFixed(1)],
   ["Test", (c) => `${c.statistic}, p = ${formatP(c.p_value)}`],
   ["ΔBIC", (c) => c.delta_bic.toFixed(1)],
   ["Identifiable", (c) => (c.identifiable ? "yes" : `no (${c.aliases.join(", ")})`)],
   ["Plausible", (c) => (c.plausible ? "yes" : "no")],
 ];
-
-function formatP(p) {
-  return p < 1e-4 ? p.toExponential(1) : p.toPrecision(2);
-}
 
 function cell(tag, text) {
   const node = document.createElement(tag);

@@ -1,6 +1,8 @@
 // Figures drawn with plotly.js (served by the service from the plotly Python package): a grid
 // with one column per channel and one row per quantity, and the error-history chart.
 
+import { formatCost } from "./format.js";
+
 export const CHANNELS = ["beta", "p", "r", "phi"];
 
 const CHANNEL_TITLES = {
@@ -155,7 +157,7 @@ export function drawHistory(element, points) {
     x: points.map((point) => point.iteration),
     y: points.map((point) => point.cost),
     text: points.map((point) => point.label),
-    customdata: points.map((point) => point.cost.toFixed(2)),
+    customdata: points.map((point) => formatCost(point.cost)),
     hovertemplate: "iteration %{x}: %{text}<br>J = %{customdata}<extra></extra>",
     mode: "lines+markers+text",
     textposition: "top center",

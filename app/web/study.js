@@ -4,6 +4,7 @@
 
 import { ApiError, get, post, request } from "./api.js";
 import { clearDiagnosis, renderDiagnosis } from "./diagnosis.js";
+import { formatCost } from "./format.js";
 import { drawStudyOverlay } from "./overlay.js";
 import { drawHistory } from "./plots.js";
 
@@ -120,7 +121,7 @@ export class StudyView {
     this.el.summary.textContent =
       `Study ${study.id.slice(0, 8)}… “${study.name ?? "unnamed"}”, a ${kind}: ` +
       `${study.iterations.length} iteration(s); ${modelLabel(latest)} has J = ` +
-      `${latest.costs.J.toFixed(2)} and ${bands} failing band(s).`;
+      `${formatCost(latest.costs.J)} and ${bands} failing band(s).`;
   }
 
   async drawOverlay(latest) {
@@ -190,8 +191,8 @@ export class StudyView {
     this.state.diagnosis = null;
     clearDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation);
     this.el.diagnosisExplanation.textContent =
-      `${modelLabel(iteration)}: J went from ${previous.costs.J.toFixed(2)} to ` +
-      `${iteration.costs.J.toFixed(2)} (fit ${iteration.fit.status}). Run the diagnosis again ` +
+      `${modelLabel(iteration)}: J went from ${formatCost(previous.costs.J)} to ` +
+      `${formatCost(iteration.costs.J)} (fit ${iteration.fit.status}). Run the diagnosis again ` +
       "to check the new model.";
     await this.refresh();
   }
