@@ -42,9 +42,6 @@ DISTINGUISHABLE_BIC = 6.0
 """BIC difference above which two candidates count as distinguishable ("strong" evidence,
 Kass and Raftery 1995)."""
 
-REQUIRES_SETTINGS = ("custom_transfer", "tabulated_indicial")
-"""Effects that need the user's data (a transfer, a table): never tried automatically."""
-
 
 @dataclass(frozen=True)
 class Candidate:
@@ -114,13 +111,14 @@ class Diagnosis:
 
 def candidates(model: LateralModel) -> list[str]:
     """Catalog effects that may be tried on ``model``: not already in it, not replacing a term
-    an effect of the model already replaces, and not needing user data."""
+    an effect of the model already replaces, and not needing user data (required settings,
+    such as a transfer function or a table)."""
     present = {e.name for e in model.effects}
     replaced = {e.replaces for e in model.effects if e.replaces}
     return [
         name
         for name, effect in CATALOG.items()
-        if name not in present and name not in REQUIRES_SETTINGS and effect.replaces not in replaced
+        if name not in present and not effect.required_settings and effect.replaces not in replaced
     ]
 
 

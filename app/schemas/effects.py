@@ -52,6 +52,8 @@ class EffectOut(BaseModel):
                     "rational": True,
                     "replaces": "tail_sideforce",
                     "changes_dynamics": True,
+                    "required_settings": [],
+                    "optional_settings": [],
                     "parameters": [
                         {
                             "name": "y",
@@ -83,6 +85,11 @@ class EffectOut(BaseModel):
     changes_dynamics: bool = Field(
         description="False for effects acting only on the input or the sensors (no mode moves)."
     )
+    required_settings: list[str] = Field(
+        description="Settings (data never fitted, given in EffectSpec.settings) the effect "
+        "cannot be built without; an effect with any is never tried by POST /v1/diagnose."
+    )
+    optional_settings: list[str] = Field(description="Settings it also accepts.")
     parameters: list[ParameterOut] = Field(description="Its numeric parameters.")
 
     @classmethod
@@ -95,6 +102,8 @@ class EffectOut(BaseModel):
             rational=effect.rational,
             replaces=effect.replaces,
             changes_dynamics=effect.changes_dynamics,
+            required_settings=list(effect.required_settings),
+            optional_settings=list(effect.optional_settings),
             parameters=[ParameterOut.from_parameter(p) for p in effect.parameters],
         )
 
