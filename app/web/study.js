@@ -2,7 +2,7 @@
 // show the latest iteration against the measurement, diagnose it, add an effect and refit,
 // and chart the error at every iteration. Every step is one or two calls of the public API.
 
-import { ApiError, get, post, request } from "./api.js";
+import { get, post, request } from "./api.js";
 import { clearDiagnosis, renderDiagnosis } from "./diagnosis.js";
 import { formatCost } from "./format.js";
 import { drawStudyOverlay } from "./overlay.js";
@@ -10,10 +10,6 @@ import { drawHistory } from "./plots.js";
 
 const CURVE_POINTS = 400;
 const CHALLENGE_RECIPE = { frequency: { start: 0.3, stop: 30.0, points: 100 }, averages: 20 };
-
-// A 422 located at one of the truth's effects (["body", "truth", "effects", i, ...]).
-const atTruthEffect = (detail) =>
-  Array.isArray(detail) && detail.some((d) => d.loc?.[1] === "truth" && d.loc[2] === "effects");
 
 function modelLabel(iteration) {
   return `model ${iteration.number} (${iteration.change.label})`;
@@ -24,7 +20,6 @@ export class StudyView {
   // where the answers are kept; run(action): how the page runs a user's action.
   constructor(el, editor, state, run) {
     Object.assign(this, { el, editor, state, run });
-    this.unusable = new Set(); // effects the service cannot build from defaults alone
   }
 
   // The starting model: the editor's aircraft plus the effects ticked for the study.
@@ -48,8 +43,7 @@ export class StudyView {
   }
 
   // A challenge: data from the starting model plus one hidden effect (the one chosen, or one
-  // drawn from the catalog), with measurement noise. A drawn effect that the service cannot
-  // build from its defaults (it needs settings: a 422 at truth) is set aside and another drawn.
+  // drawn from the catalog), with measurement noise.
   async createChallenge(effect, coherence, seed) {
     const model = this.startingModel();
     const hidden = effect || this.randomEffect(model);
@@ -59,26 +53,19 @@ export class StudyView {
       model,
       frequency_response: { ...CHALLENGE_RECIPE, coherence, seed },
     };
-    let study;
-    try {
-      study = await post("/v1/studies/synthetic", body, "Making the challenge's data");
-    } catch (error) {
-      if (effect || !(error instanceof ApiError) || !atTruthEffect(error.detail)) throw error;
-      this.unusable.add(hidden);
-      return this.createChallenge(effect, coherence, seed);
-    }
-    return this.show(study);
+    return this.show(await post("/v1/studies/synthetic", body, "Making the challenge's data"));
   }
 
-  // An effect not in the model, not replacing a term the model already replaces, and with a
-  // parameter whose default is not zero (an effect at zero strength would hide nothing).
+  // An effect not in the model, not replacing a term the model already replaces, buildable
+  // from its defaults (no required settings), and with a parameter whose default is not zero
+  // (an effect at zero strength would hide nothing).
   randomEffect(model) {
     const present = model.effects.map((e) => this.editor.effect(e.name));
     const replaced = new Set(present.map((e) => e.replaces).filter(Boolean));
     const pool = this.editor.effects.filter(
       (e) =>
         !present.includes(e) &&
-        !this.unusable.has(e.name) &&
+        !e.required_settings.length &&
         !(e.replaces && replaced.has(e.replaces)) &&
         e.parameters.some((p) => p.default !== 0),
     );
