@@ -7,7 +7,7 @@ PORT ?= 8000
 # The app writes its own JSON access lines; on SIGTERM, requests in flight get 30 s to finish.
 UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30
 
-.PHONY: serve test bench openapi lint
+.PHONY: serve test fuzz bench load openapi lint
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
@@ -26,6 +26,9 @@ serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
 
 test: .stamp-test ## install the test extras and run the whole suite
 	$(BIN)/pytest
+
+fuzz: .stamp-test ## fuzz every operation of openapi/openapi.json (FUZZ_EXAMPLES per operation, 25)
+	$(BIN)/pytest tests/fuzz/fuzz_openapi.py -p no:logging
 
 bench: .stamp-test ## run the benchmarks and write BENCHMARKS.md
 	$(BIN)/python -m bench

@@ -10,7 +10,9 @@ import re
 import pydantic_core
 from fastapi import FastAPI, Request, Response, status
 from fastapi.encoders import jsonable_encoder
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.physics.errors import PhysicsError
 from app.store import StoreError
@@ -53,8 +55,21 @@ async def store_error_handler(request: Request, err: Exception) -> Response:
     )
 
 
+async def http_error_handler(request: Request, err: Exception) -> Response:
+    """FastAPI's answer to an HTTPException, except that a JSON body which is not UTF-8 (a
+    bare 400 from FastAPI's body parsing) becomes the 422 FastAPI gives for malformed JSON."""
+    assert isinstance(err, StarletteHTTPException)
+    cause = err.__cause__
+    if err.status_code == status.HTTP_400_BAD_REQUEST and isinstance(cause, UnicodeDecodeError):
+        message = f"JSON decode error: the body is not UTF-8 ({cause.reason})"
+        error = {"loc": ["body", cause.start], "msg": message, "type": "json_invalid"}
+        return unprocessable([error])
+    return await http_exception_handler(request, err)
+
+
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(PhysicsError, physics_error_handler)
     app.add_exception_handler(RequestValidationError, validation_error_handler)
     app.add_exception_handler(StoreError, store_error_handler)
+    app.add_exception_handler(StarletteHTTPException, http_error_handler)

@@ -22,7 +22,7 @@ from app.identification.measurement import FrequencyMeasurement
 from app.identification.residuals import WeightedData
 from app.physics.aircraft import DERIVATIVES
 from app.physics.effects import CATALOG
-from app.physics.errors import ParameterError, SingularFrequencyError
+from app.physics.errors import ParameterError, PhysicsError, SingularFrequencyError
 from app.physics.model import LateralModel
 
 DEFAULT_FREE_DERIVATIVES = (
@@ -215,6 +215,8 @@ def fit(
         when there are no more residuals than free parameters.
     SingularFrequencyError
         When the starting model has a pole on a measured frequency.
+    PhysicsError
+        When the starting model's response is not finite (field ``"model.aircraft"``).
 
     Notes
     -----
@@ -238,6 +240,12 @@ def fit(
     problem = _Problem(model, data, names, priors)
     given = np.array([model.parameter_values()[name] for name in names])
     before = _chi_square(problem, given)
+    if not math.isfinite(before):
+        raise PhysicsError(
+            "the starting model's response is not finite at the measured frequencies (inputs "
+            "that overflow double precision): check the magnitudes of the aircraft values",
+            field="model.aircraft",
+        )
     start = np.clip(given, *problem.bounds)
     budget = _Budget(max_iterations, time_limit_s)
     theta, status, message = _solve(problem, start, budget)

@@ -40,7 +40,11 @@ def sample_count(duration: float, sample_rate: float) -> int:
     for name, value in (("duration_s", duration), ("sample_rate_hz", sample_rate)):
         if not (np.isfinite(value) and value > 0):
             raise SignalError(f"{name} must be finite and positive, got {value}", field=name)
-    n = int(round(duration * sample_rate))
+    samples = duration * sample_rate
+    if not np.isfinite(samples):
+        message = f"duration_s * sample_rate_hz = {samples}: too many samples to count"
+        raise SignalError(message, field="sample_rate_hz")
+    n = int(round(samples))
     if n < MIN_SAMPLES:
         raise SignalError(
             f"duration_s * sample_rate_hz gives {n} samples; at least {MIN_SAMPLES} are needed",

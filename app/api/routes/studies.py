@@ -97,7 +97,7 @@ def import_study(document: StudyDocument, store: StoreDep) -> StudyOut:
 def list_studies(
     store: StoreDep,
     limit: Annotated[int, Query(ge=1, le=1000, description="Studies per page.")] = 100,
-    offset: Annotated[int, Query(ge=0, description="Studies to skip.")] = 0,
+    offset: Annotated[int, Query(ge=0, le=2**63 - 1, description="Studies to skip.")] = 0,
 ) -> StudyList:
     """Studies, newest first, each with its latest iteration's error."""
     summaries = store.list_studies(limit=limit, offset=offset)
