@@ -66,6 +66,7 @@ MODE_LABELS = {
     "spiral": "spiral",
     "dutch_roll": "Dutch-roll",
     "roll_spiral": "roll-spiral",
+    "directional": "directional",
 }
 
 
@@ -519,7 +520,8 @@ def _band(
     m = points.size
     contribution = 20.0 * c.cost[points].sum() / np.count_nonzero(c.used) / n_channels
     start, stop = float(omega[points[0]]), float(omega[points[-1]])
-    mode = _nearby_mode(start, stop, modes)
+    worst = float(omega[points[np.argmax(c.cost[points])]])
+    mode = _nearby_mode(start, stop, worst, modes)
     band = FailingBand(
         channel=c.channel,
         start=start,
@@ -549,12 +551,11 @@ def _mode_frequency(mode: Mode) -> float:
     return abs(mode.eigenvalue)
 
 
-def _nearby_mode(start: float, stop: float, modes: Sequence[Mode]) -> Mode | None:
-    """The mode whose frequency is in ``[start / 1.25, stop * 1.25]``, nearest the band's
-    geometric centre (on a log scale) when several are."""
-    centre = np.sqrt(start * stop)
+def _nearby_mode(start: float, stop: float, worst: float, modes: Sequence[Mode]) -> Mode | None:
+    """The mode whose frequency is in ``[start / 1.25, stop * 1.25]``, nearest (on a log scale)
+    the band's point of largest weighted error ``worst`` (rad/s) when several are."""
     near = [m for m in modes if start / MODE_MARGIN <= _mode_frequency(m) <= stop * MODE_MARGIN]
-    return min(near, key=lambda m: abs(np.log(_mode_frequency(m) / centre)), default=None)
+    return min(near, key=lambda m: abs(np.log(_mode_frequency(m) / worst)), default=None)
 
 
 # -- words ---------------------------------------------------------------------------------------

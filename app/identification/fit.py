@@ -51,6 +51,10 @@ are directions the data do not determine; a parameter with a component above
 ``NULL_COMPONENT`` in one of them gets no standard error."""
 NULL_COMPONENT = 1e-2
 
+MIN_PRIOR_STD = 1e-9
+"""Smallest prior standard deviation, relative to ``max(1, |mean|)``: a tighter prior is a
+fixed parameter, and its weight ``1 / std`` would swamp the data's in floating point."""
+
 
 @dataclass(frozen=True)
 class Prior:
@@ -160,15 +164,31 @@ def parameter_problems(
             problems.append((("free", i), _not_in_model(name)))
         elif name in free[:i]:
             problems.append((("free", i), f"{name!r} is listed twice"))
+    effects = {e.name: e for e in model.effects}
     for name, prior in priors.items():
         if name not in known:
             problems.append((("priors", name), _not_in_model(name)))
-        elif name not in free:
+            continue
+        if name not in free:
             problems.append((("priors", name), f"prior on {name!r}, which is not free"))
-        if not math.isfinite(prior.mean):
-            problems.append((("priors", name, "mean"), f"mean must be finite, got {prior.mean}"))
-        if not (math.isfinite(prior.std) and prior.std > 0):
-            problems.append((("priors", name, "std"), f"std must be > 0, got {prior.std}"))
+        problems += [(("priors", name, key), why) for key, why in _prior_problems(
+            prior, _bounds(effects, name))]  # fmt: skip
+    return problems
+
+
+def _prior_problems(prior: Prior, bounds: tuple[float, float]) -> list[tuple[str, str]]:
+    """What is wrong with one prior: a mean outside the parameter's bounds, or a standard
+    deviation that is not positive or so small against the mean that its weight overflows."""
+    lower, upper = bounds
+    problems = []
+    if not (math.isfinite(prior.mean) and lower <= prior.mean <= upper):
+        problems.append(("mean", f"mean={prior.mean} must lie in the parameter's bounds "
+                                 f"[{lower}, {upper}]"))  # fmt: skip
+    floor = MIN_PRIOR_STD * max(1.0, abs(prior.mean) if math.isfinite(prior.mean) else 1.0)
+    if not (math.isfinite(prior.std) and prior.std >= floor):
+        problems.append(("std", f"std={prior.std} must be finite and >= {floor:.3g} "
+                                "(1e-9 of max(1, |mean|)): to hold a parameter, leave it out "
+                                "of free"))  # fmt: skip
     return problems
 
 

@@ -16,8 +16,9 @@ class Mode:
 
     Attributes
     ----------
-    name : ``"roll"``, ``"spiral"``, ``"dutch_roll"``, or ``"roll_spiral"`` when the two real
-        roots have merged into an oscillatory pair
+    name : ``"roll"``, ``"spiral"``, ``"dutch_roll"``; ``"roll_spiral"`` when the two real
+        roots have merged into an oscillatory pair; ``"directional"`` for each of the two real
+        roots a Dutch roll splits into
     eigenvalue : the root, 1/s (upper half-plane member of a complex pair)
     natural_frequency_rad_s, damping_ratio : of an oscillatory mode, else None
     time_constant_s : ``-1 / Re(eigenvalue)`` of a real root, s (negative: divergent), else None
@@ -47,7 +48,10 @@ def classify(eigenvalues: np.ndarray) -> list[tuple[str, complex]]:
 
     The oscillatory pair is the Dutch roll; of the real roots the fastest is the roll
     subsidence and the slowest the spiral. When two pairs are complex, the one of higher
-    frequency is the Dutch roll and the other a coupled roll-spiral oscillation.
+    frequency is the Dutch roll and the other a coupled roll-spiral oscillation. When all four
+    roots are real, the Dutch roll has split into two real ``"directional"`` roots (a
+    subsidence and, when positive, a directional divergence): the two between the roll and the
+    spiral. Every root is named; none is dropped.
     """
     eigenvalues = np.asarray(eigenvalues, dtype=complex)
     pairs = sorted((z for z in eigenvalues if z.imag > 1e-9), key=abs)
@@ -59,6 +63,7 @@ def classify(eigenvalues: np.ndarray) -> list[tuple[str, complex]]:
         named.append(("dutch_roll", pairs[-1]))
     if len(reals) >= 2:
         named += [("roll", reals[-1]), ("spiral", reals[0])]
+    named += [("directional", z) for z in reals[1:-1]]
     return named
 
 

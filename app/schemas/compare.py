@@ -165,7 +165,7 @@ class FailingBandOut(BaseModel):
     phase_peak_deg: float = Field(description="Largest phase residual in the band, deg.")
     magnitude_significant: bool = Field(description="The magnitude error alone exceeds noise.")
     phase_significant: bool = Field(description="The phase error alone exceeds noise.")
-    mode: Literal["roll", "spiral", "dutch_roll", "roll_spiral"] | None = Field(
+    mode: Literal["roll", "spiral", "dutch_roll", "roll_spiral", "directional"] | None = Field(
         description="The model's mode whose frequency lies in the band or within 25 % of it."
     )
     mode_frequency_rad_s: float | None = Field(

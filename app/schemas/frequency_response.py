@@ -138,7 +138,7 @@ class ModeOut(BaseModel):
         }
     )
 
-    name: Literal["roll", "spiral", "dutch_roll", "roll_spiral"] = Field(
+    name: Literal["roll", "spiral", "dutch_roll", "roll_spiral", "directional"] = Field(
         description="The mode; roll_spiral when roll and spiral merge into an oscillation."
     )
     eigenvalue: Eigenvalue = Field(description="Its root (upper member of a complex pair).")

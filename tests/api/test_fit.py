@@ -109,6 +109,12 @@ def test_an_iteration_limit_returns_the_best_point_with_its_status(client) -> No
          ["body", "priors", "Cn_q"], "unknown parameter"),
         ({"free": ["Cn_r"], "priors": {"Cn_r": {"mean": -0.1, "std": 0.0}}},
          ["body", "priors", "Cn_r", "std"], "greater than 0"),
+        ({"free": ["Cn_r"], "priors": {"Cn_r": {"mean": -0.09, "std": 1e-300}}},
+         ["body", "priors", "Cn_r", "std"], "leave it out of free"),
+        ({"free": ["Cn_r"], "priors": {"Cn_r": {"mean": 1e200, "std": 1.0}}},
+         ["body", "priors", "Cn_r", "mean"], "bounds"),
+        ({"free": ["Cn_r"], "priors": {"Cn_r": {"mean": 1e308, "std": 1e-3}}},
+         ["body", "priors", "Cn_r", "mean"], "bounds"),
         ({"free": ["Cn_r"], "max_iterations": 0}, ["body", "max_iterations"], "greater than"),
     ],
 )  # fmt: skip

@@ -193,7 +193,7 @@ def test_default_free_set_is_the_identifiable_derivatives_and_every_effect_param
         ([], {}, "free", "at least one"),
         (["Cn_r"], {"Cl_p": Prior(-0.5, 0.1)}, "priors.Cl_p", "not free"),
         (["Cn_r"], {"Cn_q": Prior(-0.5, 0.1)}, "priors.Cn_q", "unknown parameter"),
-        (["Cn_r"], {"Cn_r": Prior(-0.1, 0.0)}, "priors.Cn_r.std", "must be > 0"),
+        (["Cn_r"], {"Cn_r": Prior(-0.1, 0.0)}, "priors.Cn_r.std", "must be finite and >="),
     ],
 )
 def test_bad_free_sets_and_priors_name_the_field(free, priors, field, match) -> None:

@@ -9,6 +9,7 @@ the eigenvalues of the state matrix written out in ``conftest.py`` from seed eqs
 import numpy as np
 import pytest
 
+from app.physics.aircraft import NAVION
 from app.physics.model import LateralModel
 from app.physics.modes import modes
 
@@ -93,3 +94,14 @@ def test_response_agrees_with_dense_solve_at_complex_s(model_name, request):
     got = model.response(S_POINTS)
 
     np.testing.assert_allclose(got, dense, rtol=1e-12, atol=0)
+
+
+def test_four_real_roots_are_all_named(seed_state_space, navion_numbers):
+    """With the span as tail-moment reference the Navion's Dutch roll splits into two real
+    roots, one divergent; every eigenvalue of the independently written A keeps a name."""
+    A, _ = seed_state_space(navion_numbers, 32.174, tail_reference="span")
+    roots = np.sort(np.linalg.eigvals(A).real)
+    found = modes(LateralModel(NAVION.with_values(tail_moment_reference="span")))
+    assert sorted(m.eigenvalue.real for m in found) == pytest.approx(roots.tolist(), rel=1e-9)
+    assert sorted(m.name for m in found) == ["directional", "directional", "roll", "spiral"]
+    assert max(m.eigenvalue.real for m in found if m.name == "directional") > 0
