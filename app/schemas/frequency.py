@@ -76,7 +76,14 @@ class FrequencySpec(BaseModel):
             message = f"stop={self.stop} must be greater than start={self.start}"
             raise invalid("FrequencySpec", [(("stop",), message, self.stop)])
         spaced = np.geomspace if self.spacing == "log" else np.linspace
-        return spaced(self.start, self.stop, self.points)
+        omega = spaced(self.start, self.stop, self.points)
+        if not np.all(np.diff(omega) > 0):
+            message = (
+                f"{self.points} points between start={self.start} and stop={self.stop} are not "
+                "distinct in double precision: widen the range or ask for fewer points"
+            )
+            raise invalid("FrequencySpec", [(("points",), message, self.points)])
+        return omega
 
     def resolved(self) -> dict[str, Any]:
         """The fields that define the grid (no range options beside an explicit list)."""

@@ -217,6 +217,12 @@ def test_more_than_20000_points_is_rejected_naming_the_limit(client):
     assert_rejected(response, ["body", "frequency", "points"], "20000")
 
 
+def test_range_too_narrow_for_its_points_is_rejected(client):
+    frequency = {"start": 1.0, "stop": 1.0000000000000002, "points": 20, "spacing": "linear"}
+    response = client.post(URL, json={"frequency": frequency})
+    assert_rejected(response, ["body", "frequency", "points"], "not distinct")
+
+
 def test_unknown_spacing_is_rejected(client):
     frequency = {"start": 0.1, "stop": 10.0, "points": 10, "spacing": "octave"}
     response = client.post(URL, json={"frequency": frequency})
