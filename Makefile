@@ -33,10 +33,13 @@ fuzz: .stamp-test ## fuzz every operation of openapi/openapi.json (FUZZ_EXAMPLES
 bench: .stamp-test ## run the benchmarks and write BENCHMARKS.md
 	$(BIN)/python -m bench
 
+load: .stamp-test ## load test: a request mix against a multi-worker server; its BENCHMARKS.md section
+	$(BIN)/python -m load
+
 openapi: .stamp-runtime ## export openapi/openapi.json from the app
 	$(BIN)/python -m app.openapi_export openapi/openapi.json
 
 lint: .stamp-test ## ruff and mypy on app/
-	$(BIN)/ruff check app tests bench
-	$(BIN)/ruff format --check app tests bench
+	$(BIN)/ruff check app tests bench load
+	$(BIN)/ruff format --check app tests bench load
 	$(BIN)/mypy app

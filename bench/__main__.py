@@ -8,6 +8,7 @@ from pathlib import Path
 
 from bench import core, diagnosis, identification, measurements
 from bench.report import Section, document, markdown_table
+from load import run as load
 
 SECTIONS: list[Section] = [
     ("Compute core, in process", core.in_process),
@@ -17,6 +18,7 @@ SECTIONS: list[Section] = [
     ("Diagnosis: identification and false-positive rates", diagnosis.rate_rows),
     ("Measurements: estimation from 1,000,000 samples x 5 channels", measurements.estimation),
     ("Measurements: POST /v1/compare, 4 channels x 200 frequencies", measurements.compare_latency),
+    (load.TITLE, load.rows),
 ]
 
 OUTPUT = Path(__file__).resolve().parent.parent / "BENCHMARKS.md"
