@@ -1,16 +1,17 @@
 """Frequency responses estimated from measured time histories: H1 spectral estimates.
 
-Every record (manoeuvre) is cut into Hann-windowed, overlapping segments; the auto and cross
-spectra of all segments of all records are summed (so each record counts by its number of
-segments), then summed again over log-spaced frequency bins, and the estimate in each bin is
+Every record (manoeuvre) is cut into segments: Hann-windowed and overlapping (Welch's method),
+or, for records that are whole periods of a periodic input flown to its steady state, one
+period each with no window, whose DFT at the harmonics is exact (no leakage: a periodic signal
+is a sum of those harmonics). The auto and cross spectra of all segments of all records are
+summed at each spectral line (each record counts by its number of segments), the lines are
+merged onto a log-spaced grid (:mod:`app.identification.binning`), and the estimate at each
+point is
 
-    H1 = G_xy / G_xx,    gamma^2 = |G_xy|^2 / (G_xx G_yy)
+    H1 = G_xy / G_xx
 
 with ``x`` the aileron and ``y`` the output (Bendat and Piersol, *Random Data*, 4th ed.,
-sec. 9.2). Summing the raw spectra over a bin, rather than interpolating the estimates, is
-frequency-domain smoothing: it adds averages where the log grid is coarser than the spectral
-resolution (the high frequencies) and leaves single spectral lines where it is finer (the low
-frequencies, where an empty bin is left out).
+sec. 9.2), its coherence and standard deviations from the noise power measured at its lines.
 """
 
 from collections.abc import Sequence
@@ -19,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft, signal
 
-from app.identification.compare import MIN_USABLE_POINTS, check_usable, random_error, usable
+from app.identification.binning import LineSpectra, segment_averages, smooth
+from app.identification.compare import MIN_USABLE_POINTS, check_usable, usable
 from app.identification.errors import MeasurementError
 from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
 from app.identification.synthesize import TimeRecord
@@ -36,8 +38,8 @@ few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
 
 TARGET_SEGMENTS = 8
 """The default segment length is the longest giving at least this many segments in all: longer
-segments resolve a lightly damped mode with less smoothing bias (which the random error does
-not include), more segments average the noise."""
+segments resolve a lightly damped mode with less smoothing bias, more segments average the
+noise."""
 
 MIN_SEGMENTS = 4
 """Fewest segments an estimate may average: with one, the coherence is 1 whatever the noise."""
@@ -50,6 +52,10 @@ filters distort the response well below Nyquist."""
 DEFAULT_POINTS = 100
 """Default number of log-spaced frequency bins."""
 
+EXCITED_POWER = 1e-4
+"""Lines whose input power is below this fraction of the strongest line's are left out: the
+input does not excite them (a multisine's other harmonics, beyond a sweep's ends)."""
+
 
 @dataclass(frozen=True)
 class SegmentPlan:
@@ -61,6 +67,8 @@ class SegmentPlan:
     nperseg, noverlap : samples per segment and samples shared by consecutive segments
     band : ``(low, high)`` of the reported grid, rad/s
     segments : segments per record
+    window : ``"hann"`` (Welch's overlapped segments) or ``"boxcar"`` (whole periods of a
+        periodic input, the last ``segments`` periods of each record)
     """
 
     sample_rate: float
@@ -68,6 +76,7 @@ class SegmentPlan:
     noverlap: int
     band: tuple[float, float]
     segments: tuple[int, ...]
+    window: str = "hann"
 
 
 def estimate_frequency_response(
@@ -77,6 +86,7 @@ def estimate_frequency_response(
     points: int | None = None,
     nperseg: int | None = None,
     overlap: float = 0.5,
+    period_s: float | None = None,
 ) -> FrequencyMeasurement:
     """H1 estimates of ``output / delta_a`` and the coherence, from uniformly sampled records.
 
@@ -84,78 +94,81 @@ def estimate_frequency_response(
     ----------
     records : manoeuvres, all at one sample rate and with the same outputs (rad, rad/s)
     band_rad_s : ``(low, high)`` of the reported grid, rad/s; None: from ``2 * 2 pi / T_seg``
-        (two cycles per segment) to ``2 pi * 0.2 * sample_rate``
-    points : number of log-spaced bins in the band (default 100); bins that hold no spectral
-        line are left out, so the grid may be shorter
-    nperseg : samples per segment; None: the longest that cuts the records into 8 segments in
-        all, but at least two cycles of the band's low edge
-    overlap : fraction of a segment shared with the next, in [0, 1)
+        (two cycles per segment; with ``period_s``, the first harmonic) to
+        ``2 pi * 0.2 * sample_rate``
+    points : number of log-spaced bins in the band (default 100); bins that hold no excited
+        spectral line are left out, so the grid may be shorter
+    nperseg : samples per Hann segment; None: the longest that cuts the records into 8
+        segments in all, but at least two cycles of the band's low edge
+    overlap : fraction of a Hann segment shared with the next, in [0, 1)
+    period_s : period of a periodic input, s, a whole number of samples, when every record is
+        whole periods of the steady-state response to it: each record's last
+        ``floor(T_record / period_s)`` periods are the segments (no window, no overlap), and
+        the lines are the harmonics of ``1 / period_s``; None: Hann segments
 
     Returns
     -------
     FrequencyMeasurement
-        on the bin centres (mean frequency of the lines in each bin), rad/s; per channel the
-        H1 response, the coherence, and ``std_magnitude_db`` / ``std_phase_deg`` from the H1
-        random error with each point's own number of averages; ``averages`` is the smallest of
-        those; ``dropped_points`` counts, per channel, the points of coherence < 0.6 (kept in
-        the measurement for plotting, left out of every comparison and fit)
+        on the points' frequencies (the input-power-weighted centroid of their lines), rad/s;
+        per channel the H1 response, the coherence, and ``std_magnitude_db`` /
+        ``std_phase_deg``: the random error of each point (from its noise power and
+        equivalent number of averages, floored at 1 %) and its remaining smoothing bias, in
+        quadrature; ``averages`` is the smallest number of equivalent averages;
+        ``dropped_points`` counts, per channel, the points of coherence < 0.6 (kept in the
+        measurement for plotting, left out of every comparison and fit)
 
     Raises
     ------
     MeasurementError
-        naming the field (``records.<i>.<signal>``, ``band_rad_s``...): signals of different
-        lengths, non-finite samples (a gap), non-uniform time (the first bad index), records at
-        different sample rates or with different outputs, a band outside what the records can
-        resolve, records too short for the band, fewer than 3 points of coherence >= 0.6
+        naming the field (``records.<i>.<signal>``, ``band_rad_s``, ``period_s``...): signals
+        of different lengths, non-finite samples (a gap), non-uniform time (the first bad
+        index), records at different sample rates or with different outputs, a band outside
+        what the records can resolve, records too short for the band or holding fewer than 4
+        segments (periods) in all, a period that is not a whole number of samples, fewer than
+        3 points of coherence >= 0.6
 
     Notes
     -----
     The number of averages behind a point, ``n_d``, is the number of segments times the
-    number of lines merged into its bin, each corrected for correlation: consecutive segments
-    overlap (Welch 1967: a Hann window at 50 % overlap correlates neighbours' spectra by
-    ``rho = 0.028``), and neighbouring lines of one Hann-windowed segment are correlated
-    (``rho = 4/9`` for adjacent lines), so ``n_d`` is the equivalent number of independent
-    averages ``K / (1 + 2 sum_j (1 - j/K) rho_j)``. The random error follows from
-    ``h1_relative_error(gamma^2, n_d)``.
+    number of lines merged into it, each corrected for correlation: consecutive Hann segments
+    overlap (Welch 1967: at 50 % overlap neighbours' spectra correlate by ``rho = 0.028``),
+    and neighbouring lines of one Hann-windowed segment are correlated (``rho = 4/9`` for
+    adjacent lines), so ``n_d`` is the equivalent number of independent averages
+    ``K / (1 + 2 sum_j (1 - j/K) rho_j)``. Whole periods without a window are independent at
+    every harmonic.
 
-    Two errors are outside it. Smoothing (resolution) bias: each line averages the response
-    over the window's main lobe, ``+-2`` lines of ``2 pi / T_segment``, which flattens a mode
-    whose half-power width ``2 zeta omega_n`` is not well above that; hence the long default
-    segments. A log bin averages likewise over its width, a fraction
-    ``(high / low)^(1 / points) - 1`` of its frequency (11 % for 100 bins over 4.6 decades):
-    choose ``points`` so that it stays well below ``2 zeta`` (24 % for the Navion's Dutch roll)
-    where the averages are many and the random error small. Common-mode leakage: the averages
-    assume segments with independent input content; the same input flown identically in every
-    record (one multisine repeated) gives every record the same leakage error, which the
-    coherence cannot show; give such data as one record, or average the records in time first.
+    Welch's segments assume that their input content is random and independent. A periodic
+    input (a multisine or a sweep flown repeatedly) cut into segments that are not whole
+    periods leaks between harmonics, and the same leakage recurs in every record, which no
+    averaging or coherence shows: give ``period_s`` for such data.
 
     References
     ----------
     P. D. Welch, "The use of fast Fourier transform for the estimation of power spectra",
-    IEEE Trans. Audio Electroacoustics 15 (1967) 70-73.
+    IEEE Trans. Audio Electroacoustics 15 (1967) 70-73. R. Pintelon and J. Schoukens,
+    *System Identification: A Frequency Domain Approach*, 2nd ed., Wiley, 2012, ch. 2
+    (periodic excitations measured over whole periods).
     """
     names = _check_records(records)
     if points is not None and points < MIN_USABLE_POINTS:
         raise MeasurementError(f"{points=} must be at least {MIN_USABLE_POINTS}", field="points")
-    plan = plan_segments(records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap)
-    lines = _lines_in_band(plan)
-    gxx, gxy, gyy = _spectra(records, names, plan, lines)
-    bins = _bin_index(_omega(lines, plan), plan.band, points or DEFAULT_POINTS)
-    count = np.bincount(bins)
-    keep = (count > 0) & (_bin_sum(bins, gxx) > 0)  # a bin without input power has no estimate
-    window = signal.get_window("hann", plan.nperseg)
-    averages = _segment_averages(window, plan) * _line_averages(window, count[keep])
-    summed_gxx = _bin_sum(bins, gxx)[keep]
+    plan = plan_segments(
+        records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap, period_s=period_s
+    )
+    smoothed = smooth(_line_spectra(records, names, plan), plan.band, points or DEFAULT_POINTS)
     channels = {
-        name: _channel(
-            summed_gxx, _bin_sum(bins, gxy[i])[keep], _bin_sum(bins, gyy[i])[keep], averages
+        name: ChannelMeasurement(
+            response=smoothed.response[i],
+            coherence=smoothed.coherence[i],
+            std_magnitude_db=DB_PER_NEPER * smoothed.std_log[i],
+            std_phase_deg=np.degrees(smoothed.std_log[i]),
         )
         for i, name in enumerate(names)
     }
     measurement = FrequencyMeasurement(
-        omega=(_bin_sum(bins, _omega(lines, plan)) / np.maximum(count, 1))[keep],
+        omega=smoothed.omega,
         channels=channels,
-        averages=float(np.min(averages)),
+        averages=float(np.min(smoothed.averages)),
         dropped_points={
             n: int(np.count_nonzero(~usable(c.coherence))) for n, c in channels.items()
         },
@@ -298,6 +311,7 @@ def plan_segments(
     band_rad_s: tuple[float, float] | None = None,
     nperseg: int | None = None,
     overlap: float = 0.5,
+    period_s: float | None = None,
 ) -> SegmentPlan:
     """The segment length, overlap and band of an estimate (see
     :func:`estimate_frequency_response`); raise ``MeasurementError`` when the records cannot
@@ -308,6 +322,8 @@ def plan_segments(
     sizes = [r.t.size for r in records]
     if band_rad_s is not None:
         _check_band(band_rad_s, rate, max(sizes))
+    if period_s is not None:
+        return _periodic_plan(sizes, rate, band_rad_s, period_s, nperseg)
     if nperseg is None:
         nperseg = _fast_nperseg(sizes, overlap, band_rad_s, rate)
     lowest = CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / nperseg
@@ -322,6 +338,35 @@ def plan_segments(
     segments = _count_segments(sizes, nperseg, noverlap)
     _check_segments(segments, sizes, nperseg, rate, band)
     return SegmentPlan(rate, nperseg, noverlap, (float(band[0]), float(band[1])), segments)
+
+
+def _periodic_plan(
+    sizes: Sequence[int],
+    rate: float,
+    band: tuple[float, float] | None,
+    period_s: float,
+    nperseg: int | None,
+) -> SegmentPlan:
+    """Segments of one period each, the last whole periods of every record, no window."""
+    if nperseg is not None:
+        raise MeasurementError("give nperseg or period_s, not both", field="nperseg")
+    period = int(round(period_s * rate)) if np.isfinite(period_s) and period_s > 0 else 0
+    if period < MIN_SAMPLES or abs(period_s * rate - period) > UNIFORM_TOLERANCE:
+        raise MeasurementError(
+            f"period_s = {period_s} s must be a whole number of samples (at least "
+            f"{MIN_SAMPLES}) at {rate:.6g} Hz",
+            field="period_s",
+        )
+    band = band or (2.0 * np.pi * rate / period, 2.0 * np.pi * TOP_OF_BAND * rate)
+    segments = tuple(n // period for n in sizes)
+    if sum(segments) < MIN_SEGMENTS:
+        raise MeasurementError(
+            f"the records hold {sum(segments)} whole periods of {period / rate:.6g} s in all; at "
+            f"least {MIN_SEGMENTS} are needed: add records or periods, or leave period_s out "
+            "(Hann-windowed segments)",
+            field="period_s",
+        )
+    return SegmentPlan(rate, period, 0, (float(band[0]), float(band[1])), segments, "boxcar")
 
 
 def _check_band(band: tuple[float, float], rate: float, longest: int) -> None:
@@ -357,10 +402,13 @@ def _check_segments(
 
 
 # -- spectra -------------------------------------------------------------------------------------
-def _spectra(
-    records: Sequence[TimeRecord], names: Sequence[str], plan: SegmentPlan, lines: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``G_xx`` (lines), ``G_xy`` and ``G_yy`` (channels x lines), summed over every segment."""
+def _line_spectra(
+    records: Sequence[TimeRecord], names: Sequence[str], plan: SegmentPlan
+) -> LineSpectra:
+    """The spectra of the excited lines in the band, summed over every segment of every
+    record; lines whose input power is below ``EXCITED_POWER`` of the strongest are left out
+    (a multisine's unexcited harmonics, beyond a sweep's ends: no estimate exists there)."""
+    lines = _lines_in_band(plan)
     gxx = np.zeros(lines.size)
     gxy = np.zeros((len(names), lines.size), dtype=complex)
     gyy = np.zeros((len(names), lines.size))
@@ -368,65 +416,34 @@ def _spectra(
         if count == 0:
             continue
         signals = np.stack([record.delta_a, *(record.outputs[n] for n in names)])
-        with fft.set_workers(-1):
-            _, _, Z = signal.stft(
-                signals, window="hann", nperseg=plan.nperseg, noverlap=plan.noverlap,
-                detrend="constant", boundary=None, padded=False,
-            )  # fmt: skip
-        Z = Z[:, lines, :]  # scaling is common to every spectrum and cancels in H1, gamma^2
+        Z = _transforms(signals, plan, count)[:, lines, :]  # scaling cancels in H1, gamma^2
         x, y = Z[0], Z[1:]
         gxx += np.einsum("fk,fk->f", x.conj(), x).real
         gxy += np.einsum("fk,cfk->cf", x.conj(), y)
         gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
-    return gxx, gxy, gyy
-
-
-def _bin_index(omega: np.ndarray, band: tuple[float, float], points: int) -> np.ndarray:
-    """Log-spaced bin (0 ... points - 1) of each frequency ``omega`` (rad/s) in the band."""
-    edges = np.geomspace(band[0], band[1], points + 1)
-    return np.clip(np.searchsorted(edges, omega, side="right") - 1, 0, points - 1)
-
-
-def _bin_sum(bins: np.ndarray, values: np.ndarray) -> np.ndarray:
-    if np.iscomplexobj(values):
-        return _bin_sum(bins, values.real) + 1j * _bin_sum(bins, values.imag)
-    return np.bincount(bins, values)
-
-
-def _channel(gxx: np.ndarray, gxy: np.ndarray, gyy: np.ndarray, averages: np.ndarray):
-    """One channel's H1 estimate, coherence and standard deviations from summed spectra."""
-    coherence = np.clip(np.abs(gxy) ** 2 / (gxx * gyy), 0.0, 1.0)
-    eps = random_error(coherence, averages)
-    return ChannelMeasurement(
-        response=gxy / gxx,
-        coherence=coherence,
-        std_magnitude_db=DB_PER_NEPER * eps,
-        std_phase_deg=np.degrees(eps),
+    excited = gxx > EXCITED_POWER * gxx.max()
+    window = signal.get_window(plan.window, plan.nperseg)
+    return LineSpectra(
+        omega=_omega(lines[excited], plan),
+        gxx=gxx[excited],
+        gxy=gxy[:, excited],
+        gyy=gyy[:, excited],
+        resolution=float(_omega(1, plan)),
+        window=window,
+        segments=sum(plan.segments),
+        segment_averages=segment_averages(window, plan.noverlap, plan.segments),
     )
 
 
-# -- equivalent number of averages ---------------------------------------------------------------
-def _equivalent(count: np.ndarray, rho: np.ndarray) -> np.ndarray:
-    """``K / (1 + 2 sum_j (1 - j/K) rho_j)``: independent averages equivalent to ``K``
-    correlated ones whose lag-``j`` correlation of spectra is ``rho_j`` (Welch 1967)."""
-    count = np.asarray(count, dtype=float)
-    j = np.arange(1, rho.size + 1)
-    weights = np.clip(1.0 - j / count[..., None], 0.0, None)
-    return count / (1.0 + 2.0 * np.sum(weights * rho, axis=-1))
-
-
-def _segment_averages(window: np.ndarray, plan: SegmentPlan) -> float:
-    """Equivalent independent segments, summed over records (records are independent)."""
-    step = plan.nperseg - plan.noverlap
-    lags = range(1, int(np.ceil(plan.nperseg / step)))
-    power = np.sum(window**2)
-    rho = np.array([(np.sum(window[j * step :] * window[: -j * step]) / power) ** 2 for j in lags])
-    return float(sum(_equivalent(np.array(k), rho) for k in plan.segments))
-
-
-def _line_averages(window: np.ndarray, count: np.ndarray) -> np.ndarray:
-    """Equivalent independent lines in bins of ``count`` adjacent lines of one segment."""
-    leakage = np.abs(np.fft.fft(window**2)) ** 2
-    rho = leakage[1 : max(int(count.max()), 1)] / leakage[0]
-    rho = rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1]  # Hann: two non-zero lags
-    return _equivalent(count, rho)
+def _transforms(signals: np.ndarray, plan: SegmentPlan, count: int) -> np.ndarray:
+    """Spectra of the ``count`` segments of one record, shape (signals, frequencies, count)."""
+    with fft.set_workers(-1):
+        if plan.window == "boxcar":  # whole periods: the exact DFT at the harmonics
+            periods = signals[:, signals.shape[1] - count * plan.nperseg :]
+            spectra = fft.rfft(periods.reshape(signals.shape[0], count, plan.nperseg), axis=-1)
+            return np.swapaxes(spectra, 1, 2)
+        _, _, Z = signal.stft(
+            signals, window="hann", nperseg=plan.nperseg, noverlap=plan.noverlap,
+            detrend="constant", boundary=None, padded=False,
+        )  # fmt: skip
+        return Z

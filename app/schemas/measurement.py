@@ -278,6 +278,12 @@ class TimeHistoryMeasurement(BaseModel):
         description="Number of log-spaced bins in the band (default 100); bins finer than the "
         "spectral resolution hold no line and are left out.",
     )
+    period_s: Positive | None = Field(
+        None,
+        description="Period of a periodic input flown to its steady state, s (a whole number of "
+        "samples): each record's last whole periods are transformed exactly (no window, no "
+        "leakage) at the harmonics of 1/period_s; null: Hann-windowed segments (Welch).",
+    )
     _measurement: FrequencyMeasurement = PrivateAttr()
 
     @model_validator(mode="after")
@@ -287,7 +293,7 @@ class TimeHistoryMeasurement(BaseModel):
         band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
         try:
             self._measurement = estimate_frequency_response(
-                records, band_rad_s=band, points=self.points
+                records, band_rad_s=band, points=self.points, period_s=self.period_s
             )
         except MeasurementError as err:
             raise located("TimeHistoryMeasurement", err) from err

@@ -174,7 +174,8 @@ class TimeHistoryRecipe(BaseModel):
     the input (computed exactly through the frequency response and an inverse FFT, so right
     for non-rational models too), plus sensor noise; records differ only in their noise. The
     measurement's band_rad_s is the input's band when the records can resolve it (else left
-    out: the estimation's default band)."""
+    out: the estimation's default band), and its period_s the record length when there are at
+    least 4 records (each a whole period, estimated exactly at the harmonics)."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -361,13 +362,15 @@ def _time_history(model: LateralModel, recipe: TimeHistoryRecipe) -> dict[str, A
         channels=recipe.channels,
     )
     data: dict[str, Any] = {"kind": "time_history", "records": [_record_data(r) for r in records]}
-    band = (float(recipe.input.band_rad_s[0]), float(recipe.input.band_rad_s[1]))
-    try:  # estimate inside the excited band when the records can resolve it
-        plan_segments(records, band_rad_s=band)
-        data["band_rad_s"] = list(band)
-    except MeasurementError:
-        pass  # the estimation's default band, derived from the record length
-    return data
+    band = [float(recipe.input.band_rad_s[0]), float(recipe.input.band_rad_s[1])]
+    period = records[0].t.size / recipe.input.sample_rate_hz  # each record is one period
+    for options in ({"band_rad_s": band, "period_s": period}, {"band_rad_s": band}):
+        try:  # the exact transform of whole periods (4 or more), inside the excited band
+            plan_segments(records, **options)
+            return {**data, **options}
+        except MeasurementError:
+            pass
+    return data  # the estimation's default band, derived from the record length
 
 
 def _record_data(record: TimeRecord) -> dict[str, list[float]]:

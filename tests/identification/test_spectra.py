@@ -1,22 +1,29 @@
 """H1 estimation against independent references: python-control's time simulation and
-frequency response of the steady model, analytic coherence of a known signal-to-noise ratio,
-and the Monte Carlo scatter of repeated estimates."""
+frequency response of the steady model and of a lightly damped mode, analytic coherence of a
+known signal-to-noise ratio, the Monte Carlo scatter of repeated estimates, and the chi-square
+distribution that the truth's residuals over the stated standard deviations must follow."""
 
 import control
 import numpy as np
 import pytest
 
+from app.identification import signals
 from app.identification.errors import MeasurementError
+from app.identification.residuals import WeightedData
 from app.identification.spectra import (
     TARGET_SEGMENTS,
     estimate_frequency_response,
     plan_segments,
 )
-from app.identification.synthesize import TimeRecord
+from app.identification.synthesize import TimeRecord, noisy_time_histories
 from app.physics.aircraft import NAVION
+from app.physics.effects import CATALOG
 from app.physics.model import CHANNELS, LateralModel
 
 RATE_HZ = 50.0
+NOISE = {"beta": 2e-3, "p": 1e-2, "r": 5e-3, "phi": 2e-3}
+"""Sensor noise, rad and rad/s: random errors mostly above the 1 % floor of the stated
+standard deviation, so that the chi-square is bounded from below too."""
 
 
 def steady_system() -> control.StateSpace:
@@ -25,25 +32,58 @@ def steady_system() -> control.StateSpace:
     return control.ss(A.real, B.real[:, None], np.eye(4), np.zeros((4, 1)))
 
 
+def sampled_system() -> control.StateSpace:
+    """The steady Navion's exact discretisation for an input held over each sample (zero-order
+    hold): its frequency response is the reference of data simulated with it."""
+    return control.c2d(steady_system(), 1.0 / RATE_HZ, "zoh")
+
+
+def with_noise(t, u, y, std, rng) -> TimeRecord:
+    """A record of outputs ``y`` (channels in state order) plus white noise of ``std[c]``."""
+    return TimeRecord(t, u, {c: y[i] + std[c] * rng.standard_normal(t.size)
+                             for i, c in enumerate(CHANNELS)})  # fmt: skip
+
+
 def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, seed: int = 1):
-    """Manoeuvres of white-noise aileron (0.02 rad), simulated by ``forced_response``, each
-    output with white sensor noise of ``noise`` times its standard deviation. Records are
-    short because the Navion's spiral diverges (+0.026 1/s). forced_response interpolates the
-    input linearly between samples, lowering the sampled response by sinc^2(omega dt / 2): at
-    most 0.12 dB at 20 rad/s and 50 Hz, inside the noise."""
-    system = steady_system()
+    """Manoeuvres of white-noise aileron (0.02 rad) simulated by ``forced_response`` (the
+    sampled system), each output with white sensor noise of ``noise`` times its standard
+    deviation. Records are short because the Navion's spiral diverges (+0.026 1/s)."""
+    system = sampled_system()
     t = np.arange(int(duration * RATE_HZ)) / RATE_HZ
     rng = np.random.default_rng(seed)
     records = []
     for _ in range(count):
         u = 0.02 * rng.standard_normal(t.size)
         y = control.forced_response(system, t, u).outputs
-        outputs = {
-            c: y[i] + noise * np.std(y[i]) * rng.standard_normal(t.size)
-            for i, c in enumerate(CHANNELS)
-        }
-        records.append(TimeRecord(t, u, outputs))
+        std = {c: noise * np.std(y[i]) for i, c in enumerate(CHANNELS)}
+        records.append(with_noise(t, u, y, std, rng))
     return records
+
+
+def periodic_records(u: np.ndarray, count: int = 4, seed: int = 2) -> list[TimeRecord]:
+    """``count`` records of one period of the sampled Navion's steady state flying ``u``
+    periodically, simulated by ``forced_response`` from the periodic initial state
+    ``x0 = (I - A^N)^-1 x_N`` (``x_N``: the state after one period from rest; the spiral
+    diverges, so no transient would die out), with sensor noise ``NOISE``."""
+    system = sampled_system()
+    t = np.arange(u.size + 1) / RATE_HZ
+    after_one = control.forced_response(system, t, np.append(u, 0.0)).states[:, -1]
+    x0 = np.linalg.solve(np.eye(4) - np.linalg.matrix_power(system.A, u.size), after_one)
+    y = control.forced_response(system, t[:-1], u, X0=x0).outputs
+    rng = np.random.default_rng(seed)
+    return [with_noise(t[:-1], u, y, NOISE, rng) for _ in range(count)]
+
+
+def chi_square(measurement, truth: np.ndarray) -> tuple[float, int]:
+    """The truth's reduced chi-square as the fit weighs it (usable points, stated standard
+    deviations), and its degrees of freedom; ``truth``: the response (4, n) on the grid."""
+    residuals = WeightedData.from_measurement(measurement).residuals(np.log(truth))
+    return float(np.mean(residuals**2)), residuals.size
+
+
+def within_chi_square_bounds(value: float, dof: int) -> bool:
+    """Inside 4 standard deviations of the reduced chi-square distribution, ``sqrt(2/dof)``."""
+    return abs(value - 1.0) < 4.0 * np.sqrt(2.0 / dof)
 
 
 def white_record(n: int = 4096, gain: float = 2.0, noise: float = 4.0, seed: int = 0):
@@ -58,7 +98,7 @@ def white_record(n: int = 4096, gain: float = 2.0, noise: float = 4.0, seed: int
 def test_estimate_recovers_the_simulated_response_where_coherence_is_high():
     records = flight_records()
     measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0))
-    truth = control.frequency_response(steady_system(), measurement.omega)
+    truth = control.frequency_response(sampled_system(), measurement.omega)
     for i, name in enumerate(CHANNELS):
         ch = measurement.channels[name]
         high = ch.coherence >= 0.9
@@ -100,13 +140,13 @@ def test_stated_random_error_matches_the_scatter_of_repeated_estimates():
 
 
 def test_records_are_summed_by_their_segments():
-    # A record given twice: the same spectra ratios, twice the averages.
+    # A record given twice: the same spectra ratios, twice the averages (the noise power, and
+    # with it the coherence, is pooled over half as many bins of twice the degrees of freedom)
     record = white_record()
     once = estimate_frequency_response([record])
     nperseg = plan_segments([record]).nperseg
     twice = estimate_frequency_response([record, record], nperseg=nperseg)
     np.testing.assert_allclose(twice.channels["p"].response, once.channels["p"].response)
-    np.testing.assert_allclose(twice.channels["p"].coherence, once.channels["p"].coherence)
     assert twice.averages == pytest.approx(2 * once.averages)
 
 
@@ -127,6 +167,69 @@ def test_low_coherence_points_are_kept_and_counted_as_dropped():
     for name, ch in measurement.channels.items():
         assert measurement.dropped_points[name] == np.count_nonzero(ch.coherence < 0.6)
     assert measurement.dropped_points["phi"] > 0  # phi rolls off as 1/omega^2 into its noise
+
+
+# -- the stated error is the error: the truth's chi-square --------------------------------------
+def test_truth_chi_square_against_welch_estimates_of_simulated_white_noise_is_in_bounds():
+    records = flight_records(noise=0.2)
+    measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0))
+    truth = control.frequency_response(sampled_system(), measurement.omega).complex[:, 0]
+    value, dof = chi_square(measurement, truth)
+    assert within_chi_square_bounds(value, dof), (value, dof)
+
+
+@pytest.mark.parametrize("kind", ["multisine", "chirp"])
+def test_truth_chi_square_against_whole_periods_simulated_by_python_control_is_in_bounds(kind):
+    make = signals.multisine if kind == "multisine" else signals.chirp
+    records = periodic_records(make(0.02, (0.5, 20.0), 60.0, RATE_HZ))
+    measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0), period_s=60.0)
+    assert measurement.averages == 4  # one period per record, independent at every harmonic
+    truth = control.frequency_response(sampled_system(), measurement.omega).complex[:, 0]
+    value, dof = chi_square(measurement, truth)
+    assert within_chi_square_bounds(value, dof), (value, dof)
+
+
+@pytest.mark.parametrize("kind", ["multisine", "chirp"])
+@pytest.mark.parametrize("scale", [1.0, 10.0])
+def test_truth_chi_square_against_a_synthesized_recipe_with_a_sensor_lag_is_in_bounds(kind, scale):
+    """The recipe of the end-to-end test (4 records of 60 s, noise beta 2e-4, p 1e-3, r 5e-4,
+    phi 2e-4, hidden vane lag) and ten times its noise. At its own noise most random errors
+    are below the 1 % floor, so the chi-square is only bounded from above."""
+    truth = LateralModel(NAVION, (CATALOG["sideslip_vane_lag"]({"tau": 0.06}),))
+    make = signals.multisine if kind == "multisine" else signals.chirp
+    noise = {c: scale * std / 10.0 for c, std in NOISE.items()}
+    u = make(0.02, (0.5, 20.0), 60.0, RATE_HZ)
+    records = noisy_time_histories(truth, u, RATE_HZ, noise, seed=21, records=4)
+    measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0), period_s=60.0)
+    value, dof = chi_square(measurement, truth.frequency_response(measurement.omega))
+    assert value < 1.0 + 4.0 * np.sqrt(2.0 / dof), (value, dof)
+    if scale > 1.0:
+        assert within_chi_square_bounds(value, dof), (value, dof)
+
+
+def test_a_lightly_damped_mode_in_coarse_bins_stays_within_its_stated_error():
+    """A 5 %-damped mode at 2 rad/s (half-power width 0.2 rad/s) on 30 bins over 0.4-10 rad/s
+    (11 % wide: 0.22 rad/s at the mode): merging a whole bin's lines would flatten the peak by
+    about 5 %, many times the random error of the hundreds of averages merged."""
+    rate, duration = 20.0, 4000.0
+    system = control.c2d(control.tf([4.0], [1.0, 0.2, 4.0]), 1.0 / rate, "zoh")
+    t = np.arange(int(duration * rate)) / rate
+    rng = np.random.default_rng(4)
+    records = []
+    for _ in range(4):
+        u = rng.standard_normal(t.size)
+        y = control.forced_response(system, t, u).outputs
+        records.append(TimeRecord(t, u, {"p": y + np.std(y) * rng.standard_normal(t.size)}))
+    measurement = estimate_frequency_response(records, band_rad_s=(0.4, 10.0), points=30)
+    truth = control.frequency_response(system, measurement.omega).complex.ravel()
+    value, dof = chi_square(measurement, np.stack([truth] * 4))
+    assert within_chi_square_bounds(value, dof), (value, dof)
+
+
+def test_lines_the_input_does_not_excite_are_left_out():
+    records = periodic_records(signals.multisine(0.02, (1.0, 8.0), 60.0, RATE_HZ))
+    measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0), period_s=60.0)
+    assert measurement.omega[0] >= 1.0 - 1e-9 and measurement.omega[-1] <= 8.0 + 1e-9
 
 
 # -- refusals ------------------------------------------------------------------------------------
@@ -192,3 +295,18 @@ def test_a_channel_without_coherence_is_refused():
     with pytest.raises(MeasurementError, match="'p' has [0-2] of") as err:
         estimate_frequency_response([record(outputs=noise)])
     assert err.value.field == "records.0.p"
+
+
+@pytest.mark.parametrize(
+    ("options", "field", "words"),
+    [
+        ({"period_s": 0.105}, "period_s", "whole number of samples"),
+        ({"period_s": 100.0}, "period_s", "2 whole periods of 100 s in all; at least 4"),
+        ({"period_s": 20.0, "nperseg": 200}, "nperseg", "not both"),
+    ],
+)
+def test_a_period_the_records_cannot_hold_is_refused(options, field, words):
+    # 200 s at 10 Hz: 0.105 s is 1.05 samples; 100 s periods fit twice
+    with pytest.raises(MeasurementError, match=words) as err:
+        estimate_frequency_response([record()], **options)
+    assert err.value.field == field

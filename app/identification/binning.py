@@ -1,0 +1,278 @@
+"""Line spectra merged onto a log-spaced grid, with a standard deviation that covers the merge.
+
+The auto and cross spectra of the lines inside one log bin are summed (frequency-domain
+smoothing, as in Bendat and Piersol, *Random Data*, 4th ed., sec. 11.5.2), and the point's
+standard deviations account for the three errors the smoothing brings:
+
+- **Random error.** The noise power at each line is measured from the scatter of the line's
+  segments about its H1 estimate, ``G_nn = G_yy - |G_xy|^2 / G_xx``, which is unbiased once
+  divided by ``K (1 - 1/K_e)`` (``K`` segments, ``K_e`` of them independent). It is pooled over
+  neighbouring bins to ``NOISE_DOF`` degrees of freedom, so that a standard deviation estimated
+  from few segments does not give a heavy-tailed residual (with ``n`` averages and the
+  coherence of the same ``n``, the squared residual over the stated variance has mean
+  ``n/(n-1) * (2n-2)/(2n-4)``: 2 for four records, instead of 1). The coherence is the
+  fraction of the output power that the input explains with that noise power,
+  ``gamma^2 = |H|^2 G_xx / (|H|^2 G_xx + G_nn)``, so that the stated error is the H1 random
+  error ``sqrt((1 - gamma^2) / (2 n_d gamma^2))`` of each point's equivalent averages ``n_d``.
+- **Smoothing bias.** A point averages the response over its lines (and each line over the
+  segment window's main lobe), weighted by the input power. At the weighted centroid the
+  first-order term cancels and the bias is ``(1/2) (g'' + g'^2) V`` in ``g = ln H``, ``V`` the
+  variance of the frequencies averaged (the lines' spread plus ``v_w`` line spacings squared
+  for the window: 1/3 for a Hann window, 0 for the exact DFT of whole periods). A lightly
+  damped mode, ``|g''| ~ 1 / (zeta omega_n)^2``, makes it large. The curvature is taken from a
+  first estimate on the grid (a quadratic through five neighbouring points, less its expected
+  noise), and each bin keeps only its central lines, as many as hold the bias to
+  ``BIAS_FRACTION`` of the stated random error.
+- What bias remains (the window's share, which no narrowing removes, or a curvature the grid
+  cannot resolve) is added in quadrature to the stated standard deviation.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.identification.compare import RELATIVE_ERROR_FLOOR
+from app.identification.measurement import h1_relative_error
+
+NOISE_DOF = 100.0
+"""Degrees of freedom of each point's noise power, pooled over neighbouring bins: the squared
+residual over the stated variance then has mean ``100/98``, against 1 for a known noise."""
+
+CURVATURE_POINTS = 5
+"""Points of the first estimate a curvature is fitted to (a quadratic in frequency)."""
+
+BIAS_FRACTION = 0.25
+"""Largest smoothing bias a bin may keep, as a fraction of its random error (it adds 3 % to the
+variance, and is stated in the standard deviation)."""
+
+
+@dataclass(frozen=True)
+class LineSpectra:
+    """Spectra at the spectral lines of an estimate, summed over every segment.
+
+    Attributes
+    ----------
+    omega : frequencies of the lines, rad/s, increasing, shape ``(L,)``
+    gxx : input auto-spectrum, ``(L,)``, positive
+    gxy, gyy : cross and output auto-spectra, ``(C, L)`` for ``C`` output channels
+    resolution : spacing of the spectral lines of one segment, rad/s (``2 pi / T_segment``)
+    window : the segment window (its samples), for the correlation of neighbouring lines
+    segments : number of segments summed (all records)
+    segment_averages : independent segments they are equivalent to (overlap corrected)
+
+    The spectra share one arbitrary scale, which cancels in every ratio.
+    """
+
+    omega: np.ndarray
+    gxx: np.ndarray
+    gxy: np.ndarray
+    gyy: np.ndarray
+    resolution: float
+    window: np.ndarray
+    segments: int
+    segment_averages: float
+
+
+@dataclass(frozen=True)
+class Smoothed:
+    """The points of an estimate on the log grid.
+
+    Attributes
+    ----------
+    omega : centroid of each point's lines, weighted by input power, rad/s, ``(B,)``
+    response : H1 estimate ``G_xy / G_xx``, ``(C, B)``
+    coherence : ``|H|^2 G_xx / (|H|^2 G_xx + G_nn)`` with the pooled noise power, ``(C, B)``
+    std_log : standard deviation of ``ln|H|`` and of the phase (rad): the random error,
+        floored at 1 %, and the remaining smoothing bias, in quadrature, ``(C, B)``
+    averages : equivalent independent averages of each point, ``(B,)``
+    """
+
+    omega: np.ndarray
+    response: np.ndarray
+    coherence: np.ndarray
+    std_log: np.ndarray
+    averages: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Sums:
+    """Bin sums of some of the lines, and the quantities derived from them."""
+
+    omega: np.ndarray
+    gxx: np.ndarray
+    gxy: np.ndarray
+    noise: np.ndarray  # noise power expected in the bin, (C, B)
+    averages: np.ndarray
+    variance: np.ndarray  # weighted variance of the frequencies averaged, rad^2/s^2
+
+    @property
+    def response(self) -> np.ndarray:
+        return self.gxy / self.gxx
+
+    @property
+    def coherence(self) -> np.ndarray:
+        explained = np.abs(self.gxy) ** 2 / self.gxx
+        return explained / (explained + self.noise)
+
+    @property
+    def random_error(self) -> np.ndarray:
+        return h1_relative_error(self.coherence, None) / np.sqrt(self.averages)
+
+
+def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smoothed:
+    """Merge ``lines`` into ``points`` log-spaced bins over ``band`` (rad/s); bins that hold no
+    line are left out. See the module docstring for the method."""
+    bins = _bin_index(lines.omega, band, points)
+    pilot = _sums(lines, bins, np.ones(bins.size, dtype=bool))
+    curvature = _curvature(pilot)
+    kept = _central_lines(bins, _allowed_lines(lines, bins, pilot, curvature))
+    final = _sums(lines, bins, kept)
+    bias = 0.5 * curvature * final.variance
+    random = np.maximum(final.random_error, RELATIVE_ERROR_FLOOR)
+    return Smoothed(
+        omega=final.omega,
+        response=final.response,
+        coherence=final.coherence,
+        std_log=np.hypot(random, bias),
+        averages=final.averages,
+    )
+
+
+def _bin_index(omega: np.ndarray, band: tuple[float, float], points: int) -> np.ndarray:
+    """Index of each line's log-spaced bin, numbered over the bins that hold a line."""
+    edges = np.geomspace(band[0], band[1], points + 1)
+    index = np.clip(np.searchsorted(edges, omega, side="right") - 1, 0, points - 1)
+    return np.unique(index, return_inverse=True)[1]
+
+
+def _sums(lines: LineSpectra, bins: np.ndarray, kept: np.ndarray) -> _Sums:
+    """Bin sums over the ``kept`` lines, with the noise power pooled over neighbouring bins."""
+    bins, omega, gxx = bins[kept], lines.omega[kept], lines.gxx[kept]
+    gxy, gyy = lines.gxy[:, kept], lines.gyy[:, kept]
+    count = np.bincount(bins).astype(float)
+    summed_gxx = np.bincount(bins, gxx)
+    centroid = np.bincount(bins, gxx * omega) / summed_gxx
+    spread = np.bincount(bins, gxx * omega**2) / summed_gxx - centroid**2
+    scatter = np.maximum(gyy - np.abs(gxy) ** 2 / gxx, 0.0)  # per line, over its segments
+    independent = 1.0 - 1.0 / lines.segment_averages  # E[scatter] / (K sigma^2)
+    averages = lines.segment_averages * _line_averages(lines.window, count)
+    noise_per_line = _pooled(
+        np.stack([np.bincount(bins, s) for s in scatter]),
+        weight=count * lines.segments * independent,
+        dof=2.0 * averages * independent,
+    )
+    return _Sums(
+        omega=centroid,
+        gxx=summed_gxx,
+        gxy=np.stack([_complex_bincount(bins, g) for g in gxy]),
+        noise=noise_per_line * count * lines.segments,
+        averages=averages,
+        variance=np.maximum(spread, 0.0) + _window_variance(lines.window) * lines.resolution**2,
+    )
+
+
+def _complex_bincount(bins: np.ndarray, values: np.ndarray) -> np.ndarray:
+    return np.bincount(bins, values.real) + 1j * np.bincount(bins, values.imag)
+
+
+def _pooled(noise: np.ndarray, weight: np.ndarray, dof: np.ndarray) -> np.ndarray:
+    """``sum noise / sum weight`` over the consecutive bins around each bin that hold
+    ``NOISE_DOF`` degrees of freedom ``dof`` (all of them when there are fewer)."""
+    edges = np.concatenate([[0.0], np.cumsum(dof)])
+    width = min(NOISE_DOF, edges[-1])
+    low = np.clip(0.5 * (edges[:-1] + edges[1:]) - 0.5 * width, 0.0, edges[-1] - width)
+    index = np.arange(dof.size)
+    first = np.minimum(np.searchsorted(edges, low, side="right") - 1, index)
+    stop = np.maximum(np.searchsorted(edges, low + width, side="left") - 1, index) + 1
+    total_noise = np.concatenate([np.zeros((noise.shape[0], 1)), np.cumsum(noise, axis=-1)], -1)
+    total_weight = np.concatenate([[0.0], np.cumsum(weight)])
+    pooled = total_noise[:, stop] - total_noise[:, first]
+    return pooled / (total_weight[stop] - total_weight[first])
+
+
+# -- the smoothing bias --------------------------------------------------------------------------
+def _curvature(pilot: _Sums) -> np.ndarray:
+    """``|g'' + g'^2|`` of ``g = ln H`` at each point, 1/(rad/s)^2, ``(C, B)``: from a quadratic
+    fitted to the ``CURVATURE_POINTS`` nearest points of the first estimate (weighted by their
+    random error, floored at 1 %; each phase taken relative to the point's, within pi), less
+    twice its own noise in quadrature (zero when it is not detected)."""
+    size = min(CURVATURE_POINTS, pilot.omega.size)
+    if size < 3:
+        return np.zeros(pilot.gxy.shape)
+    first = np.clip(np.arange(pilot.omega.size) - size // 2, 0, pilot.omega.size - size)
+    near = first[:, None] + np.arange(size)  # (B, size)
+    g = np.log(pilot.response[:, near] / pilot.response[..., None])  # each phase within pi
+    x = pilot.omega[near] - pilot.omega[:, None]
+    design = np.stack([np.ones_like(x), x, x**2], axis=-1)  # (B, size, 3)
+    weight = np.maximum(pilot.random_error, RELATIVE_ERROR_FLOOR)[:, near] ** -2  # (C, B, size)
+    normal = np.einsum("bki,cbk,bkj->cbij", design, weight, design)
+    covariance = np.linalg.inv(normal)
+    coef = np.einsum("cbij,bkj,cbk,cbk->cbi", covariance, design, weight, g)
+    slope, second = coef[..., 1], 2.0 * coef[..., 2]
+    curvature = second + slope**2
+    noise2 = 2.0 * (4.0 * covariance[..., 2, 2] + 4.0 * np.abs(slope) ** 2 * covariance[..., 1, 1])
+    return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0))
+
+
+def _allowed_lines(
+    lines: LineSpectra, bins: np.ndarray, pilot: _Sums, curvature: np.ndarray
+) -> np.ndarray:
+    """The most central lines each bin may keep: bias ``curvature V / 2`` at most
+    ``BIAS_FRACTION`` of the random error, in every channel (at least one line)."""
+    count = np.bincount(bins)
+    candidates = np.arange(1, count.max() + 1)
+    step = np.median(np.diff(lines.omega)) if lines.omega.size > 1 else 0.0  # excited lines
+    variance = (step**2 * (candidates**2 - 1) / 12.0) + (
+        _window_variance(lines.window) * lines.resolution**2
+    )
+    averages = lines.segment_averages * _line_averages(lines.window, candidates)
+    error = pilot.random_error[..., None] * np.sqrt(pilot.averages[:, None] / averages)
+    error = np.maximum(error, RELATIVE_ERROR_FLOOR)  # as stated: the floor is part of it
+    fits = 0.5 * curvature[..., None] * variance <= BIAS_FRACTION * error  # (C, B, M)
+    fits = fits.all(axis=0) & (candidates <= count[:, None])
+    fits[:, 0] = True
+    return np.max(np.where(fits, candidates, 1), axis=-1)
+
+
+def _central_lines(bins: np.ndarray, allowed: np.ndarray) -> np.ndarray:
+    """Mask of the ``allowed[b]`` most central lines of each bin ``b`` (lines sorted)."""
+    count = np.bincount(bins)
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    first = start + (count - allowed) // 2
+    index = np.arange(bins.size)
+    return (index >= first[bins]) & (index < first[bins] + allowed[bins])
+
+
+def _window_variance(window: np.ndarray) -> float:
+    """Variance of the window's spectral kernel ``|W|^2`` on the line grid, in lines squared:
+    1/3 for Hann, 0 for a rectangular window (the exact DFT of whole periods)."""
+    power = np.abs(np.fft.fft(window)) ** 2
+    k = np.fft.fftfreq(window.size, 1.0 / window.size)
+    return float(np.sum(k**2 * power) / np.sum(power))
+
+
+# -- equivalent number of averages ---------------------------------------------------------------
+def equivalent_averages(count: np.ndarray, rho: np.ndarray) -> np.ndarray:
+    """``K / (1 + 2 sum_j (1 - j/K) rho_j)``: independent averages equivalent to ``K``
+    correlated ones whose lag-``j`` correlation of spectra is ``rho_j`` (Welch 1967)."""
+    count = np.asarray(count, dtype=float)
+    j = np.arange(1, rho.size + 1)
+    weights = np.clip(1.0 - j / count[..., None], 0.0, None)
+    return count / (1.0 + 2.0 * np.sum(weights * rho, axis=-1))
+
+
+def segment_averages(window: np.ndarray, noverlap: int, segments: tuple[int, ...]) -> float:
+    """Equivalent independent segments, summed over records (records are independent)."""
+    step = window.size - noverlap
+    lags = range(1, int(np.ceil(window.size / step)))
+    power = np.sum(window**2)
+    rho = np.array([(np.sum(window[j * step :] * window[: -j * step]) / power) ** 2 for j in lags])
+    return float(sum(equivalent_averages(np.array(k), rho) for k in segments))
+
+
+def _line_averages(window: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Equivalent independent lines in bins of ``count`` adjacent lines of one segment."""
+    leakage = np.abs(np.fft.fft(window**2)) ** 2
+    rho = leakage[1 : max(int(np.max(count)), 1)] / leakage[0]
+    rho = rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1]  # Hann: two non-zero lags
+    return equivalent_averages(count, rho)
