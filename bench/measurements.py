@@ -35,8 +35,9 @@ def estimation() -> list[Row]:
     sensor noise; 100 Hz), estimated with the default segments and band (H1, Hann, 50 %
     overlap, 100 log bins): the first call, then the median and best of 5. The largest
     standardised error of the estimate against the model (points of coherence >= 0.9) checks
-    that the timed call computes the right thing; above 4 it is the smoothing bias of an 11 %
-    log bin on the Dutch-roll peak, which the random error does not include."""
+    that the timed call computes the right thing: the stated standard deviations include the
+    smoothing bias of the 11 % log bins on the Dutch-roll peak, so it stays about 3, the largest
+    of some hundreds of standard normal errors."""
     model = LateralModel(NAVION)
     u = 0.02 * np.random.default_rng(0).standard_normal(SAMPLES)
     records = noisy_time_histories(model, u - u.mean(), RATE_HZ, NOISE, seed=1)

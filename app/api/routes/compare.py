@@ -67,10 +67,17 @@ class CompareUpload(BaseModel):
         None, description="Time histories: band high edge, rad/s."
     )
     points: int | None = Field(None, description="Time histories: number of log-spaced bins.")
+    period_s: float | None = Field(
+        None, description="Time histories: period of a periodic input, s (whole periods)."
+    )
 
     def options(self) -> dict[str, Any]:
         """The measurement's options that were given, in the JSON measurement's names."""
-        options: dict[str, Any] = {"averages": self.averages, "points": self.points}
+        options: dict[str, Any] = {
+            "averages": self.averages,
+            "points": self.points,
+            "period_s": self.period_s,
+        }
         if self.band_low_rad_s is not None or self.band_high_rad_s is not None:
             options["band_rad_s"] = [self.band_low_rad_s, self.band_high_rad_s]
         return {k: v for k, v in options.items() if v is not None}
