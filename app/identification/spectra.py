@@ -42,7 +42,12 @@ segments resolve a lightly damped mode with less smoothing bias, more segments a
 noise."""
 
 MIN_SEGMENTS = 4
-"""Fewest segments an estimate may average: with one, the coherence is 1 whatever the noise."""
+"""Fewest Hann segments an estimate may average: with one, the coherence is 1 whatever the
+noise."""
+
+MIN_PERIODS = 2
+"""Fewest whole periods an exact estimate may average: the scatter of two measures the noise
+at every harmonic (pooled over neighbouring harmonics to enough degrees of freedom)."""
 
 TOP_OF_BAND = 0.2
 """Default upper band edge as a fraction of the sample rate (0.4 of Nyquist): data systems
@@ -124,7 +129,7 @@ def estimate_frequency_response(
         of different lengths, non-finite samples (a gap), non-uniform time (the first bad
         index), records at different sample rates or with different outputs, a band outside
         what the records can resolve, records too short for the band or holding fewer than 4
-        segments (periods) in all, a period that is not a whole number of samples, fewer than
+        Hann segments (2 periods) in all, a period that is not a whole number of samples, fewer than
         3 points of coherence >= 0.6
 
     Notes
@@ -359,10 +364,10 @@ def _periodic_plan(
         )
     band = band or (2.0 * np.pi * rate / period, 2.0 * np.pi * TOP_OF_BAND * rate)
     segments = tuple(n // period for n in sizes)
-    if sum(segments) < MIN_SEGMENTS:
+    if sum(segments) < MIN_PERIODS:
         raise MeasurementError(
-            f"the records hold {sum(segments)} whole periods of {period / rate:.6g} s in all; at "
-            f"least {MIN_SEGMENTS} are needed: add records or periods, or leave period_s out "
+            f"the records hold {sum(segments)} whole period(s) of {period / rate:.6g} s in all; "
+            f"at least {MIN_PERIODS} are needed: add records or periods, or leave period_s out "
             "(Hann-windowed segments)",
             field="period_s",
         )

@@ -175,7 +175,7 @@ class TimeHistoryRecipe(BaseModel):
     for non-rational models too), plus sensor noise; records differ only in their noise. The
     measurement's band_rad_s is the input's band when the records can resolve it (else left
     out: the estimation's default band), and its period_s the record length when there are at
-    least 4 records (each a whole period, estimated exactly at the harmonics)."""
+    least 2 records (each a whole period, estimated exactly at the harmonics)."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -365,7 +365,7 @@ def _time_history(model: LateralModel, recipe: TimeHistoryRecipe) -> dict[str, A
     band = [float(recipe.input.band_rad_s[0]), float(recipe.input.band_rad_s[1])]
     period = records[0].t.size / recipe.input.sample_rate_hz  # each record is one period
     for options in ({"band_rad_s": band, "period_s": period}, {"band_rad_s": band}):
-        try:  # the exact transform of whole periods (4 or more), inside the excited band
+        try:  # the exact transform of whole periods (2 or more), inside the excited band
             plan_segments(records, **options)
             return {**data, **options}
         except MeasurementError:

@@ -148,14 +148,14 @@ def test_time_histories_upload_one_file_per_record(client):
 
 
 def test_an_uploaded_period_reaches_the_estimate(client):
-    """One 40 s record is one period of 40 s, fewer than the 4 an exact estimate needs."""
+    """One 40 s record is one period of 40 s, fewer than the 2 an exact estimate needs."""
     record = flight_records(count=1)[0]
     samples = zip(record["t"], record["delta_a"], record["p"], strict=True)
     rows = ["t,delta_a,p"] + [f"{t!r},{u!r},{p!r}" for t, u, p in samples]
     files = [("measurement", ("run0.csv", "\n".join(rows), "text/csv"))]
     form = {"model": json.dumps(NAVION_SPEC), "period_s": "40"}
     loc, msg = refusal(client.post("/v1/compare/upload", data=form, files=files))
-    assert loc[-1] == "period_s" and "1 whole periods of 40 s in all" in msg
+    assert loc[-1] == "period_s" and "1 whole period(s) of 40 s in all" in msg
 
 
 # -- refusals: measured frequency responses -----------------------------------------------------

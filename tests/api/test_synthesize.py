@@ -104,7 +104,7 @@ def test_time_histories_are_what_ingestion_accepts(client, kind):
     estimated = TimeHistoryMeasurement.model_validate(measurement).to_measurement()
     assert set(estimated.channels) == {"beta", "p", "r", "phi"}
     assert measurement["band_rad_s"] == [0.5, 15.0]  # estimated where the input excites
-    assert "period_s" not in measurement  # two periods: Hann segments
+    assert measurement["period_s"] == 60.0  # each record one period: exact at the harmonics
     assert estimated.omega[0] >= 0.5 and estimated.omega[-1] <= 15.0
     records = measurement["records"]
     assert len(records) == 2
@@ -130,14 +130,14 @@ def test_time_history_channels_subset_and_a_band_too_low_for_the_estimation(clie
     TimeHistoryMeasurement.model_validate(measurement)
 
 
-def test_four_records_carry_their_period_for_an_exact_estimate(client):
-    body = {"truth": {}, "time_history": {"input": MULTISINE, "noise": {"p": 1e-3}, "records": 4}}
+def test_records_carry_their_period_for_an_exact_estimate(client):
+    body = {"truth": {}, "time_history": {"input": MULTISINE, "noise": {"p": 1e-3}, "records": 2}}
     response = client.post(URL, json=body)
     assert response.status_code == 200, response.text
     measurement = response.json()["measurement"]
     assert measurement["period_s"] == 60.0 and measurement["band_rad_s"] == [0.5, 15.0]
     estimated = TimeHistoryMeasurement.model_validate(measurement).to_measurement()
-    assert estimated.averages == 4  # one period per record, at the harmonics of 1/60 Hz
+    assert estimated.averages == 2  # one period per record, at the harmonics of 1/60 Hz
     harmonics = estimated.omega / (2 * np.pi / 60.0)
     np.testing.assert_allclose(harmonics[:20], np.arange(5, 25), atol=1e-9)  # from 0.5 rad/s
 

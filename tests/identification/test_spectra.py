@@ -301,12 +301,12 @@ def test_a_channel_without_coherence_is_refused():
     ("options", "field", "words"),
     [
         ({"period_s": 0.105}, "period_s", "whole number of samples"),
-        ({"period_s": 100.0}, "period_s", "2 whole periods of 100 s in all; at least 4"),
+        ({"period_s": 150.0}, "period_s", r"1 whole period\(s\) of 150 s in all; at least 2"),
         ({"period_s": 20.0, "nperseg": 200}, "nperseg", "not both"),
     ],
 )
 def test_a_period_the_records_cannot_hold_is_refused(options, field, words):
-    # 200 s at 10 Hz: 0.105 s is 1.05 samples; 100 s periods fit twice
+    # 200 s at 10 Hz: 0.105 s is 1.05 samples; a 150 s period fits once
     with pytest.raises(MeasurementError, match=words) as err:
         estimate_frequency_response([record()], **options)
     assert err.value.field == field
