@@ -2,7 +2,7 @@
 
 from functools import lru_cache
 
-from pydantic import Field
+from pydantic import Field, FilePath, SecretStr
 from pydantic_settings import BaseSettings
 
 
@@ -80,7 +80,24 @@ class Settings(BaseSettings):
     )
     cors_origins: list[str] = Field(
         default_factory=list,
-        description="Origins allowed to call the API from a browser (CORS); empty: none.",
+        description="Origins allowed to call the API from a browser (CORS), as a JSON list "
+        '(CORS_ORIGINS=["https://dash.example.com"]); empty: none.',
+    )
+    api_keys: SecretStr = Field(
+        SecretStr(""),
+        description="API keys, comma-separated. When any key is configured (here or in "
+        "api_keys_file), every /v1/studies endpoint requires one, and each key sees only the "
+        "studies created with it; empty: access control off.",
+    )
+    api_keys_file: FilePath | None = Field(
+        None,
+        description="A file of API keys, one per line (blank lines and lines starting with # "
+        "ignored), read once when the process first needs them; added to api_keys.",
+    )
+    require_key_for_compute: bool = Field(
+        False,
+        description="When API keys are configured, require one on the stateless compute "
+        "endpoints too (everything under /v1 besides the studies); off by default.",
     )
 
 

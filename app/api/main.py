@@ -1,7 +1,10 @@
 """The API router: includes one router per resource (app/api/routes/)."""
 
-from fastapi import APIRouter
+from typing import Any
 
+from fastapi import APIRouter, Depends
+
+from app.api import auth
 from app.api.routes import (
     compare,
     diagnose,
@@ -17,16 +20,24 @@ from app.api.routes import (
     web,
 )
 
+COMPUTE: dict[str, Any] = {
+    "dependencies": [Depends(auth.compute_access)],
+    "responses": auth.COMPUTE_UNAUTHORIZED,
+}
+"""Inclusion options of the stateless routers: open unless REQUIRE_KEY_FOR_COMPUTE. The
+studies always need a key when keys are configured; health, probes, metrics and the dashboard
+page never do."""
+
 api_router = APIRouter()
 api_router.include_router(health.router)
 api_router.include_router(ops.router)
-api_router.include_router(frequency_response.router)
-api_router.include_router(presets.router)
-api_router.include_router(effects.router)
-api_router.include_router(fit.router)
-api_router.include_router(diagnose.router)
-api_router.include_router(synthesize.router)
-api_router.include_router(compare.router)
-api_router.include_router(measurements.router)
+api_router.include_router(frequency_response.router, **COMPUTE)
+api_router.include_router(presets.router, **COMPUTE)
+api_router.include_router(effects.router, **COMPUTE)
+api_router.include_router(fit.router, **COMPUTE)
+api_router.include_router(diagnose.router, **COMPUTE)
+api_router.include_router(synthesize.router, **COMPUTE)
+api_router.include_router(compare.router, **COMPUTE)
+api_router.include_router(measurements.router, **COMPUTE)
 api_router.include_router(studies.router)
 api_router.include_router(web.router, include_in_schema=False)

@@ -10,6 +10,7 @@ transaction only inserts what was computed, which keeps write locks short.
     └── WriteConflictError                 concurrent writers kept taking the next number
 """
 
+import copy
 import random
 import time
 from collections.abc import Sequence
@@ -95,11 +96,20 @@ class Store:
 
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
+        self.owner: str | None = None
         self._sessions = sessionmaker(engine, expire_on_commit=False)
+
+    def owned_by(self, owner: str | None) -> "Store":
+        """This store as one owner sees it: only the studies it owns, and new studies stamped
+        with it (another owner's study is not found); None: every study, as stored."""
+        scoped = copy.copy(self)
+        scoped.owner = owner
+        return scoped
 
     def create_study(self, content: StudyContent, iterations: Sequence[IterationContent]) -> Study:
         """Store a new study with its first ``iterations`` (numbered 0, 1, ...); return it."""
-        study = Study(id=uuid4().hex, **asdict(content))
+        fields = asdict(content) | ({} if self.owner is None else {"owner": self.owner})
+        study = Study(id=uuid4().hex, **fields)
         study.iterations = [
             Iteration(number=number, **asdict(item)) for number, item in enumerate(iterations)
         ]
@@ -110,7 +120,7 @@ class Store:
     def get_study(self, study_id: str) -> Study:
         """The study with all its iterations, in order."""
         with self._sessions.begin() as session:
-            return _require(session, study_id, selectinload(Study.iterations))
+            return self._require(session, study_id, selectinload(Study.iterations))
 
     def list_studies(self, *, limit: int, offset: int = 0) -> list[StudySummary]:
         """Studies, newest first, each with its iteration count and latest iteration."""
@@ -138,6 +148,8 @@ class Store:
             .limit(limit)
             .offset(offset)
         )
+        if self.owner is not None:
+            query = query.where(Study.owner == self.owner)
         with self._sessions.begin() as session:
             rows = session.execute(query).all()
         return [StudySummary(*row) for row in rows]
@@ -145,7 +157,7 @@ class Store:
     def latest_iteration(self, study_id: str) -> Iteration:
         """The study's highest-numbered iteration."""
         with self._sessions.begin() as session:
-            _require(session, study_id)
+            self._require(session, study_id)
             query = (
                 select(Iteration)
                 .where(Iteration.study_id == study_id)
@@ -157,7 +169,7 @@ class Store:
     def history(self, study_id: str) -> list[Iteration]:
         """The study's iterations in order, with only :data:`_HISTORY_COLUMNS` loaded."""
         with self._sessions.begin() as session:
-            _require(session, study_id)
+            self._require(session, study_id)
             query = (
                 select(Iteration)
                 .where(Iteration.study_id == study_id)
@@ -187,7 +199,7 @@ class Store:
 
     def _insert_next(self, study_id: str, content: IterationContent) -> Iteration:
         with self._sessions.begin() as session:
-            _require(session, study_id)
+            self._require(session, study_id)
             last = session.scalar(
                 select(func.max(Iteration.number)).where(Iteration.study_id == study_id)
             )
@@ -200,7 +212,7 @@ class Store:
     def set_diagnosis(self, study_id: str, number: int, diagnosis: dict[str, Any]) -> Iteration:
         """Record the diagnosis of iteration ``number`` (replacing an earlier one)."""
         with self._sessions.begin() as session:
-            _require(session, study_id)
+            self._require(session, study_id)
             query = select(Iteration).where(
                 Iteration.study_id == study_id, Iteration.number == number
             )
@@ -213,7 +225,7 @@ class Store:
     def reveal(self, study_id: str) -> Study:
         """Mark the study's truth revealed (the first time) and return it, iterations loaded."""
         with self._sessions.begin() as session:
-            study = _require(session, study_id, selectinload(Study.iterations))
+            study = self._require(session, study_id, selectinload(Study.iterations))
             if study.truth is not None and study.revealed_at is None:
                 study.revealed_at = utc_now()
         return study
@@ -221,11 +233,10 @@ class Store:
     def delete_study(self, study_id: str) -> None:
         """Delete the study and (by the foreign key's cascade) its iterations."""
         with self._sessions.begin() as session:
-            session.delete(_require(session, study_id))
+            session.delete(self._require(session, study_id))
 
-
-def _require(session: Session, study_id: str, *options: Any) -> Study:
-    study = session.get(Study, study_id, options=options)
-    if study is None:
-        raise StudyNotFoundError(study_id)
-    return study
+    def _require(self, session: Session, study_id: str, *options: Any) -> Study:
+        study = session.get(Study, study_id, options=options)
+        if study is None or (self.owner is not None and study.owner != self.owner):
+            raise StudyNotFoundError(study_id)
+        return study

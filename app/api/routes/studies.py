@@ -9,7 +9,7 @@ from fastapi import APIRouter, Body, Depends, FastAPI, HTTPException, Query, Res
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
-from app.api import limits
+from app.api import auth, limits
 from app.api.responses import FastJSONResponse
 from app.config import get_settings
 from app.schemas import study as schema
@@ -42,7 +42,12 @@ def get_store() -> Store:
     return _store(get_settings().database_url)
 
 
-StoreDep = Annotated[Store, Depends(get_store)]
+def get_owned_store(store: Annotated[Store, Depends(get_store)], owner: auth.Owner) -> Store:
+    """The store as the caller sees it: only its own studies when API keys are configured."""
+    return store.owned_by(owner)
+
+
+StoreDep = Annotated[Store, Depends(get_owned_store)]
 
 
 @asynccontextmanager
@@ -53,7 +58,13 @@ async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
     store.engine.dispose()
 
 
-router = APIRouter(prefix="/v1/studies", tags=["studies"], lifespan=lifespan)
+router = APIRouter(
+    prefix="/v1/studies",
+    tags=["studies"],
+    lifespan=lifespan,
+    dependencies=[Depends(auth.caller)],
+    responses=auth.UNAUTHORIZED,
+)
 NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"description": "No study has this id."}}
 
 
