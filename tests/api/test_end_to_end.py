@@ -1,5 +1,6 @@
-"""From time histories with a hidden effect to the missing effect, through the public API only:
-synthesize, estimate and fit, diagnose, add the named effect, refit; the error falls at each step."""
+"""From time histories with a hidden effect to the missing effect, through the public API
+only: synthesize, estimate and fit, diagnose, add the named effect, refit; the error falls at
+each step."""
 
 import pytest
 
