@@ -20,6 +20,9 @@ from app.identification.synthesize import TimeRecord
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.errors import Location, invalid
 
+MAX_PHASE_DEG = 1e12
+"""Largest phase magnitude accepted, deg: at 1e12 deg a double still resolves 1e-4 deg."""
+
 Channel = Literal["beta", "p", "r", "phi"]
 Coherence = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Sample = float | None
@@ -67,8 +70,10 @@ class MeasuredChannel(BaseModel):
     )
 
     magnitude_db: list[Finite] | None = Field(None, description="20 log10 |x / delta_a|, dB.")
-    phase_deg: list[Finite] | None = Field(
-        None, description="Phase, deg, wrapped or unwrapped (any 360-degree branch)."
+    phase_deg: list[Annotated[Finite, Field(ge=-MAX_PHASE_DEG, le=MAX_PHASE_DEG)]] | None = Field(
+        None,
+        description="Phase, deg, wrapped or unwrapped (any 360-degree branch), within "
+        f"+-{MAX_PHASE_DEG:g} deg (beyond, a double no longer resolves a degree).",
     )
     real: list[Finite] | None = Field(
         None, description="Real part of x / delta_a (rad/rad, or (rad/s)/rad for p and r)."
@@ -139,10 +144,10 @@ class FrequencyResponseMeasurement(BaseModel):
     )
     averages: float | None = Field(
         None,
-        gt=0,
+        ge=1,
         allow_inf_nan=False,
-        description="Number of independent averages behind each estimate (n_d of the H1 random "
-        "error); null: unknown, the noise scale is then estimated from the residuals.",
+        description="Number of independent averages behind each estimate (n_d >= 1 of the H1 "
+        "random error); null: unknown, the noise scale is then estimated from the residuals.",
     )
     _measurement: FrequencyMeasurement = PrivateAttr()
 

@@ -336,3 +336,13 @@ def test_a_model_without_control_power_is_refused(client):
     model = {"aircraft": {"preset": "navion", "Cl_da": 0.0, "Cn_da": 0.0}}
     loc, msg = refusal(post(client, small(), model=model))
     assert loc == ["model"] and "no finite magnitude in dB" in msg
+
+
+def test_fewer_than_one_average_is_refused(client):
+    loc, msg = refusal(post(client, small(averages=0.5)))
+    assert loc[-1] == "averages" and "greater than or equal to 1" in msg
+
+
+def test_a_phase_beyond_what_a_double_resolves_is_refused(client):
+    loc, msg = refusal(post(client, small(channel={"phase_deg": [-53.5, 1e300, -159.9]})))
+    assert loc[-4:] == ["channels", "r", "phase_deg", 1] and "less than or equal to" in msg
