@@ -4,18 +4,9 @@ The figure that counts in process is the ratio to python-control's ``frequency_r
 the steady model on the same grid, measured in the same run (the machine cancels out).
 """
 
-import os
-import socket
-import subprocess
-import sys
-import tempfile
 import time
-from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import contextmanager
 from functools import partial
-from pathlib import Path
-from typing import IO
 
 import control
 import httpx
@@ -25,6 +16,7 @@ from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
 from bench.report import Row
+from bench.server import loopback_server
 from bench.timing import best_of, percentile_ms
 
 GRID_SIZES = (1_000, 100_000)  # frequencies, log-spaced from 0.01 to 100 rad/s
@@ -40,8 +32,6 @@ BURST_CLIENTS, BURST_REQUESTS = 8, 200
 WARMUP_REQUESTS = 20
 LATENCY_GOAL_MS = 10.0  # p50 of POST /v1/frequency-response
 HEALTH_RATIO_GOAL = 4.0  # p50 of POST over p50 of GET /health
-STARTUP_TIMEOUT_S = 30.0
-ROOT = Path(__file__).resolve().parent.parent
 
 
 # -- in process -------------------------------------------------------------------------------
@@ -113,7 +103,10 @@ def http() -> list[Row]:
     client, one request at a time; then a burst of requests from concurrent clients, each with
     its own connection, gives the throughput under load (clients and server share the
     machine's CPUs)."""
-    with _server() as base_url, httpx.Client(base_url=base_url, timeout=30.0) as client:
+    with (
+        loopback_server(log_level="warning") as server,
+        httpx.Client(base_url=server.url, timeout=30.0) as client,
+    ):
         _check_frequency_response(client)
         for _ in range(WARMUP_REQUESTS):
             _timed(client, "POST")
@@ -122,7 +115,7 @@ def http() -> list[Row]:
             (_timed(client, "POST"), _timed(client, "GET")) for _ in range(SEQUENTIAL_REQUESTS)
         ]
         post, health = (list(times) for times in zip(*pairs, strict=True))
-        burst_s, burst = _burst(base_url)
+        burst_s, burst = _burst(server.url)
     p50, health_p50 = percentile_ms(post, 50), percentile_ms(health, 50)
     return [
         Row("POST p50, sequential", p50, "ms", f"< {LATENCY_GOAL_MS:g} ms", p50 < LATENCY_GOAL_MS),
@@ -138,52 +131,6 @@ def http() -> list[Row]:
         Row(f"POST p50, {BURST_CLIENTS} concurrent clients", percentile_ms(burst, 50), "ms"),
         Row(f"POST p99, {BURST_CLIENTS} concurrent clients", percentile_ms(burst, 99), "ms"),
     ]  # fmt: skip
-
-
-@contextmanager
-def _server(workers: int = 1, environment: dict[str, str] | None = None) -> Iterator[str]:
-    """Start uvicorn (``workers`` processes, extra ``environment`` variables) on a free
-    loopback port, wait for ``/health``, yield its base URL. Its output (the app's JSON access
-    lines among it) goes to a file, which a pipe nobody reads would not hold."""
-    port = _free_port()
-    with tempfile.TemporaryDirectory() as scratch, open(f"{scratch}/server.log", "w+") as log:
-        env = {**os.environ, "DATABASE_URL": f"sqlite:///{scratch}/bench.db", **(environment or {})}
-        command = [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1",
-                   "--port", str(port), "--log-level", "warning", "--no-access-log",
-                   "--workers", str(workers)]  # fmt: skip
-        process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=log, stderr=log, text=True)
-        try:
-            base_url = f"http://127.0.0.1:{port}"
-            _wait_healthy(base_url, process, log)
-            yield base_url
-        finally:
-            process.terminate()
-            try:
-                process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
-
-
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
-
-
-def _wait_healthy(base_url: str, process: subprocess.Popen, log: IO[str]) -> None:
-    deadline = time.monotonic() + STARTUP_TIMEOUT_S
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            log.seek(0)
-            raise RuntimeError(f"uvicorn exited with {process.returncode}: {log.read()}")
-        try:
-            if httpx.get(f"{base_url}/health", timeout=1.0).status_code == 200:
-                return
-        except httpx.TransportError:
-            pass
-        time.sleep(0.1)
-    raise RuntimeError(f"no healthy server at {base_url} after {STARTUP_TIMEOUT_S:g} s")
 
 
 def _timed(client: httpx.Client, method: str) -> float:

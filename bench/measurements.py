@@ -14,8 +14,8 @@ from app.physics.aircraft import NAVION
 from app.physics.model import CHANNELS, LateralModel
 from app.physics.modes import modes
 from app.schemas.measurement import FrequencyResponseMeasurement
-from bench.core import _server
 from bench.report import Row
+from bench.server import loopback_server
 from bench.timing import best_of, percentile_ms
 
 SAMPLES, RATE_HZ = 1_000_000, 100.0  # one record: aileron and four outputs, 10,000 s
@@ -82,7 +82,10 @@ def compare_latency() -> list[Row]:
     residuals, failing bands, no HTTP, modes given) is shown for context."""
     measurement = _compare_measurement()
     body = {"model": {"aircraft": {"preset": "navion"}}, "measurement": measurement}
-    with _server() as base_url, httpx.Client(base_url=base_url, timeout=30.0) as client:
+    with (
+        loopback_server(log_level="warning") as server,
+        httpx.Client(base_url=server.url, timeout=30.0) as client,
+    ):
         for _ in range(WARMUP_REQUESTS):
             _post(client, body)
         latencies = [_post(client, body) for _ in range(COMPARE_REQUESTS)]

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 import httpx
 from prometheus_client.parser import text_string_to_metric_families
 
-from bench.core import _server
 from bench.report import Row
+from bench.server import loopback_server
 from bench.timing import percentile_ms
 from load.mix import MIX, REQUESTS
 
@@ -49,9 +49,11 @@ def rows() -> list[Row]:
     multiprocess mode) must equal what the clients sent."""
     with tempfile.TemporaryDirectory() as metrics_dir:
         environment = {"PROMETHEUS_MULTIPROC_DIR": metrics_dir}
-        with _server(workers=WORKERS, environment=environment) as base_url:
-            tally, elapsed_s = asyncio.run(_drive(base_url))
-            counted = _counted_by_server(base_url)
+        with loopback_server(
+            workers=WORKERS, environment=environment, log_level="warning"
+        ) as server:
+            tally, elapsed_s = asyncio.run(_drive(server.url))
+            counted = _counted_by_server(server.url)
     return _figures(tally, elapsed_s, counted)
 
 
