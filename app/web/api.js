@@ -22,6 +22,17 @@ export function describeDetail(detail) {
   return typeof detail === "string" ? detail : JSON.stringify(detail);
 }
 
+// The API key, when the service requires one (API_KEYS): kept for this browser tab only and
+// sent as X-API-Key with every request.
+const KEY_STORAGE = "lateral-dynamics-api-key";
+
+export function setApiKey(key) {
+  if (key) sessionStorage.setItem(KEY_STORAGE, key);
+  else sessionStorage.removeItem(KEY_STORAGE);
+}
+
+export const apiKey = () => sessionStorage.getItem(KEY_STORAGE) ?? "";
+
 const tasks = new Map();
 let nextTask = 0;
 const busyListeners = [];
@@ -43,6 +54,7 @@ export async function request(method, path, body, label = "Working") {
   setBusy(id, label);
   try {
     const init = { method, headers: { Accept: "application/json" } };
+    if (apiKey()) init.headers["X-API-Key"] = apiKey();
     if (body instanceof FormData) {
       init.body = body;
     } else if (body !== undefined) {

@@ -1,7 +1,7 @@
 // The dashboard's entry point: wires the model editor, the study and the figures to the page.
 // window.dashboard holds the last answers of the service, for people and tests to inspect.
 
-import { ApiError, get, onBusy, post } from "./api.js";
+import { ApiError, apiKey, get, onBusy, post, setApiKey } from "./api.js";
 import { formatCost } from "./format.js";
 import { ModelEditor } from "./model-editor.js";
 import { renderModes } from "./modes-table.js";
@@ -149,6 +149,11 @@ function onSubmit(formId, action) {
 }
 
 onBusy(showProgress);
+$("api-key").value = apiKey();
+$("api-key").addEventListener("change", (event) => {
+  setApiKey(event.target.value.trim());
+  act(loadStudyList);
+});
 $("error-dismiss").addEventListener("click", clearError);
 $("reset-parameters").addEventListener("click", () => editor.reset());
 onSubmit("upload-form", () => study.createFromCsv($("csv-file").files, $("csv-averages").value));
