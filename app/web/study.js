@@ -28,18 +28,15 @@ export class StudyView {
     return { aircraft: this.editor.aircraft(), effects: ticked.map((box) => ({ name: box.value })) };
   }
 
-  // CSV upload: POST /v1/compare/upload reads the file(s) into a measurement, which then
-  // starts the study.
+  // CSV upload: POST /v1/studies/upload stores the file(s) as ingested (time histories stay
+  // time histories) with the starting model.
   async createFromCsv(files, averages) {
-    const model = this.startingModel();
     const form = new FormData();
-    form.append("model", JSON.stringify(model));
+    form.append("model", JSON.stringify(this.startingModel()));
+    form.append("name", [...files].map((file) => file.name).join(", "));
     [...files].forEach((file) => form.append("measurement", file));
     if (averages !== "") form.append("averages", averages);
-    const read = await request("POST", "/v1/compare/upload", form, "Reading the measurement");
-    const name = [...files].map((file) => file.name).join(", ");
-    const body = { name, measurement: read.measurement, model };
-    await this.show(await post("/v1/studies", body, "Creating the study"));
+    await this.show(await request("POST", "/v1/studies/upload", form, "Creating the study"));
   }
 
   // A challenge: data from the starting model plus one hidden effect (the one chosen, or one

@@ -1,6 +1,7 @@
 """/v1/studies through the ASGI app, on a temporary SQLite store: a study's iterations and its
 falling error, located 422s that store nothing, 404s, export and import, challenges."""
 
+import json
 import threading
 from typing import Any
 
@@ -334,4 +335,31 @@ def test_a_challenge_with_a_bad_recipe_is_a_422_and_stores_nothing(client, store
     response = client.post("/v1/studies/synthetic", json=body)
     assert response.status_code == 422
     assert response.json()["detail"][0]["loc"] == ["body", "frequency_response", "averages"]
+    assert client.get("/v1/studies").json()["studies"] == []
+
+
+def test_a_csv_upload_of_time_histories_is_stored_as_ingested(client, store):
+    t = np.arange(0.0, 40.0, 0.02).tolist()
+    rng = np.random.default_rng(9)
+    delta_a = (0.02 * rng.standard_normal(len(t))).tolist()
+    rows = ["t,delta_a,p"] + [f"{a!r},{b!r},{0.5 * b!r}" for a, b in zip(t, delta_a, strict=True)]
+    files = [("measurement", ("run1.csv", "\n".join(rows), "text/csv"))]
+    form = {"model": json.dumps(START), "name": "flight 7", "band_low_rad_s": "1",
+            "band_high_rad_s": "10"}  # fmt: skip
+    response = client.post("/v1/studies/upload", data=form, files=files)
+    assert response.status_code == 201, response.text
+    study = client.get(f"/v1/studies/{response.json()['id']}").json()
+    assert study["name"] == "flight 7"
+    stored = study["measurement"]
+    assert stored["kind"] == "time_history"
+    assert stored["records"][0]["delta_a"] == pytest.approx(delta_a)
+
+
+def test_a_csv_upload_with_a_ragged_row_stores_nothing(client, store):
+    files = [
+        ("measurement", ("fr.csv", "omega_rad_s,channel,mag_db,phase_deg\n1,r,2\n", "text/csv"))
+    ]
+    response = client.post("/v1/studies/upload", data={"model": "{}"}, files=files)
+    assert response.status_code == 422
+    assert "line 2" in response.text
     assert client.get("/v1/studies").json()["studies"] == []

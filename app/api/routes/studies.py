@@ -1,16 +1,25 @@
 """Studies: a measurement, a starting model and the iterations that improve it, persisted."""
 
-from collections.abc import AsyncIterator, Iterator
-from contextlib import asynccontextmanager, contextmanager
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 from functools import lru_cache
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Depends, FastAPI, HTTPException, Query, Response, status
-from fastapi.exceptions import RequestValidationError
-from pydantic import ValidationError
+from fastapi import (
+    APIRouter,
+    Body,
+    Depends,
+    FastAPI,
+    Form,
+    HTTPException,
+    Query,
+    Response,
+    status,
+)  # fmt: skip
 
 from app.api import auth, limits
 from app.api.responses import FastJSONResponse
+from app.api.uploads import TOO_LARGE, MeasurementUpload, body_errors
 from app.config import get_settings
 from app.schemas import study as schema
 from app.schemas.diagnose import compute as diagnose
@@ -68,16 +77,6 @@ router = APIRouter(
 NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"description": "No study has this id."}}
 
 
-@contextmanager
-def _body_errors() -> Iterator[None]:
-    """A ``ValidationError`` found after parsing, as the 422 of the request body."""
-    try:
-        yield
-    except ValidationError as err:
-        errors = err.errors(include_url=False, include_context=False)
-        raise RequestValidationError([{**e, "loc": ("body", *e["loc"])} for e in errors]) from err
-
-
 def _created(store: Store, content: StudyContent) -> StudyOut:
     study = store.create_study(content, [schema.baseline(content)])
     return StudyOut.from_row(study)
@@ -87,6 +86,28 @@ def _created(store: Store, content: StudyContent) -> StudyOut:
 def create_study(request: StudyCreate, store: StoreDep) -> StudyOut:
     """Store the measurement and the starting model, with iteration 0: the starting model
     compared with the measurement."""
+    return _created(store, schema.new_study(request))
+
+
+class StudyUpload(MeasurementUpload):
+    """A multipart form: the study's name, the starting model as JSON text, and the
+    measurement as CSV file(s) with its options."""
+
+    name: schema.Name
+
+
+@router.post(
+    "/upload",
+    status_code=status.HTTP_201_CREATED,
+    summary="Create a study from an uploaded CSV measurement",
+    responses=TOO_LARGE,
+)
+def create_study_from_upload(form: Annotated[StudyUpload, Form()], store: StoreDep) -> StudyOut:
+    """As POST /v1/studies, with the measurement uploaded as CSV (multipart form) and stored
+    as ingested: time histories stay time histories."""
+    parsed = form.parsed()
+    with body_errors():
+        request = StudyCreate(name=form.name, measurement=parsed.measurement, model=parsed.model)
     return _created(store, schema.new_study(request))
 
 
@@ -141,7 +162,7 @@ def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> 
     """Apply the change to the latest iteration's model, fit it (as POST /v1/fit), and store
     the result as the next iteration."""
     study = store.get_study(study_id)
-    with _body_errors():
+    with body_errors():
         fitting = schema.fit_request(study, request)
     limits.check_fit_budget(fitting)
     with limits.heavy("fit", fitting.time_limit_s) as time_limit_s:
@@ -159,7 +180,7 @@ def diagnose_latest(
     """Diagnose the latest iteration's model (as POST /v1/diagnose, with that iteration's
     free set and priors) and store the diagnosis on that iteration."""
     study = store.get_study(study_id)
-    with _body_errors():
+    with body_errors():
         diagnosing = schema.diagnose_request(study, request or StudyDiagnoseRequest())
     limits.check_diagnosis_budget(diagnosing)
     with limits.heavy("diagnosis", diagnosing.time_limit_s) as time_limit_s:
