@@ -9,6 +9,7 @@ requests into what the store keeps and the store's rows into answers; they never
 store themselves.
 """
 
+import math
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
@@ -22,9 +23,10 @@ from pydantic import (
     model_validator,
 )
 
-from app.identification.diagnose import compare_model
+from app.identification.compare import compare_model
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
+from app.physics.errors import PhysicsError
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut, comparison_data
 from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
 from app.schemas.errors import Location, invalid
@@ -53,7 +55,8 @@ SCHEMA_VERSION = 1
 """Version of the export document; an import of any other version is refused."""
 
 Name = Annotated[
-    str | None, Field(None, max_length=200, description="A name for people; optional.")
+    str | None,
+    Field(None, max_length=200, pattern=r"^[^\x00]*$", description="A name for people; optional."),
 ]
 
 
@@ -533,8 +536,10 @@ class StudyDocument(BaseModel):
     @model_validator(mode="after")
     def _consistent(self) -> "StudyDocument":
         errors = []
+        measured = self.measurement.to_measurement()
         for i, item in enumerate(self.iterations):
             errors.extend(_iteration_problems(i, item))
+            errors.extend(_cost_problems(i, item, measured))
         if _resolved(self.iterations[0].model) != _resolved(self.starting_model):
             message = "iteration 0 must hold the starting model unchanged"
             errors.append((("iterations", 0, "model"), message, None))
@@ -582,6 +587,52 @@ def _iteration_problems(i: int, item: IterationOut) -> list[tuple[Location, str,
     if item.parameters != item.model.to_model().parameter_values():
         problems.append(((*at, "parameters"), "must be the values of the model's parameters", None))
     return problems
+
+
+COST_TOLERANCE = 1e-6
+"""Relative difference allowed between a document's costs and those recomputed on import."""
+
+
+def _cost_problems(
+    i: int, item: IterationOut, measured: FrequencyMeasurement
+) -> list[tuple[Location, str, Any]]:
+    """Where the ``i``-th iteration's costs, failing bands or estimates are not those of its
+    model against the document's measurement (recomputed: a study is evidence, not hearsay)."""
+    at = ("iterations", i)
+    try:
+        comparison = comparison_data(compare_model(item.model.to_model(), measured))
+    except PhysicsError as err:
+        return [((*at, "model"), f"cannot be compared with the measurement: {err}", None)]
+    problems: list[tuple[Location, str, Any]] = []
+    channels = comparison["channels"]
+    if set(item.costs.channels) != set(channels):
+        message = f"must hold the measured channels {sorted(channels)}"
+        problems.append(((*at, "costs", "channels"), message, sorted(item.costs.channels)))
+    pairs = [(("J",), item.costs.J, comparison["overall"]["J"])] + [
+        (("channels", name, "J"), cost.J, channels[name]["J"])
+        for name, cost in item.costs.channels.items()
+        if name in channels
+    ]
+    for where, stated, actual in pairs:
+        if not _close(stated, actual):
+            message = f"is {stated}, but the model against the measurement gives {actual}"
+            problems.append(((*at, "costs", *where), message, stated))
+    bands = len(comparison["failing_bands"])
+    if len(item.failing_bands) != bands:
+        message = f"must hold the {bands} bands the model's comparison finds"
+        problems.append(((*at, "failing_bands"), message, len(item.failing_bands)))
+    estimates = item.fit.estimates.items() if item.fit is not None else ()
+    problems += [
+        ((*at, "fit", "estimates", name), "must be the model's value of it", estimate.value)
+        for name, estimate in estimates
+        if not _close(estimate.value, item.parameters.get(name, math.nan))
+    ]
+    return problems
+
+
+def _close(stated: float, actual: float) -> bool:
+    """Equal within :data:`COST_TOLERANCE`, relative to ``max(1, |actual|)``."""
+    return abs(stated - actual) <= COST_TOLERANCE * max(1.0, abs(actual))
 
 
 def _resolved(spec: ModelSpec) -> dict[str, Any]:

@@ -12,6 +12,7 @@ transaction only inserts what was computed, which keeps write locks short.
 
 import copy
 import random
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
@@ -23,11 +24,14 @@ from sqlalchemy import Engine, func, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session, load_only, selectinload, sessionmaker
 
-from app.store.tables import Iteration, Study, utc_now
+from app.store.tables import ID_LENGTH, Iteration, Study, utc_now
 
 WRITE_ATTEMPTS = 20
 """Tries to insert an iteration before giving up on a study that concurrent writers keep
 extending (each try takes the then-next number)."""
+
+STUDY_ID = re.compile(f"[0-9a-f]{{{ID_LENGTH}}}")
+"""What a study id looks like: a UUID4 in hex."""
 
 
 _HISTORY_COLUMNS = (Iteration.number, Iteration.parent, Iteration.change, Iteration.costs)
@@ -236,6 +240,8 @@ class Store:
             session.delete(self._require(session, study_id))
 
     def _require(self, session: Session, study_id: str, *options: Any) -> Study:
+        if not STUDY_ID.fullmatch(study_id):  # no lookup of what cannot be an id (NUL bytes...)
+            raise StudyNotFoundError(study_id)
         study = session.get(Study, study_id, options=options)
         if study is None or (self.owner is not None and study.owner != self.owner):
             raise StudyNotFoundError(study_id)

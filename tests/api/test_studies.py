@@ -276,6 +276,15 @@ def _swap_numbers(d: dict[str, Any]) -> None:
         (lambda d: d["iterations"][1].update(parent=1),
          ["body", "iterations", 1, "parent"], "0..0"),
         (lambda d: d.update(iterations=[]), ["body", "iterations"], "at least 1"),
+        (lambda d: d["iterations"][0]["costs"].update(J=0.5),
+         ["body", "iterations", 0, "costs", "J"], "gives"),
+        (lambda d: d["measurement"]["channels"].pop("beta"),
+         ["body", "iterations", 0, "costs", "channels"], "measured channels"),
+        (lambda d: d["iterations"][1]["failing_bands"].append(
+            d["iterations"][0]["failing_bands"][0]),
+         ["body", "iterations", 1, "failing_bands"], "bands"),
+        (lambda d: d["iterations"][1]["fit"]["estimates"]["Cn_r"].update(value=-0.5),
+         ["body", "iterations", 1, "fit", "estimates", "Cn_r"], "model's value"),
     ],
 )  # fmt: skip
 def test_an_inconsistent_import_is_a_422_and_stores_nothing(client, store, spoil, loc, match):
@@ -363,3 +372,15 @@ def test_a_csv_upload_with_a_ragged_row_stores_nothing(client, store):
     assert response.status_code == 422
     assert "line 2" in response.text
     assert client.get("/v1/studies").json()["studies"] == []
+
+
+def test_a_name_with_a_nul_byte_is_a_422(client, store):
+    response = client.post(
+        "/v1/studies", json={"measurement": MEASUREMENT, "model": START, "name": "a\u0000b"}
+    )
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "name"]
+
+
+def test_an_id_with_a_nul_byte_is_404(client, store):
+    assert client.get("/v1/studies/%00").status_code == 404

@@ -126,6 +126,13 @@ def test_unknown_study_is_reported_by_every_operation(store):
             operation()
 
 
+@pytest.mark.parametrize("odd", ["\x00", "a\x00b", "x" * 32, "0" * 33, ""])
+def test_what_cannot_be_an_id_is_not_found_on_every_backend(store, odd):
+    """PostgreSQL refuses a NUL byte in a text parameter; it must never see one."""
+    with pytest.raises(StudyNotFoundError):
+        store.get_study(odd)
+
+
 def test_diagnosis_is_stored_on_the_iteration_it_was_made_for(store):
     study = new_study(store)
     store.add_iteration(study.id, step(90.0))
