@@ -301,10 +301,11 @@ def _verdict(
         return None, words
     best = accepted[0]
     words = (
-        f"Missing: {CATALOG[best.effect].description} Adding {best.effect} "
-        f"({best.added_parameters} parameter{'s' * (best.added_parameters > 1)}) lowers J from "
-        f"{comparison.J:.1f} to {best.comparison.J:.1f} and the reduced chi-square from "
-        f"{baseline.reduced_chi_square_after:.2f} to {best.fit.reduced_chi_square_after:.2f}; "
+        f"Missing: {CATALOG[best.effect].description} Refitted as it is, the model has "
+        f"J = {comparison.J:.1f} (reduced chi-square {baseline.reduced_chi_square_after:.2f}); "
+        f"adding {best.effect} "
+        f"({best.added_parameters} parameter{'s' * (best.added_parameters > 1)}) and refitting "
+        f"lowers them to {best.comparison.J:.1f} ({best.fit.reduced_chi_square_after:.2f}); "
         f"{_test_words(best)}."
     )
     words += _bands_words(comparison, best.comparison)

@@ -113,19 +113,21 @@ export class StudyView {
     const shown = [this.state.previous, latest].filter(Boolean);
     const omega = measurement.omega_rad_s;
     const frequency = { start: omega[0], stop: omega[omega.length - 1], points: CURVE_POINTS };
-    const models = Object.fromEntries(
-      shown.map((it) => [modelLabel(it), { effects: it.model.effects }]),
-    );
-    const [curves, comparison] = await Promise.all([
-      post("/v1/frequency-response", { aircraft: latest.model.aircraft, models, frequency },
-        "Computing the model's response"),
+    // One request per model: each iteration has its own fitted aircraft.
+    const responses = shown.map((it) =>
+      post("/v1/frequency-response",
+        { aircraft: it.model.aircraft, models: { [modelLabel(it)]: { effects: it.model.effects } },
+          frequency },
+        "Computing the model's response"));
+    const [comparison, ...curves] = await Promise.all([
       post("/v1/compare", { model: latest.model, measurement }, "Comparing with the measurement"),
+      ...responses,
     ]);
     this.state.comparison = comparison;
-    const drawn = shown.map((it) => ({
+    const drawn = shown.map((it, k) => ({
       label: modelLabel(it),
-      omega: curves.omega_rad_s,
-      channels: curves.responses[modelLabel(it)],
+      omega: curves[k].omega_rad_s,
+      channels: curves[k].responses[modelLabel(it)],
     }));
     drawStudyOverlay(this.el.overlay, measurement, drawn, comparison);
   }
@@ -174,6 +176,8 @@ export class StudyView {
     study.iterations.push(iteration);
     this.state.diagnosis = null;
     clearDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation);
+    this.el.addEffect.disabled = true;
+    this.el.addEffect.textContent = "Add this effect";
     this.el.diagnosisExplanation.textContent =
       `${modelLabel(iteration)}: J went from ${formatCost(previous.costs.J)} to ` +
       `${formatCost(iteration.costs.J)} (fit ${iteration.fit.status}). Run the diagnosis again ` +

@@ -115,6 +115,22 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
     assert labels == ["baseline", f"+{suggested}"]
     assert f"Adding {suggested} and refitting" in page.evaluate("window.dashboard.progress")
     assert page.is_hidden("#progress")
+    # The dashed curve of the model before the step is that model, with its own fitted aircraft.
+    drawn, expected = page.evaluate(
+        """async () => {
+            const study = window.dashboard.study, before = study.iterations[0];
+            const label = `model 0 (${before.change.label})`;
+            const trace = document.getElementById("overlay-plot").data
+                .find(t => t.name === label && t.xaxis === "x");
+            const answer = await (await fetch("/v1/frequency-response", {
+                method: "POST", headers: {"Content-Type": "application/json"},
+                body: JSON.stringify({aircraft: before.model.aircraft,
+                    models: {m: {effects: before.model.effects}}, frequency: {omega: trace.x}})
+            })).json();
+            return [trace.y, answer.responses.m.beta.magnitude_db];
+        }"""
+    )
+    assert drawn == pytest.approx(expected, abs=1e-9)
     screenshot("dashboard-challenge")
 
 
