@@ -9,12 +9,17 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 WORKDIR /srv
 COPY pyproject.toml README.md ./
 COPY app ./app
-RUN pip install . && useradd --create-home --uid 1000 service && chown service /srv
+# /srv/data holds the default SQLite store; created here so that a volume mounted on it
+# starts out writable by the service user.
+RUN pip install . && useradd --create-home --uid 1000 service \
+    && mkdir /srv/data && chown service /srv /srv/data
+VOLUME /srv/data
 
 USER service
 EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
     CMD ["python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/health', timeout=4)"]
-# JSON access lines come from the app; SIGTERM (docker stop) gives requests in flight 30 s.
+# JSON access lines come from the app. On SIGTERM uvicorn gives requests in flight up to 30 s;
+# docker stop waits 10 s before SIGKILL unless told otherwise: `docker stop -t 35`.
 CMD ["uvicorn", "app.main:app", "--host", "0.0.0.0", "--port", "8000", \
      "--no-access-log", "--timeout-graceful-shutdown", "30"]

@@ -66,6 +66,12 @@ class Settings(BaseSettings):
         description="Longest wait for a free slot of max_concurrent_heavy, s; after it the "
         "request is a 503 with Retry-After.",
     )
+    max_heavy_waiting: int = Field(
+        8,
+        ge=0,
+        description="Most fits and diagnoses that wait for a slot at once; more are a 503 at "
+        "once (each waiter holds one of the threads that every other request needs too).",
+    )
     access_log: bool = Field(
         True,
         description="Write one JSON line per request (request id, method, route, status, "

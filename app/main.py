@@ -3,7 +3,7 @@
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 
-from app.api import errors
+from app.api import auth, errors
 from app.api.main import api_router
 from app.api.middleware import BodySizeLimit
 from app.api.observability import RequestObservation, configure_logging
@@ -20,6 +20,7 @@ def create_app() -> FastAPI:
     """The application with its routers, error handlers and middleware."""
     settings = get_settings()
     configure_logging(access_log=settings.access_log)
+    auth.configured_key_hashes()  # a keys file without keys stops the start, not a request
     app = FastAPI(title="Lateral dynamics", version="0.1.0", description=DESCRIPTION)
     app.include_router(api_router)
     errors.install(app)

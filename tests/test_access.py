@@ -189,6 +189,13 @@ def test_keys_are_read_from_a_file_without_its_comments(service, tmp_path: Path)
     assert client.get("/v1/studies").status_code == 401
 
 
+def test_a_keys_file_without_keys_stops_the_start(service, tmp_path: Path):
+    keys = tmp_path / "keys.txt"
+    keys.write_text("# no key yet\n\n")
+    with pytest.raises(RuntimeError, match="holds no key"):
+        service(API_KEYS_FILE=keys)
+
+
 def test_a_configured_cors_origin_may_send_keys_and_json(service):
     client = service(API_KEYS=ALPHA, CORS_ORIGINS='["https://dash.example.com"]')
     preflight = {

@@ -46,7 +46,12 @@ def _configured(keys: str, keys_file: Path | None) -> tuple[str, ...]:
     listed = keys.split(",")
     if keys_file is not None:
         lines = keys_file.read_text().splitlines()
-        listed += [line for line in lines if not line.strip().startswith("#")]
+        in_file = [line for line in lines if line.strip() and not line.strip().startswith("#")]
+        if not in_file:  # fail closed: the operator asked for access control
+            raise RuntimeError(
+                f"API_KEYS_FILE={keys_file} holds no key; refusing to run with the studies open"
+            )
+        listed += in_file
     return tuple(sorted({key_hash(k.strip()) for k in listed if k.strip()}))
 
 

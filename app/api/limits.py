@@ -81,23 +81,28 @@ class HeavySlots:
     """At most ``slots`` heavy computations at once in this process.
 
     A request waits up to ``wait_s`` for a free slot, then gets a 503 whose ``Retry-After``
-    (whole seconds) is when the earliest running computation reaches its time limit.
+    (whole seconds) is when the earliest running computation reaches its time limit. At most
+    ``max_waiting`` requests wait at once; more get the 503 at once: each waiter holds a
+    thread of the pool that every synchronous route shares, so an unbounded queue of fits
+    would starve the light requests (and take longer than ``wait_s`` to refuse).
     """
 
-    def __init__(self, slots: int, wait_s: float) -> None:
+    def __init__(self, slots: int, wait_s: float, max_waiting: int) -> None:
         self.wait_s = wait_s
+        self.max_waiting = max_waiting
         self._semaphore = threading.BoundedSemaphore(slots)
         self._lock = threading.Lock()
+        self._waiting = 0
         self._deadlines: dict[object, float] = {}  # running computation -> time.monotonic()
 
     @contextmanager
     def slot(self, time_limit_s: float) -> Iterator[None]:
         """Hold one slot for a computation limited to ``time_limit_s``; 503 if none frees."""
-        if not self._semaphore.acquire(timeout=self.wait_s):
+        if not self._acquire():
             raise HTTPException(
                 status.HTTP_503_SERVICE_UNAVAILABLE,
                 detail="the server is running as many fits and diagnoses as it may "
-                "(MAX_CONCURRENT_HEAVY); retry after the Retry-After delay",
+                "(MAX_CONCURRENT_HEAVY, MAX_HEAVY_WAITING); retry after the Retry-After delay",
                 headers={"Retry-After": str(self.retry_after_s())},
             )
         token = object()
@@ -110,6 +115,20 @@ class HeavySlots:
                 del self._deadlines[token]
             self._semaphore.release()
 
+    def _acquire(self) -> bool:
+        """Take a slot, waiting up to ``wait_s`` unless ``max_waiting`` requests already wait."""
+        if self._semaphore.acquire(blocking=False):
+            return True
+        with self._lock:
+            if self._waiting >= self.max_waiting:
+                return False
+            self._waiting += 1
+        try:
+            return self._semaphore.acquire(timeout=self.wait_s)
+        finally:
+            with self._lock:
+                self._waiting -= 1
+
     def retry_after_s(self) -> int:
         """Whole seconds until the earliest running computation's time limit (at least 1)."""
         with self._lock:
@@ -119,9 +138,12 @@ class HeavySlots:
 
 @lru_cache
 def heavy_slots() -> HeavySlots:
-    """This process's slots, sized by ``MAX_CONCURRENT_HEAVY`` and ``HEAVY_QUEUE_WAIT_S``."""
+    """This process's slots: ``MAX_CONCURRENT_HEAVY``, ``HEAVY_QUEUE_WAIT_S``,
+    ``MAX_HEAVY_WAITING``."""
     settings = get_settings()
-    return HeavySlots(settings.max_concurrent_heavy, settings.heavy_queue_wait_s)
+    return HeavySlots(
+        settings.max_concurrent_heavy, settings.heavy_queue_wait_s, settings.max_heavy_waiting
+    )
 
 
 @contextmanager

@@ -2,6 +2,8 @@
 budgets of frequency responses and fits, the fit time limit, and the 503 of a saturated server.
 """
 
+import contextlib
+import threading
 import time
 from collections.abc import Iterator
 
@@ -129,7 +131,7 @@ def test_a_fit_on_a_saturated_server_is_a_503_with_retry_after(service):
 
 
 def test_heavy_slots_wait_for_a_slot_to_free_before_refusing():
-    slots = HeavySlots(1, wait_s=0.05)
+    slots = HeavySlots(1, wait_s=0.05, max_waiting=1)
     with slots.slot(10.0):
         start = time.monotonic()
         with pytest.raises(HTTPException) as refusal, slots.slot(1.0):
@@ -138,3 +140,25 @@ def test_heavy_slots_wait_for_a_slot_to_free_before_refusing():
         assert time.monotonic() - start >= 0.05
     with slots.slot(1.0):  # released: free again
         pass
+
+
+def test_heavy_slots_refuse_at_once_when_enough_requests_already_wait():
+    slots = HeavySlots(1, wait_s=5.0, max_waiting=1)
+    waiting = threading.Event()
+
+    def wait_for_a_slot() -> None:
+        waiting.set()
+        with contextlib.suppress(HTTPException), slots.slot(1.0):
+            pass
+
+    with slots.slot(10.0):
+        waiter = threading.Thread(target=wait_for_a_slot)
+        waiter.start()
+        waiting.wait()
+        time.sleep(0.05)  # the waiter is now inside the semaphore's wait
+        start = time.monotonic()
+        with pytest.raises(HTTPException) as refusal, slots.slot(1.0):
+            pass
+        assert refusal.value.status_code == 503
+        assert time.monotonic() - start < 1.0  # not the 5 s wait
+    waiter.join()

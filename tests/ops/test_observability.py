@@ -143,3 +143,27 @@ def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
     assert body["status"] == "unavailable"
     assert body["checks"]["store"].startswith("unreachable")
     assert "secret" not in response.text
+
+
+@pytest.mark.parametrize("damage", ["overwrite", "delete"])
+def test_readiness_is_503_when_the_sqlite_file_is_damaged_after_start(
+    monkeypatch, tmp_path, damage
+):
+    folder = tmp_path / "store"
+    folder.mkdir()
+    monkeypatch.setenv("DATABASE_URL", f"sqlite:///{folder}/ready.db")
+    get_settings.cache_clear()
+    try:
+        with TestClient(create_app()) as client:
+            assert client.get("/readyz").status_code == 200
+            for path in folder.iterdir():
+                if damage == "overwrite":
+                    path.write_bytes(b"not a database" * 512)
+                else:
+                    path.unlink()
+            response = client.get("/readyz")
+    finally:
+        get_settings.cache_clear()
+
+    assert response.status_code == 503
+    assert response.json()["checks"]["store"].startswith("unreachable")

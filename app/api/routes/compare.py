@@ -10,6 +10,7 @@ from app.schemas.compare import EXAMPLE_REQUESTS, CompareRequest, CompareRespons
 
 router = APIRouter(prefix="/v1/compare", tags=["measurements"])
 
+
 @router.post(
     "",
     response_model=CompareResponse,

@@ -1,6 +1,8 @@
 """Operations: liveness and readiness probes for orchestrators, and Prometheus metrics."""
 
+import asyncio
 import logging
+from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, Response, status
@@ -13,6 +15,8 @@ from app.schemas.operations import Liveness, Readiness
 router = APIRouter(tags=["operations"])
 logger = logging.getLogger(__name__)
 
+STORE_CHECK_TIMEOUT_S = 2.0
+"""Longest the readiness probe waits for the store, s."""
 METRICS_MEDIA_TYPE = "text/plain; version=0.0.4; charset=utf-8"
 """Prometheus' text exposition format."""
 UNAVAILABLE: dict[int | str, dict[str, Any]] = {
@@ -21,18 +25,19 @@ UNAVAILABLE: dict[int | str, dict[str, Any]] = {
 
 
 @router.get("/livez", summary="Liveness probe")
-def livez() -> Liveness:
+async def livez() -> Liveness:
     """Report that the process is up; checks nothing else, so that an orchestrator restarts
     the process only when it no longer answers."""
     return Liveness()
 
 
 @router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")
-def readyz() -> Response:
-    """Check that the study store answers ``SELECT 1``: 200 when it does, 503 when it does
-    not (a load balancer then sends this replica no traffic)."""
+async def readyz() -> Response:
+    """Check that the study store answers a read of its studies table: 200 when it does, 503
+    when it does not or takes over 2 s (a load balancer then sends this replica no traffic)."""
     try:
-        check_store()
+        # Not in the request thread pool: busy fits there must not make a probe wait.
+        await asyncio.wait_for(asyncio.to_thread(check_store), timeout=STORE_CHECK_TIMEOUT_S)
     except Exception as err:  # whatever the driver raises, the store cannot serve requests
         logger.warning("readiness: the store failed its check", exc_info=err)
         body = Readiness(
@@ -43,12 +48,21 @@ def readyz() -> Response:
 
 
 def check_store() -> None:
-    """``SELECT 1`` on a pooled connection of the store, outside any transaction (so that on
-    SQLite it takes no write lock)."""
-    connection = get_store().engine.raw_connection()
+    """Read one row of the studies table on a pooled connection, outside any transaction (so
+    that on SQLite it takes no write lock). ``SELECT 1`` alone would pass on SQLite with the
+    file deleted or overwritten: it reads nothing from it."""
+    engine = get_store().engine
+    database = engine.url.database
+    if (
+        engine.dialect.name == "sqlite"
+        and database not in (None, "", ":memory:")
+        and not Path(database).exists()
+    ):
+        raise FileNotFoundError(f"the SQLite store {database} is gone")
+    connection = engine.raw_connection()
     try:
         cursor = connection.cursor()
-        cursor.execute("SELECT 1")
+        cursor.execute("SELECT id FROM studies LIMIT 1")
         cursor.fetchone()
         cursor.close()
     finally:
