@@ -31,9 +31,10 @@ def unprocessable(detail: list) -> Response:
 
 
 async def physics_error_handler(request: Request, err: Exception) -> Response:
-    """A 422 whose ``loc`` is the error's field (``"unsteady_sidewash.F"`` -> two parts)."""
+    """A 422 whose ``loc`` is ``"body"`` and the error's field, as FastAPI locates a body's
+    errors (``"unsteady_sidewash.F"`` -> ``["body", "unsteady_sidewash", "F"]``)."""
     assert isinstance(err, PhysicsError)
-    loc = err.field.split(".") if err.field else []
+    loc = ["body", *err.field.split(".")] if err.field else ["body"]
     return unprocessable([{"loc": loc, "msg": str(err), "type": error_type(err)}])
 
 

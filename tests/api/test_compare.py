@@ -335,7 +335,7 @@ def test_an_upload_over_the_byte_limit_is_refused_with_413(client_of, settings):
 def test_a_model_without_control_power_is_refused(client):
     model = {"aircraft": {"preset": "navion", "Cl_da": 0.0, "Cn_da": 0.0}}
     loc, msg = refusal(post(client, small(), model=model))
-    assert loc == ["model"] and "no finite magnitude in dB" in msg
+    assert loc == ["body", "model"] and "no finite magnitude in dB" in msg
 
 
 def test_fewer_than_one_average_is_refused(client):

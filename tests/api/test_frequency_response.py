@@ -161,17 +161,17 @@ def test_frequency_on_an_undamped_pole_is_rejected_naming_frequency(client):
         "models": {"steady": {"effects": []}},
         "frequency": {"omega": [dutch_roll(cn_r).imag]},
     }
-    assert_rejected(client.post(URL, json=body), ["frequency"], "singular", "pole")
+    assert_rejected(client.post(URL, json=body), ["body", "frequency"], "singular", "pole")
 
 
 def test_channel_without_control_power_is_rejected_not_minus_infinity(client):
     body = {"aircraft": {"Cl_da": 0.0, "Cn_da": 0.0}, "frequency": {"omega": [1.0]}}
-    assert_rejected(client.post(URL, json=body), ["models", "steady"], "finite")
+    assert_rejected(client.post(URL, json=body), ["body", "models", "steady"], "finite")
 
 
 def test_overflowing_inputs_are_rejected_not_nan(client):
     body = {"aircraft": {"V": 1e300}, "frequency": {"omega": [1.0]}}
-    assert_rejected(client.post(URL, json=body), ["aircraft"], "overflow")
+    assert_rejected(client.post(URL, json=body), ["body", "aircraft"], "overflow")
 
 
 # -- one test per bad-input rule --------------------------------------------------------------

@@ -231,4 +231,4 @@ def test_a_truth_without_control_power_is_422_not_minus_infinity_db(client):
     truth = {"aircraft": {"Cl_da": 0.0, "Cn_da": 0.0}}
     response = client.post(URL, json={"truth": truth, "frequency_response": FR})
     assert response.status_code == 422, response.text
-    assert response.json()["detail"][0]["loc"] == ["truth"]
+    assert response.json()["detail"][0]["loc"] == ["body", "truth"]

@@ -33,7 +33,7 @@ def test_a_fit_whose_start_overflows_is_a_422_at_the_aircraft():
 
     assert response.status_code == 422
     [error] = response.json()["detail"]
-    assert error["loc"] == ["model", "aircraft"]
+    assert error["loc"] == ["body", "model", "aircraft"]
     assert "not finite" in error["msg"]
 
 
