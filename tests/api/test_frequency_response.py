@@ -12,27 +12,11 @@ from app.config import get_settings
 from app.main import create_app
 from app.physics.aircraft import NAVION, NUMERIC_FIELDS
 from app.physics.model import LateralModel
+from tests.reference import REFERENCE_TABLE
 
 URL = "/v1/frequency-response"
 
-REFERENCE = [
-    (1, "beta", -18.458, -2.89, -18.502, -2.37),
-    (4, "beta", -7.753, -6.21, -7.605, 2.81),
-    (5, "beta", -3.162, -73.80, 0.147, -70.22),
-    (10, "beta", -22.592, -147.48, -22.473, -150.96),
-    (1, "p", 12.806, -8.61, 12.808, -8.63),
-    (5, "p", 9.925, -4.69, 9.085, 10.32),
-    (10, "p", 10.194, -44.10, 10.239, -44.25),
-    (1, "r", 1.723, -53.48, 1.728, -53.43),
-    (4, "r", 7.730, -84.17, 8.163, -77.56),
-    (5, "r", 11.376, -159.93, 15.058, -159.35),
-    (7, "r", -1.456, 126.13, -0.438, 116.21),
-    (10, "r", -10.707, 101.82, -9.888, 93.02),
-    (1, "phi", 12.806, -98.61, 12.808, -98.63),
-    (5, "phi", -4.054, -94.69, -4.894, -79.68),
-]
-"""MODEL.md's table (an independent implementation): omega rad/s, channel, steady dB and deg,
-unsteady dB and deg; dB to 3 decimals, degrees to 2, phase in (-180, 180]."""
+REFERENCE = REFERENCE_TABLE
 
 REFERENCE_OMEGA = sorted({row[0] for row in REFERENCE})
 

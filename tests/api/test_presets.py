@@ -3,16 +3,9 @@
 import pytest
 
 from app.physics.aircraft import NUMERIC_FIELDS
+from tests.reference import NAVION_NUMBERS
 
-NAVION = {
-    "mass": 91.55, "Ix": 1284.08, "Iz": 3234.72, "span": 33.38, "wing_chord": 5.7,
-    "tail_chord": 3.1, "wing_area": 184.0, "tail_area": 12.5, "lv": 17.13, "Zv": 2.0,
-    "V": 240.0, "rho": 0.00205,
-    "Cy_r": 5.24, "Cy_p": 4.7, "Cl_r": 0.11, "Cl_p": -0.49, "Cl_da": 0.154,
-    "Cn_r": -0.09, "Cn_p": -0.04, "Cn_da": -0.004,
-    "Cl_beta_wf": -0.029, "Cn_beta_wf": -0.229, "Cy_beta_v": -2.08, "dsigma_dbeta": -0.1177,
-}  # fmt: skip
-"""MODEL.md's Navion (seed Table 1 and text), slug / ft / s and per rad."""
+NAVION = NAVION_NUMBERS
 
 SI_FACTORS = {
     "mass": 14.59390294, "Ix": 1.35581795, "Iz": 1.35581795,
