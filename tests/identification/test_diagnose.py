@@ -6,7 +6,9 @@ import pytest
 
 from app.identification.diagnose import compare_model, diagnose
 from app.identification.fit import DEFAULT_FREE_DERIVATIVES, fit
-from app.identification.synthesize import noisy_frequency_response
+from app.identification.signals import multisine
+from app.identification.spectra import estimate_frequency_response
+from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
 from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
@@ -109,3 +111,20 @@ def test_fit_then_add_effect_reaches_the_noise_floor_from_time_limited_diagnosis
     assert diagnosis.status == "time_limit" and diagnosis.untried
     refit = fit(LateralModel(NAVION, (CATALOG["time_delay"](),)), data)
     assert abs(refit.reduced_chi_square_after - 1.0) < 0.25
+
+
+@pytest.mark.slow
+def test_null_case_on_time_histories_names_no_effect_in_at_least_95_percent_of_20_trials():
+    """The same null case with the frequency response estimated from noisy time histories
+    (4 periods of a multisine, estimated with the period given): the estimate's stated error
+    must be honest, or the diagnosis raises false alarms."""
+    u = multisine(0.02, (0.5, 20.0), 60.0, 50.0)  # rad; band rad/s; 60 s at 50 Hz
+    noise = {"beta": 2e-3, "p": 1e-2, "r": 5e-3, "phi": 2e-3}  # rad, rad/s, rad/s, rad
+    named = []
+    for seed in range(20):
+        truth = perturbed(LateralModel(NAVION), seed=100 + seed, low=0.0, high=0.15)
+        records = noisy_time_histories(truth, u, 50.0, noise, seed=seed, records=4)
+        data = estimate_frequency_response(records, band_rad_s=(0.5, 20.0), period_s=60.0)
+        named.append(diagnose(LateralModel(NAVION), data).missing_effect)
+    false_positives = [n for n in named if n is not None]
+    assert len(false_positives) <= 1, false_positives
