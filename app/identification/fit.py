@@ -345,13 +345,18 @@ class _BudgetSpentError(Exception):
 
 
 class _Budget:
-    """Iterations and time left, and the best point evaluated so far."""
+    """Iterations and time left, and the best point evaluated so far.
+
+    The time limit covers the closing statistics too: the optimiser is stopped while there is
+    still time for one more Jacobian (the longest seen), which the statistics need.
+    """
 
     def __init__(self, max_iterations: int, time_limit_s: float) -> None:
         self.max_iterations = max_iterations
         self.time_limit_s = time_limit_s
         self.deadline = time.perf_counter() + time_limit_s
         self.iterations = 0
+        self.jacobian_s = 0.0  # the longest Jacobian evaluation so far, s
         self.begin(np.empty(0))
 
     def begin(self, start: np.ndarray) -> None:
@@ -363,7 +368,7 @@ class _Budget:
         cost = float(residuals @ residuals)
         if cost < self.best_cost:
             self.best_cost, self.best_theta = cost, theta.copy()
-        if time.perf_counter() > self.deadline:
+        if time.perf_counter() + self.jacobian_s > self.deadline:
             raise _BudgetSpentError(
                 "time_limit", f"stopped at the time limit of {self.time_limit_s} s"
             )
@@ -375,6 +380,11 @@ class _Budget:
                 "max_iterations", f"stopped after {self.max_iterations} iterations"
             )
         self.iterations += 1
+
+    def timed(self, jacobian: np.ndarray, started: float) -> np.ndarray:
+        """``jacobian``, after noting how long it took since ``started`` (perf_counter)."""
+        self.jacobian_s = max(self.jacobian_s, time.perf_counter() - started)
+        return jacobian
 
 
 def _solve(problem: _Problem, start: np.ndarray, budget: _Budget) -> tuple[np.ndarray, str, str]:
@@ -391,7 +401,8 @@ def _solve(problem: _Problem, start: np.ndarray, budget: _Budget) -> tuple[np.nd
 
     def jacobian(theta: np.ndarray) -> np.ndarray:
         budget.iterate()
-        return problem.jacobian(theta)
+        started = time.perf_counter()
+        return budget.timed(problem.jacobian(theta), started)
 
     try:
         result = least_squares(
