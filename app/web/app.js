@@ -164,9 +164,14 @@ onSubmit("challenge-form", () => {
     seed === "" ? Math.floor(Math.random() * 1e9) : Number(seed));
 });
 onSubmit("open-form", () => study.open($("study-picker").value));
-$("diagnose-button").addEventListener("click", () => act(() => study.diagnose()));
-$("add-effect-button").addEventListener("click", () => act(() => study.addSuggested()));
-$("refit-button").addEventListener("click", () => act(() => study.refit()));
+// Each step changes the study's latest J: the list of stored studies shows it.
+const step = (action) => () => act(async () => {
+  await action();
+  await loadStudyList();
+});
+$("diagnose-button").addEventListener("click", step(() => study.diagnose()));
+$("add-effect-button").addEventListener("click", step(() => study.addSuggested()));
+$("refit-button").addEventListener("click", step(() => study.refit()));
 $("reveal-button").addEventListener("click", () => act(() => study.reveal()));
 
 act(async () => {

@@ -152,13 +152,18 @@ export function drawOverlay(element, rows, series, bands) {
 }
 
 // points: [{iteration, cost, label}] -> J per iteration, markers on a line.
+// points: [{iteration, cost, chi2, label}]: J per iteration on a log scale, each point labelled
+// with its change and its reduced chi-square (about 1 when the model is within the noise).
 export function drawHistory(element, points) {
   const trace = {
     x: points.map((point) => point.iteration),
     y: points.map((point) => point.cost),
     text: points.map((point) => point.label),
-    customdata: points.map((point) => formatCost(point.cost)),
-    hovertemplate: "iteration %{x}: %{text}<br>J = %{customdata}<extra></extra>",
+    customdata: points.map((point) => [formatCost(point.cost), formatCost(point.chi2)]),
+    texttemplate: "%{text}<br>χ²ν = %{customdata[1]}",
+    hovertemplate:
+      "iteration %{x}: %{text}<br>J = %{customdata[0]}<br>reduced chi-square = " +
+      "%{customdata[1]}<extra></extra>",
     mode: "lines+markers+text",
     textposition: "top center",
     cliponaxis: false,

@@ -135,7 +135,8 @@ export class StudyView {
   async drawHistory() {
     const history = await get(`/v1/studies/${this.state.study.id}/history`, "Loading the history");
     this.state.history = history.points;
-    const points = history.points.map((p) => ({ iteration: p.number, cost: p.J, label: p.label }));
+    const points = history.points.map((p) => (
+      { iteration: p.number, cost: p.J, chi2: p.reduced_chi_square, label: p.label }));
     drawHistory(this.el.history, points);
   }
 
