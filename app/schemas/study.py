@@ -333,15 +333,20 @@ class IterationOut(BaseModel):
         return cls.model_validate(row, from_attributes=True)
 
 
-class StudyOut(BaseModel):
-    """A study, whole."""
-
-    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_STUDY]})
+class StudyBase(BaseModel):
+    """What every answer about a study says of it."""
 
     id: str = Field(description="The study's id.")
     name: str | None = Field(description="Its name.")
     created_at: datetime = Field(description="When it was created (UTC).")
     challenge: bool = Field(description="True when the data come from a hidden truth.")
+
+
+class StudyOut(StudyBase):
+    """A study, whole."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_STUDY]})
+
     revealed: bool = Field(description="True once a challenge's truth has been revealed.")
     measurement: dict[str, Any] = Field(description="The measurement as it was sent.")
     frequency_response: dict[str, Any] = Field(
@@ -406,15 +411,11 @@ class History(BaseModel):
     points: list[HistoryPoint] = Field(description="One per iteration.")
 
 
-class StudyListItem(BaseModel):
+class StudyListItem(StudyBase):
     """One study of the list, with its latest error."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_LIST_ITEM]})
 
-    id: str = Field(description="The study's id.")
-    name: str | None = Field(description="Its name.")
-    created_at: datetime = Field(description="When it was created (UTC).")
-    challenge: bool = Field(description="True when the data come from a hidden truth.")
     iterations: int = Field(description="Number of iterations.")
     latest: HistoryPoint = Field(description="The latest iteration's error.")
 
