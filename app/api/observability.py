@@ -41,6 +41,7 @@ REQUEST_ID_PATTERN = re.compile(r"[A-Za-z0-9._:-]{1,128}")
 """Request ids a client may choose; any other value is replaced by a generated one."""
 
 ACCESS_LOGGER = "app.access"
+ERROR_LOGGER = "app.errors"
 
 REQUESTS = Counter("http_requests_total", "HTTP requests answered.", ["method", "route", "status"])
 LATENCY = Histogram(
@@ -62,12 +63,15 @@ class RequestObservation:
 
     The request id is the client's ``X-Request-ID`` when it is a plain token (letters, digits,
     ``._:-``, at most 128 characters), otherwise a new UUID; the response carries it in the
-    same header, and the log line holds it.
+    same header, and the log line holds it. An exception that escapes the app is logged as a
+    JSON line with the request id and its traceback, and answered with a JSON 500 naming the
+    request id (when no response has started), instead of Starlette's plain-text one.
     """
 
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
         self.logger = logging.getLogger(ACCESS_LOGGER)
+        self.errors = logging.getLogger(ERROR_LOGGER)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -75,18 +79,23 @@ class RequestObservation:
             return
         request_id = _request_id(scope)
         header = (REQUEST_ID_HEADER.lower().encode(), request_id.encode())
-        status = 500  # unless the app starts a response
+        status, started = 500, False  # unless the app starts a response
         start = time.perf_counter()
 
         async def send_with_id(message: Message) -> None:
-            nonlocal status
+            nonlocal status, started
             if message["type"] == "http.response.start":
-                status = message["status"]
+                status, started = message["status"], True
                 message["headers"] = [*message.get("headers", ()), header]
             await send(message)
 
         try:
             await self.app(scope, receive, send_with_id)
+        except Exception:
+            self.errors.exception("unhandled error", extra={"request_id": request_id})
+            if started:  # nothing more can be sent
+                raise
+            await _internal_error(send_with_id, request_id)
         finally:
             self.observe(scope, request_id, status, time.perf_counter() - start)
 
@@ -142,6 +151,15 @@ def metrics_text() -> bytes:
 # -- JSON logs --------------------------------------------------------------------------------
 RECORD_FIELDS = frozenset(vars(logging.LogRecord("", 0, "", 0, "", None, None))) | {"message"}
 """Attributes every log record has; the others are a call's ``extra`` fields."""
+
+
+async def _internal_error(send: Send, request_id: str) -> None:
+    """A JSON 500 that names the request id (the log line with the traceback holds it too)."""
+    body = json.dumps({"detail": f"internal error; request id {request_id}"}).encode()
+    await send({"type": "http.response.start", "status": 500,
+                "headers": [(b"content-type", b"application/json"),
+                            (b"content-length", str(len(body)).encode())]})  # fmt: skip
+    await send({"type": "http.response.body", "body": body})
 
 
 class JSONFormatter(logging.Formatter):

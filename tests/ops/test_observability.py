@@ -7,10 +7,11 @@ import re
 from collections.abc import Iterator
 
 import pytest
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from prometheus_client import REGISTRY
 
-from app.api.observability import ACCESS_LOGGER, JSONFormatter
+from app.api.observability import ACCESS_LOGGER, ERROR_LOGGER, JSONFormatter, RequestObservation
 from app.config import get_settings
 from app.main import app, create_app
 from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
@@ -167,3 +168,31 @@ def test_readiness_is_503_when_the_sqlite_file_is_damaged_after_start(
 
     assert response.status_code == 503
     assert response.json()["checks"]["store"].startswith("unreachable")
+
+
+def test_an_unhandled_error_is_a_json_500_and_a_json_log_line_with_the_request_id():
+    app = FastAPI()
+
+    @app.get("/boom")
+    def boom() -> None:
+        raise RuntimeError("a bug")
+
+    app.add_middleware(RequestObservation)  # as app.main adds it
+
+    stream = io.StringIO()
+    handler = logging.StreamHandler(stream)
+    handler.setFormatter(JSONFormatter())
+    errors = logging.getLogger(ERROR_LOGGER)
+    errors.addHandler(handler)
+    try:
+        response = TestClient(app, raise_server_exceptions=False).get(
+            "/boom", headers={"X-Request-ID": "trace-42"}
+        )
+    finally:
+        errors.removeHandler(handler)
+
+    assert response.status_code == 500
+    assert response.json() == {"detail": "internal error; request id trace-42"}
+    assert response.headers["x-request-id"] == "trace-42"
+    (line,) = [json.loads(text) for text in stream.getvalue().splitlines()]
+    assert line["request_id"] == "trace-42" and "RuntimeError: a bug" in line["exception"]
