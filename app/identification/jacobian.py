@@ -30,9 +30,13 @@ purpose of the fit (tests check it against an exact Moebius-fit derivative and a
 differences). ``d ln T = T' / T`` then holds ``d ln|T|`` in its real part and ``d arg T`` in its
 imaginary part, without any branch of the logarithm.
 
-All ``N P`` complex parameter sets go through one call of
+The aircraft derivatives need no contour: each enters one column of ``s I - A`` (or only
+``B``), so ``T`` is a Moebius function of it and two real evaluations give its derivative
+exactly (:func:`log_response_derivatives`, Notes).
+
+All the parameter sets go through one call of
 :meth:`~app.physics.model.LateralModel.response`: each parameter's value is an array of shape
-``(N P, 1)``, which broadcasts against the frequency axis. Effects must therefore be analytic in
+``(R, 1)``, which broadcasts against the frequency axis. Effects must therefore be analytic in
 their parameters (no ``abs``, ``real`` or branch tests on them).
 
 References
@@ -41,10 +45,11 @@ References
    J. Numer. Anal. 4 (1967) 202-210.
 """
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 
 import numpy as np
 
+from app.physics.aircraft import DERIVATIVES
 from app.physics.model import LateralModel
 
 CONTOUR_POINTS = 8
@@ -55,6 +60,10 @@ RELATIVE_RADIUS = 1e-3
 
 ABSOLUTE_RADIUS = 1e-4
 """... and its floor, in the parameter's unit, for parameters at or near zero."""
+
+MOEBIUS_STEP = 1e-2
+"""Step of the two-point exact derivative, relative to ``|theta_k|`` (floor ABSOLUTE_RADIUS):
+exact for any step; a small one keeps ``u`` and ``v`` well away from cancellation."""
 
 BATCH_ELEMENTS = 2**17
 """Parameter sets x frequencies evaluated in one call: bounds the model's temporary arrays
@@ -71,7 +80,12 @@ def log_response(model: LateralModel, omega: np.ndarray, values: Mapping[str, fl
 
 
 def log_response_derivatives(
-    model: LateralModel, omega: np.ndarray, names: Sequence[str], theta: np.ndarray
+    model: LateralModel,
+    omega: np.ndarray,
+    names: Sequence[str],
+    theta: np.ndarray,
+    *,
+    one_column: Collection[str] = DERIVATIVES,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``ln T`` and its derivatives with respect to the parameters ``names`` at ``theta``.
 
@@ -81,38 +95,74 @@ def log_response_derivatives(
     omega : frequencies, rad/s, shape ``(n,)``
     names : parameter names (as in :meth:`LateralModel.parameter_values`), ``P`` of them
     theta : their values, shape ``(P,)``, in each parameter's unit
+    one_column : parameters that enter only one column of ``s I - A(s)`` or only ``B(s)``,
+        differentiated exactly from two evaluations (see Notes); the others by the contour
 
     Returns
     -------
     log_T : ``ln T`` at ``theta``, shape ``(4, n)`` (see :func:`log_response`)
     derivatives : ``d ln T / d theta_k``, shape ``(P, 4, n)``: real part ``d ln|T|`` (Np per
         unit of ``theta_k``), imaginary part ``d arg T`` (rad per unit)
+
+    Notes
+    -----
+    Each aircraft derivative enters one column of ``s I - A(s)`` (the motion variable it
+    multiplies, seed eqs. 11-13, primed by ``Ixz`` or not) or only ``B`` (``Cl_da``,
+    ``Cn_da``). By the Sherman-Morrison formula every ``T`` is then a Moebius function
+    ``T(theta + t) = T0 + k t / (1 + m t)``, and from ``u = T(theta + d) - T0`` and
+    ``v = T0 - T(theta - d)``, ``1/u + 1/v = 2 / (k d)``: ``T' = k = 2 u v / (d (u + v))``
+    exactly, for any step ``d``. Two evaluations per parameter instead of the contour's eight.
+    Every effect of the catalog keeps this structure (a test checks each against the contour).
     """
     omega = np.asarray(omega, dtype=float)
     theta = np.asarray(theta, dtype=float)
-    P, N = theta.size, CONTOUR_POINTS
-    radius = np.maximum(RELATIVE_RADIUS * np.abs(theta), ABSOLUTE_RADIUS)
-    circle = np.exp(2j * np.pi * np.arange(N) / N)
-    # Row (k, q) of the batch: theta with theta_k moved to theta_k + radius_k circle_q.
-    batch = theta + np.eye(P)[:, None, :] * (radius[:, None, None] * circle[None, :, None])
-    batch = batch.reshape(P * N, P)
+    offsets = [
+        _offsets(name in one_column, value) for name, value in zip(names, theta, strict=True)
+    ]
+    # Row 0 of the batch is theta itself; then, per parameter k, theta with theta_k moved by
+    # each of its offsets.
+    rows = [np.zeros(theta.size, dtype=complex)]
+    for k, steps in enumerate(offsets):
+        rows += [np.eye(theta.size)[k] * step for step in steps]
+    batch = theta + np.array(rows)
+    T = _evaluate(model, omega, names, batch)
+    T0, first = T[:, 0], 1
+    derivatives = []
+    for steps in offsets:
+        derivatives.append(_derivative(T[:, first : first + steps.size], T0, steps))
+        first += steps.size
+    return np.log(T0), np.stack(derivatives) / T0
+
+
+def _offsets(one_column: bool, value: float) -> np.ndarray:
+    """The offsets of one parameter: ``+-d`` (Moebius) or ``r w^q`` (contour)."""
+    if one_column:
+        step = max(MOEBIUS_STEP * abs(value), ABSOLUTE_RADIUS)
+        return np.array([step, -step], dtype=complex)
+    radius = max(RELATIVE_RADIUS * abs(value), ABSOLUTE_RADIUS)
+    return radius * np.exp(2j * np.pi * np.arange(CONTOUR_POINTS) / CONTOUR_POINTS)
+
+
+def _derivative(T: np.ndarray, T0: np.ndarray, steps: np.ndarray) -> np.ndarray:
+    """``dT / dtheta_k`` (shape ``(4, n)``) from ``T`` at ``theta_k + steps`` (``(4, q, n)``)."""
+    if steps.size == 2:  # Moebius: T at theta_k + d and theta_k - d
+        d = steps[0].real
+        u, v = T[:, 0] - T0, T0 - T[:, 1]
+        total = u + v
+        safe = np.where(total == 0, 1.0, total)
+        return np.where(total == 0, 0.0, 2.0 * u * v / (d * safe))
+    radius = abs(steps[0])
+    return np.einsum("cqn,q->cn", T, (steps / radius).conj()) / (steps.size * radius)
+
+
+def _evaluate(
+    model: LateralModel, omega: np.ndarray, names: Sequence[str], batch: np.ndarray
+) -> np.ndarray:
+    """``T`` for every row of ``batch`` (parameter sets, ``(R, P)``): shape ``(4, R, n)``, in
+    chunks of frequencies of at most :data:`BATCH_ELEMENTS` elements."""
     values = {name: batch[:, k : k + 1] for k, name in enumerate(names)}
-    chunk = max(1, BATCH_ELEMENTS // (P * N))
-    dT = np.concatenate(
-        [
-            _contour_sum(model, omega[i : i + chunk], values, circle) / (N * radius[:, None, None])
-            for i in range(0, omega.size, chunk)
-        ],
+    chunk = max(1, BATCH_ELEMENTS // batch.shape[0])
+    return np.concatenate(
+        [model.response(1j * omega[i : i + chunk], values) for i in range(0, omega.size, chunk)],
         axis=-1,
     )
-    T0 = model.response(1j * omega, dict(zip(names, theta, strict=True)))
-    return np.log(T0), dT / T0
-
-
-def _contour_sum(
-    model: LateralModel, omega: np.ndarray, values: Mapping[str, np.ndarray], circle: np.ndarray
-) -> np.ndarray:
-    """``sum_q T(theta_k + r_k w^q) w^-q`` for each parameter ``k``: shape ``(P, 4, n)``."""
-    P = next(iter(values.values())).shape[0] // circle.size
-    T = model.response(1j * omega, values).reshape(4, P, circle.size, omega.size)
-    return np.einsum("cpqn,q->pcn", T, circle.conj())

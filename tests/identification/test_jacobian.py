@@ -6,7 +6,7 @@ import pytest
 
 from app.identification import jacobian
 from app.identification.jacobian import log_response, log_response_derivatives
-from app.physics.aircraft import NAVION
+from app.physics.aircraft import DERIVATIVES, NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
 
@@ -112,3 +112,23 @@ def test_long_grids_are_taken_in_chunks_with_the_same_result(monkeypatch) -> Non
     whole = _derivatives(model, names)
     monkeypatch.setattr(jacobian, "BATCH_ELEMENTS", 3 * 8 * 7)  # 7 frequencies per call
     np.testing.assert_array_equal(_derivatives(model, names), whole)
+
+
+@pytest.mark.parametrize("effect", [None, *CATALOG])
+def test_every_effect_keeps_the_aircraft_derivatives_in_one_column(effect) -> None:
+    """The two-point (Moebius) derivative of every aircraft derivative equals the contour
+    derivative, with each catalog effect in the model, with Ixz coupling the moment rows, and
+    with the Dutch roll at a damping ratio of 0.05 (Cn_r = 0): the one-column structure it
+    relies on holds for every effect."""
+    effects = [e for e in (effect, "inertia_coupling") if e]
+    model = LateralModel(
+        NAVION.with_values(Cn_r=0.0),
+        tuple(CATALOG[e]({}, **SETTINGS.get(e, {})) for e in dict.fromkeys(effects)),
+    )
+    names = list(DERIVATIVES)
+    theta = np.array([model.parameter_values()[n] for n in names])
+    moebius = log_response_derivatives(model, OMEGA, names, theta)[1]
+    contour = log_response_derivatives(model, OMEGA, names, theta, one_column=())[1]
+    for k, name in enumerate(names):  # a derivative the effect removes is 0 (to 1e-12)
+        scale = max(float(np.max(np.abs(contour[k]))), 1.0)
+        assert np.max(np.abs(moebius[k] - contour[k])) < 1e-9 * scale, name
