@@ -8,8 +8,6 @@ acceleration depends on the system chosen.
 from dataclasses import dataclass, fields, replace
 from typing import Any, Literal
 
-import numpy as np
-
 GRAVITY = {"imperial": 32.174, "si": 9.80665}  # ft/s^2, m/s^2
 """Standard gravitational acceleration per unit system."""
 
@@ -106,8 +104,3 @@ NAVION = Aircraft(
     Cl_beta_wf=-0.029, Cn_beta_wf=-0.229, Cy_beta_v=-2.08, dsigma_dbeta=-0.1177,
 )  # fmt: skip
 """The seed's Navion-like light aircraft (Table 1 and text; reading fixed in MODEL.md)."""
-
-
-def is_finite(value: Value) -> bool:
-    """True when every element of ``value`` is finite."""
-    return bool(np.all(np.isfinite(value)))

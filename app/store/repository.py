@@ -158,18 +158,6 @@ class Store:
             rows = session.execute(query).all()
         return [StudySummary(*row) for row in rows]
 
-    def latest_iteration(self, study_id: str) -> Iteration:
-        """The study's highest-numbered iteration."""
-        with self._sessions.begin() as session:
-            self._require(session, study_id)
-            query = (
-                select(Iteration)
-                .where(Iteration.study_id == study_id)
-                .order_by(Iteration.number.desc())
-                .limit(1)
-            )
-            return session.scalars(query).one()
-
     def history(self, study_id: str) -> list[Iteration]:
         """The study's iterations in order, with only :data:`_HISTORY_COLUMNS` loaded."""
         with self._sessions.begin() as session:

@@ -72,7 +72,7 @@ def test_iterations_are_numbered_in_order_and_keep_their_parent(store):
     second = store.add_iteration(study.id, step(90.0, add_effects=["unsteady_sidewash"]))
     third = store.add_iteration(study.id, step(38.0))
     assert (second.number, third.number) == (1, 2)
-    assert store.latest_iteration(study.id).number == 2
+    assert store.get_study(study.id).iterations[-1].number == 2
     history = store.history(study.id)
     assert [(i.number, i.costs["J"]) for i in history] == [(0, 412.0), (1, 90.0), (2, 38.0)]
     assert history[1].change["add_effects"] == ["unsteady_sidewash"]
@@ -115,7 +115,6 @@ def test_unknown_study_is_reported_by_every_operation(store):
     missing = "0" * 32
     for operation in (
         lambda: store.get_study(missing),
-        lambda: store.latest_iteration(missing),
         lambda: store.history(missing),
         lambda: store.add_iteration(missing, step(1.0)),
         lambda: store.set_diagnosis(missing, 0, {}),
