@@ -9,9 +9,8 @@ requests into what the store keeps and the store's rows into answers; they never
 store themselves.
 """
 
-import math
-from datetime import UTC, datetime
-from typing import Annotated, Any, Literal
+from datetime import datetime
+from typing import Annotated, Any
 
 from pydantic import (
     BaseModel,
@@ -20,13 +19,11 @@ from pydantic import (
     TypeAdapter,
     ValidationError,
     field_validator,
-    model_validator,
 )
 
 from app.identification.compare import compare_model
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
-from app.physics.errors import PhysicsError
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut, comparison_data
 from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
 from app.schemas.errors import Location, invalid
@@ -500,161 +497,6 @@ class Reveal(BaseModel):
         )
 
 
-# -- the export document -------------------------------------------------------------------------
-class StudyDocument(BaseModel):
-    """A whole study as one JSON document: what ``GET /v1/studies/{id}/export`` writes and
-    ``POST /v1/studies/import`` reads. A challenge's truth is included only once revealed."""
-
-    model_config = ConfigDict(
-        extra="forbid",
-        json_schema_extra={
-            "examples": [
-                {
-                    "schema_version": SCHEMA_VERSION,
-                    "name": EXAMPLE_STUDY["name"],
-                    "created_at": EXAMPLE_STUDY["created_at"],
-                    "measurement": EXAMPLE_FREQUENCY_RESPONSE,
-                    "starting_model": STARTING_MODEL,
-                    "iterations": [EXAMPLE_ITERATION],
-                    "truth": None,
-                }
-            ]
-        },
-    )
-
-    schema_version: Literal[1] = Field(description="Version of this document's layout: 1.")
-    name: Name
-    created_at: datetime | None = Field(
-        None,
-        description="When the exported study was created (UTC); for information: an import "
-        "is a new study, created when imported.",
-    )
-    measurement: Measurement
-    starting_model: ModelSpec = Field(description="The model the study started from.")
-    iterations: list[IterationOut] = Field(min_length=1, description="Every iteration, in order.")
-    truth: Truth | None = Field(None, description="A revealed challenge's truth; else null.")
-
-    @model_validator(mode="after")
-    def _consistent(self) -> "StudyDocument":
-        errors = []
-        measured = self.measurement.to_measurement()
-        for i, item in enumerate(self.iterations):
-            errors.extend(_iteration_problems(i, item))
-            errors.extend(_cost_problems(i, item, measured))
-        if _resolved(self.iterations[0].model) != _resolved(self.starting_model):
-            message = "iteration 0 must hold the starting model unchanged"
-            errors.append((("iterations", 0, "model"), message, None))
-        if errors:
-            raise invalid("StudyDocument", errors)
-        return self
-
-    @classmethod
-    def of(cls, study: Study) -> dict[str, Any]:
-        """The document of a stored study, as plain data."""
-        iterations = [IterationOut.from_row(i).model_dump(mode="json") for i in study.iterations]
-        return {
-            "schema_version": SCHEMA_VERSION,
-            "name": study.name,
-            "created_at": study.created_at.isoformat(),
-            "measurement": study.measurement,
-            "starting_model": study.starting_model,
-            "iterations": iterations,
-            "truth": study.truth if study.revealed_at is not None else None,
-        }
-
-    def content(self) -> tuple[StudyContent, list[IterationContent]]:
-        """What the store keeps of the document (the frequency response re-derived)."""
-        revealed = None if self.truth is None else datetime.now(UTC)  # its holder knows it
-        study = _study_content(
-            self.name, self.measurement, self.starting_model, self.truth, revealed
-        )
-        return study, [_content(item) for item in self.iterations]
-
-
-def _iteration_problems(i: int, item: IterationOut) -> list[tuple[Location, str, Any]]:
-    """What is inconsistent in the ``i``-th iteration of a document."""
-    at = ("iterations", i)
-    problems: list[tuple[Location, str, Any]] = []
-    if item.number != i:
-        problems.append(
-            ((*at, "number"), f"must be {i}: iterations are numbered 0..n-1", item.number)
-        )
-    if (i == 0) != (item.parent is None) or (item.parent is not None and not 0 <= item.parent < i):
-        problems.append(((*at, "parent"), f"must be null for 0, else in 0..{i - 1}", item.parent))
-    if (i == 0) != (item.fit is None):
-        problems.append(((*at, "fit"), "must be null for iteration 0 only", None))
-    if item.fit is not None and _resolved(item.fit.model) != _resolved(item.model):
-        problems.append(((*at, "model"), "must be the fit's model", None))
-    if item.parameters != item.model.to_model().parameter_values():
-        problems.append(((*at, "parameters"), "must be the values of the model's parameters", None))
-    return problems
-
-
-COST_TOLERANCE = 1e-6
-"""Relative difference allowed between a document's costs and those recomputed on import."""
-
-
-def _cost_problems(
-    i: int, item: IterationOut, measured: FrequencyMeasurement
-) -> list[tuple[Location, str, Any]]:
-    """Where the ``i``-th iteration's costs, failing bands or estimates are not those of its
-    model against the document's measurement (recomputed: a study is evidence, not hearsay)."""
-    at = ("iterations", i)
-    try:
-        comparison = comparison_data(compare_model(item.model.to_model(), measured))
-    except PhysicsError as err:
-        return [((*at, "model"), f"cannot be compared with the measurement: {err}", None)]
-    problems: list[tuple[Location, str, Any]] = []
-    channels = comparison["channels"]
-    if set(item.costs.channels) != set(channels):
-        message = f"must hold the measured channels {sorted(channels)}"
-        problems.append(((*at, "costs", "channels"), message, sorted(item.costs.channels)))
-    pairs = [(("J",), item.costs.J, comparison["overall"]["J"])] + [
-        (("channels", name, "J"), cost.J, channels[name]["J"])
-        for name, cost in item.costs.channels.items()
-        if name in channels
-    ]
-    for where, stated, actual in pairs:
-        if not _close(stated, actual):
-            message = f"is {stated}, but the model against the measurement gives {actual}"
-            problems.append(((*at, "costs", *where), message, stated))
-    bands = len(comparison["failing_bands"])
-    if len(item.failing_bands) != bands:
-        message = f"must hold the {bands} bands the model's comparison finds"
-        problems.append(((*at, "failing_bands"), message, len(item.failing_bands)))
-    estimates = item.fit.estimates.items() if item.fit is not None else ()
-    problems += [
-        ((*at, "fit", "estimates", name), "must be the model's value of it", estimate.value)
-        for name, estimate in estimates
-        if not _close(estimate.value, item.parameters.get(name, math.nan))
-    ]
-    return problems
-
-
-def _close(stated: float, actual: float) -> bool:
-    """Equal within :data:`COST_TOLERANCE`, relative to ``max(1, |actual|)``."""
-    return abs(stated - actual) <= COST_TOLERANCE * max(1.0, abs(actual))
-
-
-def _resolved(spec: ModelSpec) -> dict[str, Any]:
-    """``spec`` with every value filled in (defaults included), to compare two specs."""
-    return fitted_model(spec, spec.to_model())
-
-
-def _content(item: IterationOut) -> IterationContent:
-    data = item.model_dump(mode="json")
-    return IterationContent(
-        change=data["change"],
-        model=data["model"],
-        parameters=data["parameters"],
-        costs=data["costs"],
-        failing_bands=data["failing_bands"],
-        fit=data["fit"],
-        diagnosis=data["diagnosis"],
-        parent=data["parent"],
-    )
-
-
 # -- what the store keeps ------------------------------------------------------------------------
 _MEASUREMENT: TypeAdapter[Any] = TypeAdapter(Measurement)
 
@@ -664,13 +506,15 @@ def _measured(measurement_data: dict[str, Any]) -> FrequencyMeasurement:
     return FrequencyResponseMeasurement.model_validate(measurement_data).to_measurement()
 
 
-def _study_content(
+def study_content(
     name: str | None,
     measurement: Any,
     model: ModelSpec,
     truth: Truth | None = None,
     revealed_at: datetime | None = None,
 ) -> StudyContent:
+    """What the store keeps of a study: the measurement as sent and as the fits use it (a
+    frequency response), the starting model, and a challenge's truth (hidden until revealed)."""
     return StudyContent(
         measurement=measurement.model_dump(mode="json", exclude_unset=True),
         measurement_data=measurement_data(measurement.to_measurement()),
@@ -700,7 +544,7 @@ def baseline(content: StudyContent) -> IterationContent:
 
 def new_study(request: StudyCreate) -> StudyContent:
     """What the store keeps of a new study (its iterations apart)."""
-    return _study_content(request.name, request.measurement, request.model)
+    return study_content(request.name, request.measurement, request.model)
 
 
 def new_challenge(request: SyntheticStudyCreate) -> StudyContent:
@@ -709,7 +553,7 @@ def new_challenge(request: SyntheticStudyCreate) -> StudyContent:
     made = synthesize(request)
     truth = Truth(model=ModelSpec.model_validate(made["truth"]), recipe=_given(recipe))
     measurement = _MEASUREMENT.validate_python(made["measurement"])
-    return _study_content(request.name, measurement, request.model, truth)
+    return study_content(request.name, measurement, request.model, truth)
 
 
 def _given(recipe: dict[str, Any]) -> dict[str, Any]:

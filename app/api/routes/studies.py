@@ -32,12 +32,12 @@ from app.schemas.study import (
     Reveal,
     StudyCreate,
     StudyDiagnoseRequest,
-    StudyDocument,
     StudyList,
     StudyListItem,
     StudyOut,
     SyntheticStudyCreate,
 )
+from app.schemas.study_document import StudyDocument
 from app.store import Store, StudyContent, open_store
 
 
