@@ -1,8 +1,9 @@
 """A lateral model: an aircraft plus a list of physical effects, solved at many frequencies.
 
-The state is ``x = [beta, p, r, phi]`` (rad, rad/s, rad/s, rad), the input the aileron
-``delta_a`` (rad); the equations of motion are seed eqs. 7-10 with the coefficients of
-eqs. 5, 6 and 11-13, each effect adding to or replacing some of the terms.
+The state is ``x = [beta, p, r, phi]`` (rad, rad/s, rad/s, rad) in body axes at the trim, the
+inputs ``u = [delta_a, delta_r]`` (rad), the outputs the states and the lateral specific force
+``ay``; the equations are those of docs/model.md (the seed's eqs. 7-10 with trim kinematics and
+the product of inertia), each effect adding to or replacing some of the terms.
 """
 
 from collections.abc import Mapping
@@ -10,52 +11,54 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.physics.aircraft import DERIVATIVES, Aircraft, Value
+from app.physics.aircraft import Aircraft, Value
 from app.physics.effects import Effect
 from app.physics.errors import EffectConflictError, ParameterError, SingularFrequencyError
 from app.physics.terms import LateralTerms
 
-CHANNELS = ("beta", "p", "r", "phi")
-"""Output channels, in state order: rad, rad/s, rad/s, rad per rad of aileron."""
-
 SINGULAR_TOLERANCE = 1e-13
 """``|det| / (product of row norms)`` below which ``s I - A`` counts as singular."""
+
+CONTROLS = ("da", "dr")
+"""The derivative suffixes of the inputs ``delta_a``, ``delta_r``."""
 
 
 @dataclass(frozen=True)
 class StateSpaceRows:
-    """Dimensional coefficients of seed eqs. 7-10 at each frequency (primed by ``Ixz``).
+    """Dimensional coefficients of the lateral equations at each frequency (docs/model.md).
 
-    ``beta' = Yb beta + Yp p + Yr r + Yphi phi + Yda u``,
-    ``p' = Lb beta + Lp p + Lr r + Lda u``, ``r' = Nb beta + Np p + Nr r + Nda u``,
-    ``phi' = p``, with ``u = input_filter * delta_a``. Units: 1/s for the ``beta`` row's
-    rate terms, 1/s^2 for the moment rows' sideslip and control terms, 1/s for their rate terms.
+    ``beta' = Yb beta + (Yp + sin a0) p + (Yr - cos a0) r + (g cos t0 / V) phi + Yu . u``,
+    ``p' = Lb beta + Lp p + Lr r + Lu . u``, ``r' = Nb beta + Np p + Nr r + Nu . u`` (primed
+    by ``Ixz``), ``phi' = p + tan(t0) r``, with ``u`` the filtered inputs. ``Y*`` are the
+    aerodynamic side force per ``m V``: 1/s for ``beta`` and the rates, 1/s per rad for the
+    controls; the moment rows 1/s^2 for sideslip and controls, 1/s for the rates. ``Yu``,
+    ``Lu``, ``Nu`` hold one entry per input.
     """
 
     Yb: Value
     Yp: Value
     Yr: Value
-    Yphi: Value
-    Yda: Value
+    Yu: tuple[Value, ...]
     Lb: Value
     Lp: Value
     Lr: Value
-    Lda: Value
+    Lu: tuple[Value, ...]
     Nb: Value
     Np: Value
     Nr: Value
-    Nda: Value
+    Nu: tuple[Value, ...]
 
     @classmethod
     def assemble(cls, aircraft: Aircraft, terms: LateralTerms) -> "StateSpaceRows":
-        """Seed eqs. 7-9 with ``Ix p' - Ixz r' = L`` and ``Iz r' - Ixz p' = N``."""
+        """docs/model.md eqs. (M1)-(M3): ``Ix p' - Ixz r' = L`` and ``Iz r' - Ixz p' = N``."""
         a = aircraft
         c = terms.total_derivatives(a)
-        half_span_time = a.span / (2.0 * a.V)  # s: rates are non-dimensional by bw / 2V
+        half_span_time = a.span / (2.0 * a.V)  # s: rates are non-dimensional by b / 2V
         side = a.rho * a.V * a.wing_area / (2.0 * a.mass)  # 1/s
         moment = 0.5 * a.rho * a.V**2 * a.wing_area * a.span  # lb ft per unit coefficient
-        L = {k: moment / a.Ix * c[f"Cl_{k}"] for k in ("beta", "p", "r", "da")}
-        N = {k: moment / a.Iz * c[f"Cn_{k}"] for k in ("beta", "p", "r", "da")}
+        variables = ("beta", "p", "r", *CONTROLS)
+        L = {k: moment / a.Ix * c[f"Cl_{k}"] for k in variables}
+        N = {k: moment / a.Iz * c[f"Cn_{k}"] for k in variables}
         ixz = terms.Ixz
         if np.any(ixz):
             det = 1.0 - ixz**2 / (a.Ix * a.Iz)
@@ -64,13 +67,34 @@ class StateSpaceRows:
                 {k: (N[k] + ixz / a.Iz * L[k]) / det for k in N},
             )
         return cls(
-            Yb=side * c["Cy_beta"],
-            Yp=side * c["Cy_p"] * half_span_time,
-            Yr=side * c["Cy_r"] * half_span_time - 1.0,
-            Yphi=a.gravity / a.V,
-            Yda=side * c["Cy_da"],
-            Lb=L["beta"], Lp=L["p"] * half_span_time, Lr=L["r"] * half_span_time, Lda=L["da"],
-            Nb=N["beta"], Np=N["p"] * half_span_time, Nr=N["r"] * half_span_time, Nda=N["da"],
+            Yb=side * c["Cy_beta"], Yp=side * c["Cy_p"] * half_span_time,
+            Yr=side * c["Cy_r"] * half_span_time, Yu=tuple(side * c[f"Cy_{k}"] for k in CONTROLS),
+            Lb=L["beta"], Lp=L["p"] * half_span_time, Lr=L["r"] * half_span_time,
+            Lu=tuple(L[k] for k in CONTROLS),
+            Nb=N["beta"], Np=N["p"] * half_span_time, Nr=N["r"] * half_span_time,
+            Nu=tuple(N[k] for k in CONTROLS),
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """The trim's kinematic coefficients of the sideslip and bank equations (docs/model.md).
+
+    ``sin_alpha``, ``cos_alpha`` of the trim angle of attack; ``gravity_term = g cos(theta0) /
+    V`` (1/s); ``tan_theta`` of the trim pitch attitude.
+    """
+
+    sin_alpha: Value
+    cos_alpha: Value
+    gravity_term: Value
+    tan_theta: Value
+
+    @classmethod
+    def of(cls, a: Aircraft) -> "Kinematics":
+        """The kinematics of the aircraft's trim."""
+        return cls(
+            np.sin(a.alpha0), np.cos(a.alpha0), a.gravity * np.cos(a.theta0) / a.V,
+            np.tan(a.theta0),
         )  # fmt: skip
 
 
@@ -78,8 +102,8 @@ class StateSpaceRows:
 class LateralModel:
     """An aircraft plus physical effects; immutable.
 
-    Parameters are named as the aircraft's derivatives (``"Cn_r"``) or ``"<effect>.<param>"``
-    (``"unsteady_sidewash.F"``).
+    Parameters are named as the aircraft's derivatives (``"Cn_r"``; the seed form's
+    ``"Cn_beta_wf"``) or ``"<effect>.<param>"`` (``"unsteady_sidewash.F"``).
     """
 
     aircraft: Aircraft
@@ -92,6 +116,12 @@ class LateralModel:
                 raise EffectConflictError(f"effect {name!r} is listed twice", field=name)
         replaced: dict[str, str] = {}
         for effect in self.effects:
+            reason = effect.why_inapplicable(self.aircraft)
+            if reason:
+                raise EffectConflictError(
+                    f"effect {effect.name!r} cannot act on this aircraft: {reason}",
+                    field=effect.name,
+                )
             if effect.replaces and effect.replaces in replaced:
                 raise EffectConflictError(
                     f"{effect.name!r} and {replaced[effect.replaces]!r} both replace the "
@@ -104,7 +134,8 @@ class LateralModel:
     # -- parameters -------------------------------------------------------------------------
     def parameter_values(self) -> dict[str, float]:
         """Every parameter a fit may free: the aircraft's derivatives, then the effects'."""
-        values = {name: float(getattr(self.aircraft, name)) for name in DERIVATIVES}
+        a = self.aircraft
+        values = {name: float(a.derivative(name)) for name in a.derivative_names}
         for effect in self.effects:
             values.update({f"{effect.name}.{k}": v for k, v in effect.values.items()})
         return values
@@ -122,16 +153,17 @@ class LateralModel:
         aircraft_values: dict[str, Value] = {}
         effect_values: dict[str, dict[str, Value]] = {}
         effects = {e.name: e for e in self.effects}
+        derivatives = self.aircraft.derivative_names
         for name, value in values.items():
             effect_name, _, param = name.rpartition(".")
-            if not effect_name and name in DERIVATIVES:
+            if not effect_name and name in derivatives:
                 aircraft_values[name] = value
             elif effect_name in effects and param in effects[effect_name].values:
                 effect_values.setdefault(effect_name, {})[param] = value
             else:
                 raise ParameterError(
                     f"unknown parameter {name!r}: expected an aircraft derivative "
-                    f"{DERIVATIVES} or <effect>.<param> of an effect in the model",
+                    f"{derivatives} or <effect>.<param> of an effect in the model",
                     field=name,
                 )
         return aircraft_values, effect_values
@@ -151,73 +183,100 @@ class LateralModel:
             effect.apply(terms, aircraft, {**effect.values, **effect_values.get(effect.name, {})})
         return aircraft, terms
 
-    def system_matrices(self, s: Value) -> tuple[np.ndarray, np.ndarray]:
-        """``A(s)`` (shape ``(..., 4, 4)``) and ``B(s)`` (``(..., 4)``) of seed eqs. 7-10."""
+    def state_space(self, s: Value) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``A(s)``, ``B(s)``, ``C(s)``, ``D(s)``: shapes ``(..., 4, 4)``, ``(..., 4, 2)``,
+        ``(..., 5, 4)``, ``(..., 5, 2)``; states ``beta, p, r, phi``, inputs ``delta_a, delta_r``, outputs
+        ``beta, p, r, phi, ay`` (docs/model.md). Sensor filters are not included. With no effects
+        these are constant: the steady model as an ordinary state-space system."""
         aircraft, t = self._resolve(np.asarray(s, dtype=complex), None)
         r = StateSpaceRows.assemble(aircraft, t)
+        k = Kinematics.of(aircraft)
         z = np.zeros(np.broadcast_shapes(np.shape(s), np.shape(r.Yb), np.shape(r.Lb)))
-        one = z + 1.0
+        row = lambda *entries: np.stack([z + e for e in entries], -1)  # noqa: E731
         A = np.stack([
-            np.stack([z + r.Yb, z + r.Yp, z + r.Yr, z + r.Yphi], -1),
-            np.stack([z + r.Lb, z + r.Lp, z + r.Lr, z], -1),
-            np.stack([z + r.Nb, z + r.Np, z + r.Nr, z], -1),
-            np.stack([z, one, z, z], -1),
+            row(r.Yb, r.Yp + k.sin_alpha, r.Yr - k.cos_alpha, k.gravity_term),
+            row(r.Lb, r.Lp, r.Lr, 0.0), row(r.Nb, r.Np, r.Nr, 0.0), row(0.0, 1.0, k.tan_theta, 0.0),
         ], -2)  # fmt: skip
-        B = np.stack([z + r.Yda, z + r.Lda, z + r.Nda, z], -1) * (z + t.input_filter)[..., None]
-        return A, B
+        gains = [z + f for f in t.input_filter]
+        B = np.stack([row(*(u * g for u, g in zip(rows, gains, strict=True)))
+                      for rows in (r.Yu, r.Lu, r.Nu, (0.0, 0.0))], -2)  # fmt: skip
+        # ay = V (aerodynamic part of beta') + x_s r' - z_s p': docs/model.md eq. (O1).
+        a = aircraft
+        ay_state = a.V * row(r.Yb, r.Yp, r.Yr, 0.0) + a.sensor_x * A[..., 2, :] - a.sensor_z * A[..., 1, :]
+        ay_input = a.V * B[..., 0, :] + a.sensor_x * B[..., 2, :] - a.sensor_z * B[..., 1, :]
+        C = np.concatenate([np.broadcast_to(np.eye(4), A.shape), ay_state[..., None, :]], -2)
+        D = np.concatenate([np.zeros_like(B), ay_input[..., None, :]], -2)
+        return A, B, C, D
 
     # -- solution ---------------------------------------------------------------------------
     def _reduced(
         self, s: np.ndarray, values: Mapping[str, Value] | None
-    ) -> tuple[LateralTerms, StateSpaceRows, tuple[tuple[Value, Value, Value], ...]]:
-        """The terms, the rows and the 3x3 matrix left of ``s I - A(s)`` after ``phi = p / s``."""
+    ) -> tuple[Aircraft, LateralTerms, StateSpaceRows, Kinematics, tuple]:
+        """The 3x3 matrix left of ``s I - A(s)`` after ``phi = (p + tan(t0) r) / s``."""
         aircraft, terms = self._resolve(s, values)
         r = StateSpaceRows.assemble(aircraft, terms)
+        k = Kinematics.of(aircraft)
         matrix = (
-            (s - r.Yb, -(r.Yp + r.Yphi / s), -r.Yr),
+            (s - r.Yb, -(r.Yp + k.sin_alpha + k.gravity_term / s),
+             -(r.Yr - k.cos_alpha + k.gravity_term * k.tan_theta / s)),
             (-r.Lb, s - r.Lp, -r.Lr),
             (-r.Nb, -r.Np, s - r.Nr),
-        )
-        return terms, r, matrix
+        )  # fmt: skip
+        return aircraft, terms, r, k, matrix
 
     def characteristic(self, s: Value) -> np.ndarray:
         """``det(s I - A(s))`` at each ``s`` (1/s^4): ``s`` times the reduced 3x3 determinant."""
         s = np.asarray(s, dtype=complex)
-        return s * _first_column_cofactors(self._reduced(s, None)[2])[0]
+        return s * _determinant(self._reduced(s, None)[4])
 
     def response(self, s: np.ndarray, values: Mapping[str, Value] | None = None) -> np.ndarray:
-        """``x / delta_a`` at ``s``: shape ``(4, ..., n)``, channels ``beta, p, r, phi``.
+        """``y / u`` at ``s``: shape ``(5, 2, ..., n)``, outputs ``beta, p, r, phi, ay`` by inputs
+        ``delta_a, delta_r`` (python-control's order), sensor and input filters included.
 
         Solves ``(s I - A(s)) x = B(s)`` by Cramer's rule on the 3x3 system left after
-        substituting ``phi = p / s`` (seed eq. 10), elementwise over all frequencies.
-        Raises ``SingularFrequencyError`` where the system is singular.
+        substituting ``phi = (p + tan(t0) r) / s``, elementwise over all frequencies; ``ay``
+        from the sideslip equation (docs/model.md eq. (O1)). Raises ``SingularFrequencyError``
+        where the system is singular.
         """
         s = np.asarray(s)
-        terms, r, matrix = self._reduced(s, values)
-        (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
-        det, c11, c21, c31 = _first_column_cofactors(matrix)
+        aircraft, terms, r, k, matrix = self._reduced(s, values)
+        adjugate = _adjugate(matrix)
+        det = sum(matrix[0][j] * adjugate[j][0] for j in range(3))
         _check_regular(s, det, *matrix)
-        b1, b2, b3 = r.Yda, r.Lda, r.Nda
-        gain = terms.input_filter / det
-        beta = (c11 * b1 + c21 * b2 + c31 * b3) * gain
-        p = ((m23 * m31 - m21 * m33) * b1 + (m11 * m33 - m13 * m31) * b2
-             + (m13 * m21 - m11 * m23) * b3) * gain  # fmt: skip
-        yaw = ((m21 * m32 - m22 * m31) * b1 + (m12 * m31 - m11 * m32) * b2
-               + (m11 * m22 - m12 * m21) * b3) * gain  # fmt: skip
-        states = (beta, p, yaw, p / s)
-        filtered = (f * x for f, x in zip(terms.output_filter, states, strict=True))
-        return np.stack(np.broadcast_arrays(*filtered))
+        columns = []
+        for i, gain in enumerate(terms.input_filter):
+            b = (r.Yu[i], r.Lu[i], r.Nu[i])
+            beta, p, yaw = (sum(adjugate[m][j] * b[j] for j in range(3)) * (gain / det)
+                            for m in range(3))  # fmt: skip
+            phi = (p + k.tan_theta * yaw) / s
+            kinematic = k.sin_alpha * p - k.cos_alpha * yaw + k.gravity_term * phi
+            ay = (aircraft.V * (s * beta - kinematic)
+                  + s * (aircraft.sensor_x * yaw - aircraft.sensor_z * p))  # fmt: skip
+            columns.append((beta, p, yaw, phi, ay))
+        entries = [f * column[o] for o, f in enumerate(terms.output_filter) for column in columns]
+        stacked = np.stack(np.broadcast_arrays(*entries))
+        return stacked.reshape(len(terms.output_filter), len(columns), *stacked.shape[1:])
 
     def frequency_response(self, omega: np.ndarray) -> np.ndarray:
-        """``x / delta_a`` at ``s = j omega`` (omega in rad/s, > 0): shape ``(4, n)``."""
+        """``y / u`` at ``s = j omega`` (omega in rad/s, > 0): shape ``(5, 2, n)``."""
         return self.response(1j * np.asarray(omega, dtype=float))
 
 
-def _first_column_cofactors(matrix: tuple) -> tuple[Value, Value, Value, Value]:
-    """Determinant of a 3x3 ``matrix`` (of arrays) and the cofactors of its first column."""
+def _adjugate(matrix: tuple) -> list[list[Value]]:
+    """The adjugate of a 3x3 ``matrix`` (of arrays): ``adj[i][j]`` is cofactor ``(j, i)``."""
     (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
-    c11, c21, c31 = m22 * m33 - m23 * m32, m13 * m32 - m12 * m33, m12 * m23 - m13 * m22
-    return m11 * c11 + m21 * c21 + m31 * c31, c11, c21, c31
+    return [
+        [m22 * m33 - m23 * m32, m13 * m32 - m12 * m33, m12 * m23 - m13 * m22],
+        [m23 * m31 - m21 * m33, m11 * m33 - m13 * m31, m13 * m21 - m11 * m23],
+        [m21 * m32 - m22 * m31, m12 * m31 - m11 * m32, m11 * m22 - m12 * m21],
+    ]
+
+
+def _determinant(matrix: tuple) -> Value:
+    """Determinant of a 3x3 ``matrix`` (of arrays), expanded along its first column."""
+    (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
+    return (m11 * (m22 * m33 - m23 * m32) + m21 * (m13 * m32 - m12 * m33)
+            + m31 * (m12 * m23 - m13 * m22))  # fmt: skip
 
 
 def _check_regular(s: np.ndarray, det: np.ndarray, *rows: tuple) -> None:

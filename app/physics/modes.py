@@ -76,7 +76,7 @@ def modes(model: LateralModel) -> list[Mode]:
     shows how the effects move it. Effects acting only on the input or the sensors move no mode.
     """
     steady = LateralModel(model.aircraft)
-    named = classify(np.linalg.eigvals(steady.system_matrices(0j)[0]))
+    named = classify(np.linalg.eigvals(steady.state_space(0j)[0]))
     dynamic = tuple(e for e in model.effects if e.changes_dynamics)
     if not dynamic:
         return [Mode.from_root(name, root) for name, root in named]

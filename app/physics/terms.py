@@ -1,5 +1,5 @@
-"""The frequency-dependent terms from which the lateral system ``(s I - A(s)) x = B(s) delta_a``
-is assembled (seed eqs. 5-13).
+"""The frequency-dependent terms from which the lateral system ``(s I - A(s)) x = B(s) u`` is
+assembled (docs/model.md; seed eqs. 5-13).
 
 The base aircraft fills them with its quasi-steady values; each effect (``app.physics.effects``)
 then adds to or replaces some of them. Every term broadcasts against the Laplace variable
@@ -11,11 +11,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.physics.aircraft import Aircraft, Value
+from app.physics.channels import INPUTS, OUTPUTS
 
 FORCE_AXES = ("Cy", "Cl", "Cn")
-MOTION_VARIABLES = ("beta", "p", "r", "da")
+MOTION_VARIABLES = ("beta", "p", "r", "da", "dr")
 DERIVATIVE_SLOTS = tuple(f"{axis}_{var}" for axis in FORCE_AXES for var in MOTION_VARIABLES)
-"""Names of the total non-dimensional derivatives, e.g. ``Cn_beta`` or ``Cl_da``."""
+"""Names of the total non-dimensional derivatives, e.g. ``Cn_beta`` or ``Cl_dr``."""
 
 
 @dataclass
@@ -25,15 +26,17 @@ class LateralTerms:
     Attributes
     ----------
     s : Laplace variable, rad/s (complex)
-    derivatives : total derivative per slot (``Cy_beta`` ... ``Cn_da``), excluding the vertical
-        tail's sideslip contribution; per rad, rates non-dimensional by ``bw / 2V``
-    sidewash : ``sigma / beta`` at the tail, rad/rad (seed eq. 1; steady: ``dsigma_dbeta``)
-    tail_sideforce : tail side-force slope ``(Cy)_v / alpha_v``, per rad (seed eq. 2;
-        steady: ``Cy_beta_v``)
-    Ixz : product of inertia, slug ft^2 (kg m^2); zero in the seed
-    input_filter : multiplies the aileron input (actuator, delay), dimensionless
-    output_filter : per channel ``beta, p, r, phi``: multiplies the measured response
-        (sensors), dimensionless; shape broadcasting to ``(4, ..., n)``
+    derivatives : total derivative per slot (``Cy_beta`` ... ``Cn_dr``), excluding the seed
+        tail's sideslip contribution; per rad, rates non-dimensional by ``b / 2V``
+    sidewash : ``sigma / beta`` at the seed's tail, rad/rad (seed eq. 1; steady:
+        ``dsigma_dbeta``); None without a seed tail
+    tail_sideforce : the seed tail's side-force slope ``(Cy)_v / alpha_v``, per rad (seed
+        eq. 2; steady: ``Cy_beta_v``); None without a seed tail
+    Ixz : product of inertia, slug ft^2 (kg m^2): the aircraft's, plus any effect's correction
+    input_filter : per input ``delta_a, delta_r``: multiplies the measured input (actuator,
+        delay), dimensionless
+    output_filter : per output ``beta, p, r, phi, ay``: multiplies the measured response
+        (sensors), dimensionless
     """
 
     s: np.ndarray
@@ -41,38 +44,50 @@ class LateralTerms:
     sidewash: Value
     tail_sideforce: Value
     Ixz: Value = 0.0
-    input_filter: Value = 1.0
-    output_filter: list[Value] = field(default_factory=lambda: [1.0, 1.0, 1.0, 1.0])
+    input_filter: list[Value] = field(default_factory=lambda: [1.0] * len(INPUTS))
+    output_filter: list[Value] = field(default_factory=lambda: [1.0] * len(OUTPUTS))
 
     @classmethod
     def quasi_steady(cls, aircraft: Aircraft, s: np.ndarray) -> "LateralTerms":
-        """The seed's steady model: constant derivatives, seed eqs. 11-13."""
+        """The aircraft's constant derivatives (seed eqs. 11-13 in the seed form)."""
         a = aircraft
         derivatives: dict[str, Value] = {
-            "Cy_beta": 0.0, "Cy_p": a.Cy_p, "Cy_r": a.Cy_r, "Cy_da": 0.0,
-            "Cl_beta": a.Cl_beta_wf, "Cl_p": a.Cl_p, "Cl_r": a.Cl_r, "Cl_da": a.Cl_da,
-            "Cn_beta": a.Cn_beta_wf, "Cn_p": a.Cn_p, "Cn_r": a.Cn_r, "Cn_da": a.Cn_da,
-        }  # fmt: skip
-        return cls(s=s, derivatives=derivatives, sidewash=a.dsigma_dbeta,
-                   tail_sideforce=a.Cy_beta_v)  # fmt: skip
+            slot: getattr(a, slot) for slot in DERIVATIVE_SLOTS
+        }
+        return cls(
+            s=s,
+            derivatives=derivatives,
+            sidewash=a.dsigma_dbeta,
+            tail_sideforce=a.Cy_beta_v,
+            Ixz=a.Ixz,
+        )
 
     def add(self, slot: str, value: Value) -> None:
         """Add ``value`` to the derivative ``slot`` (e.g. ``"Cn_beta"``)."""
         self.derivatives[slot] = self.derivatives[slot] + value
 
     def total_derivatives(self, aircraft: Aircraft) -> dict[str, Value]:
-        """All derivatives with the vertical tail's sideslip terms added (seed eqs. 4-6, 11-13).
+        """All derivatives about the CG, with the seed tail's sideslip terms added.
 
-        ``(Cy)_v / beta = tail_sideforce * (1 - sidewash)``; the tail enters ``Cy`` scaled by
-        ``Sv / Sw``, ``Cn`` by ``-Sv lv / (Sw l_ref)`` and ``Cl`` by ``+Sv Zv / (Sw l_ref)``,
-        with ``l_ref`` the tail-moment reference length (``cw`` as printed in the seed).
+        The derivatives given about a moment reference point ``(x_m, z_m)`` ahead of and below
+        the CG are moved to it: ``Cl += -(z_m / b) Cy``, ``Cn += (x_m / b) Cy``. The seed's
+        tail (seed eqs. 4-6): ``(Cy)_v / beta = tail_sideforce * (1 - sidewash)`` enters ``Cy``
+        scaled by ``Sv / Sw``, ``Cn`` by ``-Sv lv / (Sw l_ref)`` and ``Cl`` by
+        ``+Sv Zv / (Sw l_ref)``, with ``l_ref`` the tail-moment reference length (``cw`` as
+        printed in the seed); its arms are from the CG.
         """
         a = aircraft
-        tail = self.tail_sideforce * (1.0 - self.sidewash)
-        area_ratio = a.tail_area / a.wing_area
-        l_ref = a.tail_reference_length
         total = dict(self.derivatives)
-        total["Cy_beta"] = total["Cy_beta"] + area_ratio * tail
-        total["Cl_beta"] = total["Cl_beta"] + area_ratio * a.Zv / l_ref * tail
-        total["Cn_beta"] = total["Cn_beta"] - area_ratio * a.lv / l_ref * tail
+        if np.any(a.moment_reference_x) or np.any(a.moment_reference_z):
+            for var in MOTION_VARIABLES:
+                cy = total[f"Cy_{var}"]
+                total[f"Cl_{var}"] = total[f"Cl_{var}"] - a.moment_reference_z / a.span * cy
+                total[f"Cn_{var}"] = total[f"Cn_{var}"] + a.moment_reference_x / a.span * cy
+        if a.has_seed_tail:
+            tail = self.tail_sideforce * (1.0 - self.sidewash)
+            area_ratio = a.tail_area / a.wing_area
+            l_ref = a.tail_reference_length
+            total["Cy_beta"] = total["Cy_beta"] + area_ratio * tail
+            total["Cl_beta"] = total["Cl_beta"] + area_ratio * a.Zv / l_ref * tail
+            total["Cn_beta"] = total["Cn_beta"] - area_ratio * a.lv / l_ref * tail
         return total

@@ -12,7 +12,8 @@ from scipy.optimize import brentq
 
 from app.physics.aircraft import NAVION, Aircraft
 from app.physics.errors import SingularFrequencyError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import STATES as CHANNELS
+from app.physics.model import LateralModel
 from tests.reference import REFERENCE_TABLE
 
 OMEGA_GRID = np.logspace(-2, 2, 1000)  # rad/s, the issue's comparison grid
@@ -47,7 +48,7 @@ def test_steady_navion_matches_python_control(navion_numbers, seed_state_space):
     A, B = seed_state_space(navion_numbers, 32.174)
     expected = _python_control_response(A, B, OMEGA_GRID)
 
-    worst = _worst_relative_error(LateralModel(NAVION).frequency_response(OMEGA_GRID), expected)
+    worst = _worst_relative_error(LateralModel(NAVION).frequency_response(OMEGA_GRID)[:4, 0], expected)
 
     assert all(e < CONTROL_TOLERANCE for e in worst.values()), worst
 
@@ -62,10 +63,10 @@ def test_steady_model_matches_python_control_for_any_aircraft(
         "si_aircraft": (SI_AIRCRAFT, "si", G_SI),
     }[name]
     A, B = seed_state_space(numbers, g, length)
-    aircraft = Aircraft(**numbers, units=units, tail_moment_reference=reference)
+    aircraft = Aircraft.from_seed(**numbers, units=units, tail_moment_reference=reference)
     expected = _python_control_response(A, B, OMEGA_GRID)
 
-    worst = _worst_relative_error(LateralModel(aircraft).frequency_response(OMEGA_GRID), expected)
+    worst = _worst_relative_error(LateralModel(aircraft).frequency_response(OMEGA_GRID)[:4, 0], expected)
 
     assert all(e < CONTROL_TOLERANCE for e in worst.values()), worst
 
@@ -76,7 +77,7 @@ DEG_TOLERANCE = 1e-2  # deg
 
 def _bode(model: LateralModel, omega: float, channel: str) -> tuple[float, float]:
     """Magnitude (dB) and phase (deg, in (-180, 180]) of one channel at one frequency."""
-    h = model.frequency_response(np.array([omega]))[CHANNELS.index(channel), 0]
+    h = model.frequency_response(np.array([omega]))[CHANNELS.index(channel), 0, 0]
     return 20.0 * np.log10(abs(h)), float(np.degrees(np.angle(h)))
 
 
@@ -94,7 +95,7 @@ def test_models_reproduce_the_reference_table(steady, unsteady, omega, channel, 
 
 def _changes(steady: LateralModel, unsteady: LateralModel, omega: np.ndarray):
     """Unsteady minus steady: magnitude (dB) and phase (deg) per channel, shape (4, n)."""
-    ratio = unsteady.frequency_response(omega) / steady.frequency_response(omega)
+    ratio = unsteady.frequency_response(omega)[:4, 0] / steady.frequency_response(omega)[:4, 0]
     return 20.0 * np.log10(np.abs(ratio)), np.degrees(np.angle(ratio))
 
 
@@ -135,14 +136,14 @@ def test_unsteadiness_shifts_phase_by_5_to_10_deg_off_the_resonance(
 
 def test_unsteady_tends_to_steady_as_omega_falls(steady, unsteady):
     omega = np.array([1e-1, 1e-2, 1e-3, 1e-4, 1e-5])  # rad/s, falling
-    difference = np.abs(unsteady.frequency_response(omega) / steady.frequency_response(omega) - 1)
+    difference = np.abs(unsteady.frequency_response(omega)[:4, 0] / steady.frequency_response(omega)[:4, 0] - 1)
 
     assert np.all(np.diff(difference, axis=1) < 0), difference
     assert np.all(difference[:, 3] < 1e-3), difference  # at 1e-4 rad/s
 
 
 def _dutch_roll(aircraft: Aircraft) -> complex:
-    eigenvalues = np.linalg.eigvals(LateralModel(aircraft).system_matrices(0j)[0])
+    eigenvalues = np.linalg.eigvals(LateralModel(aircraft).state_space(0j)[0])
     return complex(eigenvalues[np.argmax(eigenvalues.imag)])
 
 

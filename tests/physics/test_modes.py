@@ -3,7 +3,7 @@
 References: MODEL.md's steady eigenvalues and unsteady Dutch-roll root (4 decimals, so 1e-4);
 the eigenvalues of the state matrix written out in ``conftest.py`` from seed eqs. 5-13; and
 ``det(s I - A(s))`` and ``numpy.linalg.solve`` of the dense 4x4 system, built from
-``system_matrices`` rather than from the structured solve in ``response``.
+``state_space`` rather than from the structured solve in ``response``.
 """
 
 import numpy as np
@@ -56,7 +56,7 @@ def test_unsteady_dutch_roll_root_is_quoted_in_model_md(unsteady):
 
 def _characteristic(model: LateralModel, s: complex) -> complex:
     """``det(s I - A(s))`` by numpy's LU determinant of the dense matrix."""
-    A, _ = model.system_matrices(np.array([s]))
+    A = model.state_space(np.array([s]))[0]
     return complex(np.linalg.det(s * np.eye(4) - A[0]))
 
 
@@ -88,8 +88,9 @@ S_POINTS = np.array([
 @pytest.mark.parametrize("model_name", ["steady", "unsteady"])
 def test_response_agrees_with_dense_solve_at_complex_s(model_name, request):
     model = request.getfixturevalue(model_name)
-    A, B = model.system_matrices(S_POINTS)
-    dense = np.linalg.solve(S_POINTS[:, None, None] * np.eye(4) - A, B[..., None])[..., 0].T
+    A, B, C, D = model.state_space(S_POINTS)
+    states = np.linalg.solve(S_POINTS[:, None, None] * np.eye(4) - A, B)
+    dense = np.moveaxis(C @ states + D, 0, -1)  # (outputs, inputs, points)
 
     got = model.response(S_POINTS)
 

@@ -12,7 +12,8 @@ class ActuatorLag(Effect):
 
     The measured input is the commanded deflection; the aerodynamics see the surface
     deflection. The effect multiplies the input by the actuator's transfer function, so it
-    moves no mode of the aircraft (``changes_dynamics`` is False).
+    moves no mode of the aircraft (``changes_dynamics`` is False). The rudder input is
+    untouched.
 
     Parameters
     ----------
@@ -35,4 +36,4 @@ class ActuatorLag(Effect):
     changes_dynamics = False
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
-        terms.input_filter = terms.input_filter / (values["tau"] * terms.s + 1.0)
+        terms.input_filter[0] = terms.input_filter[0] / (values["tau"] * terms.s + 1.0)

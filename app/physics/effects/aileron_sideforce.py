@@ -38,5 +38,7 @@ class AileronSideforce(Effect):
     parameters = (Parameter("Cy_da", "1/rad", 0.0, -0.5, 0.5, "Aileron side-force derivative"),)
     changes_dynamics = False
 
+    whole_airframe_derivative = "Cy_da"
+
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         terms.add("Cy_da", values["Cy_da"])

@@ -60,6 +60,9 @@ class Effect:
         transfer function's coefficients) the effect takes; :meth:`configure` validates them
     replaces : the term of :class:`LateralTerms` it replaces (``"sidewash"``,
         ``"tail_sideforce"``) or None when it only adds; two effects may not replace one term
+    needs_seed_tail : whether the effect acts on the seed's vertical tail (the seed form only)
+    whole_airframe_derivative : the derivative the effect adds, when a whole-airframe aircraft
+        has it already (the effect then only stands in for it in the seed form)
     rational : whether the effect keeps ``A(s)`` a ratio of polynomials in ``s``
     changes_dynamics : False for effects acting only on the input or the sensors (they move
         no mode)
@@ -72,6 +75,8 @@ class Effect:
     optional_settings: ClassVar[tuple[str, ...]] = ()
     # Class defaults that an effect's settings may override per instance.
     replaces: str | None = None
+    needs_seed_tail: ClassVar[bool] = False
+    whole_airframe_derivative: ClassVar[str | None] = None
     rational: bool = True
     changes_dynamics: bool = True
 
@@ -102,6 +107,21 @@ class Effect:
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         """Add the effect's contribution to ``terms`` (in place), with parameter ``values``."""
         raise NotImplementedError
+
+    def why_inapplicable(self, aircraft: Aircraft) -> str | None:
+        """Why the effect cannot act on ``aircraft`` (a model refuses it and the diagnosis
+        leaves it out, giving this reason), or None when it can."""
+        if self.needs_seed_tail and not aircraft.has_seed_tail:
+            return (
+                "it acts on the seed's separately modelled vertical tail (tail='seed'), and "
+                "this aircraft's derivatives are of the whole airframe (tail='none')"
+            )
+        if self.whole_airframe_derivative and not aircraft.has_seed_tail:
+            return (
+                f"a whole-airframe aircraft has {self.whole_airframe_derivative} among its "
+                "own derivatives: free it in the fit instead"
+            )
+        return None
 
     def with_values(self, values: Mapping[str, float]) -> "Effect":
         """A validated copy with some parameter values replaced."""

@@ -34,7 +34,7 @@ class CustomTransfer(Effect):
         as given; bounds +-100.
     target : str (setting)
         The derivative slot it adds to: one of ``Cy_beta, Cl_beta, Cn_beta, Cy_p, Cl_p, Cn_p,
-        Cy_r, Cl_r, Cn_r, Cy_da, Cl_da, Cn_da``; the term has that derivative's unit (per rad;
+        Cy_r, Cl_r, Cn_r, Cy_da, Cl_da, Cn_da, Cy_dr, Cl_dr, Cn_dr``; the term has that derivative's unit (per rad;
         per ``p bw / 2V`` or ``r bw / 2V`` for the rate derivatives).
     numerator, denominator : list of float (settings)
         Coefficients of ``N`` and ``D``, highest power first, ``s`` in rad/s. ``D`` has
@@ -50,8 +50,8 @@ class CustomTransfer(Effect):
 
     Notes
     -----
-    ``C_target(s) -> C_target(s) + k N(s) / D(s) exp(-s delay_s)``. A term on a ``*_da``
-    slot acts through the input only and moves no mode (``changes_dynamics`` is False).
+    ``C_target(s) -> C_target(s) + k N(s) / D(s) exp(-s delay_s)``. A term on a control
+    slot (``*_da``, ``*_dr``) acts through the input only and moves no mode (``changes_dynamics`` is False).
 
     References
     ----------
@@ -78,7 +78,7 @@ class CustomTransfer(Effect):
         # What the effect does to the model follows from its settings, so these are set per
         # instance (the base declares them per class).
         self.rational = self.delay_s == 0.0
-        self.changes_dynamics = not self.target.endswith("_da")
+        self.changes_dynamics = not self.target.endswith(("_da", "_dr"))
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         s = terms.s

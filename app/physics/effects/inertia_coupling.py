@@ -1,4 +1,4 @@
-"""Roll-yaw inertia coupling through the product of inertia, absent from seed eqs. 8-9."""
+"""An unknown correction to the aircraft's product of inertia, which couples roll and yaw."""
 
 from collections.abc import Mapping
 
@@ -8,26 +8,28 @@ from app.physics.terms import LateralTerms
 
 
 class InertiaCoupling(Effect):
-    """The product of inertia ``Ixz`` that couples the roll and yaw equations.
+    """A correction ``dIxz`` to the product of inertia the aircraft states.
 
-    The seed's moment equations (eqs. 8-9) assume principal axes. With a product of inertia
-    they read ``Ix p' - Ixz r' = L`` and ``Iz r' - Ixz p' = N``; the model solves them for
-    ``p'`` and ``r'`` (primed derivatives, see :class:`app.physics.model.StateSpaceRows`).
+    A known ``Ixz`` (weight and balance) is a mass property of the aircraft, not an effect:
+    ``Aircraft.Ixz`` holds it, and the moment equations read ``Ix p' - Ixz r' = L`` and
+    ``Iz r' - Ixz p' = N`` (docs/model.md). This effect is for an ``Ixz`` that is not known
+    well: it adds ``dIxz`` to the aircraft's value, so a fit starts from the stated mass
+    property and estimates the error in it.
 
     Parameters
     ----------
-    Ixz : float
-        Product of inertia ``int x z dm``, in the aircraft's unit system: slug ft^2 for an
-        imperial aircraft, kg m^2 for an SI one (the unit follows ``Aircraft.units``; the
-        default and bounds are numbers in that unit). Default -100: the stability-axis value
-        ``(Ix - Iz) sin(2 alpha) / 2`` of the seed's inertias at ``alpha = 3 deg`` with a zero
-        body-axis product [2]_. Bounds +-1000, inside ``sqrt(Ix Iz)`` (2038 slug ft^2 for the
-        seed's Navion) so that the inertia tensor stays positive definite.
+    dIxz : float
+        Correction to the product of inertia ``int x z dm``, in the aircraft's unit system:
+        slug ft^2 for an imperial aircraft, kg m^2 for an SI one (the default and bounds are
+        numbers in that unit). Default 0: the aircraft's own value. Bounds +-1000: the
+        magnitude of ``(Ix - Iz) sin(2 alpha) / 2`` for the seed's inertias at
+        ``alpha = 20 deg``, inside ``sqrt(Ix Iz)`` (2038 slug ft^2 for the seed's Navion), so
+        that the inertia tensor stays positive definite for light aircraft.
 
     Notes
     -----
-    With ``D = 1 - Ixz^2 / (Ix Iz)``:
-    ``p' = (L / Ix + (Ixz / Ix) N / Iz) / D``, ``r' = (N / Iz + (Ixz / Iz) L / Ix) / D``.
+    With ``I = Ixz + dIxz`` and ``D = 1 - I^2 / (Ix Iz)``:
+    ``p' = (L / Ix + (I / Ix) N / Iz) / D``, ``r' = (N / Iz + (I / Iz) L / Ix) / D``.
 
     References
     ----------
@@ -39,10 +41,13 @@ class InertiaCoupling(Effect):
     """
 
     name = "inertia_coupling"
-    description = "Product of inertia Ixz coupling roll and yaw (slug ft^2, kg m^2 in SI)."
-    parameters = (
-        Parameter("Ixz", "slug ft^2 (kg m^2 in SI)", -100.0, -1000.0, 1000.0, "Product of inertia"),
+    description = (
+        "Correction dIxz to the aircraft's product of inertia (slug ft^2, kg m^2 in SI)."
     )
+    parameters = (
+        Parameter("dIxz", "slug ft^2 (kg m^2 in SI)", 0.0, -1000.0, 1000.0,
+                  "Correction to the product of inertia"),
+    )  # fmt: skip
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
-        terms.Ixz = terms.Ixz + values["Ixz"]
+        terms.Ixz = terms.Ixz + values["dIxz"]

@@ -105,6 +105,8 @@ class TabulatedIndicial(Effect):
 
     required_settings = ("replaces_term", "time_s", "value")
 
+    needs_seed_tail = True
+
     def configure(self, settings: Mapping[str, Any]) -> None:
         term = choice(
             settings["replaces_term"], field=f"{self.name}.replaces_term",

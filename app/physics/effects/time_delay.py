@@ -1,4 +1,4 @@
-"""Pure time delay between the aileron command and every response."""
+"""Pure time delay between the control commands (aileron and rudder) and every response."""
 
 from collections.abc import Mapping
 
@@ -10,7 +10,7 @@ from app.physics.terms import LateralTerms
 
 
 class TimeDelay(Effect):
-    """A transport delay between the measured aileron command and all responses.
+    """A transport delay between the measured control commands and all responses.
 
     Data-acquisition skew, digital filtering and control-system computation delay every
     response against the recorded input by the same time; in the frequency domain this is a
@@ -24,7 +24,7 @@ class TimeDelay(Effect):
 
     Notes
     -----
-    ``u = exp(-s tau) delta_a``: every channel's phase falls by ``omega tau`` rad.
+    ``u = exp(-s tau) u_measured`` for both inputs: every channel's phase falls by ``omega tau`` rad.
 
     References
     ----------
@@ -34,10 +34,11 @@ class TimeDelay(Effect):
     """
 
     name = "time_delay"
-    description = "Pure time delay between aileron command and all responses (tau)."
+    description = "Pure time delay between the control commands and all responses (tau)."
     parameters = (Parameter("tau", "s", 0.03, 0.0, 0.5, "Time delay"),)
     rational = False
     changes_dynamics = False
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
-        terms.input_filter = terms.input_filter * np.exp(-values["tau"] * terms.s)
+        delay = np.exp(-values["tau"] * terms.s)
+        terms.input_filter = [f * delay for f in terms.input_filter]

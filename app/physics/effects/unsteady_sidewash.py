@@ -56,6 +56,14 @@ class UnsteadySidewash(Effect):
     replaces = "sidewash"
     rational = False
 
+    needs_seed_tail = True
+
+    def why_inapplicable(self, aircraft: Aircraft) -> str | None:
+        reason = super().why_inapplicable(aircraft)
+        if reason is None and aircraft.dsigma_dbeta == 0:
+            reason = "the aircraft's dsigma_dbeta is 0, so the term it makes unsteady is absent"
+        return reason
+
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         a, s = aircraft, terms.s
         singular = (

@@ -24,6 +24,14 @@ class UnsteadyTailSideforce(Effect):
     )
     replaces = "tail_sideforce"
 
+    needs_seed_tail = True
+
+    def why_inapplicable(self, aircraft: Aircraft) -> str | None:
+        reason = super().why_inapplicable(aircraft)
+        if reason is None and aircraft.Cy_beta_v == 0:
+            reason = "the aircraft's Cy_beta_v is 0, so the term it makes unsteady is absent"
+        return reason
+
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         s = terms.s
         pole = 2.0 * values["z"] * aircraft.V / aircraft.tail_chord

@@ -41,5 +41,7 @@ class WingBodySideforce(Effect):
         Parameter("Cy_beta_wf", "1/rad", -0.4, -3.0, 1.0, "Wing-fuselage side-force slope"),
     )
 
+    whole_airframe_derivative = "Cy_beta"
+
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         terms.add("Cy_beta", values["Cy_beta_wf"])

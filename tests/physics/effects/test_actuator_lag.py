@@ -21,14 +21,14 @@ def test_actuator_lag_is_a_first_order_lag_in_series(
 
     model = LateralModel(NAVION, (ActuatorLag({"tau": tau}),))
 
-    assert worst_relative_error(model.frequency_response(omega), expected) < RELATIVE_TOLERANCE
+    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
 
 
 def test_actuator_lag_halves_the_power_at_its_corner_frequency(navion_steady_matrices):
     tau = 0.1
-    steady = LateralModel(NAVION).frequency_response(np.array([1.0 / tau]))
+    steady = LateralModel(NAVION).frequency_response(np.array([1.0 / tau]))[:4, 0]
     lagged = LateralModel(NAVION, (ActuatorLag({"tau": tau}),)).frequency_response(
         np.array([1.0 / tau])
-    )
+    )[:4, 0]
 
     np.testing.assert_allclose(lagged / steady, 1.0 / (1.0 + 1j), rtol=1e-14)

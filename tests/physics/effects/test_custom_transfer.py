@@ -68,7 +68,7 @@ def test_custom_transfer_matches_the_augmented_state_space(
                         denominator)  # fmt: skip
     effect = CustomTransfer({"k": k}, **_settings(target, numerator, denominator, stable))
 
-    got = LateralModel(NAVION, (effect,)).frequency_response(omega)
+    got = LateralModel(NAVION, (effect,)).frequency_response(omega)[:4, 0]
 
     assert worst_relative_error(got, control_response(system, omega)) < RELATIVE_TOLERANCE
 
@@ -88,7 +88,7 @@ def test_delayed_control_term_adds_a_delayed_path(
     )
     effect = CustomTransfer(**_settings("Cn_da", numerator, denominator, delay_s=delay))
 
-    got = LateralModel(NAVION, (effect,)).frequency_response(omega)
+    got = LateralModel(NAVION, (effect,)).frequency_response(omega)[:4, 0]
 
     assert worst_relative_error(got, expected) < RELATIVE_TOLERANCE
 
@@ -108,7 +108,7 @@ def test_delayed_sideslip_term_matches_a_dense_solve(
     )
     effect = CustomTransfer(**_settings("Cn_beta", numerator, denominator, delay_s=delay))
 
-    got = LateralModel(NAVION, (effect,)).frequency_response(omega)
+    got = LateralModel(NAVION, (effect,)).frequency_response(omega)[:4, 0]
 
     assert worst_relative_error(got, expected) < RELATIVE_TOLERANCE
 

@@ -98,7 +98,7 @@ def test_a_column_of_parameter_values_broadcasts_against_s(name, param):
 
     got = model.response(AXIS_S, {full: batch})
 
-    assert got.shape == (4, 2, AXIS_S.size)
+    assert got.shape == (5, 2, 2, AXIS_S.size)
     for row, value in enumerate(batch[:, 0]):
-        np.testing.assert_allclose(got[:, row], model.response(AXIS_S, {full: value}),
+        np.testing.assert_allclose(got[:, :, row], model.response(AXIS_S, {full: value}),
                                    rtol=1e-13)  # fmt: skip

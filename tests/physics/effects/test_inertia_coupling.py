@@ -41,9 +41,9 @@ def test_inertia_coupling_matches_the_mass_matrix_form(
     A, B = navion_steady_matrices
     expected = descriptor_response(_mass_matrix(navion_numbers, ixz), A, B, 1j * omega)
 
-    model = LateralModel(NAVION, (InertiaCoupling({"Ixz": ixz}),))
+    model = LateralModel(NAVION, (InertiaCoupling({"dIxz": ixz}),))
 
-    assert worst_relative_error(model.frequency_response(omega), expected) < RELATIVE_TOLERANCE
+    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
 
 
 def test_inertia_coupling_matches_python_control(
@@ -53,9 +53,9 @@ def test_inertia_coupling_matches_python_control(
     E = _mass_matrix(navion_numbers, 400.0)
     system = control.ss(np.linalg.solve(E, A), np.linalg.solve(E, B)[:, None], np.eye(4), 0.0)
 
-    model = LateralModel(NAVION, (InertiaCoupling({"Ixz": 400.0}),))
+    model = LateralModel(NAVION, (InertiaCoupling({"dIxz": 400.0}),))
 
-    got = model.frequency_response(omega)
+    got = model.frequency_response(omega)[:4, 0]
     assert worst_relative_error(got, control_response(system, omega)) < RELATIVE_TOLERANCE
 
 
@@ -67,9 +67,9 @@ def test_inertia_coupling_takes_ixz_in_kg_m2_for_an_si_aircraft(
     A, B = seed_state_space(si, 9.80665)
     expected = descriptor_response(_mass_matrix(si, ixz), A, B, 1j * omega)
 
-    model = LateralModel(Aircraft(**si, units="si"), (InertiaCoupling({"Ixz": ixz}),))
+    model = LateralModel(Aircraft.from_seed(**si, units="si"), (InertiaCoupling({"dIxz": ixz}),))
 
-    assert worst_relative_error(model.frequency_response(omega), expected) < RELATIVE_TOLERANCE
+    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
 
 
 def test_inertia_coupling_modes_are_the_mass_matrix_eigenvalues(
@@ -79,7 +79,7 @@ def test_inertia_coupling_modes_are_the_mass_matrix_eigenvalues(
     poles = np.linalg.eigvals(np.linalg.solve(_mass_matrix(navion_numbers, 600.0), A))
     expected = sorted((z for z in poles if z.imag >= 0), key=lambda z: (z.real, z.imag))
 
-    found = modes(LateralModel(NAVION, (InertiaCoupling({"Ixz": 600.0}),)))
+    found = modes(LateralModel(NAVION, (InertiaCoupling({"dIxz": 600.0}),)))
 
     assert all(m.converged for m in found)
     got = sorted((m.eigenvalue for m in found), key=lambda z: (z.real, z.imag))

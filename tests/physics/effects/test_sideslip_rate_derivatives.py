@@ -39,7 +39,7 @@ def test_sideslip_rate_derivatives_match_python_control(
 
     model = LateralModel(NAVION, (SideslipRateDerivatives(values),))
 
-    got = model.frequency_response(omega)
+    got = model.frequency_response(omega)[:4, 0]
     assert worst_relative_error(got, control_response(system, omega)) < RELATIVE_TOLERANCE
 
 

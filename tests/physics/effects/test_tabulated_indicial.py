@@ -148,9 +148,9 @@ def _tail_effect(k: float = 1.0) -> TabulatedIndicial:
 def test_model_with_tail_table_matches_the_seed_unsteady_model():
     omega = np.logspace(-2, 2, 300)
     sidewash = UnsteadySidewash()
-    seed = LateralModel(a, (sidewash, UnsteadyTailSideforce())).frequency_response(omega)
+    seed = LateralModel(a, (sidewash, UnsteadyTailSideforce())).frequency_response(omega)[:4, 0]
 
-    tabulated = LateralModel(a, (sidewash, _tail_effect())).frequency_response(omega)
+    tabulated = LateralModel(a, (sidewash, _tail_effect())).frequency_response(omega)[:4, 0]
 
     assert _worst(tabulated, seed) < DENSE_TOLERANCE
 

@@ -22,13 +22,13 @@ def test_time_delay_multiplies_every_channel_by_exp_minus_j_omega_tau(
 
     model = LateralModel(NAVION, (TimeDelay({"tau": tau}),))
 
-    assert worst_relative_error(model.frequency_response(omega), expected) < RELATIVE_TOLERANCE
+    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
 
 
 def test_time_delay_keeps_magnitude_and_lowers_phase_by_omega_tau(omega):
     tau = 0.1
-    steady = LateralModel(NAVION).frequency_response(omega)
-    delayed = LateralModel(NAVION, (TimeDelay({"tau": tau}),)).frequency_response(omega)
+    steady = LateralModel(NAVION).frequency_response(omega)[:4, 0]
+    delayed = LateralModel(NAVION, (TimeDelay({"tau": tau}),)).frequency_response(omega)[:4, 0]
 
     np.testing.assert_allclose(np.abs(delayed), np.abs(steady), rtol=1e-13)
     phase_change = np.unwrap(np.angle(delayed / steady), axis=-1)

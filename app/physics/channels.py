@@ -1,0 +1,50 @@
+"""The model's inputs, outputs and input/output pairs: the one definition every layer reads.
+
+Inputs are control-surface deflections in rad; outputs are the perturbation states in body
+axes at the trim and the lateral specific force (``docs/model.md``). A frequency-response
+channel is a pair named ``"<output>/<input>"``, e.g. ``"beta/delta_a"`` or ``"ay/delta_r"``.
+"""
+
+INPUTS = ("delta_a", "delta_r")
+"""Aileron and rudder deflection, rad (positive as the aircraft's ``Cl_da``, ``Cn_dr`` say)."""
+
+OUTPUTS = ("beta", "p", "r", "phi", "ay")
+"""Sideslip (rad), roll and yaw rate (rad/s), bank angle (rad), lateral specific force
+(ft/s^2, m/s^2 in SI)."""
+
+STATES = OUTPUTS[:4]
+"""The state vector ``x = [beta, p, r, phi]``."""
+
+INPUT_UNITS = {"delta_a": "rad", "delta_r": "rad"}
+OUTPUT_UNITS = {
+    "beta": "rad", "p": "rad/s", "r": "rad/s", "phi": "rad", "ay": "ft/s^2 (m/s^2 in SI)",
+}  # fmt: skip
+
+PAIRS = tuple(f"{output}/{input_}" for output in OUTPUTS for input_ in INPUTS)
+"""Every ``"<output>/<input>"`` pair, output-major: the order of ``response(s).reshape(10, ...)``."""
+
+SHORT_INPUTS = {"da": "delta_a", "dr": "delta_r"}
+"""Short input names accepted in pair names (``"r/dr"``)."""
+
+DEFAULT_INPUT = "delta_a"
+"""The input of a bare output name: ``"beta"`` is ``"beta/delta_a"`` (the seed's only input)."""
+
+
+def pair_name(name: str) -> str:
+    """The canonical pair of a channel name: ``"beta"`` -> ``"beta/delta_a"``, ``"r/dr"`` ->
+    ``"r/delta_r"``. Raises ``ValueError`` naming the accepted forms for anything else."""
+    output, _, input_ = name.partition("/")
+    input_ = SHORT_INPUTS.get(input_, input_) if input_ else DEFAULT_INPUT
+    if output not in OUTPUTS or input_ not in INPUTS:
+        raise ValueError(
+            f"unknown channel {name!r}: expected <output>/<input> with output one of "
+            f"{OUTPUTS} and input one of {INPUTS} (or da, dr), or a bare output (its aileron "
+            "response)"
+        )
+    return f"{output}/{input_}"
+
+
+def split_pair(pair: str) -> tuple[str, str]:
+    """``"ay/delta_r"`` -> ``("ay", "delta_r")`` (canonical pair names only)."""
+    output, _, input_ = pair.partition("/")
+    return output, input_
