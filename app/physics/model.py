@@ -50,7 +50,7 @@ class StateSpaceRows:
 
     @classmethod
     def assemble(cls, aircraft: Aircraft, terms: LateralTerms) -> "StateSpaceRows":
-        """docs/model.md eqs. (M1)-(M3): ``Ix p' - Ixz r' = L`` and ``Iz r' - Ixz p' = N``."""
+        """docs/model.md (E2)-(E3), (M1): ``Ix p' - Ixz r' = L`` and ``Iz r' - Ixz p' = N``."""
         a = aircraft
         c = terms.total_derivatives(a)
         half_span_time = a.span / (2.0 * a.V)  # s: rates are non-dimensional by b / 2V

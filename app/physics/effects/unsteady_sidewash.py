@@ -23,7 +23,7 @@ def shifted_exponential_integral(s: np.ndarray, T0: Value) -> np.ndarray:
     ``PV int_0^inf exp(-s t) / (T0 - t) dt = exp(-s T0) Ei(s T0)``. On the imaginary axis
     (``s = j omega``, real ``T0``) it uses ``Ei(j x) = Ci(|x|) + j sign(x) (Si(|x|) + pi/2)``
     through ``scipy.special.sici``, cheaper than complex ``expi``; elsewhere complex
-    ``scipy.special.expi``, analytic away from the negative real axis (MODEL.md: the
+    ``scipy.special.expi``, analytic away from the negative real axis (docs/model.md: the
     ``-exp1(-z)`` branch differs by ``j pi`` and is wrong here).
     """
     s = np.asarray(s)
