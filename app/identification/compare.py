@@ -29,7 +29,8 @@ from app.identification.measurement import (
     h1_relative_error,
 )
 from app.physics.errors import PhysicsError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS, PAIRS, pair_name, split_pair
+from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
 
 COHERENCE_THRESHOLD = 0.6
@@ -338,22 +339,44 @@ def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Com
     Raises
     ------
     PhysicsError
-        (``field="model"``) where the model's response has no finite magnitude in dB (a channel
-        without control power, or values that overflow); ``SingularFrequencyError`` where a
-        measured frequency lands on a pole.
+        (``field="model"``) where the model's response has no finite magnitude in dB (see
+        :func:`measured_pairs`); ``SingularFrequencyError`` where a measured frequency lands
+        on a pole.
+    """
+    return compare(measured_pairs(model, measurement), measurement, modes(model))
+
+
+def measured_pairs(
+    model: LateralModel, measurement: FrequencyMeasurement
+) -> dict[str, np.ndarray]:
+    """The model's response at ``measurement.omega`` for each measured channel, by its name.
+
+    Raises ``PhysicsError`` (``field="model"``) where a measured pair's response has no finite
+    magnitude in dB: an input without control power (a rudder channel on an aircraft with no
+    rudder data), or values that overflow.
     """
     with np.errstate(over="ignore", invalid="ignore"):
         response = model.frequency_response(measurement.omega)
-    bad = ~(np.isfinite(response) & (response != 0))
-    if bad.any():
-        channel, i = np.argwhere(bad)[0]
+    flat = response.reshape(len(PAIRS), -1)
+    pairs = {name: flat[PAIRS.index(pair_name(name))] for name in measurement.channels}
+    for name, values in pairs.items():
+        bad = ~(np.isfinite(values) & (values != 0))
+        if not bad.any():
+            continue
+        i = int(np.argmax(bad))
+        output, input_ = split_pair(pair_name(name))
+        hint = (
+            f"the aircraft has no control power in {input_}: give its derivatives (a first "
+            "guess is enough to fit from)"
+            if not np.any(flat[[PAIRS.index(f"{o}/{input_}") for o in OUTPUTS]])
+            else "values that overflow"
+        )
         raise PhysicsError(
-            f"the model's {CHANNELS[channel]} response at omega = {measurement.omega[i]:.6g} "
-            f"rad/s is {response[channel, i]}, which has no finite magnitude in dB (no control "
-            "power in that channel, or values that overflow)",
+            f"the model's {output}/{input_} response at omega = {measurement.omega[i]:.6g} "
+            f"rad/s is {values[i]}, which has no finite magnitude in dB ({hint})",
             field="model",
         )
-    return compare(dict(zip(CHANNELS, response, strict=True)), measurement, modes(model))
+    return pairs
 
 
 def _model_channel(model_response: Mapping[str, np.ndarray], name: str, ch: ChannelMeasurement):

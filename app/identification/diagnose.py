@@ -147,7 +147,7 @@ def diagnose(
     Diagnosis
     """
     deadline = time.perf_counter() + time_limit_s
-    names = tuple(default_free(model) if free is None else free)
+    names = tuple(default_free(model, measurement.channels) if free is None else free)
     baseline = fit(model, measurement, names, priors, time_limit_s=time_limit_s)
     baseline_comparison = compare_model(baseline.model, measurement)
     tried = list(candidates(model) if effects is None else effects)
@@ -245,7 +245,7 @@ def _aliases(
     values = refit.model.parameter_values()
     names = free + added
     theta = np.array([values[name] for name in names])
-    _, derivatives = log_response_derivatives(refit.model, data.omega, names, theta)
+    _, derivatives = log_response_derivatives(refit.model, data.omega, names, theta, data.pairs)
     J = data.jacobian(derivatives)
     norms = np.linalg.norm(J, axis=0)
     norms[norms == 0] = 1.0

@@ -11,16 +11,18 @@ stops early (iterations, time) or fails returns its best point and says so.
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
 
+from app.identification.compare import measured_pairs
 from app.identification.jacobian import log_response, log_response_derivatives
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.residuals import WeightedData
-from app.physics.aircraft import DERIVATIVES
+from app.physics.aircraft import SEED_NAMES, Aircraft
+from app.physics.channels import pair_name, split_pair
 from app.physics.effects import CATALOG
 from app.physics.errors import ParameterError, PhysicsError, SingularFrequencyError
 from app.physics.model import LateralModel
@@ -134,16 +136,41 @@ class FitResult:
         return self.chi_square_after / self.degrees_of_freedom
 
 
-def default_free(model: LateralModel) -> tuple[str, ...]:
-    """The parameters a fit frees when none are named.
+def default_free(
+    model: LateralModel, channels: Collection[str] | None = None
+) -> tuple[str, ...]:
+    """The parameters a fit frees when none are named, for the measured ``channels``.
 
-    :data:`DEFAULT_FREE_DERIVATIVES`, then every parameter of every effect in the model (the
-    effects a user adds are what the fit is asked to estimate; the correlation matrix shows
-    when two of them cannot be told apart).
+    The derivatives the measured pairs identify (:func:`default_free_derivatives`), then every
+    parameter of every effect in the model (the effects a user adds are what the fit is asked
+    to estimate; the correlation matrix shows when two of them cannot be told apart).
+    ``channels`` None: aileron responses of the states only.
     """
-    return DEFAULT_FREE_DERIVATIVES + tuple(
-        name for name in model.parameter_values() if "." in name
-    )
+    derivatives = default_free_derivatives(model.aircraft, channels or ("beta",))
+    return derivatives + tuple(name for name in model.parameter_values() if "." in name)
+
+
+def default_free_derivatives(aircraft: Aircraft, channels: Collection[str]) -> tuple[str, ...]:
+    """The aircraft derivatives free by default for the measured ``channels`` (pair names).
+
+    With aileron responses: :data:`DEFAULT_FREE_DERIVATIVES` (the whole-airframe form's own
+    sideslip moments in place of the seed's wing-fuselage ones). With rudder responses, also
+    the rudder's control derivatives; with a lateral acceleration, which measures the side
+    force directly, also ``Cy_beta`` and ``Cy_da`` of a whole airframe (its sideslip side force
+    then is no longer nearly aliased with ``Cn_beta``, as the seed tail's is).
+    """
+    pairs = {pair_name(c) for c in channels}
+    inputs = {split_pair(p)[1] for p in pairs}
+    has_ay = any(p.startswith("ay/") for p in pairs)
+    whole = not aircraft.has_seed_tail
+    free = [SEED_NAMES.get(n, n) if whole else n for n in DEFAULT_FREE_DERIVATIVES]
+    if not inputs & {"delta_a"}:
+        free = [n for n in free if not n.endswith("_da")]
+    if "delta_r" in inputs:
+        free += ["Cl_dr", "Cn_dr", "Cy_dr"]
+    if whole and has_ay:
+        free += ["Cy_beta"] + (["Cy_da"] if "delta_a" in inputs else [])
+    return tuple(free)
 
 
 def parameter_problems(
@@ -198,7 +225,7 @@ def _not_in_model(name: str) -> str:
     if effect in CATALOG and param in {p.name for p in CATALOG[effect].parameters}:
         return f"{name!r} is not in the model: add the effect {effect!r} to free it"
     return (
-        f"unknown parameter {name!r}: expected an aircraft derivative {DERIVATIVES} or "
+        f"unknown parameter {name!r}: expected an aircraft derivative or "
         "<effect>.<param> of an effect in the model"
     )
 
@@ -236,7 +263,8 @@ def fit(
     SingularFrequencyError
         When the starting model has a pole on a measured frequency.
     PhysicsError
-        When the starting model's response is not finite (field ``"model.aircraft"``).
+        When the starting model's response is not finite (field ``"model.aircraft"``), or is
+        zero on a measured pair (field ``"model"``: no control power in its input).
 
     Notes
     -----
@@ -246,7 +274,7 @@ def fit(
     is repeated once with the data weights rescaled by the noise factor of the first fit, so
     that data and priors are weighed consistently.
     """
-    names = tuple(default_free(model) if free is None else free)
+    names = tuple(default_free(model, measurement.channels) if free is None else free)
     priors = dict(priors or {})
     for location, message in parameter_problems(model, names, priors):
         raise ParameterError(message, field=".".join(str(part) for part in location))
@@ -257,6 +285,7 @@ def fit(
             "(two per usable point)",
             field="free",
         )
+    measured_pairs(model, measurement)  # a measured pair the model cannot produce: say why
     problem = _Problem(model, data, names, priors)
     given = np.array([model.parameter_values()[name] for name in names])
     before = _chi_square(problem, given)
@@ -297,7 +326,9 @@ class _Problem:
     def data_residuals(self, theta: np.ndarray) -> np.ndarray:
         """The measurement's weighted residuals at ``theta`` (in its own weights)."""
         values = dict(zip(self.names, theta, strict=True))
-        return self.data.residuals(log_response(self.model, self.data.omega, values))
+        return self.data.residuals(
+            log_response(self.model, self.data.omega, values, self.data.pairs)
+        )
 
     def residuals(self, theta: np.ndarray) -> np.ndarray:
         """The cost's residuals: data (rescaled), then priors."""
@@ -312,7 +343,9 @@ class _Problem:
         """
         if self._last is None or not np.array_equal(self._last[0], theta):
             omega = self.data.omega
-            _, derivatives = log_response_derivatives(self.model, omega, self.names, theta)
+            _, derivatives = log_response_derivatives(
+                self.model, omega, self.names, theta, self.data.pairs
+            )
             prior = np.eye(theta.size)[self.prior_index] / self.prior_std[:, None]
             self._last = (theta.copy(), self.data.jacobian(derivatives), prior)
         return self._last[1], self._last[2]

@@ -49,7 +49,6 @@ from collections.abc import Collection, Mapping, Sequence
 
 import numpy as np
 
-from app.physics.aircraft import DERIVATIVES
 from app.physics.model import LateralModel
 
 CONTOUR_POINTS = 8
@@ -70,13 +69,20 @@ BATCH_ELEMENTS = 2**17
 (a few MB each) for long grids; frequencies are taken in chunks."""
 
 
-def log_response(model: LateralModel, omega: np.ndarray, values: Mapping[str, float]) -> np.ndarray:
-    """``ln T`` at ``s = j omega`` with some parameters set to ``values``: shape ``(4, n)``.
+def log_response(
+    model: LateralModel, omega: np.ndarray, values: Mapping[str, float], pairs: np.ndarray
+) -> np.ndarray:
+    """``ln T`` at ``s = j omega`` with some parameters set to ``values``: shape ``(C, n)``.
 
-    Real part ``ln|T|`` (Np), imaginary part the phase (rad, principal branch); channels
-    ``beta, p, r, phi``.
+    Real part ``ln|T|`` (Np), imaginary part the phase (rad, principal branch); ``pairs``
+    indexes :data:`~app.physics.channels.PAIRS` (the measured input/output pairs).
     """
-    return np.log(model.response(1j * np.asarray(omega, dtype=float), values))
+    return np.log(_pairs(model.response(1j * np.asarray(omega, dtype=float), values), pairs))
+
+
+def _pairs(response: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """The ``(outputs, inputs, ...)`` response flattened to ``PAIRS`` and indexed by ``pairs``."""
+    return response.reshape(-1, *response.shape[2:])[pairs]
 
 
 def log_response_derivatives(
@@ -84,8 +90,9 @@ def log_response_derivatives(
     omega: np.ndarray,
     names: Sequence[str],
     theta: np.ndarray,
+    pairs: np.ndarray,
     *,
-    one_column: Collection[str] = DERIVATIVES,
+    one_column: Collection[str] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``ln T`` and its derivatives with respect to the parameters ``names`` at ``theta``.
 
@@ -95,13 +102,15 @@ def log_response_derivatives(
     omega : frequencies, rad/s, shape ``(n,)``
     names : parameter names (as in :meth:`LateralModel.parameter_values`), ``P`` of them
     theta : their values, shape ``(P,)``, in each parameter's unit
+    pairs : indices into :data:`~app.physics.channels.PAIRS` of the responses wanted, ``(C,)``
     one_column : parameters that enter only one column of ``s I - A(s)`` or only ``B(s)``,
-        differentiated exactly from two evaluations (see Notes); the others by the contour
+        differentiated exactly from two evaluations (see Notes); the others by the contour.
+        Default: the aircraft's derivatives
 
     Returns
     -------
-    log_T : ``ln T`` at ``theta``, shape ``(4, n)`` (see :func:`log_response`)
-    derivatives : ``d ln T / d theta_k``, shape ``(P, 4, n)``: real part ``d ln|T|`` (Np per
+    log_T : ``ln T`` at ``theta``, shape ``(C, n)`` (see :func:`log_response`)
+    derivatives : ``d ln T / d theta_k``, shape ``(P, C, n)``: real part ``d ln|T|`` (Np per
         unit of ``theta_k``), imaginary part ``d arg T`` (rad per unit)
 
     Notes
@@ -116,6 +125,8 @@ def log_response_derivatives(
     """
     omega = np.asarray(omega, dtype=float)
     theta = np.asarray(theta, dtype=float)
+    if one_column is None:
+        one_column = model.aircraft.derivative_names
     offsets = [
         _offsets(name in one_column, value) for name, value in zip(names, theta, strict=True)
     ]
@@ -125,7 +136,7 @@ def log_response_derivatives(
     for k, steps in enumerate(offsets):
         rows += [np.eye(theta.size)[k] * step for step in steps]
     batch = theta + np.array(rows)
-    T = _evaluate(model, omega, names, batch)
+    T = _evaluate(model, omega, names, batch, pairs)
     T0, first = T[:, 0], 1
     derivatives = []
     for steps in offsets:
@@ -144,7 +155,7 @@ def _offsets(one_column: bool, value: float) -> np.ndarray:
 
 
 def _derivative(T: np.ndarray, T0: np.ndarray, steps: np.ndarray) -> np.ndarray:
-    """``dT / dtheta_k`` (shape ``(4, n)``) from ``T`` at ``theta_k + steps`` (``(4, q, n)``)."""
+    """``dT / dtheta_k`` (shape ``(C, n)``) from ``T`` at ``theta_k + steps`` (``(C, q, n)``)."""
     if steps.size == 2:  # Moebius: T at theta_k + d and theta_k - d
         d = steps[0].real
         u, v = T[:, 0] - T0, T0 - T[:, 1]
@@ -156,13 +167,20 @@ def _derivative(T: np.ndarray, T0: np.ndarray, steps: np.ndarray) -> np.ndarray:
 
 
 def _evaluate(
-    model: LateralModel, omega: np.ndarray, names: Sequence[str], batch: np.ndarray
+    model: LateralModel,
+    omega: np.ndarray,
+    names: Sequence[str],
+    batch: np.ndarray,
+    pairs: np.ndarray,
 ) -> np.ndarray:
-    """``T`` for every row of ``batch`` (parameter sets, ``(R, P)``): shape ``(4, R, n)``, in
+    """``T`` for every row of ``batch`` (parameter sets, ``(R, P)``): shape ``(C, R, n)``, in
     chunks of frequencies of at most :data:`BATCH_ELEMENTS` elements."""
     values = {name: batch[:, k : k + 1] for k, name in enumerate(names)}
     chunk = max(1, BATCH_ELEMENTS // batch.shape[0])
     return np.concatenate(
-        [model.response(1j * omega[i : i + chunk], values) for i in range(0, omega.size, chunk)],
+        [
+            _pairs(model.response(1j * omega[i : i + chunk], values), pairs)
+            for i in range(0, omega.size, chunk)
+        ],
         axis=-1,
     )

@@ -18,7 +18,7 @@ import numpy as np
 
 from app.identification import compare
 from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
-from app.physics.model import CHANNELS
+from app.physics.channels import PAIRS, pair_name
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,8 @@ class WeightedData:
     Attributes
     ----------
     omega : frequencies, rad/s, shape ``(n,)``
-    channels : indices into ``CHANNELS`` of the measured channels, in state order, ``(C,)``
+    names : the measured channels as the measurement names them (``"beta"``, ``"r/delta_r"``)
+    pairs : their indices into :data:`~app.physics.channels.PAIRS`, ``(C,)``, in that order
     usable : shape ``(C, n)``: True where the point enters the fit (coherence >= 0.6, the
         flight-test convention of the comparison)
     log_magnitude : ``ln|T_meas|``, Np, ``(C, n)``
@@ -41,7 +42,8 @@ class WeightedData:
     """
 
     omega: np.ndarray
-    channels: np.ndarray
+    names: tuple[str, ...]
+    pairs: np.ndarray
     usable: np.ndarray
     log_magnitude: np.ndarray
     phase: np.ndarray
@@ -61,13 +63,14 @@ class WeightedData:
         Raises ``MeasurementError`` when a channel keeps fewer than 3 usable points.
         """
         compare.check_usable(measurement)
-        names = [c for c in CHANNELS if c in measurement.channels]
+        names = sorted(measurement.channels, key=lambda c: PAIRS.index(pair_name(c)))
         data = [measurement.channels[c] for c in names]
         sigmas = [_sigmas(channel, measurement.averages) for channel in data]
         response = np.stack([channel.response for channel in data])
         return cls(
             omega=np.asarray(measurement.omega, dtype=float),
-            channels=np.array([CHANNELS.index(c) for c in names]),
+            names=tuple(names),
+            pairs=np.array([PAIRS.index(pair_name(c)) for c in names], dtype=int),
             usable=np.stack([compare.usable(channel.coherence) for channel in data]),
             log_magnitude=np.log(np.abs(response)),
             phase=np.angle(response),
@@ -82,10 +85,10 @@ class WeightedData:
 
         Parameters
         ----------
-        log_response : ``ln T_model`` on ``omega`` for all four channels, shape ``(4, n)``:
+        log_response : ``ln T_model`` on ``omega`` for the measured pairs, shape ``(C, n)``:
             real part ``ln|T|`` (Np), imaginary part the phase (rad, any branch)
         """
-        model = log_response[self.channels]
+        model = log_response
         magnitude = (model.real - self.log_magnitude) / self.sigma_log_magnitude
         phase = wrap(model.imag - self.phase) / self.sigma_phase
         return np.concatenate([magnitude[self.usable], phase[self.usable]])
@@ -96,10 +99,10 @@ class WeightedData:
         Parameters
         ----------
         log_derivatives : ``d ln T_model / d theta_k`` for each of ``P`` parameters, shape
-            ``(P, 4, n)``: real part ``d ln|T|``, imaginary part ``d arg T`` (per unit of
+            ``(P, C, n)``: real part ``d ln|T|``, imaginary part ``d arg T`` (per unit of
             ``theta_k``)
         """
-        model = log_derivatives[:, self.channels]
+        model = log_derivatives
         magnitude = model.real / self.sigma_log_magnitude
         phase = model.imag / self.sigma_phase
         return np.concatenate([magnitude[:, self.usable], phase[:, self.usable]], axis=1).T

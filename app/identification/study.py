@@ -30,5 +30,5 @@ def chi_square(model: LateralModel, measurement: FrequencyMeasurement) -> tuple[
         free parameter (its reduced chi-square is ``chi_square / residuals``)
     """
     data = WeightedData.from_measurement(measurement)
-    r = data.residuals(log_response(model, data.omega, {}))
+    r = data.residuals(log_response(model, data.omega, {}, data.pairs))
     return float(np.sum(r**2)), data.size

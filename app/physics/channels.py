@@ -1,8 +1,11 @@
-"""The model's inputs, outputs and input/output pairs: the one definition every layer reads.
+"""The model's inputs, outputs and input/output pairs, named once for the whole service.
 
 Inputs are control-surface deflections in rad; outputs are the perturbation states in body
 axes at the trim and the lateral specific force (``docs/model.md``). A frequency-response
 channel is a pair named ``"<output>/<input>"``, e.g. ``"beta/delta_a"`` or ``"ay/delta_r"``.
+Every channel list of the service (the model's rows, the CSV columns, the request schemas, the
+dashboard through ``GET /v1/channels``) is read from here. ``OUTPUTS`` and ``INPUTS`` are the
+order of the axes of :meth:`LateralModel.response <app.physics.model.LateralModel.response>`.
 """
 
 INPUTS = ("delta_a", "delta_r")
@@ -15,10 +18,22 @@ OUTPUTS = ("beta", "p", "r", "phi", "ay")
 STATES = OUTPUTS[:4]
 """The state vector ``x = [beta, p, r, phi]``."""
 
-INPUT_UNITS = {"delta_a": "rad", "delta_r": "rad"}
-OUTPUT_UNITS = {
+UNITS = {
     "beta": "rad", "p": "rad/s", "r": "rad/s", "phi": "rad", "ay": "ft/s^2 (m/s^2 in SI)",
+    "delta_a": "rad", "delta_r": "rad",
 }  # fmt: skip
+"""Unit of each channel's signal (a response ``output / input`` is in ``unit / rad``)."""
+
+DESCRIPTIONS = {
+    "beta": "Sideslip angle",
+    "p": "Roll rate (body axes)",
+    "r": "Yaw rate (body axes)",
+    "phi": "Bank angle",
+    "ay": "Lateral specific force (body axes, at the accelerometer)",
+    "delta_a": "Aileron deflection",
+    "delta_r": "Rudder deflection",
+}
+"""What each channel is, in a few words for people."""
 
 PAIRS = tuple(f"{output}/{input_}" for output in OUTPUTS for input_ in INPUTS)
 """Every ``"<output>/<input>"`` pair, output-major: the order of ``response(s).reshape(10, ...)``."""

@@ -9,28 +9,58 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from app.physics.aircraft import NUMERIC_FIELDS, Aircraft
+from app.physics.aircraft import RUDDER_DERIVATIVES, SEED_NAMES, TAIL_FIELDS, Aircraft
 from app.schemas.errors import invalid
-from app.schemas.presets import DESCRIPTIONS, PRESETS, preset_values
+from app.schemas.presets import DESCRIPTIONS, PRESETS, inputs_with_data, preset_values
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 """A strictly positive finite number."""
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 """A finite number."""
+MAX_TRIM_ANGLE = 1.0471975511965976  # rad: 60 deg
+
+
+Angle = Annotated[float, Field(ge=-MAX_TRIM_ANGLE, le=MAX_TRIM_ANGLE, allow_inf_nan=False)]
+"""A trim angle, rad, within +-60 deg (where small perturbations about a trim still make sense
+and ``tan(theta0)`` stays moderate)."""
+Length = Annotated[float, Field(ge=-1e4, le=1e4, allow_inf_nan=False)]
+"""A signed offset from the CG, ft (m)."""
+
+SEED_FORM_FIELDS = (*TAIL_FIELDS, "Cl_beta_wf", "Cn_beta_wf")
+"""Fields of the seed form only."""
+WHOLE_AIRFRAME_FIELDS = ("Cy_beta", "Cl_beta", "Cn_beta", "Cy_da")
+"""Fields of the whole-airframe form only."""
+ZERO_BY_DEFAULT = (
+    "Ixz", "alpha0", "theta0", "sensor_x", "sensor_z", "moment_reference_x",
+    "moment_reference_z", *RUDDER_DERIVATIVES,
+)  # fmt: skip
+"""Fields that are 0 when neither the request nor a preset gives them (the seed's values)."""
 
 
 class AircraftSpec(BaseModel):
-    """Mass, geometry, flight condition and aerodynamic derivatives of the seed's lateral model
-    (seed Table 1). Units: imperial (slug, ft, s; the seed's) or SI (kg, m, s), as ``units``
-    says. Fields left out take the preset's value, converted to ``units``."""
+    """Mass properties, geometry, trim and aerodynamic derivatives of an aircraft, in one of two
+    forms (docs/model.md): the whole airframe's derivatives (``tail: "none"``), or the seed's
+    split into wing-fuselage and vertical tail (``tail: "seed"``, seed Table 1). Derivatives are
+    about the CG in body axes at the trim, per rad, rates non-dimensional by ``b / 2V``. Units:
+    imperial (slug, ft, s; the seed's) or SI (kg, m, s), as ``units`` says; angles in rad.
+    Fields left out take the preset's value, converted to ``units``."""
 
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={
             "examples": [
                 {"preset": "navion"},
-                {"preset": "navion", "V": 200.0, "Cn_r": -0.12},
+                {"preset": "navion", "V": 200.0, "Cn_r": -0.12, "Ixz": -40.0},
                 {"preset": "navion", "units": "si", "tail_moment_reference": "span"},
+                {
+                    "preset": None, "tail": "none", "mass": 80.0, "Ix": 1050.0, "Iz": 2300.0,
+                    "Ixz": 60.0, "span": 35.0, "wing_area": 170.0, "V": 190.0,
+                    "rho": 0.0021, "alpha0": 0.06, "theta0": 0.06,
+                    "Cy_beta": -0.39, "Cy_p": -0.04, "Cy_r": 0.24, "Cl_beta": -0.09,
+                    "Cl_p": -0.47, "Cl_r": 0.1, "Cn_beta": 0.07, "Cn_p": -0.03,
+                    "Cn_r": -0.1, "Cy_da": 0.0, "Cl_da": 0.18, "Cn_da": -0.01,
+                    "Cy_dr": 0.19, "Cl_dr": 0.01, "Cn_dr": -0.07,
+                },
             ]
         },
     )
@@ -38,54 +68,120 @@ class AircraftSpec(BaseModel):
     preset: str | None = Field(
         "navion",
         description="Preset that fills the fields left out (GET /v1/presets lists them); null: "
-        "every numeric field must be given.",
+        "every field of the form must be given (those that default to 0 excepted).",
+    )
+    tail: Literal["seed", "none"] | None = Field(
+        None,
+        description="The form of the aerodynamic data: 'none', whole-airframe derivatives "
+        "(Cy_beta, Cl_beta, Cn_beta, ...); 'seed', the seed's wing-fuselage derivatives plus a "
+        "separately modelled vertical tail (tail_area, lv, Zv, Cy_beta_v, dsigma_dbeta), which "
+        "the seed's unsteady tail effects need. Default: the preset's form ('none' without a "
+        "preset).",
     )
     units: Literal["imperial", "si"] = Field(
         "imperial", description="Unit system of every dimensional field: slug-ft-s or kg-m-s."
     )
     tail_moment_reference: Literal["mean_chord", "span"] = Field(
         "mean_chord",
-        description="Reference length of the tail's yaw and roll moments (seed eqs. 5-6): the "
-        "printed wing mean chord cw (default) or the span bw (see README).",
+        description="Seed form: reference length of the tail's yaw and roll moments (seed "
+        "eqs. 5-6): the printed wing mean chord cw (default) or the span b (see README).",
     )
     mass: Positive | None = Field(None, description="Mass m, slug (kg).")
     Ix: Positive | None = Field(None, description="Roll moment of inertia Ix, slug ft^2 (kg m^2).")
     Iz: Positive | None = Field(None, description="Yaw moment of inertia Iz, slug ft^2 (kg m^2).")
-    span: Positive | None = Field(None, description="Wing span bw, ft (m).")
-    wing_chord: Positive | None = Field(None, description="Wing mean chord cw, ft (m).")
-    tail_chord: Positive | None = Field(None, description="Vertical-tail mean chord cv, ft (m).")
-    wing_area: Positive | None = Field(None, description="Wing area Sw, ft^2 (m^2).")
-    tail_area: Positive | None = Field(None, description="Vertical-tail area Sv, ft^2 (m^2).")
+    Ixz: Finite | None = Field(
+        None,
+        description="Product of inertia Ixz = +integral of x z dm in body axes, slug ft^2 "
+        "(kg m^2), so that Ix p' - Ixz r' = L and Iz r' - Ixz p' = N (JSBSim's "
+        "inertia/ixz is the opposite sign); |Ixz| < sqrt(Ix Iz). Default 0.",
+    )
+    span: Positive | None = Field(None, description="Wing span b, ft (m).")
+    wing_area: Positive | None = Field(None, description="Wing area S, ft^2 (m^2).")
+    V: Positive | None = Field(None, description="True airspeed V, ft/s (m/s).")
+    rho: Positive | None = Field(None, description="Air density rho, slug/ft^3 (kg/m^3).")
+    alpha0: Angle | None = Field(
+        None, description="Trim angle of attack, rad (body x axis to the velocity). Default 0."
+    )
+    theta0: Angle | None = Field(None, description="Trim pitch attitude, rad. Default 0.")
+    Cy_beta: Finite | None = Field(
+        None, description="Whole airframe: side force due to sideslip, per rad."
+    )
+    Cy_r: Finite | None = Field(None, description="Side force due to yaw rate r b/2V, per rad.")
+    Cy_p: Finite | None = Field(None, description="Side force due to roll rate p b/2V, per rad.")
+    Cl_beta: Finite | None = Field(
+        None, description="Whole airframe: rolling moment due to sideslip (dihedral), per rad."
+    )
+    Cl_r: Finite | None = Field(None, description="Rolling moment due to yaw rate, per rad.")
+    Cl_p: Finite | None = Field(None, description="Roll damping, per rad.")
+    Cn_beta: Finite | None = Field(
+        None, description="Whole airframe: yawing moment due to sideslip, per rad."
+    )
+    Cn_r: Finite | None = Field(None, description="Yaw damping, per rad.")
+    Cn_p: Finite | None = Field(None, description="Yawing moment due to roll rate, per rad.")
+    Cy_da: Finite | None = Field(
+        None, description="Whole airframe: side force due to aileron, per rad."
+    )
+    Cl_da: Finite | None = Field(None, description="Rolling moment due to aileron, per rad.")
+    Cn_da: Finite | None = Field(None, description="Yawing moment due to aileron, per rad.")
+    Cy_dr: Finite | None = Field(
+        None, description="Side force due to rudder, per rad. Default 0 (no rudder data)."
+    )
+    Cl_dr: Finite | None = Field(
+        None, description="Rolling moment due to rudder, per rad. Default 0 (no rudder data)."
+    )
+    Cn_dr: Finite | None = Field(
+        None, description="Yawing moment due to rudder, per rad. Default 0 (no rudder data)."
+    )
+    sensor_x: Length | None = Field(
+        None, description="Lateral accelerometer ahead of the CG, ft (m), body x. Default 0."
+    )
+    sensor_z: Length | None = Field(
+        None, description="Lateral accelerometer below the CG, ft (m), body z. Default 0."
+    )
+    moment_reference_x: Length | None = Field(
+        None,
+        description="Moment reference point of the derivatives ahead of the CG, ft (m); the "
+        "service moves the moments to the CG. Default 0 (derivatives about the CG).",
+    )
+    moment_reference_z: Length | None = Field(
+        None, description="Moment reference point below the CG, ft (m). Default 0."
+    )
+    wing_chord: Positive | None = Field(None, description="Seed form: wing mean chord cw, ft (m).")
+    tail_chord: Positive | None = Field(
+        None, description="Seed form: vertical-tail mean chord cv, ft (m)."
+    )
+    tail_area: Positive | None = Field(
+        None, description="Seed form: vertical-tail area Sv, ft^2 (m^2)."
+    )
     lv: Positive | None = Field(
         None,
-        description="Tail arm: tail quarter-chord point behind the centre of gravity, ft (m); "
-        "must exceed wing_chord.",
+        description="Seed form: tail arm, tail quarter-chord point behind the centre of "
+        "gravity, ft (m); must exceed wing_chord.",
     )
     Zv: Positive | None = Field(
         None,
-        description="Height of the tail's centre of pressure above the centre of gravity, ft (m).",
+        description="Seed form: height of the tail's centre of pressure above the centre of "
+        "gravity, ft (m).",
     )
-    V: Positive | None = Field(None, description="True airspeed V, ft/s (m/s).")
-    rho: Positive | None = Field(None, description="Air density rho, slug/ft^3 (kg/m^3).")
-    Cy_r: Finite | None = Field(None, description="Side force due to yaw rate r bw/2V, per rad.")
-    Cy_p: Finite | None = Field(None, description="Side force due to roll rate p bw/2V, per rad.")
-    Cl_r: Finite | None = Field(None, description="Rolling moment due to yaw rate, per rad.")
-    Cl_p: Finite | None = Field(None, description="Roll damping, per rad.")
-    Cl_da: Finite | None = Field(None, description="Rolling moment due to aileron, per rad.")
-    Cn_r: Finite | None = Field(None, description="Yaw damping, per rad.")
-    Cn_p: Finite | None = Field(None, description="Yawing moment due to roll rate, per rad.")
-    Cn_da: Finite | None = Field(None, description="Yawing moment due to aileron, per rad.")
     Cl_beta_wf: Finite | None = Field(
-        None, description="Wing-fuselage rolling moment due to sideslip (Cl_beta)_wF, per rad."
+        None,
+        description="Seed form: wing-fuselage rolling moment due to sideslip (Cl_beta)_wF, "
+        "per rad.",
     )
     Cn_beta_wf: Finite | None = Field(
-        None, description="Wing-fuselage yawing moment due to sideslip (Cn_beta)_wF, per rad."
+        None,
+        description="Seed form: wing-fuselage yawing moment due to sideslip (Cn_beta)_wF, "
+        "per rad.",
     )
     Cy_beta_v: Finite | None = Field(
-        None, description="Steady tail side-force slope (Cy_beta)_ss,v, per rad (seed eq. 2)."
+        None,
+        description="Seed form: steady tail side-force slope (Cy_beta)_ss,v, per rad (seed "
+        "eq. 2).",
     )
     dsigma_dbeta: Finite | None = Field(
-        None, description="Steady sidewash gradient (dsigma/dbeta)_ss, rad/rad (seed eq. 1)."
+        None,
+        description="Seed form: steady sidewash gradient (dsigma/dbeta)_ss, rad/rad (seed "
+        "eq. 1).",
     )
 
     @field_validator("preset")
@@ -98,18 +194,54 @@ class AircraftSpec(BaseModel):
     @model_validator(mode="after")
     def _resolve(self) -> "AircraftSpec":
         """Fill the fields left out from the preset, then check what involves two fields."""
+        preset_form = None if self.preset is None else PRESETS[self.preset].tail
+        if self.tail is None:
+            self.tail = preset_form or "none"
+        if preset_form is not None and preset_form != self.tail:
+            raise invalid("AircraftSpec", [(("tail",), self._other_form(), self.tail)])
+        own, other = (
+            (SEED_FORM_FIELDS, WHOLE_AIRFRAME_FIELDS)
+            if self.tail == "seed"
+            else (WHOLE_AIRFRAME_FIELDS, SEED_FORM_FIELDS)
+        )
+        foreign = [name for name in other if getattr(self, name) is not None]
+        if foreign:
+            message = f"not a field of the tail={self.tail!r} form (docs/model.md)"
+            raise invalid("AircraftSpec", [((n,), message, getattr(self, n)) for n in foreign])
         if self.preset is not None:
             for name, value in preset_values(self.preset, self.units).items():
                 if getattr(self, name) is None:
                     setattr(self, name, value)
-        missing = [name for name in NUMERIC_FIELDS if getattr(self, name) is None]
+        for name in ZERO_BY_DEFAULT:
+            if getattr(self, name) is None:
+                setattr(self, name, 0.0)
+        missing = [n for n in (*COMMON_FIELDS, *own) if getattr(self, n) is None]
         if missing:
             message = "required when preset is null (no preset fills it)"
             raise invalid("AircraftSpec", [((name,), message, None) for name in missing])
-        assert self.lv is not None and self.wing_chord is not None  # filled above
-        if self.lv <= self.wing_chord:
-            raise invalid("AircraftSpec", [(("lv",), self._short_tail_arm(), self.lv)])
+        self._check_pairs()
         return self
+
+    def _check_pairs(self) -> None:
+        """The checks that involve two fields."""
+        assert self.Ix is not None and self.Iz is not None and self.Ixz is not None
+        if self.Ixz**2 >= self.Ix * self.Iz:
+            message = (
+                f"|Ixz|={abs(self.Ixz)} must be below sqrt(Ix Iz)={(self.Ix * self.Iz) ** 0.5:.6g}"
+                ": otherwise the inertia tensor is not positive definite"
+            )
+            raise invalid("AircraftSpec", [(("Ixz",), message, self.Ixz)])
+        if self.tail == "seed":
+            assert self.lv is not None and self.wing_chord is not None  # filled above
+            if self.lv <= self.wing_chord:
+                raise invalid("AircraftSpec", [(("lv",), self._short_tail_arm(), self.lv)])
+
+    def _other_form(self) -> str:
+        return (
+            f"preset {self.preset!r} is in the tail={PRESETS[str(self.preset)].tail!r} form; "
+            f"for a tail={self.tail!r} aircraft set preset to null (or a preset of that form) "
+            "and give its fields"
+        )
 
     def _short_tail_arm(self) -> str:
         return (
@@ -120,10 +252,27 @@ class AircraftSpec(BaseModel):
 
     def to_aircraft(self) -> Aircraft:
         """The compute core's :class:`Aircraft`."""
-        values = {name: getattr(self, name) for name in NUMERIC_FIELDS}
+        values = {
+            SEED_NAMES.get(name, name): getattr(self, name)
+            for name in SPEC_NUMERIC_FIELDS
+            if getattr(self, name) is not None
+        }
         return Aircraft(
-            **values, units=self.units, tail_moment_reference=self.tail_moment_reference
-        )
+            **values, tail=self.tail or "none", units=self.units,
+            tail_moment_reference=self.tail_moment_reference,
+        )  # fmt: skip
+
+
+SPEC_NUMERIC_FIELDS = tuple(
+    name
+    for name in AircraftSpec.model_fields
+    if name not in ("preset", "tail", "units", "tail_moment_reference")
+)
+"""The spec's numeric fields, of both forms."""
+COMMON_FIELDS = tuple(
+    n for n in SPEC_NUMERIC_FIELDS if n not in SEED_FORM_FIELDS + WHOLE_AIRFRAME_FIELDS
+)
+"""Numeric fields of both forms."""
 
 
 class Preset(BaseModel):
@@ -135,6 +284,7 @@ class Preset(BaseModel):
                 {
                     "name": "navion",
                     "description": DESCRIPTIONS["navion"],
+                    "inputs": ["delta_a"],
                     "aircraft": {"preset": "navion", "units": "imperial", "mass": 91.55},
                 }
             ]
@@ -142,13 +292,17 @@ class Preset(BaseModel):
     )
 
     name: str = Field(description="The preset's name, for AircraftSpec.preset.")
-    description: str = Field(description="What aircraft and flight condition it is.")
+    description: str = Field(description="What aircraft and flight condition it is, and its source.")
+    inputs: list[str] = Field(
+        description="The inputs the preset has control derivatives for: a preset without "
+        "'delta_r' has no rudder data (its rudder derivatives are 0)."
+    )
     aircraft: AircraftSpec = Field(description="Every field of the aircraft.")
 
     @classmethod
     def named(cls, name: str, units: Literal["imperial", "si"] = "imperial") -> "Preset":
         """The preset ``name`` in ``units``; raises ``KeyError`` for an unknown name."""
-        description = DESCRIPTIONS[name]
         return cls(
-            name=name, description=description, aircraft=AircraftSpec(preset=name, units=units)
-        )
+            name=name, description=DESCRIPTIONS[name], inputs=inputs_with_data(PRESETS[name]),
+            aircraft=AircraftSpec(preset=name, units=units),
+        )  # fmt: skip
