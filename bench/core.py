@@ -23,8 +23,12 @@ GRID_SIZES = (1_000, 100_000)  # frequencies, log-spaced from 0.01 to 100 rad/s
 SPEEDUP_GOAL = 20.0  # unsteady model at 100,000 frequencies vs python-control's steady model
 AGREEMENT_GOAL = 1e-10  # relative, steady model vs python-control
 
+# The seed's Navion with rudder derivatives (Nelson, Flight Stability and Automatic Control,
+# 2nd ed., Table B.1: its Navion's Cy_dr, Cl_dr, Cn_dr), so that all 10 pairs are non-zero.
+NAVION_WITH_RUDDER = NAVION.with_values(Cy_dr=0.144, Cl_dr=0.0107, Cn_dr=-0.072)
+
 HTTP_REQUEST = {
-    "aircraft": {"preset": "navion"},
+    "aircraft": {"preset": "navion", "Cy_dr": 0.144, "Cl_dr": 0.0107, "Cn_dr": -0.072},
     "frequency": {"start": 0.01, "stop": 100.0, "points": 500, "spacing": "log"},
 }  # both default models (steady, unsteady), 500 points
 SEQUENTIAL_REQUESTS = 300
@@ -37,18 +41,20 @@ HEALTH_RATIO_GOAL = 4.0  # p50 of POST over p50 of GET /health
 # -- in process -------------------------------------------------------------------------------
 def in_process() -> list[Row]:
     """Best of several repeats (``time.perf_counter``) of ``LateralModel.frequency_response``
-    for the seed's steady and unsteady Navion on log-spaced grids from 0.01 to 100 rad/s,
-    beside python-control's ``frequency_response`` of the same steady state-space model on the
-    same grid; "python-control / model" is how many times faster the model is. A dense batched
+    (2 inputs x 5 outputs) for the seed's steady and unsteady Navion, with rudder derivatives,
+    on log-spaced grids from 0.01 to 100 rad/s, beside python-control's MIMO
+    ``frequency_response`` of the same steady state-space model (``A, B, C, D``) on the same
+    grid; "python-control / model" is how many times faster the model is. A dense batched
     ``numpy.linalg.solve`` of the unsteady ``(s I - A(s)) x = B`` is shown for context."""
-    steady = LateralModel(NAVION)
-    unsteady = LateralModel(NAVION, tuple(CATALOG[name]() for name in SEED_UNSTEADY))
+    steady = LateralModel(NAVION_WITH_RUDDER)
+    unsteady = LateralModel(NAVION_WITH_RUDDER, tuple(CATALOG[name]() for name in SEED_UNSTEADY))
     reference = _python_control_system(steady)
     rows = []
     for n in GRID_SIZES:
         omega = np.logspace(-2, 2, n)
         control_s = best_of(partial(control.frequency_response, reference, omega), _repeats(n, 3e4))
-        rows.append(Row(f"python-control frequency_response, steady, {n:,}", control_s * 1e3, "ms"))
+        rows.append(Row(f"python-control frequency_response, steady MIMO, {n:,}", control_s * 1e3,
+                        "ms"))  # fmt: skip
         timed = [
             ("steady model", partial(steady.frequency_response, omega)),
             ("unsteady model", partial(unsteady.frequency_response, omega)),
@@ -68,14 +74,14 @@ def _repeats(n: int, budget: float) -> int:
 
 
 def _python_control_system(model: LateralModel) -> control.StateSpace:
-    A, B = model.system_matrices(np.array(0j))
-    return control.ss(A.real, B.real[:, None], np.eye(4), np.zeros((4, 1)))
+    A, B, C, D = model.state_space(np.array(0j))
+    return control.ss(A.real, B.real, C.real, D.real)
 
 
 def _dense_response(model: LateralModel, omega: np.ndarray) -> np.ndarray:
     s = 1j * omega
-    A, B = model.system_matrices(s)
-    return np.linalg.solve(s[:, None, None] * np.eye(4) - A, B[..., None])
+    A, B, C, D = model.state_space(s)
+    return C @ np.linalg.solve(s[:, None, None] * np.eye(4) - A, B) + D
 
 
 def _speedup_row(label: str, n: int, ratio: float) -> Row:
@@ -87,10 +93,10 @@ def _speedup_row(label: str, n: int, ratio: float) -> Row:
 
 def _agreement_row(model: LateralModel, reference: control.StateSpace) -> Row:
     omega = np.logspace(-2, 2, 1_000)
-    expected = control.frequency_response(reference, omega).frdata[:, 0, :]
+    expected = control.frequency_response(reference, omega).frdata
     error = float(np.max(np.abs(model.frequency_response(omega) / expected - 1.0)))
     return Row(
-        "largest relative difference, steady model vs python-control, 1,000",
+        "largest relative difference, steady MIMO model vs python-control, 1,000",
         error, "", f"< {AGREEMENT_GOAL:g}", error < AGREEMENT_GOAL,
     )  # fmt: skip
 
@@ -147,12 +153,15 @@ def _timed(client: httpx.Client, method: str) -> float:
 
 
 def _check_frequency_response(client: httpx.Client) -> None:
-    """The timed request computes what it should: both models at every frequency."""
+    """The timed request computes what it should: both models at every frequency, every
+    input/output pair."""
     _timed(client, "POST")
     body = client.post("/v1/frequency-response", json=HTTP_REQUEST).json()
     points = HTTP_REQUEST["frequency"]["points"]
     if sorted(body["responses"]) != ["steady", "unsteady"] or len(body["omega_rad_s"]) != points:
         raise RuntimeError("POST /v1/frequency-response did not return two models at 500 points")
+    if "ay/delta_r" not in body["responses"]["unsteady"]:
+        raise RuntimeError("POST /v1/frequency-response did not return the rudder pairs")
 
 
 def _burst(base_url: str) -> tuple[float, list[float]]:
