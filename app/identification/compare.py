@@ -28,8 +28,8 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     h1_relative_error,
 )
-from app.physics.errors import PhysicsError
 from app.physics.channels import OUTPUTS, PAIRS, pair_name, split_pair
+from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
 
@@ -346,9 +346,7 @@ def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Com
     return compare(measured_pairs(model, measurement), measurement, modes(model))
 
 
-def measured_pairs(
-    model: LateralModel, measurement: FrequencyMeasurement
-) -> dict[str, np.ndarray]:
+def measured_pairs(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, np.ndarray]:
     """The model's response at ``measurement.omega`` for each measured channel, by its name.
 
     Raises ``PhysicsError`` (``field="model"``) where a measured pair's response has no finite

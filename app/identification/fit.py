@@ -136,9 +136,7 @@ class FitResult:
         return self.chi_square_after / self.degrees_of_freedom
 
 
-def default_free(
-    model: LateralModel, channels: Collection[str] | None = None
-) -> tuple[str, ...]:
+def default_free(model: LateralModel, channels: Collection[str] | None = None) -> tuple[str, ...]:
     """The parameters a fit frees when none are named, for the measured ``channels``.
 
     The derivatives the measured pairs identify (:func:`default_free_derivatives`), then every

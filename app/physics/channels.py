@@ -36,7 +36,8 @@ DESCRIPTIONS = {
 """What each channel is, in a few words for people."""
 
 PAIRS = tuple(f"{output}/{input_}" for output in OUTPUTS for input_ in INPUTS)
-"""Every ``"<output>/<input>"`` pair, output-major: the order of ``response(s).reshape(10, ...)``."""
+"""Every ``"<output>/<input>"`` pair, output-major: the order of
+``response(s).reshape(10, ...)``."""
 
 SHORT_INPUTS = {"da": "delta_a", "dr": "delta_r"}
 """Short input names accepted in pair names (``"r/dr"``)."""

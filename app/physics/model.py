@@ -185,9 +185,10 @@ class LateralModel:
 
     def state_space(self, s: Value) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``A(s)``, ``B(s)``, ``C(s)``, ``D(s)``: shapes ``(..., 4, 4)``, ``(..., 4, 2)``,
-        ``(..., 5, 4)``, ``(..., 5, 2)``; states ``beta, p, r, phi``, inputs ``delta_a, delta_r``, outputs
-        ``beta, p, r, phi, ay`` (docs/model.md). Sensor filters are not included. With no effects
-        these are constant: the steady model as an ordinary state-space system."""
+        ``(..., 5, 4)``, ``(..., 5, 2)``; states ``beta, p, r, phi``, inputs ``delta_a,
+        delta_r``, outputs ``beta, p, r, phi, ay`` (docs/model.md). Sensor filters are not
+        included. With no effects these are constant: the steady model as an ordinary
+        state-space system."""
         aircraft, t = self._resolve(np.asarray(s, dtype=complex), None)
         r = StateSpaceRows.assemble(aircraft, t)
         k = Kinematics.of(aircraft)
@@ -202,7 +203,9 @@ class LateralModel:
                       for rows in (r.Yu, r.Lu, r.Nu, (0.0, 0.0))], -2)  # fmt: skip
         # ay = V (aerodynamic part of beta') + x_s r' - z_s p': docs/model.md eq. (O1).
         a = aircraft
-        ay_state = a.V * row(r.Yb, r.Yp, r.Yr, 0.0) + a.sensor_x * A[..., 2, :] - a.sensor_z * A[..., 1, :]
+        ay_state = (
+            a.V * row(r.Yb, r.Yp, r.Yr, 0.0) + a.sensor_x * A[..., 2, :] - a.sensor_z * A[..., 1, :]
+        )
         ay_input = a.V * B[..., 0, :] + a.sensor_x * B[..., 2, :] - a.sensor_z * B[..., 1, :]
         C = np.concatenate([np.broadcast_to(np.eye(4), A.shape), ay_state[..., None, :]], -2)
         D = np.concatenate([np.zeros_like(B), ay_input[..., None, :]], -2)

@@ -51,9 +51,7 @@ class LateralTerms:
     def quasi_steady(cls, aircraft: Aircraft, s: np.ndarray) -> "LateralTerms":
         """The aircraft's constant derivatives (seed eqs. 11-13 in the seed form)."""
         a = aircraft
-        derivatives: dict[str, Value] = {
-            slot: getattr(a, slot) for slot in DERIVATIVE_SLOTS
-        }
+        derivatives: dict[str, Value] = {slot: getattr(a, slot) for slot in DERIVATIVE_SLOTS}
         return cls(
             s=s,
             derivatives=derivatives,

@@ -53,13 +53,33 @@ class AircraftSpec(BaseModel):
                 {"preset": "navion", "V": 200.0, "Cn_r": -0.12, "Ixz": -40.0},
                 {"preset": "navion", "units": "si", "tail_moment_reference": "span"},
                 {
-                    "preset": None, "tail": "none", "mass": 80.0, "Ix": 1050.0, "Iz": 2300.0,
-                    "Ixz": 60.0, "span": 35.0, "wing_area": 170.0, "V": 190.0,
-                    "rho": 0.0021, "alpha0": 0.06, "theta0": 0.06,
-                    "Cy_beta": -0.39, "Cy_p": -0.04, "Cy_r": 0.24, "Cl_beta": -0.09,
-                    "Cl_p": -0.47, "Cl_r": 0.1, "Cn_beta": 0.07, "Cn_p": -0.03,
-                    "Cn_r": -0.1, "Cy_da": 0.0, "Cl_da": 0.18, "Cn_da": -0.01,
-                    "Cy_dr": 0.19, "Cl_dr": 0.01, "Cn_dr": -0.07,
+                    "preset": None,
+                    "tail": "none",
+                    "mass": 80.0,
+                    "Ix": 1050.0,
+                    "Iz": 2300.0,
+                    "Ixz": 60.0,
+                    "span": 35.0,
+                    "wing_area": 170.0,
+                    "V": 190.0,
+                    "rho": 0.0021,
+                    "alpha0": 0.06,
+                    "theta0": 0.06,
+                    "Cy_beta": -0.39,
+                    "Cy_p": -0.04,
+                    "Cy_r": 0.24,
+                    "Cl_beta": -0.09,
+                    "Cl_p": -0.47,
+                    "Cl_r": 0.1,
+                    "Cn_beta": 0.07,
+                    "Cn_p": -0.03,
+                    "Cn_r": -0.1,
+                    "Cy_da": 0.0,
+                    "Cl_da": 0.18,
+                    "Cn_da": -0.01,
+                    "Cy_dr": 0.19,
+                    "Cl_dr": 0.01,
+                    "Cn_dr": -0.07,
                 },
             ]
         },
@@ -170,18 +190,15 @@ class AircraftSpec(BaseModel):
     )
     Cn_beta_wf: Finite | None = Field(
         None,
-        description="Seed form: wing-fuselage yawing moment due to sideslip (Cn_beta)_wF, "
-        "per rad.",
+        description="Seed form: wing-fuselage yawing moment due to sideslip (Cn_beta)_wF, per rad.",
     )
     Cy_beta_v: Finite | None = Field(
         None,
-        description="Seed form: steady tail side-force slope (Cy_beta)_ss,v, per rad (seed "
-        "eq. 2).",
+        description="Seed form: steady tail side-force slope (Cy_beta)_ss,v, per rad (seed eq. 2).",
     )
     dsigma_dbeta: Finite | None = Field(
         None,
-        description="Seed form: steady sidewash gradient (dsigma/dbeta)_ss, rad/rad (seed "
-        "eq. 1).",
+        description="Seed form: steady sidewash gradient (dsigma/dbeta)_ss, rad/rad (seed eq. 1).",
     )
 
     @field_validator("preset")
@@ -292,7 +309,9 @@ class Preset(BaseModel):
     )
 
     name: str = Field(description="The preset's name, for AircraftSpec.preset.")
-    description: str = Field(description="What aircraft and flight condition it is, and its source.")
+    description: str = Field(
+        description="What aircraft and flight condition it is, and its source."
+    )
     inputs: list[str] = Field(
         description="The inputs the preset has control derivatives for: a preset without "
         "'delta_r' has no rudder data (its rudder derivatives are 0)."

@@ -21,8 +21,18 @@ SI_FACTORS: dict[str, float] = {
     "mass": SLUG,
     **dict.fromkeys(("Ix", "Iz", "Ixz"), SLUG * FOOT**2),
     **dict.fromkeys(
-        ("span", "wing_chord", "tail_chord", "lv", "Zv", "V", "sensor_x", "sensor_z",
-         "moment_reference_x", "moment_reference_z"),
+        (
+            "span",
+            "wing_chord",
+            "tail_chord",
+            "lv",
+            "Zv",
+            "V",
+            "sensor_x",
+            "sensor_z",
+            "moment_reference_x",
+            "moment_reference_z",
+        ),
         FOOT,
     ),  # fmt: skip
     **dict.fromkeys(("wing_area", "tail_area"), FOOT**2),

@@ -11,8 +11,8 @@ import pytest
 from scipy.optimize import brentq
 
 from app.physics.aircraft import NAVION, Aircraft
-from app.physics.errors import SingularFrequencyError
 from app.physics.channels import STATES as CHANNELS
+from app.physics.errors import SingularFrequencyError
 from app.physics.model import LateralModel
 from tests.reference import REFERENCE_TABLE
 
@@ -48,7 +48,9 @@ def test_steady_navion_matches_python_control(navion_numbers, seed_state_space):
     A, B = seed_state_space(navion_numbers, 32.174)
     expected = _python_control_response(A, B, OMEGA_GRID)
 
-    worst = _worst_relative_error(LateralModel(NAVION).frequency_response(OMEGA_GRID)[:4, 0], expected)
+    worst = _worst_relative_error(
+        LateralModel(NAVION).frequency_response(OMEGA_GRID)[:4, 0], expected
+    )
 
     assert all(e < CONTROL_TOLERANCE for e in worst.values()), worst
 
@@ -66,7 +68,9 @@ def test_steady_model_matches_python_control_for_any_aircraft(
     aircraft = Aircraft.from_seed(**numbers, units=units, tail_moment_reference=reference)
     expected = _python_control_response(A, B, OMEGA_GRID)
 
-    worst = _worst_relative_error(LateralModel(aircraft).frequency_response(OMEGA_GRID)[:4, 0], expected)
+    worst = _worst_relative_error(
+        LateralModel(aircraft).frequency_response(OMEGA_GRID)[:4, 0], expected
+    )
 
     assert all(e < CONTROL_TOLERANCE for e in worst.values()), worst
 
@@ -136,7 +140,9 @@ def test_unsteadiness_shifts_phase_by_5_to_10_deg_off_the_resonance(
 
 def test_unsteady_tends_to_steady_as_omega_falls(steady, unsteady):
     omega = np.array([1e-1, 1e-2, 1e-3, 1e-4, 1e-5])  # rad/s, falling
-    difference = np.abs(unsteady.frequency_response(omega)[:4, 0] / steady.frequency_response(omega)[:4, 0] - 1)
+    difference = np.abs(
+        unsteady.frequency_response(omega)[:4, 0] / steady.frequency_response(omega)[:4, 0] - 1
+    )
 
     assert np.all(np.diff(difference, axis=1) < 0), difference
     assert np.all(difference[:, 3] < 1e-3), difference  # at 1e-4 rad/s

@@ -34,7 +34,8 @@ class CustomTransfer(Effect):
         as given; bounds +-100.
     target : str (setting)
         The derivative slot it adds to: one of ``Cy_beta, Cl_beta, Cn_beta, Cy_p, Cl_p, Cn_p,
-        Cy_r, Cl_r, Cn_r, Cy_da, Cl_da, Cn_da, Cy_dr, Cl_dr, Cn_dr``; the term has that derivative's unit (per rad;
+        Cy_r, Cl_r, Cn_r, Cy_da, Cl_da, Cn_da, Cy_dr, Cl_dr, Cn_dr``; the term has that
+        derivative's unit (per rad;
         per ``p bw / 2V`` or ``r bw / 2V`` for the rate derivatives).
     numerator, denominator : list of float (settings)
         Coefficients of ``N`` and ``D``, highest power first, ``s`` in rad/s. ``D`` has
@@ -51,7 +52,8 @@ class CustomTransfer(Effect):
     Notes
     -----
     ``C_target(s) -> C_target(s) + k N(s) / D(s) exp(-s delay_s)``. A term on a control
-    slot (``*_da``, ``*_dr``) acts through the input only and moves no mode (``changes_dynamics`` is False).
+    slot (``*_da``, ``*_dr``) acts through the input only and moves no mode
+    (``changes_dynamics`` is False).
 
     References
     ----------

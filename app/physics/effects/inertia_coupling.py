@@ -41,9 +41,7 @@ class InertiaCoupling(Effect):
     """
 
     name = "inertia_coupling"
-    description = (
-        "Correction dIxz to the aircraft's product of inertia (slug ft^2, kg m^2 in SI)."
-    )
+    description = "Correction dIxz to the aircraft's product of inertia (slug ft^2, kg m^2 in SI)."
     parameters = (
         Parameter("dIxz", "slug ft^2 (kg m^2 in SI)", 0.0, -1000.0, 1000.0,
                   "Correction to the product of inertia"),

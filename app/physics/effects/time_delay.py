@@ -24,7 +24,8 @@ class TimeDelay(Effect):
 
     Notes
     -----
-    ``u = exp(-s tau) u_measured`` for both inputs: every channel's phase falls by ``omega tau`` rad.
+    ``u = exp(-s tau) u_measured`` for both inputs: every channel's phase falls by
+    ``omega tau`` rad.
 
     References
     ----------

@@ -21,7 +21,9 @@ def test_actuator_lag_is_a_first_order_lag_in_series(
 
     model = LateralModel(NAVION, (ActuatorLag({"tau": tau}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )
 
 
 def test_actuator_lag_halves_the_power_at_its_corner_frequency(navion_steady_matrices):

@@ -24,7 +24,9 @@ def test_aileron_sideforce_matches_python_control(
 
     model = LateralModel(NAVION, (AileronSideforce({"Cy_da": cy_da}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )
 
 
 def test_aileron_sideforce_moves_no_mode(navion_steady_matrices):

@@ -43,7 +43,9 @@ def test_inertia_coupling_matches_the_mass_matrix_form(
 
     model = LateralModel(NAVION, (InertiaCoupling({"dIxz": ixz}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )
 
 
 def test_inertia_coupling_matches_python_control(
@@ -69,7 +71,9 @@ def test_inertia_coupling_takes_ixz_in_kg_m2_for_an_si_aircraft(
 
     model = LateralModel(Aircraft.from_seed(**si, units="si"), (InertiaCoupling({"dIxz": ixz}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )
 
 
 def test_inertia_coupling_modes_are_the_mass_matrix_eigenvalues(

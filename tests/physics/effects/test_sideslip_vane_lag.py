@@ -23,4 +23,6 @@ def test_sideslip_vane_lag_filters_the_beta_output(
 
     model = LateralModel(NAVION, (SideslipVaneLag({"tau": tau}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )

@@ -22,7 +22,9 @@ def test_time_delay_multiplies_every_channel_by_exp_minus_j_omega_tau(
 
     model = LateralModel(NAVION, (TimeDelay({"tau": tau}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )
 
 
 def test_time_delay_keeps_magnitude_and_lowers_phase_by_omega_tau(omega):

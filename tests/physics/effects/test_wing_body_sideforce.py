@@ -29,4 +29,6 @@ def test_wing_body_sideforce_matches_python_control(
 
     model = LateralModel(NAVION, (WingBodySideforce({"Cy_beta_wf": cy_beta_wf}),))
 
-    assert worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    assert (
+        worst_relative_error(model.frequency_response(omega)[:4, 0], expected) < RELATIVE_TOLERANCE
+    )
