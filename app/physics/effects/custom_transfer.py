@@ -35,8 +35,7 @@ class CustomTransfer(Effect):
     target : str (setting)
         The derivative slot it adds to: one of ``Cy_beta, Cl_beta, Cn_beta, Cy_p, Cl_p, Cn_p,
         Cy_r, Cl_r, Cn_r, Cy_da, Cl_da, Cn_da, Cy_dr, Cl_dr, Cn_dr``; the term has that
-        derivative's unit (per rad;
-        per ``p bw / 2V`` or ``r bw / 2V`` for the rate derivatives).
+        derivative's unit (per rad; per ``p b / 2V`` or ``r b / 2V`` for the rate derivatives).
     numerator, denominator : list of float (settings)
         Coefficients of ``N`` and ``D``, highest power first, ``s`` in rad/s. ``D`` has
         degree 1 to 4 and a non-zero leading coefficient; ``N`` is non-zero and of degree at
