@@ -11,7 +11,8 @@ from app.identification.measurement import FrequencyMeasurement
 from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS
+from app.physics.model import LateralModel
 from app.physics.modes import modes
 from app.schemas.measurement import FrequencyResponseMeasurement
 from bench.report import Row
@@ -61,7 +62,7 @@ def estimation() -> list[Row]:
 
 def _largest_z(model: LateralModel, measurement: FrequencyMeasurement) -> float:
     """Largest |error| / stated sigma (magnitude or phase) where the coherence is >= 0.9."""
-    truth = dict(zip(CHANNELS, model.frequency_response(measurement.omega), strict=True))
+    truth = dict(zip(OUTPUTS, model.frequency_response(measurement.omega), strict=True))
     worst = 0.0
     for name, ch in measurement.channels.items():
         assert ch.std_magnitude_db is not None and ch.std_phase_deg is not None
@@ -110,7 +111,7 @@ def _compare_measurement() -> dict:
                 "phase_deg": np.degrees(np.angle(response[i])).tolist(),
                 "coherence": [0.9] * COMPARE_OMEGA.size,
             }
-            for i, c in enumerate(CHANNELS)
+            for i, c in enumerate(OUTPUTS)
         },
         "averages": 30,
     }
@@ -131,6 +132,6 @@ def _in_process_ms() -> float:
     measurement = FrequencyResponseMeasurement.model_validate(_compare_measurement())
     data = measurement.to_measurement()
     model = LateralModel(NAVION)
-    response = dict(zip(CHANNELS, model.frequency_response(data.omega), strict=True))
+    response = dict(zip(OUTPUTS, model.frequency_response(data.omega), strict=True))
     found = modes(model)
     return best_of(lambda: compare(response, data, found), 20) * 1e3

@@ -6,6 +6,7 @@ from fastapi import APIRouter, Depends
 
 from app.api import auth
 from app.api.routes import (
+    channels,
     compare,
     diagnose,
     effects,
@@ -34,6 +35,7 @@ api_router.include_router(ops.router)
 api_router.include_router(frequency_response.router, **COMPUTE)
 api_router.include_router(presets.router, **COMPUTE)
 api_router.include_router(effects.router, **COMPUTE)
+api_router.include_router(channels.router, **COMPUTE)
 api_router.include_router(fit.router, **COMPUTE)
 api_router.include_router(diagnose.router, **COMPUTE)
 api_router.include_router(synthesize.router, **COMPUTE)

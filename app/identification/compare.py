@@ -28,8 +28,9 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     h1_relative_error,
 )
+from app.physics.channels import OUTPUTS
 from app.physics.errors import PhysicsError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
 
 COHERENCE_THRESHOLD = 0.6
@@ -348,12 +349,12 @@ def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Com
     if bad.any():
         channel, i = np.argwhere(bad)[0]
         raise PhysicsError(
-            f"the model's {CHANNELS[channel]} response at omega = {measurement.omega[i]:.6g} "
+            f"the model's {OUTPUTS[channel]} response at omega = {measurement.omega[i]:.6g} "
             f"rad/s is {response[channel, i]}, which has no finite magnitude in dB (no control "
             "power in that channel, or values that overflow)",
             field="model",
         )
-    return compare(dict(zip(CHANNELS, response, strict=True)), measurement, modes(model))
+    return compare(dict(zip(OUTPUTS, response, strict=True)), measurement, modes(model))
 
 
 def _model_channel(model_response: Mapping[str, np.ndarray], name: str, ch: ChannelMeasurement):

@@ -22,14 +22,14 @@ from collections.abc import Iterator, Sequence
 import numpy as np
 
 from app.identification.errors import CsvFormatError
+from app.physics.channels import INPUTS, OUTPUTS
 
-CHANNEL_NAMES = ("beta", "p", "r", "phi")
 FREQUENCY_COLUMNS = ("omega_rad_s", "channel", "mag_db", "phase_deg")
 FREQUENCY_OPTIONAL = ("coherence",)
-TIME_COLUMNS = ("t", "delta_a")
+TIME_COLUMNS = ("t", *INPUTS)
 LAYOUTS = (
     "a frequency response (omega_rad_s,channel,mag_db,phase_deg[,coherence]) or a time "
-    "history (t,delta_a and any of beta,p,r,phi)"
+    f"history ({','.join(TIME_COLUMNS)} and any of {','.join(OUTPUTS)})"
 )
 
 Row = tuple[int, list[str]]  # (line number, cells)
@@ -132,9 +132,9 @@ def _frequency_response(columns: list[str], rows: Iterator[Row]) -> dict:
     for row in rows:
         cells = _cells(row, len(columns))
         channel = cells[position["channel"]]
-        if channel not in CHANNEL_NAMES:
+        if channel not in OUTPUTS:
             raise CsvFormatError(
-                f"line {row[0]}: unknown channel {channel!r}; expected one of {CHANNEL_NAMES}"
+                f"line {row[0]}: unknown channel {channel!r}; expected one of {OUTPUTS}"
             )
         values = data.setdefault(channel, {"line": [], **{c: [] for c in numeric}})
         values["line"].append(row[0])
@@ -176,7 +176,7 @@ def _common_grid(data: dict[str, dict[str, list]]) -> list[float]:
 
 # -- time histories ------------------------------------------------------------------------------
 def _time_history(columns: list[str], rows: Iterator[Row], text: str) -> dict:
-    position = _check_header(columns, TIME_COLUMNS, CHANNEL_NAMES)
+    position = _check_header(columns, TIME_COLUMNS, OUTPUTS)
     table = _fast_table(text, len(columns))
     if table is None:
         table = _slow_table(columns, rows)

@@ -18,7 +18,7 @@ import numpy as np
 
 from app.identification import compare
 from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
-from app.physics.model import CHANNELS
+from app.physics.channels import OUTPUTS
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,7 @@ class WeightedData:
     Attributes
     ----------
     omega : frequencies, rad/s, shape ``(n,)``
-    channels : indices into ``CHANNELS`` of the measured channels, in state order, ``(C,)``
+    channels : indices into ``OUTPUTS`` of the measured channels, in state order, ``(C,)``
     usable : shape ``(C, n)``: True where the point enters the fit (coherence >= 0.6, the
         flight-test convention of the comparison)
     log_magnitude : ``ln|T_meas|``, Np, ``(C, n)``
@@ -61,13 +61,13 @@ class WeightedData:
         Raises ``MeasurementError`` when a channel keeps fewer than 3 usable points.
         """
         compare.check_usable(measurement)
-        names = [c for c in CHANNELS if c in measurement.channels]
+        names = [c for c in OUTPUTS if c in measurement.channels]
         data = [measurement.channels[c] for c in names]
         sigmas = [_sigmas(channel, measurement.averages) for channel in data]
         response = np.stack([channel.response for channel in data])
         return cls(
             omega=np.asarray(measurement.omega, dtype=float),
-            channels=np.array([CHANNELS.index(c) for c in names]),
+            channels=np.array([OUTPUTS.index(c) for c in names]),
             usable=np.stack([compare.usable(channel.coherence) for channel in data]),
             log_magnitude=np.log(np.abs(response)),
             phase=np.angle(response),

@@ -17,7 +17,8 @@ from app.identification.measurement import (
     h1_relative_error,
 )
 from app.identification.signals import SignalError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS
+from app.physics.model import LateralModel
 
 MIN_MODEL_COHERENCE = 1e-3
 """Floor of the output-noise coherence model (keeps ``exp(eps (a + j b))`` finite)."""
@@ -41,13 +42,13 @@ class TimeRecord:
 
 def _check_channels(channels: Sequence[str]) -> tuple[str, ...]:
     """Requested channels in state order; raise on unknown, duplicated or none."""
-    unknown = [c for c in channels if c not in CHANNELS]
+    unknown = [c for c in channels if c not in OUTPUTS]
     if unknown or not channels or len(set(channels)) != len(channels):
         raise SignalError(
-            f"channels must be distinct names among {CHANNELS}, got {list(channels)}",
+            f"channels must be distinct names among {OUTPUTS}, got {list(channels)}",
             field="channels",
         )
-    return tuple(c for c in CHANNELS if c in channels)
+    return tuple(c for c in OUTPUTS if c in channels)
 
 
 def noisy_frequency_response(
@@ -57,7 +58,7 @@ def noisy_frequency_response(
     averages: float,
     seed: int,
     *,
-    channels: Sequence[str] = CHANNELS,
+    channels: Sequence[str] = OUTPUTS,
     coherence_model: Literal["given", "output_noise"] = "given",
 ) -> FrequencyMeasurement:
     """A frequency-response measurement of ``model`` with the random error of an H1 estimate.
@@ -94,7 +95,7 @@ def noisy_frequency_response(
     rng = np.random.default_rng(seed)
     measured = {}
     for name in names:
-        exact = truth[CHANNELS.index(name)]
+        exact = truth[OUTPUTS.index(name)]
         gamma2 = _coherence_of(coherence, name, omega.size)
         if coherence_model == "output_noise":
             gamma2 = output_noise_coherence(exact, gamma2)
@@ -188,7 +189,7 @@ def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: flo
     if abs(U[0]) > 1e-9 * np.sqrt(n) * np.max(np.abs(delta_a)):
         raise SignalError("delta_a must have zero mean (no DC component)", field="delta_a")
     omega = 2.0 * np.pi * sample_rate * np.arange(1, U.size) / n
-    X = np.zeros((len(CHANNELS), U.size), dtype=complex)
+    X = np.zeros((len(OUTPUTS), U.size), dtype=complex)
     X[:, 1:] = model.frequency_response(omega) * U[1:]
     if n % 2 == 0:
         X[:, -1] = X[:, -1].real
@@ -203,7 +204,7 @@ def noisy_time_histories(
     seed: int,
     *,
     records: int = 1,
-    channels: Sequence[str] = CHANNELS,
+    channels: Sequence[str] = OUTPUTS,
 ) -> list[TimeRecord]:
     """Manoeuvres of ``model`` flying a periodic input, with white sensor noise.
 
@@ -226,9 +227,9 @@ def noisy_time_histories(
     """
     names = _check_channels(channels)
     for name, std in noise_std.items():
-        if name not in CHANNELS or not (np.isfinite(std) and std >= 0):
+        if name not in OUTPUTS or not (np.isfinite(std) and std >= 0):
             raise SignalError(
-                f"noise.{name} must be a channel of {CHANNELS} with a finite std >= 0, got {std}",
+                f"noise.{name} must be a channel of {OUTPUTS} with a finite std >= 0, got {std}",
                 field=f"noise.{name}",
             )
     if records < 1:
@@ -241,7 +242,7 @@ def noisy_time_histories(
             t=t,
             delta_a=np.array(delta_a, dtype=float),
             outputs={
-                c: x[CHANNELS.index(c)] + noise_std.get(c, 0.0) * rng.standard_normal(t.size)
+                c: x[OUTPUTS.index(c)] + noise_std.get(c, 0.0) * rng.standard_normal(t.size)
                 for c in names
             },
         )

@@ -15,9 +15,6 @@ from app.physics.effects import Effect
 from app.physics.errors import EffectConflictError, ParameterError, SingularFrequencyError
 from app.physics.terms import LateralTerms
 
-CHANNELS = ("beta", "p", "r", "phi")
-"""Output channels, in state order: rad, rad/s, rad/s, rad per rad of aileron."""
-
 SINGULAR_TOLERANCE = 1e-13
 """``|det| / (product of row norms)`` below which ``s I - A`` counts as singular."""
 
@@ -186,7 +183,8 @@ class LateralModel:
         return s * _first_column_cofactors(self._reduced(s, None)[2])[0]
 
     def response(self, s: np.ndarray, values: Mapping[str, Value] | None = None) -> np.ndarray:
-        """``x / delta_a`` at ``s``: shape ``(4, ..., n)``, channels ``beta, p, r, phi``.
+        """``x / delta_a`` at ``s``: shape ``(4, ..., n)``, rows in the order of
+        :data:`app.physics.channels.OUTPUTS` (``beta, p, r, phi``).
 
         Solves ``(s I - A(s)) x = B(s)`` by Cramer's rule on the 3x3 system left after
         substituting ``phi = p / s`` (seed eq. 10), elementwise over all frequencies.

@@ -26,9 +26,10 @@ from app.identification.measurement import FrequencyMeasurement
 from app.physics.aircraft import DERIVATIVES
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Positive
+from app.schemas.channels import Output
 from app.schemas.compare import FailingBandOut, comparison_data
 from app.schemas.errors import invalid
-from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Channel, Measurement
+from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
 from app.schemas.model import EffectsSpec, ModelSpec
 
 TENSION_SIGMA = 3.0
@@ -186,7 +187,7 @@ class Cost(BaseModel):
         description="chi_square / (residuals - free parameters): about 1 when the model is "
         "within the noise (if the noise scale is known)."
     )
-    channels: dict[Channel, ChannelCost] = Field(description="Per measured channel.")
+    channels: dict[Output, ChannelCost] = Field(description="Per measured channel.")
 
 
 class PriorTension(BaseModel):

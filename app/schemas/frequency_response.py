@@ -6,16 +6,17 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, StringConstraints, model_validator
 
+from app.physics.channels import OUTPUTS
 from app.physics.effects import SEED_UNSTEADY
 from app.physics.errors import PhysicsError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
 from app.schemas.aircraft import AircraftSpec
+from app.schemas.channels import Output
 from app.schemas.frequency import FrequencySpec
 from app.schemas.model import EffectSpec, EffectsSpec, build_model
 
 ModelName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
-Channel = Literal["beta", "p", "r", "phi"]
 
 DEFAULT_MODELS = {
     "steady": EffectsSpec(effects=[]),
@@ -225,7 +226,7 @@ class FrequencyResponse(BaseModel):
     )
 
     omega_rad_s: list[float] = Field(description="The frequencies, rad/s, increasing.")
-    responses: dict[str, dict[Channel, ChannelResponse]] = Field(
+    responses: dict[str, dict[Output, ChannelResponse]] = Field(
         description="Per model, per channel (beta rad, p rad/s, r rad/s, phi rad; per rad of "
         "aileron), the response at every frequency."
     )
@@ -290,7 +291,7 @@ def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[st
     if not finite.all():
         channel, i = np.argwhere(~finite)[0]
         raise PhysicsError(
-            f"model {name!r}: the {CHANNELS[channel]} response at omega = {omega[i]:.6g} rad/s "
+            f"model {name!r}: the {OUTPUTS[channel]} response at omega = {omega[i]:.6g} rad/s "
             f"is {response[channel, i]}, which has no finite magnitude in dB (inputs that "
             "overflow double precision, or a channel without control power)",
             field=f"models.{name}",
@@ -303,7 +304,7 @@ def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[st
             "real": response[k].real.tolist(),
             "imag": response[k].imag.tolist(),
         }
-        for k, channel in enumerate(CHANNELS)
+        for k, channel in enumerate(OUTPUTS)
     }
 
 

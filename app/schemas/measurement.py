@@ -17,13 +17,14 @@ from app.identification.errors import MeasurementError
 from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
 from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import TimeRecord
+from app.physics.channels import OUTPUTS
 from app.schemas.aircraft import Finite, Positive
+from app.schemas.channels import Output
 from app.schemas.errors import Location, invalid
 
 MAX_PHASE_DEG = 1e12
 """Largest phase magnitude accepted, deg: at 1e12 deg a double still resolves 1e-4 deg."""
 
-Channel = Literal["beta", "p", "r", "phi"]
 Coherence = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Sample = float | None
 """A time sample; null (or NaN) marks a missing one, which the estimation refuses as a gap."""
@@ -40,8 +41,6 @@ EXAMPLE_FREQUENCY_RESPONSE: dict[str, Any] = {
     },
     "averages": 20,
 }
-
-CHANNEL_UNITS = {"beta": "rad", "p": "rad/s", "r": "rad/s", "phi": "rad"}
 
 
 def _location(field: str | None) -> Location:
@@ -137,7 +136,7 @@ class FrequencyResponseMeasurement(BaseModel):
         description="Frequencies, rad/s, positive and strictly increasing; at most "
         "MAX_FREQUENCY_POINTS (default 20000)."
     )
-    channels: dict[Channel, MeasuredChannel] = Field(
+    channels: dict[Output, MeasuredChannel] = Field(
         min_length=1,
         description="Per channel (beta rad, p rad/s, r rad/s, phi rad; per rad of aileron), "
         "its measured response; any subset of the four.",
@@ -231,7 +230,7 @@ class MeasuredRecord(BaseModel):
 
     def to_record(self) -> TimeRecord:
         """The identification layer's record (null samples as NaN)."""
-        present = [c for c in CHANNEL_UNITS if getattr(self, c) is not None]
+        present = [c for c in OUTPUTS if getattr(self, c) is not None]
         outputs = {c: _floats(getattr(self, c)) for c in present}
         return TimeRecord(_floats(self.t), _floats(self.delta_a), outputs)
 
@@ -366,7 +365,7 @@ class EstimateResponse(BaseModel):
         description="H1 estimate per channel with its coherence and per-point standard "
         "deviations (from each point's equivalent number of averages); averages is the smallest."
     )
-    dropped_points: dict[Channel, int] = Field(
+    dropped_points: dict[Output, int] = Field(
         description="Per channel, points of coherence below 0.6 (kept, but left out of every "
         "comparison and fit)."
     )

@@ -24,6 +24,7 @@ from pydantic import (
 from app.identification.compare import compare_model
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
+from app.schemas.channels import Output
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut, comparison_data
 from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
 from app.schemas.errors import Location, invalid
@@ -38,7 +39,6 @@ from app.schemas.fit import (
 )
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
-    Channel,
     FrequencyResponseMeasurement,
     Measurement,
     measurement_data,
@@ -378,7 +378,7 @@ class HistoryPoint(BaseModel):
     parent: int | None = Field(description="The iteration it changed.")
     label: str = Field(description="What it changed.")
     J: float = Field(description="Overall J (mean of the channels'), dimensionless.")
-    channels: dict[Channel, float] = Field(description="J per measured channel.")
+    channels: dict[Output, float] = Field(description="J per measured channel.")
     reduced_chi_square: float = Field(description="Weighted chi-square per degree of freedom.")
 
     @classmethod

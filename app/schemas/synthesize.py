@@ -16,22 +16,23 @@ from app.identification.synthesize import (
     noisy_frequency_response,
     noisy_time_histories,
 )
+from app.physics.channels import OUTPUTS
 from app.physics.errors import PhysicsError, SingularFrequencyError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 from app.schemas.aircraft import Positive
+from app.schemas.channels import Output
 from app.schemas.errors import invalid
 from app.schemas.frequency import FrequencySpec
 from app.schemas.measurement import Measurement, measurement_data
 from app.schemas.model import EffectsSpec, ModelSpec
 
-Channel = Literal["beta", "p", "r", "phi"]
 Coherence = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
 NoiseStd = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Seed = Annotated[int, Field(ge=0, lt=2**63, description="Seed of numpy's default_rng.")]
 ChannelList = Annotated[
-    list[Channel],
+    list[Output],
     Field(
-        default_factory=lambda: list(CHANNELS),
+        default_factory=lambda: list(OUTPUTS),
         min_length=1,
         description="Channels to produce, each at most once; default all four.",
     ),
@@ -69,7 +70,7 @@ class FrequencyResponseRecipe(BaseModel):
         default_factory=lambda: FrequencySpec(start=0.3, stop=30.0, points=100),
         description="The frequencies; default: 100 log-spaced from 0.3 to 30 rad/s.",
     )
-    coherence: Coherence | list[Coherence] | dict[Channel, Coherence | list[Coherence]] = Field(
+    coherence: Coherence | list[Coherence] | dict[Output, Coherence | list[Coherence]] = Field(
         0.95,
         description="Magnitude-squared coherence gamma^2 in (0, 1]: one number, one per "
         "frequency, or per channel either (every produced channel then needs one); 1: exact.",

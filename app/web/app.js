@@ -5,7 +5,7 @@ import { ApiError, apiKey, get, onBusy, post, setApiKey } from "./api.js";
 import { formatCost } from "./format.js";
 import { ModelEditor } from "./model-editor.js";
 import { renderModes } from "./modes-table.js";
-import { drawBode } from "./plots.js";
+import { drawBode, loadChannels } from "./plots.js";
 import { StudyView } from "./study.js";
 
 const $ = (id) => document.getElementById(id);
@@ -175,6 +175,7 @@ $("refit-button").addEventListener("click", step(() => study.refit()));
 $("reveal-button").addEventListener("click", () => act(() => study.reveal()));
 
 act(async () => {
+  await loadChannels();
   await editor.load();
   renderCatalog(editor.effects);
   await loadStudyList();

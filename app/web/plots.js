@@ -1,16 +1,30 @@
 // Figures drawn with plotly.js (served by the service from the plotly Python package): a grid
 // with one column per channel and one row per quantity, and the error-history chart.
 
+import { get } from "./api.js";
 import { formatCost } from "./format.js";
 
-export const CHANNELS = ["beta", "p", "r", "phi"];
+// The outputs (one column each) and the input, as GET /v1/channels lists them: loadChannels()
+// fills them before anything is drawn.
+let CHANNELS = [];
+let CHANNEL_TITLES = {};
 
-const CHANNEL_TITLES = {
-  beta: "β / δa (rad/rad)",
-  p: "p / δa ((rad/s)/rad)",
-  r: "r / δa ((rad/s)/rad)",
-  phi: "φ / δa (rad/rad)",
-};
+const SYMBOLS = { beta: "β", phi: "φ", delta_a: "δa" };
+
+// "β / δa (rad/rad)", "p / δa ((rad/s)/rad)": the response's name and unit.
+function responseTitle(output, input) {
+  const symbol = (channel) => SYMBOLS[channel.name] ?? channel.name;
+  const unit = output.unit.includes("/") ? `(${output.unit})` : output.unit;
+  return `${symbol(output)} / ${symbol(input)} (${unit}/${input.unit})`;
+}
+
+export async function loadChannels() {
+  const { outputs, inputs } = await get("/v1/channels", "Loading the channels");
+  CHANNELS = outputs.map((output) => output.name);
+  CHANNEL_TITLES = Object.fromEntries(
+    outputs.map((output) => [output.name, responseTitle(output, inputs[0])]),
+  );
+}
 
 export const COLORS = {
   steady: "#1f77b4",

@@ -9,7 +9,8 @@ import pytest
 
 from app.config import get_settings
 from app.physics.aircraft import NAVION
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS
+from app.physics.model import LateralModel
 
 OMEGA = np.geomspace(0.3, 30.0, 120)
 NAVION_SPEC = {"aircraft": {"preset": "navion"}}
@@ -27,7 +28,7 @@ def bode(model: LateralModel, omega: np.ndarray = OMEGA, phase_offset_deg: float
                 "phase_deg": (np.degrees(np.angle(response[i])) + phase_offset_deg).tolist(),
                 "coherence": [0.9] * omega.size,
             }
-            for i, c in enumerate(CHANNELS)
+            for i, c in enumerate(OUTPUTS)
         },
         "averages": 30,
     }
@@ -56,7 +57,7 @@ def flight_records(count: int = 4, duration: float = 40.0, rate: float = 50.0) -
         y = control.forced_response(system, t, u).outputs
         y += 0.02 * y.std(axis=1, keepdims=True) * rng.standard_normal(y.shape)
         records.append(
-            {"t": t.tolist(), "delta_a": u.tolist(), **dict(zip(CHANNELS, y.tolist(), strict=True))}
+            {"t": t.tolist(), "delta_a": u.tolist(), **dict(zip(OUTPUTS, y.tolist(), strict=True))}
         )
     return records
 
@@ -80,8 +81,8 @@ def test_a_model_against_its_own_response_has_zero_cost_and_no_failing_band(clie
     assert body["overall"]["J"] < 1e-20
     assert body["failing_bands"] == []
     assert body["verdict"].startswith("The model matches the measurement within its noise")
-    assert body["dropped_points"] == {c: 0 for c in CHANNELS}
-    for name in CHANNELS:
+    assert body["dropped_points"] == {c: 0 for c in OUTPUTS}
+    for name in OUTPUTS:
         channel = body["channels"][name]
         assert {"J", "rms_magnitude_db", "rms_phase_deg", "max_error", "residuals"} <= set(channel)
         residuals = channel["residuals"]
@@ -127,7 +128,7 @@ def test_time_histories_of_the_model_match_it_within_noise(client):
     body = response.json()
     assert body["failing_bands"] == [], body["verdict"]
     assert body["noise_source"] == "given"  # per-point errors of the estimate
-    assert set(body["dropped_points"]) == set(CHANNELS)
+    assert set(body["dropped_points"]) == set(OUTPUTS)
     assert body["measurement"]["omega_rad_s"][0] >= 0.8
 
 

@@ -4,7 +4,8 @@ import numpy as np
 
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS
+from app.physics.model import LateralModel
 
 NOISE = {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}  # rad, rad/s
 
@@ -47,7 +48,7 @@ def test_estimate_returns_a_measurement_that_compare_accepts(client):
     good = np.array(r["coherence"]) >= 0.9
     error_db = np.array(r["magnitude_db"]) - 20 * np.log10(np.abs(truth[2]))
     assert np.all(np.abs(error_db[good]) < 4.5 * np.array(r["std_magnitude_db"])[good])
-    assert set(estimate["dropped_points"]) == set(CHANNELS)
+    assert set(estimate["dropped_points"]) == set(OUTPUTS)
     compared = client.post("/v1/compare", json={"model": {}, "measurement": measurement})
     assert compared.status_code == 200
     assert compared.json()["failing_bands"] == []

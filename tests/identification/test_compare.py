@@ -26,7 +26,8 @@ from app.identification.measurement import (
     h1_relative_error,
 )
 from app.physics.aircraft import NAVION
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS
+from app.physics.model import LateralModel
 from app.physics.modes import modes
 
 OMEGA = np.geomspace(0.3, 30.0, 200)
@@ -35,7 +36,7 @@ DUTCH_ROLL_RAD_S = 4.8922  # MODEL.md
 
 
 def exact(model: LateralModel, omega: np.ndarray = OMEGA) -> dict[str, np.ndarray]:
-    return dict(zip(CHANNELS, model.frequency_response(omega), strict=True))
+    return dict(zip(OUTPUTS, model.frequency_response(omega), strict=True))
 
 
 def measured(

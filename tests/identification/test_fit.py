@@ -15,9 +15,10 @@ from app.identification.fit import (
 from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
+from app.physics.channels import OUTPUTS
 from app.physics.effects import CATALOG
 from app.physics.errors import ParameterError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 
 OMEGA = np.logspace(-1, np.log10(20.0), 100)  # rad/s: 4 channels x 100 frequencies
 TRUTH = LateralModel(NAVION)
@@ -142,7 +143,7 @@ def _actuator_lead() -> tuple[LateralModel, FrequencyMeasurement]:
     response = model.response(1j * OMEGA, {"actuator_lag.tau": -0.02})
     channels = {
         c: ChannelMeasurement(response=response[k], coherence=np.full(OMEGA.size, 0.95))
-        for k, c in enumerate(CHANNELS)
+        for k, c in enumerate(OUTPUTS)
     }
     return model, FrequencyMeasurement(OMEGA, channels, averages=20)
 

@@ -17,8 +17,9 @@ from app.identification.spectra import (
 )
 from app.identification.synthesize import TimeRecord, noisy_time_histories
 from app.physics.aircraft import NAVION
+from app.physics.channels import OUTPUTS
 from app.physics.effects import CATALOG
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 
 RATE_HZ = 50.0
 NOISE = {"beta": 2e-3, "p": 1e-2, "r": 5e-3, "phi": 2e-3}
@@ -41,7 +42,7 @@ def sampled_system() -> control.StateSpace:
 def with_noise(t, u, y, std, rng) -> TimeRecord:
     """A record of outputs ``y`` (channels in state order) plus white noise of ``std[c]``."""
     return TimeRecord(t, u, {c: y[i] + std[c] * rng.standard_normal(t.size)
-                             for i, c in enumerate(CHANNELS)})  # fmt: skip
+                             for i, c in enumerate(OUTPUTS)})  # fmt: skip
 
 
 def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, seed: int = 1):
@@ -55,7 +56,7 @@ def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, 
     for _ in range(count):
         u = 0.02 * rng.standard_normal(t.size)
         y = control.forced_response(system, t, u).outputs
-        std = {c: noise * np.std(y[i]) for i, c in enumerate(CHANNELS)}
+        std = {c: noise * np.std(y[i]) for i, c in enumerate(OUTPUTS)}
         records.append(with_noise(t, u, y, std, rng))
     return records
 
@@ -99,7 +100,7 @@ def test_estimate_recovers_the_simulated_response_where_coherence_is_high():
     records = flight_records()
     measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0))
     truth = control.frequency_response(sampled_system(), measurement.omega)
-    for i, name in enumerate(CHANNELS):
+    for i, name in enumerate(OUTPUTS):
         ch = measurement.channels[name]
         high = ch.coherence >= 0.9
         assert high.sum() >= 20, name

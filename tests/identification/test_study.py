@@ -7,7 +7,8 @@ import pytest
 from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
 from app.identification.study import chi_square
 from app.physics.aircraft import NAVION
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.channels import OUTPUTS
+from app.physics.model import LateralModel
 
 OMEGA = np.logspace(-1, 1.3, 40)  # rad/s
 MODEL = LateralModel(NAVION)
@@ -16,7 +17,7 @@ MODEL = LateralModel(NAVION)
 def offset_measurement(log_offset: float, phase_offset: float, coherence: np.ndarray):
     """The model's response times ``exp(log_offset + j phase_offset)``, 20 averages."""
     response = MODEL.frequency_response(OMEGA) * np.exp(log_offset + 1j * phase_offset)
-    channels = {c: ChannelMeasurement(response[i], coherence) for i, c in enumerate(CHANNELS)}
+    channels = {c: ChannelMeasurement(response[i], coherence) for i, c in enumerate(OUTPUTS)}
     return FrequencyMeasurement(OMEGA, channels, averages=20.0)
 
 

@@ -10,8 +10,9 @@ from scipy import signal as scipy_signal
 
 from app.identification import signals, synthesize
 from app.physics.aircraft import NAVION
+from app.physics.channels import OUTPUTS
 from app.physics.effects import CATALOG, SEED_UNSTEADY
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 
 STEADY = LateralModel(NAVION)
 UNSTEADY = LateralModel(NAVION, tuple(CATALOG[name]() for name in SEED_UNSTEADY))
@@ -75,7 +76,7 @@ def test_periodic_response_of_the_steady_model_matches_a_time_simulation(kind):
     u = make(0.02, (0.7, 8.0), 10.0, 20.0)
     x = synthesize.periodic_response(STEADY, u, 20.0)
     reference = periodic_forced_response(seed_steady_state_space(), u, 20.0, upsample=250)
-    for name, got, want in zip(CHANNELS, x, reference, strict=True):
+    for name, got, want in zip(OUTPUTS, x, reference, strict=True):
         rms = np.sqrt(np.mean(want**2))
         assert np.max(np.abs(got - want)) < 1e-6 * rms, name
 
@@ -98,7 +99,7 @@ def test_periodic_response_of_the_unsteady_model_has_the_reference_frequency_res
         (1, "phi"): (12.808, -98.63), (5, "phi"): (-4.894, -79.68),
     }  # fmt: skip
     for (omega, name), (db, deg) in table.items():
-        value = ratio[CHANNELS.index(name), omega - 1]
+        value = ratio[OUTPUTS.index(name), omega - 1]
         assert 20 * np.log10(abs(value)) == pytest.approx(db, abs=1e-3), (omega, name)
         assert np.degrees(np.angle(value)) == pytest.approx(deg, abs=1e-2), (omega, name)
 
@@ -174,7 +175,7 @@ def test_output_noise_coherence_is_what_welch_finds_for_white_input_and_output_n
     u = rng.standard_normal(n)
     u -= u.mean()
     x = synthesize.periodic_response(UNSTEADY, u, sample_rate)
-    for k, name in enumerate(CHANNELS):
+    for k, name in enumerate(OUTPUTS):
         y = x[k] + noise * rng.standard_normal(n)
         f, estimated = scipy_signal.coherence(u, y, fs=sample_rate, nperseg=nperseg)
         band = (2 * np.pi * f > 0.5) & (2 * np.pi * f < 25)
@@ -212,7 +213,7 @@ def test_time_histories_add_the_requested_sensor_noise_to_the_periodic_response(
     exact = synthesize.periodic_response(UNSTEADY, u, 50.0)
     np.testing.assert_allclose(record.t, np.arange(5000) / 50.0)
     np.testing.assert_array_equal(record.delta_a, u)
-    for i, name in enumerate(CHANNELS):
+    for i, name in enumerate(OUTPUTS):
         std = np.std(record.outputs[name] - exact[i])
         assert std == pytest.approx(noise.get(name, 0.0), rel=0.05), name
 

@@ -11,8 +11,9 @@ import pytest
 from scipy.optimize import brentq
 
 from app.physics.aircraft import NAVION, Aircraft
+from app.physics.channels import OUTPUTS
 from app.physics.errors import SingularFrequencyError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 from tests.reference import REFERENCE_TABLE
 
 OMEGA_GRID = np.logspace(-2, 2, 1000)  # rad/s, the issue's comparison grid
@@ -40,7 +41,7 @@ def _python_control_response(A: np.ndarray, B: np.ndarray, omega: np.ndarray) ->
 
 def _worst_relative_error(got: np.ndarray, expected: np.ndarray) -> dict[str, float]:
     error = np.abs(got - expected) / np.abs(expected)
-    return {channel: float(e.max()) for channel, e in zip(CHANNELS, error, strict=True)}
+    return {channel: float(e.max()) for channel, e in zip(OUTPUTS, error, strict=True)}
 
 
 def test_steady_navion_matches_python_control(navion_numbers, seed_state_space):
@@ -76,7 +77,7 @@ DEG_TOLERANCE = 1e-2  # deg
 
 def _bode(model: LateralModel, omega: float, channel: str) -> tuple[float, float]:
     """Magnitude (dB) and phase (deg, in (-180, 180]) of one channel at one frequency."""
-    h = model.frequency_response(np.array([omega]))[CHANNELS.index(channel), 0]
+    h = model.frequency_response(np.array([omega]))[OUTPUTS.index(channel), 0]
     return 20.0 * np.log10(abs(h)), float(np.degrees(np.angle(h)))
 
 
@@ -100,7 +101,7 @@ def _changes(steady: LateralModel, unsteady: LateralModel, omega: np.ndarray):
 
 def test_unsteadiness_raises_beta_and_r_at_the_dutch_roll_resonance(steady, unsteady):
     db, _ = _changes(steady, unsteady, np.array([5.0]))
-    beta, r = CHANNELS.index("beta"), CHANNELS.index("r")
+    beta, r = OUTPUTS.index("beta"), OUTPUTS.index("r")
 
     # MODEL.md quotes +3.3 dB (beta) and +3.7 dB (r), rounded to 0.1 dB
     assert abs(db[beta, 0] - 3.3) <= 0.05
@@ -112,7 +113,7 @@ def test_unsteadiness_changes_beta_and_r_magnitude_most_near_the_dutch_roll(stea
     db, _ = _changes(steady, unsteady, omega)
     largest = np.abs(db).max(axis=1)
     where = omega[np.abs(db).argmax(axis=1)]
-    beta, p, r, phi = (CHANNELS.index(c) for c in ("beta", "p", "r", "phi"))
+    beta, p, r, phi = (OUTPUTS.index(c) for c in ("beta", "p", "r", "phi"))
 
     assert min(largest[beta], largest[r]) > max(largest[p], largest[phi])
     # the Dutch roll is at 4.89 rad/s (steady) and 4.96 rad/s (unsteady)
@@ -130,7 +131,7 @@ def test_unsteadiness_shifts_phase_by_5_to_10_deg_off_the_resonance(
     """
     _, deg = _changes(steady, unsteady, np.array([omega]))
 
-    assert 5.0 <= abs(deg[CHANNELS.index(channel), 0]) <= 10.0
+    assert 5.0 <= abs(deg[OUTPUTS.index(channel), 0]) <= 10.0
 
 
 def test_unsteady_tends_to_steady_as_omega_falls(steady, unsteady):

@@ -21,8 +21,8 @@ from hypothesis import strategies as st
 
 from app.main import app
 from app.physics.aircraft import GRAVITY
+from app.physics.channels import OUTPUTS
 from app.physics.effects import CATALOG
-from app.physics.model import CHANNELS
 
 client = TestClient(app)
 PROPERTY_SETTINGS = settings(
@@ -179,7 +179,7 @@ def test_unsteady_tends_to_steady_as_omega_falls(aircraft):
     assert response.status_code == 200, response.text
     responses = response.json()["responses"]
     steady, unsteady = (
-        np.array([complex_response(responses[m][c]) for c in CHANNELS])[:, ::-1]
+        np.array([complex_response(responses[m][c]) for c in OUTPUTS])[:, ::-1]
         for m in ("steady", "unsteady")
     )
     difference = np.abs(unsteady / steady - 1.0)  # (channel, falling omega)

@@ -2,9 +2,9 @@
 
 import pytest
 
-pytestmark = pytest.mark.slow
+from app.physics.channels import OUTPUTS
 
-CHANNELS = ("beta", "p", "r", "phi")
+pytestmark = pytest.mark.slow
 
 
 def plotted(page, element_id: str) -> list[dict]:
@@ -18,7 +18,7 @@ def plotted(page, element_id: str) -> list[dict]:
 
 def bode_trace(traces: list[dict], model: str, channel: str, row: int) -> dict:
     """The trace of ``model`` in ``channel``'s column, row 0 (magnitude) or 1 (phase)."""
-    index = row * len(CHANNELS) + CHANNELS.index(channel) + 1
+    index = row * len(OUTPUTS) + OUTPUTS.index(channel) + 1
     suffix = "" if index == 1 else str(index)
     (trace,) = [t for t in traces if t["name"] == model and t["xaxis"] == f"x{suffix}"]
     return trace
@@ -38,7 +38,7 @@ def peak_frequency(trace: dict) -> float:
 
 def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, screenshot):
     traces = wait_for_bode(page, 1)
-    assert len(traces) == 2 * 2 * len(CHANNELS)  # steady and unsteady; magnitude and phase
+    assert len(traces) == 2 * 2 * len(OUTPUTS)  # steady and unsteady; magnitude and phase
     steady = bode_trace(traces, "steady", "beta", 0)
     unsteady = bode_trace(traces, "unsteady", "beta", 0)
     # MODEL.md: steady Dutch roll 4.892 rad/s, unsteady 4.958 rad/s with less damping, so a
@@ -46,6 +46,12 @@ def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, screens
     assert 4.6 < peak_frequency(steady) < 5.2
     assert 4.6 < peak_frequency(unsteady) < 5.2
     assert max(unsteady["y"]) - max(steady["y"]) > 2.0
+    titles = page.evaluate(
+        "document.getElementById('bode-plot').layout.annotations.map(a => a.text)"
+    )
+    # one column per output of GET /v1/channels, titled with the response's unit
+    assert titles == ["β / δa (rad/rad)", "p / δa ((rad/s)/rad)", "r / δa ((rad/s)/rad)",
+                      "φ / δa (rad/rad)"]  # fmt: skip
     screenshot("dashboard-model")
 
 

@@ -1,0 +1,59 @@
+"""The channels in requests and answers, read from :mod:`app.physics.channels`, and the answer
+of ``GET /v1/channels``."""
+
+from typing import TYPE_CHECKING, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from app.physics.channels import DESCRIPTIONS, INPUTS, OUTPUTS, UNITS
+
+if TYPE_CHECKING:  # mypy takes no Literal of a variable; pydantic reads the names at runtime
+    Output = str
+else:
+    Output = Literal[OUTPUTS]
+"""An output channel's name: the JSON schema's enum, and a 422 naming the allowed ones."""
+
+
+class ChannelOut(BaseModel):
+    """One input or output of the model."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"name": "r", "unit": "rad/s", "description": "Yaw rate"}]}
+    )
+
+    name: str = Field(description="Its name in requests, answers and CSV files.")
+    unit: str = Field(description="Unit of its signal; a response is in output unit per rad.")
+    description: str = Field(description="What it is.")
+
+    @classmethod
+    def named(cls, name: str) -> "ChannelOut":
+        """The channel ``name`` of :mod:`app.physics.channels`."""
+        return cls(name=name, unit=UNITS[name], description=DESCRIPTIONS[name])
+
+
+class Channels(BaseModel):
+    """The model's outputs and inputs, in the order of every answer."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "outputs": [{"name": "beta", "unit": "rad", "description": "Sideslip angle"}],
+                    "inputs": [
+                        {"name": "delta_a", "unit": "rad", "description": "Aileron deflection"}
+                    ],
+                }
+            ]
+        }
+    )
+
+    outputs: list[ChannelOut] = Field(description="Outputs, in state order.")
+    inputs: list[ChannelOut] = Field(description="Inputs (controls).")
+
+    @classmethod
+    def of_model(cls) -> "Channels":
+        """Every channel of the model."""
+        return cls(
+            outputs=[ChannelOut.named(n) for n in OUTPUTS],
+            inputs=[ChannelOut.named(n) for n in INPUTS],
+        )
