@@ -1,4 +1,5 @@
-"""A measured frequency response, as the identification layer sees it, and its random error."""
+"""Measurements as the identification layer sees them: a frequency response with its random
+error, and the time histories of a manoeuvre."""
 
 from dataclasses import dataclass, field
 
@@ -43,6 +44,23 @@ class FrequencyMeasurement:
     channels: dict[str, ChannelMeasurement]
     averages: float | None = None
     dropped_points: dict[str, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class TimeRecord:
+    """One manoeuvre, uniformly sampled.
+
+    Attributes
+    ----------
+    t : sample times, s, uniformly spaced
+    delta_a : aileron input, rad
+    outputs : channel -> measured response (rad, rad/s, rad/s, rad); NaN marks a missing
+        sample, which the estimation (:mod:`app.identification.spectra`) refuses as a gap
+    """
+
+    t: np.ndarray
+    delta_a: np.ndarray
+    outputs: dict[str, np.ndarray]
 
 
 def h1_relative_error(coherence: np.ndarray, averages: float | None) -> np.ndarray:

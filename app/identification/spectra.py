@@ -23,8 +23,12 @@ from scipy import fft, signal
 from app.identification.binning import LineSpectra, segment_averages, smooth
 from app.identification.compare import MIN_USABLE_POINTS, check_usable, usable
 from app.identification.errors import MeasurementError
-from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
-from app.identification.synthesize import TimeRecord
+from app.identification.measurement import (
+    DB_PER_NEPER,
+    ChannelMeasurement,
+    FrequencyMeasurement,
+    TimeRecord,
+)
 
 MIN_SAMPLES = 16
 """Fewest samples a record may have."""

@@ -6,7 +6,6 @@ in a fixed order (channels in ``beta, p, r, phi`` order), so one seed gives one 
 """
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -14,6 +13,7 @@ import numpy as np
 from app.identification.measurement import (
     ChannelMeasurement,
     FrequencyMeasurement,
+    TimeRecord,
     h1_relative_error,
 )
 from app.identification.signals import SignalError
@@ -22,22 +22,6 @@ from app.physics.model import LateralModel
 
 MIN_MODEL_COHERENCE = 1e-3
 """Floor of the output-noise coherence model (keeps ``exp(eps (a + j b))`` finite)."""
-
-
-@dataclass(frozen=True)
-class TimeRecord:
-    """One manoeuvre, uniformly sampled.
-
-    Attributes
-    ----------
-    t : sample times, s, from 0 in steps of ``1 / sample_rate``
-    delta_a : aileron input, rad (noise-free)
-    outputs : channel -> measured response with sensor noise (rad, rad/s, rad/s, rad)
-    """
-
-    t: np.ndarray
-    delta_a: np.ndarray
-    outputs: dict[str, np.ndarray]
 
 
 def _check_channels(channels: Sequence[str]) -> tuple[str, ...]:

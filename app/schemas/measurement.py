@@ -14,9 +14,8 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 from app.config import get_settings
 from app.identification.compare import check_usable
 from app.identification.errors import MeasurementError
-from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
+from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement, TimeRecord
 from app.identification.spectra import estimate_frequency_response
-from app.identification.synthesize import TimeRecord
 from app.physics.channels import OUTPUTS
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Output

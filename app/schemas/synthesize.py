@@ -10,12 +10,9 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 from app.config import get_settings
 from app.identification import signals
 from app.identification.errors import MeasurementError
+from app.identification.measurement import TimeRecord
 from app.identification.spectra import plan_segments
-from app.identification.synthesize import (
-    TimeRecord,
-    noisy_frequency_response,
-    noisy_time_histories,
-)
+from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
 from app.physics.channels import OUTPUTS
 from app.physics.errors import PhysicsError, SingularFrequencyError
 from app.physics.model import LateralModel

@@ -9,13 +9,14 @@ import pytest
 
 from app.identification import signals
 from app.identification.errors import MeasurementError
+from app.identification.measurement import TimeRecord
 from app.identification.residuals import WeightedData
 from app.identification.spectra import (
     TARGET_SEGMENTS,
     estimate_frequency_response,
     plan_segments,
 )
-from app.identification.synthesize import TimeRecord, noisy_time_histories
+from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
 from app.physics.channels import OUTPUTS
 from app.physics.effects import CATALOG
