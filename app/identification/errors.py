@@ -9,11 +9,18 @@
 ``"channels.r.coherence"``), so that the schemas can locate the error in a request body.
 """
 
+from typing import Any
+
 from app.physics.errors import PhysicsError
 
 
 class MeasurementError(PhysicsError):
-    """A measurement that is malformed or cannot support the requested estimate."""
+    """A measurement that is malformed or cannot support the requested estimate; ``value`` is
+    the offending value when there is one (a request's 422 echoes it as its input)."""
+
+    def __init__(self, message: str, *, field: str | None = None, value: Any = None) -> None:
+        super().__init__(message, field=field)
+        self.value = value
 
 
 class CsvFormatError(MeasurementError):

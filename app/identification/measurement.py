@@ -5,6 +5,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.identification.errors import MeasurementError
+
 DB_PER_NEPER = 20.0 / np.log(10.0)  # dB per unit of ln|H|: 8.686
 
 
@@ -25,6 +27,35 @@ class ChannelMeasurement:
     std_magnitude_db: np.ndarray | None = None
     std_phase_deg: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        """Refuse arrays of other lengths than the response, a response without a finite
+        magnitude in dB, a coherence outside [0, 1] and standard deviations that are not
+        finite and positive. ``MeasurementError.field`` names the attribute and the index."""
+        response = np.asarray(self.response)
+        if response.ndim != 1:
+            raise MeasurementError(
+                f"the response must be 1-D (one value per frequency), got shape {response.shape}",
+                field="response",
+            )
+        for name in ("coherence", "std_magnitude_db", "std_phase_deg"):
+            values = getattr(self, name)
+            if values is not None and np.shape(values) != response.shape:
+                raise MeasurementError(
+                    f"has {np.size(values)} values, the response has {response.size}", field=name
+                )
+        _check_where(
+            np.isfinite(response) & (response != 0),
+            "the response {} has no finite magnitude in dB", response, "response", echo=False,
+        )  # fmt: skip
+        coherence = np.asarray(self.coherence, dtype=float)
+        _check_where((coherence >= 0) & (coherence <= 1), "coherence {} is not in [0, 1]",
+                     coherence, "coherence")  # fmt: skip
+        for name in ("std_magnitude_db", "std_phase_deg"):
+            if (std := getattr(self, name)) is not None:
+                std = np.asarray(std, dtype=float)
+                _check_where(np.isfinite(std) & (std > 0), "{} is not finite and positive",
+                             std, name)  # fmt: skip
+
 
 @dataclass(frozen=True)
 class FrequencyMeasurement:
@@ -44,6 +75,47 @@ class FrequencyMeasurement:
     channels: dict[str, ChannelMeasurement]
     averages: float | None = None
     dropped_points: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        """Refuse a grid that is not strictly increasing positive frequencies (:func:`check_grid`)
+        and channels of another length; a channel checks its own values when it is built."""
+        omega = np.asarray(self.omega)
+        check_grid(omega)
+        for name, channel in self.channels.items():
+            if np.shape(channel.response) != omega.shape:
+                raise MeasurementError(
+                    f"has {np.size(channel.response)} values, omega_rad_s has {omega.size}",
+                    field=f"channels.{name}.response",
+                )
+
+
+def check_grid(omega: np.ndarray) -> None:
+    """Raise ``MeasurementError`` unless ``omega`` (rad/s) is 1-D, finite, positive and strictly
+    increasing; ``field`` is ``omega_rad_s.<index>`` of the first bad frequency."""
+    if omega.ndim != 1:
+        raise MeasurementError(f"omega must be 1-D, got shape {omega.shape}", field="omega_rad_s")
+    _check_where(np.isfinite(omega) & (omega > 0), "{} rad/s is not finite and positive", omega,
+                 "omega_rad_s")  # fmt: skip
+    rising = np.diff(omega) > 0
+    if not rising.all():
+        i = int(np.argmin(rising)) + 1
+        raise MeasurementError(
+            f"must be strictly increasing: {omega[i - 1]} precedes it",
+            field=f"omega_rad_s.{i}",
+            value=float(omega[i]),
+        )
+
+
+def _check_where(
+    good: np.ndarray, message: str, values: np.ndarray, field: str, *, echo: bool = True
+) -> None:
+    """Raise ``MeasurementError`` at ``field.<i>``, the first ``i`` not ``good``; ``message``
+    takes the value there, and the error carries it unless ``echo`` is false (a complex value
+    has no JSON)."""
+    if not good.all():
+        i = int(np.argmin(good))
+        value = float(values[i]) if echo else None
+        raise MeasurementError(message.format(values[i]), field=f"{field}.{i}", value=value)
 
 
 @dataclass(frozen=True)

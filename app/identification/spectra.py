@@ -21,7 +21,7 @@ import numpy as np
 from scipy import fft, signal
 
 from app.identification.binning import LineSpectra, segment_averages, smooth
-from app.identification.compare import MIN_USABLE_POINTS, check_usable, usable
+from app.identification.compare import MIN_USABLE_POINTS, check_usable_channel, usable
 from app.identification.errors import MeasurementError
 from app.identification.measurement import (
     DB_PER_NEPER,
@@ -165,6 +165,8 @@ def estimate_frequency_response(
         records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap, period_s=period_s
     )
     smoothed = smooth(_line_spectra(records, names, plan), plan.band, points or DEFAULT_POINTS)
+    for i, name in enumerate(names):  # before the measurement refuses an output's NaN estimates
+        check_usable_channel(name, smoothed.coherence[i], field=f"records.0.{name}")
     channels = {
         name: ChannelMeasurement(
             response=smoothed.response[i],
@@ -182,7 +184,6 @@ def estimate_frequency_response(
             n: int(np.count_nonzero(~usable(c.coherence))) for n, c in channels.items()
         },
     )
-    check_usable(measurement, field="records.0.{channel}")
     return measurement
 
 

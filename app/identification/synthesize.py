@@ -18,6 +18,7 @@ from app.identification.measurement import (
 )
 from app.identification.signals import SignalError
 from app.physics.channels import OUTPUTS
+from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 
 MIN_MODEL_COHERENCE = 1e-3
@@ -64,6 +65,15 @@ def noisy_frequency_response(
     -------
     FrequencyMeasurement with the coherence used and ``averages``
 
+    Raises
+    ------
+    SignalError
+        at ``channels``, ``averages`` or ``coherence``
+    PhysicsError
+        at ``model``, when a requested channel of the truth is zero or not finite somewhere
+    SingularFrequencyError
+        when a frequency lands on a pole of the truth
+
     Notes
     -----
     ``T_meas = T exp(eps (a + j b))`` with ``a, b ~ N(0, 1)`` independent and
@@ -80,6 +90,12 @@ def noisy_frequency_response(
     measured = {}
     for name in names:
         exact = truth[OUTPUTS.index(name)]
+        if not np.all(np.isfinite(exact) & (exact != 0)):
+            raise PhysicsError(
+                f"the {name} response of the truth is not finite and nonzero (a channel without "
+                "control power, or values that overflow double precision)",
+                field="model",
+            )
         gamma2 = _coherence_of(coherence, name, omega.size)
         if coherence_model == "output_noise":
             gamma2 = output_noise_coherence(exact, gamma2)

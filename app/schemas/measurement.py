@@ -14,7 +14,12 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 from app.config import get_settings
 from app.identification.compare import check_usable
 from app.identification.errors import MeasurementError
-from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement, TimeRecord
+from app.identification.measurement import (
+    ChannelMeasurement,
+    FrequencyMeasurement,
+    TimeRecord,
+    check_grid,
+)
 from app.identification.spectra import estimate_frequency_response
 from app.physics.channels import OUTPUTS
 from app.schemas.aircraft import Finite, Positive
@@ -48,8 +53,8 @@ def _location(field: str | None) -> Location:
 
 
 def located(title: str, err: MeasurementError) -> ValidationError:
-    """The ``ValidationError`` of a ``MeasurementError``, at its field."""
-    return invalid(title, [(_location(err.field), str(err), None)])
+    """The ``ValidationError`` of a ``MeasurementError``, at its field and with its value."""
+    return invalid(title, [(_location(err.field), str(err), err.value)])
 
 
 # -- frequency responses -------------------------------------------------------------------------
@@ -152,12 +157,13 @@ class FrequencyResponseMeasurement(BaseModel):
     @model_validator(mode="after")
     def _build(self) -> "FrequencyResponseMeasurement":
         omega = np.asarray(self.omega_rad_s, dtype=float)
-        _check_grid(omega)
-        channels: dict[str, ChannelMeasurement] = {
-            name: _channel(name, ch, omega.size) for name, ch in self.channels.items()
-        }
-        self._measurement = FrequencyMeasurement(omega, channels, averages=self.averages)
+        _check_points(omega)
         try:
+            check_grid(omega)  # first: a bad grid is named before any channel's lengths
+            channels: dict[str, ChannelMeasurement] = {
+                name: _channel(name, ch, omega.size) for name, ch in self.channels.items()
+            }
+            self._measurement = FrequencyMeasurement(omega, channels, averages=self.averages)
             check_usable(self._measurement)
         except MeasurementError as err:
             raise located("FrequencyResponseMeasurement", err) from err
@@ -168,43 +174,43 @@ class FrequencyResponseMeasurement(BaseModel):
         return self._measurement
 
 
-def _check_grid(omega: np.ndarray) -> None:
+def _check_points(omega: np.ndarray) -> None:
     limit = get_settings().max_frequency_points
     if omega.size > limit:
         message = f"at most {limit} frequencies (MAX_FREQUENCY_POINTS), got {omega.size}"
         raise invalid("FrequencyResponseMeasurement", [(("omega_rad_s",), message, omega.size)])
-    rising = np.diff(omega) > 0
-    if not rising.all():
-        i = int(np.argmin(rising)) + 1
-        message = f"must be strictly increasing: {omega[i - 1]} precedes it"
-        raise invalid("FrequencyResponseMeasurement", [(("omega_rad_s", i), message, omega[i])])
 
 
 def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
-    """Check the lengths and the response of one channel and build it."""
+    """One channel, built once each of its lists has a value per frequency (the measurement
+    checks the values; it sees only the complex response, which the body gives as two lists).
+
+    Raises
+    ------
+    MeasurementError
+        at ``channels.<name>.<list>[.<index>]``
+    """
     for key, values in channel.arrays().items():
         if len(values) != n:
             message = f"has {len(values)} values, omega_rad_s has {n}"
             raise invalid(
                 "FrequencyResponseMeasurement", [(("channels", name, key), message, None)]
             )
-    response = channel.response()
-    bad = ~(np.isfinite(response) & (response != 0))
-    if bad.any():
-        i = int(np.argmax(bad))
-        key = "real" if channel.real is not None else "magnitude_db"
-        message = f"the response {response[i]} has no finite magnitude in dB"
-        raise invalid("FrequencyResponseMeasurement", [(("channels", name, key, i), message, None)])
 
     def optional(values: list[float] | None) -> np.ndarray | None:
         return None if values is None else np.asarray(values, dtype=float)
 
-    return ChannelMeasurement(
-        response=response,
-        coherence=np.ones(n) if channel.coherence is None else np.asarray(channel.coherence),
-        std_magnitude_db=optional(channel.std_magnitude_db),
-        std_phase_deg=optional(channel.std_phase_deg),
-    )
+    try:
+        return ChannelMeasurement(
+            response=channel.response(),
+            coherence=np.ones(n) if channel.coherence is None else np.asarray(channel.coherence),
+            std_magnitude_db=optional(channel.std_magnitude_db),
+            std_phase_deg=optional(channel.std_phase_deg),
+        )
+    except MeasurementError as err:
+        given = "real" if channel.real is not None else "magnitude_db"
+        field = (err.field or "").replace("response", given, 1)
+        raise MeasurementError(str(err), field=f"channels.{name}.{field}", value=err.value) from err
 
 
 # -- time histories ------------------------------------------------------------------------------

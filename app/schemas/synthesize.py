@@ -321,6 +321,10 @@ def compute(request: SynthesizeRequest) -> dict[str, Any]:
     except SingularFrequencyError as err:
         grid = "frequency_response.frequency" if request.frequency_response else "time_history"
         raise SingularFrequencyError(str(err), field=grid) from err
+    except PhysicsError as err:
+        if err.field != "model":
+            raise
+        raise PhysicsError(str(err), field="truth") from err  # the request's name of the model
     truth = {
         "aircraft": request.truth.aircraft.model_dump(),
         **EffectsSpec.from_model(model).model_dump(),
@@ -343,9 +347,6 @@ def _frequency_response(model: LateralModel, recipe: FrequencyResponseRecipe) ->
         channels=recipe.channels,
         coherence_model=recipe.coherence_model,
     )
-    for name, channel in measured.channels.items():
-        response = channel.response
-        _check_finite(np.isfinite(response) & (response != 0), f"the {name} response")
     return measurement_data(measured)
 
 
