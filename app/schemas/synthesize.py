@@ -10,28 +10,26 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 from app.config import get_settings
 from app.identification import signals
 from app.identification.errors import MeasurementError
+from app.identification.measurement import TimeRecord
 from app.identification.spectra import plan_segments
-from app.identification.synthesize import (
-    TimeRecord,
-    noisy_frequency_response,
-    noisy_time_histories,
-)
+from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
+from app.physics.channels import OUTPUTS
 from app.physics.errors import PhysicsError, SingularFrequencyError
-from app.physics.model import CHANNELS, LateralModel
+from app.physics.model import LateralModel
 from app.schemas.aircraft import Positive
+from app.schemas.channels import Output
 from app.schemas.errors import invalid
 from app.schemas.frequency import FrequencySpec
 from app.schemas.measurement import Measurement, measurement_data
 from app.schemas.model import EffectsSpec, ModelSpec
 
-Channel = Literal["beta", "p", "r", "phi"]
 Coherence = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
 NoiseStd = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Seed = Annotated[int, Field(ge=0, lt=2**63, description="Seed of numpy's default_rng.")]
 ChannelList = Annotated[
-    list[Channel],
+    list[Output],
     Field(
-        default_factory=lambda: list(CHANNELS),
+        default_factory=lambda: list(OUTPUTS),
         min_length=1,
         description="Channels to produce, each at most once; default all four.",
     ),
@@ -69,7 +67,7 @@ class FrequencyResponseRecipe(BaseModel):
         default_factory=lambda: FrequencySpec(start=0.3, stop=30.0, points=100),
         description="The frequencies; default: 100 log-spaced from 0.3 to 30 rad/s.",
     )
-    coherence: Coherence | list[Coherence] | dict[Channel, Coherence | list[Coherence]] = Field(
+    coherence: Coherence | list[Coherence] | dict[Output, Coherence | list[Coherence]] = Field(
         0.95,
         description="Magnitude-squared coherence gamma^2 in (0, 1]: one number, one per "
         "frequency, or per channel either (every produced channel then needs one); 1: exact.",
@@ -323,6 +321,10 @@ def compute(request: SynthesizeRequest) -> dict[str, Any]:
     except SingularFrequencyError as err:
         grid = "frequency_response.frequency" if request.frequency_response else "time_history"
         raise SingularFrequencyError(str(err), field=grid) from err
+    except PhysicsError as err:
+        if err.field != "model":
+            raise
+        raise PhysicsError(str(err), field="truth") from err  # the request's name of the model
     truth = {
         "aircraft": request.truth.aircraft.model_dump(),
         **EffectsSpec.from_model(model).model_dump(),
@@ -345,9 +347,6 @@ def _frequency_response(model: LateralModel, recipe: FrequencyResponseRecipe) ->
         channels=recipe.channels,
         coherence_model=recipe.coherence_model,
     )
-    for name, channel in measured.channels.items():
-        response = channel.response
-        _check_finite(np.isfinite(response) & (response != 0), f"the {name} response")
     return measurement_data(measured)
 
 
