@@ -251,14 +251,20 @@ def check_usable(
     if not measurement.channels:
         raise MeasurementError("the measurement has no channel", field="channels")
     for name, ch in measurement.channels.items():
-        kept = int(np.count_nonzero(usable(ch.coherence)))
-        if kept < MIN_USABLE_POINTS:
-            raise MeasurementError(
-                f"channel {name!r} has {kept} of {ch.coherence.size} points with coherence >= "
-                f"{COHERENCE_THRESHOLD}; at least {MIN_USABLE_POINTS} are needed (drop the "
-                "channel, or excite it more strongly in this band)",
-                field=field.format(channel=name),
-            )
+        check_usable_channel(name, ch.coherence, field.format(channel=name))
+
+
+def check_usable_channel(name: str, coherence: np.ndarray, field: str) -> None:
+    """Raise ``MeasurementError`` (at ``field``) unless channel ``name`` keeps at least 3
+    points of coherence >= 0.6 (a NaN coherence is not usable)."""
+    kept = int(np.count_nonzero(usable(coherence)))
+    if kept < MIN_USABLE_POINTS:
+        raise MeasurementError(
+            f"channel {name!r} has {kept} of {coherence.size} points with coherence >= "
+            f"{COHERENCE_THRESHOLD}; at least {MIN_USABLE_POINTS} are needed (drop the "
+            "channel, or excite it more strongly in this band)",
+            field=field,
+        )
 
 
 # -- the comparison ------------------------------------------------------------------------------
