@@ -6,7 +6,8 @@ import pytest
 
 from app.identification import jacobian
 from app.identification.jacobian import log_response, log_response_derivatives
-from app.physics.aircraft import DERIVATIVES, NAVION
+from app.physics.aircraft import NAVION
+from app.physics.channels import OUTPUTS, PAIRS
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
 
@@ -23,22 +24,35 @@ SETTINGS = {
 """Example settings for the catalog effects that need some."""
 
 
+AILERON = np.array([PAIRS.index(f"{output}/delta_a") for output in OUTPUTS])
+"""The Navion's pairs (it has no rudder data): the aileron responses, in ``OUTPUTS`` order."""
+
+
 def _model(*effects: str) -> LateralModel:
     return LateralModel(NAVION, tuple(CATALOG[e]({}, **SETTINGS.get(e, {})) for e in effects))
 
 
 def _derivatives(model: LateralModel, names: list[str]) -> np.ndarray:
     theta = np.array([model.parameter_values()[n] for n in names])
-    return log_response_derivatives(model, OMEGA, names, theta)[1]
+    return log_response_derivatives(model, OMEGA, names, theta, AILERON)[1]
 
 
 def _central_difference(model: LateralModel, name: str) -> np.ndarray:
-    """``d ln T / d theta`` by central differences of ``T`` (step 1e-6 relative)."""
+    """``d ln T / d theta`` by central differences of ``T`` (step 1e-6 relative, to a
+    parameter's value or, at zero, to a thousandth of its range: ``inertia_coupling.dIxz``
+    starts at 0 in slug ft^2, where a step of 1e-8 is lost in rounding)."""
     value = model.parameter_values()[name]
-    h = 1e-6 * max(abs(value), 1e-2)
+    effect, _, param = name.rpartition(".")
+    bounds = (
+        [(p.lower, p.upper) for p in CATALOG[effect].parameters if p.name == param]
+        if effect
+        else []
+    )
+    scale = max([abs(value), 1e-2] + [1e-3 * (upper - lower) for lower, upper in bounds])
+    h = 1e-6 * scale
     s = 1j * OMEGA
     up, down = model.response(s, {name: value + h}), model.response(s, {name: value - h})
-    return (up - down) / (2.0 * h) / model.response(s)
+    return ((up - down) / (2.0 * h) / model.response(s))[:, 0]
 
 
 def _relative_error(estimate: np.ndarray, reference: np.ndarray) -> float:
@@ -57,7 +71,8 @@ def test_derivatives_match_central_differences_for_every_catalog_effect(effect: 
 
 def test_derivatives_match_central_differences_for_every_parameter_of_the_seed_model() -> None:
     model = _model(*SEED_UNSTEADY)
-    names = list(model.parameter_values())
+    # the rudder's derivatives do not act on the aileron responses (both sides are 0)
+    names = [n for n in model.parameter_values() if not n.endswith("_dr")]
     derivatives = _derivatives(model, names)
     for k, name in enumerate(names):
         assert _relative_error(derivatives[k], _central_difference(model, name)) < 1e-6, name
@@ -75,9 +90,9 @@ def test_derivatives_are_exact_for_parameters_entering_one_column(
     model = LateralModel(NAVION.with_values(Cn_r=damping_cn_r))
     value, s = model.parameter_values()[name], 1j * OMEGA
     d = 0.3 * max(abs(value), 1e-2)
-    T0 = model.response(s)
-    u = model.response(s, {name: value + d}) - T0
-    v = T0 - model.response(s, {name: value - d})
+    T0 = model.response(s)[:, 0]
+    u = model.response(s, {name: value + d})[:, 0] - T0
+    v = T0 - model.response(s, {name: value - d})[:, 0]
     exact = 2.0 * u * v / (d * (u + v)) / T0
     assert _relative_error(_derivatives(model, [name])[0], exact) < 1e-10
 
@@ -88,22 +103,26 @@ def test_aileron_derivative_matches_hand_derivation() -> None:
     model = LateralModel(NAVION)
     a = NAVION
     s = 1j * OMEGA
-    A, B = model.system_matrices(s)
+    A, B, C, _ = model.state_space(s)
+    B = B[..., 0]  # the aileron column
     dB = np.array([0.0, a.rho * a.V**2 * a.wing_area * a.span / (2.0 * a.Ix), 0.0, 0.0])
     shifted = s[:, None, None] * np.eye(4) - A
     x = np.linalg.solve(shifted, B[..., None])[..., 0].T
     dx = np.linalg.solve(shifted, np.broadcast_to(dB, B.shape)[..., None])[..., 0].T
-    assert _relative_error(_derivatives(model, ["Cl_da"])[0], dx / x) < 1e-11
+    states = slice(0, 4)  # ay has a direct feed-through of dB (none: Cy_da = 0, sensor at CG)
+    derivative = _derivatives(model, ["Cl_da"])[0][states]
+    assert _relative_error(derivative, dx / x) < 1e-11
 
 
 def test_log_response_is_the_log_of_the_frequency_response() -> None:
     model = _model(*SEED_UNSTEADY)
     values = model.parameter_values()
     names = ["Cn_r", "unsteady_sidewash.F"]
-    log_T, _ = log_response_derivatives(model, OMEGA, names, np.array([values[n] for n in names]))
-    T = model.frequency_response(OMEGA)
+    theta = np.array([values[n] for n in names])
+    log_T, _ = log_response_derivatives(model, OMEGA, names, theta, AILERON)
+    T = model.frequency_response(OMEGA)[:, 0]
     np.testing.assert_allclose(np.exp(log_T), T, rtol=1e-13)
-    np.testing.assert_allclose(log_response(model, OMEGA, {}), log_T, rtol=1e-13)
+    np.testing.assert_allclose(log_response(model, OMEGA, {}, AILERON), log_T, rtol=1e-13)
 
 
 def test_long_grids_are_taken_in_chunks_with_the_same_result(monkeypatch) -> None:
@@ -117,18 +136,23 @@ def test_long_grids_are_taken_in_chunks_with_the_same_result(monkeypatch) -> Non
 @pytest.mark.parametrize("effect", [None, *CATALOG])
 def test_every_effect_keeps_the_aircraft_derivatives_in_one_column(effect) -> None:
     """The two-point (Moebius) derivative of every aircraft derivative equals the contour
-    derivative, with each catalog effect in the model, with Ixz coupling the moment rows, and
-    with the Dutch roll at a damping ratio of 0.05 (Cn_r = 0): the one-column structure it
-    relies on holds for every effect."""
+    derivative, with each catalog effect in the model, with Ixz coupling the moment rows, trim
+    angles, an accelerometer ahead of the CG, both inputs and all 10 pairs, and with the Dutch
+    roll at a damping ratio of 0.05 (Cn_r = 0): the one-column structure it relies on holds
+    for every effect."""
     effects = [e for e in (effect, "inertia_coupling") if e]
+    aircraft = NAVION.with_values(
+        Cn_r=0.0, Ixz=-100.0, alpha0=0.05, theta0=0.08, sensor_x=4.0,
+        Cy_dr=0.144, Cl_dr=0.0107, Cn_dr=-0.072,
+    )  # fmt: skip
     model = LateralModel(
-        NAVION.with_values(Cn_r=0.0),
-        tuple(CATALOG[e]({}, **SETTINGS.get(e, {})) for e in dict.fromkeys(effects)),
+        aircraft, tuple(CATALOG[e]({}, **SETTINGS.get(e, {})) for e in dict.fromkeys(effects))
     )
-    names = list(DERIVATIVES)
+    names = list(aircraft.derivative_names)
     theta = np.array([model.parameter_values()[n] for n in names])
-    moebius = log_response_derivatives(model, OMEGA, names, theta)[1]
-    contour = log_response_derivatives(model, OMEGA, names, theta, one_column=())[1]
+    every = np.arange(len(PAIRS))
+    moebius = log_response_derivatives(model, OMEGA, names, theta, every)[1]
+    contour = log_response_derivatives(model, OMEGA, names, theta, every, one_column=())[1]
     for k, name in enumerate(names):  # a derivative the effect removes is 0 (to 1e-12)
         scale = max(float(np.max(np.abs(contour[k]))), 1.0)
         assert np.max(np.abs(moebius[k] - contour[k])) < 1e-9 * scale, name
