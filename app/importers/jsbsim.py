@@ -1,0 +1,390 @@
+"""Whole-airframe lateral aircraft fields from a JSBSim aircraft, trimmed in straight level flight.
+
+The importer loads an aircraft that ships with the PyPI ``jsbsim`` package (or one from a folder),
+trims it wings-level at a true airspeed and altitude, and takes the lateral-directional
+derivatives by central differences of JSBSim's own aerodynamic force and moment outputs at that
+trim. JSBSim's linearisation (``jsbsim.FGLinearization``) is deliberately not used, so that it
+stays an independent check of the result (``tests/importers``).
+
+``jsbsim`` is an optional extra (``pip install '.[jsbsim]'``) and is imported only when an import
+is asked for; without it :class:`JSBSimNotInstalledError` is raised and nothing else is affected.
+
+Conventions of the returned fields (those of the physics core)
+--------------------------------------------------------------
+- Body axes at the trim (x forward along JSBSim's body x, z down), moments about the CG.
+- ``Ixz = +∫ x z dm`` in body axes, so that ``L = Ix p' - Ixz r'`` and ``N = Iz r' - Ixz p'``.
+  JSBSim's property ``inertia/ixz-slugs_ft2`` is the inertia-tensor element ``J[0, 2]``
+  (``FGMassBalance::GetIxz`` returns ``mJ(1,3)``, and its equations of motion use
+  ``Ixz = -mJ(1,3)``), that is ``-∫ x z dm``: the importer negates it.
+- ``delta_a`` is ``fcs/left-aileron-pos-rad`` and ``delta_r`` is ``fcs/rudder-pos-rad``: the surface
+  deflections, in rad, that JSBSim's aerodynamic tables read. JSBSim's sign: a positive aileron
+  command (stick right) gives a positive ``left-aileron-pos-rad`` and a positive (right-wing-down)
+  rolling moment, so ``Cl_da > 0`` as in the seed's Navion. A positive rudder command gives a
+  positive ``rudder-pos-rad``, a positive side force and a nose-left yawing moment in the aircraft
+  tested (``t6texan2``, ``T37``): ``Cy_dr > 0``, ``Cn_dr < 0``, the textbook trailing-edge-left
+  convention. Both surfaces keep JSBSim's own sign. The mapping from the normalised commands
+  ``fcs/aileron-cmd-norm`` and ``fcs/rudder-cmd-norm`` is measured at the trim and stated in the
+  description.
+- Derivatives per rad, rate derivatives per unit of ``p b / 2V`` and ``r b / 2V``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+G_FT_S2 = 32.174
+"""Standard gravity, ft/s^2, as in the physics core's lateral equations."""
+
+AILERON_COMMAND = "fcs/aileron-cmd-norm"
+AILERON_POSITION = "fcs/left-aileron-pos-rad"
+RUDDER_COMMAND = "fcs/rudder-cmd-norm"
+RUDDER_POSITION = "fcs/rudder-pos-rad"
+
+STATE_STEPS = {"beta": 1e-4, "p": 1e-3, "r": 1e-3}
+"""Central-difference half-steps: rad for ``beta``, rad/s for ``p`` and ``r``."""
+
+COMMAND_STEP = 1e-3
+"""Central-difference half-step of the normalised surface commands (about 0.02 deg of surface)."""
+
+EARTH_RATE_RAD_S = 7.292115e-5
+"""Rotation rate of JSBSim's default planet (WGS84 Earth), rad/s."""
+
+TRIM_RESIDUAL_LIMIT = 1e-6
+"""Largest lateral acceleration left by the trim: rad/s^2 for ``p'``, ``r'``; ft/s^2 for ``v'``
+beyond the Coriolis term."""
+
+
+class JSBSimImportError(Exception):
+    """Base class of the JSBSim importer's errors."""
+
+
+class JSBSimNotInstalledError(JSBSimImportError, ImportError):
+    """The optional extra ``jsbsim`` is not installed (the API answers 501)."""
+
+
+class JSBSimModelError(JSBSimImportError, ValueError):
+    """The aircraft cannot be loaded, or it lacks a property the importer needs."""
+
+
+class JSBSimTrimError(JSBSimImportError, RuntimeError):
+    """JSBSim cannot trim the aircraft in straight level flight at the requested condition."""
+
+
+@dataclass(frozen=True)
+class _Trim:
+    """The trimmed flight condition, as JSBSim reports it."""
+
+    V: float  # ft/s, true airspeed
+    altitude_ft: float
+    latitude_deg: float
+    gravity: float  # ft/s^2, JSBSim's effective gravity at the trim
+    alpha0: float  # rad
+    theta0: float  # rad
+    rho: float  # slug/ft^3
+    qbar: float  # lbf/ft^2
+    aileron_command: float  # normalised
+    rudder_command: float  # normalised
+
+
+def _load_jsbsim() -> ModuleType:
+    try:
+        import jsbsim
+    except ImportError as err:
+        raise JSBSimNotInstalledError(
+            "the JSBSim importer needs the optional extra 'jsbsim': pip install '.[jsbsim]'"
+        ) from err
+    return jsbsim
+
+
+def _open(jsbsim: ModuleType, aircraft: str | os.PathLike[str], root_dir: str | None) -> Any:
+    """An ``FGFDMExec`` with the aircraft loaded, and the path of its XML file."""
+    fdm = jsbsim.FGFDMExec(root_dir)
+    fdm.set_debug_level(0)
+    folder = Path(aircraft)
+    if folder.is_dir():
+        name = folder.name
+        root = Path(fdm.get_root_dir())
+        loaded = fdm.load_model_with_paths(
+            name, str(folder.parent), str(root / "engine"), str(root / "systems")
+        )
+    else:
+        name = str(aircraft)
+        loaded = fdm.load_model(name)
+    xml = Path(fdm.get_full_aircraft_path()) / f"{name}.xml"
+    if not loaded or not xml.is_file():
+        raise JSBSimModelError(f"JSBSim cannot load the aircraft {str(aircraft)!r}")
+    return fdm, xml
+
+
+def _effective_gravity(fdm: Any) -> float:
+    """JSBSim's gravity at its present position less the vertical centrifugal term, ft/s^2."""
+    latitude = fdm["position/lat-geod-rad"]
+    centrifugal = EARTH_RATE_RAD_S**2 * fdm["position/radius-to-vehicle-ft"] * math.cos(latitude)
+    return fdm["accelerations/gravity-ft_sec2"] - centrifugal * math.cos(latitude)
+
+
+def standard_gravity_latitude(fdm: Any, altitude_ft: float) -> float:
+    """The latitude, deg, where JSBSim's effective gravity at ``altitude_ft`` is ``G_FT_S2``.
+
+    JSBSim's Earth is WGS84 with its J2 gravity and rotation: at the equator and 10,000 ft its
+    effective gravity is about 32.06 ft/s^2, 0.4 % below the model's standard 32.174 ft/s^2,
+    enough to move the spiral-mode end of ``r/delta_r`` by about 1 deg. Bisection in latitude.
+    """
+    fdm["ic/h-sl-ft"] = altitude_ft
+    low, high = 0.0, 90.0
+    for _ in range(40):
+        fdm["ic/lat-geod-deg"] = 0.5 * (low + high)
+        fdm.run_ic()
+        if _effective_gravity(fdm) < G_FT_S2:
+            low = 0.5 * (low + high)
+        else:
+            high = 0.5 * (low + high)
+    if not 0.0 < low < 90.0:
+        raise JSBSimTrimError(f"JSBSim's gravity at {altitude_ft=} ft is never {G_FT_S2} ft/s^2")
+    return 0.5 * (low + high)
+
+
+def _trim(fdm: Any, airspeed_fps: float, altitude_ft: float, latitude_deg: float) -> _Trim:
+    """Trim wings-level, straight and level (JSBSim's longitudinal trim), gear and flaps up."""
+    for prop, value in {
+        "ic/lat-geod-deg": latitude_deg,
+        "ic/long-gc-deg": 0.0,
+        "ic/h-sl-ft": altitude_ft,
+        "ic/vt-fps": airspeed_fps,
+        "ic/gamma-deg": 0.0,
+        "ic/beta-rad": 0.0,
+        "ic/phi-rad": 0.0,
+        "ic/psi-true-rad": 0.0,
+        "ic/p-rad_sec": 0.0,
+        "ic/q-rad_sec": 0.0,
+        "ic/r-rad_sec": 0.0,
+        "fcs/flap-cmd-norm": 0.0,
+        "gear/gear-cmd-norm": 0.0,
+        AILERON_COMMAND: 0.0,
+        RUDDER_COMMAND: 0.0,
+    }.items():
+        fdm[prop] = value
+    fdm["propulsion/set-running"] = -1
+    fdm.run_ic()
+    try:
+        fdm.do_trim(0)  # tLongitudinal: alpha, throttle and pitch trim; beta, phi, p, r stay 0
+    except Exception as err:  # JSBSim raises its own TrimFailureError, or a RuntimeError
+        raise JSBSimTrimError(
+            f"JSBSim cannot trim in level flight at {airspeed_fps=} ft/s, {altitude_ft=} ft: {err}"
+        ) from err
+    # The Coriolis acceleration 2 Omega x V has a lateral part (up to 2 Omega V, 0.04 ft/s^2 at
+    # 300 ft/s) that a longitudinal trim leaves in v'; it is constant, not part of the Jacobian.
+    residual = max(
+        abs(fdm["accelerations/vdot-ft_sec2"]) - 2.0 * EARTH_RATE_RAD_S * airspeed_fps,
+        abs(fdm["accelerations/pdot-rad_sec2"]),
+        abs(fdm["accelerations/rdot-rad_sec2"]),
+    )
+    if residual > TRIM_RESIDUAL_LIMIT:
+        raise JSBSimTrimError(
+            f"the trim leaves a lateral acceleration of {residual:.3g} (limit "
+            f"{TRIM_RESIDUAL_LIMIT}): the aircraft is not laterally symmetric at this trim"
+        )
+    trim = _Trim(
+        V=fdm["velocities/vt-fps"],
+        altitude_ft=altitude_ft,
+        latitude_deg=latitude_deg,
+        gravity=_effective_gravity(fdm),
+        alpha0=fdm["aero/alpha-rad"],
+        theta0=fdm["attitude/theta-rad"],
+        rho=fdm["atmosphere/rho-slugs_ft3"],
+        qbar=fdm["aero/qbar-psf"],
+        aileron_command=fdm[AILERON_COMMAND],
+        rudder_command=fdm[RUDDER_COMMAND],
+    )
+    # The trim leaves the FDM at the trimmed state but JSBSim's IC at the requested one; put the
+    # trimmed attitude into the IC so that every evaluation below starts from the trim.
+    fdm["ic/alpha-rad"] = trim.alpha0
+    fdm["ic/gamma-rad"] = 0.0
+    _evaluate(fdm, {})
+    if abs(fdm["aero/alpha-rad"] - trim.alpha0) > 1e-9:
+        raise JSBSimTrimError("JSBSim did not restart from its own trimmed angle of attack")
+    return trim
+
+
+def _evaluate(fdm: Any, settings: dict[str, float]) -> tuple[float, float, float]:
+    """Body-axis aerodynamic side force (lbf) and rolling, yawing moments about the CG (lbf ft).
+
+    ``settings`` are IC or FCS properties to set first; JSBSim is then run once without
+    integrating, from its IC, and the outputs read.
+    """
+    for prop, value in settings.items():
+        fdm[prop] = value
+    fdm.run_ic()
+    return (
+        fdm["forces/fby-aero-lbs"],
+        fdm["moments/l-aero-lbsft"],
+        fdm["moments/n-aero-lbsft"],
+    )
+
+
+def _central(fdm: Any, prop: str, value: float, step: float) -> tuple[float, float, float]:
+    """Central differences of ``_evaluate`` with respect to one property, per unit of it."""
+    plus = _evaluate(fdm, {prop: value + step})
+    minus = _evaluate(fdm, {prop: value - step})
+    _evaluate(fdm, {prop: value})
+    return tuple((a - b) / (2.0 * step) for a, b in zip(plus, minus, strict=True))  # type: ignore[return-value]
+
+
+def _surface(fdm: Any, command: str, position: str, value: float) -> tuple[float, tuple]:
+    """Gain rad/norm of a surface's position to its command, and the force derivatives per rad."""
+    try:
+        fdm[position]
+    except Exception as err:
+        raise JSBSimModelError(f"the aircraft has no property {position!r}") from err
+    positions = []
+    for sign in (1.0, -1.0):
+        fdm[command] = value + sign * COMMAND_STEP
+        fdm.run_ic()
+        positions.append(fdm[position])
+    fdm[command] = value
+    per_command = _central(fdm, command, value, COMMAND_STEP)
+    gain = (positions[0] - positions[1]) / (2.0 * COMMAND_STEP)
+    if gain == 0.0:
+        raise JSBSimModelError(f"{position!r} does not move with {command!r} at the trim")
+    return gain, tuple(d / gain for d in per_command)
+
+
+def _derivatives(fdm: Any, trim: _Trim, S: float, b: float) -> tuple[dict[str, float], dict]:
+    """Whole-airframe non-dimensional derivatives, and the command-to-surface gains."""
+    force, moment = trim.qbar * S, trim.qbar * S * b
+    rate = 2.0 * trim.V / b  # d/d(p b/2V) = (2V/b) d/dp
+
+    def coefficients(d: tuple[float, float, float], scale: float = 1.0) -> tuple[float, ...]:
+        return d[0] * scale / force, d[1] * scale / moment, d[2] * scale / moment
+
+    out: dict[str, float] = {}
+    wrt = {
+        "beta": coefficients(_central(fdm, "ic/beta-rad", 0.0, STATE_STEPS["beta"])),
+        "p": coefficients(_central(fdm, "ic/p-rad_sec", 0.0, STATE_STEPS["p"]), rate),
+        "r": coefficients(_central(fdm, "ic/r-rad_sec", 0.0, STATE_STEPS["r"]), rate),
+    }
+    gain_a, per_a = _surface(fdm, AILERON_COMMAND, AILERON_POSITION, trim.aileron_command)
+    gain_r, per_r = _surface(fdm, RUDDER_COMMAND, RUDDER_POSITION, trim.rudder_command)
+    wrt["da"], wrt["dr"] = coefficients(per_a), coefficients(per_r)
+    for suffix, (cy, cl, cn) in wrt.items():
+        out[f"Cy_{suffix}"], out[f"Cl_{suffix}"], out[f"Cn_{suffix}"] = cy, cl, cn
+    return out, {"delta_a": gain_a, "delta_r": gain_r}
+
+
+def _file_revision(xml: Path) -> str:
+    import xml.etree.ElementTree as ET
+
+    header = ET.parse(xml).getroot().find("fileheader")
+    version = (
+        header.findtext("version", "").strip().strip("$").strip() if header is not None else ""
+    )
+    return version.replace("Revision:", "revision").strip() or "no revision"
+
+
+def import_jsbsim_aircraft(
+    aircraft: str | os.PathLike[str],
+    *,
+    airspeed_fps: float,
+    altitude_ft: float,
+    latitude_deg: float | None = None,
+    root_dir: str | None = None,
+) -> dict[str, Any]:
+    """Trim a JSBSim aircraft in straight level flight and return its lateral aircraft fields.
+
+    Parameters
+    ----------
+    aircraft : str or path-like
+        The name of an aircraft that ships with the ``jsbsim`` package (``"t6texan2"``, ``"T37"``,
+        the folder names under ``jsbsim.get_default_root_dir()/aircraft``), or the path of an
+        aircraft folder ``<name>/`` holding ``<name>.xml``; engines and systems are then looked
+        for in that folder and in the package's ``engine/`` and ``systems/``.
+    airspeed_fps : float
+        Trim true airspeed, ft/s.
+    altitude_ft : float
+        Trim altitude above sea level, ft (standard atmosphere, no wind).
+    latitude_deg : float, optional
+        Geodetic latitude of the trim, deg. By default the latitude where JSBSim's gravity less
+        the centrifugal term equals the model's ``g = 32.174`` ft/s^2 at that altitude (see
+        :func:`standard_gravity_latitude`), so that JSBSim and the model share one gravity.
+    root_dir : str, optional
+        A JSBSim root folder (with ``aircraft/``, ``engine/``, ``systems/``); the package's own
+        when ``None``.
+
+    Returns
+    -------
+    dict
+        ``mass`` (slug), ``Ix``, ``Iz``, ``Ixz`` (slug ft^2, ``Ixz = +∫ x z dm`` in body axes),
+        ``span`` (``b``, ft), ``wing_area`` (``S``, ft^2), ``V`` (ft/s), ``rho`` (slug/ft^3),
+        ``alpha0``, ``theta0`` (rad), the 15 whole-airframe derivatives ``Cy_beta`` ... ``Cn_dr``
+        (body axes, about the CG, per rad, rates by ``b/2V``) and ``description`` (the JSBSim
+        version, the aircraft file and its revision, the trim, the command-to-surface gains).
+
+    Raises
+    ------
+    JSBSimNotInstalledError
+        The optional extra ``jsbsim`` is not installed.
+    JSBSimModelError
+        The aircraft cannot be loaded, or lacks ``fcs/left-aileron-pos-rad`` or
+        ``fcs/rudder-pos-rad``.
+    JSBSimTrimError
+        JSBSim cannot trim it level at that airspeed and altitude, or the trim is not laterally
+        symmetric.
+
+    Notes
+    -----
+    Each derivative is a central difference of JSBSim's ``forces/fby-aero-lbs``,
+    ``moments/l-aero-lbsft`` and ``moments/n-aero-lbsft`` (body axes, about the CG: JSBSim rotates
+    wind- or stability-axis tables to body axes and transfers the moments from its aerodynamic
+    reference point) at the trim, the state or surface moved by a small step and JSBSim run once
+    without integrating. The body-axis side force therefore carries the ``-CD`` projection of
+    wind-axis tables in ``Cy_beta``. Surface derivatives are per rad of the surface position; the
+    flight-control system is only used to move the surface, so it must be a static map from
+    command to surface (no filter or feedback of the aircraft's motion) for the result to
+    describe the aircraft alone.
+
+    Examples
+    --------
+    >>> fields = import_jsbsim_aircraft("T37", airspeed_fps=400.0, altitude_ft=10000.0)
+    ... # doctest: +SKIP
+    >>> round(fields["alpha0"], 3)  # doctest: +SKIP
+    0.021
+    """
+    if not (math.isfinite(airspeed_fps) and airspeed_fps > 0.0):
+        raise ValueError(f"{airspeed_fps=} must be a positive true airspeed in ft/s")
+    if not math.isfinite(altitude_ft):
+        raise ValueError(f"{altitude_ft=} must be a finite altitude in ft")
+    jsbsim = _load_jsbsim()
+    fdm, xml = _open(jsbsim, aircraft, root_dir)
+    if latitude_deg is None:
+        latitude_deg = standard_gravity_latitude(fdm, altitude_ft)
+    trim = _trim(fdm, airspeed_fps, altitude_ft, latitude_deg)
+    S, b = fdm["metrics/Sw-sqft"], fdm["metrics/bw-ft"]
+    derivatives, gains = _derivatives(fdm, trim, S, b)
+    description = (
+        f"JSBSim {fdm.get_version().split()[0]} aircraft {xml.parent.name}/{xml.name} "
+        f"({_file_revision(xml)}), trimmed straight and level at {trim.V:g} ft/s true airspeed, "
+        f"{trim.altitude_ft:g} ft, latitude {trim.latitude_deg:.2f} deg (effective gravity "
+        f"{trim.gravity:.3f} ft/s^2); derivatives by central differences of JSBSim's body-axis "
+        f"aerodynamic forces and moments about the CG; delta_a = {AILERON_POSITION} "
+        f"({gains['delta_a']:.4g} rad per unit {AILERON_COMMAND}), delta_r = {RUDDER_POSITION} "
+        f"({gains['delta_r']:.4g} rad per unit {RUDDER_COMMAND})."
+    )
+    return {
+        "mass": fdm["inertia/mass-slugs"],
+        "Ix": fdm["inertia/ixx-slugs_ft2"],
+        "Iz": fdm["inertia/izz-slugs_ft2"],
+        "Ixz": 0.0 - fdm["inertia/ixz-slugs_ft2"],  # tensor element -∫xz dm -> product +∫xz dm
+        "span": b,
+        "wing_area": S,
+        "V": trim.V,
+        "rho": trim.rho,
+        "alpha0": trim.alpha0,
+        "theta0": trim.theta0,
+        **derivatives,
+        "description": description,
+    }
