@@ -1,0 +1,208 @@
+"""The JSBSim importer against JSBSim's own linearisation, an independent reference (issue 9).
+
+For two shipped aircraft with a plain, static flight-control system (``t6texan2``: single engine
+with a direct thruster, no propeller model, ``Ixz != 0``; ``T37``: twin jet, CG 8.8 in below its
+aerodynamic reference point, ``Ixz = 0``), at a cruise trim and a slow trim with ``alpha0 > 2``
+deg each: the aircraft fields come from :func:`app.importers.jsbsim.import_jsbsim_aircraft`
+(finite differences of JSBSim's aerodynamic forces and moments), the model from the lateral
+equations written out below (an in-test implementation, independent of ``app.physics``), and
+the reference from ``FGLinearization`` (``tests/importers/jsbsim_reference.py``). All 10
+``output/input`` pairs over 0.1-20 rad/s must agree within 0.1 dB and 0.5 deg, and fail to when
+the trim kinematics or ``Ixz`` are dropped.
+"""
+
+import functools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("jsbsim")
+
+from app.importers.jsbsim import (  # noqa: E402
+    JSBSimModelError,
+    import_jsbsim_aircraft,
+    standard_gravity_latitude,
+)
+from tests.importers.jsbsim_reference import (  # noqa: E402
+    PAIRS,
+    compare_bode,
+    frequency_response,
+    jsbsim_lateral_reference,
+    lateral_coupling,
+)
+
+G_FT_S2 = 32.174
+OMEGA = np.logspace(-1.0, math.log10(20.0), 200)  # rad/s
+DB_LIMIT, DEG_LIMIT = 0.1, 0.5
+
+TRIMS = {  # aircraft, true airspeed ft/s, altitude ft
+    "t6texan2-cruise": ("t6texan2", 300.0, 5000.0),
+    "t6texan2-slow": ("t6texan2", 200.0, 5000.0),
+    "T37-cruise": ("T37", 400.0, 10000.0),
+    "T37-slow": ("T37", 230.0, 5000.0),
+}
+SLOW = ["t6texan2-slow", "T37-slow"]
+WITH_IXZ = ["t6texan2-cruise", "t6texan2-slow"]  # the T37's file gives no product of inertia
+
+
+def lateral_state_space(
+    ac: dict, *, trim_kinematics: bool = True, product_of_inertia: bool = True
+) -> tuple[np.ndarray, ...]:
+    """``A, B, C, D`` of the body-axis lateral equations about a wings-level trim.
+
+    States ``[beta, p, r, phi]``, inputs ``[delta_a, delta_r]`` (rad), outputs
+    ``[beta, p, r, phi, ay]`` (ay: body-axis aerodynamic specific force at the CG, ft/s^2)::
+
+        beta' = (rho V S / 2m) Cy + p sin(alpha0) - r cos(alpha0) + (g cos(theta0) / V) phi
+        Ix p' - Ixz r' = qbar S b Cl,   Iz r' - Ixz p' = qbar S b Cn
+        phi'  = p + r tan(theta0),      ay = (rho V^2 S / 2m) Cy
+
+    with ``C* = C*_beta beta + C*_p p b/2V + C*_r r b/2V + C*_da delta_a + C*_dr delta_r``.
+    ``trim_kinematics=False`` sets ``alpha0 = theta0 = 0`` in the kinematics (the seed's form);
+    ``product_of_inertia=False`` sets ``Ixz = 0``.
+    """
+    V, rho, S, b, m = ac["V"], ac["rho"], ac["wing_area"], ac["span"], ac["mass"]
+    alpha0, theta0 = (ac["alpha0"], ac["theta0"]) if trim_kinematics else (0.0, 0.0)
+    Ixz = ac["Ixz"] if product_of_inertia else 0.0
+    qS, hb = 0.5 * rho * V**2 * S, b / (2.0 * V)
+
+    def row(axis: str) -> tuple[np.ndarray, np.ndarray]:
+        states = [ac[f"{axis}_beta"], ac[f"{axis}_p"] * hb, ac[f"{axis}_r"] * hb, 0.0]
+        return np.array(states), np.array([ac[f"{axis}_da"], ac[f"{axis}_dr"]])
+
+    (y_x, y_u), (l_x, l_u), (n_x, n_u) = row("Cy"), row("Cl"), row("Cn")
+    inertia = np.array([[ac["Ix"], -Ixz], [-Ixz, ac["Iz"]]])
+    pr_x = np.linalg.solve(inertia, qS * b * np.vstack([l_x, n_x]))  # [p'; r'] per state
+    pr_u = np.linalg.solve(inertia, qS * b * np.vstack([l_u, n_u]))
+    kinematics = [0.0, math.sin(alpha0), -math.cos(alpha0), G_FT_S2 * math.cos(theta0) / V]
+    A = np.vstack([qS / (m * V) * y_x + kinematics, pr_x, [0.0, 1.0, math.tan(theta0), 0.0]])
+    B = np.vstack([qS / (m * V) * y_u, pr_u, [0.0, 0.0]])
+    C = np.vstack([np.eye(4), qS / m * y_x])
+    D = np.vstack([np.zeros((4, 2)), qS / m * y_u])
+    return A, B, C, D
+
+
+@pytest.fixture(scope="module", params=list(TRIMS))
+def trim(request):
+    return request.param
+
+
+@functools.cache
+def _latitude_deg(altitude_ft: float) -> float:
+    """Where JSBSim's effective gravity is the model's 32.174 ft/s^2: a trim condition shared."""
+    import jsbsim
+
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model("T37")
+    return standard_gravity_latitude(fdm, altitude_ft)
+
+
+@functools.cache
+def _imported(name: str) -> dict:
+    aircraft, airspeed, altitude = TRIMS[name]
+    return import_jsbsim_aircraft(
+        aircraft, airspeed_fps=airspeed, altitude_ft=altitude, latitude_deg=_latitude_deg(altitude)
+    )
+
+
+def _reference(name: str):
+    aircraft, airspeed, altitude = TRIMS[name]
+    return jsbsim_lateral_reference(
+        aircraft, airspeed_fps=airspeed, altitude_ft=altitude, latitude_deg=_latitude_deg(altitude)
+    )
+
+
+def _errors(name: str, **options: bool) -> dict[str, tuple[float, float]]:
+    reference = _reference(name)
+    H_ref = frequency_response(reference.A, reference.B, reference.C, reference.D, OMEGA)
+    H_model = frequency_response(*lateral_state_space(_imported(name), **options), OMEGA)
+    return compare_bode(H_model, H_ref)
+
+
+def _worst(errors: dict[str, tuple[float, float]]) -> tuple[float, float]:
+    return max(e[0] for e in errors.values()), max(e[1] for e in errors.values())
+
+
+def test_imported_model_matches_jsbsim_linearisation_on_all_pairs(trim):
+    errors = _errors(trim)
+    assert set(errors) == set(PAIRS)
+    failing = {p: e for p, e in errors.items() if e[0] > DB_LIMIT or e[1] > DEG_LIMIT}
+    assert not failing, f"{trim}: {failing}"
+
+
+@pytest.mark.parametrize("name", SLOW)
+def test_dropping_trim_kinematics_breaks_the_agreement(name):
+    assert math.degrees(_imported(name)["alpha0"]) > 2.0
+    worst_db, worst_deg = _worst(_errors(name, trim_kinematics=False))
+    assert worst_db > DB_LIMIT or worst_deg > DEG_LIMIT, (worst_db, worst_deg)
+
+
+@pytest.mark.parametrize("name", WITH_IXZ)
+def test_dropping_product_of_inertia_breaks_the_agreement(name):
+    worst_db, worst_deg = _worst(_errors(name, product_of_inertia=False))
+    assert worst_db > DB_LIMIT and worst_deg > DEG_LIMIT, (worst_db, worst_deg)
+
+
+def test_lateral_block_stands_for_the_whole_linearisation(trim):
+    worst_db, worst_deg = _worst(lateral_coupling(_reference(trim), OMEGA))
+    assert worst_db < 1e-3 and worst_deg < 1e-2, (worst_db, worst_deg)
+
+
+def test_imported_signs_and_mass_properties(trim):
+    ac = _imported(trim)
+    assert ac["Cl_da"] > 0.0  # positive aileron: right wing down, as the seed's Navion
+    assert ac["Cn_dr"] < 0.0  # positive rudder: trailing edge left, nose left
+    assert ac["Cy_beta"] < 0.0 and ac["Cn_beta"] > 0.0 and ac["Cl_beta"] < 0.0
+    assert ac["Cl_p"] < 0.0 and ac["Cn_r"] < 0.0
+    assert ac["alpha0"] == pytest.approx(_reference(trim).alpha0, abs=1e-9)
+    assert ac["theta0"] == pytest.approx(ac["alpha0"], abs=1e-9)  # level flight
+    assert "JSBSim" in ac["description"] and TRIMS[trim][0] in ac["description"]
+
+
+def test_default_latitude_gives_the_models_gravity():
+    ac = import_jsbsim_aircraft("T37", airspeed_fps=400.0, altitude_ft=10000.0)
+    assert f"latitude {_latitude_deg(10000.0):.2f} deg" in ac["description"]
+    assert "effective gravity 32.174 ft/s^2" in ac["description"]
+
+
+def test_import_rejects_a_nonpositive_airspeed():
+    with pytest.raises(ValueError, match="airspeed_fps=-1.0 must be a positive"):
+        import_jsbsim_aircraft("T37", airspeed_fps=-1.0, altitude_ft=5000.0)
+
+
+def test_import_names_an_unknown_aircraft():
+    with pytest.raises(JSBSimModelError, match="cannot load the aircraft 'no-such-aircraft'"):
+        import_jsbsim_aircraft("no-such-aircraft", airspeed_fps=300.0, altitude_ft=5000.0)
+
+
+def test_import_from_an_aircraft_folder_matches_the_name(tmp_path):
+    import shutil
+
+    import jsbsim
+
+    source = Path(jsbsim.get_default_root_dir()) / "aircraft" / "T37"
+    folder = shutil.copytree(source, tmp_path / "T37")
+    by_folder = import_jsbsim_aircraft(folder, airspeed_fps=400.0, altitude_ft=10000.0)
+    by_name = import_jsbsim_aircraft("T37", airspeed_fps=400.0, altitude_ft=10000.0)
+    assert {k: v for k, v in by_folder.items() if k != "description"} == pytest.approx(
+        {k: v for k, v in by_name.items() if k != "description"}
+    )
+
+
+@pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")  # jsbsim returns np.matrix
+def test_imported_product_of_inertia_is_minus_jsbsims_tensor_element():
+    import jsbsim
+
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model("t6texan2")
+    fdm.run_ic()
+    J = np.array(fdm.get_mass_balance().get_J()).reshape(
+        3, 3
+    )  # the inertia tensor, J[0, 2] = -∫xz dm
+    assert J[0, 2] == pytest.approx(fdm["inertia/ixz-slugs_ft2"])
+    assert _imported("t6texan2-cruise")["Ixz"] == pytest.approx(-J[0, 2])
+    assert _imported("t6texan2-cruise")["Ixz"] > 0.0
