@@ -4,10 +4,10 @@ For two shipped aircraft with a plain, static flight-control system (``t6texan2`
 with a direct thruster, no propeller model, ``Ixz != 0``; ``T37``: twin jet, CG 8.8 in below its
 aerodynamic reference point, ``Ixz = 0``), at a cruise trim and a slow trim with ``alpha0 > 2``
 deg each: the aircraft fields come from :func:`app.importers.jsbsim.import_jsbsim_aircraft`
-(finite differences of JSBSim's aerodynamic forces and moments), the model from the lateral
-equations written out below (an in-test implementation, independent of ``app.physics``), and
-the reference from ``FGLinearization`` (``tests/importers/jsbsim_reference.py``). All 10
-``output/input`` pairs over 0.1-20 rad/s must agree within 0.1 dB and 0.5 deg, and fail to when
+(finite differences of JSBSim's aerodynamic forces and moments), the model is the service's own
+(``AircraftSpec`` in the whole-airframe form, then ``LateralModel``), and the reference
+JSBSim's ``FGLinearization`` (``tests/importers/jsbsim_reference.py``). All 10 ``output/input``
+pairs over 0.1-20 rad/s must agree within 0.1 dB and 0.5 deg, and fail to when
 the trim kinematics or ``Ixz`` are dropped.
 """
 
@@ -25,6 +25,8 @@ from app.importers.jsbsim import (  # noqa: E402
     import_jsbsim_aircraft,
     standard_gravity_latitude,
 )
+from app.physics.model import LateralModel  # noqa: E402
+from app.schemas.aircraft import AircraftSpec  # noqa: E402
 from tests.importers.jsbsim_reference import (  # noqa: E402
     PAIRS,
     compare_bode,
@@ -47,41 +49,19 @@ SLOW = ["t6texan2-slow", "T37-slow"]
 WITH_IXZ = ["t6texan2-cruise", "t6texan2-slow"]  # the T37's file gives no product of inertia
 
 
-def lateral_state_space(
+def service_response(
     ac: dict, *, trim_kinematics: bool = True, product_of_inertia: bool = True
-) -> tuple[np.ndarray, ...]:
-    """``A, B, C, D`` of the body-axis lateral equations about a wings-level trim.
-
-    States ``[beta, p, r, phi]``, inputs ``[delta_a, delta_r]`` (rad), outputs
-    ``[beta, p, r, phi, ay]`` (ay: body-axis aerodynamic specific force at the CG, ft/s^2)::
-
-        beta' = (rho V S / 2m) Cy + p sin(alpha0) - r cos(alpha0) + (g cos(theta0) / V) phi
-        Ix p' - Ixz r' = qbar S b Cl,   Iz r' - Ixz p' = qbar S b Cn
-        phi'  = p + r tan(theta0),      ay = (rho V^2 S / 2m) Cy
-
-    with ``C* = C*_beta beta + C*_p p b/2V + C*_r r b/2V + C*_da delta_a + C*_dr delta_r``.
-    ``trim_kinematics=False`` sets ``alpha0 = theta0 = 0`` in the kinematics (the seed's form);
-    ``product_of_inertia=False`` sets ``Ixz = 0``.
-    """
-    V, rho, S, b, m = ac["V"], ac["rho"], ac["wing_area"], ac["span"], ac["mass"]
-    alpha0, theta0 = (ac["alpha0"], ac["theta0"]) if trim_kinematics else (0.0, 0.0)
-    Ixz = ac["Ixz"] if product_of_inertia else 0.0
-    qS, hb = 0.5 * rho * V**2 * S, b / (2.0 * V)
-
-    def row(axis: str) -> tuple[np.ndarray, np.ndarray]:
-        states = [ac[f"{axis}_beta"], ac[f"{axis}_p"] * hb, ac[f"{axis}_r"] * hb, 0.0]
-        return np.array(states), np.array([ac[f"{axis}_da"], ac[f"{axis}_dr"]])
-
-    (y_x, y_u), (l_x, l_u), (n_x, n_u) = row("Cy"), row("Cl"), row("Cn")
-    inertia = np.array([[ac["Ix"], -Ixz], [-Ixz, ac["Iz"]]])
-    pr_x = np.linalg.solve(inertia, qS * b * np.vstack([l_x, n_x]))  # [p'; r'] per state
-    pr_u = np.linalg.solve(inertia, qS * b * np.vstack([l_u, n_u]))
-    kinematics = [0.0, math.sin(alpha0), -math.cos(alpha0), G_FT_S2 * math.cos(theta0) / V]
-    A = np.vstack([qS / (m * V) * y_x + kinematics, pr_x, [0.0, 1.0, math.tan(theta0), 0.0]])
-    B = np.vstack([qS / (m * V) * y_u, pr_u, [0.0, 0.0]])
-    C = np.vstack([np.eye(4), qS / m * y_x])
-    D = np.vstack([np.zeros((4, 2)), qS / m * y_u])
-    return A, B, C, D
+) -> np.ndarray:
+    """The service's response (``(5, 2, n)``) of the imported aircraft, through the request
+    schema (whole-airframe form) and the compute core. ``trim_kinematics=False`` sets
+    ``alpha0 = theta0 = 0`` (the seed's kinematics); ``product_of_inertia=False`` ``Ixz = 0``."""
+    fields = {k: v for k, v in ac.items() if k != "description"}
+    if not trim_kinematics:
+        fields.update(alpha0=0.0, theta0=0.0)
+    if not product_of_inertia:
+        fields["Ixz"] = 0.0
+    aircraft = AircraftSpec(preset=None, tail="none", **fields).to_aircraft()
+    return LateralModel(aircraft).frequency_response(OMEGA)
 
 
 @pytest.fixture(scope="module", params=list(TRIMS))
@@ -118,7 +98,7 @@ def _reference(name: str):
 def _errors(name: str, **options: bool) -> dict[str, tuple[float, float]]:
     reference = _reference(name)
     H_ref = frequency_response(reference.A, reference.B, reference.C, reference.D, OMEGA)
-    H_model = frequency_response(*lateral_state_space(_imported(name), **options), OMEGA)
+    H_model = service_response(_imported(name), **options)
     return compare_bode(H_model, H_ref)
 
 
