@@ -23,7 +23,6 @@ from app.identification.fit import (
     parameter_problems,
 )
 from app.identification.measurement import FrequencyMeasurement
-from app.physics.aircraft import DERIVATIVES
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Output
@@ -339,5 +338,6 @@ def fitted_model(spec: ModelSpec, model: LateralModel) -> dict[str, Any]:
     aircraft as requested (every field resolved) with the fitted derivatives, and the effects
     with their fitted parameters."""
     aircraft = spec.aircraft.model_dump()
-    aircraft.update({name: float(getattr(model.aircraft, name)) for name in DERIVATIVES})
+    fitted = model.aircraft
+    aircraft.update({name: float(fitted.derivative(name)) for name in fitted.derivative_names})
     return {"aircraft": aircraft, **EffectsSpec.from_model(model).model_dump()}

@@ -6,13 +6,12 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, StringConstraints, model_validator
 
-from app.physics.channels import OUTPUTS
+from app.physics.channels import DEFAULT_INPUT, INPUTS, OUTPUTS
 from app.physics.effects import SEED_UNSTEADY
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
 from app.schemas.aircraft import AircraftSpec
-from app.schemas.channels import Output
 from app.schemas.frequency import FrequencySpec
 from app.schemas.model import EffectSpec, EffectsSpec, build_model
 
@@ -226,9 +225,12 @@ class FrequencyResponse(BaseModel):
     )
 
     omega_rad_s: list[float] = Field(description="The frequencies, rad/s, increasing.")
-    responses: dict[str, dict[Output, ChannelResponse]] = Field(
-        description="Per model, per channel (beta rad, p rad/s, r rad/s, phi rad; per rad of "
-        "aileron), the response at every frequency."
+    responses: dict[str, dict[str, ChannelResponse]] = Field(
+        description="Per model, per input/output pair, the response at every frequency: a bare "
+        "output name (beta rad, p rad/s, r rad/s, phi rad, ay ft/s^2 or m/s^2) is the response "
+        "per rad of aileron, as before issue 9; '<output>/delta_r' per rad of rudder. An input "
+        "without control derivatives (the navion's rudder) is left out. Additive: clients of "
+        "the aileron-only answer keep working."
     )
     modes: dict[str, list[ModeOut]] = Field(description="Per model, its lateral modes.")
     resolved: ResolvedInput = Field(description="The fully resolved input.")
@@ -283,28 +285,35 @@ def resolved(request: FrequencyResponseRequest) -> dict[str, Any]:
 
 
 def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[str, list]]:
-    """Per channel: magnitude (dB), unwrapped phase (deg), real and imaginary parts."""
+    """Per input/output pair: magnitude (dB), unwrapped phase (deg), real and imaginary parts.
+
+    Pairs are named as measurements name them: a bare output for the aileron response,
+    ``"<output>/delta_r"`` for the rudder's. An input without control power (no derivative of
+    the aircraft's, such as the Navion's rudder) is left out: its responses are zero.
+    """
     response = model.frequency_response(omega)
     with np.errstate(divide="ignore", invalid="ignore"):
         magnitude_db = 20.0 * np.log10(np.abs(response))
-    finite = np.isfinite(magnitude_db) & np.isfinite(response)
+    inputs = [k for k in range(len(INPUTS)) if np.any(response[:, k])]
+    finite = np.isfinite(magnitude_db[:, inputs]) & np.isfinite(response[:, inputs])
     if not finite.all():
-        channel, i = np.argwhere(~finite)[0]
+        o, k, i = np.argwhere(~finite)[0]
         raise PhysicsError(
-            f"model {name!r}: the {OUTPUTS[channel]} response at omega = {omega[i]:.6g} rad/s "
-            f"is {response[channel, i]}, which has no finite magnitude in dB (inputs that "
-            "overflow double precision, or a channel without control power)",
+            f"model {name!r}: the {OUTPUTS[o]}/{INPUTS[inputs[k]]} response at omega = "
+            f"{omega[i]:.6g} rad/s is {response[o, inputs[k], i]}, which has no finite "
+            "magnitude in dB (inputs that overflow double precision)",
             field=f"models.{name}",
         )
     phase_deg = np.degrees(np.unwrap(np.angle(response), axis=-1))
     return {
-        channel: {
-            "magnitude_db": magnitude_db[k].tolist(),
-            "phase_deg": phase_deg[k].tolist(),
-            "real": response[k].real.tolist(),
-            "imag": response[k].imag.tolist(),
+        (output if INPUTS[k] == DEFAULT_INPUT else f"{output}/{INPUTS[k]}"): {
+            "magnitude_db": magnitude_db[o, k].tolist(),
+            "phase_deg": phase_deg[o, k].tolist(),
+            "real": response[o, k].real.tolist(),
+            "imag": response[o, k].imag.tolist(),
         }
-        for k, channel in enumerate(OUTPUTS)
+        for k in inputs
+        for o, output in enumerate(OUTPUTS)
     }
 
 

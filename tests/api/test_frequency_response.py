@@ -92,7 +92,7 @@ def test_hz_frequencies_are_converted_to_rad_s(client):
 
 def test_si_navion_gives_the_imperial_response(client):
     """The equations are homogeneous: only g's rounding (32.174 ft/s^2 against 9.80665 m/s^2,
-    1.6e-6 apart) separates the two unit systems."""
+    1.6e-6 apart) separates the two unit systems; ay is in ft/s^2 against m/s^2."""
     body = {"frequency": {"omega": REFERENCE_OMEGA}}
     imperial = client.post(URL, json=body).json()["responses"]
     si = client.post(URL, json={**body, "aircraft": {"units": "si"}}).json()["responses"]
@@ -100,6 +100,8 @@ def test_si_navion_gives_the_imperial_response(client):
         for channel in imperial[model]:
             a, b = imperial[model][channel], si[model][channel]
             h_a, h_b = (np.array(x["real"]) + 1j * np.array(x["imag"]) for x in (a, b))
+            if channel.startswith("ay"):
+                h_b = h_b / 0.3048  # m/s^2 -> ft/s^2
             assert np.abs(h_b - h_a) / np.abs(h_a) == pytest.approx(0.0, abs=1e-5)
 
 
