@@ -17,7 +17,7 @@ from app.identification.measurement import (
     h1_relative_error,
 )
 from app.identification.signals import SignalError
-from app.physics.channels import OUTPUTS
+from app.physics.channels import INPUTS, OUTPUTS, PAIRS, STATES, pair_name
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 
@@ -25,15 +25,29 @@ MIN_MODEL_COHERENCE = 1e-3
 """Floor of the output-noise coherence model (keeps ``exp(eps (a + j b))`` finite)."""
 
 
-def _check_channels(channels: Sequence[str]) -> tuple[str, ...]:
-    """Requested channels in state order; raise on unknown, duplicated or none."""
-    unknown = [c for c in channels if c not in OUTPUTS]
-    if unknown or not channels or len(set(channels)) != len(channels):
+def _check_channels(channels: Sequence[str], *, pairs: bool) -> tuple[str, ...]:
+    """Requested channels in :data:`PAIRS` order; raise on unknown, duplicated or none.
+
+    ``pairs``: channel names of a frequency response (``"beta"``, ``"ay/delta_r"``); else
+    output names of a time history (``OUTPUTS``)."""
+
+    def known(c: str) -> bool:
+        if not pairs:
+            return c in OUTPUTS
+        try:
+            pair_name(c)
+        except ValueError:
+            return False
+        return True
+
+    canonical = [pair_name(c) if known(c) else c for c in channels]
+    if not all(map(known, channels)) or not channels or len(set(canonical)) != len(canonical):
+        allowed = "<output>/<input> pairs or bare outputs of" if pairs else "names among"
         raise SignalError(
-            f"channels must be distinct names among {OUTPUTS}, got {list(channels)}",
+            f"channels must be distinct {allowed} {OUTPUTS}, got {list(channels)}",
             field="channels",
         )
-    return tuple(c for c in OUTPUTS if c in channels)
+    return tuple(sorted(channels, key=lambda c: PAIRS.index(pair_name(c))))
 
 
 def noisy_frequency_response(
@@ -43,7 +57,7 @@ def noisy_frequency_response(
     averages: float,
     seed: int,
     *,
-    channels: Sequence[str] = OUTPUTS,
+    channels: Sequence[str] = STATES,
     coherence_model: Literal["given", "output_noise"] = "given",
 ) -> FrequencyMeasurement:
     """A frequency-response measurement of ``model`` with the random error of an H1 estimate.
@@ -56,7 +70,8 @@ def noisy_frequency_response(
         or a mapping channel -> either
     averages : number of independent averages ``n_d`` (>= 1)
     seed : seed of ``numpy.random.default_rng``
-    channels : which of ``beta, p, r, phi`` to return
+    channels : which pairs to return (``"beta"``: the aileron's; ``"ay/delta_r"``); default
+        the aileron responses of the states
     coherence_model : ``"given"``: ``coherence`` is used as it is; ``"output_noise"``: it is
         each channel's peak coherence, falling where ``|T|`` is small
         (:func:`output_noise_coherence`)
@@ -81,15 +96,15 @@ def noisy_frequency_response(
     the phase (rad) each scatter with standard deviation ``eps``, i.e. ``8.686 eps`` dB and
     ``57.3 eps`` deg. For each channel in state order, ``a`` then ``b`` are drawn.
     """
-    names = _check_channels(channels)
+    names = _check_channels(channels, pairs=True)
     if not (np.isfinite(averages) and averages >= 1):
         raise SignalError(f"averages must be >= 1, got {averages}", field="averages")
     omega = np.asarray(omega, dtype=float)
-    truth = model.frequency_response(omega)
+    truth = model.frequency_response(omega).reshape(len(PAIRS), -1)
     rng = np.random.default_rng(seed)
     measured = {}
     for name in names:
-        exact = truth[OUTPUTS.index(name)]
+        exact = truth[PAIRS.index(pair_name(name))]
         if not np.all(np.isfinite(exact) & (exact != 0)):
             raise PhysicsError(
                 f"the {name} response of the truth is not finite and nonzero (a channel without "
@@ -190,7 +205,7 @@ def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: flo
         raise SignalError("delta_a must have zero mean (no DC component)", field="delta_a")
     omega = 2.0 * np.pi * sample_rate * np.arange(1, U.size) / n
     X = np.zeros((len(OUTPUTS), U.size), dtype=complex)
-    X[:, 1:] = model.frequency_response(omega) * U[1:]
+    X[:, 1:] = model.frequency_response(omega)[:, INPUTS.index("delta_a")] * U[1:]
     if n % 2 == 0:
         X[:, -1] = X[:, -1].real
     return np.fft.irfft(X, n=n, axis=-1)
@@ -204,7 +219,7 @@ def noisy_time_histories(
     seed: int,
     *,
     records: int = 1,
-    channels: Sequence[str] = OUTPUTS,
+    channels: Sequence[str] = STATES,
 ) -> list[TimeRecord]:
     """Manoeuvres of ``model`` flying a periodic input, with white sensor noise.
 
@@ -217,7 +232,7 @@ def noisy_time_histories(
         channel's unit (rad, rad/s, rad/s, rad); a channel absent is noise-free
     seed : seed of ``numpy.random.default_rng``
     records : number of manoeuvres; each repeats the input with new noise
-    channels : which of ``beta, p, r, phi`` to record
+    channels : which of ``beta, p, r, phi, ay`` to record (default the states)
 
     Returns
     -------
@@ -225,7 +240,7 @@ def noisy_time_histories(
     (:func:`periodic_response`), as if the input had been flown periodically before the record
     began; record by record, then channel by channel in state order, ``N`` normals are drawn.
     """
-    names = _check_channels(channels)
+    names = _check_channels(channels, pairs=False)
     for name, std in noise_std.items():
         if name not in OUTPUTS or not (np.isfinite(std) and std >= 0):
             raise SignalError(

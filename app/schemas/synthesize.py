@@ -13,7 +13,7 @@ from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
 from app.identification.spectra import plan_segments
 from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
-from app.physics.channels import OUTPUTS
+from app.physics.channels import STATES
 from app.physics.errors import PhysicsError, SingularFrequencyError
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Positive
@@ -29,7 +29,7 @@ Seed = Annotated[int, Field(ge=0, lt=2**63, description="Seed of numpy's default
 ChannelList = Annotated[
     list[Output],
     Field(
-        default_factory=lambda: list(OUTPUTS),
+        default_factory=lambda: list(STATES),
         min_length=1,
         description="Channels to produce, each at most once; default all four.",
     ),
