@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from app.api.routes.studies import get_store
+from app.api.deps import get_store
 from app.identification.synthesize import noisy_frequency_response
 from app.main import app
 from app.physics.aircraft import NAVION

@@ -8,8 +8,8 @@ from typing import Any
 from fastapi import APIRouter, Response, status
 from fastapi.responses import JSONResponse
 
+from app.api.deps import get_store
 from app.api.observability import metrics_text
-from app.api.routes.studies import get_store
 from app.schemas.operations import Liveness, Readiness
 
 router = APIRouter(tags=["operations"])

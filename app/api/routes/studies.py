@@ -2,7 +2,6 @@
 
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
-from functools import lru_cache
 from typing import Annotated, Any
 
 from fastapi import (
@@ -18,9 +17,9 @@ from fastapi import (
 )  # fmt: skip
 
 from app.api import auth, limits
+from app.api.deps import StoreDep, get_store
 from app.api.responses import FastJSONResponse
 from app.api.uploads import TOO_LARGE, MeasurementUpload, body_errors
-from app.config import get_settings
 from app.schemas import study as schema
 from app.schemas.diagnose import compute as diagnose
 from app.schemas.fit import compute as fit
@@ -38,25 +37,7 @@ from app.schemas.study import (
     SyntheticStudyCreate,
 )
 from app.schemas.study_document import StudyDocument
-from app.store import Store, StudyContent, open_store
-
-
-@lru_cache
-def _store(url: str) -> Store:
-    return open_store(url)
-
-
-def get_store() -> Store:
-    """The store at ``DATABASE_URL``, opened (and migrated) on first use."""
-    return _store(get_settings().database_url)
-
-
-def get_owned_store(store: Annotated[Store, Depends(get_store)], owner: auth.Owner) -> Store:
-    """The store as the caller sees it: only its own studies when API keys are configured."""
-    return store.owned_by(owner)
-
-
-StoreDep = Annotated[Store, Depends(get_owned_store)]
+from app.store import Store, StudyContent
 
 
 @asynccontextmanager
