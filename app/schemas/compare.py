@@ -8,25 +8,17 @@ usually taken as acceptable, J <= 50 as nearly indistinguishable from the data. 
 errors are model minus measurement.
 """
 
-import json
-from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.identification.compare import ChannelComparison, Comparison, FailingBand, compare_model
-from app.identification.csv_io import read_measurement
-from app.identification.errors import MeasurementError
-from app.physics.errors import SingularFrequencyError
+from app.identification.compare import ChannelComparison, Comparison, FailingBand
 from app.schemas.channels import Output
-from app.schemas.errors import invalid
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     FrequencyResponseMeasurement,
     Measurement,
-    located,
-    measurement_data,
 )
 from app.schemas.model import ModelSpec
 
@@ -215,48 +207,6 @@ class CompareResponse(BaseModel):
     measurement: FrequencyResponseMeasurement = Field(
         description="The measurement compared (estimated, when time histories were given)."
     )
-
-
-def upload_request(
-    model_json: str, files: Sequence[tuple[str, str]], options: dict[str, Any]
-) -> CompareRequest:
-    """The request of an upload: the model's JSON text, CSV files ``(name, text)`` (see
-    :mod:`app.identification.csv_io`) and the measurement's options that were given.
-
-    Raises
-    ------
-    pydantic.ValidationError
-        located at ``model``, ``measurement.<file index>`` (the CSV layout) or inside the
-        measurement, as for the JSON body
-    """
-    try:
-        model = json.loads(model_json)
-    except json.JSONDecodeError as err:
-        raise invalid("CompareUpload", [(("model",), f"not valid JSON: {err}", None)]) from err
-    try:
-        measurement = read_measurement(files)
-    except MeasurementError as err:
-        raise located("CompareUpload", err) from err
-    return CompareRequest.model_validate(
-        {"model": model, "measurement": {**measurement, **options}}
-    )
-
-
-def compute(request: CompareRequest) -> dict[str, Any]:
-    """The :class:`CompareResponse` of ``request``, as plain data.
-
-    Raises
-    ------
-    PhysicsError
-        When a measured frequency lands on a pole of the model (``measurement.omega_rad_s``),
-        or the model's response is zero or not finite there (``model``).
-    """
-    measurement = request.measurement.to_measurement()
-    try:
-        result = compare_model(request.model.to_model(), measurement)
-    except SingularFrequencyError as err:
-        raise SingularFrequencyError(str(err), field="measurement.omega_rad_s") from err
-    return {**comparison_data(result), "measurement": measurement_data(measurement)}
 
 
 def comparison_data(result: Comparison) -> dict[str, Any]:

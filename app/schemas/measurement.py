@@ -374,9 +374,3 @@ class EstimateResponse(BaseModel):
         description="Per channel, points of coherence below 0.6 (kept, but left out of every "
         "comparison and fit)."
     )
-
-
-def estimate_data(request: TimeHistoryMeasurement) -> dict[str, Any]:
-    """The :class:`EstimateResponse` of ``request``, as plain data."""
-    measured = request.to_measurement()
-    return {"measurement": measurement_data(measured), "dropped_points": measured.dropped_points}

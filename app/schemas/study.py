@@ -1,12 +1,11 @@
 """The bodies and answers of ``/v1/studies``: a measurement, a starting model, and the iterations
-that improve it, kept by the store (:mod:`app.store`).
+that improve it. :mod:`app.services.studies` turns these requests into what the store keeps and
+the store's rows into these answers.
 
 Iteration 0 is the starting model compared with the measurement, unchanged. Every later one
 applies a change (effects added or removed, a free set, priors) to the model of the latest
 iteration and fits it (as ``POST /v1/fit``); it records the fitted model, the fit, the costs
-(J of ``POST /v1/compare``, the fit's chi-square) and the failing bands. The functions here turn
-requests into what the store keeps and the store's rows into answers; they never touch the
-store themselves.
+(J of ``POST /v1/compare``, the fit's chi-square) and the failing bands.
 """
 
 from datetime import datetime
@@ -16,37 +15,26 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    TypeAdapter,
     ValidationError,
     field_validator,
 )
 
-from app.identification.compare import compare_model
-from app.identification.measurement import FrequencyMeasurement
-from app.identification.study import chi_square
 from app.schemas.channels import Output
-from app.schemas.compare import EXAMPLE_BAND, FailingBandOut, comparison_data
-from app.schemas.diagnose import DiagnoseRequest, DiagnoseResponse
+from app.schemas.compare import EXAMPLE_BAND, FailingBandOut
+from app.schemas.diagnose import DiagnoseResponse
 from app.schemas.errors import Location, invalid
 from app.schemas.fit import (
     EXAMPLE_COST,
     Cost,
-    FitRequest,
     FitResponse,
     PriorSpec,
-    cost_data,
-    fitted_model,
 )
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
-    FrequencyResponseMeasurement,
     Measurement,
-    measurement_data,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
-from app.schemas.synthesize import compute as synthesize
-from app.store import Iteration, IterationContent, Study, StudyContent, StudySummary
 
 SCHEMA_VERSION = 1
 """Version of the export document; an import of any other version is refused."""
@@ -230,23 +218,6 @@ class IterationRequest(BaseModel):
         except ValidationError as err:
             raise _as_added(err, len(kept)) from err
 
-    def resolved_free(self, base: Iteration) -> list[str] | None:
-        """The free set (see ``free``); None: the fit's default for the new model."""
-        if self.free is not None:
-            return self.free
-        if not base.change["free"]:
-            return None
-        removed = set(self.remove_effects)
-        kept = [n for n in base.change["free"] if n.rpartition(".")[0] not in removed]
-        added = [f"{e.name}.{p}" for e in self.add_effects for p in e.to_effect().values]
-        return kept + added
-
-    def resolved_priors(self, base: Iteration, free: list[str]) -> dict[str, Any]:
-        """The priors (see ``priors``), as JSON."""
-        if self.priors is not None:
-            return {name: p.model_dump() for name, p in self.priors.items()}
-        return {name: p for name, p in base.change["priors"].items() if name in free}
-
     def describe(self) -> str:
         """The label of the change."""
         parts = [f"+{e.name}" for e in self.add_effects] + [f"-{n}" for n in self.remove_effects]
@@ -324,11 +295,6 @@ class IterationOut(BaseModel):
         "asked for by POST /v1/studies/{id}/diagnose.",
     )
 
-    @classmethod
-    def from_row(cls, row: Iteration) -> "IterationOut":
-        """The answer for a stored iteration."""
-        return cls.model_validate(row, from_attributes=True)
-
 
 class StudyBase(BaseModel):
     """What every answer about a study says of it."""
@@ -353,21 +319,6 @@ class StudyOut(StudyBase):
     starting_model: ModelSpec = Field(description="The model the study started from.")
     iterations: list[IterationOut] = Field(description="Every iteration, in order.")
 
-    @classmethod
-    def from_row(cls, study: Study) -> "StudyOut":
-        """The answer for a stored study."""
-        return cls(
-            id=study.id,
-            name=study.name,
-            created_at=study.created_at,
-            challenge=study.truth is not None,
-            revealed=study.revealed_at is not None,
-            measurement=study.measurement,
-            frequency_response=study.measurement_data,
-            starting_model=ModelSpec.model_validate(study.starting_model),
-            iterations=[IterationOut.from_row(i) for i in study.iterations],
-        )
-
 
 class HistoryPoint(BaseModel):
     """The error of one iteration: a point of the "error falls" chart."""
@@ -380,19 +331,6 @@ class HistoryPoint(BaseModel):
     J: float = Field(description="Overall J (mean of the channels'), dimensionless.")
     channels: dict[Output, float] = Field(description="J per measured channel.")
     reduced_chi_square: float = Field(description="Weighted chi-square per degree of freedom.")
-
-    @classmethod
-    def from_row(cls, row: Iteration) -> "HistoryPoint":
-        """The point of a stored iteration."""
-        costs = row.costs
-        return cls(
-            number=row.number,
-            parent=row.parent,
-            label=row.change["label"],
-            J=costs["J"],
-            channels={name: c["J"] for name, c in costs["channels"].items()},
-            reduced_chi_square=costs["reduced_chi_square"],
-        )
 
 
 class History(BaseModel):
@@ -415,19 +353,6 @@ class StudyListItem(StudyBase):
 
     iterations: int = Field(description="Number of iterations.")
     latest: HistoryPoint = Field(description="The latest iteration's error.")
-
-    @classmethod
-    def from_summary(cls, summary: StudySummary) -> "StudyListItem":
-        """The item of a stored study."""
-        study = summary.study
-        return cls(
-            id=study.id,
-            name=study.name,
-            created_at=study.created_at,
-            challenge=summary.challenge,
-            iterations=summary.iteration_count,
-            latest=HistoryPoint.from_row(summary.latest),
-        )
 
 
 class StudyList(BaseModel):
@@ -474,147 +399,3 @@ class Reveal(BaseModel):
     parameters: dict[str, dict[str, float]] = Field(
         description="Parameters of both, by name: {'truth': ..., 'model': ...}, in their unit."
     )
-
-    @classmethod
-    def of(cls, study: Study) -> "Reveal":
-        """The truth of ``study`` (which must be a challenge) against its latest model."""
-        assert study.truth is not None
-        truth = Truth.model_validate(study.truth)
-        latest = study.iterations[-1]
-        truth_values = truth.model.to_model().parameter_values()
-        in_truth = {e.name for e in truth.model.effects}
-        in_model = {e["name"] for e in latest.model["effects"]}
-        return cls(
-            truth=truth,
-            latest_iteration=latest.number,
-            missing_effects=sorted(in_truth - in_model),
-            extra_effects=sorted(in_model - in_truth),
-            parameters={
-                name: {"truth": truth_values[name], "model": value}
-                for name, value in latest.parameters.items()
-                if name in truth_values
-            },
-        )
-
-
-# -- what the store keeps ------------------------------------------------------------------------
-_MEASUREMENT: TypeAdapter[Any] = TypeAdapter(Measurement)
-
-
-def _measured(measurement_data: dict[str, Any]) -> FrequencyMeasurement:
-    """A stored frequency response (:attr:`Study.measurement_data`) as the fits use it."""
-    return FrequencyResponseMeasurement.model_validate(measurement_data).to_measurement()
-
-
-def study_content(
-    name: str | None,
-    measurement: Any,
-    model: ModelSpec,
-    truth: Truth | None = None,
-    revealed_at: datetime | None = None,
-) -> StudyContent:
-    """What the store keeps of a study: the measurement as sent and as the fits use it (a
-    frequency response), the starting model, and a challenge's truth (hidden until revealed)."""
-    return StudyContent(
-        measurement=measurement.model_dump(mode="json", exclude_unset=True),
-        measurement_data=measurement_data(measurement.to_measurement()),
-        starting_model=model.model_dump(mode="json"),
-        name=name,
-        truth=None if truth is None else truth.model_dump(mode="json"),
-        revealed_at=revealed_at,
-    )
-
-
-def baseline(content: StudyContent) -> IterationContent:
-    """Iteration 0: the starting model, unchanged, against the measurement."""
-    spec = ModelSpec.model_validate(content.starting_model)
-    model = spec.to_model()
-    measured = _measured(content.measurement_data)
-    comparison = comparison_data(compare_model(model, measured))
-    chi2, residuals = chi_square(model, measured)
-    change = Change(label="baseline", add_effects=[], remove_effects=[], free=[], priors={})
-    return IterationContent(
-        change=change.model_dump(mode="json"),
-        model=fitted_model(spec, model),
-        parameters=model.parameter_values(),
-        costs=cost_data(comparison, chi2, chi2 / residuals),
-        failing_bands=comparison["failing_bands"],
-    )
-
-
-def new_study(request: StudyCreate) -> StudyContent:
-    """What the store keeps of a new study (its iterations apart)."""
-    return study_content(request.name, request.measurement, request.model)
-
-
-def new_challenge(request: SyntheticStudyCreate) -> StudyContent:
-    """What the store keeps of a challenge: the synthesised data, and the truth, hidden."""
-    recipe = request.model_dump(mode="json", include={"frequency_response", "time_history"})
-    made = synthesize(request)
-    truth = Truth(model=ModelSpec.model_validate(made["truth"]), recipe=_given(recipe))
-    measurement = _MEASUREMENT.validate_python(made["measurement"])
-    return study_content(request.name, measurement, request.model, truth)
-
-
-def _given(recipe: dict[str, Any]) -> dict[str, Any]:
-    return {kind: value for kind, value in recipe.items() if value is not None}
-
-
-def fit_request(study: Study, request: IterationRequest) -> FitRequest:
-    """The fit (``POST /v1/fit``'s body) of the latest iteration's model changed by ``request``.
-
-    Raises
-    ------
-    pydantic.ValidationError
-        At ``add_effects``, ``remove_effects``, ``free`` or ``priors`` (locations relative to
-        the request), before anything is fitted.
-    """
-    base = study.iterations[-1]
-    model = request.apply_to(ModelSpec.model_validate(base.model))
-    free = request.resolved_free(base)
-    priors = request.resolved_priors(base, free or [])
-    body = {"model": model.model_dump(), "measurement": study.measurement_data, "free": free}
-    return FitRequest.model_validate({**body, "priors": priors})
-
-
-def next_iteration(
-    study: Study, request: IterationRequest, fitted: FitRequest, result: dict[str, Any]
-) -> IterationContent:
-    """The iteration that ``request`` makes: the ``result`` (``POST /v1/fit``'s answer) of the
-    ``fitted`` request that :func:`fit_request` built."""
-    change = Change(
-        label=request.describe(),
-        add_effects=[e.name for e in request.add_effects],
-        remove_effects=request.remove_effects,
-        free=list(result["estimates"]),
-        priors=fitted.priors,
-    )
-    return IterationContent(
-        change=change.model_dump(mode="json"),
-        model=result["model"],
-        parameters=ModelSpec.model_validate(result["model"]).to_model().parameter_values(),
-        costs=result["after"],
-        failing_bands=result["failing_bands_after"],
-        fit=FitResponse.model_validate(result).model_dump(mode="json"),
-        parent=study.iterations[-1].number,
-    )
-
-
-def diagnose_request(study: Study, request: StudyDiagnoseRequest) -> DiagnoseRequest:
-    """``POST /v1/diagnose``'s body for the study's latest model, with that iteration's free
-    set and priors (iteration 0: the default free set).
-
-    Raises
-    ------
-    pydantic.ValidationError
-        At ``effects`` (an unknown effect, or one that cannot be tried on the model).
-    """
-    latest = study.iterations[-1]
-    body = {
-        "model": latest.model,
-        "measurement": study.measurement_data,
-        "free": latest.change["free"] or None,
-        "priors": latest.change["priors"],
-        **request.model_dump(),
-    }
-    return DiagnoseRequest.model_validate(body)

@@ -3,7 +3,7 @@ study as one JSON document, checked on import against its own measurement (every
 costs, failing bands and estimates are recomputed from its model)."""
 
 import math
-from datetime import UTC, datetime
+from datetime import datetime
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -24,9 +24,7 @@ from app.schemas.study import (
     IterationOut,
     Name,
     Truth,
-    study_content,
 )
-from app.store import IterationContent, Study, StudyContent
 
 
 class StudyDocument(BaseModel):
@@ -75,28 +73,6 @@ class StudyDocument(BaseModel):
         if errors:
             raise invalid("StudyDocument", errors)
         return self
-
-    @classmethod
-    def of(cls, study: Study) -> dict[str, Any]:
-        """The document of a stored study, as plain data."""
-        iterations = [IterationOut.from_row(i).model_dump(mode="json") for i in study.iterations]
-        return {
-            "schema_version": SCHEMA_VERSION,
-            "name": study.name,
-            "created_at": study.created_at.isoformat(),
-            "measurement": study.measurement,
-            "starting_model": study.starting_model,
-            "iterations": iterations,
-            "truth": study.truth if study.revealed_at is not None else None,
-        }
-
-    def content(self) -> tuple[StudyContent, list[IterationContent]]:
-        """What the store keeps of the document (the frequency response re-derived)."""
-        revealed = None if self.truth is None else datetime.now(UTC)  # its holder knows it
-        study = study_content(
-            self.name, self.measurement, self.starting_model, self.truth, revealed
-        )
-        return study, [_content(item) for item in self.iterations]
 
 
 def _iteration_problems(i: int, item: IterationOut) -> list[tuple[Location, str, Any]]:
@@ -167,17 +143,3 @@ def _close(stated: float, actual: float) -> bool:
 def _resolved(spec: ModelSpec) -> dict[str, Any]:
     """``spec`` with every value filled in (defaults included), to compare two specs."""
     return fitted_model(spec, spec.to_model())
-
-
-def _content(item: IterationOut) -> IterationContent:
-    data = item.model_dump(mode="json")
-    return IterationContent(
-        change=data["change"],
-        model=data["model"],
-        parameters=data["parameters"],
-        costs=data["costs"],
-        failing_bands=data["failing_bands"],
-        fit=data["fit"],
-        diagnosis=data["diagnosis"],
-        parent=data["parent"],
-    )

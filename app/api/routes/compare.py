@@ -6,7 +6,8 @@ from fastapi import APIRouter, Body, Form
 
 from app.api.responses import FastJSONResponse
 from app.api.uploads import TOO_LARGE, MeasurementUpload
-from app.schemas.compare import EXAMPLE_REQUESTS, CompareRequest, CompareResponse, compute
+from app.schemas.compare import EXAMPLE_REQUESTS, CompareRequest, CompareResponse
+from app.services.compare import compute
 
 router = APIRouter(prefix="/v1/compare", tags=["measurements"])
 

@@ -6,7 +6,8 @@ from fastapi import APIRouter, Body
 
 from app.api import limits
 from app.api.responses import FastJSONResponse
-from app.schemas.diagnose import EXAMPLE_REQUESTS, DiagnoseRequest, DiagnoseResponse, compute
+from app.schemas.diagnose import EXAMPLE_REQUESTS, DiagnoseRequest, DiagnoseResponse
+from app.services.diagnose import compute
 
 router = APIRouter(tags=["identification"])
 

@@ -6,7 +6,8 @@ from fastapi import APIRouter, Body
 
 from app.api import limits
 from app.api.responses import FastJSONResponse
-from app.schemas.fit import EXAMPLE_REQUESTS, FitRequest, FitResponse, compute
+from app.schemas.fit import EXAMPLE_REQUESTS, FitRequest, FitResponse
+from app.services.fit import compute
 
 router = APIRouter(tags=["identification"])
 

@@ -10,8 +10,8 @@ from app.schemas.frequency_response import (
     EXAMPLE_REQUESTS,
     FrequencyResponse,
     FrequencyResponseRequest,
-    compute,
 )
+from app.services.frequency_response import compute
 
 router = APIRouter(tags=["frequency response"])
 

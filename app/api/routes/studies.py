@@ -20,23 +20,22 @@ from app.api import auth, limits
 from app.api.deps import StoreDep, get_store
 from app.api.responses import FastJSONResponse
 from app.api.uploads import TOO_LARGE, MeasurementUpload, body_errors
-from app.schemas import study as schema
-from app.schemas.diagnose import compute as diagnose
-from app.schemas.fit import compute as fit
 from app.schemas.study import (
     History,
-    HistoryPoint,
     IterationOut,
     IterationRequest,
+    Name,
     Reveal,
     StudyCreate,
     StudyDiagnoseRequest,
     StudyList,
-    StudyListItem,
     StudyOut,
     SyntheticStudyCreate,
 )
 from app.schemas.study_document import StudyDocument
+from app.services import studies as service
+from app.services.diagnose import compute as diagnose
+from app.services.fit import compute as fit
 from app.store import Store, StudyContent
 
 
@@ -59,22 +58,22 @@ NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"description": "No study has
 
 
 def _created(store: Store, content: StudyContent) -> StudyOut:
-    study = store.create_study(content, [schema.baseline(content)])
-    return StudyOut.from_row(study)
+    study = store.create_study(content, [service.baseline(content)])
+    return service.study_out(study)
 
 
 @router.post("", status_code=status.HTTP_201_CREATED, summary="Create a study")
 def create_study(request: StudyCreate, store: StoreDep) -> StudyOut:
     """Store the measurement and the starting model, with iteration 0: the starting model
     compared with the measurement."""
-    return _created(store, schema.new_study(request))
+    return _created(store, service.new_study(request))
 
 
 class StudyUpload(MeasurementUpload):
     """A multipart form: the study's name, the starting model as JSON text, and the
     measurement as CSV file(s) with its options."""
 
-    name: schema.Name
+    name: Name
 
 
 @router.post(
@@ -89,21 +88,21 @@ def create_study_from_upload(form: Annotated[StudyUpload, Form()], store: StoreD
     parsed = form.parsed()
     with body_errors():
         request = StudyCreate(name=form.name, measurement=parsed.measurement, model=parsed.model)
-    return _created(store, schema.new_study(request))
+    return _created(store, service.new_study(request))
 
 
 @router.post("/synthetic", status_code=status.HTTP_201_CREATED, summary="Create a challenge")
 def create_challenge(request: SyntheticStudyCreate, store: StoreDep) -> StudyOut:
     """A study of data synthesised from a truth model (as POST /v1/synthesize); the truth is
     stored but not returned until POST /v1/studies/{id}/reveal."""
-    return _created(store, schema.new_challenge(request))
+    return _created(store, service.new_challenge(request))
 
 
 @router.post("/import", status_code=status.HTTP_201_CREATED, summary="Import a study")
 def import_study(document: StudyDocument, store: StoreDep) -> StudyOut:
     """Store a study exported by GET /v1/studies/{id}/export, as a new study."""
-    study, iterations = document.content()
-    return StudyOut.from_row(store.create_study(study, iterations))
+    study, iterations = service.imported(document)
+    return service.study_out(store.create_study(study, iterations))
 
 
 @router.get("", summary="List studies")
@@ -114,13 +113,13 @@ def list_studies(
 ) -> StudyList:
     """Studies, newest first, each with its latest iteration's error."""
     summaries = store.list_studies(limit=limit, offset=offset)
-    return StudyList(studies=[StudyListItem.from_summary(s) for s in summaries])
+    return StudyList(studies=[service.list_item(s) for s in summaries])
 
 
 @router.get("/{study_id}", response_model=StudyOut, responses=NOT_FOUND, summary="Get a study")
 def get_study(study_id: str, store: StoreDep) -> FastJSONResponse:
     """The study, whole: measurement, starting model and every iteration."""
-    study = StudyOut.from_row(store.get_study(study_id))
+    study = service.study_out(store.get_study(study_id))
     return FastJSONResponse(study.model_dump(mode="json"))
 
 
@@ -144,12 +143,12 @@ def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> 
     the result as the next iteration."""
     study = store.get_study(study_id)
     with body_errors():
-        fitting = schema.fit_request(study, request)
+        fitting = service.fit_request(study, request)
     limits.check_fit_budget(fitting)
     with limits.heavy("fit", fitting.time_limit_s) as time_limit_s:
         result = fit(fitting.model_copy(update={"time_limit_s": time_limit_s}))
-    content = schema.next_iteration(study, request, fitting, result)
-    return IterationOut.from_row(store.add_iteration(study_id, content))
+    content = service.next_iteration(study, request, fitting, result)
+    return service.iteration_out(store.add_iteration(study_id, content))
 
 
 @router.post("/{study_id}/diagnose", responses=NOT_FOUND, summary="Diagnose the latest model")
@@ -162,19 +161,19 @@ def diagnose_latest(
     free set and priors) and store the diagnosis on that iteration."""
     study = store.get_study(study_id)
     with body_errors():
-        diagnosing = schema.diagnose_request(study, request or StudyDiagnoseRequest())
+        diagnosing = service.diagnose_request(study, request or StudyDiagnoseRequest())
     limits.check_diagnosis_budget(diagnosing)
     with limits.heavy("diagnosis", diagnosing.time_limit_s) as time_limit_s:
         found = diagnose(diagnosing.model_copy(update={"time_limit_s": time_limit_s}))
     number = study.iterations[-1].number
-    return IterationOut.from_row(store.set_diagnosis(study_id, number, found))
+    return service.iteration_out(store.set_diagnosis(study_id, number, found))
 
 
 @router.get("/{study_id}/history", responses=NOT_FOUND, summary="The error at each iteration")
 def history(study_id: str, store: StoreDep) -> History:
     """J overall and per channel and the reduced chi-square of every iteration, in order: the
     data of the "error falls" chart."""
-    points = [HistoryPoint.from_row(row) for row in store.history(study_id)]
+    points = [service.history_point(row) for row in store.history(study_id)]
     return History(study_id=study_id, points=points)
 
 
@@ -184,7 +183,7 @@ def history(study_id: str, store: StoreDep) -> History:
 def export_study(study_id: str, store: StoreDep) -> FastJSONResponse:
     """The whole study as one JSON document (schema_version 1) that POST /v1/studies/import
     takes back; a challenge's truth only once revealed."""
-    return FastJSONResponse(StudyDocument.of(store.get_study(study_id)))
+    return FastJSONResponse(service.document(store.get_study(study_id)))
 
 
 @router.post(
@@ -197,4 +196,4 @@ def reveal(study_id: str, store: StoreDep) -> Reveal:
     study = store.reveal(study_id)
     if study.truth is None:
         raise HTTPException(status.HTTP_409_CONFLICT, f"study {study_id!r} is not a challenge")
-    return Reveal.of(study)
+    return service.reveal(study)

@@ -3,7 +3,8 @@
 from fastapi import APIRouter
 
 from app.api.responses import FastJSONResponse
-from app.schemas.synthesize import SynthesizeRequest, SynthesizeResponse, compute
+from app.schemas.synthesize import SynthesizeRequest, SynthesizeResponse
+from app.services.synthesize import compute
 
 router = APIRouter(tags=["measurements"])
 

@@ -1,0 +1,105 @@
+"""``POST /v1/frequency-response``: Bode data and modes of one aircraft under several models."""
+
+from typing import Any
+
+import numpy as np
+
+from app.physics.channels import OUTPUTS
+from app.physics.errors import PhysicsError
+from app.physics.model import LateralModel
+from app.physics.modes import Mode, modes
+from app.schemas.frequency_response import FrequencyResponseRequest
+from app.schemas.model import EffectsSpec
+
+
+def compute(request: FrequencyResponseRequest) -> dict[str, Any]:
+    """The :class:`FrequencyResponse` of ``request``, as plain data (lists, floats, None).
+
+    Raises
+    ------
+    PhysicsError
+        When a frequency lands on a pole (``field="frequency"``) or a result is not finite.
+    """
+    omega = request.frequency.omega_rad_s()
+    models = request.to_models()
+    return {"omega_rad_s": omega.tolist(), **evaluate(models, omega), "resolved": resolved(request)}
+
+
+def evaluate(models: dict[str, LateralModel], omega: np.ndarray) -> dict[str, Any]:
+    """The ``responses`` and ``modes`` of every model at ``omega`` (rad/s).
+
+    Raises
+    ------
+    PhysicsError
+        When a frequency lands on a pole, a result is not finite or the inputs overflow.
+    """
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            return {
+                "responses": {name: bode(name, m, omega) for name, m in models.items()},
+                "modes": {
+                    name: [mode_data(name, x) for x in modes(m)] for name, m in models.items()
+                },
+            }
+    except ArithmeticError as err:  # OverflowError of Python floats, FloatingPointError of numpy
+        raise PhysicsError(
+            f"the inputs overflow double precision ({err}): check the magnitudes of the aircraft "
+            "values and of the frequencies",
+            field="aircraft",
+        ) from err
+
+
+def resolved(request: FrequencyResponseRequest) -> dict[str, Any]:
+    """The request fully resolved: every aircraft value, every effect with all parameters."""
+    return {
+        "aircraft": request.aircraft.model_dump(),
+        "models": {
+            name: EffectsSpec.from_model(m).model_dump() for name, m in request.to_models().items()
+        },
+        "frequency": request.frequency.resolved(),
+    }
+
+
+def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[str, list]]:
+    """Per channel: magnitude (dB), unwrapped phase (deg), real and imaginary parts."""
+    response = model.frequency_response(omega)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        magnitude_db = 20.0 * np.log10(np.abs(response))
+    finite = np.isfinite(magnitude_db) & np.isfinite(response)
+    if not finite.all():
+        channel, i = np.argwhere(~finite)[0]
+        raise PhysicsError(
+            f"model {name!r}: the {OUTPUTS[channel]} response at omega = {omega[i]:.6g} rad/s "
+            f"is {response[channel, i]}, which has no finite magnitude in dB (inputs that "
+            "overflow double precision, or a channel without control power)",
+            field=f"models.{name}",
+        )
+    phase_deg = np.degrees(np.unwrap(np.angle(response), axis=-1))
+    return {
+        channel: {
+            "magnitude_db": magnitude_db[k].tolist(),
+            "phase_deg": phase_deg[k].tolist(),
+            "real": response[k].real.tolist(),
+            "imag": response[k].imag.tolist(),
+        }
+        for k, channel in enumerate(OUTPUTS)
+    }
+
+
+def mode_data(name: str, mode: Mode) -> dict[str, Any]:
+    """One mode of model ``name`` as plain data; raises ``PhysicsError`` if not finite."""
+    numbers = (mode.natural_frequency_rad_s, mode.damping_ratio, mode.time_constant_s)
+    if not np.isfinite([mode.eigenvalue, *(x for x in numbers if x is not None)]).all():
+        raise PhysicsError(
+            f"model {name!r}: the {mode.name} root search ended at {mode.eigenvalue}, which "
+            "is not finite (inputs that overflow double precision)",
+            field=f"models.{name}",
+        )
+    return {
+        "name": mode.name,
+        "eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag},
+        "natural_frequency_rad_s": mode.natural_frequency_rad_s,
+        "damping_ratio": mode.damping_ratio,
+        "time_constant_s": mode.time_constant_s,
+        "converged": mode.converged,
+    }

@@ -1,0 +1,11 @@
+"""``POST /v1/measurements/estimate``: frequency responses estimated from time histories."""
+
+from typing import Any
+
+from app.schemas.measurement import TimeHistoryMeasurement, measurement_data
+
+
+def compute(request: TimeHistoryMeasurement) -> dict[str, Any]:
+    """The :class:`EstimateResponse` of ``request``, as plain data."""
+    measured = request.to_measurement()
+    return {"measurement": measurement_data(measured), "dropped_points": measured.dropped_points}
