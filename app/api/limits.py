@@ -54,11 +54,13 @@ def check_diagnosis_budget(request: DiagnoseRequest) -> None:
 
 
 def _check_identification_budget(request: FitRequest, *, candidates: int) -> None:
-    free = default_free(request.model.to_model()) if request.free is None else request.free
+    measured = request.measurement.to_measurement()
+    model = request.model.to_model()
+    free = default_free(model, measured.channels) if request.free is None else request.free
     _check_budget(
         "max_identification_work",
         ("body", "free"),
-        frequencies=request.measurement.to_measurement().omega.size,
+        frequencies=measured.omega.size,
         free_parameters=max(len(free), 1),
         candidate_effects=max(candidates, 1),
     )

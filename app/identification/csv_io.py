@@ -3,11 +3,13 @@
 Two layouts, told apart by the header (line 1):
 
 - a frequency response, one row per channel and frequency:
-  ``omega_rad_s,channel,mag_db,phase_deg[,coherence]`` (rad/s, ``beta|p|r|phi``, dB, deg, in
-  [0, 1]); every channel lists the same frequencies in the same order;
-- a time history, one row per sample: ``t,delta_a`` and any of ``beta,p,r,phi`` (s, rad,
-  rad/s); one file per record (manoeuvre). An empty or ``nan`` cell is a missing sample: the
-  estimation refuses the gap by its sample index and time.
+  ``omega_rad_s,channel,mag_db,phase_deg[,coherence]`` (rad/s, a channel name such as ``beta``
+  (its aileron response), ``r/delta_r`` or the short ``r/dr``, dB, deg, in [0, 1]); every
+  channel lists the same frequencies in the same order;
+- a time history, one row per sample: ``t``, ``delta_a`` and/or ``delta_r``, and any of
+  ``beta,p,r,phi,ay`` (s, rad, rad/s, ft/s^2 or m/s^2); one file per record (manoeuvre). An
+  empty or ``nan`` cell is a missing sample: the estimation refuses the gap by its sample
+  index and time.
 
 Layout errors (a missing or unknown column, a non-numeric cell, a ragged row) raise
 :class:`CsvFormatError` naming the file and the line; the values themselves are checked where
@@ -22,14 +24,14 @@ from collections.abc import Iterator, Sequence
 import numpy as np
 
 from app.identification.errors import CsvFormatError
-from app.physics.channels import INPUTS, OUTPUTS
+from app.physics.channels import INPUTS, OUTPUTS, channel_name
 
 FREQUENCY_COLUMNS = ("omega_rad_s", "channel", "mag_db", "phase_deg")
 FREQUENCY_OPTIONAL = ("coherence",)
-TIME_COLUMNS = ("t", *INPUTS)
+TIME_COLUMNS = ("t",)
 LAYOUTS = (
     "a frequency response (omega_rad_s,channel,mag_db,phase_deg[,coherence]) or a time "
-    f"history ({','.join(TIME_COLUMNS)} and any of {','.join(OUTPUTS)})"
+    f"history (t, any of {','.join(INPUTS)} and any of {','.join(OUTPUTS)})"
 )
 
 Row = tuple[int, list[str]]  # (line number, cells)
@@ -131,11 +133,10 @@ def _frequency_response(columns: list[str], rows: Iterator[Row]) -> dict:
     data: dict[str, dict[str, list]] = {}
     for row in rows:
         cells = _cells(row, len(columns))
-        channel = cells[position["channel"]]
-        if channel not in OUTPUTS:
-            raise CsvFormatError(
-                f"line {row[0]}: unknown channel {channel!r}; expected one of {OUTPUTS}"
-            )
+        try:
+            channel = channel_name(cells[position["channel"]])
+        except ValueError as err:
+            raise CsvFormatError(f"line {row[0]}: {err}") from None
         values = data.setdefault(channel, {"line": [], **{c: [] for c in numeric}})
         values["line"].append(row[0])
         for column in numeric:
@@ -176,7 +177,9 @@ def _common_grid(data: dict[str, dict[str, list]]) -> list[float]:
 
 # -- time histories ------------------------------------------------------------------------------
 def _time_history(columns: list[str], rows: Iterator[Row], text: str) -> dict:
-    position = _check_header(columns, TIME_COLUMNS, OUTPUTS)
+    position = _check_header(columns, TIME_COLUMNS, (*INPUTS, *OUTPUTS))
+    if not any(name in position for name in INPUTS):
+        raise CsvFormatError(f"line 1: no input column; expected one of {list(INPUTS)}")
     table = _fast_table(text, len(columns))
     if table is None:
         table = _slow_table(columns, rows)

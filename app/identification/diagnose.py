@@ -98,6 +98,8 @@ class Diagnosis:
     explanation : the verdict, in sentences
     status : ``"complete"``, or ``"time_limit"`` when some candidates were not tried
     untried : candidates not tried (time limit)
+    inapplicable : catalog effects left out because they cannot act on the aircraft, each with
+        the reason (e.g. the seed's tail effects on a whole-airframe aircraft)
     """
 
     baseline: FitResult
@@ -107,19 +109,35 @@ class Diagnosis:
     explanation: str
     status: str
     untried: tuple[str, ...]
+    inapplicable: dict[str, str]
 
 
 def candidates(model: LateralModel) -> list[str]:
     """Catalog effects that may be tried on ``model``: not already in it, not replacing a term
-    an effect of the model already replaces, and not needing user data (required settings,
-    such as a transfer function or a table)."""
+    an effect of the model already replaces, not needing user data (required settings, such as
+    a transfer function or a table), and able to act on its aircraft (:func:`inapplicable`)."""
     present = {e.name for e in model.effects}
     replaced = {e.replaces for e in model.effects if e.replaces}
+    left_out = inapplicable(model)
     return [
         name
         for name, effect in CATALOG.items()
-        if name not in present and not effect.required_settings and effect.replaces not in replaced
+        if name not in present
+        and not effect.required_settings
+        and effect.replaces not in replaced
+        and name not in left_out
     ]
+
+
+def inapplicable(model: LateralModel) -> dict[str, str]:
+    """The catalog effects (without required settings) that cannot act on ``model``'s
+    aircraft, each with the reason (:meth:`Effect.why_inapplicable`)."""
+    reasons = {
+        name: effect().why_inapplicable(model.aircraft)
+        for name, effect in CATALOG.items()
+        if not effect.required_settings
+    }
+    return {name: reason for name, reason in reasons.items() if reason}
 
 
 def diagnose(
@@ -163,7 +181,7 @@ def diagnose(
     missing, explanation = _verdict(baseline, baseline_comparison, ranking, len(tried))
     status = "time_limit" if untried else "complete"
     return Diagnosis(baseline, baseline_comparison, ranking, missing, explanation, status,
-                     tuple(untried))  # fmt: skip
+                     tuple(untried), inapplicable(model))  # fmt: skip
 
 
 def _try(

@@ -125,14 +125,23 @@ class TimeRecord:
     Attributes
     ----------
     t : sample times, s, uniformly spaced
-    delta_a : aileron input, rad
-    outputs : channel -> measured response (rad, rad/s, rad/s, rad); NaN marks a missing
-        sample, which the estimation (:mod:`app.identification.spectra`) refuses as a gap
+    delta_a : aileron input, rad; None when not recorded
+    outputs : output -> measured signal (beta rad, p and r rad/s, phi rad, ay ft/s^2 or
+        m/s^2); NaN marks a missing sample, which the estimation
+        (:mod:`app.identification.spectra`) refuses as a gap
+    delta_r : rudder input, rad; None when not recorded
     """
 
     t: np.ndarray
-    delta_a: np.ndarray
+    delta_a: np.ndarray | None
     outputs: dict[str, np.ndarray]
+    delta_r: np.ndarray | None = None
+
+    @property
+    def inputs(self) -> dict[str, np.ndarray]:
+        """The recorded inputs, by name (``delta_a``, ``delta_r``)."""
+        given = {"delta_a": self.delta_a, "delta_r": self.delta_r}
+        return {name: values for name, values in given.items() if values is not None}
 
 
 def h1_relative_error(coherence: np.ndarray, averages: float | None) -> np.ndarray:

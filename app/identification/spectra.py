@@ -29,6 +29,7 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     TimeRecord,
 )
+from app.physics.channels import DEFAULT_INPUT
 
 MIN_SAMPLES = 16
 """Fewest samples a record may have."""
@@ -57,6 +58,13 @@ TOP_OF_BAND = 0.2
 """Default upper band edge as a fraction of the sample rate (0.4 of Nyquist): data systems
 sample at five or more times the highest frequency of interest, and their anti-aliasing
 filters distort the response well below Nyquist."""
+
+MOVING_FRACTION = 0.01
+"""An input moves when its standard deviation exceeds 1 % of the larger input's: a held input
+then moves at most 1 % as much as the excited one, and its part of each output is at most 1 %
+times the ratio of the two inputs' responses, which the coherence and the stated error show as
+noise; a larger motion of both is a dual-input record, which a single-input estimate would
+bias."""
 
 DEFAULT_POINTS = 100
 """Default number of log-spaced frequency bins."""
@@ -97,7 +105,10 @@ def estimate_frequency_response(
     overlap: float = 0.5,
     period_s: float | None = None,
 ) -> FrequencyMeasurement:
-    """H1 estimates of ``output / delta_a`` and the coherence, from uniformly sampled records.
+    """H1 estimates of ``output / input`` and the coherence, from uniformly sampled records.
+
+    The records excite one input (:func:`excited_input`); the channels are named as pairs, a
+    bare output for the aileron's (``"beta"``), ``"<output>/delta_r"`` for the rudder's.
 
     Parameters
     ----------
@@ -164,11 +175,13 @@ def estimate_frequency_response(
     plan = plan_segments(
         records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap, period_s=period_s
     )
-    smoothed = smooth(_line_spectra(records, names, plan), plan.band, points or DEFAULT_POINTS)
+    input_name = excited_input(records)
+    spectra = _line_spectra(records, names, plan, input_name)
+    smoothed = smooth(spectra, plan.band, points or DEFAULT_POINTS)
     for i, name in enumerate(names):  # before the measurement refuses an output's NaN estimates
         check_usable_channel(name, smoothed.coherence[i], field=f"records.0.{name}")
     channels = {
-        name: ChannelMeasurement(
+        (name if input_name == DEFAULT_INPUT else f"{name}/{input_name}"): ChannelMeasurement(
             response=smoothed.response[i],
             coherence=smoothed.coherence[i],
             std_magnitude_db=DB_PER_NEPER * smoothed.std_log[i],
@@ -224,13 +237,59 @@ def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
     return names
 
 
+def excited_input(records: Sequence[TimeRecord]) -> str:
+    """The one input the records excite (``delta_a`` or ``delta_r``).
+
+    An input moves in a record when its standard deviation exceeds :data:`MOVING_FRACTION` of
+    the larger input's; the other is held, and its residual motion enters the estimate as
+    noise. Raises ``MeasurementError`` when both inputs move in a record (the single-input
+    ratio ``G_yu / G_uu`` is then biased by the other input: that needs the multi-input
+    estimate), when no input moves, or when records excite different inputs.
+    """
+    excited: list[str] = []
+    for i, record in enumerate(records):
+        spread = {name: float(np.std(values)) for name, values in record.inputs.items()}
+        largest = max(spread.values())
+        moving = [
+            name for name, s in spread.items() if largest > 0 and s > MOVING_FRACTION * largest
+        ]
+        if not moving:
+            raise MeasurementError(
+                f"records.{i}: no input moves (delta_a and delta_r are constant)",
+                field=f"records.{i}.{next(iter(spread))}",
+            )
+        if len(moving) > 1:
+            raise MeasurementError(
+                f"records.{i}: delta_a and delta_r both move (standard deviations "
+                f"{spread['delta_a']:.3g} and {spread['delta_r']:.3g} rad); the responses to "
+                "two inputs that move at once need a multi-input (conditioned) estimate, which "
+                "the service does not make yet: fly one input at a time, holding the other, "
+                "or send the estimated frequency responses",
+                field=f"records.{i}.delta_r",
+            )
+        excited.append(moving[0])
+    if len(set(excited)) > 1:
+        other = next(i for i, name in enumerate(excited) if name != excited[0])
+        raise MeasurementError(
+            f"records.0 excites {excited[0]} and records.{other} {excited[other]}: one "
+            "time-history measurement estimates the responses to one input; send the sweeps "
+            "of the other input as a measurement of their own",
+            field=f"records.{other}",
+        )
+    return excited[0]
+
+
 def _check_record(i: int, record: TimeRecord) -> None:
     t = np.asarray(record.t, dtype=float)
     if t.ndim != 1 or t.size < MIN_SAMPLES:
         raise MeasurementError(
             f"a record needs at least {MIN_SAMPLES} samples, got {t.size}", field=f"records.{i}.t"
         )
-    for name, values in (("t", t), ("delta_a", record.delta_a), *record.outputs.items()):
+    if not record.inputs:
+        raise MeasurementError(
+            "a record needs an input: delta_a or delta_r", field=f"records.{i}.delta_a"
+        )
+    for name, values in (("t", t), *record.inputs.items(), *record.outputs.items()):
         values = np.asarray(values, dtype=float)
         if values.shape != t.shape:
             raise MeasurementError(
@@ -413,7 +472,7 @@ def _check_segments(
 
 # -- spectra -------------------------------------------------------------------------------------
 def _line_spectra(
-    records: Sequence[TimeRecord], names: Sequence[str], plan: SegmentPlan
+    records: Sequence[TimeRecord], names: Sequence[str], plan: SegmentPlan, input_name: str
 ) -> LineSpectra:
     """The spectra of the excited lines in the band, summed over every segment of every
     record; lines whose input power is below ``EXCITED_POWER`` of the strongest are left out
@@ -425,7 +484,7 @@ def _line_spectra(
     for record, count in zip(records, plan.segments, strict=True):
         if count == 0:
             continue
-        signals = np.stack([record.delta_a, *(record.outputs[n] for n in names)])
+        signals = np.stack([record.inputs[input_name], *(record.outputs[n] for n in names)])
         Z = _transforms(signals, plan, count)[:, lines, :]  # scaling cancels in H1, gamma^2
         x, y = Z[0], Z[1:]
         gxx += np.einsum("fk,fk->f", x.conj(), x).real

@@ -42,6 +42,9 @@ PAIRS = tuple(f"{output}/{input_}" for output in OUTPUTS for input_ in INPUTS)
 SHORT_INPUTS = {"da": "delta_a", "dr": "delta_r"}
 """Short input names accepted in pair names (``"r/dr"``)."""
 
+CHANNEL_PATTERN = f"^({'|'.join(OUTPUTS)})(/({'|'.join((*INPUTS, *SHORT_INPUTS))}))?$"
+"""A regular expression of every channel name :func:`pair_name` accepts."""
+
 DEFAULT_INPUT = "delta_a"
 """The input of a bare output name: ``"beta"`` is ``"beta/delta_a"`` (the seed's only input)."""
 
@@ -58,6 +61,14 @@ def pair_name(name: str) -> str:
             "response)"
         )
     return f"{output}/{input_}"
+
+
+def channel_name(name: str) -> str:
+    """The spelling of a channel in answers: a bare output stays bare (its aileron response),
+    a pair gets its input's full name (``"r/dr"`` -> ``"r/delta_r"``, ``"beta/da"`` ->
+    ``"beta/delta_a"``). Raises ``ValueError`` as :func:`pair_name` does."""
+    pair = pair_name(name)
+    return name if "/" not in name else pair
 
 
 def split_pair(pair: str) -> tuple[str, str]:

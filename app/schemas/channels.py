@@ -1,17 +1,22 @@
 """The channels in requests and answers, read from :mod:`app.physics.channels`, and the answer
 of ``GET /v1/channels``."""
 
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
-from app.physics.channels import DESCRIPTIONS, INPUTS, OUTPUTS, UNITS
+from app.physics.channels import CHANNEL_PATTERN, DESCRIPTIONS, INPUTS, OUTPUTS, UNITS
 
 if TYPE_CHECKING:  # mypy takes no Literal of a variable; pydantic reads the names at runtime
     Output = str
 else:
     Output = Literal[OUTPUTS]
 """An output channel's name: the JSON schema's enum, and a 422 naming the allowed ones."""
+
+
+Channel = Annotated[str, StringConstraints(pattern=CHANNEL_PATTERN)]
+"""A frequency-response channel: ``<output>/<input>`` (``"ay/delta_r"``, short ``"ay/dr"``) or
+a bare output, its aileron response (``"beta"``)."""
 
 
 class ChannelOut(BaseModel):

@@ -164,6 +164,7 @@ class DiagnoseResponse(BaseModel):
                     "ranking": [EXAMPLE_CANDIDATE],
                     "verdict": {"missing_effect": "unsteady_sidewash", "explanation": "..."},
                     "untried": [],
+                    "inapplicable": {},
                     "baseline_model": {"aircraft": {"preset": "navion"}, "effects": []},
                 }
             ]
@@ -185,6 +186,12 @@ class DiagnoseResponse(BaseModel):
     )
     verdict: Verdict = Field(description="The missing effect, or none, in words.")
     untried: list[str] = Field(description="Candidates not tried (time limit).")
+    inapplicable: dict[str, str] = Field(
+        default_factory=dict,
+        description="Catalog effects left out because they cannot act on this aircraft, each "
+        "with the reason (the seed's tail effects on a whole-airframe aircraft; an effect whose "
+        "term the aircraft has among its own derivatives).",
+    )
     baseline_model: dict[str, Any] = Field(
         description="The baseline fit's model (ModelSpec JSON), ready to POST again."
     )

@@ -19,7 +19,7 @@ from app.identification.fit import (
 )
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Positive
-from app.schemas.channels import Output
+from app.schemas.channels import Channel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
 from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
@@ -176,7 +176,7 @@ class Cost(BaseModel):
         description="chi_square / (residuals - free parameters): about 1 when the model is "
         "within the noise (if the noise scale is known)."
     )
-    channels: dict[Output, ChannelCost] = Field(description="Per measured channel.")
+    channels: dict[Channel, ChannelCost] = Field(description="Per measured channel.")
 
 
 class PriorTension(BaseModel):

@@ -9,7 +9,14 @@ non-uniform time, a band the records cannot resolve), is a 422 located at the fi
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    model_validator,
+)
 
 from app.config import get_settings
 from app.identification.compare import check_usable
@@ -21,9 +28,9 @@ from app.identification.measurement import (
     check_grid,
 )
 from app.identification.spectra import estimate_frequency_response
-from app.physics.channels import OUTPUTS
+from app.physics.channels import OUTPUTS, channel_name, pair_name
 from app.schemas.aircraft import Finite, Positive
-from app.schemas.channels import Output
+from app.schemas.channels import Channel
 from app.schemas.errors import Location, invalid
 
 MAX_PHASE_DEG = 1e12
@@ -140,10 +147,12 @@ class FrequencyResponseMeasurement(BaseModel):
         description="Frequencies, rad/s, positive and strictly increasing; at most "
         "MAX_FREQUENCY_POINTS (default 20000)."
     )
-    channels: dict[Output, MeasuredChannel] = Field(
+    channels: dict[Channel, MeasuredChannel] = Field(
         min_length=1,
-        description="Per channel (beta rad, p rad/s, r rad/s, phi rad; per rad of aileron), "
-        "its measured response; any subset of the four.",
+        description="Per channel, its measured response; any subset of the pairs. A channel "
+        "is '<output>/<input>' (outputs beta rad, p rad/s, r rad/s, phi rad, ay ft/s^2 or "
+        "m/s^2; inputs delta_a, delta_r, or the short da, dr), e.g. 'beta/delta_a' or "
+        "'ay/dr'; a bare output ('beta') is its aileron response. Answers spell the inputs out.",
     )
     averages: float | None = Field(
         None,
@@ -156,12 +165,14 @@ class FrequencyResponseMeasurement(BaseModel):
 
     @model_validator(mode="after")
     def _build(self) -> "FrequencyResponseMeasurement":
+        _check_distinct_pairs(list(self.channels))
         omega = np.asarray(self.omega_rad_s, dtype=float)
         _check_points(omega)
         try:
             check_grid(omega)  # first: a bad grid is named before any channel's lengths
             channels: dict[str, ChannelMeasurement] = {
-                name: _channel(name, ch, omega.size) for name, ch in self.channels.items()
+                channel_name(name): _channel(name, ch, omega.size)
+                for name, ch in self.channels.items()
             }
             self._measurement = FrequencyMeasurement(omega, channels, averages=self.averages)
             check_usable(self._measurement)
@@ -172,6 +183,17 @@ class FrequencyResponseMeasurement(BaseModel):
     def to_measurement(self) -> FrequencyMeasurement:
         """The identification layer's measurement."""
         return self._measurement
+
+
+def _check_distinct_pairs(names: list[str]) -> None:
+    """422 at the second of two names of one pair (``"beta"`` and ``"beta/delta_a"``)."""
+    seen: dict[str, str] = {}
+    for name in names:
+        pair = pair_name(name)
+        if pair in seen:
+            message = f"{name!r} and {seen[pair]!r} are the same pair {pair!r}; give it once"
+            raise invalid("FrequencyResponseMeasurement", [(("channels", name), message, name)])
+        seen[pair] = name
 
 
 def _check_points(omega: np.ndarray) -> None:
@@ -215,7 +237,8 @@ def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
 
 # -- time histories ------------------------------------------------------------------------------
 class MeasuredRecord(BaseModel):
-    """One manoeuvre, uniformly sampled: time, aileron, and any of the four outputs."""
+    """One manoeuvre, uniformly sampled: time, the inputs (aileron, rudder or both columns; one
+    of them moving), and any of the outputs."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -227,17 +250,32 @@ class MeasuredRecord(BaseModel):
     )
 
     t: list[Sample] = Field(description="Sample times, s, uniformly spaced.")
-    delta_a: list[Sample] = Field(description="Aileron deflection, rad.")
+    delta_a: list[Sample] | None = Field(None, description="Aileron deflection, rad.")
+    delta_r: list[Sample] | None = Field(
+        None,
+        description="Rudder deflection, rad. With delta_a, only one of the two may move (the "
+        "other is held): a record in which both move needs a multi-input estimate, refused "
+        "with a 422.",
+    )
     beta: list[Sample] | None = Field(None, description="Sideslip, rad.")
     p: list[Sample] | None = Field(None, description="Roll rate, rad/s.")
     r: list[Sample] | None = Field(None, description="Yaw rate, rad/s.")
     phi: list[Sample] | None = Field(None, description="Bank angle, rad.")
+    ay: list[Sample] | None = Field(
+        None, description="Lateral specific force (accelerometer), ft/s^2 (m/s^2 in SI)."
+    )
 
     def to_record(self) -> TimeRecord:
         """The identification layer's record (null samples as NaN)."""
         present = [c for c in OUTPUTS if getattr(self, c) is not None]
         outputs = {c: _floats(getattr(self, c)) for c in present}
-        return TimeRecord(_floats(self.t), _floats(self.delta_a), outputs)
+
+        def optional(values: list[Sample] | None) -> np.ndarray | None:
+            return None if values is None else _floats(values)
+
+        return TimeRecord(
+            _floats(self.t), optional(self.delta_a), outputs, delta_r=optional(self.delta_r)
+        )
 
 
 def _floats(values: list[Sample] | None) -> np.ndarray:
@@ -370,7 +408,7 @@ class EstimateResponse(BaseModel):
         description="H1 estimate per channel with its coherence and per-point standard "
         "deviations (from each point's equivalent number of averages); averages is the smallest."
     )
-    dropped_points: dict[Output, int] = Field(
+    dropped_points: dict[str, int] = Field(
         description="Per channel, points of coherence below 0.6 (kept, but left out of every "
         "comparison and fit)."
     )

@@ -19,7 +19,7 @@ from pydantic import (
     field_validator,
 )
 
-from app.schemas.channels import Output
+from app.schemas.channels import Channel
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut
 from app.schemas.diagnose import DiagnoseResponse
 from app.schemas.errors import Location, invalid
@@ -329,7 +329,7 @@ class HistoryPoint(BaseModel):
     parent: int | None = Field(description="The iteration it changed.")
     label: str = Field(description="What it changed.")
     J: float = Field(description="Overall J (mean of the channels'), dimensionless.")
-    channels: dict[Output, float] = Field(description="J per measured channel.")
+    channels: dict[Channel, float] = Field(description="J per measured channel.")
     reduced_chi_square: float = Field(description="Weighted chi-square per degree of freedom.")
 
 

@@ -11,7 +11,7 @@ from app.config import get_settings
 from app.identification import signals
 from app.physics.channels import STATES
 from app.schemas.aircraft import Positive
-from app.schemas.channels import Output
+from app.schemas.channels import Channel
 from app.schemas.errors import invalid
 from app.schemas.frequency import FrequencySpec
 from app.schemas.measurement import Measurement
@@ -21,7 +21,7 @@ Coherence = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
 NoiseStd = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Seed = Annotated[int, Field(ge=0, lt=2**63, description="Seed of numpy's default_rng.")]
 ChannelList = Annotated[
-    list[Output],
+    list[Channel],
     Field(
         default_factory=lambda: list(STATES),
         min_length=1,
@@ -61,7 +61,7 @@ class FrequencyResponseRecipe(BaseModel):
         default_factory=lambda: FrequencySpec(start=0.3, stop=30.0, points=100),
         description="The frequencies; default: 100 log-spaced from 0.3 to 30 rad/s.",
     )
-    coherence: Coherence | list[Coherence] | dict[Output, Coherence | list[Coherence]] = Field(
+    coherence: Coherence | list[Coherence] | dict[Channel, Coherence | list[Coherence]] = Field(
         0.95,
         description="Magnitude-squared coherence gamma^2 in (0, 1]: one number, one per "
         "frequency, or per channel either (every produced channel then needs one); 1: exact.",

@@ -32,6 +32,7 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
         "ranking": [_candidate(c) for c in d.ranking],
         "verdict": {"missing_effect": d.missing_effect, "explanation": d.explanation},
         "untried": list(d.untried),
+        "inapplicable": d.inapplicable,
         "baseline_model": fitted_model(request.model, d.baseline.model),
     }
 

@@ -89,7 +89,8 @@ def _record_data(record: TimeRecord) -> dict[str, list[float]]:
     for name, values in record.outputs.items():
         _check_finite(np.isfinite(values), f"the {name} time history")
     outputs = {name: values.tolist() for name, values in record.outputs.items()}
-    return {"t": record.t.tolist(), "delta_a": record.delta_a.tolist(), **outputs}
+    inputs = {name: values.tolist() for name, values in record.inputs.items()}
+    return {"t": record.t.tolist(), **inputs, **outputs}
 
 
 def _check_finite(finite: np.ndarray, what: str) -> None:
