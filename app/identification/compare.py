@@ -28,7 +28,7 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     h1_relative_error,
 )
-from app.physics.channels import OUTPUTS, PAIRS, pair_name, split_pair
+from app.physics.channels import INPUTS, OUTPUTS, PAIRS, pair_name, split_pair
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
@@ -352,6 +352,26 @@ def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Com
     return compare(measured_pairs(model, measurement), measurement, modes(model))
 
 
+NO_CONTROL_POWER = (
+    "the aircraft has no control power in {input}: give its control derivatives (a first guess "
+    "is enough to fit from)"
+)
+
+
+def inputs_without_control_power(
+    model: LateralModel, measurement: FrequencyMeasurement
+) -> list[str]:
+    """The measured inputs to which the model's every response is zero (no control
+    derivative of the aircraft and no effect adding one: the Navion's rudder), in
+    :data:`INPUTS` order."""
+    measured = {split_pair(pair_name(name))[1] for name in measurement.channels}
+    with np.errstate(over="ignore", invalid="ignore"):
+        response = model.frequency_response(measurement.omega[:1])
+    return [
+        name for name in INPUTS if name in measured and not np.any(response[:, INPUTS.index(name)])
+    ]
+
+
 def measured_pairs(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, np.ndarray]:
     """The model's response at ``measurement.omega`` for each measured channel, by its name.
 
@@ -370,8 +390,7 @@ def measured_pairs(model: LateralModel, measurement: FrequencyMeasurement) -> di
         i = int(np.argmax(bad))
         output, input_ = split_pair(pair_name(name))
         hint = (
-            f"the aircraft has no control power in {input_}: give its derivatives (a first "
-            "guess is enough to fit from)"
+            NO_CONTROL_POWER.format(input=input_)
             if not np.any(flat[[PAIRS.index(f"{o}/{input_}") for o in OUTPUTS]])
             else "values that overflow"
         )

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from app.identification.compare import measured_pairs
+from app.identification.compare import NO_CONTROL_POWER, inputs_without_control_power
 from app.identification.jacobian import log_response, log_response_derivatives
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.residuals import WeightedData
@@ -283,7 +283,12 @@ def fit(
             "(two per usable point)",
             field="free",
         )
-    measured_pairs(model, measurement)  # a measured pair the model cannot produce: say why
+    for name in inputs_without_control_power(model, measurement):
+        raise PhysicsError(
+            f"the measurement holds responses to {name}, and the model's are zero: "
+            + NO_CONTROL_POWER.format(input=name),
+            field="model",
+        )
     problem = _Problem(model, data, names, priors)
     given = np.array([model.parameter_values()[name] for name in names])
     before = _chi_square(problem, given)

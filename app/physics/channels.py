@@ -52,8 +52,8 @@ DEFAULT_INPUT = "delta_a"
 def pair_name(name: str) -> str:
     """The canonical pair of a channel name: ``"beta"`` -> ``"beta/delta_a"``, ``"r/dr"`` ->
     ``"r/delta_r"``. Raises ``ValueError`` naming the accepted forms for anything else."""
-    output, _, input_ = name.partition("/")
-    input_ = SHORT_INPUTS.get(input_, input_) if input_ else DEFAULT_INPUT
+    output, slash, input_ = name.partition("/")
+    input_ = SHORT_INPUTS.get(input_, input_) if slash else DEFAULT_INPUT
     if output not in OUTPUTS or input_ not in INPUTS:
         raise ValueError(
             f"unknown channel {name!r}: expected <output>/<input> with output one of "

@@ -3,9 +3,9 @@ of ``GET /v1/channels``."""
 
 from typing import TYPE_CHECKING, Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, WithJsonSchema
 
-from app.physics.channels import CHANNEL_PATTERN, DESCRIPTIONS, INPUTS, OUTPUTS, UNITS
+from app.physics.channels import CHANNEL_PATTERN, DESCRIPTIONS, INPUTS, OUTPUTS, UNITS, pair_name
 
 if TYPE_CHECKING:  # mypy takes no Literal of a variable; pydantic reads the names at runtime
     Output = str
@@ -14,7 +14,16 @@ else:
 """An output channel's name: the JSON schema's enum, and a 422 naming the allowed ones."""
 
 
-Channel = Annotated[str, StringConstraints(pattern=CHANNEL_PATTERN)]
+def _channel(name: str) -> str:
+    pair_name(name)  # raises ValueError naming the accepted forms
+    return name
+
+
+Channel = Annotated[
+    str,
+    AfterValidator(_channel),
+    WithJsonSchema({"type": "string", "pattern": CHANNEL_PATTERN}),
+]
 """A frequency-response channel: ``<output>/<input>`` (``"ay/delta_r"``, short ``"ay/dr"``) or
 a bare output, its aileron response (``"beta"``)."""
 

@@ -71,6 +71,12 @@ def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[st
     with np.errstate(divide="ignore", invalid="ignore"):
         magnitude_db = 20.0 * np.log10(np.abs(response))
     inputs = [k for k in range(len(INPUTS)) if np.any(response[:, k])]
+    if not inputs:
+        raise PhysicsError(
+            f"model {name!r}: every response is zero, so none has a finite magnitude in dB: the "
+            "aircraft has no control derivatives (Cy_da ... Cn_dr are all 0)",
+            field=f"models.{name}",
+        )
     finite = np.isfinite(magnitude_db[:, inputs]) & np.isfinite(response[:, inputs])
     if not finite.all():
         o, k, i = np.argwhere(~finite)[0]

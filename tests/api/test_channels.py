@@ -10,7 +10,10 @@ def test_channels_lists_the_outputs_in_state_order_and_the_inputs(client):
     assert [c["name"] for c in body["outputs"]] == list(OUTPUTS)
     assert [c["name"] for c in body["inputs"]] == list(INPUTS)
     units = {c["name"]: c["unit"] for c in body["outputs"] + body["inputs"]}
-    assert units == {"beta": "rad", "p": "rad/s", "r": "rad/s", "phi": "rad", "delta_a": "rad"}
+    assert units == {
+        "beta": "rad", "p": "rad/s", "r": "rad/s", "phi": "rad", "ay": "ft/s^2 (m/s^2 in SI)",
+        "delta_a": "rad", "delta_r": "rad",
+    }  # fmt: skip
 
 
 def test_the_frequency_response_answers_every_output(client):

@@ -18,7 +18,7 @@ NAVION_SPEC = {"aircraft": {"preset": "navion"}}
 
 def bode(model: LateralModel, omega: np.ndarray = OMEGA, phase_offset_deg: float = 0.0) -> dict:
     """The exact response as a JSON measurement, coherence 0.9 and 30 averages."""
-    response = model.frequency_response(omega)
+    response = model.frequency_response(omega)[:, 0]
     return {
         "kind": "frequency_response",
         "omega_rad_s": omega.tolist(),
@@ -47,8 +47,8 @@ def flight_records(count: int = 4, duration: float = 40.0, rate: float = 50.0) -
 
     forced_response interpolates the input linearly between samples, which lowers the sampled
     response by sinc^2(omega dt / 2): 0.05 dB at 13 rad/s at 50 Hz, well inside the noise."""
-    A, B = LateralModel(NAVION).system_matrices(0j)
-    system = control.ss(A.real, B.real[:, None], np.eye(4), np.zeros((4, 1)))
+    A, B, C, D = LateralModel(NAVION).state_space(0j)
+    system = control.ss(A.real, B.real[:, :1], C.real, D.real[:, :1])  # the aileron input
     t = np.arange(int(duration * rate)) / rate
     rng = np.random.default_rng(5)
     records = []
@@ -210,7 +210,22 @@ def test_unknown_channel_names_are_refused(client):
     measurement = small()
     measurement["channels"]["yaw"] = measurement["channels"]["r"]
     loc, msg = refusal(post(client, measurement))
-    assert loc[-3:-1] == ["channels", "yaw"] and "'beta', 'p', 'r' or 'phi'" in msg
+    assert loc[-3:-1] == ["channels", "yaw"] and "unknown channel 'yaw'" in msg
+
+
+@pytest.mark.parametrize("name", ["beta/delta_x", "yaw/delta_a", "beta/", "r/delta_r/x"])
+def test_unknown_pairs_are_refused_naming_the_accepted_forms(client, name):
+    measurement = small()
+    measurement["channels"][name] = measurement["channels"]["r"]
+    loc, msg = refusal(post(client, measurement))
+    assert loc[-3:-1] == ["channels", name] and "<output>/<input>" in msg
+
+
+def test_two_names_of_one_pair_are_refused(client):
+    measurement = small()
+    measurement["channels"]["r/da"] = measurement["channels"]["r"]
+    loc, msg = refusal(post(client, measurement))
+    assert loc[-2:] == ["channels", "r/da"] and "same pair" in msg
 
 
 def test_a_channel_with_both_or_neither_form_is_refused(client):

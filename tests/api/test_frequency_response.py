@@ -2,7 +2,6 @@
 rule of issue 2 rejected with a 422 that names the field."""
 
 import math
-from dataclasses import asdict
 
 import numpy as np
 import pytest
@@ -137,7 +136,7 @@ def test_frequency_on_an_undamped_pole_is_rejected_naming_frequency(client):
     """Cn_r chosen so that the steady Dutch roll has zero damping; its frequency is a pole."""
 
     def dutch_roll(cn_r: float) -> complex:
-        A, _ = LateralModel(NAVION.with_values(Cn_r=cn_r)).system_matrices(0j)
+        A = LateralModel(NAVION.with_values(Cn_r=cn_r)).state_space(0j)[0]
         roots = np.linalg.eigvals(A)
         return roots[np.argmax(roots.imag)]
 
@@ -152,7 +151,19 @@ def test_frequency_on_an_undamped_pole_is_rejected_naming_frequency(client):
 
 def test_channel_without_control_power_is_rejected_not_minus_infinity(client):
     body = {"aircraft": {"Cl_da": 0.0, "Cn_da": 0.0}, "frequency": {"omega": [1.0]}}
-    assert_rejected(client.post(URL, json=body), ["body", "models", "steady"], "finite")
+    assert_rejected(
+        client.post(URL, json=body), ["body", "models", "steady"], "finite", "no control"
+    )
+
+
+def test_an_input_without_control_power_is_left_out_of_the_answer(client):
+    """Rudder data but no aileron data: the rudder pairs only (the aileron's would be 0)."""
+    aircraft = {"Cl_da": 0.0, "Cn_da": 0.0, "Cy_dr": 0.144, "Cl_dr": 0.0107, "Cn_dr": -0.072}
+    response = client.post(URL, json={"aircraft": aircraft, "frequency": {"omega": [1.0]}})
+    assert response.status_code == 200, response.text
+    assert set(response.json()["responses"]["steady"]) == {
+        f"{output}/delta_r" for output in ("beta", "p", "r", "phi", "ay")
+    }
 
 
 def test_overflowing_inputs_are_rejected_not_nan(client):
@@ -252,7 +263,8 @@ def test_unknown_preset_is_rejected(client):
 
 
 def test_missing_fields_without_preset_are_each_rejected(client):
-    aircraft = {k: v for k, v in asdict(NAVION).items() if k not in ("Iz", "V")}
+    navion = client.get("/v1/presets/navion").json()["aircraft"]
+    aircraft = {k: v for k, v in navion.items() if k not in ("Iz", "V") and v is not None}
     response = client.post(URL, json={"aircraft": {**aircraft, "preset": None}})
     assert response.status_code == 422
     detail = response.json()["detail"]

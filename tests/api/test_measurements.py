@@ -4,7 +4,7 @@ import numpy as np
 
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
-from app.physics.channels import OUTPUTS
+from app.physics.channels import STATES
 from app.physics.model import LateralModel
 
 NOISE = {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}  # rad, rad/s
@@ -43,12 +43,12 @@ def test_estimate_returns_a_measurement_that_compare_accepts(client):
     omega = np.array(measurement["omega_rad_s"])
     assert omega[0] >= 0.8 and omega[-1] <= 15.0 and omega.size <= 50
     # the estimate is the simulated system's response within its stated errors
-    truth = LateralModel(NAVION).frequency_response(omega)
+    truth = LateralModel(NAVION).frequency_response(omega)[:, 0]
     r = measurement["channels"]["r"]
     good = np.array(r["coherence"]) >= 0.9
     error_db = np.array(r["magnitude_db"]) - 20 * np.log10(np.abs(truth[2]))
     assert np.all(np.abs(error_db[good]) < 4.5 * np.array(r["std_magnitude_db"])[good])
-    assert set(estimate["dropped_points"]) == set(OUTPUTS)
+    assert set(estimate["dropped_points"]) == set(measurement["channels"]) == set(STATES)
     compared = client.post("/v1/compare", json={"model": {}, "measurement": measurement})
     assert compared.status_code == 200
     assert compared.json()["failing_bands"] == []

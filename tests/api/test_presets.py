@@ -2,7 +2,7 @@
 
 import pytest
 
-from app.physics.aircraft import NUMERIC_FIELDS
+from app.schemas.aircraft import SPEC_NUMERIC_FIELDS, WHOLE_AIRFRAME_FIELDS, ZERO_BY_DEFAULT
 from tests.reference import NAVION_NUMBERS
 
 NAVION = NAVION_NUMBERS
@@ -21,8 +21,13 @@ def test_presets_lists_the_navion_with_every_aircraft_field(client):
     (navion,) = [p for p in response.json() if p["name"] == "navion"]
     assert navion["description"]
     aircraft = navion["aircraft"]
-    assert set(NUMERIC_FIELDS) == set(NAVION)  # the physics' fields are the ones typed here
+    # the seed form's fields are the ones typed here, and those the seed does not give are 0
+    seed_form = set(SPEC_NUMERIC_FIELDS) - set(WHOLE_AIRFRAME_FIELDS)
+    assert seed_form - set(ZERO_BY_DEFAULT) == set(NAVION)
     assert {k: aircraft[k] for k in NAVION} == NAVION
+    assert all(aircraft[k] == 0.0 for k in ZERO_BY_DEFAULT)
+    assert all(aircraft[k] is None for k in WHOLE_AIRFRAME_FIELDS)
+    assert aircraft["tail"] == "seed" and navion["inputs"] == ["delta_a"]
     assert aircraft["units"] == "imperial"
     assert aircraft["tail_moment_reference"] == "mean_chord"
 

@@ -168,7 +168,7 @@ FR = {"frequency": {"omega": [1.0, 2.0, 3.0]}}
         ({"truth": {}, "frequency_response": {**FR, "averages": 0.5}},
          ["frequency_response", "averages"], "greater than or equal to 1"),
         ({"truth": {}, "frequency_response": {**FR, "channels": ["yaw"]}},
-         ["frequency_response", "channels", 0], "'beta', 'p', 'r' or 'phi'"),
+         ["frequency_response", "channels", 0], "unknown channel 'yaw'"),
         ({"truth": {}, "frequency_response": {**FR, "channels": ["p", "p"]}},
          ["frequency_response", "channels"], "listed twice"),
         ({"truth": {}, "frequency_response": {**FR, "seed": -1}},
