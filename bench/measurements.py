@@ -62,7 +62,7 @@ def estimation() -> list[Row]:
 
 def _largest_z(model: LateralModel, measurement: FrequencyMeasurement) -> float:
     """Largest |error| / stated sigma (magnitude or phase) where the coherence is >= 0.9."""
-    truth = dict(zip(OUTPUTS, model.frequency_response(measurement.omega), strict=True))
+    truth = dict(zip(OUTPUTS, model.frequency_response(measurement.omega)[:, 0], strict=True))
     worst = 0.0
     for name, ch in measurement.channels.items():
         assert ch.std_magnitude_db is not None and ch.std_phase_deg is not None
@@ -101,7 +101,7 @@ def compare_latency() -> list[Row]:
 
 def _compare_measurement() -> dict:
     truth = LateralModel(NAVION.with_values(Cn_r=-0.12))
-    response = truth.frequency_response(COMPARE_OMEGA)
+    response = truth.frequency_response(COMPARE_OMEGA)[:, 0]
     return {
         "kind": "frequency_response",
         "omega_rad_s": COMPARE_OMEGA.tolist(),
@@ -132,6 +132,6 @@ def _in_process_ms() -> float:
     measurement = FrequencyResponseMeasurement.model_validate(_compare_measurement())
     data = measurement.to_measurement()
     model = LateralModel(NAVION)
-    response = dict(zip(OUTPUTS, model.frequency_response(data.omega), strict=True))
+    response = dict(zip(OUTPUTS, model.frequency_response(data.omega)[:, 0], strict=True))
     found = modes(model)
     return best_of(lambda: compare(response, data, found), 20) * 1e3

@@ -187,7 +187,8 @@ def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: flo
 
     Returns
     -------
-    x : shape ``(4, N)``: ``beta`` (rad), ``p`` (rad/s), ``r`` (rad/s), ``phi`` (rad)
+    x : shape ``(5, N)``, ``OUTPUTS``: ``beta`` (rad), ``p`` (rad/s), ``r`` (rad/s), ``phi``
+        (rad), ``ay`` (ft/s^2, m/s^2 in SI)
 
     Notes
     -----

@@ -5,7 +5,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, StringConstraints, model_validator
 
-from app.physics.effects import SEED_UNSTEADY
+from app.physics.aircraft import Aircraft
+from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.frequency import FrequencySpec
@@ -18,6 +19,17 @@ DEFAULT_MODELS = {
     "unsteady": EffectsSpec(effects=[EffectSpec(name=name) for name in SEED_UNSTEADY]),
 }
 """The seed's two models: quasi-steady, and with both unsteady tail effects (seed eqs. 1-2)."""
+
+
+def default_models(aircraft: Aircraft) -> dict[str, EffectsSpec]:
+    """The seed's models, with only the unsteady effects that can act on ``aircraft``."""
+    acting = [
+        spec for spec in DEFAULT_MODELS["unsteady"].effects
+        if CATALOG[spec.name]().why_inapplicable(aircraft) is None
+    ]  # fmt: skip
+    if not acting:
+        return {"steady": DEFAULT_MODELS["steady"]}
+    return {**DEFAULT_MODELS, "unsteady": EffectsSpec(effects=acting)}
 
 EXAMPLE_REQUESTS: dict[str, Any] = {
     "seed": {
@@ -59,7 +71,8 @@ class FrequencyResponseRequest(BaseModel):
         max_length=MAX_MODELS,
         description="Models by name, each a list of effects on the aircraft; null: the seed's "
         "'steady' (no effects) and 'unsteady' (unsteady_sidewash and unsteady_tail_sideforce "
-        "with the seed's parameters).",
+        "with the seed's parameters, those of the two that can act on the aircraft; no "
+        "'unsteady' model for a whole-airframe aircraft, which has no seed tail).",
     )
     frequency: FrequencySpec = Field(
         default_factory=lambda: FrequencySpec(start=0.1, stop=100.0, points=500),
@@ -70,7 +83,7 @@ class FrequencyResponseRequest(BaseModel):
     @model_validator(mode="after")
     def _build(self) -> "FrequencyResponseRequest":
         aircraft = self.aircraft.to_aircraft()
-        specs = DEFAULT_MODELS if self.models is None else self.models
+        specs = default_models(aircraft) if self.models is None else self.models
         self._models = {
             name: build_model(aircraft, spec.effects, at=("models", name))
             for name, spec in specs.items()

@@ -95,3 +95,17 @@ def test_navion_trim_angles_change_the_answer_and_zero_keeps_the_seed(client):
     beta = [a["responses"]["steady"]["beta"]["magnitude_db"] for a in (seed, zero, climbing)]
     assert beta[0] == beta[1]
     assert np.max(np.abs(np.subtract(beta[0], beta[2]))) > 0.05
+
+
+def test_default_models_of_a_whole_airframe_aircraft_are_the_steady_one(client):
+    response = client.post(URL, json={"aircraft": WHOLE, "frequency": {"omega": OMEGA}})
+
+    assert response.status_code == 200, response.text
+    assert list(response.json()["responses"]) == ["steady"]
+
+
+def test_t37_preset_has_both_controls(client):
+    answer = client.post(URL, json={"aircraft": {"preset": "t37"}, "frequency": {"omega": OMEGA}})
+
+    assert answer.status_code == 200, answer.text
+    assert {"ay", "ay/delta_r", "r/delta_r"} <= set(answer.json()["responses"]["steady"])

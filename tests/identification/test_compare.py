@@ -36,7 +36,7 @@ DUTCH_ROLL_RAD_S = 4.8922  # MODEL.md
 
 
 def exact(model: LateralModel, omega: np.ndarray = OMEGA) -> dict[str, np.ndarray]:
-    return dict(zip(OUTPUTS, model.frequency_response(omega), strict=True))
+    return dict(zip(OUTPUTS, model.frequency_response(omega)[:, 0], strict=True))
 
 
 def measured(

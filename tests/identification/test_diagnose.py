@@ -72,7 +72,7 @@ def test_hidden_effect_is_found(hidden, params, coherence):
 
 
 def test_inertia_coupling_is_indistinguishable_while_moment_derivatives_are_free():
-    truth = with_effect("inertia_coupling", Ixz=-150.0)
+    truth = with_effect("inertia_coupling", dIxz=-150.0)
     data = noisy_frequency_response(truth, OMEGA, coherence=0.99, averages=50, seed=11)
     diagnosis = diagnose(LateralModel(NAVION), data, effects=["inertia_coupling"])
     (candidate,) = diagnosis.ranking
@@ -84,11 +84,11 @@ def test_inertia_coupling_is_indistinguishable_while_moment_derivatives_are_free
 
 
 def test_inertia_coupling_is_found_when_moment_derivatives_are_held():
-    truth = with_effect("inertia_coupling", Ixz=-150.0)
+    truth = with_effect("inertia_coupling", dIxz=-150.0)
     data = noisy_frequency_response(truth, OMEGA, coherence=0.99, averages=50, seed=11)
     diagnosis = diagnose(LateralModel(NAVION), data, free=["Cy_p", "Cy_r"])
     assert diagnosis.missing_effect == "inertia_coupling", diagnosis.explanation
-    estimate = diagnosis.ranking[0].parameters["inertia_coupling.Ixz"]
+    estimate = diagnosis.ranking[0].parameters["inertia_coupling.dIxz"]
     assert abs(estimate.value + 150.0) < 4 * estimate.std
 
 

@@ -15,7 +15,7 @@ from app.identification.fit import (
 from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
-from app.physics.channels import OUTPUTS
+from app.physics.channels import STATES
 from app.physics.effects import CATALOG
 from app.physics.errors import ParameterError
 from app.physics.model import LateralModel
@@ -142,8 +142,8 @@ def _actuator_lead() -> tuple[LateralModel, FrequencyMeasurement]:
     model = LateralModel(NAVION, (CATALOG["actuator_lag"]({"tau": 0.05}),))
     response = model.response(1j * OMEGA, {"actuator_lag.tau": -0.02})
     channels = {
-        c: ChannelMeasurement(response=response[k], coherence=np.full(OMEGA.size, 0.95))
-        for k, c in enumerate(OUTPUTS)
+        c: ChannelMeasurement(response=response[k, 0], coherence=np.full(OMEGA.size, 0.95))
+        for k, c in enumerate(STATES)
     }
     return model, FrequencyMeasurement(OMEGA, channels, averages=20)
 

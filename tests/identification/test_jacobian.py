@@ -51,8 +51,10 @@ def _central_difference(model: LateralModel, name: str) -> np.ndarray:
     scale = max([abs(value), 1e-2] + [1e-3 * (upper - lower) for lower, upper in bounds])
     h = 1e-6 * scale
     s = 1j * OMEGA
-    up, down = model.response(s, {name: value + h}), model.response(s, {name: value - h})
-    return ((up - down) / (2.0 * h) / model.response(s))[:, 0]
+    # the aileron pairs only: the Navion's rudder responses are exactly 0
+    up = model.response(s, {name: value + h})[:, 0]
+    down = model.response(s, {name: value - h})[:, 0]
+    return (up - down) / (2.0 * h) / model.response(s)[:, 0]
 
 
 def _relative_error(estimate: np.ndarray, reference: np.ndarray) -> float:

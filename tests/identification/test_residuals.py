@@ -7,10 +7,11 @@ import pytest
 from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
 from app.identification.residuals import WeightedData, wrap
 from app.physics.aircraft import NAVION
+from app.physics.channels import STATES
 from app.physics.model import LateralModel
 
 OMEGA = np.array([0.5, 1.0, 2.0, 5.0, 10.0])  # rad/s
-MODEL = np.log(LateralModel(NAVION).frequency_response(OMEGA))  # ln T, (4, 5)
+MODEL = np.log(LateralModel(NAVION).frequency_response(OMEGA)[:4, 0])  # ln T of STATES, (4, 5)
 
 
 def _measurement(
@@ -21,7 +22,7 @@ def _measurement(
     channel = dict(coherence=np.broadcast_to(np.asarray(coherence, float), OMEGA.shape), **std)
     channels = {
         name: ChannelMeasurement(response=np.exp(MODEL[k]) * shift, **channel)
-        for k, name in enumerate(("beta", "p", "r", "phi"))
+        for k, name in enumerate(STATES)
     }
     return FrequencyMeasurement(omega=OMEGA, channels=channels, averages=averages)
 

@@ -18,7 +18,7 @@ from app.identification.spectra import (
 )
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
-from app.physics.channels import OUTPUTS
+from app.physics.channels import STATES
 from app.physics.effects import CATALOG
 from app.physics.model import LateralModel
 
@@ -29,9 +29,10 @@ standard deviation, so that the chi-square is bounded from below too."""
 
 
 def steady_system() -> control.StateSpace:
-    """The steady Navion as a python-control state space, outputs ``beta, p, r, phi``."""
-    A, B = LateralModel(NAVION).system_matrices(0j)
-    return control.ss(A.real, B.real[:, None], np.eye(4), np.zeros((4, 1)))
+    """The steady Navion as a python-control state space, input ``delta_a``, outputs the states
+    ``beta, p, r, phi``."""
+    A, B, _, _ = LateralModel(NAVION).state_space(0j)
+    return control.ss(A.real, B.real[:, :1], np.eye(4), np.zeros((4, 1)))
 
 
 def sampled_system() -> control.StateSpace:
@@ -43,7 +44,7 @@ def sampled_system() -> control.StateSpace:
 def with_noise(t, u, y, std, rng) -> TimeRecord:
     """A record of outputs ``y`` (channels in state order) plus white noise of ``std[c]``."""
     return TimeRecord(t, u, {c: y[i] + std[c] * rng.standard_normal(t.size)
-                             for i, c in enumerate(OUTPUTS)})  # fmt: skip
+                             for i, c in enumerate(STATES)})  # fmt: skip
 
 
 def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, seed: int = 1):
@@ -57,7 +58,7 @@ def flight_records(count: int = 8, duration: float = 60.0, noise: float = 0.05, 
     for _ in range(count):
         u = 0.02 * rng.standard_normal(t.size)
         y = control.forced_response(system, t, u).outputs
-        std = {c: noise * np.std(y[i]) for i, c in enumerate(OUTPUTS)}
+        std = {c: noise * np.std(y[i]) for i, c in enumerate(STATES)}
         records.append(with_noise(t, u, y, std, rng))
     return records
 
@@ -78,7 +79,8 @@ def periodic_records(u: np.ndarray, count: int = 4, seed: int = 2) -> list[TimeR
 
 def chi_square(measurement, truth: np.ndarray) -> tuple[float, int]:
     """The truth's reduced chi-square as the fit weighs it (usable points, stated standard
-    deviations), and its degrees of freedom; ``truth``: the response (4, n) on the grid."""
+    deviations), and its degrees of freedom; ``truth``: the response on the grid of each measured
+    channel, ``(C, n)`` in the measurement's pair order (the states' order for these records)."""
     residuals = WeightedData.from_measurement(measurement).residuals(np.log(truth))
     return float(np.mean(residuals**2)), residuals.size
 
@@ -101,7 +103,7 @@ def test_estimate_recovers_the_simulated_response_where_coherence_is_high():
     records = flight_records()
     measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0))
     truth = control.frequency_response(sampled_system(), measurement.omega)
-    for i, name in enumerate(OUTPUTS):
+    for i, name in enumerate(STATES):
         ch = measurement.channels[name]
         high = ch.coherence >= 0.9
         assert high.sum() >= 20, name
@@ -203,7 +205,7 @@ def test_truth_chi_square_against_a_synthesized_recipe_with_a_sensor_lag_is_in_b
     u = make(0.02, (0.5, 20.0), 60.0, RATE_HZ)
     records = noisy_time_histories(truth, u, RATE_HZ, noise, seed=21, records=4)
     measurement = estimate_frequency_response(records, band_rad_s=(0.5, 20.0), period_s=60.0)
-    value, dof = chi_square(measurement, truth.frequency_response(measurement.omega))
+    value, dof = chi_square(measurement, truth.frequency_response(measurement.omega)[:4, 0])
     assert value < 1.0 + 4.0 * np.sqrt(2.0 / dof), (value, dof)
     if scale > 1.0:
         assert within_chi_square_bounds(value, dof), (value, dof)
@@ -224,7 +226,7 @@ def test_a_lightly_damped_mode_in_coarse_bins_stays_within_its_stated_error():
         records.append(TimeRecord(t, u, {"p": y + np.std(y) * rng.standard_normal(t.size)}))
     measurement = estimate_frequency_response(records, band_rad_s=(0.4, 10.0), points=30)
     truth = control.frequency_response(system, measurement.omega).complex.ravel()
-    value, dof = chi_square(measurement, np.stack([truth] * 4))
+    value, dof = chi_square(measurement, truth[None, :])  # the one channel, p
     assert within_chi_square_bounds(value, dof), (value, dof)
 
 

@@ -10,7 +10,7 @@ from scipy import signal as scipy_signal
 
 from app.identification import signals, synthesize
 from app.physics.aircraft import NAVION
-from app.physics.channels import OUTPUTS
+from app.physics.channels import OUTPUTS, STATES
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
 
@@ -76,7 +76,7 @@ def test_periodic_response_of_the_steady_model_matches_a_time_simulation(kind):
     u = make(0.02, (0.7, 8.0), 10.0, 20.0)
     x = synthesize.periodic_response(STEADY, u, 20.0)
     reference = periodic_forced_response(seed_steady_state_space(), u, 20.0, upsample=250)
-    for name, got, want in zip(OUTPUTS, x, reference, strict=True):
+    for name, got, want in zip(STATES, x[: len(STATES)], reference, strict=True):
         rms = np.sqrt(np.mean(want**2))
         assert np.max(np.abs(got - want)) < 1e-6 * rms, name
 
@@ -89,7 +89,7 @@ def test_periodic_response_of_the_unsteady_model_has_the_reference_frequency_res
     x = synthesize.periodic_response(UNSTEADY, u, sample_rate)
     ratio = np.fft.rfft(x, axis=-1)[:, 1:11] / np.fft.rfft(u)[1:11]
     np.testing.assert_allclose(
-        ratio, UNSTEADY.frequency_response(np.arange(1.0, 11.0)), rtol=1e-9, atol=0
+        ratio, UNSTEADY.frequency_response(np.arange(1.0, 11.0))[:, 0], rtol=1e-9, atol=0
     )
     table = {  # omega rad/s, channel: unsteady dB, deg (MODEL.md)
         (1, "beta"): (-18.502, -2.37), (4, "beta"): (-7.605, 2.81), (5, "beta"): (0.147, -70.22),
@@ -111,7 +111,7 @@ def test_periodic_response_to_a_chirp_carries_the_unsteady_response_at_every_exc
     excited = np.flatnonzero(np.abs(U) > 1e-3 * np.abs(U).max())
     omega = 2 * np.pi * excited / 30.0
     ratio = np.fft.rfft(x, axis=-1)[:, excited] / U[excited]
-    np.testing.assert_allclose(ratio, UNSTEADY.frequency_response(omega), rtol=1e-9, atol=0)
+    np.testing.assert_allclose(ratio, UNSTEADY.frequency_response(omega)[:, 0], rtol=1e-9, atol=0)
 
 
 def test_periodic_response_rejects_an_input_with_a_mean():
@@ -134,7 +134,7 @@ def test_h1_scatter_of_synthesized_frequency_responses_matches_the_random_error_
             for seed in range(2000)
         ]
     )
-    error = np.log(samples / UNSTEADY.frequency_response(omega)[2])
+    error = np.log(samples / UNSTEADY.frequency_response(omega)[:, 0][2])
     np.testing.assert_allclose(error.real.std(axis=0), eps, rtol=0.05)  # ln|T|
     np.testing.assert_allclose(error.imag.std(axis=0), eps, rtol=0.05)  # phase, rad
     np.testing.assert_allclose(error.mean(axis=0), 0, atol=4 * eps.max() / np.sqrt(2000))
@@ -148,7 +148,7 @@ def test_frequency_response_with_coherence_one_is_the_truth_and_keeps_its_metada
     )
     assert list(measured.channels) == ["beta", "phi"]
     assert measured.averages == 4
-    exact = UNSTEADY.frequency_response(omega)
+    exact = UNSTEADY.frequency_response(omega)[:, 0]
     np.testing.assert_array_equal(measured.channels["beta"].response, exact[0])
     np.testing.assert_array_equal(measured.channels["phi"].coherence, 0.9)
 
@@ -179,7 +179,7 @@ def test_output_noise_coherence_is_what_welch_finds_for_white_input_and_output_n
         y = x[k] + noise * rng.standard_normal(n)
         f, estimated = scipy_signal.coherence(u, y, fs=sample_rate, nperseg=nperseg)
         band = (2 * np.pi * f > 0.5) & (2 * np.pi * f < 25)
-        T = UNSTEADY.frequency_response(2 * np.pi * f[band])[k]
+        T = UNSTEADY.frequency_response(2 * np.pi * f[band])[:, 0][k]
         top = np.max(np.abs(T)) ** 2
         gamma2 = synthesize.output_noise_coherence(T, top / (top + noise**2))  # G_nn/G_xx
         std = np.sqrt(2) * (1 - gamma2) * np.sqrt(gamma2) / np.sqrt(2 * n / nperseg - 1)
@@ -213,7 +213,8 @@ def test_time_histories_add_the_requested_sensor_noise_to_the_periodic_response(
     exact = synthesize.periodic_response(UNSTEADY, u, 50.0)
     np.testing.assert_allclose(record.t, np.arange(5000) / 50.0)
     np.testing.assert_array_equal(record.delta_a, u)
-    for i, name in enumerate(OUTPUTS):
+    assert list(record.outputs) == list(STATES)  # the default channels
+    for i, name in enumerate(STATES):
         std = np.std(record.outputs[name] - exact[i])
         assert std == pytest.approx(noise.get(name, 0.0), rel=0.05), name
 

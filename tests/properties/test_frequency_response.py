@@ -38,7 +38,8 @@ def log_uniform(low: float, high: float) -> st.SearchStrategy[float]:
 
 @st.composite
 def aircraft(draw: st.DrawFn) -> dict[str, Any]:
-    """A complete imperial aircraft (no preset) with consistent geometry and mass.
+    """A complete imperial aircraft in the seed form (no preset) with consistent geometry and
+    mass.
 
     Geometry from span and aspect ratio; mass from wing loading (10 to 150 lbf/ft^2); inertias
     from radii of gyration (fractions of the half span); flight from 80 to 900 ft/s between sea
@@ -71,7 +72,10 @@ def aircraft(draw: st.DrawFn) -> dict[str, Any]:
     }  # fmt: skip
     derivatives = {name: draw(st.floats(*bounds)) for name, bounds in derivative_ranges.items()}
     reference = draw(st.sampled_from(["mean_chord", "span"]))
-    return {"preset": None, "tail_moment_reference": reference, **geometry, **derivatives}
+    return {
+        "preset": None, "tail": "seed", "tail_moment_reference": reference,
+        **geometry, **derivatives,
+    }  # fmt: skip
 
 
 SETTING_FREE_EFFECTS = sorted(name for name, e in CATALOG.items() if not e.required_settings)
@@ -114,6 +118,19 @@ def frequency(draw: st.DrawFn) -> dict[str, Any]:
     return {"start": start, "stop": stop, "points": points, "spacing": spacing, "unit": unit}
 
 
+def inapplicable(error: dict[str, Any], aircraft: dict[str, Any]) -> bool:
+    """Whether ``error`` is the refusal of the unsteady sidewash on an aircraft without the
+    term it makes unsteady (``dsigma_dbeta = 0``, inside the drawn range): a model refuses an
+    effect that cannot act on its aircraft, with the reason."""
+    return (
+        aircraft["dsigma_dbeta"] == 0
+        and error["loc"][:2] == ["body", "models"]
+        and error["loc"][-1] == "name"
+        and error["input"] == "unsteady_sidewash"
+        and "cannot act on this aircraft" in error["msg"]
+    )
+
+
 def numbers(value: Any) -> list[float]:
     """Every number in a JSON document."""
     if isinstance(value, dict):
@@ -136,7 +153,7 @@ def test_a_200_holds_only_finite_numbers_and_a_422_a_documented_refusal(
 
     assert response.status_code in (200, 422), response.text
     if response.status_code == 422:
-        errors = response.json()["detail"]
+        errors = [e for e in response.json()["detail"] if not inapplicable(e, aircraft)]
         assert {e["type"] for e in errors} <= DOCUMENTED_REFUSALS, errors
         assert all(e["loc"][0] in ("frequency", "aircraft", "models") for e in errors), errors
         return
