@@ -31,6 +31,7 @@ def default_models(aircraft: Aircraft) -> dict[str, EffectsSpec]:
         return {"steady": DEFAULT_MODELS["steady"]}
     return {**DEFAULT_MODELS, "unsteady": EffectsSpec(effects=acting)}
 
+
 EXAMPLE_REQUESTS: dict[str, Any] = {
     "seed": {
         "summary": "The seed's steady and unsteady models of the Navion",

@@ -60,13 +60,16 @@ async function act(action) {
 
 let bodeRequest = 0;
 
-// Steady (no effects) and unsteady (the seed's two tail effects, as edited) models; an answer
-// that arrives after a newer request was sent is dropped.
+// Steady (no effects) and unsteady (the seed's two tail effects, as edited; none for an
+// aircraft without the seed's tail) models; an answer that arrives after a newer request was
+// sent is dropped.
 async function redrawBode() {
   const request = ++bodeRequest;
+  const steady = { effects: [] };
+  const unsteady = editor.unsteadyEffects();
   const body = {
     aircraft: editor.aircraft(),
-    models: { steady: { effects: [] }, unsteady: { effects: editor.unsteadyEffects() } },
+    models: unsteady === null ? { steady } : { steady, unsteady: { effects: unsteady } },
     frequency: FREQUENCY,
   };
   try {

@@ -6,7 +6,7 @@ import { get } from "./api.js";
 
 export const SEED_UNSTEADY = ["unsteady_sidewash", "unsteady_tail_sideforce"];
 
-const NON_NUMERIC = new Set(["preset", "units", "tail_moment_reference"]);
+const NON_NUMERIC = new Set(["preset", "tail", "units", "tail_moment_reference"]);
 
 function numberInput(id, value, title) {
   const input = document.createElement("input");
@@ -68,7 +68,7 @@ export class ModelEditor {
   renderAircraft(aircraft) {
     this.aircraftFields.querySelectorAll("label, input").forEach((node) => node.remove());
     Object.entries(aircraft)
-      .filter(([name]) => !NON_NUMERIC.has(name))
+      .filter(([name, value]) => !NON_NUMERIC.has(name) && value !== null) // null: the other form
       .forEach(([name, value]) => {
         const title = this.descriptions[name]?.description ?? name;
         const input = numberInput(`param-${name}`, value, title);
@@ -81,6 +81,7 @@ export class ModelEditor {
   // One group per effect of the unsteady model; inputs are bounded by the catalog's bounds.
   renderEffects() {
     this.effectFields.querySelectorAll("fieldset").forEach((node) => node.remove());
+    if (!this.hasSeedTail()) return; // the seed's tail effects need the seed's tail
     SEED_UNSTEADY.map((name) => this.effect(name)).forEach((effect) => {
       const group = document.createElement("fieldset");
       group.className = "parameter-grid";
@@ -114,8 +115,16 @@ export class ModelEditor {
     return spec;
   }
 
-  // The effects of the seed's unsteady model, with the parameters as edited.
+  // Whether the chosen preset has the seed's separately modelled vertical tail.
+  hasSeedTail() {
+    const preset = this.presets.find((p) => p.name === this.presetSelect.value);
+    return preset.aircraft.tail === "seed";
+  }
+
+  // The effects of the seed's unsteady model, with the parameters as edited; null for an
+  // aircraft without the seed's tail, which has no unsteady model.
   unsteadyEffects() {
+    if (!this.hasSeedTail()) return null;
     return SEED_UNSTEADY.map((name) => {
       const params = {};
       this.effectFields.querySelectorAll(`input[data-effect="${name}"]`).forEach((input) => {

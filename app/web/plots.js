@@ -4,12 +4,15 @@
 import { get } from "./api.js";
 import { formatCost } from "./format.js";
 
-// The outputs (one column each) and the input, as GET /v1/channels lists them: loadChannels()
-// fills them before anything is drawn.
-let CHANNELS = [];
+// Every channel a figure may show, in column order (the aileron's outputs, then the rudder's),
+// named as the API names them ("beta" for the aileron's, "beta/delta_r"), with its title;
+// loadChannels() fills them from GET /v1/channels before anything is drawn. Each figure shows
+// the columns its data hold (COLUMNS).
+let ORDER = [];
 let CHANNEL_TITLES = {};
+let COLUMNS = [];
 
-const SYMBOLS = { beta: "β", phi: "φ", delta_a: "δa" };
+const SYMBOLS = { beta: "β", phi: "φ", delta_a: "δa", delta_r: "δr" };
 
 // "β / δa (rad/rad)", "p / δa ((rad/s)/rad)": the response's name and unit.
 function responseTitle(output, input) {
@@ -20,10 +23,19 @@ function responseTitle(output, input) {
 
 export async function loadChannels() {
   const { outputs, inputs } = await get("/v1/channels", "Loading the channels");
-  CHANNELS = outputs.map((output) => output.name);
+  const name = (output, input) => (input === inputs[0] ? output.name : `${output.name}/${input.name}`);
+  ORDER = inputs.flatMap((input) => outputs.map((output) => name(output, input)));
   CHANNEL_TITLES = Object.fromEntries(
-    outputs.map((output) => [output.name, responseTitle(output, inputs[0])]),
+    inputs.flatMap((input) =>
+      outputs.map((output) => [name(output, input), responseTitle(output, input)]),
+    ),
   );
+}
+
+// The columns of a figure: the channels any of its series holds, in ORDER (a short input
+// name such as "r/dr" is spelled out by the API before it gets here).
+function useColumns(series) {
+  COLUMNS = ORDER.filter((channel) => series.some(({ channels }) => channels[channel]));
 }
 
 export const COLORS = {
@@ -39,9 +51,9 @@ const CONFIG = { responsive: true, displaylogo: false };
 // Ticks of a log frequency axis, rad/s: plotly's default labels 0.5 and 20 as "5" and "2".
 const LOG_TICKS = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000];
 
-// Axis names of cell (row, column) of a grid with CHANNELS.length columns: "x", "x2", ...
+// Axis names of cell (row, column) of a grid with COLUMNS.length columns: "x", "x2", ...
 function axisIndex(row, column) {
-  return row * CHANNELS.length + column + 1;
+  return row * COLUMNS.length + column + 1;
 }
 
 function axisSuffix(row, column) {
@@ -53,14 +65,14 @@ function axisSuffix(row, column) {
 function gridLayout(rows, height) {
   const layout = {
     height,
-    grid: { rows: rows.length, columns: CHANNELS.length, pattern: "independent" },
+    grid: { rows: rows.length, columns: COLUMNS.length, pattern: "independent" },
     margin: { l: 60, r: 20, t: 40, b: 90 },
     legend: { orientation: "h", x: 0, y: 0, yref: "container", yanchor: "bottom" },
     annotations: [],
     hovermode: "closest",
   };
   rows.forEach((row, r) => {
-    CHANNELS.forEach((channel, c) => {
+    COLUMNS.forEach((channel, c) => {
       const suffix = axisSuffix(r, c);
       const last = r === rows.length - 1;
       const xaxis = { type: "log", tickvals: LOG_TICKS, ticktext: LOG_TICKS.map(String) };
@@ -70,7 +82,7 @@ function gridLayout(rows, height) {
       layout[`yaxis${suffix}`] = c === 0 ? { title: { text: row.title } } : {};
     });
   });
-  CHANNELS.forEach((channel, c) => {
+  COLUMNS.forEach((channel, c) => {
     layout.annotations.push({
       text: CHANNEL_TITLES[channel],
       showarrow: false,
@@ -107,7 +119,7 @@ function gridTraces(rows, series) {
   const traces = [];
   series.forEach(({ omega, channels, style }) => {
     rows.forEach((row, r) => {
-      CHANNELS.forEach((channel, c) => {
+      COLUMNS.forEach((channel, c) => {
         const values = channels[channel]?.[row.key];
         if (!values) return;
         const first = !traces.some((trace) => trace.legendgroup === style.name);
@@ -122,7 +134,7 @@ function gridTraces(rows, series) {
 function bandShapes(bands, rowCount) {
   const shapes = [];
   bands.forEach((band) => {
-    const c = CHANNELS.indexOf(band.channel);
+    const c = COLUMNS.indexOf(band.channel);
     for (let r = 0; r < rowCount && c >= 0; r += 1) {
       const suffix = axisSuffix(r, c);
       shapes.push({
@@ -155,11 +167,13 @@ export function drawBode(element, answer) {
     channels,
     style: { name, color: palette[i % palette.length], dash: i === 0 ? "solid" : "dash" },
   }));
+  useColumns(series);
   window.Plotly.react(element, gridTraces(BODE_ROWS, series), gridLayout(BODE_ROWS, 520), CONFIG);
 }
 
 // series as for gridTraces; bands as for bandShapes; rows include the residuals.
 export function drawOverlay(element, rows, series, bands) {
+  useColumns(series);
   const layout = gridLayout(rows, 180 * rows.length + 90);
   layout.shapes = bandShapes(bands, rows.length);
   window.Plotly.react(element, gridTraces(rows, series), layout, CONFIG);

@@ -51,7 +51,7 @@ def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, screens
     )
     # one column per output of GET /v1/channels, titled with the response's unit
     assert titles == ["β / δa (rad/rad)", "p / δa ((rad/s)/rad)", "r / δa ((rad/s)/rad)",
-                      "φ / δa (rad/rad)"]  # fmt: skip
+                      "φ / δa (rad/rad)", "ay / δa ((ft/s^2 (m/s^2 in SI))/rad)"]  # fmt: skip
     screenshot("dashboard-model")
 
 
@@ -189,3 +189,18 @@ def test_a_random_challenge_hides_one_effect_until_revealed(page):
     (hidden,) = page.evaluate("window.dashboard.reveal.missing_effects")
     assert hidden in page.inner_text("#reveal-output")
     assert hidden not in study["name"]
+
+
+def test_a_whole_airframe_preset_shows_both_controls_and_no_unsteady_model(page):
+    wait_for_bode(page, 1)
+    page.select_option("#preset-select", "t37")
+
+    traces = wait_for_bode(page, 2)
+
+    assert {t["name"] for t in traces} == {"steady"}  # no seed tail: no unsteady model
+    titles = page.evaluate(
+        "document.getElementById('bode-plot').layout.annotations.map(a => a.text)"
+    )
+    assert len(titles) == 10 and "r / δr ((rad/s)/rad)" in titles
+    assert page.locator("#param-Cn_dr").input_value() == "-0.0365"
+    assert page.locator("#param-lv").count() == 0  # no tail geometry to invent
