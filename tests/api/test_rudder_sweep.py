@@ -1,0 +1,137 @@
+"""A rudder sweep with a lateral accelerometer, uploaded as CSV, compared and fitted (issue 9).
+
+The flights are simulated by python-control on the state-space matrices written out in
+``tests/reference.py`` from docs/model.md's equations, for the ``t37`` preset's numbers: white
+rudder noise, the aileron held at trim, 2 % sensor noise on every output, ``ay`` included.
+"""
+
+import json
+
+import control
+import numpy as np
+import pytest
+
+from tests.reference import written_out_state_space
+
+T37 = {"preset": "t37"}
+RATE_HZ, DURATION_S, RECORDS = 50.0, 60.0, 4
+BAND = (0.8, 12.0)  # rad/s
+OUTPUT_COLUMNS = ("beta", "p", "r", "phi", "ay")
+
+
+@pytest.fixture(scope="module")
+def t37(client) -> dict:
+    """The t37 preset's fields, as the service lists them."""
+    return client.get("/v1/presets/t37").json()["aircraft"]
+
+
+def _flights(aircraft: dict, *, aileron_too: bool = False) -> list[dict[str, np.ndarray]]:
+    """Records of white rudder noise (0.02 rad) through python-control, forced_response
+    interpolating the input linearly (a sinc^2 loss of 0.05 dB at 12 rad/s at 50 Hz, well
+    inside the noise); with ``aileron_too`` the aileron moves as much at the same time."""
+    system = control.ss(*written_out_state_space(aircraft))
+    t = np.arange(int(DURATION_S * RATE_HZ)) / RATE_HZ
+    rng = np.random.default_rng(11)
+    records = []
+    for _ in range(RECORDS):
+        rudder = 0.02 * rng.standard_normal(t.size)
+        aileron = 0.02 * rng.standard_normal(t.size) if aileron_too else np.zeros(t.size)
+        y = control.forced_response(system, t, np.vstack([aileron, rudder])).outputs
+        y += 0.02 * y.std(axis=1, keepdims=True) * rng.standard_normal(y.shape)
+        records.append(
+            {"t": t, "delta_a": aileron, "delta_r": rudder, **dict(zip(OUTPUT_COLUMNS, y))}
+        )
+    return records
+
+
+def _csv_files(records: list[dict[str, np.ndarray]]) -> list:
+    columns = ("t", "delta_a", "delta_r", *OUTPUT_COLUMNS)
+    files = []
+    for i, record in enumerate(records):
+        rows = [",".join(columns)]
+        rows += [
+            ",".join(repr(float(x)) for x in row) for row in zip(*(record[c] for c in columns))
+        ]
+        files.append(("measurement", (f"rudder{i}.csv", "\n".join(rows), "text/csv")))
+    return files
+
+
+def _form(model: dict) -> dict:
+    return {
+        "model": json.dumps(model), "band_low_rad_s": str(BAND[0]),
+        "band_high_rad_s": str(BAND[1]),
+    }  # fmt: skip
+
+
+def test_an_uploaded_rudder_sweep_with_ay_matches_the_model_within_its_noise(client, t37):
+    files = _csv_files(_flights(t37))
+
+    response = client.post("/v1/compare/upload", data=_form({"aircraft": T37}), files=files)
+
+    assert response.status_code == 200, response.text
+    body = response.json()
+    assert set(body["channels"]) == {f"{o}/delta_r" for o in OUTPUT_COLUMNS}
+    assert body["failing_bands"] == [], body["verdict"]
+
+
+def test_a_rudder_sweep_fits_the_directional_derivatives_back(client, t37):
+    """Start 30 % off in Cn_dr, Cn_r, Cn_beta and Cy_beta; the fit of the estimated rudder
+    responses brings each back to within 4 of its standard errors."""
+    records = _flights(t37)
+    measurement = {
+        "kind": "time_history",
+        "records": [{k: v.tolist() for k, v in r.items()} for r in records],
+        "band_rad_s": list(BAND),
+    }
+    free = ["Cn_dr", "Cn_r", "Cn_beta", "Cy_beta", "Cy_dr", "Cl_dr"]
+    start = {
+        "aircraft": {**T37, **{k: 1.3 * t37[k] for k in ("Cn_dr", "Cn_r", "Cn_beta", "Cy_beta")}}
+    }
+
+    response = client.post(
+        "/v1/fit", json={"model": start, "measurement": measurement, "free": free}
+    )
+
+    assert response.status_code == 200, response.text
+    body = response.json()
+    assert body["status"] == "converged"
+    for name in free:
+        estimate = body["estimates"][name]
+        assert abs(estimate["value"] - t37[name]) < 4.0 * estimate["std"], (name, estimate)
+    assert body["after"]["J"] < body["before"]["J"]
+
+
+def test_default_free_derivatives_of_a_rudder_sweep_with_ay_include_the_rudders(client, t37):
+    records = _flights(t37)
+    measurement = {
+        "kind": "time_history",
+        "records": [{k: v.tolist() for k, v in r.items()} for r in records],
+        "band_rad_s": list(BAND),
+    }
+
+    response = client.post("/v1/fit", json={"model": {"aircraft": T37}, "measurement": measurement})
+
+    assert response.status_code == 200, response.text
+    free = set(response.json()["estimates"])
+    assert {"Cl_dr", "Cn_dr", "Cy_dr", "Cy_beta"} <= free
+    assert not {name for name in free if name.endswith("_da")}  # no aileron response measured
+
+
+def test_a_record_with_both_inputs_moving_is_refused_not_estimated(client, t37):
+    files = _csv_files(_flights(t37, aileron_too=True))
+
+    response = client.post("/v1/compare/upload", data=_form({"aircraft": T37}), files=files)
+
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert error["loc"][-1] == "delta_r" and "multi-input" in error["msg"]
+
+
+def test_a_rudder_sweep_against_an_aircraft_without_rudder_data_is_refused(client, t37):
+    files = _csv_files(_flights(t37))
+
+    response = client.post("/v1/compare/upload", data=_form({}), files=files)  # the navion
+
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert "no control power in delta_r" in error["msg"]
