@@ -39,7 +39,12 @@ def _flights(aircraft: dict, *, aileron_too: bool = False) -> list[dict[str, np.
         y = control.forced_response(system, t, np.vstack([aileron, rudder])).outputs
         y += 0.02 * y.std(axis=1, keepdims=True) * rng.standard_normal(y.shape)
         records.append(
-            {"t": t, "delta_a": aileron, "delta_r": rudder, **dict(zip(OUTPUT_COLUMNS, y))}
+            {
+                "t": t,
+                "delta_a": aileron,
+                "delta_r": rudder,
+                **dict(zip(OUTPUT_COLUMNS, y, strict=True)),
+            }
         )
     return records
 
