@@ -55,7 +55,8 @@ def _csv_files(records: list[dict[str, np.ndarray]]) -> list:
     for i, record in enumerate(records):
         rows = [",".join(columns)]
         rows += [
-            ",".join(repr(float(x)) for x in row) for row in zip(*(record[c] for c in columns))
+            ",".join(repr(float(x)) for x in row)
+            for row in zip(*(record[c] for c in columns), strict=True)
         ]
         files.append(("measurement", (f"rudder{i}.csv", "\n".join(rows), "text/csv")))
     return files
