@@ -24,6 +24,7 @@ def imported(path: Path) -> set[str]:
     ("layer", "allowed"),
     [
         ("physics", ("app.physics",)),
+        ("importers", ("app.importers",)),
         ("identification", ("app.identification", "app.physics")),
         ("schemas", ("app.schemas", "app.identification", "app.physics", "app.config")),
     ],

@@ -13,6 +13,7 @@ from app.api.routes import (
     fit,
     frequency_response,
     health,
+    imports,
     measurements,
     ops,
     presets,
@@ -34,6 +35,7 @@ api_router.include_router(health.router)
 api_router.include_router(ops.router)
 api_router.include_router(frequency_response.router, **COMPUTE)
 api_router.include_router(presets.router, **COMPUTE)
+api_router.include_router(imports.router, **COMPUTE)
 api_router.include_router(effects.router, **COMPUTE)
 api_router.include_router(channels.router, **COMPUTE)
 api_router.include_router(fit.router, **COMPUTE)

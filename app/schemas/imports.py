@@ -1,0 +1,44 @@
+"""The body and the answer of ``POST /v1/aircraft/jsbsim``: an aircraft of JSBSim's data set,
+trimmed, as an :class:`~app.schemas.aircraft.AircraftSpec` in the whole-airframe form."""
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from app.schemas.aircraft import AircraftSpec
+
+MAX_AIRSPEED_FPS = 3000.0
+"""Largest trim airspeed asked of JSBSim, ft/s (Mach 2.7 at sea level)."""
+
+
+class JSBSimImportRequest(BaseModel):
+    """A JSBSim aircraft and the straight, level trim to import it at."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [{"aircraft": "t6texan2", "airspeed_fps": 300.0, "altitude_ft": 5000.0}]
+        },
+    )
+
+    aircraft: str = Field(
+        pattern=r"^[A-Za-z0-9_-]{1,64}$",
+        description="Name of an aircraft that ships with the jsbsim package (a folder of its "
+        "aircraft/ directory, e.g. 't6texan2', 'T37'). Its flight-control system must map the "
+        "commands to the surfaces statically (no yaw damper).",
+    )
+    airspeed_fps: float = Field(gt=0, le=MAX_AIRSPEED_FPS, description="Trim true airspeed, ft/s.")
+    altitude_ft: float = Field(
+        ge=-1000.0, le=100000.0, description="Trim altitude, ft (standard atmosphere, no wind)."
+    )
+
+
+class ImportedAircraft(BaseModel):
+    """The imported aircraft, ready to POST as a model's aircraft."""
+
+    description: str = Field(
+        description="Where the numbers come from: JSBSim's version, the aircraft file, the "
+        "trim and how the derivatives were taken."
+    )
+    aircraft: AircraftSpec = Field(
+        description="The aircraft in the whole-airframe form (tail 'none', preset null), "
+        "imperial units: derivatives about the CG in body axes at the trim."
+    )

@@ -1,0 +1,21 @@
+"""Import an aircraft from JSBSim (the optional extra ``jsbsim``)."""
+
+from typing import Any
+
+from app.importers.jsbsim import import_jsbsim_aircraft
+from app.schemas.aircraft import AircraftSpec
+from app.schemas.imports import JSBSimImportRequest
+
+
+def import_jsbsim(request: JSBSimImportRequest) -> dict[str, Any]:
+    """The :class:`~app.schemas.imports.ImportedAircraft` of ``request``, as plain data.
+
+    Raises the importer's ``JSBSimNotInstalledError``, ``JSBSimModelError`` and
+    ``JSBSimTrimError`` (:mod:`app.importers.jsbsim`).
+    """
+    fields = import_jsbsim_aircraft(
+        request.aircraft, airspeed_fps=request.airspeed_fps, altitude_ft=request.altitude_ft
+    )
+    description = fields.pop("description")
+    aircraft = AircraftSpec(preset=None, tail="none", **fields)
+    return {"description": description, "aircraft": aircraft.model_dump()}

@@ -1,0 +1,54 @@
+"""POST /v1/aircraft/jsbsim: a JSBSim aircraft imported in the whole-airframe form, ready to
+POST again; 501 without the optional extra, 422s naming the field."""
+
+import sys
+
+import pytest
+
+URL = "/v1/aircraft/jsbsim"
+T6 = {"aircraft": "t6texan2", "airspeed_fps": 300.0, "altitude_ft": 5000.0}
+
+
+def test_an_imported_aircraft_is_whole_airframe_and_computes(client):
+    pytest.importorskip("jsbsim")
+
+    response = client.post(URL, json=T6)
+
+    assert response.status_code == 200, response.text
+    body = response.json()
+    aircraft = body["aircraft"]
+    assert aircraft["tail"] == "none" and aircraft["preset"] is None
+    assert aircraft["Ixz"] == pytest.approx(997.41, abs=0.01)  # -JSBSim's inertia/ixz
+    assert aircraft["Cn_dr"] < 0 < aircraft["Cl_da"]
+    assert "t6texan2.xml" in body["description"]
+    bode = client.post("/v1/frequency-response", json={"aircraft": aircraft,
+                                                        "frequency": {"omega": [1.0, 5.0]}})  # fmt: skip
+    assert bode.status_code == 200, bode.text
+    assert "r/delta_r" in bode.json()["responses"]["steady"]
+
+
+def test_an_unknown_aircraft_is_a_422_at_aircraft(client):
+    pytest.importorskip("jsbsim")
+
+    response = client.post(URL, json={**T6, "aircraft": "no_such_aircraft"})
+
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"][0]["loc"] == ["body", "aircraft"]
+
+
+@pytest.mark.parametrize("name", ["../t6texan2", "aircraft/T37", "", "a" * 65])
+def test_a_name_that_is_not_a_folder_name_is_refused_before_jsbsim(client, name):
+    response = client.post(URL, json={**T6, "aircraft": name})
+
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"][0]["loc"] == ["body", "aircraft"]
+
+
+def test_without_the_extra_the_import_is_a_501_and_the_rest_works(client, monkeypatch):
+    monkeypatch.setitem(sys.modules, "jsbsim", None)  # makes `import jsbsim` fail
+
+    response = client.post(URL, json=T6)
+
+    assert response.status_code == 501, response.text
+    assert "jsbsim" in response.json()["detail"]
+    assert client.post("/v1/frequency-response", json={}).status_code == 200
