@@ -11,7 +11,7 @@ COPY pyproject.toml README.md ./
 COPY app ./app
 # /srv/data holds the default SQLite store; created here so that a volume mounted on it
 # starts out writable by the service user.
-RUN pip install . && useradd --create-home --uid 1000 service \
+RUN pip install ".[jsbsim]" && useradd --create-home --uid 1000 service \
     && mkdir /srv/data && chown service /srv /srv/data
 VOLUME /srv/data
 

@@ -21,8 +21,8 @@ def test_an_imported_aircraft_is_whole_airframe_and_computes(client):
     assert aircraft["Ixz"] == pytest.approx(997.41, abs=0.01)  # -JSBSim's inertia/ixz
     assert aircraft["Cn_dr"] < 0 < aircraft["Cl_da"]
     assert "t6texan2.xml" in body["description"]
-    bode = client.post("/v1/frequency-response", json={"aircraft": aircraft,
-                                                        "frequency": {"omega": [1.0, 5.0]}})  # fmt: skip
+    body = {"aircraft": aircraft, "frequency": {"omega": [1.0, 5.0]}}
+    bode = client.post("/v1/frequency-response", json=body)
     assert bode.status_code == 200, bode.text
     assert "r/delta_r" in bode.json()["responses"]["steady"]
 
