@@ -176,14 +176,17 @@ def output_noise_coherence(response: np.ndarray, peak: float | np.ndarray) -> np
     return np.maximum(magnitude2 / (magnitude2 + floor), MIN_MODEL_COHERENCE)
 
 
-def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: float) -> np.ndarray:
+def periodic_response(
+    model: LateralModel, delta_a: np.ndarray, sample_rate: float, *, surface: str = "delta_a"
+) -> np.ndarray:
     """The periodic steady-state response of ``model`` to one period of a periodic input.
 
     Parameters
     ----------
     model : any lateral model, rational or not (e.g. the seed's unsteady model, eq. 14)
-    delta_a : one period of the aileron input, rad, ``N`` uniform samples, zero mean
+    delta_a : one period of the input, rad, ``N`` uniform samples, zero mean
     sample_rate : Hz
+    surface : the input that moves, ``"delta_a"`` or ``"delta_r"`` (the other is held)
 
     Returns
     -------
@@ -206,7 +209,7 @@ def periodic_response(model: LateralModel, delta_a: np.ndarray, sample_rate: flo
         raise SignalError("delta_a must have zero mean (no DC component)", field="delta_a")
     omega = 2.0 * np.pi * sample_rate * np.arange(1, U.size) / n
     X = np.zeros((len(OUTPUTS), U.size), dtype=complex)
-    X[:, 1:] = model.frequency_response(omega)[:, INPUTS.index("delta_a")] * U[1:]
+    X[:, 1:] = model.frequency_response(omega)[:, INPUTS.index(surface)] * U[1:]
     if n % 2 == 0:
         X[:, -1] = X[:, -1].real
     return np.fft.irfft(X, n=n, axis=-1)
@@ -221,6 +224,7 @@ def noisy_time_histories(
     *,
     records: int = 1,
     channels: Sequence[str] = STATES,
+    surface: str = "delta_a",
 ) -> list[TimeRecord]:
     """Manoeuvres of ``model`` flying a periodic input, with white sensor noise.
 
@@ -234,6 +238,8 @@ def noisy_time_histories(
     seed : seed of ``numpy.random.default_rng``
     records : number of manoeuvres; each repeats the input with new noise
     channels : which of ``beta, p, r, phi, ay`` to record (default the states)
+    surface : the input flown, ``"delta_a"`` (default) or ``"delta_r"``; the record holds it
+        and not the other (held at trim)
 
     Returns
     -------
@@ -250,13 +256,17 @@ def noisy_time_histories(
             )
     if records < 1:
         raise SignalError(f"records must be >= 1, got {records}", field="records")
-    x = periodic_response(model, delta_a, sample_rate)
+    if surface not in INPUTS:
+        raise SignalError(f"surface must be one of {INPUTS}, got {surface!r}", field="surface")
+    x = periodic_response(model, delta_a, sample_rate, surface=surface)
     t = np.arange(delta_a.size) / sample_rate
     rng = np.random.default_rng(seed)
+    signal = np.array(delta_a, dtype=float)
     return [
         TimeRecord(
             t=t,
-            delta_a=np.array(delta_a, dtype=float),
+            delta_a=signal if surface == "delta_a" else None,
+            delta_r=signal if surface == "delta_r" else None,
             outputs={
                 c: x[OUTPUTS.index(c)] + noise_std.get(c, 0.0) * rng.standard_normal(t.size)
                 for c in names

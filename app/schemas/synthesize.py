@@ -101,7 +101,8 @@ class FrequencyResponseRecipe(BaseModel):
 
 
 class InputRecipe(BaseModel):
-    """The aileron input: one period of a periodic signal, mean removed, peak ``amplitude_rad``.
+    """The input flown (the aileron's, or the rudder's with ``surface``): one period of a
+    periodic signal, mean removed, peak ``amplitude_rad``.
 
     ``multisine``: equal-amplitude harmonics of 1/duration inside the band, Schroeder phases.
     ``chirp``: a sweep from the band's lower to its upper edge over the record, cosine-tapered
@@ -113,8 +114,13 @@ class InputRecipe(BaseModel):
     )
 
     kind: Literal["chirp", "multisine"] = Field(description="The signal.")
+    surface: Literal["delta_a", "delta_r"] = Field(
+        "delta_a",
+        description="The control flown: aileron (default) or rudder; the other is held at trim "
+        "and left out of the records.",
+    )
     amplitude_rad: float = Field(
-        gt=0, le=0.5, allow_inf_nan=False, description="Peak aileron deflection, rad."
+        gt=0, le=0.5, allow_inf_nan=False, description="Peak deflection of the surface, rad."
     )
     band_rad_s: tuple[Positive, Positive] = Field(
         description="Lower and upper edge of the excited band, rad/s; the lower at least one "
@@ -159,6 +165,7 @@ class SensorNoise(BaseModel):
     p: NoiseStd = Field(0.0, description="Roll-rate noise, rad/s.")
     r: NoiseStd = Field(0.0, description="Yaw-rate noise, rad/s.")
     phi: NoiseStd = Field(0.0, description="Bank-angle noise, rad.")
+    ay: NoiseStd = Field(0.0, description="Lateral-acceleration noise, ft/s^2 (m/s^2 in SI).")
 
 
 class TimeHistoryRecipe(BaseModel):

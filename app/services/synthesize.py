@@ -72,6 +72,7 @@ def _time_history(model: LateralModel, recipe: TimeHistoryRecipe) -> dict[str, A
         recipe.seed,
         records=recipe.records,
         channels=recipe.channels,
+        surface=recipe.input.surface,
     )
     data: dict[str, Any] = {"kind": "time_history", "records": [_record_data(r) for r in records]}
     band = [float(recipe.input.band_rad_s[0]), float(recipe.input.band_rad_s[1])]

@@ -141,3 +141,28 @@ def test_a_rudder_sweep_against_an_aircraft_without_rudder_data_is_refused(clien
     assert response.status_code == 422, response.text
     [error] = response.json()["detail"]
     assert "no control power in delta_r" in error["msg"]
+
+
+def test_a_synthesized_rudder_sweep_with_ay_compares_within_its_noise(client):
+    recipe = {
+        "input": {"kind": "multisine", "surface": "delta_r", "amplitude_rad": 0.03,
+                  "band_rad_s": [0.5, 12.0], "duration_s": 40.0, "sample_rate_hz": 50.0},
+        "noise": {"r": 0.001, "ay": 0.05},
+        "channels": ["beta", "r", "ay"],
+        "records": 3,
+        "seed": 2,
+    }  # fmt: skip
+    synthesized = client.post(
+        "/v1/synthesize", json={"truth": {"aircraft": T37}, "time_history": recipe}
+    )
+    assert synthesized.status_code == 200, synthesized.text
+    measurement = synthesized.json()["measurement"]
+    assert set(measurement["records"][0]) == {"t", "delta_r", "beta", "r", "ay"}
+
+    compared = client.post(
+        "/v1/compare", json={"model": {"aircraft": T37}, "measurement": measurement}
+    )
+
+    assert compared.status_code == 200, compared.text
+    assert set(compared.json()["channels"]) == {"beta/delta_r", "r/delta_r", "ay/delta_r"}
+    assert compared.json()["failing_bands"] == []
