@@ -166,3 +166,35 @@ def test_a_synthesized_rudder_sweep_with_ay_compares_within_its_noise(client):
     assert compared.status_code == 200, compared.text
     assert set(compared.json()["channels"]) == {"beta/delta_r", "r/delta_r", "ay/delta_r"}
     assert compared.json()["failing_bands"] == []
+
+
+@pytest.fixture
+def store(tmp_path):
+    """A fresh store behind the app, for one test."""
+    from app.api.deps import get_store
+    from app.main import app
+    from app.store import open_store
+
+    store = open_store(f"sqlite:///{tmp_path}/studies.db")
+    app.dependency_overrides[get_store] = lambda: store
+    yield store
+    app.dependency_overrides.pop(get_store)
+    store.engine.dispose()
+
+
+def test_a_study_of_a_rudder_sweep_holds_its_pairs_and_its_error_falls(client, store, t37):
+    files = _csv_files(_flights(t37))
+    start = {"aircraft": {**T37, "Cn_dr": 1.3 * t37["Cn_dr"]}}
+    created = client.post("/v1/studies/upload", data=_form(start), files=files)
+    assert created.status_code == 201, created.text
+    study = created.json()
+
+    refit = client.post(
+        f"/v1/studies/{study['id']}/iterations", json={"free": ["Cn_dr", "Cl_dr", "Cy_dr"]}
+    )
+
+    assert refit.status_code == 201, refit.text
+    before, after = study["iterations"][0]["costs"], refit.json()["costs"]
+    assert set(before["channels"]) == {f"{o}/delta_r" for o in OUTPUT_COLUMNS}
+    assert after["J"] < before["J"]
+    assert refit.json()["parameters"]["Cn_dr"] == pytest.approx(t37["Cn_dr"], rel=0.05)
