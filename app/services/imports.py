@@ -2,7 +2,7 @@
 
 from typing import Any
 
-from app.importers.jsbsim import import_jsbsim_aircraft
+from app.importers.isolated import import_jsbsim_isolated
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.imports import JSBSimImportRequest
 
@@ -10,10 +10,10 @@ from app.schemas.imports import JSBSimImportRequest
 def import_jsbsim(request: JSBSimImportRequest) -> dict[str, Any]:
     """The :class:`~app.schemas.imports.ImportedAircraft` of ``request``, as plain data.
 
-    Raises the importer's ``JSBSimNotInstalledError``, ``JSBSimModelError`` and
-    ``JSBSimTrimError`` (:mod:`app.importers.jsbsim`).
+    The import runs in a process of its own (:mod:`app.importers.isolated`). Raises the
+    importer's ``JSBSimNotInstalledError``, ``JSBSimModelError`` and ``JSBSimTrimError``.
     """
-    fields = import_jsbsim_aircraft(
+    fields = import_jsbsim_isolated(
         request.aircraft, airspeed_fps=request.airspeed_fps, altitude_ft=request.altitude_ft
     )
     description = fields.pop("description")

@@ -1,0 +1,65 @@
+"""Run an import in a process of its own.
+
+JSBSim is a C++ library: it prints to the process's stdout, keeps global state, and a fault in
+it (a malformed aircraft file, a crash at interpreter shutdown when an ``FGFDMExec`` was made on
+a worker thread) would take the whole service with it. The service therefore imports each
+aircraft in a fresh interpreter (``python -m app.importers.worker``), reads back one marked
+line of JSON, and kills the process when it runs past its time limit.
+"""
+
+import json
+import subprocess
+import sys
+from typing import Any
+
+from app.importers.jsbsim import (
+    JSBSimImportError,
+    JSBSimModelError,
+    JSBSimNotInstalledError,
+    JSBSimTrimError,
+    _load_jsbsim,
+)
+
+RESULT_MARKER = "@@app.importers.result@@ "
+"""Prefix of the worker's one line of JSON on stdout (JSBSim prints its banner there too)."""
+
+TIME_LIMIT_S = 30.0
+"""Wall-clock limit of one import, s: a trim and its derivatives take about 0.1 s and a fresh
+interpreter with JSBSim about 1 s, so this only stops a JSBSim that hangs."""
+
+ERRORS: dict[str, type[JSBSimImportError]] = {
+    error.__name__: error for error in (JSBSimModelError, JSBSimTrimError, JSBSimNotInstalledError)
+}
+
+
+def import_jsbsim_isolated(
+    aircraft: str, *, airspeed_fps: float, altitude_ft: float, time_limit_s: float = TIME_LIMIT_S
+) -> dict[str, Any]:
+    """:func:`~app.importers.jsbsim.import_jsbsim_aircraft` of a shipped aircraft ``aircraft``
+    at ``airspeed_fps`` (ft/s) and ``altitude_ft`` (ft), run in a child process.
+
+    Raises the importer's errors as the child raised them; ``JSBSimTrimError`` when the child
+    runs past ``time_limit_s`` (s), ``JSBSimModelError`` when it dies without an answer.
+    """
+    _load_jsbsim()  # the extra's absence is a JSBSimNotInstalledError here, not in the child
+    request = json.dumps(
+        {"aircraft": aircraft, "airspeed_fps": airspeed_fps, "altitude_ft": altitude_ft}
+    )
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "app.importers.worker", request],
+            capture_output=True, text=True, timeout=time_limit_s, check=False,
+        )  # fmt: skip
+    except subprocess.TimeoutExpired as err:
+        raise JSBSimTrimError(
+            f"JSBSim did not finish importing {aircraft!r} within {time_limit_s:g} s"
+        ) from err
+    lines = [line for line in done.stdout.splitlines() if line.startswith(RESULT_MARKER)]
+    if not lines:
+        raise JSBSimModelError(
+            f"JSBSim stopped without an answer importing {aircraft!r} (exit code {done.returncode})"
+        )
+    answer = json.loads(lines[-1].removeprefix(RESULT_MARKER))
+    if "error" in answer:
+        raise ERRORS.get(answer["error"], JSBSimModelError)(answer["message"])
+    return dict(answer["fields"])

@@ -1,0 +1,27 @@
+"""``python -m app.importers.worker '{"aircraft": ..., "airspeed_fps": ..., "altitude_ft": ...}'``:
+one import, answered as one marked line of JSON on stdout (:mod:`app.importers.isolated`)."""
+
+import json
+import sys
+
+from app.importers.isolated import RESULT_MARKER
+from app.importers.jsbsim import JSBSimImportError, import_jsbsim_aircraft
+
+
+def main() -> None:
+    """Import the aircraft of ``argv[1]`` and print the fields, or the error, as JSON."""
+    request = json.loads(sys.argv[1])
+    try:
+        fields = import_jsbsim_aircraft(
+            request["aircraft"],
+            airspeed_fps=request["airspeed_fps"],
+            altitude_ft=request["altitude_ft"],
+        )
+        answer: dict = {"fields": fields}
+    except (JSBSimImportError, ValueError) as err:
+        answer = {"error": type(err).__name__, "message": str(err)}
+    print(RESULT_MARKER + json.dumps(answer), flush=True)
+
+
+if __name__ == "__main__":
+    main()
