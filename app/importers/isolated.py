@@ -7,17 +7,18 @@ aircraft in a fresh interpreter (``python -m app.importers.worker``), reads back
 line of JSON, and kills the process when it runs past its time limit.
 """
 
+import importlib.util
 import json
 import subprocess
 import sys
 from typing import Any
 
 from app.importers.jsbsim import (
+    NOT_INSTALLED,
     JSBSimImportError,
     JSBSimModelError,
     JSBSimNotInstalledError,
     JSBSimTrimError,
-    _load_jsbsim,
 )
 
 RESULT_MARKER = "@@app.importers.result@@ "
@@ -41,7 +42,10 @@ def import_jsbsim_isolated(
     Raises the importer's errors as the child raised them; ``JSBSimTrimError`` when the child
     runs past ``time_limit_s`` (s), ``JSBSimModelError`` when it dies without an answer.
     """
-    _load_jsbsim()  # the extra's absence is a JSBSimNotInstalledError here, not in the child
+    # the extra's absence is found here, without loading JSBSim into this process: its C++
+    # library, once loaded on a worker thread, faults when the interpreter shuts down
+    if importlib.util.find_spec("jsbsim") is None:
+        raise JSBSimNotInstalledError(NOT_INSTALLED)
     request = json.dumps(
         {"aircraft": aircraft, "airspeed_fps": airspeed_fps, "altitude_ft": altitude_ft}
     )

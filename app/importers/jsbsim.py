@@ -91,13 +91,14 @@ class _Trim:
     rudder_command: float  # normalised
 
 
+NOT_INSTALLED = "the JSBSim importer needs the optional extra 'jsbsim': pip install '.[jsbsim]'"
+
+
 def _load_jsbsim() -> ModuleType:
     try:
         import jsbsim
     except ImportError as err:
-        raise JSBSimNotInstalledError(
-            "the JSBSim importer needs the optional extra 'jsbsim': pip install '.[jsbsim]'"
-        ) from err
+        raise JSBSimNotInstalledError(NOT_INSTALLED) from err
     return jsbsim
 
 
