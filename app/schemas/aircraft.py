@@ -5,6 +5,7 @@ units, unless given), so a validated ``AircraftSpec`` is also the fully resolved
 responses echo back.
 """
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -242,10 +243,11 @@ class AircraftSpec(BaseModel):
     def _check_pairs(self) -> None:
         """The checks that involve two fields."""
         assert self.Ix is not None and self.Iz is not None and self.Ixz is not None
-        if self.Ixz**2 >= self.Ix * self.Iz:
+        limit = math.sqrt(self.Ix) * math.sqrt(self.Iz)  # each root first: no overflow
+        if abs(self.Ixz) >= limit:
             message = (
-                f"|Ixz|={abs(self.Ixz)} must be below sqrt(Ix Iz)={(self.Ix * self.Iz) ** 0.5:.6g}"
-                ": otherwise the inertia tensor is not positive definite"
+                f"|Ixz|={abs(self.Ixz)} must be below sqrt(Ix Iz)={limit:.6g}: otherwise the "
+                "inertia tensor is not positive definite"
             )
             raise invalid("AircraftSpec", [(("Ixz",), message, self.Ixz)])
         if self.tail == "seed":

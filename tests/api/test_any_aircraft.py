@@ -109,3 +109,8 @@ def test_t37_preset_has_both_controls(client):
 
     assert answer.status_code == 200, answer.text
     assert {"ay", "ay/delta_r", "r/delta_r"} <= set(answer.json()["responses"]["steady"])
+
+
+def test_a_huge_product_of_inertia_is_a_422_not_an_overflow(client):
+    aircraft = {"preset": "navion", "Ixz": 1e300, "Ix": 1e-300}
+    _rejected(client.post(URL, json={"aircraft": aircraft}), "Ixz", "sqrt(Ix Iz)")
