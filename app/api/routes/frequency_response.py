@@ -25,8 +25,9 @@ router = APIRouter(tags=["frequency response"])
 def frequency_response(
     request: Annotated[FrequencyResponseRequest, Body(openapi_examples=EXAMPLE_REQUESTS)],
 ) -> FastJSONResponse:
-    """Frequency response of beta, p, r and phi to aileron, and the lateral modes, of the
-    aircraft under each model (default: the seed's steady and unsteady models)."""
+    """Frequency response of every output (beta, p, r, phi, ay) to every input (aileron,
+    rudder), and the lateral modes, of the aircraft under each model (default: the seed's
+    steady and unsteady models)."""
     points, models = request.frequency.omega_rad_s().size, len(request.to_models())
     limits.check_frequency_response_budget(points, models)
     return FastJSONResponse(compute(request))
