@@ -16,12 +16,20 @@ acceleration depends on the system chosen.
 from dataclasses import dataclass, fields, replace
 from typing import Any, Literal
 
+import numpy as np
+
 GRAVITY = {"imperial": 32.174, "si": 9.80665}  # ft/s^2, m/s^2
 """Standard gravitational acceleration per unit system."""
 
 # A number in the compute core: a float for one model, or a complex array that broadcasts
 # against the frequency axis, for batched evaluation (complex-step Jacobians, parameter sweeps).
 Value = Any
+
+def nonzero(value: Value) -> bool:
+    """Whether a number, or any element of an array, is non-zero (a plain float without numpy's
+    overhead: the assembly asks this at every Newton step of the modes)."""
+    return bool(value) if isinstance(value, float | int) else bool(np.any(value))
+
 
 RUDDER_DERIVATIVES = ("Cy_dr", "Cl_dr", "Cn_dr")
 """Control derivatives of the rudder, per rad."""

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.physics.aircraft import Aircraft, Value
+from app.physics.aircraft import Aircraft, Value, nonzero
 from app.physics.effects import Effect
 from app.physics.errors import EffectConflictError, ParameterError, SingularFrequencyError
 from app.physics.terms import LateralTerms
@@ -60,7 +60,7 @@ class StateSpaceRows:
         L = {k: moment / a.Ix * c[f"Cl_{k}"] for k in variables}
         N = {k: moment / a.Iz * c[f"Cn_{k}"] for k in variables}
         ixz = terms.Ixz
-        if np.any(ixz):
+        if nonzero(ixz):
             det = 1.0 - ixz**2 / (a.Ix * a.Iz)
             L, N = (
                 {k: (L[k] + ixz / a.Ix * N[k]) / det for k in L},
@@ -177,7 +177,9 @@ class LateralModel:
         self, s: np.ndarray, values: Mapping[str, Value] | None
     ) -> tuple[Aircraft, LateralTerms]:
         aircraft_values, effect_values = self._split(values or {})
-        aircraft = self.aircraft.with_values(**aircraft_values)
+        aircraft = (
+            self.aircraft.with_values(**aircraft_values) if aircraft_values else self.aircraft
+        )
         terms = LateralTerms.quasi_steady(aircraft, s)
         for effect in self.effects:
             effect.apply(terms, aircraft, {**effect.values, **effect_values.get(effect.name, {})})

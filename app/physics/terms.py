@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.physics.aircraft import Aircraft, Value
+from app.physics.aircraft import Aircraft, Value, nonzero
 from app.physics.channels import INPUTS, OUTPUTS
 
 FORCE_AXES = ("Cy", "Cl", "Cn")
@@ -76,7 +76,7 @@ class LateralTerms:
         """
         a = aircraft
         total = dict(self.derivatives)
-        if np.any(a.moment_reference_x) or np.any(a.moment_reference_z):
+        if nonzero(a.moment_reference_x) or nonzero(a.moment_reference_z):
             for var in MOTION_VARIABLES:
                 cy = total[f"Cy_{var}"]
                 total[f"Cl_{var}"] = total[f"Cl_{var}"] - a.moment_reference_z / a.span * cy

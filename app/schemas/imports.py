@@ -34,6 +34,18 @@ class JSBSimImportRequest(BaseModel):
 class ImportedAircraft(BaseModel):
     """The imported aircraft, ready to POST as a model's aircraft."""
 
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "description": "JSBSim 1.3.3 aircraft t6texan2/t6texan2.xml (revision "
+                    "1.14), trimmed straight and level at 300 ft/s true airspeed, 5000 ft, ...",
+                    "aircraft": {"preset": None, "tail": "none", "mass": 186.486, "Ixz": 997.41},
+                }
+            ]
+        }
+    )
+
     description: str = Field(
         description="Where the numbers come from: JSBSim's version, the aircraft file, the "
         "trim and how the derivatives were taken."

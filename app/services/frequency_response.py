@@ -60,7 +60,7 @@ def resolved(request: FrequencyResponseRequest) -> dict[str, Any]:
     }
 
 
-def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[str, list]]:
+def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
     """Per input/output pair: magnitude (dB), unwrapped phase (deg), real and imaginary parts.
 
     Pairs are named as measurements name them: a bare output for the aileron response,
@@ -87,12 +87,14 @@ def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[st
             field=f"models.{name}",
         )
     phase_deg = np.degrees(np.unwrap(np.angle(response), axis=-1))
+    # C-contiguous float arrays, which FastJSONResponse (orjson) writes without a list per row
+    real, imag = np.ascontiguousarray(response.real), np.ascontiguousarray(response.imag)
     return {
         (output if INPUTS[k] == DEFAULT_INPUT else f"{output}/{INPUTS[k]}"): {
-            "magnitude_db": magnitude_db[o, k].tolist(),
-            "phase_deg": phase_deg[o, k].tolist(),
-            "real": response[o, k].real.tolist(),
-            "imag": response[o, k].imag.tolist(),
+            "magnitude_db": magnitude_db[o, k],
+            "phase_deg": phase_deg[o, k],
+            "real": real[o, k],
+            "imag": imag[o, k],
         }
         for k in inputs
         for o, output in enumerate(OUTPUTS)
