@@ -11,8 +11,8 @@ from bench.report import Section, document, markdown_table
 from load import run as load
 
 SECTIONS: list[Section] = [
-    ("Compute core, in process", core.in_process),
-    ("HTTP service, POST /v1/frequency-response", core.http),
+    ("Compute core, in process: 2 inputs x 5 outputs", core.in_process),
+    ("HTTP service, POST /v1/frequency-response, both inputs", core.http),
     ("Fit: 11 parameters, 4 channels x 100 frequencies", identification.fit_rows),
     ("Diagnosis: the whole catalog", diagnosis.timing_rows),
     ("Diagnosis: identification and false-positive rates", diagnosis.rate_rows),

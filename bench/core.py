@@ -104,8 +104,9 @@ def _agreement_row(model: LateralModel, reference: control.StateSpace) -> Row:
 # -- HTTP -------------------------------------------------------------------------------------
 def http() -> list[Row]:
     """A uvicorn server (one worker, ``app.main:app``) started on loopback at a free port as
-    a subprocess. After a warm-up, ``POST /v1/frequency-response`` (the Navion, 500 log-spaced
-    points, both default models) and ``GET /health`` are timed alternately, one keep-alive httpx
+    a subprocess. After a warm-up, ``POST /v1/frequency-response`` (the Navion with rudder
+    derivatives, so both inputs: 10 input/output pairs, 500 log-spaced points, both default
+    models) and ``GET /health`` are timed alternately, one keep-alive httpx
     client, one request at a time; then a burst of requests from concurrent clients, each with
     its own connection, gives the throughput under load (clients and server share the
     machine's CPUs)."""
