@@ -64,7 +64,8 @@ def _baseline(start: LateralModel, measurement: FrequencyMeasurement):
     values = start.parameter_values()
 
     def residuals(theta: np.ndarray) -> np.ndarray:
-        return data.residuals(log_response(start, data.omega, dict(zip(FREE, theta, strict=True))))
+        values = dict(zip(FREE, theta, strict=True))
+        return data.residuals(log_response(start, data.omega, values, data.pairs))
 
     x0 = np.array([values[name] for name in FREE])
     bounds = (-DERIVATIVE_BOUND, DERIVATIVE_BOUND)

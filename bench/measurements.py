@@ -11,7 +11,7 @@ from app.identification.measurement import FrequencyMeasurement
 from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
-from app.physics.channels import OUTPUTS
+from app.physics.channels import OUTPUTS, STATES
 from app.physics.model import LateralModel
 from app.physics.modes import modes
 from app.schemas.measurement import FrequencyResponseMeasurement
@@ -111,7 +111,7 @@ def _compare_measurement() -> dict:
                 "phase_deg": np.degrees(np.angle(response[i])).tolist(),
                 "coherence": [0.9] * COMPARE_OMEGA.size,
             }
-            for i, c in enumerate(OUTPUTS)
+            for i, c in enumerate(STATES)
         },
         "averages": 30,
     }
