@@ -251,16 +251,28 @@ class LateralModel:
         columns = []
         for i, gain in enumerate(terms.input_filter):
             b = (r.Yu[i], r.Lu[i], r.Nu[i])
-            beta, p, yaw = (sum(adjugate[m][j] * b[j] for j in range(3)) * (gain / det)
-                            for m in range(3))  # fmt: skip
+            scale = gain / det
+            beta, p, yaw = (
+                (adjugate[m][0] * b[0] + adjugate[m][1] * b[1] + adjugate[m][2] * b[2]) * scale
+                for m in range(3)
+            )
             phi = (p + k.tan_theta * yaw) / s
             kinematic = k.sin_alpha * p - k.cos_alpha * yaw + k.gravity_term * phi
             ay = (aircraft.V * (s * beta - kinematic)
                   + s * (aircraft.sensor_x * yaw - aircraft.sensor_z * p))  # fmt: skip
             columns.append((beta, p, yaw, phi, ay))
-        entries = [f * column[o] for o, f in enumerate(terms.output_filter) for column in columns]
-        stacked = np.stack(np.broadcast_arrays(*entries))
-        return stacked.reshape(len(terms.output_filter), len(columns), *stacked.shape[1:])
+        shape = np.broadcast_shapes(
+            *(np.shape(x) for column in columns for x in column),
+            *(np.shape(sensor) for sensor in terms.output_filter),
+        )
+        out = np.empty((len(terms.output_filter), len(columns), *shape), dtype=complex)
+        for i, column in enumerate(columns):
+            for o, values in enumerate(column):
+                out[o, i] = values
+        for o, sensor in enumerate(terms.output_filter):
+            if not (isinstance(sensor, float) and sensor == 1.0):  # a sensor effect's filter
+                out[o] *= sensor
+        return out
 
     def frequency_response(self, omega: np.ndarray) -> np.ndarray:
         """``y / u`` at ``s = j omega`` (omega in rad/s, > 0): shape ``(5, 2, n)``."""
