@@ -186,13 +186,13 @@ def parameter_problems(
         problems.append((("free",), "at least one parameter must be free"))
     for i, name in enumerate(free):
         if name not in known:
-            problems.append((("free", i), _not_in_model(name)))
+            problems.append((("free", i), _not_in_model(model, name)))
         elif name in free[:i]:
             problems.append((("free", i), f"{name!r} is listed twice"))
     effects = {e.name: e for e in model.effects}
     for name, prior in priors.items():
         if name not in known:
-            problems.append((("priors", name), _not_in_model(name)))
+            problems.append((("priors", name), _not_in_model(model, name)))
             continue
         if name not in free:
             problems.append((("priors", name), f"prior on {name!r}, which is not free"))
@@ -217,13 +217,14 @@ def _prior_problems(prior: Prior, bounds: tuple[float, float]) -> list[tuple[str
     return problems
 
 
-def _not_in_model(name: str) -> str:
+def _not_in_model(model: LateralModel, name: str) -> str:
     """Why ``name`` is not a parameter of the model."""
     effect, _, param = name.rpartition(".")
     if effect in CATALOG and param in {p.name for p in CATALOG[effect].parameters}:
         return f"{name!r} is not in the model: add the effect {effect!r} to free it"
     return (
-        f"unknown parameter {name!r}: expected an aircraft derivative or "
+        f"unknown parameter {name!r}: expected an aircraft derivative "
+        f"{model.aircraft.derivative_names} or "
         "<effect>.<param> of an effect in the model"
     )
 

@@ -75,11 +75,14 @@ class FitRequest(BaseModel):
     free: list[str] | None = Field(
         None,
         description="Parameters to estimate: aircraft derivatives (e.g. 'Cn_r') or "
-        "'<effect>.<param>' of an effect in the model. Null: the derivatives that aileron "
-        f"responses identify ({', '.join(DEFAULT_FREE_DERIVATIVES)}; Cy_beta_v and "
-        "dsigma_dbeta are held: the first is nearly aliased with Cn_beta_wf, the second "
-        "exactly with Cy_beta_v in the steady model), plus every parameter of every effect in "
-        "the model.",
+        "'<effect>.<param>' of an effect in the model. Null: the derivatives that the measured "
+        "pairs identify: with aileron responses "
+        f"{', '.join(DEFAULT_FREE_DERIVATIVES)} (a whole airframe's Cl_beta, Cn_beta for the "
+        "seed's wing-fuselage ones; Cy_beta_v and dsigma_dbeta are held: the first is nearly "
+        "aliased with Cn_beta_wf, the second exactly with Cy_beta_v in the steady model), the "
+        "_da ones only with aileron responses; with rudder responses also Cl_dr, Cn_dr, Cy_dr; "
+        "with ay, which measures the side force, also a whole airframe's Cy_beta (and Cy_da "
+        "with aileron responses); plus every parameter of every effect in the model.",
     )
     priors: dict[str, PriorSpec] = Field(
         default_factory=dict, description="Priors by parameter name, each on a free parameter."
