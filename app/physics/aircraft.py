@@ -25,6 +25,7 @@ GRAVITY = {"imperial": 32.174, "si": 9.80665}  # ft/s^2, m/s^2
 # against the frequency axis, for batched evaluation (complex-step Jacobians, parameter sweeps).
 Value = Any
 
+
 def nonzero(value: Value) -> bool:
     """Whether a number, or any element of an array, is non-zero (a plain float without numpy's
     overhead: the assembly asks this at every Newton step of the modes)."""
