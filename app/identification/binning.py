@@ -48,17 +48,21 @@ variance, and is stated in the standard deviation)."""
 
 @dataclass(frozen=True)
 class LineSpectra:
-    """Spectra at the spectral lines of an estimate, summed over every segment.
+    """Spectra at the spectral lines of an estimate with ``q`` inputs, summed over every segment.
 
     Attributes
     ----------
     omega : frequencies of the lines, rad/s, increasing, shape ``(L,)``
-    gxx : input auto-spectrum, ``(L,)``, positive
-    gxy, gyy : cross and output auto-spectra, ``(C, L)`` for ``C`` output channels
+    gxx : input cross-spectral matrix ``G_ij = sum X_i^* X_j``, ``(q, q, L)``, Hermitian
+    gxy : input-output cross spectra ``G_ic = sum X_i^* Y_c``, ``(q, C, L)`` for ``C`` outputs
+    gyy : output auto-spectra, ``(C, L)``
     resolution : spacing of the spectral lines of one segment, rad/s (``2 pi / T_segment``)
     window : the segment window (its samples), for the correlation of neighbouring lines
     segments : number of segments summed (all records)
     segment_averages : independent segments they are equivalent to (overlap corrected)
+    conditioned : True: each pair conditioned on the other input (``H = G_xx^-1 G_xy``);
+        False: the single-input ratio ``G_iy / G_ii`` of each input alone, as if the other did
+        not move (biased when both move: for comparison only)
 
     The spectra share one arbitrary scale, which cancels in every ratio.
     """
@@ -71,27 +75,57 @@ class LineSpectra:
     window: np.ndarray
     segments: int
     segment_averages: float
+    conditioned: bool = True
+
+    @property
+    def inputs(self) -> int:
+        return self.gxx.shape[0]
+
+    @property
+    def regressors(self) -> np.ndarray:
+        """The input matrix each pair's estimate solves with: ``G_xx``, or its diagonal."""
+        return self.gxx if self.conditioned else _diagonal(self.gxx)
 
 
 @dataclass(frozen=True)
 class Smoothed:
-    """The points of an estimate on the log grid.
+    """The points of an estimate on the log grid; ``P = C q`` pairs, output-major (the pairs of
+    output ``c`` are rows ``c q`` to ``c q + q - 1``).
 
     Attributes
     ----------
+    bins : index of each point's log bin among the ``points`` of the grid, ``(B,)``
     omega : centroid of each point's lines, weighted by input power, rad/s, ``(B,)``
-    response : H1 estimate ``G_xy / G_xx``, ``(C, B)``
-    coherence : ``|H|^2 G_xx / (|H|^2 G_xx + G_nn)`` with the pooled noise power, ``(C, B)``
-    std_log : standard deviation of ``ln|H|`` and of the phase (rad): the random error,
-        floored at 1 %, and the remaining smoothing bias, in quadrature, ``(C, B)``
+    response : conditioned estimate ``H = G_xx^-1 G_xy`` (H1 for one input), ``(P, B)``
+    coherence : partial coherence of each pair (the ordinary coherence for one input):
+        ``|H|^2 G_ii.x / (|H|^2 G_ii.x + G_nn)`` with ``G_ii.x = 1 / [G_xx^-1]_ii`` the input's
+        power not explained by the other input and ``G_nn`` the pooled noise power, ``(P, B)``
+    multiple_coherence : fraction of each output's power the inputs explain, ``(C, B)``
+    input_coherence : coherence between the two inputs, ``(B,)``; None for one input
+    random : random error of ``ln|H|`` and of the phase (rad), floored at 1 %, ``(P, B)``
+    bias : the remaining smoothing bias of ``ln H``, ``(P, B)``
+    slope : ``|d ln H / d omega|`` of the first estimate, s/rad, ``(P, B)``
     averages : equivalent independent averages of each point, ``(B,)``
+    bandwidth : the band each point averages over, its equivalent independent lines times the
+        line spacing, rad/s, ``(B,)``
     """
 
+    bins: np.ndarray
     omega: np.ndarray
     response: np.ndarray
     coherence: np.ndarray
-    std_log: np.ndarray
+    multiple_coherence: np.ndarray
+    input_coherence: np.ndarray | None
+    random: np.ndarray
+    bias: np.ndarray
+    slope: np.ndarray
     averages: np.ndarray
+    bandwidth: np.ndarray
+
+    @property
+    def std_log(self) -> np.ndarray:
+        """The stated standard deviation: random error and bias in quadrature, ``(P, B)``."""
+        return np.hypot(self.random, self.bias)
 
 
 @dataclass(frozen=True)
@@ -99,72 +133,140 @@ class _Sums:
     """Bin sums of some of the lines, and the quantities derived from them."""
 
     omega: np.ndarray
-    gxx: np.ndarray
-    gxy: np.ndarray
-    noise: np.ndarray  # noise power expected in the bin, (C, B)
+    gxx: np.ndarray  # (q, q, B)
+    regressors: np.ndarray  # G_xx or its diagonal, (q, q, B)
+    gxy: np.ndarray  # (q, C, B)
+    noise: np.ndarray  # noise power expected in the bin, (q, C, B)
     averages: np.ndarray
     variance: np.ndarray  # weighted variance of the frequencies averaged, rad^2/s^2
 
     @property
+    def conditioned(self) -> np.ndarray:
+        """``H = G_xx^-1 G_xy``, ``(q, C, B)``."""
+        return solve(self.regressors, self.gxy)
+
+    @property
     def response(self) -> np.ndarray:
-        return self.gxy / self.gxx
+        return _pairs(self.conditioned)
 
     @property
     def coherence(self) -> np.ndarray:
-        explained = np.abs(self.gxy) ** 2 / self.gxx
-        return explained / (explained + self.noise)
+        """Partial coherence per pair, ``(P, B)``."""
+        inverse_diagonal = np.real(np.diagonal(inverse(self.regressors), axis1=0, axis2=1)).T
+        explained = np.abs(self.conditioned) ** 2 / inverse_diagonal[:, None, :]
+        return _pairs(explained / (explained + self.noise))
+
+    @property
+    def multiple_coherence(self) -> np.ndarray:
+        """Fraction of each output's power the inputs explain, ``(C, B)``."""
+        explained = np.real(np.sum(self.gxy.conj() * self.conditioned, axis=0))
+        explained = np.maximum(explained, 0.0)
+        return explained / (explained + self.noise[0])
+
+    @property
+    def input_coherence(self) -> np.ndarray | None:
+        if self.gxx.shape[0] == 1:
+            return None
+        g = self.gxx
+        return np.abs(g[0, 1]) ** 2 / np.real(g[0, 0] * g[1, 1])
 
     @property
     def random_error(self) -> np.ndarray:
         return h1_relative_error(self.coherence, None) / np.sqrt(self.averages)
 
 
+def _diagonal(gxx: np.ndarray) -> np.ndarray:
+    """``G_xx`` with its off-diagonal terms set to zero."""
+    return gxx * np.eye(gxx.shape[0])[(...,) + (None,) * (gxx.ndim - 2)]
+
+
+def _pairs(per_input: np.ndarray) -> np.ndarray:
+    """``(q, C, B)`` -> ``(C q, B)``, output-major."""
+    q, c, b = per_input.shape
+    return np.swapaxes(per_input, 0, 1).reshape(c * q, b)
+
+
+def inverse(gxx: np.ndarray) -> np.ndarray:
+    """``G_xx^-1`` of ``(q, q, ...)`` matrices, in closed form for ``q`` = 1 or 2."""
+    if gxx.shape[0] == 1:
+        return 1.0 / gxx
+    det = np.real(gxx[0, 0] * gxx[1, 1]) - np.abs(gxx[0, 1]) ** 2
+    return np.array([[gxx[1, 1], -gxx[0, 1]], [-gxx[1, 0], gxx[0, 0]]]) / det
+
+
+def solve(gxx: np.ndarray, gxy: np.ndarray) -> np.ndarray:
+    """``G_xx^-1 G_xy``: ``(q, q, ...)`` by ``(q, C, ...)`` -> ``(q, C, ...)``."""
+    return np.einsum("ij...,jc...->ic...", inverse(gxx), gxy)
+
+
+def line_noise(lines: LineSpectra) -> np.ndarray:
+    """Each line's scatter about its own estimate, ``(q, C, L)``: conditioned, the output power
+    no input explains, ``G_yy - G_xy^H G_xx^-1 G_xy``, the same for every input; single-input,
+    ``G_yy - |G_iy|^2 / G_ii`` per input. At least 0."""
+    terms = np.real(lines.gxy.conj() * solve(lines.regressors, lines.gxy))  # (q, C, L)
+    explained = np.sum(terms, axis=0, keepdims=True) if lines.conditioned else terms
+    return np.maximum(lines.gyy - explained, 0.0) * np.ones((lines.inputs, 1, 1))
+
+
 def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smoothed:
     """Merge ``lines`` into ``points`` log-spaced bins over ``band`` (rad/s); bins that hold no
     line are left out. See the module docstring for the method."""
-    bins = _bin_index(lines.omega, band, points)
-    pilot = _sums(lines, bins, np.ones(bins.size, dtype=bool))
-    curvature = _curvature(pilot)
-    kept = _central_lines(bins, _allowed_lines(lines, bins, pilot, curvature))
-    final = _sums(lines, bins, kept)
-    bias = 0.5 * curvature * final.variance
-    random = np.maximum(final.random_error, RELATIVE_ERROR_FLOOR)
+    bins, index = _bin_index(lines.omega, band, points)
+    scatter = line_noise(lines)
+    pilot = _sums(lines, scatter, index, np.ones(index.size, dtype=bool))
+    curvature, slope = _curvature(pilot)
+    kept = _central_lines(index, _allowed_lines(lines, index, pilot, curvature))
+    final = _sums(lines, scatter, index, kept)
     return Smoothed(
+        bins=bins,
         omega=final.omega,
         response=final.response,
         coherence=final.coherence,
-        std_log=np.hypot(random, bias),
+        multiple_coherence=final.multiple_coherence,
+        input_coherence=final.input_coherence,
+        random=np.maximum(final.random_error, RELATIVE_ERROR_FLOOR),
+        bias=0.5 * curvature * final.variance,
+        slope=slope,
         averages=final.averages,
+        bandwidth=final.averages / lines.segment_averages * lines.resolution,
     )
 
 
-def _bin_index(omega: np.ndarray, band: tuple[float, float], points: int) -> np.ndarray:
-    """Index of each line's log-spaced bin, numbered over the bins that hold a line."""
+def _bin_index(
+    omega: np.ndarray, band: tuple[float, float], points: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The log-spaced bins that hold a line (their indices among ``points``), and each line's
+    position among them."""
     edges = np.geomspace(band[0], band[1], points + 1)
     index = np.clip(np.searchsorted(edges, omega, side="right") - 1, 0, points - 1)
-    return np.unique(index, return_inverse=True)[1]
+    bins, position = np.unique(index, return_inverse=True)
+    return bins, position
 
 
-def _sums(lines: LineSpectra, bins: np.ndarray, kept: np.ndarray) -> _Sums:
+def _sums(lines: LineSpectra, scatter: np.ndarray, bins: np.ndarray, kept: np.ndarray) -> _Sums:
     """Bin sums over the ``kept`` lines, with the noise power pooled over neighbouring bins."""
-    bins, omega, gxx = bins[kept], lines.omega[kept], lines.gxx[kept]
-    gxy, gyy = lines.gxy[:, kept], lines.gyy[:, kept]
+    bins, omega = bins[kept], lines.omega[kept]
+    gxx, gxy, scatter = lines.gxx[..., kept], lines.gxy[..., kept], scatter[..., kept]
     count = np.bincount(bins).astype(float)
-    summed_gxx = np.bincount(bins, gxx)
-    centroid = np.bincount(bins, gxx * omega) / summed_gxx
-    spread = np.bincount(bins, gxx * omega**2) / summed_gxx - centroid**2
-    scatter = np.maximum(gyy - np.abs(gxy) ** 2 / gxx, 0.0)  # per line, over its segments
-    independent = 1.0 - 1.0 / lines.segment_averages  # E[scatter] / (K sigma^2)
+    power = np.real(np.diagonal(gxx)).T  # (q, L): each input's auto-spectrum
+    weight = np.sum(power / np.sum(power, axis=-1, keepdims=True), axis=0)  # inputs alike
+    summed_weight = np.bincount(bins, weight)
+    centroid = np.bincount(bins, weight * omega) / summed_weight
+    spread = np.bincount(bins, weight * omega**2) / summed_weight - centroid**2
+    fitted = lines.inputs if lines.conditioned else 1  # responses fitted at each line
+    independent = 1.0 - fitted / lines.segment_averages  # E[scatter] / (K sigma^2)
     averages = lines.segment_averages * _line_averages(lines.window, count)
     noise_per_line = _pooled(
-        np.stack([np.bincount(bins, s) for s in scatter]),
+        np.stack([np.bincount(bins, s) for s in scatter.reshape(-1, scatter.shape[-1])]),
         weight=count * lines.segments * independent,
         dof=2.0 * averages * independent,
-    )
+    ).reshape(*scatter.shape[:2], -1)
+    summed_gxx = _complex_bincount(bins, gxx)
     return _Sums(
         omega=centroid,
         gxx=summed_gxx,
-        gxy=np.stack([_complex_bincount(bins, g) for g in gxy]),
+        regressors=summed_gxx if lines.conditioned else _diagonal(summed_gxx),
+        gxy=_complex_bincount(bins, gxy),
         noise=noise_per_line * count * lines.segments,
         averages=averages,
         variance=np.maximum(spread, 0.0) + _window_variance(lines.window) * lines.resolution**2,
@@ -172,7 +274,10 @@ def _sums(lines: LineSpectra, bins: np.ndarray, kept: np.ndarray) -> _Sums:
 
 
 def _complex_bincount(bins: np.ndarray, values: np.ndarray) -> np.ndarray:
-    return np.bincount(bins, values.real) + 1j * np.bincount(bins, values.imag)
+    """Sums of ``values[..., line]`` over the lines of each bin, ``(..., B)``."""
+    flat = values.reshape(-1, values.shape[-1])
+    sums = np.stack([np.bincount(bins, v.real) + 1j * np.bincount(bins, v.imag) for v in flat])
+    return sums.reshape(*values.shape[:-1], sums.shape[-1])
 
 
 def _pooled(noise: np.ndarray, weight: np.ndarray, dof: np.ndarray) -> np.ndarray:
@@ -191,14 +296,15 @@ def _pooled(noise: np.ndarray, weight: np.ndarray, dof: np.ndarray) -> np.ndarra
 
 
 # -- the smoothing bias --------------------------------------------------------------------------
-def _curvature(pilot: _Sums) -> np.ndarray:
+def _curvature(pilot: _Sums) -> tuple[np.ndarray, np.ndarray]:
     """``|g'' + g'^2|`` of ``g = ln H`` at each point, 1/(rad/s)^2, ``(C, B)``: from a quadratic
     fitted to the ``CURVATURE_POINTS`` nearest points of the first estimate (weighted by their
     random error, floored at 1 %; each phase taken relative to the point's, within pi), less
     twice its own noise in quadrature (zero when it is not detected)."""
     size = min(CURVATURE_POINTS, pilot.omega.size)
     if size < 3:
-        return np.zeros(pilot.gxy.shape)
+        zeros = np.zeros(pilot.response.shape)
+        return zeros, zeros
     first = np.clip(np.arange(pilot.omega.size) - size // 2, 0, pilot.omega.size - size)
     near = first[:, None] + np.arange(size)  # (B, size)
     g = np.log(pilot.response[:, near] / pilot.response[..., None])  # each phase within pi
@@ -211,7 +317,7 @@ def _curvature(pilot: _Sums) -> np.ndarray:
     slope, second = coef[..., 1], 2.0 * coef[..., 2]
     curvature = second + slope**2
     noise2 = 2.0 * (4.0 * covariance[..., 2, 2] + 4.0 * np.abs(slope) ** 2 * covariance[..., 1, 1])
-    return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0))
+    return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0)), np.abs(slope)
 
 
 def _allowed_lines(

@@ -58,6 +58,37 @@ class ChannelMeasurement:
 
 
 @dataclass(frozen=True)
+class Estimation:
+    """How a frequency response was estimated from time histories.
+
+    Attributes
+    ----------
+    conditioning : ``"multi_input"`` (each pair conditioned on the other input) or
+        ``"single_input"`` (each input's ratio alone)
+    inputs : the inputs of the estimate, those that move in some record
+    sources : input -> indices of the records in which it moves (the records its pairs are
+        estimated from)
+    windows_s : the window lengths combined, s, longest first (one: the period, when periodic)
+    period_s : the period of a periodic input transformed exactly, s; None: Hann windows
+    period_detected : True when ``period_s`` was detected from the records, not given
+    multiple_coherence : output -> fraction of its power the inputs explain, per frequency
+    input_coherence : coherence between the two inputs per frequency; None for one input
+    inseparable_omega : frequencies left out because the inputs were too correlated there to
+        separate their responses, rad/s
+    """
+
+    conditioning: str
+    inputs: tuple[str, ...]
+    sources: dict[str, tuple[int, ...]]
+    windows_s: tuple[float, ...]
+    period_s: float | None
+    multiple_coherence: dict[str, np.ndarray]
+    input_coherence: np.ndarray | None
+    inseparable_omega: np.ndarray
+    period_detected: bool = False
+
+
+@dataclass(frozen=True)
 class FrequencyMeasurement:
     """A measured frequency response on one grid.
 
@@ -69,12 +100,14 @@ class FrequencyMeasurement:
         formula); None when unknown, in which case the noise scale must be estimated from the
         residuals (and significance tests use F rather than chi-square)
     dropped_points : per channel, points removed for low coherence during estimation
+    estimation : how it was estimated from time histories; None when measured as given
     """
 
     omega: np.ndarray
     channels: dict[str, ChannelMeasurement]
     averages: float | None = None
     dropped_points: dict[str, int] = field(default_factory=dict)
+    estimation: Estimation | None = None
 
     def __post_init__(self) -> None:
         """Refuse a grid that is not strictly increasing positive frequencies (:func:`check_grid`)

@@ -1,4 +1,5 @@
-"""Frequency responses estimated from measured time histories: H1 spectral estimates.
+"""Frequency responses estimated from measured time histories: conditioned spectral estimates
+with composite windows.
 
 Every record (manoeuvre) is cut into segments: Hann-windowed and overlapping (Welch's method),
 or, for records that are whole periods of a periodic input flown to its steady state, one
@@ -6,30 +7,40 @@ period each with no window, whose DFT at the harmonics is exact (no leakage: a p
 is a sum of those harmonics). The auto and cross spectra of all segments of all records are
 summed at each spectral line (each record counts by its number of segments), the lines are
 merged onto a log-spaced grid (:mod:`app.identification.binning`), and the estimate at each
-point is
+point is the conditioned (multiple-input) response
 
-    H1 = G_xy / G_xx
+    H = G_xx^-1 G_xy
 
-with ``x`` the aileron and ``y`` the output (Bendat and Piersol, *Random Data*, 4th ed.,
-sec. 9.2), its coherence and standard deviations from the noise power measured at its lines.
+over the cross-spectral matrix ``G_xx`` of the inputs that move (Bendat and Piersol, *Random
+Data*, 4th ed., ch. 7 and sec. 9.3): with one input, the H1 estimate ``G_xy / G_xx``. Records
+that excite the aileron and records that excite the rudder are pooled into one matrix, so each
+pair is estimated from the records that excite its input, conditioned on the other input
+wherever it moves too. Welch segments of several lengths are combined per point
+(:mod:`app.identification.composite`), and each point carries its partial coherence and a
+standard deviation covering its random error and smoothing bias.
 """
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from scipy import fft, signal
 
 from app.identification.binning import LineSpectra, segment_averages, smooth
 from app.identification.compare import MIN_USABLE_POINTS, check_usable_channel, usable
+from app.identification.composite import combine
 from app.identification.errors import MeasurementError
 from app.identification.measurement import (
     DB_PER_NEPER,
     ChannelMeasurement,
+    Estimation,
     FrequencyMeasurement,
     TimeRecord,
 )
-from app.physics.channels import DEFAULT_INPUT
+from app.physics.channels import DEFAULT_INPUT, INPUTS
+
+Conditioning = Literal["multi_input", "single_input"]
 
 MIN_SAMPLES = 16
 """Fewest samples a record may have."""
@@ -38,13 +49,22 @@ UNIFORM_TOLERANCE = 0.01
 """Largest departure of one sampling step from the record's mean step, as a fraction of it."""
 
 CYCLES_PER_SEGMENT = 2.0
-"""The band starts where a segment holds this many cycles: below, the Hann window leaves too
-few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
+"""A window is used from where a segment holds this many cycles: below, the Hann window leaves
+too few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
 
 TARGET_SEGMENTS = 8
-"""The default segment length is the longest giving at least this many segments in all: longer
-segments resolve a lightly damped mode with less smoothing bias, more segments average the
-noise."""
+"""The longest default window is the longest giving at least this many segments in all (about
+a fifth of a single record at 50 % overlap): longer segments resolve a lightly damped mode with
+less smoothing bias, more segments average the noise."""
+
+SHORTEST_WINDOW_CYCLES = 20.0
+"""The shortest default window holds this many cycles of the band's top: CIFER's guideline for
+the shortest window (Tischler and Remple 2012, ch. 7), fine enough at high frequency, where the
+response is smooth and many averages pay."""
+
+WINDOW_COUNT = 5
+"""Default number of window lengths, log-spaced from the longest to the shortest (CIFER
+combines up to five)."""
 
 MIN_SEGMENTS = 4
 """Fewest Hann segments an estimate may average: with one, the coherence is 1 whatever the
@@ -60,23 +80,22 @@ sample at five or more times the highest frequency of interest, and their anti-a
 filters distort the response well below Nyquist."""
 
 MOVING_FRACTION = 0.01
-"""An input moves when its standard deviation exceeds 1 % of the larger input's: a held input
-then moves at most 1 % as much as the excited one, and its part of each output is at most 1 %
-times the ratio of the two inputs' responses, which the coherence and the stated error show as
-noise; a larger motion of both is a dual-input record, which a single-input estimate would
-bias."""
+"""An input moves in a record when its standard deviation exceeds 1 % of the larger input's: a
+held input then moves at most 1 % as much as the excited one. Every input that moves in some
+record is an input of the estimate (the records are pooled and each pair is conditioned on the
+other input); a held input's residual motion in a record enters it as measured."""
 
 DEFAULT_POINTS = 100
 """Default number of log-spaced frequency bins."""
 
 EXCITED_POWER = 1e-4
-"""Lines whose input power is below this fraction of the strongest line's are left out: the
-input does not excite them (a multisine's other harmonics, beyond a sweep's ends)."""
+"""Lines where an input's power is below this fraction of its strongest line's are left out:
+the input does not excite them (a multisine's other harmonics, beyond a sweep's ends)."""
 
 
 @dataclass(frozen=True)
 class SegmentPlan:
-    """How the records are cut into segments.
+    """How the records are cut into segments of one length.
 
     Attributes
     ----------
@@ -95,6 +114,13 @@ class SegmentPlan:
     segments: tuple[int, ...]
     window: str = "hann"
 
+    @property
+    def lowest(self) -> float:
+        """The lowest frequency this window serves, rad/s: two cycles per Hann segment, the
+        first harmonic of a period."""
+        cycles = 1.0 if self.window == "boxcar" else CYCLES_PER_SEGMENT
+        return cycles * 2.0 * np.pi * self.sample_rate / self.nperseg
+
 
 def estimate_frequency_response(
     records: Sequence[TimeRecord],
@@ -102,50 +128,60 @@ def estimate_frequency_response(
     band_rad_s: tuple[float, float] | None = None,
     points: int | None = None,
     nperseg: int | None = None,
+    windows_s: Sequence[float] | None = None,
     overlap: float = 0.5,
     period_s: float | None = None,
+    conditioning: Conditioning = "multi_input",
 ) -> FrequencyMeasurement:
-    """H1 estimates of ``output / input`` and the coherence, from uniformly sampled records.
+    """Conditioned estimates of every ``output / input`` pair and their partial coherences,
+    from uniformly sampled records.
 
-    The records excite one input (:func:`excited_input`); the channels are named as pairs, a
-    bare output for the aileron's (``"beta"``), ``"<output>/delta_r"`` for the rudder's.
+    Every input that moves in some record (:func:`moving_inputs`) is an input of the estimate;
+    the channels are named as pairs, a bare output for the aileron's (``"beta"``),
+    ``"<output>/delta_r"`` for the rudder's.
 
     Parameters
     ----------
-    records : manoeuvres, all at one sample rate and with the same outputs (rad, rad/s)
-    band_rad_s : ``(low, high)`` of the reported grid, rad/s; None: from ``2 * 2 pi / T_seg``
-        (two cycles per segment; with ``period_s``, the first harmonic) to
-        ``2 pi * 0.2 * sample_rate``
+    records : manoeuvres, all at one sample rate and with the same outputs (rad, rad/s,
+        ft/s^2); an input column a record lacks is taken as held at trim
+    band_rad_s : ``(low, high)`` of the reported grid, rad/s; None: from two cycles of the
+        longest window (with ``period_s``, the first harmonic) to ``2 pi * 0.2 * sample_rate``
     points : number of log-spaced bins in the band (default 100); bins that hold no excited
         spectral line are left out, so the grid may be shorter
-    nperseg : samples per Hann segment; None: the longest that cuts the records into 8
-        segments in all, but at least two cycles of the band's low edge
+    nperseg : samples per Hann segment, for a single-window estimate; None: composite windows
+    windows_s : lengths of the composite windows, s; None: :data:`WINDOW_COUNT` log-spaced
+        from the longest giving 8 segments in all (at least two cycles of the band's low edge)
+        to :data:`SHORTEST_WINDOW_CYCLES` cycles of the band's top
     overlap : fraction of a Hann segment shared with the next, in [0, 1)
     period_s : period of a periodic input, s, a whole number of samples, when every record is
         whole periods of the steady-state response to it: each record's last
         ``floor(T_record / period_s)`` periods are the segments (no window, no overlap), and
         the lines are the harmonics of ``1 / period_s``; None: Hann segments
+    conditioning : ``"multi_input"``: each pair conditioned on the other input
+        (``H = G_xx^-1 G_xy``); ``"single_input"``: the single-input ratio ``G_iy / G_ii`` of
+        each input, biased when both move at once (for comparison)
 
     Returns
     -------
     FrequencyMeasurement
         on the points' frequencies (the input-power-weighted centroid of their lines), rad/s;
-        per channel the H1 response, the coherence, and ``std_magnitude_db`` /
-        ``std_phase_deg``: the random error of each point (from its noise power and
-        equivalent number of averages, floored at 1 %) and its remaining smoothing bias, in
-        quadrature; ``averages`` is the smallest number of equivalent averages;
-        ``dropped_points`` counts, per channel, the points of coherence < 0.6 (kept in the
-        measurement for plotting, left out of every comparison and fit)
+        per pair the response, the partial coherence, and ``std_magnitude_db`` /
+        ``std_phase_deg``: the random error of each point (floored at 1 %) and its remaining
+        smoothing bias, in quadrature; ``averages`` is the smallest number of equivalent
+        averages; ``dropped_points`` counts, per channel, the points of coherence < 0.6 (kept
+        for plotting, left out of every comparison and fit); ``estimation`` tells how the
+        estimate was made (inputs, records per input, windows, multiple and input coherences,
+        the frequencies left out because the inputs could not be separated)
 
     Raises
     ------
     MeasurementError
         naming the field (``records.<i>.<signal>``, ``band_rad_s``, ``period_s``...): signals
         of different lengths, non-finite samples (a gap), non-uniform time (the first bad
-        index), records at different sample rates or with different outputs, a band outside
-        what the records can resolve, records too short for the band or holding fewer than 4
-        Hann segments (2 periods) in all, a period that is not a whole number of samples, fewer than
-        3 points of coherence >= 0.6
+        index), records at different sample rates or with different outputs, a record in which
+        no input moves, a band outside what the records can resolve, records too short for the
+        band or holding fewer than 4 Hann segments (2 periods) in all, a period that is not a
+        whole number of samples, fewer than 3 points of coherence >= 0.6
 
     Notes
     -----
@@ -167,37 +203,81 @@ def estimate_frequency_response(
     P. D. Welch, "The use of fast Fourier transform for the estimation of power spectra",
     IEEE Trans. Audio Electroacoustics 15 (1967) 70-73. R. Pintelon and J. Schoukens,
     *System Identification: A Frequency Domain Approach*, 2nd ed., Wiley, 2012, ch. 2
-    (periodic excitations measured over whole periods).
+    (periodic excitations measured over whole periods). J. S. Bendat and A. G. Piersol,
+    *Random Data*, 4th ed., Wiley, 2010, ch. 7 (multiple-input systems).
     """
     names = _check_records(records)
     if points is not None and points < MIN_USABLE_POINTS:
         raise MeasurementError(f"{points=} must be at least {MIN_USABLE_POINTS}", field="points")
-    plan = plan_segments(
-        records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap, period_s=period_s
-    )
-    input_name = excited_input(records)
-    spectra = _line_spectra(records, names, plan, input_name)
-    smoothed = smooth(spectra, plan.band, points or DEFAULT_POINTS)
-    for i, name in enumerate(names):  # before the measurement refuses an output's NaN estimates
-        check_usable_channel(name, smoothed.coherence[i], field=f"records.0.{name}")
-    channels = {
-        (name if input_name == DEFAULT_INPUT else f"{name}/{input_name}"): ChannelMeasurement(
-            response=smoothed.response[i],
-            coherence=smoothed.coherence[i],
-            std_magnitude_db=DB_PER_NEPER * smoothed.std_log[i],
-            std_phase_deg=np.degrees(smoothed.std_log[i]),
+    if conditioning not in ("multi_input", "single_input"):
+        raise MeasurementError(
+            f"conditioning must be 'multi_input' or 'single_input', got {conditioning!r}",
+            field="conditioning",
         )
-        for i, name in enumerate(names)
+    sources = moving_inputs(records)
+    inputs = tuple(sources)
+    plans = plan_windows(
+        records,
+        band_rad_s=band_rad_s,
+        nperseg=nperseg,
+        windows_s=windows_s,
+        overlap=overlap,
+        period_s=period_s,
+    )
+    band = plans[0].band
+    estimates = [
+        smooth(
+            _line_spectra(records, names, plan, inputs, conditioned=conditioning == "multi_input"),
+            band,
+            points or DEFAULT_POINTS,
+        )
+        for plan in plans
+    ]
+    composite = combine(estimates, time_correlation(plans, [r.t.size for r in records]))
+    pairs = [(name, input_name) for name in names for input_name in inputs]
+    if composite.omega.size < MIN_USABLE_POINTS:
+        raise MeasurementError(
+            f"the inputs {' and '.join(inputs)} are too correlated to separate their responses "
+            f"at all but {composite.omega.size} points (coherence between them > 0.9): fly "
+            "them independently, or send records of each alone",
+            field="records",
+        )
+    for i, (name, input_name) in enumerate(pairs):  # before the measurement refuses NaNs
+        field = f"records.{sources[input_name][0]}.{name}"
+        check_usable_channel(_channel(name, input_name), composite.coherence[i], field=field)
+    channels = {
+        _channel(name, input_name): ChannelMeasurement(
+            response=composite.response[i],
+            coherence=composite.coherence[i],
+            std_magnitude_db=DB_PER_NEPER * composite.std_log[i],
+            std_phase_deg=np.degrees(composite.std_log[i]),
+        )
+        for i, (name, input_name) in enumerate(pairs)
     }
-    measurement = FrequencyMeasurement(
-        omega=smoothed.omega,
+    estimation = Estimation(
+        conditioning=conditioning,
+        inputs=inputs,
+        sources=sources,
+        windows_s=tuple(plan.nperseg / plan.sample_rate for plan in plans),
+        period_s=plans[0].nperseg / plans[0].sample_rate if plans[0].window == "boxcar" else None,
+        multiple_coherence={name: composite.multiple_coherence[c] for c, name in enumerate(names)},
+        input_coherence=composite.input_coherence,
+        inseparable_omega=composite.inseparable_omega,
+    )
+    return FrequencyMeasurement(
+        omega=composite.omega,
         channels=channels,
-        averages=float(np.min(smoothed.averages)),
+        averages=float(np.min(composite.averages)),
         dropped_points={
             n: int(np.count_nonzero(~usable(c.coherence))) for n, c in channels.items()
         },
+        estimation=estimation,
     )
-    return measurement
+
+
+def _channel(output: str, input_name: str) -> str:
+    """A pair's channel name: the bare output for the aileron's, ``output/input`` otherwise."""
+    return output if input_name == DEFAULT_INPUT else f"{output}/{input_name}"
 
 
 def _omega(lines: np.ndarray | int, plan: SegmentPlan) -> np.ndarray:
@@ -206,9 +286,11 @@ def _omega(lines: np.ndarray | int, plan: SegmentPlan) -> np.ndarray:
 
 
 def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
-    """Indices of the spectral lines inside the band; raise if fewer than 3."""
+    """Indices of the spectral lines inside the band that the window serves (from
+    :attr:`SegmentPlan.lowest`); raise if fewer than 3."""
     omega = _omega(np.arange(plan.nperseg // 2 + 1), plan)
-    lines = np.flatnonzero((omega >= plan.band[0] * (1 - 1e-9)) & (omega <= plan.band[1]))
+    low = max(plan.band[0], plan.lowest)
+    lines = np.flatnonzero((omega >= low * (1 - 1e-9)) & (omega <= plan.band[1]))
     if lines.size < MIN_USABLE_POINTS:
         raise MeasurementError(
             f"band_rad_s {list(plan.band)} holds {lines.size} spectral lines (spacing "
@@ -237,46 +319,25 @@ def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
     return names
 
 
-def excited_input(records: Sequence[TimeRecord]) -> str:
-    """The one input the records excite (``delta_a`` or ``delta_r``).
+def moving_inputs(records: Sequence[TimeRecord]) -> dict[str, tuple[int, ...]]:
+    """The inputs that move, each with the indices of the records in which it moves.
 
     An input moves in a record when its standard deviation exceeds :data:`MOVING_FRACTION` of
-    the larger input's; the other is held, and its residual motion enters the estimate as
-    noise. Raises ``MeasurementError`` when both inputs move in a record (the single-input
-    ratio ``G_yu / G_uu`` is then biased by the other input: that needs the multi-input
-    estimate), when no input moves, or when records excite different inputs.
+    the larger input's. Raises ``MeasurementError`` when no input moves in a record.
     """
-    excited: list[str] = []
+    moving: dict[str, list[int]] = {name: [] for name in INPUTS}
     for i, record in enumerate(records):
         spread = {name: float(np.std(values)) for name, values in record.inputs.items()}
         largest = max(spread.values())
-        moving = [
-            name for name, s in spread.items() if largest > 0 and s > MOVING_FRACTION * largest
-        ]
-        if not moving:
+        if not largest > 0:
             raise MeasurementError(
                 f"records.{i}: no input moves (delta_a and delta_r are constant)",
                 field=f"records.{i}.{next(iter(spread))}",
             )
-        if len(moving) > 1:
-            raise MeasurementError(
-                f"records.{i}: delta_a and delta_r both move (standard deviations "
-                f"{spread['delta_a']:.3g} and {spread['delta_r']:.3g} rad); the responses to "
-                "two inputs that move at once need a multi-input (conditioned) estimate, which "
-                "the service does not make yet: fly one input at a time, holding the other, "
-                "or send the estimated frequency responses",
-                field=f"records.{i}.delta_r",
-            )
-        excited.append(moving[0])
-    if len(set(excited)) > 1:
-        other = next(i for i, name in enumerate(excited) if name != excited[0])
-        raise MeasurementError(
-            f"records.0 excites {excited[0]} and records.{other} {excited[other]}: one "
-            "time-history measurement estimates the responses to one input; send the sweeps "
-            "of the other input as a measurement of their own",
-            field=f"records.{other}",
-        )
-    return excited[0]
+        for name, s in spread.items():
+            if s > MOVING_FRACTION * largest:
+                moving[name].append(i)
+    return {name: tuple(indices) for name, indices in moving.items() if indices}
 
 
 def _check_record(i: int, record: TimeRecord) -> None:
@@ -341,14 +402,14 @@ def _sample_rate(records: Sequence[TimeRecord]) -> float:
     return float(np.mean(rates))
 
 
-# -- the segment plan ----------------------------------------------------------------------------
+# -- the segment plans --------------------------------------------------------------------------
 def _count_segments(sizes: Sequence[int], nperseg: int, noverlap: int) -> tuple[int, ...]:
     return tuple(max((n - noverlap) // (nperseg - noverlap), 0) for n in sizes)
 
 
-def _default_nperseg(sizes: Sequence[int], overlap: float) -> int:
-    """The longest segment (at most the shortest record) giving ``TARGET_SEGMENTS`` in all."""
-    low, high = MIN_SAMPLES, min(sizes)
+def _longest_nperseg(sizes: Sequence[int], overlap: float) -> int:
+    """The longest segment (at most the longest record) giving ``TARGET_SEGMENTS`` in all."""
+    low, high = MIN_SAMPLES, max(sizes)
     while low < high:
         mid = (low + high + 1) // 2
         if sum(_count_segments(sizes, mid, int(overlap * mid))) >= TARGET_SEGMENTS:
@@ -358,20 +419,93 @@ def _default_nperseg(sizes: Sequence[int], overlap: float) -> int:
     return low
 
 
-def _fast_nperseg(
+def _fast(nperseg: int, sizes: Sequence[int], *, least: int = MIN_SAMPLES) -> int:
+    """A nearby FFT-friendly length, at most ``nperseg`` and at least ``least`` when one exists
+    (a large prime length can make the FFT ten times slower)."""
+    fast = fft.prev_fast_len(nperseg, real=True)
+    return fast if fast >= least else nperseg
+
+
+def _default_windows(
     sizes: Sequence[int], overlap: float, band: tuple[float, float] | None, rate: float
-) -> int:
-    """Default segment length: the longest giving ``TARGET_SEGMENTS`` in all (the finest
-    resolution, hence the least smoothing of lightly damped modes, that keeps 8 averages), but
-    at least two cycles of the band's low edge; moved to a nearby FFT-friendly size (a large
-    prime length can make the FFT ten times slower) when that keeps both conditions."""
-    longest = _default_nperseg(sizes, overlap)
-    needed = 0 if band is None else int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
-    if needed > longest:
-        fast = fft.next_fast_len(needed, real=True)
-        return fast if fast <= min(sizes) else needed
-    fast = fft.prev_fast_len(longest, real=True)
-    return fast if fast >= max(needed, MIN_SAMPLES) else longest
+) -> list[int]:
+    """Default window lengths, samples: see :func:`estimate_frequency_response`."""
+    longest = _longest_nperseg(sizes, overlap)
+    if band is not None:
+        needed = int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
+        if needed > longest:
+            fast = fft.next_fast_len(needed, real=True)
+            longest = fast if fast <= max(sizes) else needed
+    top = band[1] if band is not None else 2.0 * np.pi * TOP_OF_BAND * rate
+    shortest = int(np.ceil(SHORTEST_WINDOW_CYCLES * 2.0 * np.pi * rate / top))
+    shortest = min(max(shortest, MIN_SAMPLES), longest)
+    lengths = np.geomspace(longest, shortest, WINDOW_COUNT) if shortest < longest else [longest]
+    return sorted({_fast(int(round(n)), sizes, least=int(round(n * 0.9))) for n in lengths},
+                  reverse=True)  # fmt: skip
+
+
+def plan_windows(
+    records: Sequence[TimeRecord],
+    *,
+    band_rad_s: tuple[float, float] | None = None,
+    nperseg: int | None = None,
+    windows_s: Sequence[float] | None = None,
+    overlap: float = 0.5,
+    period_s: float | None = None,
+) -> list[SegmentPlan]:
+    """The windows of an estimate, longest first, all on one band (see
+    :func:`estimate_frequency_response`); windows that hold fewer than 4 segments in all are
+    left out. Raise ``MeasurementError`` when the records cannot resolve the band."""
+    given = [name for name, v in (("period_s", period_s), ("nperseg", nperseg),
+                                  ("windows_s", windows_s)) if v is not None]  # fmt: skip
+    if len(given) > 1:
+        raise MeasurementError(f"give one of {' and '.join(given)}, not both", field=given[1])
+    if nperseg is not None or period_s is not None:
+        return [
+            plan_segments(
+                records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap, period_s=period_s
+            )
+        ]
+    rate = _sample_rate(records)
+    if windows_s is None:
+        sizes = [r.t.size for r in records]
+        return _plans(records, _default_windows(sizes, overlap, band_rad_s, rate), band_rad_s,
+                      overlap)  # fmt: skip
+    lengths = []
+    for k, seconds in enumerate(windows_s):
+        n = int(round(seconds * rate)) if np.isfinite(seconds) else 0
+        if n < MIN_SAMPLES:
+            raise MeasurementError(
+                f"a window of {seconds} s holds {n} samples at {rate:.6g} Hz; at least "
+                f"{MIN_SAMPLES} are needed",
+                field=f"windows_s.{k}",
+            )
+        lengths.append(n)
+    if not lengths:
+        raise MeasurementError("give at least one window length", field="windows_s")
+    return _plans(records, sorted(set(lengths), reverse=True), band_rad_s, overlap)
+
+
+def _plans(
+    records: Sequence[TimeRecord],
+    lengths: Sequence[int],
+    band_rad_s: tuple[float, float] | None,
+    overlap: float,
+) -> list[SegmentPlan]:
+    """The plans of windows ``lengths`` (samples, longest first) on one band."""
+    longest = plan_segments(records, band_rad_s=band_rad_s, nperseg=lengths[0], overlap=overlap)
+    sizes = [r.t.size for r in records]
+    plans = [longest]
+    for n in lengths[1:]:
+        noverlap = int(overlap * n)
+        segments = _count_segments(sizes, n, noverlap)
+        plan = SegmentPlan(longest.sample_rate, n, noverlap, longest.band, segments)
+        lines = _omega(np.arange(n // 2 + 1), plan)
+        served = np.count_nonzero((lines >= max(plan.lowest, plan.band[0])) &
+                                  (lines <= plan.band[1]))  # fmt: skip
+        if sum(segments) >= MIN_SEGMENTS and served >= MIN_USABLE_POINTS:
+            plans.append(plan)
+    return plans
 
 
 def plan_segments(
@@ -382,9 +516,9 @@ def plan_segments(
     overlap: float = 0.5,
     period_s: float | None = None,
 ) -> SegmentPlan:
-    """The segment length, overlap and band of an estimate (see
-    :func:`estimate_frequency_response`); raise ``MeasurementError`` when the records cannot
-    resolve the band."""
+    """The plan of the longest window, or of the one window ``nperseg`` or ``period_s``, of an
+    estimate (see :func:`estimate_frequency_response`); raise ``MeasurementError`` when the
+    records cannot resolve the band."""
     if not 0.0 <= overlap < 1.0:
         raise MeasurementError(f"{overlap=} must be in [0, 1)", field="overlap")
     rate = _sample_rate(records)
@@ -394,7 +528,7 @@ def plan_segments(
     if period_s is not None:
         return _periodic_plan(sizes, rate, band_rad_s, period_s, nperseg)
     if nperseg is None:
-        nperseg = _fast_nperseg(sizes, overlap, band_rad_s, rate)
+        nperseg = _default_windows(sizes, overlap, band_rad_s, rate)[0]
     lowest = CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / nperseg
     band = band_rad_s or (lowest, 2.0 * np.pi * TOP_OF_BAND * rate)
     if band[0] < lowest * (1.0 - 1e-9):
@@ -472,36 +606,67 @@ def _check_segments(
 
 # -- spectra -------------------------------------------------------------------------------------
 def _line_spectra(
-    records: Sequence[TimeRecord], names: Sequence[str], plan: SegmentPlan, input_name: str
+    records: Sequence[TimeRecord],
+    names: Sequence[str],
+    plan: SegmentPlan,
+    inputs: Sequence[str],
+    *,
+    conditioned: bool,
 ) -> LineSpectra:
-    """The spectra of the excited lines in the band, summed over every segment of every
-    record; lines whose input power is below ``EXCITED_POWER`` of the strongest are left out
-    (a multisine's unexcited harmonics, beyond a sweep's ends: no estimate exists there)."""
+    """The spectral matrices of the excited lines in the band, summed over every segment of
+    every record; lines where an input's power is below ``EXCITED_POWER`` of its strongest are
+    left out (a multisine's unexcited harmonics, beyond a sweep's ends: no estimate exists
+    there)."""
     lines = _lines_in_band(plan)
-    gxx = np.zeros(lines.size)
-    gxy = np.zeros((len(names), lines.size), dtype=complex)
+    q = len(inputs)
+    gxx = np.zeros((q, q, lines.size), dtype=complex)
+    gxy = np.zeros((q, len(names), lines.size), dtype=complex)
     gyy = np.zeros((len(names), lines.size))
     for record, count in zip(records, plan.segments, strict=True):
         if count == 0:
             continue
-        signals = np.stack([record.inputs[input_name], *(record.outputs[n] for n in names)])
-        Z = _transforms(signals, plan, count)[:, lines, :]  # scaling cancels in H1, gamma^2
-        x, y = Z[0], Z[1:]
-        gxx += np.einsum("fk,fk->f", x.conj(), x).real
-        gxy += np.einsum("fk,cfk->cf", x.conj(), y)
+        held = np.zeros(record.t.size)
+        signals = np.stack(
+            [record.inputs.get(name, held) for name in inputs] + [record.outputs[n] for n in names]
+        )
+        Z = _transforms(signals, plan, count)[:, lines, :]  # scaling cancels in every ratio
+        x, y = Z[:q], Z[q:]
+        gxx += np.einsum("ifk,jfk->ijf", x.conj(), x)
+        gxy += np.einsum("ifk,cfk->icf", x.conj(), y)
         gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
-    excited = gxx > EXCITED_POWER * gxx.max()
+    power = np.real(np.diagonal(gxx)).T  # (q, L)
+    excited = np.all(power > EXCITED_POWER * power.max(axis=-1, keepdims=True), axis=0)
     window = signal.get_window(plan.window, plan.nperseg)
     return LineSpectra(
         omega=_omega(lines[excited], plan),
-        gxx=gxx[excited],
-        gxy=gxy[:, excited],
+        gxx=gxx[..., excited],
+        gxy=gxy[..., excited],
         gyy=gyy[:, excited],
         resolution=float(_omega(1, plan)),
         window=window,
         segments=sum(plan.segments),
         segment_averages=segment_averages(window, plan.noverlap, plan.segments),
+        conditioned=conditioned,
     )
+
+
+def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.ndarray:
+    """``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of the windows' weights in time, ``(K, K)``:
+    ``c(t)`` is the sum of the squared windows of a plan's segments over every record."""
+    coverage = np.zeros((len(plans), sum(sizes)))
+    for k, plan in enumerate(plans):
+        window = signal.get_window(plan.window, plan.nperseg) ** 2
+        start = 0
+        for size, count in zip(sizes, plan.segments, strict=True):
+            first = size - count * plan.nperseg if plan.window == "boxcar" else 0
+            step = plan.nperseg - plan.noverlap
+            for s in range(count):
+                at = start + first + s * step
+                coverage[k, at : at + plan.nperseg] += window
+            start += size
+    gram = coverage @ coverage.T
+    norm = np.sqrt(np.diag(gram))
+    return gram / np.outer(norm, norm)
 
 
 def _transforms(signals: np.ndarray, plan: SegmentPlan, count: int) -> np.ndarray:

@@ -123,14 +123,19 @@ def test_default_free_derivatives_of_a_rudder_sweep_with_ay_include_the_rudders(
     assert not {name for name in free if name.endswith("_da")}  # no aileron response measured
 
 
-def test_a_record_with_both_inputs_moving_is_refused_not_estimated(client, t37):
+def test_records_with_both_inputs_moving_give_the_conditioned_responses_of_both(client, t37):
+    """Aileron and rudder white noise at once (issue 10): the conditioned estimate of all ten
+    pairs matches the model within its noise."""
     files = _csv_files(_flights(t37, aileron_too=True))
 
     response = client.post("/v1/compare/upload", data=_form({"aircraft": T37}), files=files)
 
-    assert response.status_code == 422, response.text
-    [error] = response.json()["detail"]
-    assert error["loc"][-1] == "delta_r" and "multi-input" in error["msg"]
+    assert response.status_code == 200, response.text
+    body = response.json()
+    assert set(body["channels"]) == {
+        *OUTPUT_COLUMNS, *(f"{o}/delta_r" for o in OUTPUT_COLUMNS)
+    }  # fmt: skip
+    assert body["failing_bands"] == [], body["verdict"]
 
 
 def test_a_rudder_sweep_against_an_aircraft_without_rudder_data_is_refused(client, t37):

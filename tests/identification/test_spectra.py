@@ -9,7 +9,7 @@ import pytest
 
 from app.identification import signals
 from app.identification.errors import MeasurementError
-from app.identification.measurement import TimeRecord
+from app.identification.measurement import DB_PER_NEPER, TimeRecord
 from app.identification.residuals import WeightedData
 from app.identification.spectra import (
     TARGET_SEGMENTS,
@@ -122,8 +122,15 @@ def test_coherence_and_gain_match_a_known_signal_to_noise_ratio():
     # small only with many averages: the upper bins, which merge hundreds of lines.
     averages = (1 - ch.coherence) / (2 * ch.coherence * (ch.std_magnitude_db / 8.686) ** 2)
     many = averages > 100
-    assert np.mean(ch.coherence[many]) == pytest.approx(0.5, abs=0.01)
-    assert np.mean(np.abs(ch.response[many])) == pytest.approx(2.0, rel=0.01)
+    # the coherence's random error at 0.5 is sqrt(2) (1 - gamma^2) / (gamma sqrt(n_d)) (Bendat
+    # and Piersol eq. 9.80): their mean, weighted by n_d, is 0.5 within 3 of its standard errors
+    weight = averages[many]
+    mean = np.sum(weight * ch.coherence[many]) / np.sum(weight)
+    assert abs(mean - 0.5) < 3.0 * np.sqrt(2.0) * 0.5 / np.sqrt(0.5) / np.sqrt(np.sum(weight))
+    # the gain, averaged over every point by its stated variance, is 2 within its own error
+    weight = (DB_PER_NEPER / ch.std_magnitude_db) ** 2
+    log_gain = np.sum(weight * np.log(np.abs(ch.response) / 2)) / np.sum(weight)
+    assert abs(log_gain) < 3.0 / np.sqrt(np.sum(weight))
     # every point, within 4.5 of its stated standard deviations of H = 2
     assert np.all(np.abs(20 * np.log10(np.abs(ch.response) / 2)) < 4.5 * ch.std_magnitude_db)
     assert np.all(np.abs(np.degrees(np.angle(ch.response))) < 4.5 * ch.std_phase_deg)
@@ -147,8 +154,8 @@ def test_records_are_summed_by_their_segments():
     # A record given twice: the same spectra ratios, twice the averages (the noise power, and
     # with it the coherence, is pooled over half as many bins of twice the degrees of freedom)
     record = white_record()
-    once = estimate_frequency_response([record])
     nperseg = plan_segments([record]).nperseg
+    once = estimate_frequency_response([record], nperseg=nperseg)
     twice = estimate_frequency_response([record, record], nperseg=nperseg)
     np.testing.assert_allclose(twice.channels["p"].response, once.channels["p"].response)
     assert twice.averages == pytest.approx(2 * once.averages)

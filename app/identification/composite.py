@@ -1,0 +1,193 @@
+"""Estimates of several window lengths combined into one per frequency (composite windowing).
+
+A long window resolves a lightly damped mode and reaches low frequencies but averages few
+segments, so its random error is large; a short window averages many segments but smooths the
+response over a wide main lobe and holds too few periods of a low frequency. As CIFER's
+COMPOSITE does (Tischler and Remple, *Aircraft and Rotorcraft System Identification*, 2nd ed.,
+AIAA 2012, ch. 8), the estimates of every window length on one log grid are combined per point
+and pair, each weighted by its inverse random-error variance. Here:
+
+- a window counts at a point only where its remaining smoothing bias is at most its random error
+  (:data:`BIAS_LIMIT`) and the two inputs can be separated there (:data:`INSEPARABLE_COHERENCE`);
+  where no window qualifies, the one of smallest total error (random and bias in quadrature)
+  stands alone;
+- the combination is made in ``ln H`` (log magnitude and phase), relative to the heaviest
+  window, so that phases never wrap;
+- the windows share the data, so their random errors are correlated, and the combination's
+  variance is ``sum_jk w_j w_k rho_jk s_j s_k / (sum w)^2``, not the ``1 / sum w`` of
+  independent ones. Two windows' estimates at a point average the same noise over nested bands
+  ``B_j <= B_k`` (each point's equivalent independent lines times the line spacing) and over
+  the record with different weights in time (``c(t)``, the sum of a window's squared segments):
+  ``rho_jk = sqrt(B_j / B_k) * <c_j c_k> / sqrt(<c_j^2> <c_k^2>)``;
+- each window's bias (its smoothing bias, plus the slope of ``ln H`` times the distance of its
+  centroid from the point's frequency) is averaged with the same weights and added to the
+  random error in quadrature.
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.identification.binning import Smoothed
+
+BIAS_LIMIT = 1.0
+"""A window counts at a point where its estimated bias is at most this many random errors:
+beyond, an inverse-random-variance weight would favour a smooth but biased short window."""
+
+INSEPARABLE_COHERENCE = 0.9
+"""Above this coherence between the two inputs, their responses are not separated: the
+conditioned estimate's variance grows by ``1 / (1 - gamma^2)``, 10 here, the variance
+inflation that regression practice takes as the mark of collinear regressors."""
+
+
+@dataclass(frozen=True)
+class Composite:
+    """The combined points, on the bins where at least one window holds a separable estimate.
+
+    Attributes
+    ----------
+    omega : rad/s, ``(B,)``; response, coherence, std_log : per pair ``(P, B)`` as in
+    :class:`~app.identification.binning.Smoothed`; multiple_coherence ``(C, B)``;
+    input_coherence ``(B,)`` or None; averages ``(B,)``: the largest of the windows used;
+    windows : number of windows combined at each point and pair, ``(P, B)``;
+    inseparable_omega : frequencies of the bins left out because the inputs were too correlated
+    there in every window, rad/s
+    """
+
+    omega: np.ndarray
+    response: np.ndarray
+    coherence: np.ndarray
+    std_log: np.ndarray
+    multiple_coherence: np.ndarray
+    input_coherence: np.ndarray | None
+    averages: np.ndarray
+    windows: np.ndarray
+    inseparable_omega: np.ndarray
+
+
+def combine(estimates: Sequence[Smoothed], time_correlation: np.ndarray) -> Composite:
+    """Combine the estimates of several windows on one grid (see the module docstring);
+    ``time_correlation[j, k]`` is ``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of windows ``j, k``."""
+    bins = np.unique(np.concatenate([e.bins for e in estimates]))
+    stack = _Stack.of(estimates, bins)
+    separable = stack.separable
+    present = stack.present & separable[:, None, :]
+    kept = present.any(axis=(0, 1))
+    omega = _point_frequency(stack, present)
+    bias = np.abs(stack.bias) + stack.slope * np.abs(stack.omega[:, None, :] - omega)
+    valid = present & (bias <= BIAS_LIMIT * stack.random)
+    total = np.where(present, np.hypot(stack.random, bias), np.inf)
+    alone = ~valid.any(axis=0) & present.any(axis=0)
+    valid |= alone & (total == total.min(axis=0))
+    weight = np.where(valid, stack.random**-2.0, 0.0)  # (K, P, B)
+    total_weight = np.where(kept, weight.sum(axis=0), 1.0)
+    reference = np.take_along_axis(stack.response, weight.argmax(axis=0)[None], axis=0)[0]
+    log_ratio = np.log(np.where(valid, stack.response, 1.0) / reference)
+    response = reference * np.exp(np.sum(weight * log_ratio, axis=0) / total_weight)
+    random = np.sqrt(_correlated_variance(weight, np.where(valid, stack.random, 0.0), stack,
+                                          time_correlation))  # fmt: skip
+    combined_bias = np.sum(weight * np.where(valid, bias, 0.0), axis=0)
+    std_log = np.hypot(random, combined_bias) / total_weight
+    coherence = np.sum(weight * np.nan_to_num(stack.coherence), axis=0) / total_weight
+    used = valid.any(axis=1)  # (K, B): windows used by any pair
+    averages = np.max(np.where(used, stack.averages, 0.0), axis=0)
+    return Composite(
+        omega=omega[kept],
+        response=response[:, kept],
+        coherence=coherence[:, kept],
+        std_log=std_log[:, kept],
+        multiple_coherence=_by_averages(stack.multiple_coherence, used, stack)[:, kept],
+        input_coherence=None
+        if stack.input_coherence is None
+        else _by_averages(stack.input_coherence[:, None], used, stack)[0, kept],
+        averages=averages[kept],
+        windows=valid.sum(axis=0)[:, kept],
+        inseparable_omega=np.nanmean(np.where(stack.present, stack.omega[:, None], np.nan),
+                                     axis=(0, 1))[~kept & stack.present.any(axis=(0, 1))],
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class _Stack:
+    """The windows' estimates on the union of their bins, ``(K, ..., B)``; NaN where absent."""
+
+    present: np.ndarray  # (K, P, B)
+    omega: np.ndarray  # (K, B)
+    response: np.ndarray
+    coherence: np.ndarray
+    random: np.ndarray
+    bias: np.ndarray
+    slope: np.ndarray
+    averages: np.ndarray  # (K, B)
+    bandwidth: np.ndarray  # (K, B), rad/s
+    multiple_coherence: np.ndarray  # (K, C, B)
+    input_coherence: np.ndarray | None  # (K, B)
+
+    @classmethod
+    def of(cls, estimates: Sequence[Smoothed], bins: np.ndarray) -> "_Stack":
+        position = [np.searchsorted(bins, e.bins) for e in estimates]
+
+        def spread(name: str, fill: complex | float = np.nan) -> np.ndarray:
+            first = getattr(estimates[0], name)
+            out = np.full((len(estimates), *first.shape[:-1], bins.size), fill, first.dtype)
+            for k, e in enumerate(estimates):
+                out[k][..., position[k]] = getattr(e, name)
+            return out
+
+        omega = spread("omega")
+        pairs = estimates[0].response.shape[0]
+        present = np.broadcast_to(np.isfinite(omega)[:, None, :], (omega.shape[0], pairs,
+                                                                   bins.size)).copy()  # fmt: skip
+        return cls(
+            present=present,
+            omega=omega,
+            response=spread("response", 1.0 + 0j),
+            coherence=spread("coherence"),
+            random=np.nan_to_num(spread("random"), nan=np.inf),
+            bias=np.nan_to_num(spread("bias"), nan=np.inf),
+            slope=np.nan_to_num(spread("slope")),
+            averages=np.nan_to_num(spread("averages")),
+            bandwidth=np.nan_to_num(spread("bandwidth")),
+            multiple_coherence=spread("multiple_coherence"),
+            input_coherence=None
+            if estimates[0].input_coherence is None
+            else spread("input_coherence"),
+        )
+
+    @property
+    def separable(self) -> np.ndarray:
+        """``(K, B)``: the window's bin exists and its inputs are separable."""
+        present = self.present[:, 0, :]
+        if self.input_coherence is None:
+            return present
+        return present & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
+
+
+def _point_frequency(stack: _Stack, present: np.ndarray) -> np.ndarray:
+    """Each point's frequency: the windows' centroids weighted by their averages, rad/s."""
+    used = present.any(axis=1)
+    weight = np.where(used, stack.averages, 0.0)
+    total = weight.sum(axis=0)
+    centroid = np.sum(weight * np.nan_to_num(stack.omega), axis=0) / np.where(total > 0, total, 1)
+    fallback = np.nanmean(np.where(stack.present[:, 0], stack.omega, np.nan), axis=0)
+    return np.where(total > 0, centroid, np.nan_to_num(fallback, nan=1.0))
+
+
+def _correlated_variance(
+    weight: np.ndarray, random: np.ndarray, stack: "_Stack", time_correlation: np.ndarray
+) -> np.ndarray:
+    """``sum_jk w_j w_k rho_jk s_j s_k``, ``(P, B)`` (divided by ``(sum w)^2`` by the caller,
+    with the bias)."""
+    band = np.maximum(stack.bandwidth, 1e-300)  # (K, B)
+    nested = np.sqrt(np.minimum(band[:, None], band[None]) / np.maximum(band[:, None], band[None]))
+    rho = nested * time_correlation[:, :, None]  # (K, K, B)
+    scaled = weight * random  # (K, P, B)
+    return np.einsum("jpb,jkb,kpb->pb", scaled, rho, scaled)
+
+
+def _by_averages(values: np.ndarray, used: np.ndarray, stack: _Stack) -> np.ndarray:
+    """``(K, X, B)`` values averaged over the windows used, weighted by their averages."""
+    weight = np.where(used, stack.averages, 0.0)[:, None, :]
+    total = weight.sum(axis=0)
+    return np.sum(weight * np.nan_to_num(values), axis=0) / np.where(total > 0, total, 1.0)
