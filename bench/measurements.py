@@ -7,7 +7,9 @@ import httpx
 import numpy as np
 
 from app.identification.compare import compare
-from app.identification.measurement import FrequencyMeasurement
+from app.identification.measurement import FrequencyMeasurement, TimeRecord
+from app.identification.periodicity import detect_period
+from app.identification.signals import multisine
 from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
@@ -23,6 +25,10 @@ SAMPLES, RATE_HZ = 1_000_000, 100.0  # one record: aileron and four outputs, 10,
 NOISE = {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}  # rad, rad/s
 ESTIMATE_GOAL_S = 1.0
 ESTIMATE_REPEATS = 5
+
+PERIOD_SAMPLES = 100_000  # the period detected: 10 periods of 1,000 s in the record
+DETECT_GOAL_S = 0.2
+DETECT_REPEATS = 5
 
 COMPARE_OMEGA = np.geomspace(0.3, 30.0, 200)  # 4 channels x 200 frequencies
 COMPARE_REQUESTS, WARMUP_REQUESTS = 200, 20
@@ -72,6 +78,32 @@ def _largest_z(model: LateralModel, measurement: FrequencyMeasurement) -> float:
         z_deg = np.degrees(np.angle(ratio)) / ch.std_phase_deg[good]
         worst = max(worst, float(np.abs(z_db).max()), float(np.abs(z_deg).max()))
     return worst
+
+
+# -- period detection ---------------------------------------------------------------------------
+def period_detection() -> list[Row]:
+    """One record of 1,000,000 samples whose aileron is a Schroeder multisine (0.1 to 30 rad/s,
+    0.02 rad) repeated 10 times, with sensor noise of 3 % of its RMS (100 Hz): ``detect_period``
+    (the FFT autocorrelation residual at every lag up to half the record, the refinement and
+    the check in double precision), the first call, then the median of 5. The period found
+    must be the multisine's to the sample."""
+    u = np.tile(multisine(0.02, (0.1, 30.0), PERIOD_SAMPLES / RATE_HZ, RATE_HZ), 10)
+    u = u + 0.03 * np.std(u) * np.random.default_rng(2).standard_normal(u.size)
+    records = [TimeRecord(np.arange(u.size) / RATE_HZ, u, {})]
+    start = time.perf_counter()
+    found = detect_period(records)
+    first = time.perf_counter() - start
+    if found is None or found.samples != PERIOD_SAMPLES:
+        raise RuntimeError(f"detect_period found {found}, not {PERIOD_SAMPLES} samples")
+    median = float(
+        np.median([best_of(lambda: detect_period(records), 1) for _ in range(DETECT_REPEATS)])
+    )
+    return [
+        Row("period detection, 1,000,000 samples, first call", first, "s"),
+        Row(f"period detection, 1,000,000 samples, median of {DETECT_REPEATS}", median, "s",
+            f"< {DETECT_GOAL_S:g} s", median < DETECT_GOAL_S),
+        Row("residual at the period (3 % input noise: 0.0009)", found.residual, ""),
+    ]  # fmt: skip
 
 
 # -- compare ------------------------------------------------------------------------------------
