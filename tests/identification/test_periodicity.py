@@ -11,7 +11,7 @@ from app.identification.measurement import TimeRecord
 from app.identification.periodicity import MAX_RESIDUAL, detect_period
 from app.identification.residuals import WeightedData
 from app.identification.spectra import estimate_frequency_response
-from app.identification.synthesize import periodic_response
+from app.identification.synthesize import noisy_time_histories, periodic_response
 from app.physics.aircraft import NAVION
 from app.physics.channels import OUTPUTS, STATES
 from app.physics.model import LateralModel
@@ -97,9 +97,10 @@ def test_every_record_must_repeat_at_the_period():
 
 
 def test_records_of_one_period_each_are_not_detected():
-    # equal inputs in every record do not show that the outputs are in their steady state
-    one = record(multisine())
-    assert detect_period([one, one, one, one]) is None
+    # the synthesizer's records: equal inputs in every record do not show that the outputs are
+    # in their steady state (the period must be given)
+    records = noisy_time_histories(LateralModel(NAVION), multisine(), RATE_HZ, NOISE, 1, records=4)
+    assert detect_period(records) is None
 
 
 def steps(widths_s, signs, start_s: float, duration_s: float) -> np.ndarray:
