@@ -139,6 +139,20 @@ def test_one_shot_inputs_are_not_detected(kind, noise):
     assert detect_period([record(u), record(u[::-1].copy())]) is None
 
 
+@pytest.mark.parametrize("kind", ["random walk", "low-passed noise"])
+def test_a_slowly_wandering_input_is_not_a_repetition(kind):
+    # samples 16 apart are alike (residual below the threshold) inside the correlation's main
+    # lobe; past it nothing repeats
+    rng = np.random.default_rng(6)
+    noise = rng.standard_normal(6400)
+    u = (
+        np.cumsum(noise[:6000])
+        if kind == "random walk"
+        else np.convolve(noise, np.hanning(400), "valid")[:6000]
+    )
+    assert detect_period([record(1e-3 * u)]) is None
+
+
 def test_a_million_samples_are_searched():
     u = signals.multisine(1.0, (0.5, 200.0), 100.0, 1000.0)
     found = detect_period([record(repeated(u, 10, noise=0.03))])
