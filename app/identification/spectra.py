@@ -38,6 +38,7 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     TimeRecord,
 )
+from app.identification.periodicity import MIN_PERIODS, MOVING_FRACTION, detect_period
 from app.physics.channels import DEFAULT_INPUT, INPUTS
 
 Conditioning = Literal["multi_input", "single_input"]
@@ -70,20 +71,10 @@ MIN_SEGMENTS = 4
 """Fewest Hann segments an estimate may average: with one, the coherence is 1 whatever the
 noise."""
 
-MIN_PERIODS = 2
-"""Fewest whole periods an exact estimate may average: the scatter of two measures the noise
-at every harmonic (pooled over neighbouring harmonics to enough degrees of freedom)."""
-
 TOP_OF_BAND = 0.2
 """Default upper band edge as a fraction of the sample rate (0.4 of Nyquist): data systems
 sample at five or more times the highest frequency of interest, and their anti-aliasing
 filters distort the response well below Nyquist."""
-
-MOVING_FRACTION = 0.01
-"""An input moves in a record when its standard deviation exceeds 1 % of the larger input's: a
-held input then moves at most 1 % as much as the excited one. Every input that moves in some
-record is an input of the estimate (the records are pooled and each pair is conditioned on the
-other input); a held input's residual motion in a record enters it as measured."""
 
 DEFAULT_POINTS = 100
 """Default number of log-spaced frequency bins."""
@@ -156,7 +147,9 @@ def estimate_frequency_response(
     period_s : period of a periodic input, s, a whole number of samples, when every record is
         whole periods of the steady-state response to it: each record's last
         ``floor(T_record / period_s)`` periods are the segments (no window, no overlap), and
-        the lines are the harmonics of ``1 / period_s``; None: Hann segments
+        the lines are the harmonics of ``1 / period_s``; None: the period the inputs repeat
+        with, when they do (:func:`~app.identification.periodicity.detect_period`, with neither
+        ``nperseg`` nor ``windows_s``), else Hann segments
     conditioning : ``"multi_input"``: each pair conditioned on the other input
         (``H = G_xx^-1 G_xy``); ``"single_input"``: the single-input ratio ``G_iy / G_ii`` of
         each input, biased when both move at once (for comparison)
@@ -216,14 +209,10 @@ def estimate_frequency_response(
         )
     sources = moving_inputs(records)
     inputs = tuple(sources)
-    plans = plan_windows(
-        records,
-        band_rad_s=band_rad_s,
-        nperseg=nperseg,
-        windows_s=windows_s,
-        overlap=overlap,
-        period_s=period_s,
-    )
+    options = {"band_rad_s": band_rad_s, "nperseg": nperseg, "windows_s": windows_s,
+               "overlap": overlap}  # fmt: skip
+    plans = _detected_periodic_plan(records, options) if period_s is None else None
+    plans = plans or plan_windows(records, period_s=period_s, **options)  # type: ignore[arg-type]
     band = plans[0].band
     estimates = [
         smooth(
@@ -263,6 +252,7 @@ def estimate_frequency_response(
         multiple_coherence={name: composite.multiple_coherence[c] for c, name in enumerate(names)},
         input_coherence=composite.input_coherence,
         inseparable_omega=composite.inseparable_omega,
+        period_detected=period_s is None and plans[0].window == "boxcar",
     )
     return FrequencyMeasurement(
         omega=composite.omega,
@@ -273,6 +263,24 @@ def estimate_frequency_response(
         },
         estimation=estimation,
     )
+
+
+def _detected_periodic_plan(
+    records: Sequence[TimeRecord], options: dict
+) -> list[SegmentPlan] | None:
+    """The plan of whole periods when no window is given and the inputs repeat
+    (:func:`~app.identification.periodicity.detect_period`); None otherwise, or when the
+    period found cannot serve the band (then Hann windows do)."""
+    if options["nperseg"] is not None or options["windows_s"] is not None:
+        return None
+    detection = detect_period(records)
+    if detection is None:
+        return None
+    try:
+        return [plan_segments(records, band_rad_s=options["band_rad_s"],
+                              period_s=detection.period_s)]  # fmt: skip
+    except MeasurementError:
+        return None
 
 
 def _channel(output: str, input_name: str) -> str:
@@ -322,8 +330,11 @@ def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
 def moving_inputs(records: Sequence[TimeRecord]) -> dict[str, tuple[int, ...]]:
     """The inputs that move, each with the indices of the records in which it moves.
 
-    An input moves in a record when its standard deviation exceeds :data:`MOVING_FRACTION` of
-    the larger input's. Raises ``MeasurementError`` when no input moves in a record.
+    An input moves in a record when its standard deviation exceeds ``MOVING_FRACTION`` (1 %) of
+    the larger input's: a held input then moves at most 1 % as much as the excited one. Every
+    input that moves in some record is an input of the estimate (the records are pooled and
+    each pair is conditioned on the other input); a held input's residual motion in a record
+    enters it as measured. Raises ``MeasurementError`` when no input moves in a record.
     """
     moving: dict[str, list[int]] = {name: [] for name in INPUTS}
     for i, record in enumerate(records):

@@ -33,6 +33,9 @@ from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Channel
 from app.schemas.errors import Location, invalid
 
+MAX_WINDOWS = 10
+"""Most window lengths a composite estimate may combine (CIFER combines up to five)."""
+
 MAX_PHASE_DEG = 1e12
 """Largest phase magnitude accepted, deg: at 1e12 deg a double still resolves 1e-4 deg."""
 
@@ -237,8 +240,8 @@ def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
 
 # -- time histories ------------------------------------------------------------------------------
 class MeasuredRecord(BaseModel):
-    """One manoeuvre, uniformly sampled: time, the inputs (aileron, rudder or both columns; one
-    of them moving), and any of the outputs."""
+    """One manoeuvre, uniformly sampled: time, the inputs (aileron, rudder or both), and any of
+    the outputs."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -253,9 +256,8 @@ class MeasuredRecord(BaseModel):
     delta_a: list[Sample] | None = Field(None, description="Aileron deflection, rad.")
     delta_r: list[Sample] | None = Field(
         None,
-        description="Rudder deflection, rad. With delta_a, only one of the two may move (the "
-        "other is held): a record in which both move needs a multi-input estimate, refused "
-        "with a 422.",
+        description="Rudder deflection, rad. Both inputs may move at once: each pair is then "
+        "conditioned on the other input. A column a record lacks is taken as held at trim.",
     )
     beta: list[Sample] | None = Field(None, description="Sideslip, rad.")
     p: list[Sample] | None = Field(None, description="Roll rate, rad/s.")
@@ -283,8 +285,10 @@ def _floats(values: list[Sample] | None) -> np.ndarray:
 
 
 class TimeHistoryMeasurement(BaseModel):
-    """Measured time histories; the service estimates the frequency responses and coherences
-    (H1, Hann window, 50 % overlap, averaged over records) on a log-spaced grid."""
+    """Measured time histories; the service estimates the frequency responses of every pair
+    (conditioned on the other input where both move, composite Hann windows of 50 % overlap or
+    the exact transform of whole periods, pooled over the records) and their partial
+    coherences on a log-spaced grid."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -329,7 +333,27 @@ class TimeHistoryMeasurement(BaseModel):
         None,
         description="Period of a periodic input flown to its steady state, s (a whole number of "
         "samples): each record's last whole periods are transformed exactly (no window, no "
-        "leakage) at the harmonics of 1/period_s; null: Hann-windowed segments (Welch).",
+        "leakage) at the harmonics of 1/period_s; null: detected when every record's inputs "
+        "repeat to within 20 % noise over at least two periods (without windows_s), else "
+        "composite Hann windows.",
+    )
+    windows_s: list[Positive] | None = Field(
+        None,
+        min_length=1,
+        max_length=MAX_WINDOWS,
+        description="Lengths of the Hann windows combined per frequency by their random error, "
+        "s; null: five, log-spaced from the longest giving 8 segments in all (at least two "
+        "cycles of the band's low edge) to 20 cycles of the band's top. One length: a "
+        "single-window estimate.",
+    )
+    overlap: float = Field(
+        0.5, ge=0.0, le=0.9, description="Fraction of a Hann segment shared with the next."
+    )
+    conditioning: Literal["multi_input", "single_input"] = Field(
+        "multi_input",
+        description="multi_input: each pair conditioned on the other input (H = Gxx^-1 Gxy over "
+        "the inputs' cross-spectral matrix), right when both move at once; single_input: each "
+        "input's ratio G_iy/G_ii alone, biased when both move (for comparison).",
     )
     _measurement: FrequencyMeasurement = PrivateAttr()
 
@@ -340,7 +364,13 @@ class TimeHistoryMeasurement(BaseModel):
         band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
         try:
             self._measurement = estimate_frequency_response(
-                records, band_rad_s=band, points=self.points, period_s=self.period_s
+                records,
+                band_rad_s=band,
+                points=self.points,
+                period_s=self.period_s,
+                windows_s=self.windows_s,
+                overlap=self.overlap,
+                conditioning=self.conditioning,
             )
         except MeasurementError as err:
             raise located("TimeHistoryMeasurement", err) from err
@@ -395,12 +425,83 @@ def measurement_data(measured: FrequencyMeasurement) -> dict[str, Any]:
     }
 
 
+EXAMPLE_ESTIMATION: dict[str, Any] = {
+    "conditioning": "multi_input",
+    "inputs": ["delta_a", "delta_r"],
+    "records_by_input": {"delta_a": [0, 2], "delta_r": [1, 2]},
+    "windows_s": [24.0, 12.0, 6.0],
+    "period_s": None,
+    "period_detected": False,
+    "omega_rad_s": [1.0, 4.0, 5.0],
+    "multiple_coherence": {"r": [0.95, 0.97, 0.98]},
+    "input_coherence": [0.02, 0.1, 0.05],
+    "inseparable_omega_rad_s": [],
+}
+
+
+class Estimation(BaseModel):
+    """How the frequency response was estimated."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_ESTIMATION]})
+
+    conditioning: Literal["multi_input", "single_input"] = Field(
+        description="multi_input: each pair conditioned on the other input; single_input: each "
+        "input's ratio alone."
+    )
+    inputs: list[str] = Field(description="The inputs that move in some record.")
+    records_by_input: dict[str, list[int]] = Field(
+        description="Per input, the indices of the records in which it moves: the records its "
+        "pairs are estimated from."
+    )
+    windows_s: list[float] = Field(
+        description="Window lengths combined, s, longest first (the period, when periodic)."
+    )
+    period_s: float | None = Field(description="Period transformed exactly, s; null: Hann windows.")
+    period_detected: bool = Field(description="True when period_s was found in the inputs.")
+    omega_rad_s: list[float] = Field(description="The grid of the estimate, rad/s.")
+    multiple_coherence: dict[str, list[float]] = Field(
+        description="Per output, the fraction of its power the inputs explain, per frequency."
+    )
+    input_coherence: list[float] | None = Field(
+        description="Coherence between the two inputs per frequency; null with one input."
+    )
+    inseparable_omega_rad_s: list[float] = Field(
+        description="Frequencies left out, rad/s: the inputs were so correlated there "
+        "(coherence > 0.9 in every window) that their responses cannot be separated."
+    )
+
+
+def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
+    """The :class:`Estimation` of an estimated measurement, as plain data."""
+    e = measured.estimation
+    if e is None:
+        return None
+    return {
+        "conditioning": e.conditioning,
+        "inputs": list(e.inputs),
+        "records_by_input": {name: list(indices) for name, indices in e.sources.items()},
+        "windows_s": list(e.windows_s),
+        "period_s": e.period_s,
+        "period_detected": e.period_detected,
+        "omega_rad_s": measured.omega.tolist(),
+        "multiple_coherence": {k: v.tolist() for k, v in e.multiple_coherence.items()},
+        "input_coherence": None if e.input_coherence is None else e.input_coherence.tolist(),
+        "inseparable_omega_rad_s": e.inseparable_omega.tolist(),
+    }
+
+
 class EstimateResponse(BaseModel):
     """The frequency response estimated from time histories, ready to POST to /v1/compare."""
 
     model_config = ConfigDict(
         json_schema_extra={
-            "examples": [{"measurement": EXAMPLE_FREQUENCY_RESPONSE, "dropped_points": {"r": 0}}]
+            "examples": [
+                {
+                    "measurement": EXAMPLE_FREQUENCY_RESPONSE,
+                    "dropped_points": {"r": 0},
+                    "estimation": EXAMPLE_ESTIMATION,
+                }
+            ]
         }
     )
 
@@ -412,3 +513,4 @@ class EstimateResponse(BaseModel):
         description="Per channel, points of coherence below 0.6 (kept, but left out of every "
         "comparison and fit)."
     )
+    estimation: Estimation = Field(description="How the estimate was made.")

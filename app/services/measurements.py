@@ -2,10 +2,14 @@
 
 from typing import Any
 
-from app.schemas.measurement import TimeHistoryMeasurement, measurement_data
+from app.schemas.measurement import TimeHistoryMeasurement, estimation_data, measurement_data
 
 
 def compute(request: TimeHistoryMeasurement) -> dict[str, Any]:
     """The :class:`EstimateResponse` of ``request``, as plain data."""
     measured = request.to_measurement()
-    return {"measurement": measurement_data(measured), "dropped_points": measured.dropped_points}
+    return {
+        "measurement": measurement_data(measured),
+        "dropped_points": measured.dropped_points,
+        "estimation": estimation_data(measured),
+    }

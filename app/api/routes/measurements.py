@@ -16,7 +16,8 @@ router = APIRouter(prefix="/v1/measurements", tags=["measurements"])
     summary="Estimate frequency responses from time histories",
 )
 def estimate(request: TimeHistoryMeasurement) -> FastJSONResponse:
-    """H1 estimates and coherences (Hann window, 50 % overlap, averaged over the records) on a
-    log-spaced grid, with per-point standard deviations and the points dropped for low
-    coherence; the answer's measurement can be POSTed to /v1/compare as it is."""
+    """Conditioned estimates of every pair and their partial coherences (composite Hann
+    windows, or the exact transform of whole periods, pooled over the records) on a log-spaced
+    grid, with per-point standard deviations, the points dropped for low coherence and how the
+    estimate was made; the answer's measurement can be POSTed to /v1/compare as it is."""
     return FastJSONResponse(compute(request))
