@@ -7,6 +7,8 @@ COMPOSITE does (Tischler and Remple, *Aircraft and Rotorcraft System Identificat
 AIAA 2012, ch. 8), the estimates of every window length on one log grid are combined per point
 and pair, each weighted by its inverse random-error variance. Here:
 
+- the points are the bins that hold lines of the longest window: between its lines, at low
+  frequency, a shorter window's estimate only smooths more;
 - a window counts at a point only where its remaining smoothing bias is at most its random error
   (:data:`BIAS_LIMIT`) and the two inputs can be separated there (:data:`INSEPARABLE_COHERENCE`);
   where no window qualifies, the one of smallest total error (random and bias in quadrature)
@@ -43,7 +45,8 @@ inflation that regression practice takes as the mark of collinear regressors."""
 
 @dataclass(frozen=True)
 class Composite:
-    """The combined points, on the bins where at least one window holds a separable estimate.
+    """The combined points, on the bins of the longest window where at least one window holds a
+    separable estimate.
 
     Attributes
     ----------
@@ -66,16 +69,24 @@ class Composite:
     inseparable_omega: np.ndarray
 
 
-def combine(estimates: Sequence[Smoothed], time_correlation: np.ndarray) -> Composite:
+def combine(
+    estimates: Sequence[Smoothed], lengths_s: Sequence[float], time_correlation: np.ndarray
+) -> Composite:
     """Combine the estimates of several windows on one grid (see the module docstring);
-    ``time_correlation[j, k]`` is ``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of windows ``j, k``."""
+    ``lengths_s``: the windows' lengths, s, longest first; ``time_correlation[j, k]`` is
+    ``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of windows ``j, k``."""
     bins = np.unique(np.concatenate([e.bins for e in estimates]))
     stack = _Stack.of(estimates, bins)
     separable = stack.separable
-    present = stack.present & separable[:, None, :]
+    longest = stack.present[0, 0]  # the grid: the bins of the longest window's lines
+    present = stack.present & separable[:, None, :] & longest
     kept = present.any(axis=(0, 1))
     omega = _point_frequency(stack, present)
-    bias = np.abs(stack.bias) + stack.slope * np.abs(stack.omega[:, None, :] - omega)
+    rho = _correlation(stack, time_correlation)
+    bias = np.hypot(
+        np.abs(stack.bias) + stack.slope * np.abs(stack.omega[:, None, :] - omega),
+        _length_bias(stack, present, np.asarray(lengths_s), rho),
+    )
     valid = present & (bias <= BIAS_LIMIT * stack.random)
     total = np.where(present, np.hypot(stack.random, bias), np.inf)
     alone = ~valid.any(axis=0) & present.any(axis=0)
@@ -85,8 +96,8 @@ def combine(estimates: Sequence[Smoothed], time_correlation: np.ndarray) -> Comp
     reference = np.take_along_axis(stack.response, weight.argmax(axis=0)[None], axis=0)[0]
     log_ratio = np.log(np.where(valid, stack.response, 1.0) / reference)
     response = reference * np.exp(np.sum(weight * log_ratio, axis=0) / total_weight)
-    random = np.sqrt(_correlated_variance(weight, np.where(valid, stack.random, 0.0), stack,
-                                          time_correlation))  # fmt: skip
+    scaled = weight * np.where(valid, stack.random, 0.0)  # (K, P, B)
+    random = np.sqrt(np.einsum("jpb,jkb,kpb->pb", scaled, rho, scaled))
     combined_bias = np.sum(weight * np.where(valid, bias, 0.0), axis=0)
     std_log = np.hypot(random, combined_bias) / total_weight
     coherence = np.sum(weight * np.nan_to_num(stack.coherence), axis=0) / total_weight
@@ -103,8 +114,7 @@ def combine(estimates: Sequence[Smoothed], time_correlation: np.ndarray) -> Comp
         else _by_averages(stack.input_coherence[:, None], used, stack)[0, kept],
         averages=averages[kept],
         windows=valid.sum(axis=0)[:, kept],
-        inseparable_omega=np.nanmean(np.where(stack.present, stack.omega[:, None], np.nan),
-                                     axis=(0, 1))[~kept & stack.present.any(axis=(0, 1))],
+        inseparable_omega=stack.omega[0, ~kept & longest],
     )  # fmt: skip
 
 
@@ -174,16 +184,42 @@ def _point_frequency(stack: _Stack, present: np.ndarray) -> np.ndarray:
     return np.where(total > 0, centroid, np.nan_to_num(fallback, nan=1.0))
 
 
-def _correlated_variance(
-    weight: np.ndarray, random: np.ndarray, stack: "_Stack", time_correlation: np.ndarray
-) -> np.ndarray:
-    """``sum_jk w_j w_k rho_jk s_j s_k``, ``(P, B)`` (divided by ``(sum w)^2`` by the caller,
-    with the bias)."""
+def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:
+    """``rho_jk`` of the windows' random errors at each point, ``(K, K, B)``."""
     band = np.maximum(stack.bandwidth, 1e-300)  # (K, B)
     nested = np.sqrt(np.minimum(band[:, None], band[None]) / np.maximum(band[:, None], band[None]))
-    rho = nested * time_correlation[:, :, None]  # (K, K, B)
-    scaled = weight * random  # (K, P, B)
-    return np.einsum("jpb,jkb,kpb->pb", scaled, rho, scaled)
+    return nested * time_correlation[:, :, None]
+
+
+def _length_bias(
+    stack: "_Stack", present: np.ndarray, lengths: np.ndarray, rho: np.ndarray
+) -> np.ndarray:
+    """Each window's bias from its disagreement with its neighbour in length, ``(K, P, B)``.
+
+    The leading biases of a Hann-windowed estimate, smoothing over the window's main lobe and
+    the input's change within a window (a sweep), both scale as ``1 / T^2`` with the window's
+    length ``T``: from ``g_k = g + c / T_k^2`` and the neighbour ``m`` (the next shorter
+    window present at the point, else the next longer), ``c / T_k^2 = (g_k - g_m) / (1 -
+    T_k^2 / T_m^2)`` (Richardson's extrapolation). The difference counts beyond the noise
+    only: ``max(0, d^2 - 3 v)`` per component (log magnitude, phase), ``v`` the variance of
+    the difference of the two correlated estimates, the larger component taken."""
+    count = lengths.size
+    out = np.zeros(stack.response.shape)
+    for k in range(count):
+        done = ~present[k]
+        for m in (*range(k + 1, count), *range(k - 1, -1, -1)):
+            todo = ~done & present[m]
+            if not todo.any():
+                continue
+            d = np.log(stack.response[k] / stack.response[m])
+            random_k = np.where(todo, stack.random[k], 0.0)
+            random_m = np.where(todo, stack.random[m], 0.0)
+            v = random_k**2 + random_m**2 - 2.0 * rho[k, m] * random_k * random_m
+            excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 3.0 * v, 0.0)
+            factor = 1.0 / abs(1.0 - (lengths[k] / lengths[m]) ** 2)
+            out[k] = np.where(todo, np.sqrt(excess) * factor, out[k])
+            done |= todo  # the nearest neighbour decides
+    return out
 
 
 def _by_averages(values: np.ndarray, used: np.ndarray, stack: _Stack) -> np.ndarray:

@@ -54,9 +54,10 @@ CYCLES_PER_SEGMENT = 2.0
 too few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
 
 TARGET_SEGMENTS = 8
-"""The longest default window is the longest giving at least this many segments in all (about
-a fifth of a single record at 50 % overlap): longer segments resolve a lightly damped mode with
-less smoothing bias, more segments average the noise."""
+"""The longest default window is the longest whose segments in all are equivalent to this many
+independent ones (about a sixth of a single record at 80 % overlap, CIFER's fifth): longer
+segments resolve a lightly damped mode with less smoothing bias, more segments average the
+noise."""
 
 SHORTEST_WINDOW_CYCLES = 20.0
 """The shortest default window holds this many cycles of the band's top: CIFER's guideline for
@@ -75,6 +76,12 @@ TOP_OF_BAND = 0.2
 """Default upper band edge as a fraction of the sample rate (0.4 of Nyquist): data systems
 sample at five or more times the highest frequency of interest, and their anti-aliasing
 filters distort the response well below Nyquist."""
+
+OVERLAP = 0.8
+"""Default fraction of a Hann segment shared with the next, as CIFER overlaps sweeps: from 2/3
+on, the squared Hann windows of consecutive segments sum to a constant, so a sweep's passing
+frequency weighs alike in the input and in the delayed output wherever it falls (at 50 % the
+sum ripples by a factor of 2, and a clean sweep's estimate is biased by several degrees)."""
 
 DEFAULT_POINTS = 100
 """Default number of log-spaced frequency bins."""
@@ -120,7 +127,7 @@ def estimate_frequency_response(
     points: int | None = None,
     nperseg: int | None = None,
     windows_s: Sequence[float] | None = None,
-    overlap: float = 0.5,
+    overlap: float = OVERLAP,
     period_s: float | None = None,
     conditioning: Conditioning = "multi_input",
 ) -> FrequencyMeasurement:
@@ -141,9 +148,10 @@ def estimate_frequency_response(
         spectral line are left out, so the grid may be shorter
     nperseg : samples per Hann segment, for a single-window estimate; None: composite windows
     windows_s : lengths of the composite windows, s; None: :data:`WINDOW_COUNT` log-spaced
-        from the longest giving 8 segments in all (at least two cycles of the band's low edge)
+        from the longest whose segments are worth 8 independent ones (at least two cycles of
+        the band's low edge)
         to :data:`SHORTEST_WINDOW_CYCLES` cycles of the band's top
-    overlap : fraction of a Hann segment shared with the next, in [0, 1)
+    overlap : fraction of a Hann segment shared with the next, in [0, 1) (default 0.8)
     period_s : period of a periodic input, s, a whole number of samples, when every record is
         whole periods of the steady-state response to it: each record's last
         ``floor(T_record / period_s)`` periods are the segments (no window, no overlap), and
@@ -222,7 +230,8 @@ def estimate_frequency_response(
         )
         for plan in plans
     ]
-    composite = combine(estimates, time_correlation(plans, [r.t.size for r in records]))
+    lengths = [plan.nperseg / plan.sample_rate for plan in plans]
+    composite = combine(estimates, lengths, time_correlation(plans, [r.t.size for r in records]))
     pairs = [(name, input_name) for name in names for input_name in inputs]
     if composite.omega.size < MIN_USABLE_POINTS:
         raise MeasurementError(
@@ -419,11 +428,19 @@ def _count_segments(sizes: Sequence[int], nperseg: int, noverlap: int) -> tuple[
 
 
 def _longest_nperseg(sizes: Sequence[int], overlap: float) -> int:
-    """The longest segment (at most the longest record) giving ``TARGET_SEGMENTS`` in all."""
+    """The longest segment (at most the longest record) whose segments in all are equivalent
+    to ``TARGET_SEGMENTS`` independent ones."""
+
+    def enough(n: int) -> bool:
+        noverlap = int(overlap * n)
+        window = signal.get_window("hann", n)
+        segments = _count_segments(sizes, n, noverlap)
+        return segment_averages(window, noverlap, segments) >= TARGET_SEGMENTS
+
     low, high = MIN_SAMPLES, max(sizes)
     while low < high:
         mid = (low + high + 1) // 2
-        if sum(_count_segments(sizes, mid, int(overlap * mid))) >= TARGET_SEGMENTS:
+        if enough(mid):
             low = mid
         else:
             high = mid - 1
@@ -451,8 +468,8 @@ def _default_windows(
     shortest = int(np.ceil(SHORTEST_WINDOW_CYCLES * 2.0 * np.pi * rate / top))
     shortest = min(max(shortest, MIN_SAMPLES), longest)
     lengths = np.geomspace(longest, shortest, WINDOW_COUNT) if shortest < longest else [longest]
-    return sorted({_fast(int(round(n)), sizes, least=int(round(n * 0.9))) for n in lengths},
-                  reverse=True)  # fmt: skip
+    shorter = {_fast(int(round(n)), sizes, least=int(round(n * 0.9))) for n in lengths[1:]}
+    return [longest, *sorted(shorter - {longest}, reverse=True)]
 
 
 def plan_windows(
@@ -461,7 +478,7 @@ def plan_windows(
     band_rad_s: tuple[float, float] | None = None,
     nperseg: int | None = None,
     windows_s: Sequence[float] | None = None,
-    overlap: float = 0.5,
+    overlap: float = OVERLAP,
     period_s: float | None = None,
 ) -> list[SegmentPlan]:
     """The windows of an estimate, longest first, all on one band (see
@@ -524,7 +541,7 @@ def plan_segments(
     *,
     band_rad_s: tuple[float, float] | None = None,
     nperseg: int | None = None,
-    overlap: float = 0.5,
+    overlap: float = OVERLAP,
     period_s: float | None = None,
 ) -> SegmentPlan:
     """The plan of the longest window, or of the one window ``nperseg`` or ``period_s``, of an

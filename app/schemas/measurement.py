@@ -27,7 +27,7 @@ from app.identification.measurement import (
     TimeRecord,
     check_grid,
 )
-from app.identification.spectra import estimate_frequency_response
+from app.identification.spectra import OVERLAP, estimate_frequency_response
 from app.physics.channels import OUTPUTS, channel_name, pair_name
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Channel
@@ -286,7 +286,7 @@ def _floats(values: list[Sample] | None) -> np.ndarray:
 
 class TimeHistoryMeasurement(BaseModel):
     """Measured time histories; the service estimates the frequency responses of every pair
-    (conditioned on the other input where both move, composite Hann windows of 50 % overlap or
+    (conditioned on the other input where both move, composite Hann windows of 80 % overlap or
     the exact transform of whole periods, pooled over the records) and their partial
     coherences on a log-spaced grid."""
 
@@ -342,12 +342,16 @@ class TimeHistoryMeasurement(BaseModel):
         min_length=1,
         max_length=MAX_WINDOWS,
         description="Lengths of the Hann windows combined per frequency by their random error, "
-        "s; null: five, log-spaced from the longest giving 8 segments in all (at least two "
+        "s; null: five, log-spaced from the longest whose segments are worth 8 independent ones (at least two "
         "cycles of the band's low edge) to 20 cycles of the band's top. One length: a "
         "single-window estimate.",
     )
     overlap: float = Field(
-        0.5, ge=0.0, le=0.9, description="Fraction of a Hann segment shared with the next."
+        OVERLAP,
+        ge=0.0,
+        le=0.9,
+        description="Fraction of a Hann segment shared with the next (default 0.8: the "
+        "squared windows then sum to a constant, so a sweep weighs alike wherever it falls).",
     )
     conditioning: Literal["multi_input", "single_input"] = Field(
         "multi_input",

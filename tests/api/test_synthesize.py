@@ -120,8 +120,10 @@ def test_time_histories_are_what_ingestion_accepts(client, kind):
 
 
 def test_time_history_channels_subset_and_a_band_too_low_for_the_estimation(client):
-    """One 60 s record holds under 4 segments of two cycles at 0.5 rad/s: no band is set."""
-    body = {"truth": {}, "time_history": {"input": MULTISINE, "channels": ["r", "beta"]}}
+    """One 60 s record holds under 4 segments of two cycles at 0.2 rad/s (63 s): no band is
+    set."""
+    low = {**MULTISINE, "band_rad_s": [0.2, 15.0]}
+    body = {"truth": {}, "time_history": {"input": low, "channels": ["r", "beta"]}}
     response = client.post(URL, json=body)
     assert response.status_code == 200, response.text
     measurement = response.json()["measurement"]
