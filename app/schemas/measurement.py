@@ -342,8 +342,9 @@ class TimeHistoryMeasurement(BaseModel):
         min_length=1,
         max_length=MAX_WINDOWS,
         description="Lengths of the Hann windows combined per frequency by their random error, "
-        "s; null: five, log-spaced from the longest whose segments are worth 8 independent ones (at least two "
-        "cycles of the band's low edge) to 20 cycles of the band's top. One length: a "
+        "s; null: five, log-spaced from the longest whose segments are worth 8 independent "
+        "ones (at least two cycles of the band's low edge) to 20 cycles of the band's top. One "
+        "length: a "
         "single-window estimate.",
     )
     overlap: float = Field(
