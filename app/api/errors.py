@@ -3,9 +3,16 @@
 Request validation converts most compute-core ``PhysicsError``s already (app/schemas); one that
 escapes a route, such as a frequency landing on a pole, is a 422 in FastAPI's validation-error
 shape ``{"detail": [{"loc", "msg", "type"}]}``.
+
+A 422 echoes each error's ``input`` only when it is short: a number, a string of at most
+:data:`MAX_INPUT_CHARS` characters or a small container as it is; a longer string or a larger
+container as a string of at most that many characters (a truncated repr), so that a refused
+3 MB body is not sent back.
 """
 
 import re
+import reprlib
+from typing import Any
 
 import pydantic_core
 from fastapi import FastAPI, Request, Response, status
@@ -16,6 +23,26 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.physics.errors import PhysicsError
 from app.store import StoreError
+
+MAX_INPUT_CHARS = 200
+"""Longest ``input`` echoed in a 422, characters."""
+
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxdict, _SHORT.maxlist, _SHORT.maxtuple = 6, 6, 8, 8
+_SHORT.maxstring = _SHORT.maxother = 60
+
+
+def bounded_input(value: Any) -> Any:
+    """``value`` as a 422 echoes it: as it is when short, else a repr cut to
+    :data:`MAX_INPUT_CHARS` characters (ending in ``...``)."""
+    if value is None or isinstance(value, bool | int | float):
+        return value
+    if isinstance(value, str):
+        return value if len(value) <= MAX_INPUT_CHARS else value[: MAX_INPUT_CHARS - 3] + "..."
+    short = _SHORT.repr(value)
+    if "..." not in short and len(short) <= MAX_INPUT_CHARS:
+        return value  # small: echoed as JSON
+    return short if len(short) <= MAX_INPUT_CHARS else short[: MAX_INPUT_CHARS - 3] + "..."
 
 
 def error_type(err: PhysicsError) -> str:
@@ -39,9 +66,13 @@ async def physics_error_handler(request: Request, err: Exception) -> Response:
 
 
 async def validation_error_handler(request: Request, err: Exception) -> Response:
-    """FastAPI's 422, which can also echo an input of ``Infinity`` or ``NaN``."""
+    """FastAPI's 422, each error's ``input`` bounded (:func:`bounded_input`); it can also echo
+    an input of ``Infinity`` or ``NaN``."""
     assert isinstance(err, RequestValidationError)
-    return unprocessable(jsonable_encoder(err.errors()))
+    errors = [
+        {**e, "input": bounded_input(e["input"])} if "input" in e else e for e in err.errors()
+    ]
+    return unprocessable(jsonable_encoder(errors))
 
 
 async def store_error_handler(request: Request, err: Exception) -> Response:

@@ -70,3 +70,44 @@ def test_a_record_without_time_is_refused(client):
     )
     assert response.status_code == 422
     assert response.json()["detail"][0]["loc"][-1] == "t"
+
+
+# -- a refused large body is not echoed back -----------------------------------------------------
+def big_record(samples: int = 150_000) -> dict:
+    """About 3 MB of JSON: time, aileron and roll rate."""
+    t = (np.arange(samples) / 50.0).tolist()
+    return {"t": t, "delta_a": np.sin(t).tolist(), "p": np.cos(t).tolist()}
+
+
+def test_a_refused_3_mb_time_history_gives_a_small_422_naming_the_field(client):
+    record = big_record()
+    body = {"model": {}, "measurement": {"records": [record]}}  # no kind: the union can't tell
+    response = client.post("/v1/compare", json=body)
+    assert len(response.request.content) > 3_000_000
+    assert response.status_code == 422
+    assert len(response.content) < 10_000, len(response.content)
+    (error,) = response.json()["detail"]
+    assert error["loc"] == ["body", "measurement"] and "kind" in error["msg"]
+    assert isinstance(error["input"], str) and len(error["input"]) <= 200
+    assert error["input"].startswith("{'records': [{'delta_a': [0.0, 0.01999")
+    assert error["input"].endswith("...")
+
+
+def test_a_refused_3_mb_estimate_body_gives_a_small_422_at_each_field(client):
+    record = big_record()
+    record["p"] = {"values": record["p"]}  # not a list
+    response = client.post(
+        "/v1/measurements/estimate", json={"kind": "time_history", "records": [record]}
+    )
+    assert response.status_code == 422
+    assert len(response.content) < 10_000, len(response.content)
+    locs = [e["loc"][-3:] for e in response.json()["detail"]]
+    assert ["records", 0, "p"] in locs
+
+
+def test_a_short_input_is_still_echoed_as_it_is(client):
+    response = client.post(
+        "/v1/compare", json={"model": {}, "measurement": {"records": [{"t": [0.0]}]}}
+    )
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["input"] == {"records": [{"t": [0.0]}]}
