@@ -395,6 +395,56 @@ def measurement_data(measured: FrequencyMeasurement) -> dict[str, Any]:
     }
 
 
+EXAMPLE_TIME_HISTORY: dict[str, Any] = {
+    "kind": "time_history",
+    "records": [{"t": [0.0, 0.02, 0.04], "delta_a": [0.0, 0.01, 0.02], "p": [0.0, 0.001, 0.004]}],
+    "band_rad_s": [0.5, 15.0],
+}
+EXAMPLE_ESTIMATE_REQUESTS: dict[str, Any] = {
+    "wrapped": {
+        "summary": "The time histories in the wrapper of /v1/compare and /v1/fit",
+        "value": {"measurement": EXAMPLE_TIME_HISTORY},
+    },
+    "bare": {"summary": "The time histories themselves", "value": EXAMPLE_TIME_HISTORY},
+}
+
+
+def _either_form(schema: dict[str, Any]) -> None:
+    """The estimate body's JSON schema: the wrapper object, or the time history itself."""
+    keys = ("type", "properties", "required")
+    wrapper: dict[str, Any] = {key: schema.pop(key) for key in keys if key in schema}
+    wrapper["additionalProperties"] = schema.pop("additionalProperties", False)
+    wrapper["title"] = "Wrapped"
+    ref = wrapper["properties"]["measurement"]["$ref"]
+    schema["anyOf"] = [wrapper, {"$ref": ref, "description": "The time history itself."}]
+    schema["examples"] = [example["value"] for example in EXAMPLE_ESTIMATE_REQUESTS.values()]
+
+
+class EstimateRequest(BaseModel):
+    """The body of POST /v1/measurements/estimate: ``{"measurement": <time history>}``, the
+    wrapper of /v1/compare and /v1/fit, or the time history itself (``{"kind":
+    "time_history", ...}``). A 422 is located as the body was given: ``measurement.records...``
+    in the wrapper, ``records...`` in a bare time history."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra=_either_form,
+    )
+
+    measurement: TimeHistoryMeasurement = Field(
+        description="The time histories to estimate the frequency responses from."
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _wrap(cls, data: Any) -> Any:
+        """A bare time history (an object with ``kind`` or without ``measurement``) is
+        validated as it is, its errors located in the body itself."""
+        if isinstance(data, dict) and ("kind" in data or "measurement" not in data):
+            return {"measurement": TimeHistoryMeasurement.model_validate(data)}
+        return data
+
+
 class EstimateResponse(BaseModel):
     """The frequency response estimated from time histories, ready to POST to /v1/compare."""
 

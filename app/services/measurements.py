@@ -2,10 +2,10 @@
 
 from typing import Any
 
-from app.schemas.measurement import TimeHistoryMeasurement, measurement_data
+from app.schemas.measurement import EstimateRequest, measurement_data
 
 
-def compute(request: TimeHistoryMeasurement) -> dict[str, Any]:
+def compute(request: EstimateRequest) -> dict[str, Any]:
     """The :class:`EstimateResponse` of ``request``, as plain data."""
-    measured = request.to_measurement()
+    measured = request.measurement.to_measurement()
     return {"measurement": measurement_data(measured), "dropped_points": measured.dropped_points}

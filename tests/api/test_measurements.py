@@ -111,3 +111,38 @@ def test_a_short_input_is_still_echoed_as_it_is(client):
     )
     assert response.status_code == 422
     assert response.json()["detail"][0]["input"] == {"records": [{"t": [0.0]}]}
+
+
+# -- the body: bare, or wrapped as /v1/compare and /v1/fit take it -------------------------------
+def test_the_estimate_takes_the_measurement_wrapper_or_the_bare_time_history(client):
+    body = {"kind": "time_history", "records": flight_records(count=2), "points": 30}
+    bare = client.post("/v1/measurements/estimate", json=body)
+    wrapped = client.post("/v1/measurements/estimate", json={"measurement": body})
+    assert bare.status_code == wrapped.status_code == 200, wrapped.text
+    assert wrapped.json() == bare.json()
+
+
+def test_a_wrapped_estimate_is_refused_at_the_wrapped_field(client):
+    two = flight_records(count=2)
+    del two[1]["phi"]
+    body = {"measurement": {"kind": "time_history", "records": two}}
+    response = client.post("/v1/measurements/estimate", json=body)
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["loc"] == ["body", "measurement", "records", 1]
+    bare = client.post("/v1/measurements/estimate", json=body["measurement"])
+    assert bare.json()["detail"][0]["loc"] == ["body", "records", 1]
+
+
+def test_a_wrapper_with_anything_else_is_refused(client):
+    body = {"measurement": {"kind": "time_history", "records": [{"t": [0.0]}]}, "points": 3}
+    response = client.post("/v1/measurements/estimate", json=body)
+    assert response.status_code == 422
+    assert ["body", "points"] in [e["loc"] for e in response.json()["detail"]]
+
+
+def test_the_openapi_body_documents_both_forms(client):
+    schema = client.get("/openapi.json").json()["components"]["schemas"]["EstimateRequest"]
+    wrapped, bare = schema["anyOf"]
+    assert wrapped["required"] == ["measurement"]
+    assert bare["$ref"].endswith("/TimeHistoryMeasurement")

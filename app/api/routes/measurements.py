@@ -1,9 +1,15 @@
 """Measurements: frequency responses estimated from flight-test time histories."""
 
-from fastapi import APIRouter
+from typing import Annotated
+
+from fastapi import APIRouter, Body
 
 from app.api.responses import FastJSONResponse
-from app.schemas.measurement import EstimateResponse, TimeHistoryMeasurement
+from app.schemas.measurement import (
+    EXAMPLE_ESTIMATE_REQUESTS,
+    EstimateRequest,
+    EstimateResponse,
+)
 from app.services.measurements import compute
 
 router = APIRouter(prefix="/v1/measurements", tags=["measurements"])
@@ -15,8 +21,12 @@ router = APIRouter(prefix="/v1/measurements", tags=["measurements"])
     response_class=FastJSONResponse,
     summary="Estimate frequency responses from time histories",
 )
-def estimate(request: TimeHistoryMeasurement) -> FastJSONResponse:
+def estimate(
+    request: Annotated[EstimateRequest, Body(openapi_examples=EXAMPLE_ESTIMATE_REQUESTS)],
+) -> FastJSONResponse:
     """H1 estimates and coherences (Hann window, 50 % overlap, averaged over the records) on a
     log-spaced grid, with per-point standard deviations and the points dropped for low
-    coherence; the answer's measurement can be POSTed to /v1/compare as it is."""
+    coherence; the answer's measurement can be POSTed to /v1/compare as it is. The body is
+    ``{"measurement": {"kind": "time_history", ...}}``, as /v1/compare and /v1/fit take it, or
+    the time history itself (``{"kind": "time_history", ...}``)."""
     return FastJSONResponse(compute(request))
