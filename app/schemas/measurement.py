@@ -6,11 +6,13 @@ time histories), so that every bad input, including those only the estimation ca
 non-uniform time, a band the records cannot resolve), is a 422 located at the field.
 """
 
+import math
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     PrivateAttr,
@@ -36,7 +38,7 @@ from app.schemas.errors import Location, invalid
 MAX_PHASE_DEG = 1e12
 """Largest phase magnitude accepted, deg: at 1e12 deg a double still resolves 1e-4 deg."""
 
-Coherence = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+CoherencePoint = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Sample = float | None
 """A time sample; null (or NaN) marks a missing one, which the estimation refuses as a gap."""
 
@@ -65,6 +67,44 @@ def located(title: str, err: MeasurementError) -> ValidationError:
 
 
 # -- frequency responses -------------------------------------------------------------------------
+def _coherence_points(values: Any) -> Any:
+    """A coherence list with NaN as null (unknown), checked as a whole: one error for the field
+    when any value is not a number, one at the first value outside [0, 1] (not one per point).
+    Anything but a list is left to pydantic's own (single) error."""
+    if not isinstance(values, list | tuple):
+        return values
+    points: list[float | None] = []
+    bad: list[int] = []
+    for i, value in enumerate(values):
+        if value is None:
+            points.append(None)
+            continue
+        try:
+            if isinstance(value, bool) or not isinstance(value, int | float | str):
+                raise TypeError
+            number = float(value)
+        except (TypeError, ValueError):
+            bad.append(i)
+            continue
+        points.append(None if math.isnan(number) else number)
+    n = len(values)
+    if bad:
+        message = (
+            f"must be numbers in [0, 1], or null or NaN where unknown: {len(bad)} of {n} values "
+            f"are not numbers, the first at index {bad[0]} ({values[bad[0]]!r:.40})"
+        )
+        raise invalid("MeasuredChannel", [((), message, None)])
+    outside = [i for i, x in enumerate(points) if x is not None and not 0.0 <= x <= 1.0]
+    if outside:
+        message = (
+            "Input should be greater than or equal to 0 and less than or equal to 1 (a "
+            f"magnitude-squared coherence): {len(outside)} of {n} values are outside [0, 1], "
+            "the first here"
+        )
+        raise invalid("MeasuredChannel", [((outside[0],), message, points[outside[0]])])
+    return points
+
+
 class MeasuredChannel(BaseModel):
     """One channel's measured ``x / delta_a`` at every frequency, in the order of omega: either
     ``magnitude_db`` and ``phase_deg`` (on any 360-degree branch) or ``real`` and ``imag``."""
@@ -89,10 +129,14 @@ class MeasuredChannel(BaseModel):
         None, description="Real part of x / delta_a (rad/rad, or (rad/s)/rad for p and r)."
     )
     imag: list[Finite] | None = Field(None, description="Imaginary part, in the unit of real.")
-    coherence: list[Coherence] | None = Field(
-        None,
-        description="Magnitude-squared coherence in [0, 1] (as scipy.signal.coherence returns "
-        "it); null: 1. Points below 0.6 are left out of the comparison.",
+    coherence: Annotated[list[CoherencePoint | None] | None, BeforeValidator(_coherence_points)] = (
+        Field(
+            None,
+            description="Magnitude-squared coherence in [0, 1] (as scipy.signal.coherence returns "
+            "it). Unknown is 1, as if not measured: the whole list null, or a point null or NaN "
+            "(the answers then give 1 there). Points below 0.6 are left out of the comparison. A "
+            "list with a value that is not a number is one 422 at the field.",
+        )
     )
     std_magnitude_db: list[Positive] | None = Field(
         None,
@@ -222,10 +266,14 @@ def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
     def optional(values: list[float] | None) -> np.ndarray | None:
         return None if values is None else np.asarray(values, dtype=float)
 
+    coherence = np.ones(n)  # unknown: 1, as not measured (ChannelMeasurement)
+    if channel.coherence is not None:
+        given = np.array([np.nan if c is None else c for c in channel.coherence], dtype=float)
+        coherence = np.where(np.isnan(given), 1.0, given)
     try:
         return ChannelMeasurement(
             response=channel.response(),
-            coherence=np.ones(n) if channel.coherence is None else np.asarray(channel.coherence),
+            coherence=coherence,
             std_magnitude_db=optional(channel.std_magnitude_db),
             std_phase_deg=optional(channel.std_phase_deg),
         )

@@ -201,6 +201,57 @@ def test_coherence_outside_zero_to_one_is_refused(client):
     assert loc[-4:] == ["channels", "r", "coherence", 1] and "less than or equal to 1" in msg
 
 
+def nan_body(measurement: dict) -> str:
+    """The compare body as JSON text, Python's None written as NaN."""
+    body = json.dumps({"model": NAVION_SPEC, "measurement": measurement})
+    return body.replace("null", "NaN")
+
+
+def test_an_unknown_coherence_is_one_as_if_not_measured(client):
+    measured = bode(LateralModel(NAVION), phase_offset_deg=4.0)
+    n = len(measured["omega_rad_s"])
+    omitted, all_nan, some_nan, ones = (json.loads(json.dumps(measured)) for _ in range(4))
+    for name in measured["channels"]:
+        del omitted["channels"][name]["coherence"]
+        all_nan["channels"][name]["coherence"] = [None] * n
+        some_nan["channels"][name]["coherence"] = [None if k % 3 else 0.9 for k in range(n)]
+        ones["channels"][name]["coherence"] = [1.0 if k % 3 else 0.9 for k in range(n)]
+    headers = {"content-type": "application/json"}
+    answers = [
+        client.post("/v1/compare", content=nan_body(m), headers=headers)
+        for m in (omitted, all_nan, some_nan, ones)
+    ]
+    assert [a.status_code for a in answers] == [200] * 4, answers[1].text
+    reference, unknown, partly, known = (a.json() for a in answers)
+    assert reference["overall"]["J"] > 1.0  # the 4 deg offset costs something
+    assert unknown == reference
+    assert partly == known and partly["overall"]["J"] != reference["overall"]["J"]
+    assert partly["measurement"]["channels"]["r"]["coherence"][:3] == [0.9, 1.0, 1.0]
+    nulls = post(client, all_nan)  # JSON null, not NaN
+    assert nulls.status_code == 200 and nulls.json() == reference
+
+
+def test_a_coherence_that_is_not_numbers_is_one_error_for_the_field(client):
+    n = len(OMEGA)
+    measured = bode(LateralModel(NAVION))
+    measured["channels"]["r"]["coherence"] = ["high"] * n
+    response = post(client, measured)
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["loc"][-3:] == ["channels", "r", "coherence"]
+    assert f"{n} of {n} values are not numbers, the first at index 0 ('high')" in error["msg"]
+
+
+def test_a_coherence_in_percent_is_one_error_at_its_first_point(client):
+    measured = bode(LateralModel(NAVION))
+    measured["channels"]["p"]["coherence"] = [95.0] * len(OMEGA)
+    response = post(client, measured)
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["loc"][-4:] == ["channels", "p", "coherence", 0]
+    assert f"{len(OMEGA)} of {len(OMEGA)} values are outside [0, 1]" in error["msg"]
+
+
 def test_fewer_than_three_usable_points_are_refused(client):
     loc, msg = refusal(post(client, small(channel={"coherence": [0.9, 0.5, 0.9]})))
     assert loc[-3:] == ["channels", "r", "coherence"] and "'r' has 2 of 3 points" in msg
