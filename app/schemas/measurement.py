@@ -268,8 +268,8 @@ def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
 
     coherence = np.ones(n)  # unknown: 1, as not measured (ChannelMeasurement)
     if channel.coherence is not None:
-        given = np.array([np.nan if c is None else c for c in channel.coherence], dtype=float)
-        coherence = np.where(np.isnan(given), 1.0, given)
+        points = np.array([np.nan if c is None else c for c in channel.coherence], dtype=float)
+        coherence = np.where(np.isnan(points), 1.0, points)
     try:
         return ChannelMeasurement(
             response=channel.response(),
