@@ -44,9 +44,15 @@ class MeasurementUpload(BaseModel):
 
     model: str = Field(description='The model as JSON: {"aircraft": ..., "effects": [...]}.')
     measurement: list[UploadFile] = Field(
-        description="CSV (UTF-8, header on line 1): one file with columns omega_rad_s,channel,"
-        "mag_db,phase_deg[,coherence], or one file per record with columns t,delta_a and any of "
-        "beta,p,r,phi (an empty cell is a missing sample)."
+        description="CSV (UTF-8, header on line 1). A frequency response is one file, its "
+        "frequency in omega_rad_s (rad/s) or freq_hz (or frequency_hz; Hz, read as 2 pi f), "
+        "then either one row per channel and frequency with the columns channel,mag_db,"
+        "phase_deg[,coherence] or input,output,mag_db,phase_deg[,coherence] (input delta_a, "
+        "delta_r or da, dr), or one row per frequency with per channel the columns "
+        "<channel>_mag_db,<channel>_phase_deg[,<channel>_coherence] (e.g. p/da_mag_db); phase "
+        "in deg, wrapped or unwrapped; an empty or nan coherence cell is unknown (1). Time "
+        "histories are one file per record with columns t, delta_a and/or delta_r, and any of "
+        "beta,p,r,phi,ay (an empty cell is a missing sample)."
     )
     averages: float | None = Field(
         None, description="Frequency response: independent averages n_d behind each point."

@@ -1,10 +1,23 @@
 """Measurements uploaded as CSV text, read into the shape of the JSON measurement.
 
-Two layouts, told apart by the header (line 1):
+Two kinds, told apart by the header (line 1):
 
-- a frequency response, one row per channel and frequency:
-  ``omega_rad_s,channel,mag_db,phase_deg[,coherence]`` (rad/s, a channel name such as ``beta``
-  (its aileron response), ``r/delta_r`` or the short ``r/dr``, dB, deg, in [0, 1]); every
+- a frequency response, its frequency in a column ``omega_rad_s`` (rad/s) or ``freq_hz`` (or
+  ``frequency_hz``; Hz, read as ``omega = 2 pi f``), in one of three layouts:
+
+  - long, one row per channel and frequency:
+    ``omega_rad_s,channel,mag_db,phase_deg[,coherence]``, a channel name such as ``beta``
+    (its aileron response), ``r/delta_r`` or the short ``r/dr``;
+  - long with the pair in two columns: ``omega_rad_s,input,output,mag_db,phase_deg
+    [,coherence]``, the input ``delta_a``, ``delta_r`` or the short ``da``, ``dr``, the
+    output one of ``beta,p,r,phi,ay``;
+  - wide, one row per frequency: ``omega_rad_s`` and per channel the columns
+    ``<channel>_mag_db``, ``<channel>_phase_deg`` and optionally ``<channel>_coherence``,
+    e.g. ``p/da_mag_db,p/da_phase_deg,p/da_coherence,r/dr_mag_db,r/dr_phase_deg``;
+
+  dB, deg (wrapped or unwrapped: the phase is read into a complex response, any 360-degree
+  branch gives the same measurement), coherence in [0, 1], an empty or ``nan`` coherence cell
+  being unknown (taken as 1, as a channel without coherence); in the long layouts every
   channel lists the same frequencies in the same order;
 - a time history, one row per sample: ``t``, ``delta_a`` and/or ``delta_r``, and any of
   ``beta,p,r,phi,ay`` (s, rad, rad/s, ft/s^2 or m/s^2); one file per record (manoeuvre). An
@@ -18,20 +31,30 @@ the JSON measurement is.
 
 import csv
 import io
+import math
 import warnings
 from collections.abc import Iterator, Sequence
 
 import numpy as np
 
 from app.identification.errors import CsvFormatError
-from app.physics.channels import INPUTS, OUTPUTS, channel_name
+from app.physics.channels import INPUTS, OUTPUTS, channel_name, pair_name
 
-FREQUENCY_COLUMNS = ("omega_rad_s", "channel", "mag_db", "phase_deg")
-FREQUENCY_OPTIONAL = ("coherence",)
+FREQUENCY_COLUMNS = {"omega_rad_s": 1.0, "freq_hz": 2.0 * math.pi, "frequency_hz": 2.0 * math.pi}
+"""A frequency column's name -> rad/s per unit of it."""
+QUANTITIES = {"mag_db": "magnitude_db", "phase_deg": "phase_deg", "coherence": "coherence"}
+"""A frequency response's columns (long) or column suffixes (wide) -> the JSON names."""
+REQUIRED_QUANTITIES = ("mag_db", "phase_deg")
 TIME_COLUMNS = ("t",)
+FREQUENCY_LAYOUTS = (
+    "omega_rad_s (or freq_hz) then channel,mag_db,phase_deg[,coherence] (long), "
+    "input,output,mag_db,phase_deg[,coherence] (long, the pair in two columns), or per "
+    "channel <channel>_mag_db,<channel>_phase_deg[,<channel>_coherence] (wide, e.g. "
+    "p/da_mag_db)"
+)
 LAYOUTS = (
-    "a frequency response (omega_rad_s,channel,mag_db,phase_deg[,coherence]) or a time "
-    f"history (t, any of {','.join(INPUTS)} and any of {','.join(OUTPUTS)})"
+    f"a frequency response ({FREQUENCY_LAYOUTS}) or a time history (t, any of "
+    f"{','.join(INPUTS)} and any of {','.join(OUTPUTS)})"
 )
 
 Row = tuple[int, list[str]]  # (line number, cells)
@@ -75,7 +98,7 @@ def _table(index: int, name: str, text: str) -> tuple[str, dict]:
         raise CsvFormatError(f"{where} is empty", field=field)
     line, columns = header[0], [c.strip() for c in header[1]]
     try:
-        if "omega_rad_s" in columns:
+        if any(c in FREQUENCY_COLUMNS for c in columns):
             return "frequency_response", _frequency_response(columns, rows)
         if "t" in columns:
             return "time_history", _time_history(columns, rows, text)
@@ -127,52 +150,151 @@ def _number(row: Row, column: str, cell: str, *, blank_is_gap: bool = False) -> 
 
 
 # -- frequency responses -------------------------------------------------------------------------
+Columns = dict[str, int]
+"""A channel's quantities (``mag_db``, ``phase_deg``, ``coherence``) -> their cell positions."""
+
+
 def _frequency_response(columns: list[str], rows: Iterator[Row]) -> dict:
-    position = _check_header(columns, FREQUENCY_COLUMNS, FREQUENCY_OPTIONAL)
-    numeric = [c for c in ("omega_rad_s", "mag_db", "phase_deg", "coherence") if c in position]
+    frequency = _frequency_column(columns)
+    if "channel" in columns:
+        position = _check_header(
+            columns, (frequency, "channel", *REQUIRED_QUANTITIES), ("coherence",)
+        )
+
+        def channels_of(line: int, cells: list[str]) -> list[tuple[str, Columns]]:
+            return [(_channel(line, cells[position["channel"]]), position)]
+
+    elif "input" in columns or "output" in columns:
+        required = (frequency, "input", "output", *REQUIRED_QUANTITIES)
+        position = _check_header(columns, required, ("coherence",))
+
+        def channels_of(line: int, cells: list[str]) -> list[tuple[str, Columns]]:
+            output, input_ = cells[position["output"]], cells[position["input"]]
+            return [(_channel(line, f"{output}/{input_}"), position)]
+
+    else:
+        wide = list(_wide_header(columns, frequency).items())
+
+        def channels_of(line: int, cells: list[str]) -> list[tuple[str, Columns]]:
+            return wide
+
     data: dict[str, dict[str, list]] = {}
     for row in rows:
         cells = _cells(row, len(columns))
-        try:
-            channel = channel_name(cells[position["channel"]])
-        except ValueError as err:
-            raise CsvFormatError(f"line {row[0]}: {err}") from None
-        values = data.setdefault(channel, {"line": [], **{c: [] for c in numeric}})
-        values["line"].append(row[0])
-        for column in numeric:
-            values[column].append(_number(row, column, cells[position[column]]))
+        frequency_value = _number(row, frequency, cells[columns.index(frequency)])
+        for channel, where in channels_of(row[0], cells):
+            values = data.setdefault(channel, {"line": [], "frequency": []})
+            values["line"].append(row[0])
+            values["frequency"].append(frequency_value)
+            for quantity in QUANTITIES:
+                if quantity in where:
+                    column = columns[where[quantity]]
+                    cell = cells[where[quantity]]
+                    unknown = quantity == "coherence"  # an empty cell: not measured there
+                    number = _number(row, column, cell, blank_is_gap=unknown)
+                    values.setdefault(quantity, []).append(number)
     if not data:
         raise CsvFormatError("line 2: the file has a header but no data row")
-    omega = _common_grid(data)
-    names = {"mag_db": "magnitude_db", "phase_deg": "phase_deg", "coherence": "coherence"}
+    grid = _common_grid(data, frequency)
+    scale = FREQUENCY_COLUMNS[frequency]
     return {
-        "omega_rad_s": omega,
+        "omega_rad_s": [scale * f for f in grid],
         "channels": {
-            channel: {names[c]: v for c, v in values.items() if c in names}
+            channel: {QUANTITIES[q]: v for q, v in values.items() if q in QUANTITIES}
             for channel, values in data.items()
         },
     }
 
 
-def _common_grid(data: dict[str, dict[str, list]]) -> list[float]:
+def _frequency_column(columns: list[str]) -> str:
+    given = [c for c in columns if c in FREQUENCY_COLUMNS]
+    if len(given) > 1:
+        raise CsvFormatError(
+            f"line 1: {len(given)} frequency columns {given}; give one of {list(FREQUENCY_COLUMNS)}"
+        )
+    return given[0]
+
+
+def _channel(line: int, name: str) -> str:
+    try:
+        return channel_name(name)
+    except ValueError as err:
+        raise CsvFormatError(f"line {line}: {err}") from None
+
+
+def _wide_header(columns: list[str], frequency: str) -> dict[str, Columns]:
+    """Channel -> its quantities' positions, from the columns ``<channel>_<quantity>``."""
+    repeated = sorted({c for c in columns if columns.count(c) > 1})
+    if repeated:
+        raise CsvFormatError(f"line 1: repeated column(s) {repeated}")
+    channels: dict[str, Columns] = {}
+    spelled: dict[str, str] = {}  # pair -> the channel name its first column spells
+    unknown = []
+    for i, column in enumerate(columns):
+        if column == frequency:
+            continue
+        name, quantity = _wide_column(column)
+        try:
+            pair = pair_name(name)
+        except ValueError:
+            unknown.append(column)
+            continue
+        if quantity not in QUANTITIES:
+            unknown.append(column)
+            continue
+        if spelled.setdefault(pair, name) != name:
+            raise CsvFormatError(
+                f"line 1: {spelled[pair]!r} and {name!r} (column {column!r}) are the same pair "
+                f"{pair!r}; give it once"
+            )
+        channels.setdefault(channel_name(name), {})[quantity] = i
+    if unknown:
+        raise CsvFormatError(
+            f"line 1: unknown column(s) {unknown}; expected the columns {FREQUENCY_LAYOUTS}"
+        )
+    if not channels:
+        raise CsvFormatError(f"line 1: no channel column; expected the columns {FREQUENCY_LAYOUTS}")
+    missing = [
+        f"{name}_{quantity}"
+        for name, where in zip(spelled.values(), channels.values(), strict=True)
+        for quantity in REQUIRED_QUANTITIES
+        if quantity not in where
+    ]
+    if missing:
+        raise CsvFormatError(
+            f"line 1: missing column(s) {missing}; each channel needs <channel>_mag_db and "
+            "<channel>_phase_deg"
+        )
+    return channels
+
+
+def _wide_column(column: str) -> tuple[str, str]:
+    """``"p/da_mag_db"`` -> ``("p/da", "mag_db")``; ``(column, "")`` when no quantity ends it."""
+    for quantity in QUANTITIES:
+        if column.endswith(f"_{quantity}"):
+            return column.removesuffix(f"_{quantity}"), quantity
+    return column, ""
+
+
+def _common_grid(data: dict[str, dict[str, list]], frequency: str) -> list[float]:
     """The frequencies every channel lists; raise at the first line where a channel departs."""
     (first, reference), *others = data.items()
-    omega = reference["omega_rad_s"]
+    grid = reference["frequency"]
     for channel, values in others:
-        for k, (line, value) in enumerate(zip(values["line"], values["omega_rad_s"], strict=True)):
-            if k >= len(omega) or value != omega[k]:
-                expected = f"{omega[k]}" if k < len(omega) else "no further row"
+        for k, (line, value) in enumerate(zip(values["line"], values["frequency"], strict=True)):
+            if k >= len(grid) or value != grid[k]:
+                expected = f"{grid[k]}" if k < len(grid) else "no further row"
                 raise CsvFormatError(
-                    f"line {line}: channel {channel!r} row {k + 1} has omega_rad_s = {value} "
+                    f"line {line}: channel {channel!r} row {k + 1} has {frequency} = {value} "
                     f"where channel {first!r} has {expected}; every channel must list the same "
                     "frequencies in the same order"
                 )
-        if len(values["omega_rad_s"]) < len(omega):
+        if len(values["frequency"]) < len(grid):
             raise CsvFormatError(
                 f"line {values['line'][-1]}: channel {channel!r} has "
-                f"{len(values['omega_rad_s'])} rows, channel {first!r} has {len(omega)}"
+                f"{len(values['frequency'])} rows, channel {first!r} has {len(grid)}"
             )
-    return omega
+    return grid
 
 
 # -- time histories ------------------------------------------------------------------------------

@@ -121,6 +121,66 @@ def test_a_csv_upload_gives_the_answer_of_the_json_body(client):
     assert upload.json()["overall"]["J"] == pytest.approx(post(client, data).json()["overall"]["J"])
 
 
+def upload_of(client, text: str, averages: str = "30"):
+    files = [("measurement", ("fr.csv", text, "text/csv"))]
+    form = {"model": json.dumps(NAVION_SPEC), "averages": averages}
+    response = client.post("/v1/compare/upload", data=form, files=files)
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def assert_same_answer(a: dict, b: dict) -> None:
+    """Two compare answers equal to rounding: the cost, and the measurement they return."""
+    assert a["overall"]["J"] == pytest.approx(b["overall"]["J"], rel=1e-9)
+    assert a["measurement"]["omega_rad_s"] == pytest.approx(b["measurement"]["omega_rad_s"])
+    for name, channel in a["measurement"]["channels"].items():
+        for key, values in channel.items():
+            other = b["measurement"]["channels"][name][key]
+            assert np.allclose(values, other, rtol=1e-12, atol=1e-9), (name, key)
+
+
+def test_a_wrapped_and_an_unwrapped_phase_upload_give_the_same_measurement(client):
+    data = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)))  # np.angle: wrapped
+    unwrapped = json.loads(json.dumps(data))
+    for channel in unwrapped["channels"].values():
+        channel["phase_deg"] = np.degrees(np.unwrap(np.radians(channel["phase_deg"]))).tolist()
+    crossing = [
+        name
+        for name, channel in data["channels"].items()
+        if not np.allclose(channel["phase_deg"], unwrapped["channels"][name]["phase_deg"])
+    ]
+    assert crossing  # some channel's phase crosses +-180 deg: the two files differ
+    shifted = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)), phase_offset_deg=-720.0)
+    answers = [upload_of(client, csv_of(m)) for m in (data, unwrapped, shifted)]
+    assert_same_answer(answers[0], answers[1])
+    assert_same_answer(answers[0], answers[2])
+    assert answers[0]["overall"]["J"] > 1.0  # Cn_r changed: a cost that could differ
+
+
+def wide_hz_csv(measurement: dict) -> str:
+    """The measurement in the wide layout, its frequency in Hz and the pairs spelled short."""
+    names = {c: f"{c}/da" for c in measurement["channels"]}
+    header = ["freq_hz"] + [
+        f"{names[c]}_{q}" for c in measurement["channels"] for q in ("mag_db", "phase_deg")
+    ]
+    lines = [",".join(header + [f"{names[c]}_coherence" for c in measurement["channels"]])]
+    for k, w in enumerate(measurement["omega_rad_s"]):
+        cells = [repr(w / (2 * np.pi))]
+        for ch in measurement["channels"].values():
+            cells += [repr(ch["magnitude_db"][k]), repr(ch["phase_deg"][k])]
+        cells += [repr(ch["coherence"][k]) for ch in measurement["channels"].values()]
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def test_a_wide_upload_in_hz_gives_the_answer_of_the_long_one_in_rad_s(client):
+    data = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)))
+    long, wide = upload_of(client, csv_of(data)), upload_of(client, wide_hz_csv(data))
+    assert set(wide["measurement"]["channels"]) == {f"{c}/delta_a" for c in OUTPUTS}
+    assert wide["overall"]["J"] == pytest.approx(long["overall"]["J"], rel=1e-9)
+    assert wide["measurement"]["omega_rad_s"] == pytest.approx(data["omega_rad_s"], rel=1e-15)
+
+
 def test_time_histories_of_the_model_match_it_within_noise(client):
     measurement = {"kind": "time_history", "records": flight_records(), "band_rad_s": [0.8, 15]}
     response = post(client, measurement)
