@@ -6,11 +6,13 @@ time histories), so that every bad input, including those only the estimation ca
 non-uniform time, a band the records cannot resolve), is a 422 located at the field.
 """
 
+import math
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     PrivateAttr,
@@ -39,7 +41,7 @@ MAX_WINDOWS = 10
 MAX_PHASE_DEG = 1e12
 """Largest phase magnitude accepted, deg: at 1e12 deg a double still resolves 1e-4 deg."""
 
-Coherence = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+CoherencePoint = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Sample = float | None
 """A time sample; null (or NaN) marks a missing one, which the estimation refuses as a gap."""
 
@@ -68,6 +70,44 @@ def located(title: str, err: MeasurementError) -> ValidationError:
 
 
 # -- frequency responses -------------------------------------------------------------------------
+def _coherence_points(values: Any) -> Any:
+    """A coherence list with NaN as null (unknown), checked as a whole: one error for the field
+    when any value is not a number, one at the first value outside [0, 1] (not one per point).
+    Anything but a list is left to pydantic's own (single) error."""
+    if not isinstance(values, list | tuple):
+        return values
+    points: list[float | None] = []
+    bad: list[int] = []
+    for i, value in enumerate(values):
+        if value is None:
+            points.append(None)
+            continue
+        try:
+            if isinstance(value, bool) or not isinstance(value, int | float | str):
+                raise TypeError
+            number = float(value)
+        except (TypeError, ValueError):
+            bad.append(i)
+            continue
+        points.append(None if math.isnan(number) else number)
+    n = len(values)
+    if bad:
+        message = (
+            f"must be numbers in [0, 1], or null or NaN where unknown: {len(bad)} of {n} values "
+            f"are not numbers, the first at index {bad[0]} ({values[bad[0]]!r:.40})"
+        )
+        raise invalid("MeasuredChannel", [((), message, None)])
+    outside = [i for i, x in enumerate(points) if x is not None and not 0.0 <= x <= 1.0]
+    if outside:
+        message = (
+            "Input should be greater than or equal to 0 and less than or equal to 1 (a "
+            f"magnitude-squared coherence): {len(outside)} of {n} values are outside [0, 1], "
+            "the first here"
+        )
+        raise invalid("MeasuredChannel", [((outside[0],), message, points[outside[0]])])
+    return points
+
+
 class MeasuredChannel(BaseModel):
     """One channel's measured ``x / delta_a`` at every frequency, in the order of omega: either
     ``magnitude_db`` and ``phase_deg`` (on any 360-degree branch) or ``real`` and ``imag``."""
@@ -92,10 +132,14 @@ class MeasuredChannel(BaseModel):
         None, description="Real part of x / delta_a (rad/rad, or (rad/s)/rad for p and r)."
     )
     imag: list[Finite] | None = Field(None, description="Imaginary part, in the unit of real.")
-    coherence: list[Coherence] | None = Field(
-        None,
-        description="Magnitude-squared coherence in [0, 1] (as scipy.signal.coherence returns "
-        "it); null: 1. Points below 0.6 are left out of the comparison.",
+    coherence: Annotated[list[CoherencePoint | None] | None, BeforeValidator(_coherence_points)] = (
+        Field(
+            None,
+            description="Magnitude-squared coherence in [0, 1] (as scipy.signal.coherence returns "
+            "it). Unknown is 1, as if not measured: the whole list null, or a point null or NaN "
+            "(the answers then give 1 there). Points below 0.6 are left out of the comparison. A "
+            "list with a value that is not a number is one 422 at the field.",
+        )
     )
     std_magnitude_db: list[Positive] | None = Field(
         None,
@@ -225,10 +269,14 @@ def _channel(name: str, channel: MeasuredChannel, n: int) -> ChannelMeasurement:
     def optional(values: list[float] | None) -> np.ndarray | None:
         return None if values is None else np.asarray(values, dtype=float)
 
+    coherence = np.ones(n)  # unknown: 1, as not measured (ChannelMeasurement)
+    if channel.coherence is not None:
+        points = np.array([np.nan if c is None else c for c in channel.coherence], dtype=float)
+        coherence = np.where(np.isnan(points), 1.0, points)
     try:
         return ChannelMeasurement(
             response=channel.response(),
-            coherence=np.ones(n) if channel.coherence is None else np.asarray(channel.coherence),
+            coherence=coherence,
             std_magnitude_db=optional(channel.std_magnitude_db),
             std_phase_deg=optional(channel.std_phase_deg),
         )
@@ -493,6 +541,56 @@ def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
         "input_coherence": None if e.input_coherence is None else e.input_coherence.tolist(),
         "inseparable_omega_rad_s": e.inseparable_omega.tolist(),
     }
+
+
+EXAMPLE_TIME_HISTORY: dict[str, Any] = {
+    "kind": "time_history",
+    "records": [{"t": [0.0, 0.02, 0.04], "delta_a": [0.0, 0.01, 0.02], "p": [0.0, 0.001, 0.004]}],
+    "band_rad_s": [0.5, 15.0],
+}
+EXAMPLE_ESTIMATE_REQUESTS: dict[str, Any] = {
+    "wrapped": {
+        "summary": "The time histories in the wrapper of /v1/compare and /v1/fit",
+        "value": {"measurement": EXAMPLE_TIME_HISTORY},
+    },
+    "bare": {"summary": "The time histories themselves", "value": EXAMPLE_TIME_HISTORY},
+}
+
+
+def _either_form(schema: dict[str, Any]) -> None:
+    """The estimate body's JSON schema: the wrapper object, or the time history itself."""
+    keys = ("type", "properties", "required")
+    wrapper: dict[str, Any] = {key: schema.pop(key) for key in keys if key in schema}
+    wrapper["additionalProperties"] = schema.pop("additionalProperties", False)
+    wrapper["title"] = "Wrapped"
+    ref = wrapper["properties"]["measurement"]["$ref"]
+    schema["anyOf"] = [wrapper, {"$ref": ref, "description": "The time history itself."}]
+    schema["examples"] = [example["value"] for example in EXAMPLE_ESTIMATE_REQUESTS.values()]
+
+
+class EstimateRequest(BaseModel):
+    """The body of POST /v1/measurements/estimate: ``{"measurement": <time history>}``, the
+    wrapper of /v1/compare and /v1/fit, or the time history itself (``{"kind":
+    "time_history", ...}``). A 422 is located as the body was given: ``measurement.records...``
+    in the wrapper, ``records...`` in a bare time history."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra=_either_form,
+    )
+
+    measurement: TimeHistoryMeasurement = Field(
+        description="The time histories to estimate the frequency responses from."
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _wrap(cls, data: Any) -> Any:
+        """A bare time history (an object with ``kind`` or without ``measurement``) is
+        validated as it is, its errors located in the body itself."""
+        if isinstance(data, dict) and ("kind" in data or "measurement" not in data):
+            return {"measurement": TimeHistoryMeasurement.model_validate(data)}
+        return data
 
 
 class EstimateResponse(BaseModel):

@@ -121,6 +121,66 @@ def test_a_csv_upload_gives_the_answer_of_the_json_body(client):
     assert upload.json()["overall"]["J"] == pytest.approx(post(client, data).json()["overall"]["J"])
 
 
+def upload_of(client, text: str, averages: str = "30"):
+    files = [("measurement", ("fr.csv", text, "text/csv"))]
+    form = {"model": json.dumps(NAVION_SPEC), "averages": averages}
+    response = client.post("/v1/compare/upload", data=form, files=files)
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def assert_same_answer(a: dict, b: dict) -> None:
+    """Two compare answers equal to rounding: the cost, and the measurement they return."""
+    assert a["overall"]["J"] == pytest.approx(b["overall"]["J"], rel=1e-9)
+    assert a["measurement"]["omega_rad_s"] == pytest.approx(b["measurement"]["omega_rad_s"])
+    for name, channel in a["measurement"]["channels"].items():
+        for key, values in channel.items():
+            other = b["measurement"]["channels"][name][key]
+            assert np.allclose(values, other, rtol=1e-12, atol=1e-9), (name, key)
+
+
+def test_a_wrapped_and_an_unwrapped_phase_upload_give_the_same_measurement(client):
+    data = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)))  # np.angle: wrapped
+    unwrapped = json.loads(json.dumps(data))
+    for channel in unwrapped["channels"].values():
+        channel["phase_deg"] = np.degrees(np.unwrap(np.radians(channel["phase_deg"]))).tolist()
+    crossing = [
+        name
+        for name, channel in data["channels"].items()
+        if not np.allclose(channel["phase_deg"], unwrapped["channels"][name]["phase_deg"])
+    ]
+    assert crossing  # some channel's phase crosses +-180 deg: the two files differ
+    shifted = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)), phase_offset_deg=-720.0)
+    answers = [upload_of(client, csv_of(m)) for m in (data, unwrapped, shifted)]
+    assert_same_answer(answers[0], answers[1])
+    assert_same_answer(answers[0], answers[2])
+    assert answers[0]["overall"]["J"] > 1.0  # Cn_r changed: a cost that could differ
+
+
+def wide_hz_csv(measurement: dict) -> str:
+    """The measurement in the wide layout, its frequency in Hz and the pairs spelled short."""
+    names = {c: f"{c}/da" for c in measurement["channels"]}
+    header = ["freq_hz"] + [
+        f"{names[c]}_{q}" for c in measurement["channels"] for q in ("mag_db", "phase_deg")
+    ]
+    lines = [",".join(header + [f"{names[c]}_coherence" for c in measurement["channels"]])]
+    for k, w in enumerate(measurement["omega_rad_s"]):
+        cells = [repr(w / (2 * np.pi))]
+        for ch in measurement["channels"].values():
+            cells += [repr(ch["magnitude_db"][k]), repr(ch["phase_deg"][k])]
+        cells += [repr(ch["coherence"][k]) for ch in measurement["channels"].values()]
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def test_a_wide_upload_in_hz_gives_the_answer_of_the_long_one_in_rad_s(client):
+    data = bode(LateralModel(NAVION.with_values(Cn_r=-0.12)))
+    long, wide = upload_of(client, csv_of(data)), upload_of(client, wide_hz_csv(data))
+    assert set(wide["measurement"]["channels"]) == {f"{c}/delta_a" for c in OUTPUTS}
+    assert wide["overall"]["J"] == pytest.approx(long["overall"]["J"], rel=1e-9)
+    assert wide["measurement"]["omega_rad_s"] == pytest.approx(data["omega_rad_s"], rel=1e-15)
+
+
 def test_time_histories_of_the_model_match_it_within_noise(client):
     measurement = {"kind": "time_history", "records": flight_records(), "band_rad_s": [0.8, 15]}
     response = post(client, measurement)
@@ -199,6 +259,57 @@ def test_frequencies_not_positive_are_refused(client):
 def test_coherence_outside_zero_to_one_is_refused(client):
     loc, msg = refusal(post(client, small(channel={"coherence": [0.9, 1.2, 0.9]})))
     assert loc[-4:] == ["channels", "r", "coherence", 1] and "less than or equal to 1" in msg
+
+
+def nan_body(measurement: dict) -> str:
+    """The compare body as JSON text, Python's None written as NaN."""
+    body = json.dumps({"model": NAVION_SPEC, "measurement": measurement})
+    return body.replace("null", "NaN")
+
+
+def test_an_unknown_coherence_is_one_as_if_not_measured(client):
+    measured = bode(LateralModel(NAVION), phase_offset_deg=4.0)
+    n = len(measured["omega_rad_s"])
+    omitted, all_nan, some_nan, ones = (json.loads(json.dumps(measured)) for _ in range(4))
+    for name in measured["channels"]:
+        del omitted["channels"][name]["coherence"]
+        all_nan["channels"][name]["coherence"] = [None] * n
+        some_nan["channels"][name]["coherence"] = [None if k % 3 else 0.9 for k in range(n)]
+        ones["channels"][name]["coherence"] = [1.0 if k % 3 else 0.9 for k in range(n)]
+    headers = {"content-type": "application/json"}
+    answers = [
+        client.post("/v1/compare", content=nan_body(m), headers=headers)
+        for m in (omitted, all_nan, some_nan, ones)
+    ]
+    assert [a.status_code for a in answers] == [200] * 4, answers[1].text
+    reference, unknown, partly, known = (a.json() for a in answers)
+    assert reference["overall"]["J"] > 1.0  # the 4 deg offset costs something
+    assert unknown == reference
+    assert partly == known and partly["overall"]["J"] != reference["overall"]["J"]
+    assert partly["measurement"]["channels"]["r"]["coherence"][:3] == [0.9, 1.0, 1.0]
+    nulls = post(client, all_nan)  # JSON null, not NaN
+    assert nulls.status_code == 200 and nulls.json() == reference
+
+
+def test_a_coherence_that_is_not_numbers_is_one_error_for_the_field(client):
+    n = len(OMEGA)
+    measured = bode(LateralModel(NAVION))
+    measured["channels"]["r"]["coherence"] = ["high"] * n
+    response = post(client, measured)
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["loc"][-3:] == ["channels", "r", "coherence"]
+    assert f"{n} of {n} values are not numbers, the first at index 0 ('high')" in error["msg"]
+
+
+def test_a_coherence_in_percent_is_one_error_at_its_first_point(client):
+    measured = bode(LateralModel(NAVION))
+    measured["channels"]["p"]["coherence"] = [95.0] * len(OMEGA)
+    response = post(client, measured)
+    assert response.status_code == 422
+    (error,) = response.json()["detail"]
+    assert error["loc"][-4:] == ["channels", "p", "coherence", 0]
+    assert f"{len(OMEGA)} of {len(OMEGA)} values are outside [0, 1]" in error["msg"]
 
 
 def test_fewer_than_three_usable_points_are_refused(client):
