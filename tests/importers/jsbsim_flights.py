@@ -6,8 +6,9 @@ linearisation of that trim is the reference of the flight, then flies open-loop 
 with the elevator and throttle held at their trim and records, at a fixed sample rate, the
 lateral channels as deviations from the trim.
 
-Recorded quantities (all deviations from their value at the trim, ``t = 0``)
----------------------------------------------------------------------------
+Recorded quantities (deviations from their value at the trim, ``t = 0``; the outputs by default
+less those of the unforced flight: see ``subtract_unforced`` of :func:`fly_sweeps`)
+---------------------------------------------------------------------------------------------
 - ``delta_a``: ``fcs/left-aileron-pos-rad``, ``delta_r``: ``fcs/rudder-pos-rad`` (rad of
   surface, the MEASURED positions). These are exactly the quantities the reference's ``B``
   columns are per rad of: the reference divides JSBSim's ``DaCmd, DrCmd`` columns by the FCS
