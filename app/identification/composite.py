@@ -22,8 +22,9 @@ and pair, each weighted by its inverse random-error variance. Here:
   the record with different weights in time (``c(t)``, the sum of a window's squared segments):
   ``rho_jk = sqrt(B_j / B_k) * <c_j c_k> / sqrt(<c_j^2> <c_k^2>)``;
 - each window's bias (its smoothing bias, plus the slope of ``ln H`` times the distance of its
-  centroid from the point's frequency) is averaged with the same weights and added to the
-  random error in quadrature.
+  centroid from the point's frequency, plus its disagreement with its neighbour in length
+  beyond the noise, scaled as a ``1 / T`` bias: :func:`_length_bias`) is averaged with the same
+  weights and added to the random error in quadrature.
 """
 
 from collections.abc import Sequence
@@ -196,13 +197,15 @@ def _length_bias(
 ) -> np.ndarray:
     """Each window's bias from its disagreement with its neighbour in length, ``(K, P, B)``.
 
-    The leading biases of a Hann-windowed estimate, smoothing over the window's main lobe and
-    the input's change within a window (a sweep), both scale as ``1 / T^2`` with the window's
-    length ``T``: from ``g_k = g + c / T_k^2`` and the neighbour ``m`` (the next shorter
-    window present at the point, else the next longer), ``c / T_k^2 = (g_k - g_m) / (1 -
-    T_k^2 / T_m^2)`` (Richardson's extrapolation). The difference counts beyond the noise
-    only: ``max(0, d^2 - 3 v)`` per component (log magnitude, phase), ``v`` the variance of
-    the difference of the two correlated estimates, the larger component taken."""
+    A Hann-windowed estimate's leading bias falls with the window's length ``T``: the response
+    that outlasts a segment (a lightly damped mode ringing after a sweep has passed it) is lost
+    to the cross spectrum in proportion to ``1 / T``, the smoothing over the main lobe as
+    ``1 / T^2``. Taking the slower, first-order law, ``g_k = g + c / T_k``, and the neighbour
+    ``m`` (the next shorter window present at the point, else the next longer):
+    ``c / T_k = (g_k - g_m) / (1 - T_k / T_m)`` (Richardson's extrapolation). The difference
+    counts beyond the noise only: ``max(0, d^2 - 3 v)`` per component (log magnitude, phase),
+    ``v`` the variance of the difference of the two correlated estimates, the larger component
+    taken."""
     count = lengths.size
     out = np.zeros(stack.response.shape)
     for k in range(count):
@@ -216,7 +219,7 @@ def _length_bias(
             random_m = np.where(todo, stack.random[m], 0.0)
             v = random_k**2 + random_m**2 - 2.0 * rho[k, m] * random_k * random_m
             excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 3.0 * v, 0.0)
-            factor = 1.0 / abs(1.0 - (lengths[k] / lengths[m]) ** 2)
+            factor = 1.0 / abs(1.0 - lengths[k] / lengths[m])
             out[k] = np.where(todo, np.sqrt(excess) * factor, out[k])
             done |= todo  # the nearest neighbour decides
     return out
