@@ -104,7 +104,7 @@ class Smoothed:
     input_coherence : coherence between the two inputs, ``(B,)``; None for one input
     random : random error of ``ln|H|`` and of the phase (rad), floored at 1 %, ``(P, B)``
     bias : the remaining smoothing bias of ``ln H``, ``(P, B)``
-    slope : ``|d ln H / d omega|`` of the first estimate, s/rad, ``(P, B)``
+    slope : ``d ln H / d omega`` of the first estimate at the point (complex), s/rad, ``(P, B)``
     averages : equivalent independent averages of each point, ``(B,)``
     bandwidth : the band each point averages over, its equivalent independent lines times the
         line spacing, rad/s, ``(B,)``
@@ -317,7 +317,7 @@ def _curvature(pilot: _Sums) -> tuple[np.ndarray, np.ndarray]:
     slope, second = coef[..., 1], 2.0 * coef[..., 2]
     curvature = second + slope**2
     noise2 = 2.0 * (4.0 * covariance[..., 2, 2] + 4.0 * np.abs(slope) ** 2 * covariance[..., 1, 1])
-    return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0)), np.abs(slope)
+    return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0)), slope
 
 
 def _allowed_lines(

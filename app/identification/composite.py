@@ -21,14 +21,17 @@ and pair, each weighted by its inverse random-error variance. Here:
   ``B_j <= B_k`` (each point's equivalent independent lines times the line spacing) and over
   the record with different weights in time (``c(t)``, the sum of a window's squared segments):
   ``rho_jk = sqrt(B_j / B_k) * <c_j c_k> / sqrt(<c_j^2> <c_k^2>)``;
-- each window's bias (its smoothing bias, plus the slope of ``ln H`` times the distance of its
-  centroid from the point's frequency, plus its disagreement with its neighbour in length
-  beyond the noise, scaled as a ``1 / T`` bias: :func:`_length_bias`) is averaged with the same
+- each point's frequency is the longest window's centroid; every other window's estimate, at
+  the centroid of its own lines, is moved there along the slope of ``ln H`` of its first
+  estimate, and counts only where that move is at most its random error (a lightly damped
+  mode may bend in between);
+- each window's bias (its smoothing bias, and the disagreement of the two longest windows
+  beyond the noise, read as a ``1 / T`` bias: :func:`_length_bias`) is averaged with the same
   weights and added to the random error in quadrature.
 """
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -82,12 +85,12 @@ def combine(
     longest = stack.present[0, 0]  # the grid: the bins of the longest window's lines
     present = stack.present & separable[:, None, :] & longest
     kept = present.any(axis=(0, 1))
-    omega = _point_frequency(stack, present)
+    omega = np.nan_to_num(stack.omega[0], nan=1.0)  # the longest window's centroids
+    moved = stack.slope * np.nan_to_num(omega - stack.omega)[:, None, :]  # to the point's omega
+    present &= np.abs(moved) <= BIAS_LIMIT * stack.random  # else the mode bends in between
+    stack = replace(stack, response=stack.response * np.exp(moved))
     rho = _correlation(stack, time_correlation)
-    bias = np.hypot(
-        np.abs(stack.bias) + stack.slope * np.abs(stack.omega[:, None, :] - omega),
-        _length_bias(stack, present, np.asarray(lengths_s), rho),
-    )
+    bias = np.hypot(stack.bias, _length_bias(stack, present, np.asarray(lengths_s), rho))
     valid = present & (bias <= BIAS_LIMIT * stack.random)
     total = np.where(present, np.hypot(stack.random, bias), np.inf)
     alone = ~valid.any(axis=0) & present.any(axis=0)
@@ -157,7 +160,7 @@ class _Stack:
             coherence=spread("coherence"),
             random=np.nan_to_num(spread("random"), nan=np.inf),
             bias=np.nan_to_num(spread("bias"), nan=np.inf),
-            slope=np.nan_to_num(spread("slope")),
+            slope=spread("slope", 0j),
             averages=np.nan_to_num(spread("averages")),
             bandwidth=np.nan_to_num(spread("bandwidth")),
             multiple_coherence=spread("multiple_coherence"),
@@ -175,16 +178,6 @@ class _Stack:
         return present & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
 
 
-def _point_frequency(stack: _Stack, present: np.ndarray) -> np.ndarray:
-    """Each point's frequency: the windows' centroids weighted by their averages, rad/s."""
-    used = present.any(axis=1)
-    weight = np.where(used, stack.averages, 0.0)
-    total = weight.sum(axis=0)
-    centroid = np.sum(weight * np.nan_to_num(stack.omega), axis=0) / np.where(total > 0, total, 1)
-    fallback = np.nanmean(np.where(stack.present[:, 0], stack.omega, np.nan), axis=0)
-    return np.where(total > 0, centroid, np.nan_to_num(fallback, nan=1.0))
-
-
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:
     """``rho_jk`` of the windows' random errors at each point, ``(K, K, B)``."""
     band = np.maximum(stack.bandwidth, 1e-300)  # (K, B)
@@ -195,34 +188,34 @@ def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:
 def _length_bias(
     stack: "_Stack", present: np.ndarray, lengths: np.ndarray, rho: np.ndarray
 ) -> np.ndarray:
-    """Each window's bias from its disagreement with its neighbour in length, ``(K, P, B)``.
+    """Each window's bias, from the disagreement of the two longest windows at the point,
+    ``(K, P, B)``.
 
     A Hann-windowed estimate's leading bias falls with the window's length ``T``: the response
     that outlasts a segment (a lightly damped mode ringing after a sweep has passed it) is lost
     to the cross spectrum in proportion to ``1 / T``, the smoothing over the main lobe as
-    ``1 / T^2``. Taking the slower, first-order law, ``g_k = g + c / T_k``, and the neighbour
-    ``m`` (the next shorter window present at the point, else the next longer):
-    ``c / T_k = (g_k - g_m) / (1 - T_k / T_m)`` (Richardson's extrapolation). The difference
+    ``1 / T^2``. Taking the slower, first-order law, ``g_k = g + c / T_k``, the two longest
+    windows ``1, 2`` present at the point give ``|c| = |g_1 - g_2| / (1 / T_2 - 1 / T_1)``
+    (Richardson's extrapolation), and window ``k``'s bias is ``|c| / T_k``. The difference
     counts beyond the noise only: ``max(0, d^2 - 3 v)`` per component (log magnitude, phase),
     ``v`` the variance of the difference of the two correlated estimates, the larger component
-    taken."""
+    taken. With one window present there is no evidence, and no bias is stated."""
     count = lengths.size
-    out = np.zeros(stack.response.shape)
-    for k in range(count):
-        done = ~present[k]
-        for m in (*range(k + 1, count), *range(k - 1, -1, -1)):
-            todo = ~done & present[m]
-            if not todo.any():
-                continue
-            d = np.log(stack.response[k] / stack.response[m])
-            random_k = np.where(todo, stack.random[k], 0.0)
-            random_m = np.where(todo, stack.random[m], 0.0)
-            v = random_k**2 + random_m**2 - 2.0 * rho[k, m] * random_k * random_m
-            excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 3.0 * v, 0.0)
-            factor = 1.0 / abs(1.0 - lengths[k] / lengths[m])
-            out[k] = np.where(todo, np.sqrt(excess) * factor, out[k])
-            done |= todo  # the nearest neighbour decides
-    return out
+    rank = np.cumsum(present, axis=0)  # 1 at the longest present window, 2 at the next
+    first = np.argmax(rank == 1, axis=0)  # (P, B)
+    second = np.argmax(rank == 2, axis=0)
+    two = (rank[-1] >= 2) if count > 1 else np.zeros(first.shape, dtype=bool)
+    take = lambda a, k: np.take_along_axis(a, k[None], axis=0)[0]  # noqa: E731
+    g1, g2 = np.log(take(stack.response, first)), np.log(take(stack.response, second))
+    s1 = np.where(two, take(stack.random, first), 0.0)
+    s2 = np.where(two, take(stack.random, second), 0.0)
+    r12 = rho[first, second, np.arange(first.shape[-1])[None, :]]
+    v = s1**2 + s2**2 - 2.0 * r12 * s1 * s2
+    d = np.where(two, g1 - g2, 0.0)
+    excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 3.0 * v, 0.0)
+    spacing = np.abs(1.0 / lengths[second] - 1.0 / lengths[first])
+    c = np.where(two, np.sqrt(excess) / np.where(two, spacing, 1.0), 0.0)
+    return c[None] / lengths[:, None, None]
 
 
 def _by_averages(values: np.ndarray, used: np.ndarray, stack: _Stack) -> np.ndarray:
