@@ -30,7 +30,7 @@ from app.identification.measurement import (
     check_grid,
 )
 from app.identification.spectra import OVERLAP, estimate_frequency_response
-from app.physics.channels import OUTPUTS, channel_name, pair_name
+from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Channel
 from app.schemas.errors import Location, invalid
@@ -541,6 +541,38 @@ def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
         "input_coherence": None if e.input_coherence is None else e.input_coherence.tolist(),
         "inseparable_omega_rad_s": e.inseparable_omega.tolist(),
     }
+
+
+EXAMPLE_PROVENANCE: dict[str, Any] = {
+    "records_by_channel": {"r": [0, 2], "r/delta_r": [1, 2]},
+    "estimation": EXAMPLE_ESTIMATION,
+}
+
+
+class Provenance(BaseModel):
+    """Which records made which estimate, and how: the provenance of a frequency response
+    estimated from time histories."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [EXAMPLE_PROVENANCE]})
+
+    records_by_channel: dict[Channel, list[int]] = Field(
+        description="Per channel (pair) of the estimate, the indices of the records it was "
+        "estimated from: those in which its input moves (estimation.records_by_input)."
+    )
+    estimation: Estimation = Field(
+        description="How the estimate was made, as POST /v1/measurements/estimate answers it."
+    )
+
+
+def provenance_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
+    """The :class:`Provenance` of an estimated measurement, as plain data; None for one
+    measured as given (a frequency response)."""
+    e = measured.estimation
+    estimation = estimation_data(measured)
+    if e is None or estimation is None:
+        return None
+    records = {name: list(e.sources[split_pair(pair_name(name))[1]]) for name in measured.channels}
+    return {"records_by_channel": records, "estimation": estimation}
 
 
 EXAMPLE_TIME_HISTORY: dict[str, Any] = {

@@ -32,6 +32,7 @@ from app.schemas.fit import (
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     Measurement,
+    Provenance,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
@@ -99,6 +100,7 @@ EXAMPLE_STUDY: dict[str, Any] = {
     "revealed": False,
     "measurement": EXAMPLE_FREQUENCY_RESPONSE,
     "frequency_response": EXAMPLE_FREQUENCY_RESPONSE,
+    "provenance": None,
     "starting_model": STARTING_MODEL,
     "iterations": [EXAMPLE_ITERATION],
 }
@@ -315,6 +317,12 @@ class StudyOut(StudyBase):
     frequency_response: dict[str, Any] = Field(
         description="The measurement as the fits use it: a frequency_response measurement "
         "(estimated from the time histories, when those were sent)."
+    )
+    provenance: Provenance | None = Field(
+        description="How frequency_response was estimated from the time histories sent: per "
+        "channel, the indices of the records it was estimated from, and the estimation "
+        "(records per input, windows, period, conditioning, inseparable frequencies). Null "
+        "when a frequency response was sent (or for a study stored before provenance was kept)."
     )
     starting_model: ModelSpec = Field(description="The model the study started from.")
     iterations: list[IterationOut] = Field(description="Every iteration, in order.")

@@ -14,7 +14,12 @@ from app.physics.errors import PhysicsError
 from app.schemas.compare import comparison_data
 from app.schemas.errors import Location, invalid
 from app.schemas.fit import fitted_model
-from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
+from app.schemas.measurement import (
+    EXAMPLE_FREQUENCY_RESPONSE,
+    Measurement,
+    Provenance,
+    provenance_data,
+)
 from app.schemas.model import ModelSpec
 from app.schemas.study import (
     EXAMPLE_ITERATION,
@@ -40,6 +45,7 @@ class StudyDocument(BaseModel):
                     "name": EXAMPLE_STUDY["name"],
                     "created_at": EXAMPLE_STUDY["created_at"],
                     "measurement": EXAMPLE_FREQUENCY_RESPONSE,
+                    "provenance": None,
                     "starting_model": STARTING_MODEL,
                     "iterations": [EXAMPLE_ITERATION],
                     "truth": None,
@@ -56,6 +62,13 @@ class StudyDocument(BaseModel):
         "is a new study, created when imported.",
     )
     measurement: Measurement
+    provenance: Provenance | None = Field(
+        None,
+        description="How the study's frequency response was estimated from the time histories "
+        "of measurement (as GET /v1/studies/{id} answers it); null for a frequency response, "
+        "or not known. An import re-derives it from the measurement: when given, it must be "
+        "what the measurement gives.",
+    )
     starting_model: ModelSpec = Field(description="The model the study started from.")
     iterations: list[IterationOut] = Field(min_length=1, description="Every iteration, in order.")
     truth: Truth | None = Field(None, description="A revealed challenge's truth; else null.")
@@ -64,6 +77,7 @@ class StudyDocument(BaseModel):
     def _consistent(self) -> "StudyDocument":
         errors = []
         measured = self.measurement.to_measurement()
+        errors.extend(_provenance_problems(self.provenance, measured))
         for i, item in enumerate(self.iterations):
             errors.extend(_iteration_problems(i, item))
             errors.extend(_cost_problems(i, item, measured))
@@ -73,6 +87,50 @@ class StudyDocument(BaseModel):
         if errors:
             raise invalid("StudyDocument", errors)
         return self
+
+
+def _provenance_problems(
+    given: Provenance | None, measured: FrequencyMeasurement
+) -> list[tuple[Location, str, Any]]:
+    """Where a document's provenance is not that of its measurement (null is always accepted:
+    a study stored before provenance was kept exports none)."""
+    if given is None:
+        return []
+    derived = provenance_data(measured)
+    if derived is None:
+        message = "must be null: the measurement is a frequency response, not time histories"
+        return [(("provenance",), message, None)]
+    where = _first_difference(given.model_dump(mode="json"), derived)
+    if where is None:
+        return []
+    message = "is not how the measurement's time histories are estimated"
+    return [(("provenance", *where), message, None)]
+
+
+def _first_difference(stated: Any, actual: Any, at: Location = ()) -> Location | None:
+    """The location of the first difference between two JSON values (numbers within
+    :data:`COST_TOLERANCE`); None when they agree."""
+    if isinstance(stated, dict) and isinstance(actual, dict):
+        for key in sorted(set(stated) | set(actual)):
+            if key not in stated or key not in actual:
+                return (*at, key)
+            if (found := _first_difference(stated[key], actual[key], (*at, key))) is not None:
+                return found
+        return None
+    if isinstance(stated, list) and isinstance(actual, list):
+        if len(stated) != len(actual):
+            return at
+        for i, (a, b) in enumerate(zip(stated, actual, strict=True)):
+            if (found := _first_difference(a, b, (*at, i))) is not None:
+                return found
+        return None
+    if _is_number(stated) and _is_number(actual):
+        return None if _close(stated, actual) else at
+    return None if stated == actual else at
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def _iteration_problems(i: int, item: IterationOut) -> list[tuple[Location, str, Any]]:

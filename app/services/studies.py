@@ -19,7 +19,13 @@ from app.identification.study import chi_square
 from app.schemas.compare import comparison_data
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import FitRequest, FitResponse, cost_data, fitted_model
-from app.schemas.measurement import FrequencyResponseMeasurement, Measurement, measurement_data
+from app.schemas.measurement import (
+    FrequencyResponseMeasurement,
+    Measurement,
+    Provenance,
+    measurement_data,
+    provenance_data,
+)
 from app.schemas.model import ModelSpec
 from app.schemas.study import (
     SCHEMA_VERSION,
@@ -56,10 +62,14 @@ def study_content(
     revealed_at: datetime | None = None,
 ) -> StudyContent:
     """What the store keeps of a study: the measurement as sent and as the fits use it (a
-    frequency response), the starting model, and a challenge's truth (hidden until revealed)."""
+    frequency response) with its provenance (which records made which channel, and how; None
+    for a frequency response sent), the starting model, and a challenge's truth (hidden until
+    revealed)."""
+    measured = measurement.to_measurement()
     return StudyContent(
         measurement=measurement.model_dump(mode="json", exclude_unset=True),
-        measurement_data=measurement_data(measurement.to_measurement()),
+        measurement_data=measurement_data(measured),
+        provenance=provenance_data(measured),
         starting_model=model.model_dump(mode="json"),
         name=name,
         truth=None if truth is None else truth.model_dump(mode="json"),
@@ -197,6 +207,9 @@ def study_out(study: Study) -> StudyOut:
         revealed=study.revealed_at is not None,
         measurement=study.measurement,
         frequency_response=study.measurement_data,
+        provenance=None
+        if study.provenance is None
+        else Provenance.model_validate(study.provenance),
         starting_model=ModelSpec.model_validate(study.starting_model),
         iterations=[iteration_out(i) for i in study.iterations],
     )
@@ -258,6 +271,7 @@ def document(study: Study) -> dict[str, Any]:
         "name": study.name,
         "created_at": study.created_at.isoformat(),
         "measurement": study.measurement,
+        "provenance": study.provenance,
         "starting_model": study.starting_model,
         "iterations": iterations,
         "truth": study.truth if study.revealed_at is not None else None,
@@ -265,7 +279,8 @@ def document(study: Study) -> dict[str, Any]:
 
 
 def imported(document: StudyDocument) -> tuple[StudyContent, list[IterationContent]]:
-    """What the store keeps of an imported document (the frequency response re-derived)."""
+    """What the store keeps of an imported document (the frequency response and its provenance
+    re-derived from the measurement)."""
     revealed = None if document.truth is None else datetime.now(UTC)  # its holder knows it
     study = study_content(
         document.name, document.measurement, document.starting_model, document.truth, revealed

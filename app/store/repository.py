@@ -79,6 +79,7 @@ class StudyContent:
     measurement: dict[str, Any]
     measurement_data: dict[str, Any]
     starting_model: dict[str, Any]
+    provenance: dict[str, Any] | None = None
     name: str | None = None
     truth: dict[str, Any] | None = None
     revealed_at: datetime | None = None

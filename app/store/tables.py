@@ -1,10 +1,11 @@
 """The study store's tables (SQLAlchemy 2 ORM): one row per study, one per iteration.
 
 Everything a study holds beyond its identity is JSON, written by ``app.schemas.study``: the
-measurement as the user sent it and as resolved to a frequency response, the models, the fit
-results and costs. The tables know nothing of their meaning; the one rule they enforce is that
-iteration numbers are unique within a study (``uq_iterations_study_number``), which is what makes
-concurrent iterations land on consecutive numbers.
+measurement as the user sent it, as resolved to a frequency response, and how that was
+estimated (when from time histories), the models, the fit results and costs. The tables know
+nothing of their meaning; the one rule they enforce is that iteration numbers are unique within
+a study (``uq_iterations_study_number``), which is what makes concurrent iterations land on
+consecutive numbers.
 """
 
 from datetime import UTC, datetime
@@ -54,6 +55,9 @@ class Study(Base):
     ----------
     measurement : the measurement exactly as ingested (the request's JSON)
     measurement_data : the same measurement resolved to a frequency response (what fits use)
+    provenance : how ``measurement_data`` was estimated from time histories (which records
+        made which channel, windows, period...); None when a frequency response was sent, or
+        for a study stored before revision 0002 kept it
     starting_model : the model the study began with (the request's JSON)
     truth : for a challenge, the hidden truth model and the synthesis recipe; None otherwise
     revealed_at : when a challenge's truth was revealed; None while it is hidden
@@ -68,6 +72,7 @@ class Study(Base):
     created_at: Mapped[datetime] = mapped_column(default=utc_now, index=True)
     measurement: Mapped[dict[str, Any]]
     measurement_data: Mapped[dict[str, Any]]
+    provenance: Mapped[dict[str, Any] | None]
     starting_model: Mapped[dict[str, Any]]
     truth: Mapped[dict[str, Any] | None]
     revealed_at: Mapped[datetime | None]

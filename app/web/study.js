@@ -15,6 +15,14 @@ function modelLabel(iteration) {
   return `model ${iteration.number} (${iteration.change.label})`;
 }
 
+// Which records each channel was estimated from (time histories only), for the summary.
+function recordsUsed(provenance) {
+  if (!provenance) return "";
+  const used = Object.entries(provenance.records_by_channel)
+    .map(([channel, records]) => `${channel} from record(s) ${records.join(", ")}`);
+  return ` Estimated from the time histories: ${used.join("; ")}.`;
+}
+
 export class StudyView {
   // el: the page's elements by role; editor: the ModelEditor (aircraft and catalog); state:
   // where the answers are kept; run(action): how the page runs a user's action.
@@ -105,7 +113,8 @@ export class StudyView {
     this.el.summary.textContent =
       `Study ${study.id.slice(0, 8)}… “${study.name ?? "unnamed"}”, a ${kind}: ` +
       `${study.iterations.length} iteration(s); ${modelLabel(latest)} has J = ` +
-      `${formatCost(latest.costs.J)} and ${bands} failing band(s).`;
+      `${formatCost(latest.costs.J)} and ${bands} failing band(s).` +
+      recordsUsed(study.provenance);
   }
 
   async drawOverlay(latest) {

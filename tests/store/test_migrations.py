@@ -1,10 +1,12 @@
 """The Alembic migrations build exactly the schema the ORM declares, on both backends."""
 
+from datetime import UTC, datetime
+
 from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.config import Config
 from alembic.migration import MigrationContext
-from sqlalchemy import inspect, text
+from sqlalchemy import MetaData, inspect, select, text
 
 from app.store import create_store_engine, migrate
 from app.store.database import MIGRATIONS
@@ -25,7 +27,7 @@ def test_migrating_twice_is_a_no_op_and_downgrade_drops_the_tables(database_url)
     migrate(engine)
     migrate(engine)
     with engine.connect() as connection:
-        assert connection.scalar(text("SELECT version_num FROM alembic_version")) == "0001"
+        assert connection.scalar(text("SELECT version_num FROM alembic_version")) == "0002"
     assert {"studies", "iterations"} <= set(inspect(engine).get_table_names())
     config = Config()
     config.set_main_option("script_location", str(MIGRATIONS))
@@ -33,6 +35,43 @@ def test_migrating_twice_is_a_no_op_and_downgrade_drops_the_tables(database_url)
         config.attributes["connection"] = connection
         command.downgrade(config, "base")
     assert set(inspect(engine).get_table_names()) == {"alembic_version"}
+    engine.dispose()
+
+
+def _config(connection) -> Config:
+    config = Config()
+    config.set_main_option("script_location", str(MIGRATIONS))
+    config.attributes["connection"] = connection
+    return config
+
+
+def test_0002_keeps_the_studies_of_0001_with_no_provenance_and_its_downgrade_keeps_them(
+    database_url,
+):
+    engine = create_store_engine(database_url)
+    migrate(engine, "0001")
+    tables = MetaData()
+    tables.reflect(engine)
+    studies, iterations = tables.tables["studies"], tables.tables["iterations"]
+    now = datetime(2026, 12, 13, 5, 30, 7, tzinfo=UTC)
+    with engine.begin() as connection:
+        connection.execute(studies.insert().values(
+            id="a" * 32, created_at=now, measurement={}, measurement_data={}, starting_model={}
+        ))  # fmt: skip
+        connection.execute(iterations.insert().values(
+            study_id="a" * 32, number=0, created_at=now, change={}, model={}, parameters={},
+            costs={}, failing_bands=[],
+        ))  # fmt: skip
+    migrate(engine)
+    with engine.connect() as connection:
+        assert connection.execute(text("SELECT id, provenance FROM studies")).all() == [
+            ("a" * 32, None)
+        ]
+    with engine.begin() as connection:
+        command.downgrade(_config(connection), "0001")
+    assert "provenance" not in {c["name"] for c in inspect(engine).get_columns("studies")}
+    with engine.connect() as connection:  # no copy of the table: the cascade deleted nothing
+        assert connection.execute(select(iterations.c.number)).scalars().all() == [0]
     engine.dispose()
 
 
