@@ -197,7 +197,8 @@ def _length_bias(
     ``1 / T^2``. Taking the slower, first-order law, ``g_k = g + c / T_k``, the two longest
     windows ``1, 2`` present at the point give ``|c| = |g_1 - g_2| / (1 / T_2 - 1 / T_1)``
     (Richardson's extrapolation), and window ``k``'s bias is ``|c| / T_k``. The difference
-    counts beyond the noise only: ``max(0, d^2 - 3 v)`` per component (log magnitude, phase),
+    counts beyond three of its standard deviations only, ``max(0, d^2 - 9 v)`` per component
+    (log magnitude, phase; the extrapolation multiplies it by up to 2.5, noise and all),
     ``v`` the variance of the difference of the two correlated estimates, the larger component
     taken. With one window present there is no evidence, and no bias is stated."""
     count = lengths.size
@@ -212,7 +213,7 @@ def _length_bias(
     r12 = rho[first, second, np.arange(first.shape[-1])[None, :]]
     v = s1**2 + s2**2 - 2.0 * r12 * s1 * s2
     d = np.where(two, g1 - g2, 0.0)
-    excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 3.0 * v, 0.0)
+    excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 9.0 * v, 0.0)
     spacing = np.abs(1.0 / lengths[second] - 1.0 / lengths[first])
     c = np.where(two, np.sqrt(excess) / np.where(two, spacing, 1.0), 0.0)
     return c[None] / lengths[:, None, None]
