@@ -21,16 +21,18 @@ record's ``dof * chi2`` follows the chi-square distribution with ``dof`` degrees
 its reduced chi-square lies in ``[chi2.ppf(0.005, dof), chi2.ppf(0.995, dof)] / dof`` with
 probability 99 %. :func:`test_each_seed_is_within_the_99_percent_band` asks this of every seed,
 allowing one of the 20 outside: with independent seeds the number outside is Binomial(20, 0.01),
-and two or more happen with probability 1.7 %. :func:`test_pooled_over_the_seeds_is_within_the_
-99_percent_band` sums the squared residuals of all 20 seeds against the chi-square with the sum
-of their degrees of freedom: twenty times the information, it sees a stated error off by a few
-per cent that one seed cannot.
+and two or more happen with probability 1.7 %. The pooled test
+(:func:`test_pooled_over_the_seeds_is_within_the_99_percent_band`) sums the squared residuals
+of all 20 seeds against the chi-square with the sum of their degrees of freedom: twenty times
+the information, it sees a stated error off by a few per cent that one seed cannot.
 
 What the bands assume: independent residuals. They are not quite: neighbouring points share
 spectral lines through the Hann window's leakage and the noise power pooled over neighbouring
 bins, the composite windows reuse the same data, and a point's magnitude and phase errors
-share its noise. Correlation leaves the mean of the chi-square at 1 but widens its spread
-(fewer effective degrees of freedom), so a value just outside a band is weak evidence; one far
+share its noise; and the standard deviations are themselves estimated (each point's noise power
+pooled to 100 degrees of freedom), which makes the statistic F-like rather than chi-square.
+Both leave the mean of the reduced chi-square near 1 but widen its spread (fewer effective
+degrees of freedom), so a value just outside a band is weak evidence; one far
 outside (a mean of 0.6 or 3 against a band of +-0.17) is not explained by it. The clean records'
 errors are deterministic (leakage, smoothing, the transient of a one-shot record); their stated
 standard deviation must cover them without being far larger, so the same band applies.
@@ -66,7 +68,9 @@ CASES = {
 """Case -> input type and the surfaces flown, one record each (the other surface at trim)."""
 
 NOISE = {"clean": flights.CLEAN, "noisy 5%": flights.NOISY, "noisy 20%": 0.2}
-"""Output noise, a fraction of each clean output's standard deviation."""
+"""Output noise, a fraction of each clean output's standard deviation. A seed draws the same
+standard normal samples at both noise levels (the same input, the noise scaled): the two
+levels are not independent trials."""
 
 
 @cache
