@@ -17,6 +17,10 @@ SECTIONS: list[Section] = [
     ("Diagnosis: the whole catalog", diagnosis.timing_rows),
     ("Diagnosis: identification and false-positive rates", diagnosis.rate_rows),
     ("Measurements: estimation from 1,000,000 samples x 5 channels", measurements.estimation),
+    (
+        "Measurements: conditioned estimation, 2 inputs x 5 outputs, beside scipy csd",
+        measurements.two_input_estimation,
+    ),
     ("Measurements: period detection in 1,000,000 samples", measurements.period_detection),
     ("Measurements: POST /v1/compare, 4 channels x 200 frequencies", measurements.compare_latency),
     (load.TITLE, load.rows),
