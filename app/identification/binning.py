@@ -191,7 +191,8 @@ def inverse(gxx: np.ndarray) -> np.ndarray:
     if gxx.shape[0] == 1:
         return 1.0 / gxx
     det = np.real(gxx[0, 0] * gxx[1, 1]) - np.abs(gxx[0, 1]) ** 2
-    return np.array([[gxx[1, 1], -gxx[0, 1]], [-gxx[1, 0], gxx[0, 0]]]) / det
+    with np.errstate(divide="ignore", invalid="ignore"):  # collinear inputs: left out later
+        return np.array([[gxx[1, 1], -gxx[0, 1]], [-gxx[1, 0], gxx[0, 0]]]) / det
 
 
 def solve(gxx: np.ndarray, gxy: np.ndarray) -> np.ndarray:

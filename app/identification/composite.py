@@ -44,7 +44,10 @@ beyond, an inverse-random-variance weight would favour a smooth but biased short
 INSEPARABLE_COHERENCE = 0.9
 """Above this coherence between the two inputs, their responses are not separated: the
 conditioned estimate's variance grows by ``1 / (1 - gamma^2)``, 10 here, the variance
-inflation that regression practice takes as the mark of collinear regressors."""
+inflation that regression practice takes as the mark of collinear regressors. A window's point
+counts as inseparable unless its estimated input coherence is below this by two random errors
+of a coherence there, ``sqrt(2) (1 - gamma^2) / (|gamma| sqrt(n_d))`` (Bendat and Piersol eq.
+9.82): a one-sided test, at 2.3 %, that the inputs are separable."""
 
 
 @dataclass(frozen=True)
@@ -175,7 +178,9 @@ class _Stack:
         present = self.present[:, 0, :]
         if self.input_coherence is None:
             return present
-        return present & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
+        limit = INSEPARABLE_COHERENCE
+        error = np.sqrt(2.0) * (1.0 - limit) / np.sqrt(limit * np.maximum(self.averages, 1.0))
+        return present & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit - 2.0 * error)
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:

@@ -20,11 +20,13 @@ wherever it moves too. Welch segments of several lengths are combined per point
 standard deviation covering its random error and smoothing bias.
 """
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft, signal
 
 from app.identification.binning import LineSpectra, segment_averages, smooth
@@ -55,9 +57,10 @@ too few cycles for a stable estimate (``omega_low = 2 * 2 pi / T_segment``)."""
 
 TARGET_SEGMENTS = 8
 """The longest default window is the longest whose segments in all are equivalent to this many
-independent ones (about a sixth of a single record at 80 % overlap, CIFER's fifth): longer
-segments resolve a lightly damped mode with less smoothing bias, more segments average the
-noise."""
+independent ones (about a sixth of a single record at 80 % overlap, CIFER's fifth), and at
+most half the longest record, CIFER's limit (a segment as long as its record leaks what the
+record starts and ends with, a slow spiral's drift): longer segments resolve a lightly damped
+mode with less smoothing bias, more segments average the noise."""
 
 SHORTEST_WINDOW_CYCLES = 20.0
 """The shortest default window holds this many cycles of the band's top: CIFER's guideline for
@@ -222,9 +225,10 @@ def estimate_frequency_response(
     plans = _detected_periodic_plan(records, options) if period_s is None else None
     plans = plans or plan_windows(records, period_s=period_s, **options)  # type: ignore[arg-type]
     band = plans[0].band
+    signals = _signals(records, names, inputs)
     estimates = [
         smooth(
-            _line_spectra(records, names, plan, inputs, conditioned=conditioning == "multi_input"),
+            _line_spectra(signals, len(inputs), plan, conditioned=conditioning == "multi_input"),
             band,
             points or DEFAULT_POINTS,
         )
@@ -290,6 +294,14 @@ def _detected_periodic_plan(
                               period_s=detection.period_s)]  # fmt: skip
     except MeasurementError:
         return None
+
+
+@lru_cache(maxsize=32)
+def window_samples(name: str, n: int) -> np.ndarray:
+    """The periodic window ``name`` (``"hann"``, ``"boxcar"``) of ``n`` samples, read-only."""
+    window = signal.get_window(name, n)
+    window.setflags(write=False)
+    return window
 
 
 def _channel(output: str, input_name: str) -> str:
@@ -433,7 +445,7 @@ def _longest_nperseg(sizes: Sequence[int], overlap: float) -> int:
 
     def enough(n: int) -> bool:
         noverlap = int(overlap * n)
-        window = signal.get_window("hann", n)
+        window = window_samples("hann", n)
         segments = _count_segments(sizes, n, noverlap)
         return segment_averages(window, noverlap, segments) >= TARGET_SEGMENTS
 
@@ -447,7 +459,7 @@ def _longest_nperseg(sizes: Sequence[int], overlap: float) -> int:
     return low
 
 
-def _fast(nperseg: int, sizes: Sequence[int], *, least: int = MIN_SAMPLES) -> int:
+def _fast(nperseg: int, *, least: int = MIN_SAMPLES) -> int:
     """A nearby FFT-friendly length, at most ``nperseg`` and at least ``least`` when one exists
     (a large prime length can make the FFT ten times slower)."""
     fast = fft.prev_fast_len(nperseg, real=True)
@@ -458,7 +470,7 @@ def _default_windows(
     sizes: Sequence[int], overlap: float, band: tuple[float, float] | None, rate: float
 ) -> list[int]:
     """Default window lengths, samples: see :func:`estimate_frequency_response`."""
-    longest = _longest_nperseg(sizes, overlap)
+    longest = _fast(min(_longest_nperseg(sizes, overlap), max(sizes) // 2))
     if band is not None:
         needed = int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
         if needed > longest:
@@ -468,7 +480,7 @@ def _default_windows(
     shortest = int(np.ceil(SHORTEST_WINDOW_CYCLES * 2.0 * np.pi * rate / top))
     shortest = min(max(shortest, MIN_SAMPLES), longest)
     lengths = np.geomspace(longest, shortest, WINDOW_COUNT) if shortest < longest else [longest]
-    shorter = {_fast(int(round(n)), sizes, least=int(round(n * 0.9))) for n in lengths[1:]}
+    shorter = {_fast(int(round(n)), least=int(round(n * 0.9))) for n in lengths[1:]}
     return [longest, *sorted(shorter - {longest}, reverse=True)]
 
 
@@ -633,38 +645,45 @@ def _check_segments(
 
 
 # -- spectra -------------------------------------------------------------------------------------
-def _line_spectra(
-    records: Sequence[TimeRecord],
-    names: Sequence[str],
-    plan: SegmentPlan,
-    inputs: Sequence[str],
-    *,
-    conditioned: bool,
-) -> LineSpectra:
-    """The spectral matrices of the excited lines in the band, summed over every segment of
-    every record; lines where an input's power is below ``EXCITED_POWER`` of its strongest are
-    left out (a multisine's unexcited harmonics, beyond a sweep's ends: no estimate exists
-    there)."""
-    lines = _lines_in_band(plan)
-    q = len(inputs)
-    gxx = np.zeros((q, q, lines.size), dtype=complex)
-    gxy = np.zeros((q, len(names), lines.size), dtype=complex)
-    gyy = np.zeros((len(names), lines.size))
-    for record, count in zip(records, plan.segments, strict=True):
-        if count == 0:
-            continue
+def _signals(
+    records: Sequence[TimeRecord], names: Sequence[str], inputs: Sequence[str]
+) -> list[np.ndarray]:
+    """Each record's inputs then outputs, ``(q + C, N)``, less their means, in single precision
+    (the transforms' precision: see :func:`_segment_spectra`); an input a record lacks is held
+    at zero."""
+    out = []
+    for record in records:
         held = np.zeros(record.t.size)
-        signals = np.stack(
+        stacked = np.stack(
             [record.inputs.get(name, held) for name in inputs] + [record.outputs[n] for n in names]
         )
-        Z = _transforms(signals, plan, count)[:, lines, :]  # scaling cancels in every ratio
-        x, y = Z[:q], Z[q:]
-        gxx += np.einsum("ifk,jfk->ijf", x.conj(), x)
-        gxy += np.einsum("ifk,cfk->icf", x.conj(), y)
-        gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
+        out.append((stacked - stacked.mean(axis=1, keepdims=True)).astype(np.float32))
+    return out
+
+
+def _line_spectra(
+    signals: Sequence[np.ndarray], q: int, plan: SegmentPlan, *, conditioned: bool
+) -> LineSpectra:
+    """The spectral matrices of the excited lines in the band, summed over every segment of
+    every record (``signals``: :func:`_signals`, the first ``q`` rows the inputs); lines where
+    an input's power is below ``EXCITED_POWER`` of its strongest are left out (a multisine's
+    unexcited harmonics, beyond a sweep's ends: no estimate exists there)."""
+    lines = _lines_in_band(plan)
+    outputs = signals[0].shape[0] - q
+    gxx = np.zeros((q, q, lines.size), dtype=complex)
+    gxy = np.zeros((q, outputs, lines.size), dtype=complex)
+    gyy = np.zeros((outputs, lines.size))
+    for record, count in zip(signals, plan.segments, strict=True):
+        if count == 0:
+            continue
+        for Z in _segment_spectra(record, plan, count, lines):  # scale cancels in every ratio
+            x, y = Z[:q], Z[q:]
+            gxx += np.einsum("ifk,jfk->ijf", x.conj(), x)
+            gxy += np.einsum("ifk,cfk->icf", x.conj(), y)
+            gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
     power = np.real(np.diagonal(gxx)).T  # (q, L)
     excited = np.all(power > EXCITED_POWER * power.max(axis=-1, keepdims=True), axis=0)
-    window = signal.get_window(plan.window, plan.nperseg)
+    window = window_samples(plan.window, plan.nperseg)
     return LineSpectra(
         omega=_omega(lines[excited], plan),
         gxx=gxx[..., excited],
@@ -683,7 +702,7 @@ def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.n
     ``c(t)`` is the sum of the squared windows of a plan's segments over every record."""
     coverage = np.zeros((len(plans), sum(sizes)))
     for k, plan in enumerate(plans):
-        window = signal.get_window(plan.window, plan.nperseg) ** 2
+        window = window_samples(plan.window, plan.nperseg) ** 2
         start = 0
         for size, count in zip(sizes, plan.segments, strict=True):
             first = size - count * plan.nperseg if plan.window == "boxcar" else 0
@@ -697,15 +716,35 @@ def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.n
     return gram / np.outer(norm, norm)
 
 
-def _transforms(signals: np.ndarray, plan: SegmentPlan, count: int) -> np.ndarray:
-    """Spectra of the ``count`` segments of one record, shape (signals, frequencies, count)."""
-    with fft.set_workers(-1):
-        if plan.window == "boxcar":  # whole periods: the exact DFT at the harmonics
-            periods = signals[:, signals.shape[1] - count * plan.nperseg :]
-            spectra = fft.rfft(periods.reshape(signals.shape[0], count, plan.nperseg), axis=-1)
-            return np.swapaxes(spectra, 1, 2)
-        _, _, Z = signal.stft(
-            signals, window="hann", nperseg=plan.nperseg, noverlap=plan.noverlap,
-            detrend="constant", boundary=None, padded=False,
-        )  # fmt: skip
-        return Z
+CHUNK_SAMPLES = 4_000_000
+"""Most samples (segments times their length times signals) transformed at once: bounds the
+memory of the segment spectra (64 MB of doubles) whatever the record's length."""
+
+
+def _segment_spectra(
+    signals: np.ndarray, plan: SegmentPlan, count: int, lines: np.ndarray
+) -> Iterator[np.ndarray]:
+    """Spectra at ``lines`` of the ``count`` segments of one record, in chunks of segments,
+    each ``(signals, lines, segments)``: Hann-windowed overlapping segments from the record's
+    start (Welch), or its last ``count`` whole periods with no window (exact at the
+    harmonics). No segment's mean is removed: a constant reaches only lines 0 and 1 of a
+    periodic Hann window (line 0 without one), and a window's lines start at two cycles. The
+    segments are transformed in single precision (half the time; an error of a few 1e-7 of the
+    record's strongest line, below the 1 % floor of every stated error down to lines 80 dB
+    weaker), the spectra summed in double."""
+    if plan.window == "boxcar":
+        segments = signals[:, signals.shape[1] - count * plan.nperseg :]
+        segments = segments.reshape(signals.shape[0], count, plan.nperseg)
+        window = None
+    else:
+        step = plan.nperseg - plan.noverlap
+        view = sliding_window_view(signals, plan.nperseg, axis=-1)
+        segments = view[:, : (count - 1) * step + 1 : step]
+        window = window_samples("hann", plan.nperseg)
+    chunk = max(1, CHUNK_SAMPLES // (signals.shape[0] * plan.nperseg))
+    scale = np.asarray(1.0 if window is None else window, dtype=np.float32)
+    for first in range(0, count, chunk):
+        part = segments[:, first : first + chunk] * scale
+        with fft.set_workers(-1):
+            spectra = fft.rfft(part, axis=-1)
+        yield np.swapaxes(spectra[..., lines], 1, 2).astype(complex)

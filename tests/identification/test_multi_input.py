@@ -43,6 +43,10 @@ expect 0.6 and the inputs' coherence expects ``0.36 / (0.36 + 0.64) = 0.36``."""
 INDEPENDENT = 0.016
 
 USABLE = 0.6
+SINGLE_PRECISION = 1e-4
+"""Relative agreement with scipy's double-precision spectra: the estimator transforms its
+segments in single precision, whose error is a few 1e-7 of a record's strongest line, so up to
+1e-5 of a line 30 dB weaker (the weakest of these points)."""
 RMS_BOUNDS = (0.6, 1.4)
 """Standardized RMS of one pair, over its ``n`` usable points (two components each). With
 independent unit normals it would be 1 within ``1 / (2 sqrt(2n))``: 0.06 for the fewest points
@@ -217,10 +221,14 @@ def test_a_single_input_estimate_is_scipys_csd_over_welch_at_single_line_points(
     segments = welch_segments(aileron.size, overlap)
     for name in OUTPUTS:
         expected = spectra["x", name][k] / gxx[k]
-        np.testing.assert_allclose(measurement.channels[name].response, expected, rtol=1e-9)
+        np.testing.assert_allclose(
+            measurement.channels[name].response, expected, rtol=SINGLE_PRECISION
+        )
         ordinary = np.abs(spectra["x", name][k]) ** 2 / (gxx[k] * spectra[name, name][k].real)
         np.testing.assert_allclose(
-            measurement.channels[name].coherence, unbiased(ordinary, 1, segments), rtol=1e-9
+            measurement.channels[name].coherence,
+            unbiased(ordinary, 1, segments),
+            rtol=SINGLE_PRECISION,
         )
 
 
@@ -253,7 +261,7 @@ def test_a_dual_input_estimate_solves_scipys_input_matrix_at_single_line_points(
         measurement.estimation.input_coherence,
         np.abs(G["delta_a", "delta_r"]) ** 2
         / (G["delta_a", "delta_a"].real * G["delta_r", "delta_r"].real),
-        rtol=1e-9,
+        rtol=SINGLE_PRECISION,
     )
     segments = welch_segments(record.t.size, overlap)
     for name in outputs:
@@ -262,17 +270,19 @@ def test_a_dual_input_estimate_solves_scipys_input_matrix_at_single_line_points(
         multiple = np.real(np.sum(gxy.conj() * expected, axis=-1)) / G[name, name].real
         np.testing.assert_allclose(
             measurement.estimation.multiple_coherence[name], unbiased(multiple, 2, segments),
-            rtol=1e-9,
+            rtol=SINGLE_PRECISION,
         )  # fmt: skip
         for i, (x, other) in enumerate((INPUTS, INPUTS[::-1])):
             pair = measurement.channels[channel(name, x)]
-            np.testing.assert_allclose(pair.response, expected[:, i], rtol=1e-9)
+            np.testing.assert_allclose(pair.response, expected[:, i], rtol=SINGLE_PRECISION)
 
             def given(a, b, j=other):
                 return G[a, b] - G[a, j] * G[j, b] / G[j, j]
 
             partial = np.abs(given(x, name)) ** 2 / (given(x, x).real * given(name, name).real)
-            np.testing.assert_allclose(pair.coherence, unbiased(partial, 2, segments), rtol=1e-9)
+            np.testing.assert_allclose(
+                pair.coherence, unbiased(partial, 2, segments), rtol=SINGLE_PRECISION
+            )
 
 
 # -- 2. and 3. a dual-input flight: conditioned against naive ------------------------------------
@@ -309,12 +319,13 @@ def test_a_dual_input_flight_gives_both_inputs_exact_responses_within_their_stat
 def test_a_longer_dual_input_flight_is_within_its_stated_std_down_to_its_lowest_point(
     long_dual_flights,
 ):
-    """8 records of 120 s: the default longest window is then the whole record (one Hann
-    segment per record), and its lowest point two cycles of it, 0.105 rad/s, where the
-    airframe's spiral (+0.0083 1/s, a time constant of 120 s) is dominant."""
+    """8 records of 120 s: 8 independent segments would make the longest window the whole
+    record, one Hann segment per record, whose lowest point (two cycles, 0.105 rad/s) the
+    airframe's spiral (+0.0083 1/s, a time constant of 120 s) biases by up to 8 stated
+    standard deviations; the longest window is held to half the record."""
     measurement = estimate_frequency_response(long_dual_flights)
 
-    assert measurement.estimation.windows_s[0] == pytest.approx(120.0)
+    assert measurement.estimation.windows_s[0] <= 60.0
     assert_within_stated_std(measurement)
 
 
@@ -488,7 +499,9 @@ def test_a_dual_input_record_through_the_api_answers_all_ten_channels_and_how(cl
                 1j * np.radians(data["phase_deg"])
             )
             np.testing.assert_allclose(
-                measured, direct.channels[channel(output, input_name)].response, rtol=1e-9
+                measured,
+                direct.channels[channel(output, input_name)].response,
+                rtol=SINGLE_PRECISION,
             )
             ok = np.array(data["coherence"]) >= USABLE
             error = np.log(measured / truth[c, i])[ok]

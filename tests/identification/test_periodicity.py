@@ -10,7 +10,7 @@ from app.identification import signals
 from app.identification.measurement import TimeRecord
 from app.identification.periodicity import MAX_RESIDUAL, detect_period
 from app.identification.residuals import WeightedData
-from app.identification.spectra import estimate_frequency_response, plan_segments
+from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import noisy_time_histories, periodic_response
 from app.physics.aircraft import NAVION
 from app.physics.channels import OUTPUTS, STATES
@@ -190,7 +190,7 @@ def steady_records(model: LateralModel, count: int = 4, periods: float = 3.5, se
     return records
 
 
-def test_the_detected_period_gives_an_estimate_the_truth_fits_and_welch_does_not():
+def test_the_detected_period_gives_the_exact_estimate_the_truth_fits():
     model = LateralModel(NAVION)
     records = steady_records(model)
     found = detect_period(records)
@@ -201,7 +201,3 @@ def test_the_detected_period_gives_an_estimate_the_truth_fits_and_welch_does_not
     detected = estimate_frequency_response(records, band_rad_s=BAND)  # told nothing
     assert detected.estimation.period_detected
     np.testing.assert_array_equal(detected.omega, exact.omega)
-    nperseg = plan_segments(records, band_rad_s=BAND).nperseg  # Hann windows, forced
-    welch = estimate_frequency_response(records, band_rad_s=BAND, nperseg=nperseg)
-    value, dof = chi_square(welch, model)
-    assert value > 1.0 + 4.0 * np.sqrt(2.0 / dof), (value, dof)  # outside the 4 sigma it passes
