@@ -1,12 +1,15 @@
 """Line spectra merged onto a log-spaced grid, with a standard deviation that covers the merge.
 
-The auto and cross spectra of the lines inside one log bin are summed (frequency-domain
-smoothing, as in Bendat and Piersol, *Random Data*, 4th ed., sec. 11.5.2), and the point's
+The spectral matrices of the lines inside one log bin are summed (frequency-domain smoothing,
+as in Bendat and Piersol, *Random Data*, 4th ed., sec. 11.5.2), each point's estimate is the
+conditioned ``H = G_xx^-1 G_xy`` of the ``q`` inputs (ch. 7; H1 for one input), and the point's
 standard deviations account for the three errors the smoothing brings:
 
 - **Random error.** The noise power at each line is measured from the scatter of the line's
-  segments about its H1 estimate, ``G_nn = G_yy - |G_xy|^2 / G_xx``, which is unbiased once
-  divided by ``K (1 - 1/K_e)`` (``K`` segments, ``K_e`` of them independent). It is pooled over
+  segments about its own estimate, ``G_nn = G_yy - G_xy^H G_xx^-1 G_xy``, which is unbiased once
+  divided by ``K (1 - q/K_e)`` (``K`` segments, ``K_e`` of them independent). The error of a
+  pair is that of H1 with the pair's partial coherence in place of the coherence (the input's
+  power not explained by the other input, ``1 / [G_xx^-1]_ii``, in place of ``G_xx``). It is pooled over
   neighbouring bins to ``NOISE_DOF`` degrees of freedom, so that a standard deviation estimated
   from few segments does not give a heavy-tailed residual (with ``n`` averages and the
   coherence of the same ``n``, the squared residual over the stated variance has mean
