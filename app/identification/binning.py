@@ -9,11 +9,11 @@ standard deviations account for the three errors the smoothing brings:
   segments about its own estimate, ``G_nn = G_yy - G_xy^H G_xx^-1 G_xy``, which is unbiased once
   divided by ``K (1 - q/K_e)`` (``K`` segments, ``K_e`` of them independent). The error of a
   pair is that of H1 with the pair's partial coherence in place of the coherence (the input's
-  power not explained by the other input, ``1 / [G_xx^-1]_ii``, in place of ``G_xx``). It is pooled over
-  neighbouring bins to ``NOISE_DOF`` degrees of freedom, so that a standard deviation estimated
-  from few segments does not give a heavy-tailed residual (with ``n`` averages and the
-  coherence of the same ``n``, the squared residual over the stated variance has mean
-  ``n/(n-1) * (2n-2)/(2n-4)``: 2 for four records, instead of 1). The coherence is the
+  power not explained by the other input, ``1 / [G_xx^-1]_ii``, in place of ``G_xx``). It is
+  pooled over neighbouring bins to ``NOISE_DOF`` degrees of freedom, so that a standard
+  deviation estimated from few segments does not give a heavy-tailed residual (with ``n``
+  averages and the coherence of the same ``n``, the squared residual over the stated variance
+  has mean ``n/(n-1) * (2n-2)/(2n-4)``: 2 for four records, instead of 1). The coherence is the
   fraction of the output power that the input explains with that noise power,
   ``gamma^2 = |H|^2 G_xx / (|H|^2 G_xx + G_nn)``, so that the stated error is the H1 random
   error ``sqrt((1 - gamma^2) / (2 n_d gamma^2))`` of each point's equivalent averages ``n_d``.
