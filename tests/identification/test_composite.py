@@ -1,0 +1,55 @@
+"""Composite windows against the single window that covers the band, on noisy chirps (issue 10).
+
+The records are :mod:`tests.identification.flights` chirps (0.2-12 rad/s over 120 s, quiet
+before and after, 50 Hz) of the whole-airframe twin through python-control, with 5 % output
+noise; the error of an estimate is the RMS over its points and pairs of ``|ln(H / T)|`` (log
+magnitude and phase together) against the exact response ``T`` of the same discrete system.
+
+Measured over the 8 seeds (the error of the composite over that of the longest window alone,
+the only single window that serves the whole band, on the same points): 0.68 to 0.78, median
+0.73. On the points a shorter window serves, the composite is within -30 % to +40 % of that
+window (median about 1.0, on another chirp); on the noise-free chirp of seed 0 it is 1.18 times
+the longest window's error, both inside their stated standard deviations: what the composite
+wins is random error.
+"""
+
+import numpy as np
+import pytest
+
+from app.identification.spectra import estimate_frequency_response
+from tests.identification import flights
+
+BAND = (0.4, 10.0)  # rad/s
+SEEDS = range(8)
+MEDIAN_RATIO = 0.8
+"""The stated margin: the composite's error, median over the seeds, at most 80 % of the single
+window's (20 % less)."""
+
+
+def log_error(measurement) -> float:
+    """RMS over points and pairs of ``|ln(H / T)|``."""
+    names = list(measurement.channels)
+    truth = flights.truth(measurement.omega, names)
+    errors = [np.log(measurement.channels[n].response / truth[i]) for i, n in enumerate(names)]
+    return float(np.sqrt(np.mean(np.abs(np.concatenate(errors)) ** 2)))
+
+
+@pytest.fixture(scope="module")
+def ratios() -> list[float]:
+    out = []
+    for seed in SEEDS:
+        record = flights.flight("chirp", seed, flights.NOISY)
+        composite = estimate_frequency_response([record], band_rad_s=BAND)
+        longest = composite.estimation.windows_s[0]
+        single = estimate_frequency_response([record], band_rad_s=BAND, windows_s=[longest])
+        np.testing.assert_allclose(single.omega, composite.omega)  # the same points
+        out.append(log_error(composite) / log_error(single))
+    return out
+
+
+def test_composite_windows_beat_the_single_window_by_the_stated_margin(ratios):
+    assert np.median(ratios) <= MEDIAN_RATIO, ratios
+
+
+def test_composite_windows_are_never_worse_than_the_single_window(ratios):
+    assert max(ratios) < 1.0, ratios
