@@ -35,6 +35,10 @@ from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Channel
 from app.schemas.errors import Location, invalid
 
+MAX_BINS = 10_000
+"""Most log bins an estimate may ask for: a thousand per decade over a decade, finer than any
+plot resolves; the grid's edges are allocated before any line is binned."""
+
 MAX_WINDOWS = 10
 """Most window lengths a composite estimate may combine (CIFER combines up to five)."""
 
@@ -374,8 +378,9 @@ class TimeHistoryMeasurement(BaseModel):
     points: int | None = Field(
         None,
         ge=3,
-        description="Number of log-spaced bins in the band (default 100); bins finer than the "
-        "spectral resolution hold no line and are left out.",
+        le=MAX_BINS,
+        description="Number of log-spaced bins in the band (default 100, at most 10000); bins "
+        "finer than the spectral resolution hold no line and are left out.",
     )
     period_s: Positive | None = Field(
         None,

@@ -146,3 +146,16 @@ def test_the_openapi_body_documents_both_forms(client):
     wrapped, bare = schema["anyOf"]
     assert wrapped["required"] == ["measurement"]
     assert bare["$ref"].endswith("/TimeHistoryMeasurement")
+
+
+def test_a_grid_of_a_billion_bins_is_refused_before_any_work(client):
+    """points = 1e9 once allocated 8 GB of bin edges (issue 13): bounded at 10,000."""
+    body = {
+        "kind": "time_history",
+        "records": [{"t": [0.0, 0.1, 0.2], "delta_a": [0.0, 1.0, 0.0], "p": [0.0, 1.0, 0.0]}],
+        "points": 1_000_000_000,
+    }
+    response = client.post("/v1/measurements/estimate", json=body)
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert error["loc"][-1] == "points" and "10000" in error["msg"]
