@@ -30,7 +30,7 @@ standard deviations account for the three errors the smoothing brings:
   cannot resolve) is added in quadrature to the stated standard deviation.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,6 +66,9 @@ class LineSpectra:
     conditioned : True: each pair conditioned on the other input (``H = G_xx^-1 G_xy``);
         False: the single-input ratio ``G_iy / G_ii`` of each input alone, as if the other did
         not move (biased when both move: for comparison only)
+    noise_from_bins : True when each line holds too few segments to measure the noise (one
+        transform of each whole record): the noise is then the scatter of a bin's lines about
+        the bin's estimate, which the rectangular window leaves independent
 
     The spectra share one arbitrary scale, which cancels in every ratio.
     """
@@ -79,6 +82,7 @@ class LineSpectra:
     segments: int
     segment_averages: float
     conditioned: bool = True
+    noise_from_bins: bool = False
 
     @property
     def inputs(self) -> int:
@@ -258,14 +262,19 @@ def _sums(lines: LineSpectra, scatter: np.ndarray, bins: np.ndarray, kept: np.nd
     centroid = np.bincount(bins, weight * omega) / summed_weight
     spread = np.bincount(bins, weight * omega**2) / summed_weight - centroid**2
     fitted = lines.inputs if lines.conditioned else 1  # responses fitted at each line
-    independent = 1.0 - fitted / lines.segment_averages  # E[scatter] / (K sigma^2)
     averages = lines.segment_averages * _line_averages(lines.window, count)
-    noise_per_line = _pooled(
-        np.stack([np.bincount(bins, s) for s in scatter.reshape(-1, scatter.shape[-1])]),
-        weight=count * lines.segments * independent,
-        dof=2.0 * averages * independent,
-    ).reshape(*scatter.shape[:2], -1)
     summed_gxx = _complex_bincount(bins, gxx)
+    if lines.noise_from_bins:  # the bin's lines about the bin's estimate: count K - q of them
+        gyy = np.stack([np.bincount(bins, g) for g in lines.gyy[:, kept]])
+        binned = replace(lines, gxx=summed_gxx, gxy=_complex_bincount(bins, gxy), gyy=gyy)
+        residual, weight = line_noise(binned), np.maximum(count * lines.segments - fitted, 0.0)
+        dof = 2.0 * weight
+    else:
+        independent = 1.0 - fitted / lines.segment_averages  # E[scatter] / (K sigma^2)
+        residual = np.stack([np.bincount(bins, s) for s in scatter.reshape(-1, scatter.shape[-1])])
+        weight, dof = count * lines.segments * independent, 2.0 * averages * independent
+    noise_per_line = _pooled(residual.reshape(-1, residual.shape[-1]), weight=weight, dof=dof)
+    noise_per_line = noise_per_line.reshape(*scatter.shape[:2], -1)
     return _Sums(
         omega=centroid,
         gxx=summed_gxx,

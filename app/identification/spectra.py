@@ -104,8 +104,9 @@ class SegmentPlan:
     nperseg, noverlap : samples per segment and samples shared by consecutive segments
     band : ``(low, high)`` of the reported grid, rad/s
     segments : segments per record
-    window : ``"hann"`` (Welch's overlapped segments) or ``"boxcar"`` (whole periods of a
-        periodic input, the last ``segments`` periods of each record)
+    window : ``"hann"`` (Welch's overlapped segments), ``"boxcar"`` (whole periods of a
+        periodic input, the last ``segments`` periods of each record) or ``"record"`` (each
+        whole record, zero-padded to the longest, one transform with no window)
     """
 
     sample_rate: float
@@ -121,6 +122,11 @@ class SegmentPlan:
         first harmonic of a period."""
         cycles = 1.0 if self.window == "boxcar" else CYCLES_PER_SEGMENT
         return cycles * 2.0 * np.pi * self.sample_rate / self.nperseg
+
+    @property
+    def taper(self) -> str:
+        """The window's shape: Hann, or rectangular (whole periods, whole records)."""
+        return "hann" if self.window == "hann" else "boxcar"
 
 
 def estimate_frequency_response(
@@ -235,7 +241,12 @@ def estimate_frequency_response(
         for plan in plans
     ]
     lengths = [plan.nperseg / plan.sample_rate for plan in plans]
-    composite = combine(estimates, lengths, time_correlation(plans, [r.t.size for r in records]))
+    composite = combine(
+        estimates,
+        lengths,
+        time_correlation(plans, [r.t.size for r in records]),
+        grid=1 if plans[0].window == "record" else 0,
+    )
     pairs = [(name, input_name) for name in names for input_name in inputs]
     if composite.omega.size < MIN_USABLE_POINTS:
         raise MeasurementError(
@@ -484,6 +495,31 @@ def _default_windows(
     return [longest, *sorted(shorter - {longest}, reverse=True)]
 
 
+REST_FRACTION = 0.02
+"""The ends of a record that :func:`at_rest` looks at, as a fraction of its samples."""
+
+REST_LEVEL = 0.1
+"""An output rests at a record's ends when its RMS there, about its level at the start, is at
+most this fraction of its RMS over the record: the end state's share of the record's transform
+(the transient term ``T (x(N) - x(0))`` of a response cut at the end) is then a tenth of the
+response's at most, and below the noise where the record has any."""
+
+
+def at_rest(record: TimeRecord) -> bool:
+    """True when every output of ``record`` starts and ends at rest (see :data:`REST_LEVEL`):
+    a manoeuvre flown from trim back to trim, whose whole transform needs no window (the
+    aircraft's state, which the outputs show, is what a cut response leaves behind)."""
+    edge = max(1, int(REST_FRACTION * record.t.size))
+    for values in record.outputs.values():
+        level = np.mean(values[:edge])
+        deviation = values - level
+        spread = np.sqrt(np.mean(deviation**2))
+        ends = np.concatenate([deviation[:edge], deviation[-edge:]])
+        if not np.sqrt(np.mean(ends**2)) <= REST_LEVEL * spread:
+            return False
+    return True
+
+
 def plan_windows(
     records: Sequence[TimeRecord],
     *,
@@ -509,8 +545,12 @@ def plan_windows(
     rate = _sample_rate(records)
     if windows_s is None:
         sizes = [r.t.size for r in records]
-        return _plans(records, _default_windows(sizes, overlap, band_rad_s, rate), band_rad_s,
+        hann = _plans(records, _default_windows(sizes, overlap, band_rad_s, rate), band_rad_s,
                       overlap)  # fmt: skip
+        if not all(map(at_rest, records)):
+            return hann
+        whole = SegmentPlan(rate, max(sizes), 0, hann[0].band, (1,) * len(sizes), "record")
+        return [whole, *hann]
     lengths = []
     for k, seconds in enumerate(windows_s):
         n = int(round(seconds * rate)) if np.isfinite(seconds) else 0
@@ -683,7 +723,7 @@ def _line_spectra(
             gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
     power = np.real(np.diagonal(gxx)).T  # (q, L)
     excited = np.all(power > EXCITED_POWER * power.max(axis=-1, keepdims=True), axis=0)
-    window = window_samples(plan.window, plan.nperseg)
+    window = window_samples(plan.taper, plan.nperseg)
     return LineSpectra(
         omega=_omega(lines[excited], plan),
         gxx=gxx[..., excited],
@@ -694,6 +734,7 @@ def _line_spectra(
         segments=sum(plan.segments),
         segment_averages=segment_averages(window, plan.noverlap, plan.segments),
         conditioned=conditioned,
+        noise_from_bins=plan.window == "record",
     )
 
 
@@ -702,12 +743,14 @@ def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.n
     ``c(t)`` is the sum of the squared windows of a plan's segments over every record."""
     coverage = np.zeros((len(plans), sum(sizes)))
     for k, plan in enumerate(plans):
-        window = window_samples(plan.window, plan.nperseg) ** 2
+        window = window_samples(plan.taper, plan.nperseg) ** 2
         start = 0
         for size, count in zip(sizes, plan.segments, strict=True):
+            if plan.window == "record":
+                coverage[k, start : start + size] = 1.0
             first = size - count * plan.nperseg if plan.window == "boxcar" else 0
             step = plan.nperseg - plan.noverlap
-            for s in range(count):
+            for s in range(count if plan.window != "record" else 0):
                 at = start + first + s * step
                 coverage[k, at : at + plan.nperseg] += window
             start += size
@@ -732,7 +775,11 @@ def _segment_spectra(
     segments are transformed in single precision (half the time; an error of a few 1e-7 of the
     record's strongest line, below the 1 % floor of every stated error down to lines 80 dB
     weaker), the spectra summed in double."""
-    if plan.window == "boxcar":
+    if plan.window == "record":  # zero-padded to the longest record
+        segments = np.zeros((signals.shape[0], 1, plan.nperseg), dtype=signals.dtype)
+        segments[:, 0, : signals.shape[1]] = signals
+        window = None
+    elif plan.window == "boxcar":
         segments = signals[:, signals.shape[1] - count * plan.nperseg :]
         segments = segments.reshape(signals.shape[0], count, plan.nperseg)
         window = None

@@ -40,7 +40,7 @@ def ratios() -> list[float]:
     for seed in SEEDS:
         record = flights.flight("chirp", seed, flights.NOISY)
         composite = estimate_frequency_response([record], band_rad_s=BAND)
-        longest = composite.estimation.windows_s[0]
+        longest = composite.estimation.windows_s[0]  # these records do not end at rest
         single = estimate_frequency_response([record], band_rad_s=BAND, windows_s=[longest])
         np.testing.assert_allclose(single.omega, composite.omega)  # the same points
         out.append(log_error(composite) / log_error(single))

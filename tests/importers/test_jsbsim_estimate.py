@@ -9,19 +9,17 @@ pair's points of coherence >= 0.9.
 Measured (``.venv/bin/python -m pytest tests/importers/test_jsbsim_estimate.py``, RMS over
 those points, magnitude dB / phase deg / standardized RMS of both):
 
-=============== ================= ================= =================
-trim            p/delta_a         r/delta_r         worst pair
-=============== ================= ================= =================
-t6texan2 cruise 0.04 / 0.4 / 0.4  0.23 / 1.8 / 0.5  phi/delta_r 0.43 / 2.3 / 0.4
-T37 cruise      0.05 / 0.5 / 0.4  0.16 / 0.8 / 0.4  phi/delta_r 0.21 / 1.3 / 0.5
-=============== ================= ================= =================
+- t6texan2 cruise: the flights end at rest (``at_rest``), so the composite includes each whole
+  record's transform. Every pair within 0.02-0.11 dB and 0.21-0.79 deg but phi/delta_r, 0.10 dB
+  and 1.01 deg; standardized RMS 0.27-0.66.
+- T37 cruise: its spiral leaves the bank angle drifting at the records' ends (not at rest), so
+  Hann windows only: 0.02-0.16 dB, 0.58-1.63 deg (p/delta_a 0.02 / 0.58), standardized RMS
+  0.26-0.86.
 
-The stated standard deviations cover every difference (standardized RMS 0.2-0.7, the issue asks
-for at most 1.5). The issue's accuracy goal, 0.15 dB and 1 deg RMS, is met by the roll-rate
-response to the aileron on both trims and missed by the rudder pairs: the Welch segments of a
-one-shot sweep lose the part of the Dutch roll's response that outlasts them, which shows as a
-coherence below 1 in a clean flight and as a bias that the stated error covers but no window
-of at most a third of the record removes. The tests assert what holds.
+The stated standard deviations cover every difference (the issue asks for a standardized RMS of
+at most 1.5). The issue's accuracy goal, 0.15 dB and 1 deg RMS, is met on the trim whose flights
+end at rest (every pair in magnitude, all but phi/delta_r's 1.01 deg in phase) and, where the
+records end in a spiral's drift, by the roll response to the aileron; the tests assert that.
 """
 
 import pytest
@@ -31,7 +29,7 @@ pytest.importorskip("jsbsim")
 import numpy as np  # noqa: E402
 
 from app.identification.measurement import TimeRecord  # noqa: E402
-from app.identification.spectra import estimate_frequency_response  # noqa: E402
+from app.identification.spectra import at_rest, estimate_frequency_response  # noqa: E402
 from tests.importers.jsbsim_flights import OUTPUTS  # noqa: E402
 from tests.importers.jsbsim_reference import frequency_response  # noqa: E402
 from tests.importers.test_jsbsim_flights import _fly  # noqa: E402
@@ -94,3 +92,17 @@ def test_the_stated_standard_deviations_cover_the_differences(differences):
 def test_the_roll_response_to_the_aileron_meets_the_accuracy_goal(differences):
     db, deg, _ = differences["p"]
     assert db <= GOAL_DB and deg <= GOAL_DEG, differences["p"]
+
+
+def test_flights_that_end_at_rest_meet_the_accuracy_goal_on_every_pair():
+    """The t6texan2's cruise sweeps end at rest: each whole record is transformed with no
+    window, no segment cuts off the Dutch roll's response, and every pair is within 0.15 dB;
+    in phase every pair but phi/delta_r (1.01 deg measured) is within 1 deg."""
+    for inputs in (("delta_a",), ("delta_r",)):
+        flight = _fly("t6texan2-cruise", inputs)
+        outputs = {o: getattr(flight, o) for o in OUTPUTS}
+        assert at_rest(TimeRecord(flight.t, flight.delta_a, outputs, delta_r=flight.delta_r))
+    differences = _differences("t6texan2-cruise")
+    for name, (db, deg, _) in differences.items():
+        assert db <= GOAL_DB, (name, differences[name])
+        assert deg <= GOAL_DEG or name == "phi/delta_r", (name, differences[name])
