@@ -3,15 +3,16 @@ the estimate, over 20 seeds per input type, against the chi-square distribution'
 chirps, multisines, 3-2-1-1 and doublet-rich records, clean and with noise.
 
 What holds and is asserted: no case is overconfident (every seed below the band's top), and the
-noise-dominated periodic case is inside the band. What does not hold, measured with
-``python -m tests.identification.statistics_report`` (median of the 20 seeds, band about
-[0.82, 1.20]): the stated errors are conservative on the low side elsewhere. Clean one-shot
-records 0.23-0.31 (chirp, 3-2-1-1, doublets), clean multisine 0.00 (the 1 % floor, stated, over
-an exact transform); 5 % noise 0.59 (multisine: the floor binds at 61 % of its points), 0.67
-(chirp), 0.81 (3-2-1-1), 0.71 (doublets), 0.69 (doublets on both surfaces); 20 % noise
-0.78-0.83 for the one-shot records, 1.02 for the multisine. The cause, from the report's per-band tables: the scatter of a one-shot
-record's Welch segments about their sum (leakage of the response into and out of each
-segment, which the overlapped sum largely cancels) is counted as noise, from 0.4 to 3.5 rad/s.
+noise-dominated periodic case is inside the band. What does not hold, measured with ``python -m
+tests.identification.statistics_report`` (median of the 20 seeds, band about [0.82, 1.20]): the
+stated errors are conservative on the low side elsewhere. Clean one-shot records 0.23-0.31
+(chirp, 3-2-1-1, doublets), clean multisine 0.00 (the 1 % floor, stated, over an exact
+transform); 5 % noise 0.59 (multisine: the floor binds at 61 % of its points), 0.67 (chirp),
+0.81 (3-2-1-1), 0.71 (doublets), 0.69 (doublets on both surfaces); 20 % noise 0.78-0.83 for the
+one-shot records, 1.02 for the multisine. The cause, from the report's per-band tables: the
+scatter of a one-shot record's Welch segments about their sum (leakage of the response into and
+out of each segment, which the overlapped sum largely cancels) is counted as noise, from 0.4 to
+3.5 rad/s.
 
 Records: :mod:`tests.identification.flights` (the whole-airframe light twin simulated by
 python-control, sampled with a zero-order hold at 50 Hz; the truth is the frequency response of
