@@ -633,7 +633,7 @@ def describe(band: FailingBand) -> str:
     if band.mode is not None and band.mode_frequency is not None:
         label = MODE_LABELS.get(band.mode, band.mode)
         where += f", around the {label} frequency ({_number(band.mode_frequency)} rad/s)"
-    head = f"{band.channel}/delta_a: "
+    head = f"{pair_name(band.channel)}: "
     if band.magnitude_significant and not band.phase_significant:
         return f"{head}{magnitude} {where}; phase within noise"
     if band.phase_significant and not band.magnitude_significant:

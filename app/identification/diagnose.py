@@ -1,29 +1,42 @@
-"""Which physical effect is missing? Fit every candidate effect of the catalog in turn, and test
-whether it explains the data significantly better than the model without it.
+"""Which physical effect is missing? Fit every candidate effect of the catalog in turn, and ask
+whether it explains the data better than the model without it, by enough to matter, and again
+on records it was not fitted to.
 
 For each candidate the model is refitted with the same free parameters plus the effect's own.
-The nested models are compared by the drop in chi-square: a likelihood-ratio test
-(``Delta chi^2 ~ chi^2(k)``) when the measurement's noise scale is known, an F test
-(``F = (Delta chi^2 / k) / (chi^2 / nu) ~ F(k, nu)``) when it was estimated from the residuals;
-p-values are Bonferroni-corrected for the number of candidates tried. Before a candidate may be
-named, its signature must not be reproducible by the free parameters (identifiability) and its
-fitted parameters must be physically plausible (inside their bounds, not pinned at one).
-The diagnosis only ever sees the model and the measurement, never how the data was made.
+A candidate is named (``acceptable``) only when it is:
+
+- **significant**: the drop of chi-square, tested as :mod:`app.identification.significance`
+  says (likelihood ratio, or F with an estimated scale, both corrected for model error and for
+  residuals correlated along frequency), Bonferroni-corrected for the candidates tried;
+- **identifiable**: its signature is not reproduced by the free parameters;
+- **plausible**: its fitted parameters inside their bounds, not pinned at one;
+- **determined** and **practical** (:mod:`app.identification.relevance`): its parameters'
+  Cramer-Rao bounds within 20 % of their values, and it changes the fitted response or a free
+  derivative by more than the modelling tolerance;
+- **replicated** (:mod:`app.identification.replication`), when other records of the same test
+  point are given: it predicts each of them better than the baseline does.
+
+Effects that correct a known mass property (``inertia_coupling``: ``Ixz``) are tried only when
+the user marks the property unknown. The diagnosis only ever sees the model and the
+measurements, never how the data was made.
 """
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import stats
 
-from app.identification.compare import Comparison, compare_model
+from app.identification.compare import Comparison, compare_model, describe
 from app.identification.fit import Estimate, FitResult, Prior, default_free, fit
 from app.identification.jacobian import log_response_derivatives
 from app.identification.measurement import FrequencyMeasurement
+from app.identification.relevance import Relevance, Tolerance, relevance
+from app.identification.replication import Replication, replicate
 from app.identification.residuals import WeightedData
+from app.identification.significance import ResidualStatistics, drop_test, residual_statistics
+from app.identification.verdict import Finding, Leftover, decide, explain
 from app.physics.effects import CATALOG, Effect
 from app.physics.model import LateralModel
 
@@ -38,9 +51,16 @@ ALIAS_SHARE = 0.2
 """A free parameter is named as an alias when it carries at least this share of the
 reproduced signature."""
 
-DISTINGUISHABLE_BIC = 6.0
-"""BIC difference above which two candidates count as distinguishable ("strong" evidence,
-Kass and Raftery 1995)."""
+DEFAULT_TOLERANCE = Tolerance()
+"""The modelling tolerance of :mod:`app.identification.relevance`: 0.5 dB, 3.8 deg, 10 %."""
+
+KNOWN_PROPERTIES = ("Ixz",)
+"""Aircraft properties known from weight and balance, which an effect may correct only when
+the user marks them unknown."""
+
+FINDINGS = ("missing", "not_replicated", "minor", "not_determined", "aliased", "implausible")
+"""What a tested candidate can be, in the order the verdict weighs them (besides
+``not_significant``)."""
 
 
 @dataclass(frozen=True)
@@ -53,15 +73,20 @@ class Candidate:
     parameters : the effect's fitted parameters, ``"<effect>.<param>"`` -> estimate
     fit : the refit with the effect added
     comparison : the refit model against the measurement (J, failing bands)
+    residual : what the refit leaves (chi-square, correlation along frequency)
     added_parameters : ``k``, the number of parameters the effect adds
     delta_chi_square : drop of chi-square from the baseline fit (>= 0 for nested models)
-    statistic : ``"chi2"`` (likelihood ratio, known noise) or ``"F"`` (estimated noise)
+    share_of_excess : the fraction of the baseline's excess chi-square (beyond its degrees of
+        freedom) that the drop removes, in [0, 1]; 0 when the baseline is within the noise
+    statistic : ``"chi2"`` (likelihood ratio) or ``"F"`` (estimated scale or model error)
     p_value : Bonferroni-corrected p-value of the drop
-    delta_bic : ``BIC(candidate) - BIC(baseline)``; negative when the effect is worth its
-        parameters
+    delta_bic : ``BIC(candidate) - BIC(baseline)`` in units of the refit's variance scale and
+        correlation factor; negative when the effect is worth its parameters
     identifiable : False when the free parameters can reproduce the effect's signature
     aliases : the free parameters it cannot be told from (empty when identifiable)
     plausible : every fitted parameter inside its bounds and not pinned at one
+    relevance : how much it changes the fitted model; whether that matters
+    replication : its verdict on each replicate (empty with one record)
     explanation : a sentence on this candidate
     """
 
@@ -69,20 +94,47 @@ class Candidate:
     parameters: dict[str, Estimate]
     fit: FitResult
     comparison: Comparison
+    residual: ResidualStatistics
     added_parameters: int
     delta_chi_square: float
+    share_of_excess: float
     statistic: str
     p_value: float
     delta_bic: float
     identifiable: bool
     aliases: tuple[str, ...]
     plausible: bool
+    relevance: Relevance
+    replication: tuple[Replication, ...]
     explanation: str
 
     @property
+    def significant(self) -> bool:
+        return self.p_value < SIGNIFICANCE
+
+    @property
+    def finding(self) -> str:
+        """``"missing"`` when the verdict may name it, else the first test it fails:
+        ``not_significant``, ``aliased``, ``implausible``, ``not_determined``, ``minor`` or
+        ``not_replicated``."""
+        if not self.significant:
+            return "not_significant"
+        if not self.identifiable:
+            return "aliased"
+        if not self.plausible:
+            return "implausible"
+        if self.relevance.undetermined:
+            return "not_determined"
+        if not self.relevance.practical:
+            return "minor"
+        if not all(r.confirmed for r in self.replication):
+            return "not_replicated"
+        return "missing"
+
+    @property
     def acceptable(self) -> bool:
-        """Significant, identifiable and plausible: a candidate the verdict may name."""
-        return self.p_value < SIGNIFICANCE and self.identifiable and self.plausible
+        """Passes every test (module docstring): a candidate the verdict may name."""
+        return self.finding == "missing"
 
 
 @dataclass(frozen=True)
@@ -93,9 +145,16 @@ class Diagnosis:
     ----------
     baseline : the fit of the model as given
     baseline_comparison : its comparison with the measurement
+    baseline_residual : what the baseline fit leaves (chi-square against its distribution)
     ranking : every candidate, best first (acceptable ones first, then by BIC)
     missing_effect : the effect the verdict names, or None
+    kind : the verdict as a word: ``missing_confirmed``, ``missing_single_record``,
+        ``inseparable``, ``not_replicated``, ``out_of_catalog``, ``not_determined``, ``minor``
+        or ``nothing_missing``
+    findings : every finding, the verdict's first
     explanation : the verdict, in sentences
+    tolerance : the modelling tolerance used
+    replicates : number of other records the candidates were checked on
     status : ``"complete"``, or ``"time_limit"`` when some candidates were not tried
     untried : candidates not tried (time limit)
     inapplicable : catalog effects left out because they cannot act on the aircraft, each with
@@ -104,18 +163,24 @@ class Diagnosis:
 
     baseline: FitResult
     baseline_comparison: Comparison
+    baseline_residual: ResidualStatistics
     ranking: list[Candidate]
     missing_effect: str | None
+    kind: str
+    findings: list[Finding]
     explanation: str
+    tolerance: Tolerance
+    replicates: int
     status: str
     untried: tuple[str, ...]
     inapplicable: dict[str, str]
 
 
-def candidates(model: LateralModel) -> list[str]:
+def candidates(model: LateralModel, unknown: Collection[str] = ()) -> list[str]:
     """Catalog effects that may be tried on ``model``: not already in it, not replacing a term
     an effect of the model already replaces, not needing user data (required settings, such as
-    a transfer function or a table), and able to act on its aircraft (:func:`inapplicable`)."""
+    a transfer function or a table), able to act on its aircraft (:func:`inapplicable`), and
+    not correcting a known property (``Ixz``) unless it is in ``unknown``."""
     present = {e.name for e in model.effects}
     replaced = {e.replaces for e in model.effects if e.replaces}
     left_out = inapplicable(model)
@@ -126,6 +191,7 @@ def candidates(model: LateralModel) -> list[str]:
         and not effect.required_settings
         and effect.replaces not in replaced
         and name not in left_out
+        and (effect.corrects_known is None or effect.corrects_known in unknown)
     ]
 
 
@@ -140,6 +206,21 @@ def inapplicable(model: LateralModel) -> dict[str, str]:
     return {name: reason for name, reason in reasons.items() if reason}
 
 
+@dataclass(frozen=True)
+class _Context:
+    """What every candidate is tested against."""
+
+    measurement: FrequencyMeasurement
+    data: WeightedData
+    free: tuple[str, ...]
+    priors: Mapping[str, Prior] | None
+    baseline: FitResult
+    baseline_residual: ResidualStatistics
+    replicates: tuple[WeightedData, ...]
+    tolerance: Tolerance
+    tested: int
+
+
 def diagnose(
     model: LateralModel,
     measurement: FrequencyMeasurement,
@@ -147,6 +228,9 @@ def diagnose(
     priors: Mapping[str, Prior] | None = None,
     *,
     effects: Sequence[str] | None = None,
+    replicates: Sequence[FrequencyMeasurement] = (),
+    tolerance: Tolerance = DEFAULT_TOLERANCE,
+    unknown: Collection[str] = (),
     time_limit_s: float = 30.0,
 ) -> Diagnosis:
     """Rank the catalog's effects by how well each explains what ``model`` misses.
@@ -154,10 +238,15 @@ def diagnose(
     Parameters
     ----------
     model : the user's model (its values are the starting point of every fit)
-    measurement : the measured frequency response
+    measurement : the measured frequency response (record 1: every fit is to it)
     free : the parameters free in every fit (default: :func:`default_free` of ``model``)
     priors : priors on free parameters, as in :func:`fit`
     effects : candidates to try (default: :func:`candidates`)
+    replicates : other measurements of the same test point (records 2, 3, ...), on which a
+        candidate must confirm itself (:mod:`app.identification.replication`)
+    tolerance : the modelling tolerance below which an effect is minor
+    unknown : known properties (:data:`KNOWN_PROPERTIES`) the user marks unknown, so that the
+        effects correcting them are tried
     time_limit_s : wall-clock budget, s; candidates not reached are listed as untried
 
     Returns
@@ -168,75 +257,88 @@ def diagnose(
     names = tuple(default_free(model, measurement.channels) if free is None else free)
     baseline = fit(model, measurement, names, priors, time_limit_s=time_limit_s)
     baseline_comparison = compare_model(baseline.model, measurement)
-    tried = list(candidates(model) if effects is None else effects)
+    data = WeightedData.from_measurement(measurement)
+    tried = list(candidates(model, unknown) if effects is None else effects)
+    context = _Context(
+        measurement, data, names, priors, baseline,
+        residual_statistics(baseline.model, data, len(names)),
+        tuple(WeightedData.from_measurement(m) for m in replicates), tolerance, len(tried),
+    )  # fmt: skip
     ranking, untried = [], []
     for effect in tried:
         remaining = deadline - time.perf_counter()
         if remaining <= 0:
             untried.append(effect)
             continue
-        candidate = _try(baseline, measurement, names, priors, CATALOG[effect](), remaining)
-        ranking.append(_explained(_corrected(candidate, len(tried)), baseline_comparison.J))
-    ranking.sort(key=lambda c: (not c.acceptable, c.delta_bic))
-    missing, explanation = _verdict(baseline, baseline_comparison, ranking, len(tried))
-    status = "time_limit" if untried else "complete"
-    return Diagnosis(baseline, baseline_comparison, ranking, missing, explanation, status,
-                     tuple(untried), inapplicable(model))  # fmt: skip
-
-
-def _try(
-    baseline: FitResult,
-    measurement: FrequencyMeasurement,
-    free: tuple[str, ...],
-    priors: Mapping[str, Prior] | None,
-    effect: Effect,
-    time_limit_s: float,
-) -> Candidate:
-    """Refit with ``effect`` added (from the baseline estimates) and test it."""
-    model = LateralModel(baseline.model.aircraft, (*baseline.model.effects, effect))
-    added = tuple(f"{effect.name}.{p}" for p in effect.values)
-    refit = fit(model, measurement, free + added, priors, time_limit_s=time_limit_s)
-    drop = max(baseline.chi_square_after - refit.chi_square_after, 0.0)
-    statistic, p_value = _significance(drop, len(added), refit)
-    points = refit.degrees_of_freedom + len(free) + len(added)
-    delta_bic = -drop + len(added) * math.log(points)
-    if baseline.noise_scale_estimated:  # chi-square in units of the estimated noise variance
-        delta_bic = -drop / refit.noise_variance_factor + len(added) * math.log(points)
-    aliases = _aliases(refit, measurement, free, added)
-    plausible = all(_inside(effect, name, est) for name, est in _effect_estimates(refit, added))
-    return Candidate(
-        effect=effect.name,
-        parameters=dict(_effect_estimates(refit, added)),
-        fit=refit,
-        comparison=compare_model(refit.model, measurement),
-        added_parameters=len(added),
-        delta_chi_square=drop,
-        statistic=statistic,
-        p_value=p_value,
-        delta_bic=delta_bic,
-        identifiable=not aliases,
-        aliases=aliases,
-        plausible=plausible,
-        explanation="",
+        candidate = _try(context, CATALOG[effect](), remaining)
+        words = explain(candidate, baseline_comparison, tolerance)
+        ranking.append(replace(candidate, explanation=words))
+    ranking.sort(key=lambda c: (not c.acceptable, FINDINGS.index(c.finding)
+                                if c.significant else len(FINDINGS), c.delta_bic))  # fmt: skip
+    accepted = next((c for c in ranking if c.acceptable), None)
+    verdict = decide(
+        context.baseline_residual, baseline_comparison, ranking, len(tried), tolerance,
+        _leftover(baseline_comparison, context.baseline_residual, tolerance),
+        None if accepted is None else _leftover(accepted.comparison, accepted.residual, tolerance),
+    )  # fmt: skip
+    return Diagnosis(
+        baseline=baseline,
+        baseline_comparison=baseline_comparison,
+        baseline_residual=context.baseline_residual,
+        ranking=ranking,
+        missing_effect=verdict.missing_effect,
+        kind=verdict.kind,
+        findings=verdict.findings,
+        explanation=verdict.explanation,
+        tolerance=tolerance,
+        replicates=len(replicates),
+        status="time_limit" if untried else "complete",
+        untried=tuple(untried),
+        inapplicable=inapplicable(model),
     )
 
 
-def _corrected(c: Candidate, tested: int) -> Candidate:
-    """``c`` with its p-value Bonferroni-corrected for ``tested`` candidates."""
-    return replace(c, p_value=min(1.0, c.p_value * tested))
-
-
-def _significance(drop: float, added: int, refit: FitResult) -> tuple[str, float]:
-    """Uncorrected p-value of a chi-square drop ``drop`` from adding ``added`` parameters."""
-    if not refit.noise_scale_estimated:
-        return "chi2", float(stats.chi2.sf(drop, added))
-    nu = refit.degrees_of_freedom
-    F = (drop / added) / (refit.chi_square_after / nu)
-    return "F", float(stats.f.sf(F, added, nu))
-
-
-def _effect_estimates(refit: FitResult, added: tuple[str, ...]) -> list[tuple[str, Estimate]]:
-    return [(name, refit.estimates[name]) for name in added]
+def _try(context: _Context, effect: Effect, time_limit_s: float) -> Candidate:
+    """Refit with ``effect`` added (from the baseline estimates) and test it."""
+    baseline = context.baseline
+    model = LateralModel(baseline.model.aircraft, (*baseline.model.effects, effect))
+    added = tuple(f"{effect.name}.{p}" for p in effect.values)
+    free = context.free + added
+    refit = fit(model, context.measurement, free, context.priors, time_limit_s=time_limit_s)
+    residual = residual_statistics(refit.model, context.data, len(free))
+    drop = max(baseline.chi_square_after - refit.chi_square_after, 0.0)
+    statistic, p_value = drop_test(drop, len(added), residual)
+    scale = residual.variance_scale * residual.correlation_factor
+    points = refit.degrees_of_freedom + len(free)
+    excess = context.baseline_residual.excess
+    aliases = _aliases(refit, context.data, context.free, added)
+    return Candidate(
+        effect=effect.name,
+        parameters={name: refit.estimates[name] for name in added},
+        fit=refit,
+        comparison=compare_model(refit.model, context.measurement),
+        residual=residual,
+        added_parameters=len(added),
+        delta_chi_square=drop,
+        share_of_excess=min(drop / excess, 1.0) if excess > 0 else 0.0,
+        statistic=statistic,
+        p_value=min(1.0, p_value * context.tested),
+        delta_bic=-drop / scale + len(added) * math.log(points),
+        identifiable=not aliases,
+        aliases=aliases,
+        plausible=all(_inside(effect, name, refit.estimates[name]) for name in added),
+        relevance=relevance(
+            baseline,
+            context.baseline_residual,
+            refit,
+            residual,
+            added,
+            context.data,
+            context.tolerance,
+        ),  # fmt: skip
+        replication=replicate(baseline.model, refit.model, len(added), context.replicates),
+        explanation="",
+    )
 
 
 def _inside(effect: Effect, name: str, estimate: Estimate) -> bool:
@@ -247,10 +349,7 @@ def _inside(effect: Effect, name: str, estimate: Estimate) -> bool:
 
 
 def _aliases(
-    refit: FitResult,
-    measurement: FrequencyMeasurement,
-    free: tuple[str, ...],
-    added: tuple[str, ...],
+    refit: FitResult, data: WeightedData, free: tuple[str, ...], added: tuple[str, ...]
 ) -> tuple[str, ...]:
     """The free parameters that reproduce the effect's signature, or () when they cannot.
 
@@ -259,7 +358,6 @@ def _aliases(
     when the part left over is below :data:`ALIAS_RESIDUAL` of the column's norm, the effect
     cannot be told from the free parameters, which are named by their share of the projection.
     """
-    data = WeightedData.from_measurement(measurement)
     values = refit.model.parameter_values()
     names = free + added
     theta = np.array([values[name] for name in names])
@@ -279,79 +377,20 @@ def _aliases(
     return tuple(free[i] for i in order if share[i] >= ALIAS_SHARE) or (free[order[0]],)
 
 
-def _explained(c: Candidate, baseline_J: float) -> Candidate:
-    """``c`` with its one-sentence explanation (``baseline_J``: J of the baseline fit)."""
-    words = (
-        f"{c.effect} ({c.added_parameters} parameter{'s' * (c.added_parameters > 1)}): "
-        f"chi-square falls by {c.delta_chi_square:.1f}, J from {baseline_J:.1f} to "
-        f"{c.comparison.J:.1f}, {_test_words(c)}, Delta BIC = {c.delta_bic:+.1f}"
-    )
-    if not c.identifiable:
-        words += (
-            f"; not identifiable: the free parameters {', '.join(c.aliases)} reproduce its "
-            "signature (fix them or give them priors to test it)"
-        )
-    elif not c.plausible:
-        words += "; its fitted parameters are not plausible (at or beyond a physical bound)"
-    return replace(c, explanation=words + ".")
-
-
-def _p(p: float) -> str:
-    """``p < 1e-12`` or ``p = 0.0031``."""
-    return "p < 1e-12" if p < 1e-12 else f"p = {p:.2g}"
-
-
-def _verdict(
-    baseline: FitResult, comparison: Comparison, ranking: list[Candidate], tested: int
-) -> tuple[str | None, str]:
-    """The missing effect (or None) and the explanation a person reads."""
-    accepted = [c for c in ranking if c.acceptable]
-    aliased = [c for c in ranking if not c.identifiable and c.p_value < SIGNIFICANCE]
-    if not accepted:
-        words = (
-            f"No missing effect: none of the {tested} candidates tried lowers the misfit "
-            f"significantly (family-wise level {SIGNIFICANCE:g}); the fitted model "
-            f"(J = {comparison.J:.1f}, reduced chi-square "
-            f"{baseline.reduced_chi_square_after:.2f}) is adequate within the noise."
-        )
-        if aliased:
-            words += " " + " ".join(c.explanation for c in aliased)
-        return None, words
-    best = accepted[0]
-    words = (
-        f"Missing: {CATALOG[best.effect].description} Refitted as it is, the model has "
-        f"J = {comparison.J:.1f} (reduced chi-square {baseline.reduced_chi_square_after:.2f}); "
-        f"adding {best.effect} "
-        f"({best.added_parameters} parameter{'s' * (best.added_parameters > 1)}) and refitting "
-        f"lowers them to {best.comparison.J:.1f} ({best.fit.reduced_chi_square_after:.2f}); "
-        f"{_test_words(best)}."
-    )
-    words += _bands_words(comparison, best.comparison)
-    others = [c for c in ranking if c is not best and c.p_value < SIGNIFICANCE]
-    if others:
-        runner = others[0]
-        gap = runner.delta_bic - best.delta_bic
-        tell = "distinguishable" if gap > DISTINGUISHABLE_BIC else "NOT distinguishable"
-        words += (
-            f" Runner-up: {runner.effect}, {tell} (BIC higher by {gap:.1f}"
-            f"{'' if gap > DISTINGUISHABLE_BIC else '; the data cannot tell the two apart'})."
-        )
-    return best.effect, words
-
-
-def _test_words(c: Candidate) -> str:
-    test = "likelihood-ratio" if c.statistic == "chi2" else "F-test"
-    return f"{test} {_p(c.p_value)} after correcting for the candidates tried"
-
-
-def _bands_words(before: Comparison, after: Comparison) -> str:
-    """Which failing bands disappear with the effect."""
-    if not before.failing_bands:
-        return ""
-    remaining = len(after.failing_bands)
-    where = "; ".join(
-        f"{b.channel} {b.start:.2g}-{b.stop:.2g} rad/s" for b in before.failing_bands[:3]
-    )
-    if remaining == 0:
-        return f" The failing bands ({where}) disappear."
-    return f" Failing bands before: {where}; {remaining} remain after."
+def _leftover(
+    comparison: Comparison, residual: ResidualStatistics, tolerance: Tolerance
+) -> Leftover | None:
+    """The misfit a fit leaves beyond the noise and beyond the tolerance, or None: its failing
+    bands whose mean error exceeds the tolerance."""
+    if residual.within_noise:
+        return None
+    large = [
+        band
+        for band in comparison.failing_bands
+        if abs(band.magnitude_error_db) > tolerance.magnitude_db
+        or abs(band.phase_error_deg) > tolerance.phase_deg
+    ]
+    if not large:
+        return None
+    where = "; ".join(describe(band) for band in large[:3])
+    return Leftover(f"The misfit left sits in {where}.", None)

@@ -11,14 +11,33 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.identification.diagnose import (
     ALIAS_RESIDUAL,
+    DEFAULT_TOLERANCE,
+    KNOWN_PROPERTIES,
     SIGNIFICANCE,
     candidates,
 )
+from app.identification.relevance import Tolerance
 from app.physics.effects import CATALOG
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
 from app.schemas.fit import EXAMPLE_COST, Cost, FitRequest
-from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE
+from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
+
+MAX_REPLICATES = 4
+"""Most replicate measurements in one diagnosis (each is estimated and checked)."""
+
+VERDICT_KINDS = (
+    "missing_confirmed", "missing_single_record", "inseparable", "not_replicated",
+    "out_of_catalog", "not_determined", "minor", "nothing_missing",
+)  # fmt: skip
+CANDIDATE_FINDINGS = (
+    "missing", "not_replicated", "minor", "not_determined", "aliased", "implausible",
+    "not_significant",
+)  # fmt: skip
+FINDING_KINDS = (
+    "missing", "not_replicated", "minor", "not_determined", "aliased", "implausible",
+    "inseparable", "out_of_catalog",
+)  # fmt: skip
 
 EXAMPLE_CANDIDATE: dict[str, Any] = {
     "effect": "unsteady_sidewash",
@@ -35,6 +54,15 @@ EXAMPLE_CANDIDATE: dict[str, Any] = {
     "fit_status": "converged",
     "after": EXAMPLE_COST,
     "failing_bands_after": [],
+    "finding": "missing",
+    "share_of_excess": 0.98,
+    "correlation_factor": 1.1,
+    "magnitude_change_db": 2.4,
+    "phase_change_deg": 11.0,
+    "largest_shift": {"parameter": "Cn_r", "percent": 4.0, "sigma": 2.1},
+    "undetermined": [],
+    "practical": True,
+    "replication": [],
     "explanation": "unsteady_sidewash (3 parameters): chi-square falls by 2410.5, ...",
 }
 EXAMPLE_REQUESTS: dict[str, Any] = {
@@ -47,6 +75,33 @@ EXAMPLE_REQUESTS: dict[str, Any] = {
         },
     },
 }
+
+
+class ToleranceSpec(BaseModel):
+    """The modelling tolerance: an effect that changes the fitted model by less is minor."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    magnitude_db: float = Field(
+        DEFAULT_TOLERANCE.magnitude_db, gt=0, le=20,
+        description="Largest change of |T| that does not matter, dB. Default 0.5: an error "
+        "that size at every point costs J = 5, a tenth of CIFER's J <= 50 (nearly "
+        "indistinguishable).",
+    )  # fmt: skip
+    phase_deg: float = Field(
+        DEFAULT_TOLERANCE.phase_deg, gt=0, le=90,
+        description="Largest change of the phase that does not matter, deg. Default 3.8: J = 5 "
+        "at every point.",
+    )  # fmt: skip
+    derivative_percent: float = Field(
+        DEFAULT_TOLERANCE.derivative_percent, gt=0, le=100,
+        description="Largest shift of a free derivative that does not matter, % of its value "
+        "(the shift must also exceed its standard error). Default 10: the accuracy derivatives "
+        "are quoted to, and CIFER's insensitivity limit.",
+    )  # fmt: skip
+
+    def to_tolerance(self) -> Tolerance:
+        return Tolerance(self.magnitude_db, self.phase_deg, self.derivative_percent)
 
 
 class DiagnoseRequest(FitRequest):
@@ -63,6 +118,24 @@ class DiagnoseRequest(FitRequest):
         "replaces no term already replaced and needs no user data (custom_transfer and "
         "tabulated_indicial are never tried automatically).",
     )
+    replicates: list[Measurement] = Field(
+        default_factory=list,
+        max_length=MAX_REPLICATES,
+        description="Other measurements of the same test point (another run, another flight): "
+        "records 2, 3, ... Every fit is to `measurement`; a candidate is named only if it "
+        "also predicts each replicate better than the baseline fit does (cross-validation: "
+        "'found in record 1, confirmed on record 2'). The records of one time history are "
+        "combined into one estimate; send records as separate measurements to replicate.",
+    )
+    tolerance: ToleranceSpec = Field(
+        default_factory=ToleranceSpec,
+        description="The modelling tolerance below which a significant effect is minor.",
+    )
+    unknown: list[Literal[KNOWN_PROPERTIES]] = Field(  # type: ignore[valid-type]
+        default_factory=list,
+        description="Known aircraft properties to treat as unknown: 'Ixz' (weight and balance) "
+        "lets the diagnosis try inertia_coupling, a correction to it.",
+    )
     time_limit_s: float = Field(
         30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
     )
@@ -71,7 +144,7 @@ class DiagnoseRequest(FitRequest):
     def _check_effects(self) -> "DiagnoseRequest":
         if self.effects is None:
             return self
-        allowed = candidates(self.model.to_model())
+        allowed = candidates(self.model.to_model(), unknown=KNOWN_PROPERTIES)
         problems = [
             (("effects", i), _why_not(name, allowed))
             for i, name in enumerate(self.effects)
@@ -102,6 +175,30 @@ class EstimateBrief(BaseModel):
     std: float | None = Field(description="Its standard error; null when not determined.")
 
 
+class ShiftOut(BaseModel):
+    """The free derivative an effect moves most."""
+
+    parameter: str = Field(description="Its name.")
+    percent: float = Field(description="Its shift, % of its baseline value.")
+    sigma: float | None = Field(
+        description="Its shift over its standard error (corrected for model error and "
+        "correlated residuals); null when it has none."
+    )
+
+
+class ReplicationOut(BaseModel):
+    """A replicate's verdict on a candidate: does it predict that record better?"""
+
+    record: int = Field(description="The record's number: 2 for the first replicate.")
+    chi_square_baseline: float = Field(description="The baseline fit's chi-square on it.")
+    chi_square_effect: float = Field(description="The refit with the effect's chi-square on it.")
+    improvement: float = Field(
+        description="Their difference over the variance scale and correlation factor."
+    )
+    threshold: float = Field(description="The improvement that confirms: chi2(k) 99 % quantile.")
+    confirmed: bool = Field(description="improvement > threshold.")
+
+
 class CandidateOut(BaseModel):
     """One candidate effect, fitted and tested."""
 
@@ -130,7 +227,63 @@ class CandidateOut(BaseModel):
     fit_status: str = Field(description="Status of the refit with the effect.")
     after: Cost = Field(description="The refit model against the measurement.")
     failing_bands_after: list[FailingBandOut] = Field(description="Bands still failing.")
+    finding: Literal[CANDIDATE_FINDINGS] = Field(  # type: ignore[valid-type]
+        description="missing: the verdict may name it; else the first test it fails."
+    )
+    share_of_excess: float = Field(
+        description="Fraction of the baseline's chi-square beyond its degrees of freedom that "
+        "the effect removes; 0 when the baseline is within the noise."
+    )
+    correlation_factor: float = Field(
+        description="(1 + rho) / (1 - rho), rho the refit residual's lag-one correlation along "
+        "frequency: the variance inflation the tests apply."
+    )
+    magnitude_change_db: float = Field(
+        description="Largest change of the fitted |T| over the measured points, dB."
+    )
+    phase_change_deg: float = Field(
+        description="Largest change of the fitted phase over the measured points, deg."
+    )
+    largest_shift: ShiftOut | None = Field(description="The free derivative it moves most.")
+    undetermined: list[str] = Field(
+        description="Its parameters the data do not determine (Cramer-Rao bound above 20 % or "
+        "insensitivity above 10 % of the value)."
+    )
+    practical: bool = Field(description="It changes the model by more than the tolerance.")
+    replication: list[ReplicationOut] = Field(description="Each replicate's verdict on it.")
     explanation: str = Field(description="One sentence on this candidate.")
+
+
+class FindingOut(BaseModel):
+    """One thing the diagnosis found."""
+
+    kind: Literal[FINDING_KINDS] = Field(  # type: ignore[valid-type]
+        description="missing (named), not_replicated, minor (below the tolerance), "
+        "not_determined, aliased (the free parameters reproduce it), implausible, inseparable "
+        "(two effects the data cannot tell apart), out_of_catalog (misfit no candidate "
+        "explains)."
+    )
+    effects: list[str] = Field(description="The effects it is about.")
+    explanation: str = Field(description="Sentences a person reads.")
+    proposal: dict[str, Any] | None = Field(
+        None,
+        description="For out_of_catalog: an effect to add to the model's effects, as it is.",
+    )
+
+
+class MisfitOut(BaseModel):
+    """What the baseline fit leaves, against the noise."""
+
+    reduced_chi_square: float = Field(description="chi-square / degrees of freedom.")
+    noise_limit: float = Field(
+        description="The reduced chi-square a right model exceeds with probability 0.01."
+    )
+    within_noise: bool = Field(
+        description="reduced_chi_square <= noise_limit at a known noise scale."
+    )
+    residual_correlation: float = Field(
+        description="Lag-one correlation of the weighted residuals along frequency, [0, 0.98]."
+    )
 
 
 class Verdict(BaseModel):
@@ -138,7 +291,14 @@ class Verdict(BaseModel):
 
     model_config = ConfigDict(
         json_schema_extra={
-            "examples": [{"missing_effect": "unsteady_sidewash", "explanation": "Missing: ..."}]
+            "examples": [
+                {
+                    "missing_effect": "unsteady_sidewash",
+                    "kind": "missing_single_record",
+                    "findings": [],
+                    "explanation": "Missing: ...",
+                }
+            ]
         }
     )
 
@@ -146,6 +306,14 @@ class Verdict(BaseModel):
         description="The effect the data show is missing; null when none is significant, "
         "identifiable and plausible."
     )
+    kind: Literal[VERDICT_KINDS] = Field(  # type: ignore[valid-type]
+        description="missing_confirmed (named, confirmed on every replicate), "
+        "missing_single_record (named from one record), inseparable (cannot tell two "
+        "explanations apart), not_replicated (found on record 1, not confirmed on another), "
+        "out_of_catalog (misfit no candidate explains: see the findings' proposal), "
+        "not_determined, minor (significant but below the tolerance), nothing_missing."
+    )
+    findings: list[FindingOut] = Field(description="Every finding, the verdict's first.")
     explanation: str = Field(description="Sentences a person reads.")
 
 
@@ -162,7 +330,24 @@ class DiagnoseResponse(BaseModel):
                     "failing_bands": [],
                     "noise_scale_estimated": False,
                     "ranking": [EXAMPLE_CANDIDATE],
-                    "verdict": {"missing_effect": "unsteady_sidewash", "explanation": "..."},
+                    "misfit": {
+                        "reduced_chi_square": 6.2,
+                        "noise_limit": 1.17,
+                        "within_noise": False,
+                        "residual_correlation": 0.4,
+                    },
+                    "tolerance": {
+                        "magnitude_db": 0.5,
+                        "phase_deg": 3.8,
+                        "derivative_percent": 10.0,
+                    },
+                    "replicates": 0,
+                    "verdict": {
+                        "missing_effect": "unsteady_sidewash",
+                        "kind": "missing_single_record",
+                        "findings": [],
+                        "explanation": "...",
+                    },
                     "untried": [],
                     "inapplicable": {},
                     "baseline_model": {"aircraft": {"preset": "navion"}, "effects": []},
@@ -180,6 +365,9 @@ class DiagnoseResponse(BaseModel):
     noise_scale_estimated: bool = Field(
         description="True when the noise scale was estimated (F tests are used)."
     )
+    misfit: MisfitOut = Field(description="What the baseline fit leaves, against the noise.")
+    tolerance: ToleranceSpec = Field(description="The modelling tolerance used.")
+    replicates: int = Field(description="Number of replicate records candidates were checked on.")
     ranking: list[CandidateOut] = Field(
         description="Candidates, best first: acceptable ones (significant, identifiable, "
         "plausible) first, then by BIC."

@@ -9,7 +9,7 @@ iteration and fits it (as ``POST /v1/fit``); it records the fitted model, the fi
 """
 
 from datetime import datetime
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -19,9 +19,10 @@ from pydantic import (
     field_validator,
 )
 
+from app.identification.diagnose import KNOWN_PROPERTIES
 from app.schemas.channels import Channel
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut
-from app.schemas.diagnose import DiagnoseResponse
+from app.schemas.diagnose import MAX_REPLICATES, DiagnoseResponse, ToleranceSpec
 from app.schemas.errors import Location, invalid
 from app.schemas.fit import (
     EXAMPLE_COST,
@@ -75,6 +76,7 @@ EXAMPLE_POINT: dict[str, Any] = {
     "label": "+unsteady_sidewash",
     "J": 6.3,
     "channels": {"beta": 7.6, "p": 5.6, "r": 6.4, "phi": 5.8},
+    "chi_square": 802.0,
     "reduced_chi_square": 1.01,
 }
 EXAMPLE_LIST_ITEM: dict[str, Any] = {
@@ -249,6 +251,17 @@ class StudyDiagnoseRequest(BaseModel):
     effects: list[str] | None = Field(
         None, description="Candidate effects to try, as in POST /v1/diagnose; null: all."
     )
+    replicates: list[Measurement] = Field(
+        default_factory=list,
+        max_length=MAX_REPLICATES,
+        description="Other measurements of the study's test point, as in POST /v1/diagnose.",
+    )
+    tolerance: ToleranceSpec = Field(
+        default_factory=ToleranceSpec, description="The modelling tolerance, as in diagnose."
+    )
+    unknown: list[Literal[KNOWN_PROPERTIES]] = Field(  # type: ignore[valid-type]
+        default_factory=list, description="Known properties to treat as unknown ('Ixz')."
+    )
     time_limit_s: float = Field(
         30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
     )
@@ -338,7 +351,16 @@ class HistoryPoint(BaseModel):
     label: str = Field(description="What it changed.")
     J: float = Field(description="Overall J (mean of the channels'), dimensionless.")
     channels: dict[Channel, float] = Field(description="J per measured channel.")
-    reduced_chi_square: float = Field(description="Weighted chi-square per degree of freedom.")
+    chi_square: float = Field(
+        description="The weighted chi-square: the error the fit minimises, the diagnosis tests "
+        "and the history charts. Adding an effect and refitting never raises it (nested "
+        "models); J, coherence-weighted, may move the other way by a little."
+    )
+    reduced_chi_square: float = Field(
+        description="chi_square per degree of freedom (about 1 within the noise); it can rise "
+        "when an added parameter lowers chi_square by less than the reduced chi-square "
+        "itself: then the F test says the parameter is not worth having."
+    )
 
 
 class History(BaseModel):

@@ -1,5 +1,7 @@
 """``POST /v1/diagnose``: which physical effect the model misses."""
 
+import math
+from dataclasses import asdict
 from typing import Any
 
 from app.identification.diagnose import SIGNIFICANCE, Candidate, Diagnosis, diagnose
@@ -13,7 +15,10 @@ def compute(request: DiagnoseRequest) -> dict[str, Any]:
     """The :class:`DiagnoseResponse` of ``request``, as plain data."""
     diagnosis = diagnose(
         request.model.to_model(), request.measurement.to_measurement(), request.free,
-        request.to_priors(), effects=request.effects, time_limit_s=request.time_limit_s,
+        request.to_priors(), effects=request.effects,
+        replicates=[m.to_measurement() for m in request.replicates],
+        tolerance=request.tolerance.to_tolerance(), unknown=request.unknown,
+        time_limit_s=request.time_limit_s,
     )  # fmt: skip
     return diagnosis_data(diagnosis, request)
 
@@ -29,8 +34,21 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
         ),
         "failing_bands": baseline["failing_bands"],
         "noise_scale_estimated": d.baseline.noise_scale_estimated,
+        "misfit": {
+            "reduced_chi_square": d.baseline_residual.reduced_chi_square,
+            "noise_limit": d.baseline_residual.upper_limit,
+            "within_noise": d.baseline_residual.within_noise,
+            "residual_correlation": d.baseline_residual.correlation,
+        },
+        "tolerance": asdict(d.tolerance),
+        "replicates": d.replicates,
         "ranking": [_candidate(c) for c in d.ranking],
-        "verdict": {"missing_effect": d.missing_effect, "explanation": d.explanation},
+        "verdict": {
+            "missing_effect": d.missing_effect,
+            "kind": d.kind,
+            "findings": [asdict(f) for f in d.findings],
+            "explanation": d.explanation,
+        },
         "untried": list(d.untried),
         "inapplicable": d.inapplicable,
         "baseline_model": fitted_model(request.model, d.baseline.model),
@@ -39,6 +57,7 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
 
 def _candidate(c: Candidate) -> dict[str, Any]:
     comparison = comparison_data(c.comparison)
+    r = c.relevance
     return {
         "effect": c.effect,
         "description": CATALOG[c.effect].description,
@@ -54,5 +73,20 @@ def _candidate(c: Candidate) -> dict[str, Any]:
         "fit_status": c.fit.status,
         "after": cost_data(comparison, c.fit.chi_square_after, c.fit.reduced_chi_square_after),
         "failing_bands_after": comparison["failing_bands"],
+        "finding": c.finding,
+        "share_of_excess": c.share_of_excess,
+        "correlation_factor": c.residual.correlation_factor,
+        "magnitude_change_db": r.magnitude_change_db,
+        "phase_change_deg": r.phase_change_deg,
+        "largest_shift": None
+        if r.largest_shift is None
+        else {
+            "parameter": r.largest_shift,
+            "percent": r.shift_percent,
+            "sigma": r.shift_sigma if math.isfinite(r.shift_sigma) else None,
+        },
+        "undetermined": list(r.undetermined),
+        "practical": r.practical,
+        "replication": [asdict(x) for x in c.replication],
         "explanation": c.explanation,
     }

@@ -224,6 +224,7 @@ def history_point(row: Iteration) -> HistoryPoint:
         label=row.change["label"],
         J=costs["J"],
         channels={name: c["J"] for name, c in costs["channels"].items()},
+        chi_square=costs["chi_square"],
         reduced_chi_square=costs["reduced_chi_square"],
     )
 

@@ -185,17 +185,17 @@ export function drawOverlay(element, rows, series, bands) {
 export function drawHistory(element, points) {
   const trace = {
     x: points.map((point) => point.iteration),
-    y: points.map((point) => point.cost),
+    y: points.map((point) => point.chi2),
     text: points.map((point) => point.label),
-    customdata: points.map((point) => [formatCost(point.cost), formatCost(point.chi2)]),
-    texttemplate: "%{text}<br>χ²ν = %{customdata[1]}",
+    customdata: points.map((point) => [formatCost(point.reduced), formatCost(point.J)]),
+    texttemplate: "%{text}<br>χ²ν = %{customdata[0]}",
     hovertemplate:
-      "iteration %{x}: %{text}<br>J = %{customdata[0]}<br>reduced chi-square = " +
-      "%{customdata[1]}<extra></extra>",
+      "iteration %{x}: %{text}<br>chi-square = %{y:.4g}<br>reduced chi-square = " +
+      "%{customdata[0]}<br>J = %{customdata[1]} (CIFER, coherence-weighted)<extra></extra>",
     mode: "lines+markers+text",
     textposition: "top center",
     cliponaxis: false,
-    name: "J",
+    name: "chi-square",
     line: { color: COLORS.model },
     marker: { size: 9 },
   };
@@ -204,7 +204,7 @@ export function drawHistory(element, points) {
     height: 320,
     margin: { l: 70, r: 30, t: 30, b: 50 },
     xaxis: { title: { text: "Iteration" }, dtick: 1, range: [-0.4, last + 0.4] },
-    yaxis: { title: { text: "Cost J (log scale)" }, type: "log" },
+    yaxis: { title: { text: "The fit's chi-square (log scale)" }, type: "log" },
     showlegend: false,
   };
   window.Plotly.react(element, [trace], layout, CONFIG);

@@ -145,7 +145,8 @@ export class StudyView {
     const history = await get(`/v1/studies/${this.state.study.id}/history`, "Loading the history");
     this.state.history = history.points;
     const points = history.points.map((p) => (
-      { iteration: p.number, cost: p.J, chi2: p.reduced_chi_square, label: p.label }));
+      { iteration: p.number, chi2: p.chi_square, reduced: p.reduced_chi_square, J: p.J,
+        label: p.label }));
     drawHistory(this.el.history, points);
   }
 
@@ -189,9 +190,11 @@ export class StudyView {
     this.el.addEffect.disabled = true;
     this.el.addEffect.textContent = "Add this effect";
     this.el.diagnosisExplanation.textContent =
-      `${modelLabel(iteration)}: J went from ${formatCost(previous.costs.J)} to ` +
-      `${formatCost(iteration.costs.J)} (fit ${iteration.fit.status}). Run the diagnosis again ` +
-      "to check the new model.";
+      `${modelLabel(iteration)}: the fit's chi-square went from ` +
+      `${formatCost(previous.costs.chi_square)} to ${formatCost(iteration.costs.chi_square)} ` +
+      `(reduced ${formatCost(iteration.costs.reduced_chi_square)}; J ` +
+      `${formatCost(previous.costs.J)} to ${formatCost(iteration.costs.J)}; fit ` +
+      `${iteration.fit.status}). Run the diagnosis again to check the new model.`;
     await this.refresh();
   }
 

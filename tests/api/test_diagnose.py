@@ -36,7 +36,12 @@ def test_diagnose_names_the_hidden_time_delay_in_words(client) -> None:
     assert abs(tau["value"] - 0.05) < 4 * tau["std"]
     assert best["after"]["J"] < body["baseline"]["J"]
     assert {c["effect"] for c in body["ranking"]} == set(CATALOG) - {
-        "custom_transfer", "tabulated_indicial"
+        "custom_transfer", "tabulated_indicial", "inertia_coupling"
+    }  # fmt: skip
+    assert body["verdict"]["kind"] == "missing_single_record"
+    assert body["verdict"]["findings"][0] == {
+        "kind": "missing", "effects": ["time_delay"], "explanation": best["explanation"],
+        "proposal": None,
     }  # fmt: skip
 
 

@@ -83,10 +83,13 @@ def test_inertia_coupling_is_indistinguishable_while_moment_derivatives_are_free
     assert all(name in candidate.explanation for name in candidate.aliases)
 
 
-def test_inertia_coupling_is_found_when_moment_derivatives_are_held():
+def test_inertia_coupling_is_found_when_moment_derivatives_are_held_and_ixz_marked_unknown():
     truth = with_effect("inertia_coupling", dIxz=-150.0)
     data = noisy_frequency_response(truth, OMEGA, coherence=0.99, averages=50, seed=11)
-    diagnosis = diagnose(LateralModel(NAVION), data, free=["Cy_p", "Cy_r"])
+    known = diagnose(LateralModel(NAVION), data, free=["Cy_p", "Cy_r"])
+    assert "inertia_coupling" not in {c.effect for c in known.ranking}
+    assert known.missing_effect != "inertia_coupling"
+    diagnosis = diagnose(LateralModel(NAVION), data, free=["Cy_p", "Cy_r"], unknown=["Ixz"])
     assert diagnosis.missing_effect == "inertia_coupling", diagnosis.explanation
     estimate = diagnosis.ranking[0].parameters["inertia_coupling.dIxz"]
     assert abs(estimate.value + 150.0) < 4 * estimate.std

@@ -75,7 +75,7 @@ def test_a_refused_value_shows_the_422_detail_and_marks_the_field(page):
 
 
 def history_costs(page) -> list[float]:
-    """J at each iteration, as plotted in the error-history chart."""
+    """The fit's chi-square at each iteration, as plotted in the error-history chart."""
     return page.evaluate("document.getElementById('history-plot').data[0].y")
 
 

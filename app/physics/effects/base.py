@@ -63,6 +63,8 @@ class Effect:
     needs_seed_tail : whether the effect acts on the seed's vertical tail (the seed form only)
     whole_airframe_derivative : the derivative the effect adds, when a whole-airframe aircraft
         has it already (the effect then only stands in for it in the seed form)
+    corrects_known : the aircraft's known property the effect corrects (``"Ixz"``), or None; the
+        diagnosis tries such an effect only when the user marks that property unknown
     rational : whether the effect keeps ``A(s)`` a ratio of polynomials in ``s``
     changes_dynamics : False for effects acting only on the input or the sensors (they move
         no mode)
@@ -77,6 +79,7 @@ class Effect:
     replaces: str | None = None
     needs_seed_tail: ClassVar[bool] = False
     whole_airframe_derivative: ClassVar[str | None] = None
+    corrects_known: ClassVar[str | None] = None
     rational: bool = True
     changes_dynamics: bool = True
 

@@ -46,6 +46,7 @@ class InertiaCoupling(Effect):
         Parameter("dIxz", "slug ft^2 (kg m^2 in SI)", 0.0, -1000.0, 1000.0,
                   "Correction to the product of inertia"),
     )  # fmt: skip
+    corrects_known = "Ixz"
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         terms.Ixz = terms.Ixz + values["dIxz"]

@@ -1,0 +1,251 @@
+"""The diagnosis in words a person acts on, and as a kind a dashboard colours.
+
+One measure throughout: the fit minimises chi-square, the tests judge its fall, and the verdict
+quotes the reduced chi-square ``chi^2 / nu`` against the noise's limit, with CIFER's J (coherence
+weighted, :mod:`app.identification.compare`) beside it. The two usually fall together; J can
+rise while chi-square falls, because J weighs points by coherence and chi-square by their
+stated standard deviations, and the verdict says so when it happens.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from app.identification.compare import Comparison
+from app.identification.relevance import MAX_CRAMER_RAO_PERCENT, Tolerance
+from app.identification.significance import ResidualStatistics
+from app.physics.effects import CATALOG
+
+if TYPE_CHECKING:
+    from app.identification.diagnose import Candidate
+
+DISTINGUISHABLE_BIC = 6.0
+"""BIC difference above which two candidates count as distinguishable ("strong" evidence,
+Kass and Raftery 1995)."""
+
+KIND_OF_FINDING = {
+    "not_replicated": "not_replicated",
+    "aliased": "inseparable",
+    "not_determined": "not_determined",
+    "minor": "minor",
+    "implausible": "minor",
+}
+"""The verdict's kind when nothing is named and the best finding is of this kind."""
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One thing the diagnosis found, for a dashboard to colour.
+
+    Attributes
+    ----------
+    kind : ``missing``, ``not_replicated``, ``minor``, ``not_determined``, ``aliased``,
+        ``implausible``, ``inseparable`` or ``out_of_catalog``
+    effects : the effects it is about (two for ``inseparable``, none for ``out_of_catalog``)
+    explanation : a sentence
+    proposal : for ``out_of_catalog``, an effect (ModelSpec JSON) to add; else None
+    """
+
+    kind: str
+    effects: tuple[str, ...]
+    explanation: str
+    proposal: dict | None = None
+
+
+@dataclass(frozen=True)
+class Leftover:
+    """Misfit beyond the noise that the named effect (or, without one, the model) leaves."""
+
+    description: str
+    proposal: dict | None
+
+
+@dataclass(frozen=True)
+class Verdict:
+    kind: str
+    missing_effect: str | None
+    findings: list[Finding]
+    explanation: str
+
+
+def tolerance_words(tolerance: Tolerance) -> str:
+    return (
+        f"{tolerance.magnitude_db:g} dB or {tolerance.phase_deg:g} deg of response, "
+        f"{tolerance.derivative_percent:g} % of a derivative"
+    )
+
+
+def misfit_words(residual: ResidualStatistics) -> str:
+    """``reduced chi-square 2.31 (noise limit 1.17)``."""
+    return (
+        f"reduced chi-square {residual.reduced_chi_square:.2f} "
+        f"(noise limit {residual.upper_limit:.2f})"
+    )
+
+
+def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
+    """One sentence on candidate ``c`` (``baseline``: the baseline fit's comparison)."""
+    k = c.added_parameters
+    r = c.relevance
+    words = (
+        f"{c.effect} ({k} parameter{'s' * (k > 1)}): chi-square falls by "
+        f"{c.delta_chi_square:.1f}"
+        + (f" ({c.share_of_excess:.0%} of the excess)" if c.share_of_excess else "")
+        + f", J from {baseline.J:.1f} to {c.comparison.J:.1f}, {_test_words(c)}, "
+        f"Delta BIC = {c.delta_bic:+.1f}; it changes the fitted response by up to "
+        f"{r.magnitude_change_db:.2g} dB and {r.phase_change_deg:.2g} deg"
+    )
+    if r.largest_shift is not None:
+        words += f" and {r.largest_shift} by {r.shift_percent:.2g} %"
+    finding = c.finding
+    if not c.identifiable:
+        words += (
+            f"; not identifiable: the free parameters {', '.join(c.aliases)} reproduce its "
+            "signature (fix them, or give them priors, to test it)"
+        )
+    elif finding == "implausible":
+        words += "; its fitted parameters are not plausible (at or beyond a physical bound)"
+    elif finding == "not_determined":
+        words += (
+            f"; not determined: the data do not fix {', '.join(r.undetermined)} (Cramer-Rao "
+            f"bound above {MAX_CRAMER_RAO_PERCENT:g} % of the value, or insensitivity above "
+            "10 %)"
+        )
+    elif finding == "minor":
+        words += f"; minor: within the modelling tolerance ({tolerance_words(tolerance)})"
+    words += _replication_words(c)
+    return words + "."
+
+
+def decide(
+    residual: ResidualStatistics,
+    comparison: Comparison,
+    ranking: Sequence[Candidate],
+    tested: int,
+    tolerance: Tolerance,
+    leftover: Leftover | None,
+    leftover_after_best: Leftover | None,
+) -> Verdict:
+    """The verdict from the baseline fit's ``residual`` and ``comparison``, the ``ranking``
+    (best first), what the baseline leaves (``leftover``) and what the best acceptable
+    candidate leaves (``leftover_after_best``)."""
+    findings = [
+        Finding(c.finding, (c.effect,), c.explanation)
+        for c in ranking
+        if c.significant and not c.acceptable
+    ]
+    accepted = [c for c in ranking if c.acceptable]
+    if accepted:
+        return _named(residual, comparison, accepted, findings, leftover_after_best)
+    if leftover is not None:
+        words = (
+            f"Not in the catalog: no candidate of the {tested} tried explains the misfit "
+            f"(J = {comparison.J:.1f}, {misfit_words(residual)}). {leftover.description}"
+        )
+        finding = Finding("out_of_catalog", (), leftover.description, leftover.proposal)
+        return Verdict("out_of_catalog", None, [finding, *findings], words)
+    state = f"the fitted model (J = {comparison.J:.1f}, {misfit_words(residual)}) is " + (
+        "adequate within the noise"
+        if residual.within_noise
+        else "beyond the noise but within the modelling tolerance "
+        f"({tolerance_words(tolerance)}) everywhere"
+    )
+    if findings:
+        kind = KIND_OF_FINDING[findings[0].kind]
+        words = f"Nothing named: {state}. " + " ".join(f.explanation for f in findings[:3])
+        return Verdict(kind, None, findings, words)
+    words = (
+        f"Nothing missing: none of the {tested} candidates tried lowers the misfit "
+        f"significantly (family-wise level 0.01); {state}."
+    )
+    return Verdict("nothing_missing", None, findings, words)
+
+
+def _named(
+    baseline: ResidualStatistics,
+    comparison: Comparison,
+    accepted: Sequence[Candidate],
+    findings: list[Finding],
+    leftover: Leftover | None,
+) -> Verdict:
+    best = accepted[0]
+    runner = accepted[1] if len(accepted) > 1 else None
+    if runner is not None and runner.delta_bic - best.delta_bic <= DISTINGUISHABLE_BIC:
+        gap = runner.delta_bic - best.delta_bic
+        words = (
+            f"Cannot tell {best.effect} from {runner.effect}: both explain the misfit "
+            f"(BIC differ by {gap:.1f}, at most {DISTINGUISHABLE_BIC:g}). {best.explanation} "
+            f"{runner.explanation} A record that excites them differently (the other "
+            "control, a wider band) or a prior on one of them would separate them."
+        )
+        finding = Finding("inseparable", (best.effect, runner.effect), words)
+        return Verdict("inseparable", None, [finding, *findings], words)
+    confirmed = bool(best.replication)
+    k = best.added_parameters
+    words = (
+        f"Missing: {CATALOG[best.effect].description} Adding {best.effect} "
+        f"({k} parameter{'s' * (k > 1)}) and refitting lowers the reduced chi-square from "
+        f"{baseline.reduced_chi_square:.2f} to {best.residual.reduced_chi_square:.2f} "
+        f"(noise limit {best.residual.upper_limit:.2f}) and J to {best.comparison.J:.1f}; "
+        f"{_test_words(best)}"
+    )
+    words += (
+        "; found in record 1" + _replication_words(best)
+        if confirmed
+        else "; from one record: give another record of the same test point to confirm it"
+    )
+    words += "."
+    if best.comparison.J > comparison.J:
+        words += (
+            f" J rises ({comparison.J:.1f} to {best.comparison.J:.1f}) while chi-square falls: "
+            "J weighs points by their coherence, chi-square by their stated standard "
+            "deviations, and the effect improves the points J weighs less."
+        )
+    if not best.residual.within_noise:
+        words += (
+            f" It explains {best.share_of_excess:.0%} of the excess chi-square; the rest is "
+            "beyond the noise."
+        )
+        if leftover is not None:
+            words += " " + leftover.description
+    if runner is not None:
+        words += (
+            f" Runner-up: {runner.effect}, distinguishable (BIC higher by "
+            f"{runner.delta_bic - best.delta_bic:.1f})."
+        )
+    kind = "missing_confirmed" if confirmed else "missing_single_record"
+    named = Finding("missing", (best.effect,), best.explanation)
+    extra = (
+        [Finding("out_of_catalog", (), leftover.description, leftover.proposal)]
+        if leftover is not None and not best.residual.within_noise
+        else []
+    )
+    return Verdict(kind, best.effect, [named, *extra, *findings], words)
+
+
+def _replication_words(c: Candidate) -> str:
+    if not c.replication:
+        return ""
+    parts = [
+        f"{'confirmed' if r.confirmed else 'NOT confirmed'} on record {r.record} "
+        f"(its chi-square {r.chi_square_baseline:.0f} -> {r.chi_square_effect:.0f})"
+        for r in c.replication
+    ]
+    return ", " + ", ".join(parts)
+
+
+def _p(p: float) -> str:
+    """``p < 1e-12`` or ``p = 0.0031``."""
+    return "p < 1e-12" if p < 1e-12 else f"p = {p:.2g}"
+
+
+def _test_words(c: Candidate) -> str:
+    test = "likelihood-ratio" if c.statistic == "chi2" else "F-test"
+    correction = (
+        f", residuals correlated (x{c.residual.correlation_factor:.1f})"
+        if c.residual.correlation_factor > 1.5
+        else ""
+    )
+    return f"{test} {_p(c.p_value)} after correcting for the candidates tried{correction}"
