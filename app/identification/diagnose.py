@@ -71,6 +71,7 @@ class Candidate:
     ----------
     effect : its name
     parameters : the effect's fitted parameters, ``"<effect>.<param>"`` -> estimate
+    held : its parameters held at their defaults because the data did not determine them
     fit : the refit with the effect added
     comparison : the refit model against the measurement (J, failing bands)
     residual : what the refit leaves (chi-square, correlation along frequency)
@@ -92,6 +93,7 @@ class Candidate:
 
     effect: str
     parameters: dict[str, Estimate]
+    held: tuple[str, ...]
     fit: FitResult
     comparison: Comparison
     residual: ResidualStatistics
@@ -266,13 +268,14 @@ def diagnose(
     )  # fmt: skip
     ranking, untried = [], []
     for effect in tried:
-        remaining = deadline - time.perf_counter()
-        if remaining <= 0:
+        if deadline <= time.perf_counter():
             untried.append(effect)
             continue
-        candidate = _try(context, CATALOG[effect](), remaining)
-        words = explain(candidate, baseline_comparison, tolerance)
-        ranking.append(replace(candidate, explanation=words))
+        ranking.append(_try(context, CATALOG[effect](), deadline))
+    ranking = [
+        replace(c, explanation=explain(c, baseline_comparison, tolerance))
+        for c in _with_bic(ranking)
+    ]
     ranking.sort(key=lambda c: (not c.acceptable, FINDINGS.index(c.finding)
                                 if c.significant else len(FINDINGS), c.delta_bic))  # fmt: skip
     accepted = next((c for c in ranking if c.acceptable), None)
@@ -298,23 +301,45 @@ def diagnose(
     )
 
 
-def _try(context: _Context, effect: Effect, time_limit_s: float) -> Candidate:
-    """Refit with ``effect`` added (from the baseline estimates) and test it."""
+def _try(context: _Context, effect: Effect, deadline: float) -> Candidate:
+    """Refit with ``effect`` added (from the baseline estimates) and test it. While some of
+    its parameters are not determined and more than one is free, the least determined is held
+    at its default (CIFER's model reduction: drop what the data cannot estimate) and the
+    effect refitted with the others; the candidate keeps the last refit."""
+    added = tuple(f"{effect.name}.{p}" for p in effect.values)
+    candidate = _refit(context, effect, added, deadline)
+    while candidate.significant and candidate.relevance.undetermined and len(added) > 1:
+        worst = max(candidate.relevance.undetermined, key=lambda n: _std_percent(candidate, n))
+        added = tuple(n for n in added if n != worst)
+        held = (*candidate.held, worst)
+        candidate = replace(_refit(context, effect, added, deadline), held=held)
+    return candidate
+
+
+def _std_percent(candidate: Candidate, name: str) -> float:
+    std = candidate.parameters[name].std_percent
+    return math.inf if std is None else std
+
+
+def _refit(context: _Context, effect: Effect, added: tuple[str, ...], deadline: float) -> Candidate:
+    """The candidate of ``effect`` with the parameters ``added`` free (the others at their
+    defaults)."""
     baseline = context.baseline
     model = LateralModel(baseline.model.aircraft, (*baseline.model.effects, effect))
-    added = tuple(f"{effect.name}.{p}" for p in effect.values)
     free = context.free + added
-    refit = fit(model, context.measurement, free, context.priors, time_limit_s=time_limit_s)
+    refit = fit(
+        model, context.measurement, free, context.priors,
+        time_limit_s=max(deadline - time.perf_counter(), 1e-3),
+    )  # fmt: skip
     residual = residual_statistics(refit.model, context.data, len(free))
     drop = max(baseline.chi_square_after - refit.chi_square_after, 0.0)
     statistic, p_value = drop_test(drop, len(added), residual)
-    scale = residual.variance_scale * residual.correlation_factor
-    points = refit.degrees_of_freedom + len(free)
     excess = context.baseline_residual.excess
     aliases = _aliases(refit, context.data, context.free, added)
     return Candidate(
         effect=effect.name,
         parameters={name: refit.estimates[name] for name in added},
+        held=(),
         fit=refit,
         comparison=compare_model(refit.model, context.measurement),
         residual=residual,
@@ -323,7 +348,7 @@ def _try(context: _Context, effect: Effect, time_limit_s: float) -> Candidate:
         share_of_excess=min(drop / excess, 1.0) if excess > 0 else 0.0,
         statistic=statistic,
         p_value=min(1.0, p_value * context.tested),
-        delta_bic=-drop / scale + len(added) * math.log(points),
+        delta_bic=math.nan,
         identifiable=not aliases,
         aliases=aliases,
         plausible=all(_inside(effect, name, refit.estimates[name]) for name in added),
@@ -339,6 +364,25 @@ def _try(context: _Context, effect: Effect, time_limit_s: float) -> Candidate:
         replication=replicate(baseline.model, refit.model, len(added), context.replicates),
         explanation="",
     )
+
+
+def _with_bic(ranking: list[Candidate]) -> list[Candidate]:
+    """The candidates with their ``Delta BIC = -Delta chi^2 / (s^2 kappa) + k ln n``, on one
+    scale for all: the variance scale and correlation factor of the best-fitting refit, the
+    best estimate of the noise that a right model leaves (a model error shrinks every
+    candidate's evidence alike, and the gaps between them with it)."""
+    if not ranking:
+        return ranking
+    best = min(ranking, key=lambda c: c.residual.chi_square).residual
+    scale = best.variance_scale * best.correlation_factor
+    return [
+        replace(
+            c,
+            delta_bic=-c.delta_chi_square / scale
+            + c.added_parameters * math.log(c.fit.degrees_of_freedom + len(c.fit.estimates)),
+        )
+        for c in ranking
+    ]
 
 
 def _inside(effect: Effect, name: str, estimate: Estimate) -> bool:

@@ -89,8 +89,9 @@ def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
     """One sentence on candidate ``c`` (``baseline``: the baseline fit's comparison)."""
     k = c.added_parameters
     r = c.relevance
+    held = f", {', '.join(c.held)} held at the default (not determined)" if c.held else ""
     words = (
-        f"{c.effect} ({k} parameter{'s' * (k > 1)}): chi-square falls by "
+        f"{c.effect} ({k} parameter{'s' * (k > 1)}{held}): chi-square falls by "
         f"{c.delta_chi_square:.1f}"
         + (f" ({c.share_of_excess:.0%} of the excess)" if c.share_of_excess else "")
         + f", J from {baseline.J:.1f} to {c.comparison.J:.1f}, {_test_words(c)}, "

@@ -43,6 +43,7 @@ EXAMPLE_CANDIDATE: dict[str, Any] = {
     "effect": "unsteady_sidewash",
     "description": CATALOG["unsteady_sidewash"].description,
     "parameters": {"unsteady_sidewash.F": {"value": 0.31, "std": 0.04}},
+    "held": [],
     "added_parameters": 3,
     "delta_chi_square": 2410.5,
     "statistic": "chi2",
@@ -207,7 +208,12 @@ class CandidateOut(BaseModel):
     effect: str = Field(description="The effect's name.")
     description: str = Field(description="What the effect is.")
     parameters: dict[str, EstimateBrief] = Field(description="Its fitted parameters.")
-    added_parameters: int = Field(description="Number of parameters it adds, k.")
+    held: list[str] = Field(
+        description="Its parameters held at their defaults: the data did not determine them "
+        "(CIFER's model reduction, the least determined first), so the effect was refitted "
+        "without them."
+    )
+    added_parameters: int = Field(description="Number of parameters it adds (fitted), k.")
     delta_chi_square: float = Field(description="Fall of chi-square from the baseline fit.")
     statistic: Literal["chi2", "F"] = Field(
         description="chi2: likelihood-ratio test (noise scale known); F: F test (estimated)."

@@ -62,6 +62,7 @@ def _candidate(c: Candidate) -> dict[str, Any]:
         "effect": c.effect,
         "description": CATALOG[c.effect].description,
         "parameters": {n: {"value": e.value, "std": e.std} for n, e in c.parameters.items()},
+        "held": list(c.held),
         "added_parameters": c.added_parameters,
         "delta_chi_square": c.delta_chi_square,
         "statistic": c.statistic,
