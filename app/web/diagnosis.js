@@ -4,9 +4,22 @@
 
 import { formatCost, formatP } from "./format.js";
 
+const FINDING_LABELS = {
+  missing: "missing",
+  not_replicated: "not replicated",
+  minor: "minor",
+  not_determined: "not determined",
+  aliased: "cannot tell from the free parameters",
+  implausible: "implausible",
+  not_significant: "not significant",
+};
+
 const COLUMNS = [
   ["Effect", (c) => c.effect],
+  ["Finding", (c) => FINDING_LABELS[c.finding]],
+  ["χ²ν after refit", (c) => formatCost(c.after.reduced_chi_square)],
   ["J after refit", (c) => formatCost(c.after.J)],
+  ["Largest change", (c) => `${c.magnitude_change_db.toFixed(2)} dB, ${c.phase_change_deg.toFixed(1)}°`],
   ["Δχ²", (c) => c.delta_chi_square.toFixed(1)],
   ["Test", (c) => `${c.statistic}, p = ${formatP(c.p_value)}`],
   ["ΔBIC", (c) => c.delta_bic.toFixed(1)],
@@ -36,6 +49,7 @@ function candidateRow(candidate, suggested, onAdd) {
   const row = document.createElement("tr");
   row.dataset.effect = candidate.effect;
   row.title = candidate.explanation;
+  row.dataset.finding = candidate.finding;
   if (candidate.effect === suggested) row.className = "suggested";
   COLUMNS.forEach(([, value]) => row.append(cell("td", value(candidate))));
   const button = cell("button", "Add");
@@ -59,6 +73,7 @@ export function renderDiagnosis(table, explanation, diagnosis, onAdd) {
     ? ` Not tried (time limit): ${diagnosis.untried.join(", ")}.`
     : "";
   explanation.textContent = diagnosis.verdict.explanation + untried;
+  explanation.dataset.kind = diagnosis.verdict.kind;
   table.hidden = false;
 }
 
