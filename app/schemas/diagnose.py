@@ -125,8 +125,14 @@ class DiagnoseRequest(FitRequest):
         description="Other measurements of the same test point (another run, another flight): "
         "records 2, 3, ... Every fit is to `measurement`; a candidate is named only if it "
         "also predicts each replicate better than the baseline fit does (cross-validation: "
-        "'found in record 1, confirmed on record 2'). The records of one time history are "
-        "combined into one estimate; send records as separate measurements to replicate.",
+        "'found in record 1, confirmed on record 2'). See also `replicate_records`.",
+    )
+    replicate_records: bool = Field(
+        True,
+        description="With a time-history measurement of two or more records that move the same "
+        "inputs, and no `replicates`: diagnose record 1 and confirm on the others, each "
+        "estimated alone (the fits are then to record 1). False: the records are combined into "
+        "one estimate and nothing is replicated.",
     )
     tolerance: ToleranceSpec = Field(
         default_factory=ToleranceSpec,

@@ -29,7 +29,7 @@ from app.identification.measurement import (
     TimeRecord,
     check_grid,
 )
-from app.identification.spectra import OVERLAP, estimate_frequency_response
+from app.identification.spectra import OVERLAP, estimate_frequency_response, moving_inputs
 from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
 from app.schemas.aircraft import Finite, Positive
 from app.schemas.channels import Channel
@@ -437,6 +437,31 @@ class TimeHistoryMeasurement(BaseModel):
     def to_measurement(self) -> FrequencyMeasurement:
         """The estimated frequency response."""
         return self._measurement
+
+    def per_record(self) -> list[FrequencyMeasurement] | None:
+        """One estimate per record, with the same options, when there are two or more records
+        and each moves the same inputs (replicates of one test point: another run, another
+        flight); None otherwise, or when a record alone is too short to estimate."""
+        records = [r.to_record() for r in self.records]
+        moving = moving_inputs(records)
+        if len(records) < 2 or any(len(used) != len(records) for used in moving.values()):
+            return None
+        band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
+        try:
+            return [
+                estimate_frequency_response(
+                    [record],
+                    band_rad_s=band,
+                    points=self.points,
+                    period_s=self.period_s,
+                    windows_s=self.windows_s,
+                    overlap=self.overlap,
+                    conditioning=self.conditioning,
+                )  # fmt: skip
+                for record in records
+            ]
+        except MeasurementError:
+            return None
 
 
 def _check_size(records: list[MeasuredRecord]) -> None:

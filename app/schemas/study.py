@@ -256,6 +256,9 @@ class StudyDiagnoseRequest(BaseModel):
         max_length=MAX_REPLICATES,
         description="Other measurements of the study's test point, as in POST /v1/diagnose.",
     )
+    replicate_records: bool = Field(
+        True, description="Replicate across a time history's records, as in POST /v1/diagnose."
+    )
     tolerance: ToleranceSpec = Field(
         default_factory=ToleranceSpec, description="The modelling tolerance, as in diagnose."
     )

@@ -5,22 +5,42 @@ from dataclasses import asdict
 from typing import Any
 
 from app.identification.diagnose import SIGNIFICANCE, Candidate, Diagnosis, diagnose
+from app.identification.measurement import FrequencyMeasurement
 from app.physics.effects import CATALOG
 from app.schemas.compare import comparison_data
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import cost_data, fitted_model
+from app.schemas.measurement import TimeHistoryMeasurement
 
 
 def compute(request: DiagnoseRequest) -> dict[str, Any]:
     """The :class:`DiagnoseResponse` of ``request``, as plain data."""
+    measurement, replicates = _measurements(request)
     diagnosis = diagnose(
-        request.model.to_model(), request.measurement.to_measurement(), request.free,
-        request.to_priors(), effects=request.effects,
-        replicates=[m.to_measurement() for m in request.replicates],
+        request.model.to_model(), measurement, request.free,
+        request.to_priors(), effects=request.effects, replicates=replicates,
         tolerance=request.tolerance.to_tolerance(), unknown=request.unknown,
         time_limit_s=request.time_limit_s,
     )  # fmt: skip
     return diagnosis_data(diagnosis, request)
+
+
+def _measurements(
+    request: DiagnoseRequest,
+) -> tuple[FrequencyMeasurement, list[FrequencyMeasurement]]:
+    """The measurement to diagnose and its replicates: the request's, or, with
+    ``replicate_records``, a time history's record 1 and its other records."""
+    replicates = [m.to_measurement() for m in request.replicates]
+    measured = request.measurement
+    if (
+        request.replicate_records
+        and not replicates
+        and isinstance(measured, TimeHistoryMeasurement)
+    ):
+        per_record = measured.per_record()
+        if per_record is not None:
+            return per_record[0], per_record[1:]
+    return measured.to_measurement(), replicates
 
 
 def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
