@@ -143,7 +143,9 @@ def flights(trim: str, noise_fraction: float = 0.0, seed: int = 0):
 
 
 @functools.cache
-def chirp_measurement(trim: str, noise_fraction: float = 0.0, seed: int = 0) -> FrequencyMeasurement:
+def chirp_measurement(
+    trim: str, noise_fraction: float = 0.0, seed: int = 0
+) -> FrequencyMeasurement:
     """The composite estimate of the trim's two sweeps over :data:`BAND` (the defaults)."""
     records = []
     for flight in flights(trim, noise_fraction, seed):

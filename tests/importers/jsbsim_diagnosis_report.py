@@ -119,17 +119,14 @@ def report(trim: str, kind: str, noise: float, top: int, steps: int) -> None:
         )
         print(
             f"        {params}; response change {db:.3f} dB {deg:.2f} deg;"
-            f" shifts/sigma: {shifts}"
-            + (f"; aliases {', '.join(c.aliases)}" if c.aliases else "")
+            f" shifts/sigma: {shifts}" + (f"; aliases {', '.join(c.aliases)}" if c.aliases else "")
         )
     if steps:
         history = iterate(model, measurement, max_steps=steps)
         print("  loop (diagnose, add, refit):")
         for i, s in enumerate(history):
             after = (
-                f" -> J {s.J_after:.3f}, rchi2 {s.reduced_chi_square_after:.3f}"
-                if s.effect
-                else ""
+                f" -> J {s.J_after:.3f}, rchi2 {s.reduced_chi_square_after:.3f}" if s.effect else ""
             )
             params = ", ".join(f"{k.split('.')[-1]}={v:.4g}" for k, v in s.parameters.items())
             print(

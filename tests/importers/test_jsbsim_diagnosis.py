@@ -1,0 +1,57 @@
+"""The diagnosis on JSBSim aircraft names nothing they lack (issue 11, "Tests that must exist").
+
+The aircraft are the ``t6texan2`` and the ``T37`` (the two of ``test_jsbsim.py``, whose
+importer models match JSBSim's linearisation within 0.1 dB and 0.5 deg), at a cruise and a
+slow trim each; the helpers are :mod:`tests.importers.jsbsim_diagnosis`.
+
+- Structure check: the importer's model against JSBSim's own linearisation of the trim
+  (10 pairs x 100 points over 0.3-10 rad/s, noise-free, a stated 1 % standard deviation):
+  the diagnosis names nothing.
+- Clean records: on the composite estimate of a clean aileron and rudder chirp of each aircraft
+  (cruise), starting from the coded coefficients, the loop "diagnose, add the named effect,
+  refit" ends with no effect the aircraft lacks (a delay of at most 5 ms, JSBSim's
+  sample-and-hold, is allowed), and the last diagnosis names nothing.
+
+Both are marked ``xfail(strict=False)`` until the new diagnosis of issue 11 lands (an unexpected
+pass is not an error). The report ``python -m tests.importers.jsbsim_diagnosis_report`` prints
+what today's diagnosis says on each case.
+"""
+
+import pytest
+
+pytest.importorskip("jsbsim")
+
+from app.identification.diagnose import diagnose  # noqa: E402
+from tests.importers.jsbsim_diagnosis import (  # noqa: E402
+    CHIRP_TRIMS,
+    MAX_DELAY_S,
+    TRIMS,
+    chirp_measurement,
+    imported_model,
+    iterate,
+    lacking,
+    linearisation_measurement,
+    named_effects,
+)
+
+PENDING = pytest.mark.xfail(
+    strict=False, reason="issue 11: the diagnosis' practical significance is not in yet"
+)
+
+
+@PENDING
+@pytest.mark.parametrize("trim", list(TRIMS))
+def test_the_structure_check_names_nothing(trim):
+    diagnosis = diagnose(imported_model(trim), linearisation_measurement(trim))
+    assert diagnosis.missing_effect is None, diagnosis.explanation
+
+
+@PENDING
+@pytest.mark.parametrize("trim", CHIRP_TRIMS)
+def test_the_loop_on_a_clean_chirp_adds_nothing_the_aircraft_lacks(trim):
+    history = iterate(imported_model(trim), chirp_measurement(trim), max_steps=4)
+    steps = [(s.effect, s.parameters, round(s.J, 3), round(s.reduced_chi_square, 3))
+             for s in history]  # fmt: skip
+    assert not lacking(history), (f"only a delay <= {MAX_DELAY_S} s is allowed", steps)
+    assert history[-1].effect is None, steps  # the loop ended: the last diagnosis names nothing
+    assert all(name == "time_delay" for name, _ in named_effects(history)), steps
