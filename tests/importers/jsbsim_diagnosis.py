@@ -30,7 +30,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -147,11 +147,74 @@ def chirp_measurement(
     trim: str, noise_fraction: float = 0.0, seed: int = 0
 ) -> FrequencyMeasurement:
     """The composite estimate of the trim's two sweeps over :data:`BAND` (the defaults)."""
-    records = []
-    for flight in flights(trim, noise_fraction, seed):
+    return estimate_frequency_response(
+        _records(flights(trim, noise_fraction, seed)), band_rad_s=BAND
+    )
+
+
+def _records(flights_) -> list[TimeRecord]:
+    out = []
+    for flight in flights_:
         outputs = {o: getattr(flight, o) for o in OUTPUTS}
-        records.append(TimeRecord(flight.t, flight.delta_a, outputs, delta_r=flight.delta_r))
-    return estimate_frequency_response(records, band_rad_s=BAND)
+        out.append(TimeRecord(flight.t, flight.delta_a, outputs, delta_r=flight.delta_r))
+    return out
+
+
+@functools.cache
+def aileron_measurement(trim: str, windows_s: tuple[float, ...] | None = None):
+    """The estimate of the clean aileron sweep alone (5 pairs of ``delta_a``) over
+    :data:`BAND`; ``windows_s`` None: the composite default, else those Hann windows."""
+    records = _records(flights(trim)[:1])
+    return estimate_frequency_response(records, band_rad_s=BAND, windows_s=windows_s)
+
+
+@functools.cache
+def windowed_measurement(trim: str, windows_s: tuple[float, ...]) -> FrequencyMeasurement:
+    """The estimate of the two clean sweeps with the given Hann windows only (s)."""
+    return estimate_frequency_response(
+        _records(flights(trim)), band_rad_s=BAND, windows_s=windows_s
+    )
+
+
+@functools.cache
+def turbulent_measurement(trim: str, severity: int = 1, seed: int = 1) -> FrequencyMeasurement:
+    """The composite estimate of an aileron and a rudder sweep flown in JSBSim's MIL-F-8785C
+    turbulence of ``severity`` (:mod:`tests.importers.jsbsim_turbulence`: sweeps 4 times the
+    default amplitudes; at 10000 ft "light", severity 1, is nearly calm)."""
+    from tests.importers.jsbsim_turbulence import fly_turbulent
+
+    c = _conditions(trim)
+    flown = [
+        fly_turbulent(
+            TRIMS[trim][0],
+            c["airspeed_fps"],
+            c["altitude_ft"],
+            c["latitude_deg"],
+            inputs,
+            severity=severity,
+            seed=seed + k,
+        )
+        for k, inputs in enumerate((("delta_a",), ("delta_r",)))
+    ]
+    return usable_channels(_records(flown))
+
+
+def usable_channels(records: list[TimeRecord]) -> FrequencyMeasurement:
+    """The composite estimate over :data:`BAND` with the pairs that keep fewer than 3 points of
+    coherence >= 0.6 left out, as a flight-test engineer drops them (the estimator refuses the
+    whole estimate otherwise)."""
+    from unittest import mock
+
+    from app.identification import spectra
+
+    with mock.patch.object(spectra, "check_usable_channel", lambda *args, **kwargs: None):
+        measurement = estimate_frequency_response(records, band_rad_s=BAND)
+    keep = {
+        name: channel
+        for name, channel in measurement.channels.items()
+        if np.count_nonzero(np.asarray(channel.coherence) >= 0.6) >= 3
+    }
+    return replace(measurement, channels=keep)
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,11 @@
 Per aircraft x trim (:data:`~tests.importers.jsbsim_diagnosis.TRIMS`) and per data kind
 (``linearisation``: JSBSim's FGLinearization with a stated 1 % standard deviation; ``chirp``:
 the composite estimate of the clean aileron and rudder sweeps; ``noisy``: the same flights with
-seeded sensor noise of ``--noise`` (default 0.1) of each output's RMS), the importer's model
-is diagnosed and the report prints:
+seeded sensor noise of ``--noise`` (default 0.1) of each output's RMS; ``turbulent``,
+``turbulent2``: sweeps flown in JSBSim's MIL-F-8785C turbulence of severity 1 ("light") and 2,
+:mod:`tests.importers.jsbsim_turbulence`; ``aileron``: the clean aileron sweep alone, 5 pairs;
+``aileron-hann60``, ``hann60``: the same records estimated with 60 s (half-record) Hann windows only instead of
+the composite), the importer's model is diagnosed and the report prints:
 
 - the baseline fit: reduced chi-square, chi-square, degrees of freedom, J, the verdict;
 - how the baseline chi-square is distributed over the pairs (chi-square per pair and share,
@@ -32,13 +35,19 @@ from app.identification.diagnose import diagnose
 from app.physics.channels import INPUTS, OUTPUTS, pair_name, split_pair
 from tests.importers.jsbsim_diagnosis import (
     TRIMS,
+    aileron_measurement,
     chirp_measurement,
     imported_model,
     iterate,
     linearisation_measurement,
+    turbulent_measurement,
+    windowed_measurement,
 )
 
-KINDS = ("linearisation", "chirp", "noisy")
+KINDS = (
+    "linearisation", "chirp", "noisy", "turbulent", "turbulent2", "aileron", "aileron-hann60",
+    "hann60",
+)  # fmt: skip
 
 
 def measurement_of(kind: str, trim: str, noise: float):
@@ -46,7 +55,17 @@ def measurement_of(kind: str, trim: str, noise: float):
         return linearisation_measurement(trim)
     if kind == "chirp":
         return chirp_measurement(trim)
-    return chirp_measurement(trim, noise_fraction=noise, seed=1)
+    if kind == "noisy":
+        return chirp_measurement(trim, noise_fraction=noise, seed=1)
+    if kind == "turbulent":
+        return turbulent_measurement(trim, severity=1)
+    if kind == "turbulent2":
+        return turbulent_measurement(trim, severity=2)
+    if kind == "aileron":
+        return aileron_measurement(trim)
+    if kind == "aileron-hann60":
+        return aileron_measurement(trim, windows_s=(60.0,))
+    return windowed_measurement(trim, windows_s=(60.0,))
 
 
 def response_change(baseline_model, candidate_model, measurement) -> tuple[float, float]:

@@ -1,0 +1,110 @@
+"""Chirp flights in JSBSim's atmospheric turbulence: process noise for the diagnosis report.
+
+:func:`fly_turbulent` flies the sweeps of :func:`tests.importers.jsbsim_flights.fly_sweeps`
+(the same trim, FCS map, sweep design, 1000 Hz integration and 100 Hz recording) with JSBSim's
+MIL-F-8785C turbulence (``atmosphere/turb-type`` 3, ``ttMilspec``) switched on after the trim,
+of a given ``atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps`` and ``severity``, and
+JSBSim's random generator seeded (``simulation/randomseed``). The outputs are deviations from
+the trim (the unforced drift is not subtracted: an unforced flight would fly other gusts).
+
+At 5000-10000 ft the MIL-F-8785C model's intensity depends on ``severity`` only (the wind at
+20 ft does not enter): ``severity`` 1 ("light") against the default sweeps (0.1 deg aileron,
+0.2 deg rudder) leaves gust responses 1.0-2.7 times the sweep's RMS (t6texan2 cruise), so the
+sweeps are flown ``amplitude_scale`` (default 4) times larger: 0.4 deg aileron, 0.8 deg rudder,
+where JSBSim's own nonlinearity is 1-3 % of the response (``test_jsbsim_flights.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from tests.importers.jsbsim_flights import (
+    DEFAULT_AMPLITUDE_RAD,
+    FORCE_Y,
+    INPUTS,
+    MASS,
+    OUTPUTS,
+    PROPERTIES,
+    _command,
+    _fcs_map,
+    sweep_design,
+)
+from tests.importers.jsbsim_reference import COMMANDS, _trim
+
+
+@dataclass(frozen=True)
+class TurbulentFlight:
+    """``t`` s; ``delta_a, delta_r`` rad (measured); outputs as :class:`Flight` (deviations)."""
+
+    t: np.ndarray
+    delta_a: np.ndarray
+    delta_r: np.ndarray
+    beta: np.ndarray
+    p: np.ndarray
+    r: np.ndarray
+    phi: np.ndarray
+    ay: np.ndarray
+
+
+@lru_cache(maxsize=16)
+def fly_turbulent(
+    aircraft: str,
+    airspeed_fps: float,
+    altitude_ft: float,
+    latitude_deg: float,
+    inputs: tuple[str, ...],
+    windspeed_fps: float = 15.0,
+    severity: int = 1,
+    seed: int = 1,
+    duration_s: float = 120.0,
+    amplitude_scale: float = 4.0,
+) -> TurbulentFlight:
+    import jsbsim
+
+    sample_hz, integration_hz = 100.0, 1000.0
+    k = round(integration_hz / sample_hz)
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    if not fdm.load_model(aircraft):
+        raise ValueError(f"JSBSim cannot load {aircraft!r}")
+    fdm["simulation/randomseed"] = seed
+    _trim(fdm, airspeed_fps, altitude_ft, latitude_deg)
+    fdm["propulsion/fuel_freeze"] = 1
+    fdm.set_dt(1.0 / integration_hz)
+    fdm["atmosphere/turb-type"] = 3
+    fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = windspeed_fps
+    fdm["atmosphere/turbulence/milspec/severity"] = severity
+    gains = _fcs_map(aircraft, airspeed_fps, altitude_ft, latitude_deg)
+    commands0 = {name: fdm[c] for name, (c, _) in zip(INPUTS, COMMANDS, strict=True)}
+    n_steps = round(duration_s * integration_hz)
+    t_fine = np.arange(n_steps + 1) / integration_hz
+    design = sweep_design(
+        inputs,
+        t_fine,
+        duration_s=duration_s,
+        band_rad_s=(0.2, 12.0),
+        amplitude_rad=tuple(amplitude_scale * a for a in DEFAULT_AMPLITUDE_RAD),
+        taper_fraction=0.05,
+        knee_rad_s=1.0,
+        rudder_per_aileron=None,
+    )
+    channels = INPUTS + OUTPUTS
+
+    def read() -> list[float]:
+        return [fdm[FORCE_Y] / fdm[MASS] if c == "ay" else fdm[PROPERTIES[c]] for c in channels]
+
+    (ca, _), (cr, _) = COMMANDS
+    rows = [read()]
+    for i in range(1, n_steps + 1):
+        fdm[ca] = _command(design["delta_a"][i], commands0["delta_a"], gains["delta_a"])
+        fdm[cr] = _command(design["delta_r"][i], commands0["delta_r"], gains["delta_r"])
+        fdm.run()
+        if i % k == 0:
+            rows.append(read())
+    data = np.asarray(rows)
+    data = data - data[0]
+    t = np.arange(len(rows)) / sample_hz
+    return TurbulentFlight(t, *(data[:, j] for j in range(len(channels))))
