@@ -6,8 +6,9 @@ the composite estimate of the clean aileron and rudder sweeps; ``noisy``: the sa
 seeded sensor noise of ``--noise`` (default 0.1) of each output's RMS; ``turbulent``,
 ``turbulent2``: sweeps flown in JSBSim's MIL-F-8785C turbulence of severity 1 ("light") and 2,
 :mod:`tests.importers.jsbsim_turbulence`; ``aileron``: the clean aileron sweep alone, 5 pairs;
-``aileron-hann60``, ``hann60``: the same records estimated with 60 s (half-record) Hann windows only instead of
-the composite), the importer's model is diagnosed and the report prints:
+``aileron-hann60``, ``hann60``: the same records estimated with 60 s (half-record) Hann
+windows only instead of the composite), the importer's model is diagnosed and the report
+prints:
 
 - the baseline fit: reduced chi-square, chi-square, degrees of freedom, J, the verdict;
 - how the baseline chi-square is distributed over the pairs (chi-square per pair and share,
