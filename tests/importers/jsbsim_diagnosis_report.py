@@ -10,7 +10,8 @@ seeded sensor noise of ``--noise`` (default 0.1) of each output's RMS; ``turbule
 windows only instead of the composite), the importer's model is diagnosed and the report
 prints:
 
-- the baseline fit: reduced chi-square, chi-square, degrees of freedom, J, the verdict;
+- the baseline fit: reduced chi-square, chi-square, degrees of freedom, J, the verdict; the
+  coded coefficients' reduced chi-square and J before it;
 - how the baseline chi-square is distributed over the pairs (chi-square per pair and share,
   the pair's J, RMS residual dB / deg);
 - the ranking's top candidates: delta chi-square, corrected p-value, delta BIC, flags
@@ -31,7 +32,7 @@ import time
 
 import numpy as np
 
-from app.identification.compare import residuals
+from app.identification.compare import compare_model, residuals
 from app.identification.diagnose import diagnose
 from app.physics.channels import INPUTS, OUTPUTS, pair_name, split_pair
 from tests.importers.jsbsim_diagnosis import (
@@ -93,6 +94,13 @@ def derivative_shifts(baseline, refit, top: int = 3) -> list[tuple[str, float]]:
     return sorted(shifts, key=lambda s: -abs(s[1]))[:top]
 
 
+def usable_points(measurement) -> str:
+    return " ".join(
+        f"{pair_name(n)}:{int(np.count_nonzero(np.asarray(c.coherence) >= 0.6))}"
+        for n, c in measurement.channels.items()
+    )
+
+
 def pair_distribution(comparison) -> list[str]:
     rows = []
     chi = {n: float(c.statistic[c.used].sum()) for n, c in comparison.channels.items()}
@@ -109,17 +117,31 @@ def pair_distribution(comparison) -> list[str]:
 def report(trim: str, kind: str, noise: float, top: int, steps: int) -> None:
     model = imported_model(trim)
     start = time.perf_counter()
-    measurement = measurement_of(kind, trim, noise)
+    try:
+        measurement = measurement_of(kind, trim, noise)
+    except (ValueError, RuntimeError) as error:
+        print(f"\n=== {trim} / {kind}: no measurement: {type(error).__name__}: {error}")
+        return
     made = time.perf_counter() - start
     start = time.perf_counter()
-    d = diagnose(model, measurement)
+    try:
+        d = diagnose(model, measurement)
+    except (ValueError, RuntimeError) as error:  # e.g. too few usable points in turbulence
+        print(f"\n=== {trim} / {kind}: not diagnosed: {type(error).__name__}: {error}")
+        print(f"  usable points per pair: {usable_points(measurement)}")
+        return
     seconds = time.perf_counter() - start
     b = d.baseline
     print(f"\n=== {trim} / {kind}  (measurement {made:.1f} s, diagnosis {seconds:.2f} s)")
+    print(f"  usable points per pair: {usable_points(measurement)}")
     print(
         f"  baseline: reduced chi2 {b.reduced_chi_square_after:.3f}  chi2 {b.chi_square_after:.1f}"
         f"  dof {b.degrees_of_freedom}  J {d.baseline_comparison.J:.3f}"
         f"  noise {d.baseline_comparison.noise_source}  free {len(b.estimates)}"
+    )
+    print(
+        f"  coded coefficients (before the baseline fit): reduced chi2"
+        f" {b.reduced_chi_square_before:.3f}  J {compare_model(model, measurement).J:.3f}"
     )
     print(f"  named: {d.missing_effect}   tried {len(d.ranking)}  untried {d.untried}")
     print(f"  verdict: {d.explanation}")
