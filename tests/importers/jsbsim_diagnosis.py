@@ -21,6 +21,10 @@ Reusable, cached helpers for :mod:`tests.importers.test_jsbsim_diagnosis` and th
   ``fly_sweeps`` is cached in-process by its arguments). ``noise_fraction`` adds seeded
   Gaussian sensor noise to every output of both records, of that fraction of the channel's
   RMS in the clean record (the flight helpers have sensor noise, not turbulence).
+- :func:`aileron_measurement`, :func:`windowed_measurement`: the clean aileron sweep alone, and
+  estimates with given Hann windows (e.g. half-record, 60 s, a larger smoothing bias);
+  :func:`turbulent_measurement`: sweeps flown in JSBSim's turbulence
+  (:mod:`tests.importers.jsbsim_turbulence`), pairs without 3 usable points left out.
 - :func:`iterate`: the user's loop "diagnose, add the named effect (with its fitted parameters:
   the candidate's refit model), refit", with its history.
 """

@@ -14,8 +14,13 @@ slow trim each; the helpers are :mod:`tests.importers.jsbsim_diagnosis`.
   that adds an effect. Also on the clean aileron sweep alone, estimated with half-record Hann
   windows (a larger estimator bias: the issue's "clean aileron chirp").
 
-Both are marked ``xfail(strict=False)`` until the new diagnosis of issue 11 lands (an unexpected
-pass is not an error). The report ``python -m tests.importers.jsbsim_diagnosis_report`` prints
+All are marked ``xfail(strict=False)`` until the new diagnosis of issue 11 lands (an unexpected
+pass is not an error). Today (the diagnosis of commit 5a1aa6c) the structure checks and the
+composite-estimate loops pass (nothing named: reduced chi-square 0.000 on the linearisations,
+0.15 and 0.20 on the chirps); the half-record Hann loops fail (``sideslip_rate_derivatives``
+named at p = 4e-4 on the t6texan2, J rising 1.23 -> 1.39; at p = 3e-6 on the T37). The file
+takes 40 s of CPU (70 s wall on a loaded 2-core machine), the flights shared in-process.
+The report ``python -m tests.importers.jsbsim_diagnosis_report`` prints
 what today's diagnosis says on each case.
 """
 
