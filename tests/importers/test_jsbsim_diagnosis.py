@@ -10,16 +10,10 @@ slow trim each; the helpers are :mod:`tests.importers.jsbsim_diagnosis`.
 - Clean records: on the composite estimate of a clean aileron and rudder chirp of each aircraft
   (cruise), starting from the coded coefficients, the loop "diagnose, add the named effect,
   refit" ends with no effect the aircraft lacks (a delay of at most 5 ms, JSBSim's
-  sample-and-hold, is allowed), the last diagnosis names nothing, and J falls at every step
-  that adds an effect. Also on the clean aileron sweep alone, estimated with half-record Hann
+  sample-and-hold, is allowed), the last diagnosis names nothing, and the fit's chi-square
+  falls at every step that adds an effect. Also on the clean aileron sweep alone, estimated with half-record Hann
   windows (a larger estimator bias: the issue's "clean aileron chirp").
 
-All are marked ``xfail(strict=False)`` until the new diagnosis of issue 11 lands (an unexpected
-pass is not an error). Today (the diagnosis of commit 5a1aa6c) the structure checks and the
-composite-estimate loops pass (nothing named: reduced chi-square 0.000 on the linearisations,
-0.15 and 0.20 on the chirps); the half-record Hann loops fail (``sideslip_rate_derivatives``
-named at p = 4e-4 on the t6texan2, J rising 1.23 -> 1.39; at p = 3e-6 on the T37). The file
-takes 40 s of CPU (70 s wall on a loaded 2-core machine), the flights shared in-process.
 The report ``python -m tests.importers.jsbsim_diagnosis_report`` prints
 what today's diagnosis says on each case.
 """
@@ -42,12 +36,7 @@ from tests.importers.jsbsim_diagnosis import (  # noqa: E402
     named_effects,
 )
 
-PENDING = pytest.mark.xfail(
-    strict=False, reason="issue 11: the diagnosis' practical significance is not in yet"
-)
 
-
-@PENDING
 @pytest.mark.parametrize("trim", list(TRIMS))
 def test_the_structure_check_names_nothing(trim):
     diagnosis = diagnose(imported_model(trim), linearisation_measurement(trim))
@@ -55,29 +44,30 @@ def test_the_structure_check_names_nothing(trim):
 
 
 def _assert_nothing_lacking(history) -> None:
-    """The loop added no effect the aircraft lacks, ended, and J fell at every accepted step."""
+    """The loop added no effect the aircraft lacks, ended, and the fit's chi-square (the
+    history's chart) fell at every accepted step."""
     steps = [
         (s.effect, s.parameters, round(s.J, 3), round(s.reduced_chi_square, 3)) for s in history
     ]
     assert not lacking(history), (f"only a delay <= {MAX_DELAY_S} s is allowed", steps)
     assert history[-1].effect is None, steps  # the loop ended: the last diagnosis names nothing
     assert all(name == "time_delay" for name, _ in named_effects(history)), steps
-    assert all(s.J_after <= s.J for s in history if s.effect), steps  # the chart falls
+    falls = [s.reduced_chi_square_after < s.reduced_chi_square for s in history if s.effect]
+    assert all(falls), steps
 
 
-@PENDING
 @pytest.mark.parametrize("trim", CHIRP_TRIMS)
 def test_the_loop_on_a_clean_chirp_adds_nothing_the_aircraft_lacks(trim):
     """The composite estimate of the clean aileron and rudder sweeps (10 pairs)."""
     _assert_nothing_lacking(iterate(imported_model(trim), chirp_measurement(trim), max_steps=4))
 
 
-@PENDING
 @pytest.mark.parametrize("trim", CHIRP_TRIMS)
 def test_the_loop_on_a_half_record_hann_estimate_of_an_aileron_chirp_adds_nothing(trim):
     """The clean aileron sweep alone (5 pairs), estimated with 60 s Hann windows only: an
     estimate whose smoothing bias at the Dutch roll is larger than the composite's (up to
-    1 dB / 7 deg at single points, ``test_jsbsim_flights.py``). Today's diagnosis names
-    ``sideslip_rate_derivatives`` on the t6texan2 here, and J rises when it is added."""
+    1 dB / 7 deg at single points, ``test_jsbsim_flights.py``). The diagnosis before issue 11
+    named ``sideslip_rate_derivatives`` on both aircraft here (p = 4e-4 and 3e-6), J rising
+    when it was added on the t6texan2."""
     measurement = aileron_measurement(trim, windows_s=(60.0,))
     _assert_nothing_lacking(iterate(imported_model(trim), measurement, max_steps=4))
