@@ -293,3 +293,31 @@ def test_body_above_max_body_bytes_is_refused_unread(monkeypatch, client_of):
     response = small.post(URL, json={"frequency": {"omega": list(range(1, 40))}})
     assert response.status_code == 413
     assert "MAX_BODY_BYTES=100" in response.json()["detail"]
+
+
+def test_custom_transfer_on_an_unknown_channel_is_rejected_at_its_target(client):
+    effect = {
+        "name": "custom_transfer",
+        "settings": {"target": "output:q", "numerator": [1.0], "denominator": [0.03, 1.0]},
+    }
+    response = client.post(URL, json={"models": {"m": {"effects": [effect]}}})
+    loc = ["body", "models", "m", "effects", 0, "settings", "target"]
+    assert_rejected(response, loc, "output:p", "input:delta_a")
+
+
+def test_custom_transfer_on_a_sensor_lags_that_output_only(client):
+    """At 20 rad/s a 0.05 s lag is 1 / (1 + j): -3.01 dB and -45 deg on p; no mode moves."""
+    effect = {
+        "name": "custom_transfer",
+        "settings": {"target": "output:p", "numerator": [1.0], "denominator": [0.05, 1.0]},
+    }
+    models = {"steady": {"effects": []}, "lagged": {"effects": [effect]}}
+    response = client.post(URL, json={"models": models, "frequency": {"omega": [20.0]}})
+    assert response.status_code == 200, response.text
+    body = response.json()
+    steady, lagged = body["responses"]["steady"], body["responses"]["lagged"]
+    gain_db = lagged["p"]["magnitude_db"][0] - steady["p"]["magnitude_db"][0]
+    assert gain_db == pytest.approx(-10 * math.log10(2.0), abs=1e-9)
+    assert lagged["p"]["phase_deg"][0] - steady["p"]["phase_deg"][0] == pytest.approx(-45.0)
+    assert all(lagged[o] == steady[o] for o in ("beta", "r", "phi", "ay"))
+    assert body["modes"]["lagged"] == body["modes"]["steady"]

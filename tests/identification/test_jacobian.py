@@ -158,3 +158,18 @@ def test_every_effect_keeps_the_aircraft_derivatives_in_one_column(effect) -> No
     for k, name in enumerate(names):  # a derivative the effect removes is 0 (to 1e-12)
         scale = max(float(np.max(np.abs(contour[k]))), 1.0)
         assert np.max(np.abs(moebius[k] - contour[k])) < 1e-9 * scale, name
+
+
+@pytest.mark.parametrize("target", ["output:p", "input:delta_a"])
+def test_gain_of_a_channel_transfer_has_the_exact_log_derivative(target: str) -> None:
+    """On a channel ``T -> k N / D T``: ``d ln T / d k = 1 / k`` on the pairs of that channel,
+    0 on the others; the Moebius derivatives of the aircraft are unchanged by it."""
+    effect = CATALOG["custom_transfer"](
+        {"k": 0.7}, target=target, numerator=[1.0], denominator=[0.03, 1.0], delay_s=0.01
+    )
+    model = LateralModel(NAVION, (effect,))
+    (derivative,) = _derivatives(model, ["custom_transfer.k"])
+    side, _, channel = target.partition(":")
+    acted = np.array([channel in (OUTPUTS[i], "delta_a") for i in range(len(OUTPUTS))])
+    np.testing.assert_allclose(derivative[acted], 1.0 / 0.7, rtol=1e-10)  # the contour: ~1e-12
+    np.testing.assert_allclose(derivative[~acted], 0.0, atol=1e-10)

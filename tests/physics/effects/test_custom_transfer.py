@@ -185,3 +185,63 @@ def test_gain_outside_its_bounds_is_rejected():
         CustomTransfer({"k": 1e3}, **_settings("Cn_beta", [1.0], [1.0, 2.0]))
 
     assert error.value.field == "custom_transfer.k"
+
+
+# -- channel targets: a sensor (output) or an actuator (input) ---------------------------------
+
+RUDDER = NAVION.with_values(Cy_dr=0.1, Cl_dr=0.01, Cn_dr=-0.07)
+"""The Navion with rudder derivatives, so that every pair of the response is non-zero."""
+
+
+def test_output_target_multiplies_that_output_and_leaves_the_others_unchanged(omega):
+    tau = 0.03
+    base = LateralModel(RUDDER).frequency_response(omega)
+    effect = CustomTransfer(**_settings("output:p", [1.0], [tau, 1.0]))
+
+    got = LateralModel(RUDDER, (effect,)).frequency_response(omega)
+
+    lag = 1.0 / (tau * 1j * omega + 1.0)
+    np.testing.assert_allclose(got[1], base[1] * lag, rtol=1e-13, atol=0.0)
+    np.testing.assert_array_equal(np.delete(got, 1, axis=0), np.delete(base, 1, axis=0))
+
+
+def test_input_target_multiplies_every_output_of_that_input_only(omega):
+    k, delay = 0.8, 0.04
+    base = LateralModel(RUDDER).frequency_response(omega)
+    effect = CustomTransfer({"k": k}, **_settings("input:delta_a", [1.0], [1.0], delay_s=delay))
+
+    got = LateralModel(RUDDER, (effect,)).frequency_response(omega)
+
+    gain = k * np.exp(-1j * omega * delay)
+    np.testing.assert_allclose(got[:, 0], base[:, 0] * gain, rtol=1e-13, atol=0.0)
+    np.testing.assert_array_equal(got[:, 1], base[:, 1])
+
+
+def test_channel_target_moves_no_mode_and_allows_a_constant_denominator():
+    sensor = CustomTransfer(**_settings("output:ay", [2.0], [4.0]))
+    lead_lag = CustomTransfer(**_settings("input:delta_r", [0.1, 1.0], [0.02, 1.0]))
+
+    assert (sensor.rational, sensor.changes_dynamics) == (True, False)
+    assert lead_lag.changes_dynamics is False
+    assert sensor.denominator.tolist() == [4.0]
+
+
+BAD_CHANNEL_SETTINGS = [
+    ({"target": "output:q"}, "target", "output:p"),
+    ({"target": "input:delta_e"}, "target", "input:delta_a"),
+    ({"target": "p"}, "target", "output:p"),
+    ({"numerator": [1.0, 0.0], "denominator": [1.0]}, "numerator", "proper"),
+    ({"denominator": []}, "denominator", "1 to 5"),
+    ({"denominator": [0.0]}, "denominator", "leading"),
+    ({"denominator": [-0.03, 1.0]}, "denominator", "right half-plane"),
+]
+
+
+@pytest.mark.parametrize(("change", "field", "message"), BAD_CHANNEL_SETTINGS)
+def test_bad_channel_settings_raise_parameter_error_naming_the_field(change, field, message):
+    settings = {**_settings("output:p", [1.0], [0.03, 1.0]), **change}
+
+    with pytest.raises(ParameterError, match=message) as error:
+        CustomTransfer(**settings)
+
+    assert error.value.field == f"custom_transfer.{field}"
