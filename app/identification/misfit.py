@@ -153,7 +153,7 @@ def describe_misfit(
     fit : a fit of a model to ``measurement`` (its model and free parameters are used)
     measurement : the measurement it was fitted to
     significance : false-alarm probability of the chi-square test (and, split over the pairs,
-        of each pair's)
+        of each pair's), in (0, 0.5)
 
     Returns
     -------
@@ -165,8 +165,8 @@ def describe_misfit(
         At ``averages`` when the noise scale is unknown (no number of averages, no per-point
         standard deviations): the chi-square cannot then be judged against the noise.
     """
-    if not 0.0 < significance < 1.0:
-        raise ValueError(f"{significance=} must lie in (0, 1)")
+    if not 0.0 < significance < 0.5:
+        raise ValueError(f"{significance=} must lie in (0, 0.5)")
     if fit.noise_scale_estimated:
         raise MeasurementError(
             "the misfit is judged against the noise, whose scale this measurement does not "
@@ -334,32 +334,7 @@ def _description(m: Misfit, significance: float) -> str:
         f"probability {1.0 - significance:.3g}"
     )
     side, _, name = m.pattern.partition(":")
-    if side == "output":
-        inputs = [split_pair(p.pair)[1] for p in m.pairs if split_pair(p.pair)[0] == name]
-        across = "across both inputs" if len(inputs) > 1 else f"on its only input, {inputs[0]}"
-        where = (
-            f"the misfit sits in {name} alone, {across}: the mark of a sensor, not of the aircraft"
-        )
-    elif side == "input":
-        outputs = [split_pair(p.pair)[0] for p in m.pairs if split_pair(p.pair)[1] == name]
-        single = len({split_pair(p.pair)[1] for p in m.pairs}) == 1
-        where = (
-            f"the misfit sits alike in every response to {name} ({', '.join(outputs)}): the mark "
-            "of the actuator or of the input's measurement, not of the aircraft"
-            + (" (with one input measured, a change common to every mode's response looks the "
-               "same)" if single else "")
-        )  # fmt: skip
-    elif side == "dynamics":
-        where = (
-            "the misfit is spread over the measured pairs, and no single sensor or actuator "
-            "explains it: the mark of the aircraft's dynamics (a mode the model places wrong)"
-        )
-    else:
-        top = sorted(m.pairs, key=lambda p: -p.excess_share)[:2]
-        where = (
-            "the misfit is neither on one channel nor on every pair; most of it is in "
-            + " and ".join(f"{p.pair} ({p.excess_share:.0%})" for p in top)
-        )
+    where = _where(m)
     text = f"{size}; {where}; {band}."
     if m.low_order is not None and m.proposal is not None:
         removed = m.low_order_excess_removed or 0.0
@@ -373,8 +348,50 @@ def _description(m: Misfit, significance: float) -> str:
             "/v1/effects), or free more derivatives, and refit."
         )
     else:
-        text += " Check those pairs' data (coherence, averaging) before adding to the model."
+        text += (
+            " No sensor or actuator explains it: check those pairs' data (coherence, "
+            "averaging), then look for an effect acting on those responses (POST /v1/diagnose)."
+        )
     return text
+
+
+def _where(m: Misfit) -> str:
+    """Where the misfit sits, and what that is the mark of."""
+    side, _, name = m.pattern.partition(":")
+    split = [split_pair(p.pair) for p in m.pairs]
+    if side == "output":
+        inputs = [i for o, i in split if o == name]
+        if len(inputs) > 1:
+            return (
+                f"the misfit sits in {name} alone, across both inputs: the mark of a sensor, "
+                "not of the aircraft"
+            )
+        return (
+            f"the misfit sits in {name} alone, on its only measured input, {inputs[0]}: the "
+            "mark of a sensor, though with one input an aerodynamic effect that shows mostly in "
+            f"this response looks the same (the other input's {name} response would tell)"
+        )
+    if side == "input":
+        outputs = ", ".join(o for o, i in split if i == name)
+        doubt = (
+            " (with one input measured, a change of the modes that every response shares looks "
+            "the same; the other input's responses would tell)"
+            if len({i for _, i in split}) == 1
+            else ""
+        )
+        return (
+            f"the misfit sits alike in every response to {name} ({outputs}): the mark of the "
+            f"actuator or of the input's measurement, not of the aircraft{doubt}"
+        )
+    if side == "dynamics":
+        return (
+            "the misfit is spread over the measured pairs, and no single sensor or actuator "
+            "explains it: the mark of the aircraft's dynamics (a mode the model places wrong)"
+        )
+    top = sorted(m.pairs, key=lambda p: -p.excess_share)[:2]
+    return "the misfit is neither on one channel nor on every pair; most of it is in " + (
+        " and ".join(f"{p.pair} ({p.excess_share:.0%})" for p in top)
+    )
 
 
 def _form_words(c: ChannelCorrection) -> str:

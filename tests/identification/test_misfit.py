@@ -16,6 +16,7 @@ from app.identification.measurement import ChannelMeasurement, FrequencyMeasurem
 from app.identification.misfit import describe_misfit
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
+from app.physics.channels import pair_name
 from app.physics.model import LateralModel
 from app.schemas.model import EffectSpec
 
@@ -33,7 +34,8 @@ def hidden(measurement: FrequencyMeasurement, channel: str, factor: np.ndarray):
     or one pair ``"p/delta_a"``) multiplied by ``factor`` (one value per frequency)."""
     side, _, name = channel.partition(":")
 
-    def acted(pair: str) -> bool:
+    def acted(name_measured: str) -> bool:
+        pair = pair_name(name_measured)
         output, _, input_ = pair.partition("/")
         return {"output": output == name, "input": input_ == name}.get(side, pair == channel)
 
@@ -95,6 +97,51 @@ def test_hidden_actuator_delay_on_the_aileron_is_located_on_its_input():
     assert best.values["k"] == 1.0 and best.std["k"] is None
     assert "actuator" in misfit.description
     assert within_band(refit_with_proposal(misfit, data))
+
+
+@pytest.mark.parametrize(
+    ("channel", "factor", "form"),
+    [
+        ("output:p", 1.0 / (TAU * 1j * OMEGA + 1.0), "lag"),
+        ("input:delta_a", np.exp(-TAU * 1j * OMEGA), "delay"),
+    ],
+)
+def test_with_the_aileron_alone_the_channel_is_still_found_and_the_doubt_said(
+    channel, factor, form
+):
+    data = hidden(measured(seed=9, channels=("beta", "p", "r", "phi")), channel, factor)
+
+    misfit = describe_misfit(fit(LateralModel(RUDDER), data), data)
+
+    assert misfit is not None and misfit.pattern == channel, misfit.channel_tests
+    best = misfit.low_order
+    assert best.form == form
+    assert abs(best.values["tau_s"] - TAU) < STANDARD_ERRORS * best.std["tau_s"]
+    assert "the other input" in misfit.description  # what would settle the doubt
+    assert within_band(refit_with_proposal(misfit, data))
+
+
+def test_a_mode_the_model_misplaces_is_called_dynamics():
+    """Truth with 50 % more yaw damping and 20 % more roll damping; the fit frees only the
+    control derivatives, so that the modes stay wrong and every pair shows it."""
+    truth = LateralModel(RUDDER.with_values(Cn_r=1.5 * RUDDER.Cn_r, Cl_p=1.2 * RUDDER.Cl_p))
+    data = noisy_frequency_response(
+        truth, OMEGA, coherence=0.95, averages=30, seed=11, channels=BOTH_INPUTS
+    )
+    free = ["Cl_da", "Cn_da", "Cl_dr", "Cn_dr", "Cy_dr"]
+
+    misfit = describe_misfit(fit(LateralModel(RUDDER), data, free=free), data)
+
+    assert misfit is not None and misfit.pattern == "dynamics", misfit.channel_tests
+    assert not any(t.explains for t in misfit.channel_tests)
+    assert misfit.low_order is None and misfit.proposal is None
+    assert "dynamics" in misfit.description
+
+
+def test_significance_outside_its_range_is_refused():
+    data = measured(seed=12, channels=("beta", "p"))
+    with pytest.raises(ValueError, match="significance"):
+        describe_misfit(fit(LateralModel(RUDDER), data), data, significance=0.5)
 
 
 def test_misfit_on_one_pair_is_not_called_a_sensor_or_an_actuator():
