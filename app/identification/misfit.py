@@ -18,7 +18,9 @@ From the fitted model's weighted residuals against the measurement (those the fi
    :data:`CHANNEL_EXCESS_LEFT` of it, or within the noise; the channel leaving least is the
    pattern, ``"output:<name>"`` or ``"input:<name>"``. Else ``"dynamics"`` when at least
    :data:`DYNAMICS_PAIR_SHARE` of the pairs are significant on their own, else
-   ``"scattered"``.
+   ``"scattered"``. With one input measured, an output's correction is free on its only pair
+   and explains any misfit held by that pair: the pattern then says where, not why (the
+   description says what the other input would settle).
 4. **Band.** The smallest contiguous band of frequencies holding :data:`BAND_SHARE` of the
    excess, on the located channel's pairs (on every pair without a channel).
 5. **Correction.** On a channel, the family of :mod:`app.identification.channel_correction`
@@ -33,6 +35,7 @@ from scipy.stats import chi2
 
 from app.identification.channel_correction import (
     ChannelCorrection,
+    Linearization,
     fit_corrections,
     orthonormal_columns,
 )
@@ -164,6 +167,13 @@ def describe_misfit(
     MeasurementError
         At ``averages`` when the noise scale is unknown (no number of averages, no per-point
         standard deviations): the chi-square cannot then be judged against the noise.
+
+    Notes
+    -----
+    The refits to first order free the fit's parameters (``fit.estimates``) without its
+    priors, which a :class:`FitResult` does not hold; the test and the shares do not depend on
+    them. The refit with the proposal added (:func:`~app.identification.fit.fit`) is the exact
+    check.
     """
     if not 0.0 < significance < 0.5:
         raise ValueError(f"{significance=} must lie in (0, 0.5)")
@@ -183,15 +193,7 @@ def describe_misfit(
     excess = total - dof
     per_point = _per_point(data, residuals)
     pairs = _pair_misfits(data, per_point, dof, excess, significance)
-    names = list(fit.estimates)
-    theta = np.array([e.value for e in fit.estimates.values()])
-
-    def linearize(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        log_T, derivatives = log_response_derivatives(
-            fit.model, data.omega, names, theta, data.pairs
-        )
-        return log_T, data.jacobian(derivatives)
-
+    theta, linearize = _linearization(fit, data)
     basis = orthonormal_columns(linearize(theta)[1])
     tests = sorted(
         (_channel_test(data, residuals, basis, c, m, excess, significance)
@@ -214,6 +216,19 @@ def describe_misfit(
         proposal=best.effect_spec() if best else None, description="",
     )  # fmt: skip
     return replace(misfit, description=_description(misfit, significance))
+
+
+def _linearization(fit: FitResult, data: WeightedData) -> tuple[np.ndarray, Linearization]:
+    """The fit's estimates, and its model's ``(ln T, data Jacobian)`` at any values of them."""
+    names = list(fit.estimates)
+
+    def linearize(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        log_T, derivatives = log_response_derivatives(
+            fit.model, data.omega, names, theta, data.pairs
+        )
+        return log_T, data.jacobian(derivatives)
+
+    return np.array([e.value for e in fit.estimates.values()]), linearize
 
 
 def _per_point(data: WeightedData, residuals: np.ndarray) -> np.ndarray:
