@@ -32,6 +32,7 @@ from app.identification.compare import Comparison, compare_model, describe
 from app.identification.fit import Estimate, FitResult, Prior, default_free, fit
 from app.identification.jacobian import log_response_derivatives
 from app.identification.measurement import FrequencyMeasurement
+from app.identification.misfit import describe_misfit
 from app.identification.relevance import Relevance, Tolerance, relevance
 from app.identification.replication import Replication, replicate
 from app.identification.residuals import WeightedData
@@ -281,8 +282,12 @@ def diagnose(
     accepted = next((c for c in ranking if c.acceptable), None)
     verdict = decide(
         context.baseline_residual, baseline_comparison, ranking, len(tried), tolerance,
-        _leftover(baseline_comparison, context.baseline_residual, tolerance),
-        None if accepted is None else _leftover(accepted.comparison, accepted.residual, tolerance),
+        _leftover(baseline, baseline_comparison, context.baseline_residual, measurement, tolerance),
+        None
+        if accepted is None
+        else _leftover(
+            accepted.fit, accepted.comparison, accepted.residual, measurement, tolerance
+        ),
     )  # fmt: skip
     return Diagnosis(
         baseline=baseline,
@@ -422,10 +427,14 @@ def _aliases(
 
 
 def _leftover(
-    comparison: Comparison, residual: ResidualStatistics, tolerance: Tolerance
+    fit_result: FitResult,
+    comparison: Comparison,
+    residual: ResidualStatistics,
+    measurement: FrequencyMeasurement,
+    tolerance: Tolerance,
 ) -> Leftover | None:
-    """The misfit a fit leaves beyond the noise and beyond the tolerance, or None: its failing
-    bands whose mean error exceeds the tolerance."""
+    """The misfit a fit leaves beyond the noise and beyond the tolerance (a failing band whose
+    mean error exceeds it), described (:func:`describe_misfit`), or None."""
     if residual.within_noise:
         return None
     large = [
@@ -436,5 +445,14 @@ def _leftover(
     ]
     if not large:
         return None
-    where = "; ".join(describe(band) for band in large[:3])
-    return Leftover(f"The misfit left sits in {where}.", None)
+    misfit = None if fit_result.noise_scale_estimated else describe_misfit(fit_result, measurement)
+    if misfit is None:  # the scale is unknown: the bands say where, nothing can say how much
+        where = "; ".join(describe(band) for band in large[:3])
+        return Leftover(f"The misfit left sits in {where}.", None, None, None)
+    correction = misfit.low_order
+    return Leftover(
+        misfit.description,
+        misfit.proposal,
+        None if correction is None else correction.chi_square_after,
+        None if correction is None else len(correction.values),
+    )

@@ -9,6 +9,7 @@ stated standard deviations, and the verdict says so when it happens.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -42,7 +43,8 @@ class Finding:
     Attributes
     ----------
     kind : ``missing``, ``not_replicated``, ``minor``, ``not_determined``, ``aliased``,
-        ``implausible``, ``inseparable`` or ``out_of_catalog``
+        ``implausible``, ``inseparable``, ``out_of_catalog`` or ``partial`` (a candidate that
+        explains less than the out-of-catalog correction)
     effects : the effects it is about (two for ``inseparable``, none for ``out_of_catalog``)
     explanation : a sentence
     proposal : for ``out_of_catalog``, an effect (ModelSpec JSON) to add; else None
@@ -56,10 +58,26 @@ class Finding:
 
 @dataclass(frozen=True)
 class Leftover:
-    """Misfit beyond the noise that the named effect (or, without one, the model) leaves."""
+    """Misfit beyond the noise that the named effect (or, without one, the model) leaves.
+
+    Attributes
+    ----------
+    description : where it sits and what it is the mark of, in words
+    proposal : a ``custom_transfer`` on the channel where it sits (EffectSpec JSON), or None
+    chi_square_after : the chi-square with that correction (the fit refitted to first order)
+    parameters : the correction's number of parameters
+    """
 
     description: str
     proposal: dict | None
+    chi_square_after: float | None
+    parameters: int | None
+
+    def bic(self, points: int) -> float | None:
+        """``chi^2 + m ln n`` of the model with the correction, or None without one."""
+        if self.chi_square_after is None or self.parameters is None:
+            return None
+        return self.chi_square_after + self.parameters * math.log(points)
 
 
 @dataclass(frozen=True)
@@ -138,8 +156,19 @@ def decide(
         if c.significant and not c.acceptable
     ]
     accepted = [c for c in ranking if c.acceptable]
-    if accepted:
+    if accepted and not _beats(leftover, accepted[0]):
         return _named(residual, comparison, accepted, findings, leftover_after_best)
+    if accepted and leftover is not None:
+        best = accepted[0]
+        words = (
+            f"Not in the catalog: the best candidate, {best.effect}, explains only "
+            f"{best.share_of_excess:.0%} of the excess chi-square (reduced chi-square "
+            f"{residual.reduced_chi_square:.2f} to {best.residual.reduced_chi_square:.2f}), and "
+            f"a correction outside the catalog explains more. {leftover.description}"
+        )
+        finding = Finding("out_of_catalog", (), leftover.description, leftover.proposal)
+        partial = Finding("partial", (best.effect,), best.explanation)
+        return Verdict("out_of_catalog", None, [finding, partial, *findings], words)
     if leftover is not None:
         words = (
             f"Not in the catalog: no candidate of the {tested} tried explains the misfit "
@@ -162,6 +191,19 @@ def decide(
         f"significantly (family-wise level 0.01); {state}."
     )
     return Verdict("nothing_missing", None, findings, words)
+
+
+def _beats(leftover: Leftover | None, best: Candidate) -> bool:
+    """True when the out-of-catalog correction of the baseline's misfit is better than the
+    best candidate by more than :data:`DISTINGUISHABLE_BIC` (both ``chi^2 + k ln n`` in the
+    measurement's weights; the correction's with the fit refitted to first order only, which
+    favours the candidate)."""
+    points = best.fit.degrees_of_freedom + len(best.fit.estimates)
+    bic = None if leftover is None else leftover.bic(points)
+    if bic is None:
+        return False
+    candidate = best.fit.chi_square_after + best.added_parameters * math.log(points)
+    return candidate - bic > DISTINGUISHABLE_BIC
 
 
 def _named(

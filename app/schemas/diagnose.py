@@ -36,7 +36,7 @@ CANDIDATE_FINDINGS = (
 )  # fmt: skip
 FINDING_KINDS = (
     "missing", "not_replicated", "minor", "not_determined", "aliased", "implausible",
-    "inseparable", "out_of_catalog",
+    "inseparable", "out_of_catalog", "partial",
 )  # fmt: skip
 
 EXAMPLE_CANDIDATE: dict[str, Any] = {
@@ -273,7 +273,8 @@ class FindingOut(BaseModel):
         description="missing (named), not_replicated, minor (below the tolerance), "
         "not_determined, aliased (the free parameters reproduce it), implausible, inseparable "
         "(two effects the data cannot tell apart), out_of_catalog (misfit no candidate "
-        "explains)."
+        "explains), partial (a candidate that explains less of it than the out-of-catalog "
+        "correction)."
     )
     effects: list[str] = Field(description="The effects it is about.")
     explanation: str = Field(description="Sentences a person reads.")

@@ -3,6 +3,7 @@ says when an effect cannot be told from the free parameters."""
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from app.identification.diagnose import compare_model, diagnose
 from app.identification.fit import DEFAULT_FREE_DERIVATIVES, fit
@@ -131,3 +132,32 @@ def test_null_case_on_time_histories_names_no_effect_in_at_least_95_percent_of_2
         named.append(diagnose(LateralModel(NAVION), data).missing_effect)
     false_positives = [n for n in named if n is not None]
     assert len(false_positives) <= 1, false_positives
+
+
+def test_a_sensor_lag_on_one_output_is_out_of_catalog_and_its_proposal_reaches_the_noise():
+    """A 30 ms lag on the roll-rate sensor only (no catalog effect acts on p alone), aileron
+    and rudder responses measured: the verdict is out_of_catalog, locates it in p, and the
+    proposed custom_transfer, added and refitted, brings the reduced chi-square below its 99 %
+    noise limit and within a chi-square(2) quantile of the fit of the true structure (the
+    hidden lag as a custom_transfer with its tau known: this seed's noise is a low draw, 0.89
+    for the true model, so a two-sided band about 1 would test the seed, not the proposal); the
+    diagnosis after that names nothing."""
+    from app.schemas.model import EffectSpec
+    from tests.identification.test_misfit import RUDDER, TAU, hidden, measured
+
+    data = hidden(measured(seed=21), "output:p", 1.0 / (TAU * 1j * OMEGA + 1.0))
+    diagnosis = diagnose(LateralModel(RUDDER), data)
+    assert diagnosis.kind == "out_of_catalog" and diagnosis.missing_effect is None
+    (finding,) = [f for f in diagnosis.findings if f.kind == "out_of_catalog"]
+    assert "p alone" in finding.explanation
+    assert finding.proposal["settings"]["target"] == "output:p"
+    proposed = LateralModel(RUDDER, (EffectSpec.model_validate(finding.proposal).to_effect(),))
+    refit = fit(proposed, data)
+    dof = refit.degrees_of_freedom
+    assert refit.reduced_chi_square_after <= stats.chi2.isf(0.01, dof) / dof
+    true_lag = CATALOG["custom_transfer"](
+        {"k": 1.0}, target="output:p", numerator=[1.0], denominator=[TAU, 1.0]
+    )
+    truth = fit(LateralModel(RUDDER, (true_lag,)), data)
+    assert refit.chi_square_after - truth.chi_square_after < stats.chi2.isf(0.01, 2)
+    assert diagnose(refit.model, data).missing_effect is None

@@ -11,8 +11,8 @@ slow trim each; the helpers are :mod:`tests.importers.jsbsim_diagnosis`.
   (cruise), starting from the coded coefficients, the loop "diagnose, add the named effect,
   refit" ends with no effect the aircraft lacks (a delay of at most 5 ms, JSBSim's
   sample-and-hold, is allowed), the last diagnosis names nothing, and the fit's chi-square
-  falls at every step that adds an effect. Also on the clean aileron sweep alone, estimated with half-record Hann
-  windows (a larger estimator bias: the issue's "clean aileron chirp").
+  falls at every step that adds an effect. Also on the clean aileron sweep alone, estimated
+  with half-record Hann windows (a larger estimator bias: the issue's "clean aileron chirp").
 
 The report ``python -m tests.importers.jsbsim_diagnosis_report`` prints
 what today's diagnosis says on each case.
