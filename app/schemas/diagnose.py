@@ -81,7 +81,12 @@ EXAMPLE_REQUESTS: dict[str, Any] = {
 class ToleranceSpec(BaseModel):
     """The modelling tolerance: an effect that changes the fitted model by less is minor."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [{"magnitude_db": 0.5, "phase_deg": 3.8, "derivative_percent": 10.0}]
+        },
+    )
 
     magnitude_db: float = Field(
         DEFAULT_TOLERANCE.magnitude_db, gt=0, le=20,
@@ -185,6 +190,10 @@ class EstimateBrief(BaseModel):
 class ShiftOut(BaseModel):
     """The free derivative an effect moves most."""
 
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"parameter": "Cn_r", "percent": 4.0, "sigma": 2.1}]}
+    )
+
     parameter: str = Field(description="Its name.")
     percent: float = Field(description="Its shift, % of its baseline value.")
     sigma: float | None = Field(
@@ -195,6 +204,21 @@ class ShiftOut(BaseModel):
 
 class ReplicationOut(BaseModel):
     """A replicate's verdict on a candidate: does it predict that record better?"""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "record": 2,
+                    "chi_square_baseline": 1830.0,
+                    "chi_square_effect": 812.0,
+                    "improvement": 1018.0,
+                    "threshold": 6.63,
+                    "confirmed": True,
+                }
+            ]
+        }
+    )
 
     record: int = Field(description="The record's number: 2 for the first replicate.")
     chi_square_baseline: float = Field(description="The baseline fit's chi-square on it.")
@@ -269,6 +293,19 @@ class CandidateOut(BaseModel):
 class FindingOut(BaseModel):
     """One thing the diagnosis found."""
 
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "kind": "minor",
+                    "effects": ["time_delay"],
+                    "explanation": "time_delay ...",
+                    "proposal": None,
+                }
+            ]
+        }
+    )
+
     kind: Literal[FINDING_KINDS] = Field(  # type: ignore[valid-type]
         description="missing (named), not_replicated, minor (below the tolerance), "
         "not_determined, aliased (the free parameters reproduce it), implausible, inseparable "
@@ -286,6 +323,19 @@ class FindingOut(BaseModel):
 
 class MisfitOut(BaseModel):
     """What the baseline fit leaves, against the noise."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "reduced_chi_square": 6.2,
+                    "noise_limit": 1.17,
+                    "within_noise": False,
+                    "residual_correlation": 0.4,
+                }
+            ]
+        }
+    )
 
     reduced_chi_square: float = Field(description="chi-square / degrees of freedom.")
     noise_limit: float = Field(
@@ -378,7 +428,9 @@ class DiagnoseResponse(BaseModel):
     noise_scale_estimated: bool = Field(
         description="True when the noise scale was estimated (F tests are used)."
     )
-    misfit: MisfitOut = Field(description="What the baseline fit leaves, against the noise.")
+    misfit: MisfitOut = Field(
+        description="The baseline fit's reduced chi-square against its noise limit."
+    )
     tolerance: ToleranceSpec = Field(description="The modelling tolerance used.")
     replicates: int = Field(description="Number of replicate records candidates were checked on.")
     ranking: list[CandidateOut] = Field(

@@ -157,7 +157,9 @@ def test_a_csv_upload_of_the_reference_values_matches_the_steady_model(page, scr
     page.click("#upload-button")
     page.wait_for_function("window.dashboard.history && window.dashboard.history.length === 1")
     wait_idle(page)
-    (J,) = history_costs(page)
+    (point,) = page.evaluate("window.dashboard.history")
+    assert history_costs(page) == [point["chi_square"]]  # the chart: the fit's chi-square
+    J = point["J"]
     # The table is rounded to 0.001 dB and 0.01 deg: J = (20/n) sum(dB^2 + 0.01745 deg^2)
     # is then at most 20 (0.0005^2 + 0.01745 * 0.005^2) = 1.4e-5.
     assert J < 1.5e-5
