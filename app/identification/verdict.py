@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from app.identification.compare import Comparison
+from app.identification.compare import J_ACCEPTABLE, J_NEARLY_INDISTINGUISHABLE, Comparison
 from app.identification.relevance import MAX_CRAMER_RAO_PERCENT, Tolerance
 from app.identification.significance import ResidualStatistics
+from app.physics.channels import pair_name
 from app.physics.effects import CATALOG
 
 if TYPE_CHECKING:
@@ -103,6 +104,21 @@ def misfit_words(residual: ResidualStatistics) -> str:
     )
 
 
+def cifer_words(comparison: Comparison) -> str:
+    """CIFER's per-pair guideline on ``comparison``: J <= 50 nearly indistinguishable from the
+    data, <= 100 acceptable; the pairs above 100 named."""
+    above = sorted(
+        ((name, c.J) for name, c in comparison.channels.items() if c.J > J_ACCEPTABLE),
+        key=lambda item: -item[1],
+    )
+    worst = max(c.J for c in comparison.channels.values())
+    if above:
+        listed = ", ".join(f"{pair_name(name)} {J:.0f}" for name, J in above)
+        return f"By CIFER's guideline (J <= {J_ACCEPTABLE:g} per pair), not acceptable: {listed}."
+    quality = "nearly indistinguishable" if worst <= J_NEARLY_INDISTINGUISHABLE else "acceptable"
+    return f"By CIFER's guidelines every pair is {quality} (largest J {worst:.1f})."
+
+
 def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
     """One sentence on candidate ``c`` (``baseline``: the baseline fit's comparison)."""
     k = c.added_parameters
@@ -139,6 +155,25 @@ def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
 
 
 def decide(
+    residual: ResidualStatistics,
+    comparison: Comparison,
+    ranking: Sequence[Candidate],
+    tested: int,
+    tolerance: Tolerance,
+    leftover: Leftover | None,
+    leftover_after_best: Leftover | None,
+) -> Verdict:
+    """The verdict (:func:`_decide`), its words ending with CIFER's per-pair guideline on the
+    model it leaves: the named candidate's refit, else the baseline fit."""
+    verdict = _decide(
+        residual, comparison, ranking, tested, tolerance, leftover, leftover_after_best
+    )
+    named = next((c for c in ranking if c.effect == verdict.missing_effect), None)
+    final = comparison if named is None else named.comparison
+    return replace(verdict, explanation=f"{verdict.explanation} {cifer_words(final)}")
+
+
+def _decide(
     residual: ResidualStatistics,
     comparison: Comparison,
     ranking: Sequence[Candidate],
