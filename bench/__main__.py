@@ -6,7 +6,7 @@ the method printed above its table. Add one by appending a line to ``SECTIONS``.
 
 from pathlib import Path
 
-from bench import core, diagnosis, identification, measurements
+from bench import core, diagnosis, diagnosis_rates, identification, measurements
 from bench.report import Section, document, markdown_table
 from load import run as load
 
@@ -16,6 +16,12 @@ SECTIONS: list[Section] = [
     ("Fit: 11 parameters, 4 channels x 100 frequencies", identification.fit_rows),
     ("Diagnosis: the whole catalog", diagnosis.timing_rows),
     ("Diagnosis: identification and false-positive rates", diagnosis.rate_rows),
+    ("Diagnosis rates (issue 11): false positives on null cases", diagnosis_rates.null_rows),
+    ("Diagnosis rates (issue 11): single hidden effects found", diagnosis_rates.hit_rows),
+    (
+        "Diagnosis (issue 11): full catalog, 2 inputs x 5 outputs, two records",
+        diagnosis_rates.timing_rows,
+    ),
     ("Measurements: estimation from 1,000,000 samples x 5 channels", measurements.estimation),
     (
         "Measurements: conditioned estimation, 2 inputs x 5 outputs, beside scipy csd",

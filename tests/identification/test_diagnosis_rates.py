@@ -127,7 +127,6 @@ def iterate(model: LateralModel, data: FrequencyMeasurement, steps: int = 4):
     raise AssertionError(f"still naming effects after {steps} steps: {named}")
 
 
-@pytest.mark.slow
 def test_two_hidden_effects_are_found_in_sequence_then_nothing():
     truth = LateralModel(NAVION, tuple(CATALOG[name](params) for name, params in (FIRST, SECOND)))
     # Noise and start as the single-effect cases of test_diagnose (coherence 0.95, 30 averages,
