@@ -204,13 +204,26 @@ def _decide(
         finding = Finding("out_of_catalog", (), leftover.description, leftover.proposal)
         partial = Finding("partial", (best.effect,), best.explanation)
         return Verdict("out_of_catalog", None, [finding, partial, *findings], words)
+    misfit = (
+        [Finding("out_of_catalog", (), leftover.description, leftover.proposal)]
+        if leftover is not None
+        else []
+    )
+    if findings and findings[0].kind == "not_replicated":
+        words = (
+            f"Not replicated: {findings[0].explanation} Not named: an effect found in one record "
+            "that does not predict another record of the same test point better is that "
+            "record's (its estimator, its instrumentation), not the aircraft's."
+        )
+        if leftover is not None:
+            words += f" What record 1 leaves: {leftover.description}"
+        return Verdict("not_replicated", None, [*findings, *misfit], words)
     if leftover is not None:
         words = (
             f"Not in the catalog: no candidate of the {tested} tried explains the misfit "
             f"(J = {comparison.J:.1f}, {misfit_words(residual)}). {leftover.description}"
         )
-        finding = Finding("out_of_catalog", (), leftover.description, leftover.proposal)
-        return Verdict("out_of_catalog", None, [finding, *findings], words)
+        return Verdict("out_of_catalog", None, [*misfit, *findings], words)
     state = f"the fitted model (J = {comparison.J:.1f}, {misfit_words(residual)}) is " + (
         "adequate within the noise"
         if residual.within_noise

@@ -230,12 +230,6 @@ def test_a_record_specific_error_is_not_confirmed_by_an_independent_record():
     assert replication.improvement < 0.0 and not replication.confirmed
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="verdict.decide returns out_of_catalog before the not_replicated finding whenever the "
-    "baseline leaves misfit beyond the noise and the tolerance, which an effect significant on "
-    "record 1 usually implies",
-)
 def test_a_record_specific_error_gives_the_verdict_not_replicated():
     first, second = _records(LateralModel(NAVION))
     diagnosis = diagnose(_user(), with_record_lag(first), replicates=[second])
