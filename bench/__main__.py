@@ -18,6 +18,7 @@ SECTIONS: list[Section] = [
     ("Diagnosis: identification and false-positive rates", diagnosis.rate_rows),
     ("Diagnosis rates (issue 11): false positives on null cases", diagnosis_rates.null_rows),
     ("Diagnosis rates (issue 11): single hidden effects found", diagnosis_rates.hit_rows),
+    ("Diagnosis rates (issue 11): hidden sensor lags", diagnosis_rates.sensor_rows),
     (
         "Diagnosis (issue 11): full catalog, 2 inputs x 5 outputs, two records",
         diagnosis_rates.timing_rows,

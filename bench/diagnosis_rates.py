@@ -10,6 +10,7 @@ test runs 200 of each); the hidden-effect cases are those of ``test_hidden_effec
 from functools import partial
 
 import numpy as np
+from scipy import stats
 
 from app.identification.diagnose import diagnose
 from app.identification.fit import default_free_derivatives, fit
@@ -82,6 +83,49 @@ def hit_rows() -> list[Row]:
         value = ", ".join(f"{k} = {v:g}" for k, v in params.items())
         rate = 100.0 * np.mean([h == name for h in hits])
         rows.append(Row(f"found: {name} {value}; coherence {coherence}", rate, "%"))
+    return rows
+
+
+SENSOR_SEEDS = 5
+SENSOR_LAGS = ("output:p", "output:r", "output:beta")
+"""A 30 ms lag on one sensor: ``p`` and ``r`` have no catalog effect of their own (out of the
+catalog); ``beta``'s is the catalog's ``sideslip_vane_lag`` (in it)."""
+
+
+def sensor_rows() -> list[Row]:
+    """Over 5 seeds per channel: the Navion with rudder derivatives (``test_misfit``), aileron
+    and rudder responses of beta, p, r, phi (8 pairs x 100 points, 0.3-30 rad/s, coherence
+    0.95, 30 averages), with a hidden 30 ms first-order lag on one sensor. The percentage of
+    diagnoses that describe it rightly (``out_of_catalog`` with the proposal on that channel for
+    p and r; ``sideslip_vane_lag`` named for beta), and of those whose proposal, added and
+    refitted, brings the reduced chi-square within its noise limit (99 % quantile)."""
+    from app.schemas.model import EffectSpec
+    from tests.identification.test_misfit import RUDDER, TAU, hidden, measured
+
+    rows = []
+    for channel in SENSOR_LAGS:
+        right, reached = [], []
+        for seed in range(SENSOR_SEEDS):
+            data = hidden(measured(seed=100 + seed), channel, 1.0 / (TAU * 1j * OMEGA + 1.0))
+            d = diagnose(LateralModel(RUDDER), data)
+            if channel == "output:beta":
+                right.append(d.missing_effect == "sideslip_vane_lag")
+                reached.append(d.ranking[0].residual.within_noise)
+                continue
+            proposal = next((f.proposal for f in d.findings if f.kind == "out_of_catalog"), None)
+            ok = proposal is not None and proposal["settings"]["target"] == channel
+            right.append(d.kind == "out_of_catalog" and ok)
+            if ok:
+                effect = EffectSpec.model_validate(proposal).to_effect()
+                refit = fit(LateralModel(RUDDER, (effect,)), data)
+                limit = stats.chi2.isf(0.01, refit.degrees_of_freedom) / refit.degrees_of_freedom
+                reached.append(refit.reduced_chi_square_after <= limit)
+            else:
+                reached.append(False)
+        rows.append(Row(f"30 ms lag on {channel}: described rightly", 100 * np.mean(right), "%"))
+        rows.append(
+            Row(f"30 ms lag on {channel}: its fix within the noise", 100 * np.mean(reached), "%")
+        )
     return rows
 
 
