@@ -165,6 +165,9 @@ def test_a_200_holds_only_finite_numbers_and_a_422_a_documented_refusal(
 
 LOW_OMEGA = [1e-3, 1e-5, 1e-7, 1e-9]  # rad/s, falling
 LIMIT_TOLERANCE = 1e-3  # relative difference of every channel at the lowest frequency
+ROUND_OFF = 1e-12
+"""Relative differences below this are double-precision round-off of ``unsteady / steady - 1``
+(a few hundred ulps), whose order from one frequency to the next means nothing."""
 
 
 def complex_response(channel: dict[str, list[float]]) -> np.ndarray:
@@ -201,4 +204,4 @@ def test_unsteady_tends_to_steady_as_omega_falls(aircraft):
     )
     difference = np.abs(unsteady / steady - 1.0)  # (channel, falling omega)
     assert np.all(difference[:, -1] < LIMIT_TOLERANCE), difference
-    assert np.all(difference[:, -1] <= difference[:, 0]), difference
+    assert np.all(difference[:, -1] <= np.maximum(difference[:, 0], ROUND_OFF)), difference
