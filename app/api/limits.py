@@ -49,7 +49,7 @@ def check_diagnosis_budget(request: DiagnoseRequest) -> None:
     ``MAX_IDENTIFICATION_WORK``."""
     tried = request.effects
     if tried is None:
-        tried = candidates(request.model.to_model())
+        tried = candidates(request.model.to_model(), request.unknown)
     _check_identification_budget(request, candidates=len(tried))
 
 
