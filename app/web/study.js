@@ -161,13 +161,15 @@ export class StudyView {
     renderDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation, answer, (effect) =>
       this.run(() => this.addEffectNamed(effect)),
     );
-    const suggested = answer.verdict.missing_effect;
-    this.el.addEffect.disabled = !suggested;
-    this.el.addEffect.textContent = suggested ? `Add this effect: ${suggested}` : "Add this effect";
+    const suggestion = suggestedEffect(answer.verdict);
+    this.el.addEffect.disabled = !suggestion;
+    this.el.addEffect.textContent = suggestion ? `Add this effect: ${suggestion.label}` :
+      "Add this effect";
   }
 
   addSuggested() {
-    return this.addEffectNamed(this.state.diagnosis.verdict.missing_effect);
+    const { effect, label } = suggestedEffect(this.state.diagnosis.verdict);
+    return this.iterate({ add_effects: [effect] }, `Adding ${label} and refitting`);
   }
 
   addEffectNamed(effect) {
@@ -215,4 +217,15 @@ export class StudyView {
     this.el.revealOutput.textContent = lines.join("\n");
     this.el.revealOutput.hidden = false;
   }
+}
+
+// What the verdict offers to add: the missing effect by name, or, for misfit outside the
+// catalog, the proposed custom_transfer on the channel where it sits; null when neither.
+function suggestedEffect(verdict) {
+  const named = verdict.missing_effect;
+  if (named) return { effect: named, label: named };
+  const proposal = verdict.findings.find((f) => f.kind === "out_of_catalog" && f.proposal);
+  if (!proposal) return null;
+  const effect = proposal.proposal;
+  return { effect, label: `${effect.name} on ${effect.settings.target}` };
 }
