@@ -37,7 +37,7 @@ from app.identification.relevance import Relevance, Tolerance, relevance
 from app.identification.replication import Replication, replicate
 from app.identification.residuals import WeightedData
 from app.identification.significance import ResidualStatistics, drop_test, residual_statistics
-from app.identification.verdict import Finding, Leftover, decide, explain
+from app.identification.verdict import Evidence, Finding, Leftover, decide, explain
 from app.physics.effects import CATALOG, Effect
 from app.physics.model import LateralModel
 
@@ -281,13 +281,14 @@ def diagnose(
                                 if c.significant else len(FINDINGS), c.delta_bic))  # fmt: skip
     accepted = next((c for c in ranking if c.acceptable), None)
     verdict = decide(
-        context.baseline_residual, baseline_comparison, ranking, len(tried), tolerance,
-        _leftover(baseline, baseline_comparison, context.baseline_residual, measurement, tolerance),
-        None
-        if accepted is None
-        else _leftover(
-            accepted.fit, accepted.comparison, accepted.residual, measurement, tolerance
-        ),
+        Evidence(
+            context.baseline_residual, baseline_comparison, ranking, len(tried), tolerance,
+            _leftover(baseline, baseline_comparison, context.baseline_residual, measurement,
+                      tolerance),
+            None if accepted is None else _leftover(
+                accepted.fit, accepted.comparison, accepted.residual, measurement, tolerance
+            ),
+        )
     )  # fmt: skip
     return Diagnosis(
         baseline=baseline,

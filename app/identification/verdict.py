@@ -154,37 +154,42 @@ def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
     return words + "."
 
 
-def decide(
-    residual: ResidualStatistics,
-    comparison: Comparison,
-    ranking: Sequence[Candidate],
-    tested: int,
-    tolerance: Tolerance,
-    leftover: Leftover | None,
-    leftover_after_best: Leftover | None,
-) -> Verdict:
+@dataclass(frozen=True)
+class Evidence:
+    """What the verdict weighs.
+
+    Attributes
+    ----------
+    residual, comparison : what the baseline fit leaves, and its comparison
+    ranking : every candidate, best first
+    tested : the number of candidates tried
+    tolerance : the modelling tolerance
+    leftover : the baseline's misfit beyond the noise and the tolerance, or None
+    leftover_after_best : what the best acceptable candidate leaves, or None
+    """
+
+    residual: ResidualStatistics
+    comparison: Comparison
+    ranking: Sequence[Candidate]
+    tested: int
+    tolerance: Tolerance
+    leftover: Leftover | None
+    leftover_after_best: Leftover | None
+
+
+def decide(evidence: Evidence) -> Verdict:
     """The verdict (:func:`_decide`), its words ending with CIFER's per-pair guideline on the
     model it leaves: the named candidate's refit, else the baseline fit."""
-    verdict = _decide(
-        residual, comparison, ranking, tested, tolerance, leftover, leftover_after_best
-    )
-    named = next((c for c in ranking if c.effect == verdict.missing_effect), None)
-    final = comparison if named is None else named.comparison
+    verdict = _decide(evidence)
+    named = next((c for c in evidence.ranking if c.effect == verdict.missing_effect), None)
+    final = evidence.comparison if named is None else named.comparison
     return replace(verdict, explanation=f"{verdict.explanation} {cifer_words(final)}")
 
 
-def _decide(
-    residual: ResidualStatistics,
-    comparison: Comparison,
-    ranking: Sequence[Candidate],
-    tested: int,
-    tolerance: Tolerance,
-    leftover: Leftover | None,
-    leftover_after_best: Leftover | None,
-) -> Verdict:
-    """The verdict from the baseline fit's ``residual`` and ``comparison``, the ``ranking``
-    (best first), what the baseline leaves (``leftover``) and what the best acceptable
-    candidate leaves (``leftover_after_best``)."""
+def _decide(evidence: Evidence) -> Verdict:
+    """The verdict: a named effect, out-of-catalog misfit, the best finding, or nothing."""
+    residual, comparison, ranking = evidence.residual, evidence.comparison, evidence.ranking
+    tested, tolerance, leftover = evidence.tested, evidence.tolerance, evidence.leftover
     findings = [
         Finding(c.finding, (c.effect,), c.explanation)
         for c in ranking
@@ -192,7 +197,7 @@ def _decide(
     ]
     accepted = [c for c in ranking if c.acceptable]
     if accepted and not _beats(leftover, accepted[0]):
-        return _named(residual, comparison, accepted, findings, leftover_after_best)
+        return _named(residual, comparison, accepted, findings, evidence.leftover_after_best)
     if accepted and leftover is not None:
         best = accepted[0]
         words = (

@@ -418,18 +418,8 @@ class TimeHistoryMeasurement(BaseModel):
     @model_validator(mode="after")
     def _build(self) -> "TimeHistoryMeasurement":
         _check_size(self.records)
-        records = [r.to_record() for r in self.records]
-        band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
         try:
-            self._measurement = estimate_frequency_response(
-                records,
-                band_rad_s=band,
-                points=self.points,
-                period_s=self.period_s,
-                windows_s=self.windows_s,
-                overlap=self.overlap,
-                conditioning=self.conditioning,
-            )
+            self._measurement = self._estimate([r.to_record() for r in self.records])
         except MeasurementError as err:
             raise located("TimeHistoryMeasurement", err) from err
         return self
@@ -446,22 +436,18 @@ class TimeHistoryMeasurement(BaseModel):
         moving = moving_inputs(records)
         if len(records) < 2 or any(len(used) != len(records) for used in moving.values()):
             return None
-        band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
         try:
-            return [
-                estimate_frequency_response(
-                    [record],
-                    band_rad_s=band,
-                    points=self.points,
-                    period_s=self.period_s,
-                    windows_s=self.windows_s,
-                    overlap=self.overlap,
-                    conditioning=self.conditioning,
-                )  # fmt: skip
-                for record in records
-            ]
+            return [self._estimate([record]) for record in records]
         except MeasurementError:
             return None
+
+    def _estimate(self, records: list[TimeRecord]) -> FrequencyMeasurement:
+        """The frequency response of ``records`` with this measurement's options."""
+        band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
+        return estimate_frequency_response(
+            records, band_rad_s=band, points=self.points, period_s=self.period_s,
+            windows_s=self.windows_s, overlap=self.overlap, conditioning=self.conditioning,
+        )  # fmt: skip
 
 
 def _check_size(records: list[MeasuredRecord]) -> None:
