@@ -229,12 +229,20 @@ def _decide(evidence: Evidence) -> Verdict:
             f"(J = {comparison.J:.1f}, {misfit_words(residual)}). {leftover.description}"
         )
         return Verdict("out_of_catalog", None, [*misfit, *findings], words)
-    state = f"the fitted model (J = {comparison.J:.1f}, {misfit_words(residual)}) is " + (
-        "adequate within the noise"
-        if residual.within_noise
-        else "beyond the noise but within the modelling tolerance "
-        f"({tolerance_words(tolerance)}) everywhere"
-    )
+    if residual.within_noise:
+        quality = "adequate within the noise"
+    elif not residual.scale_known:
+        quality = (
+            "within the modelling tolerance everywhere; whether it is within the noise cannot "
+            "be said, as the measurement states no noise scale (give the number of averages or "
+            "per-point standard deviations)"
+        )
+    else:
+        quality = (
+            "beyond the noise but within the modelling tolerance "
+            f"({tolerance_words(tolerance)}) everywhere"
+        )
+    state = f"the fitted model (J = {comparison.J:.1f}, {misfit_words(residual)}) is {quality}"
     if findings:
         kind = KIND_OF_FINDING[findings[0].kind]
         words = f"Nothing named: {state}. " + " ".join(f.explanation for f in findings[:3])
