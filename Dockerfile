@@ -1,17 +1,41 @@
 # The service: the same package and the same server as `make serve`.
-FROM python:3.11-slim
+#
+# Public build (base python:3.11-slim, dependencies from PyPI):
+#   docker build -t lateral-dynamics .
+# Offline build (no registry, no network; ops/image/build.sh does this): a base image made from
+# Debian's packages and a wheelhouse downloaded on the host beforehand:
+#   podman build --isolation chroot --build-arg BASE_IMAGE=localhost/bookworm-python:3.11 \
+#       --build-arg OFFLINE=1 -t localhost/lateral-dynamics .
+# Either base has python3.11 as `python3`; the service lives in a venv at /opt/venv (on PATH),
+# so that a Debian python's pip (PEP 668) and the official image's are used the same way.
+ARG BASE_IMAGE=python:3.11-slim
 
-ENV PYTHONDONTWRITEBYTECODE=1 \
-    PYTHONUNBUFFERED=1 \
-    PIP_NO_CACHE_DIR=1 \
+FROM ${BASE_IMAGE} AS build
+# OFFLINE=1: install the project wheel and its dependencies from ops/image/wheelhouse only.
+ARG OFFLINE=
+ENV PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
-
-WORKDIR /srv
+WORKDIR /src
+COPY ops/image/wheelhouse/ /wheelhouse/
 COPY pyproject.toml README.md ./
 COPY app ./app
-# /srv/data holds the default SQLite store; created here so that a volume mounted on it
-# starts out writable by the service user.
-RUN pip install ".[jsbsim]" && useradd --create-home --uid 1000 service \
+RUN python3 -m venv /opt/venv \
+    && if [ -n "$OFFLINE" ]; then \
+         /opt/venv/bin/pip install --no-index --find-links /wheelhouse "lateral-dynamics[jsbsim]"; \
+       else \
+         /opt/venv/bin/pip install ".[jsbsim]"; \
+       fi
+
+FROM ${BASE_IMAGE}
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    VIRTUAL_ENV=/opt/venv \
+    PATH=/opt/venv/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+COPY --from=build /opt/venv /opt/venv
+WORKDIR /srv
+# /srv/data holds the default SQLite store (DATABASE_URL sqlite:///./data/studies.db from /srv);
+# created here so that a volume mounted on it starts out writable by the service user.
+RUN useradd --create-home --uid 1000 service \
     && mkdir /srv/data && chown service /srv /srv/data
 VOLUME /srv/data
 
