@@ -43,3 +43,8 @@ lint: .stamp-test ## ruff and mypy on app/
 	$(BIN)/ruff check app tests bench load
 	$(BIN)/ruff format --check app tests bench load
 	$(BIN)/mypy app
+
+.PHONY: image
+image: ## build the container image offline (Debian base, wheelhouse, podman; as root) and check it
+	bash ops/image/build.sh
+	bash ops/image/check.sh
