@@ -11,6 +11,7 @@
 ARG BASE_IMAGE=python:3.11-slim
 
 FROM ${BASE_IMAGE} AS build
+LABEL org.opencontainers.image.title="lateral-dynamics"
 # OFFLINE=1: install the project wheel and its dependencies from ops/image/wheelhouse only.
 ARG OFFLINE=
 ENV PIP_NO_CACHE_DIR=1 \
@@ -27,6 +28,7 @@ RUN python3 -m venv /opt/venv \
        fi
 
 FROM ${BASE_IMAGE}
+LABEL org.opencontainers.image.title="lateral-dynamics"
 ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
     VIRTUAL_ENV=/opt/venv \

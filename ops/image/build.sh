@@ -118,10 +118,16 @@ done_step
 
 step "4/4 podman build $IMAGE (--isolation chroot, no network, from $BASE_IMAGE)"
 # unshare --net: the build sees only a down loopback, so anything it tried to fetch would fail.
-unshare --net -- podman build --quiet --isolation chroot --format docker --pull=never \
-    --ignorefile ops/image/containerignore \
-    --build-arg BASE_IMAGE="$BASE_IMAGE" --build-arg OFFLINE=1 \
-    --tag "$IMAGE" --file Dockerfile . >/dev/null
+# The build stage (the venv) is tagged too, so that pruning this project's untagged images of
+# earlier builds keeps the layer cache of the next one.
+build() {
+    unshare --net -- podman build --quiet --isolation chroot --format docker --pull=never \
+        --ignorefile ops/image/containerignore \
+        --build-arg BASE_IMAGE="$BASE_IMAGE" --build-arg OFFLINE=1 --file Dockerfile "$@" . >/dev/null
+}
+build --target build --tag "${IMAGE%:*}-build:${IMAGE##*:}"
+build --tag "$IMAGE"
+podman image prune --force --filter label=org.opencontainers.image.title=lateral-dynamics >/dev/null
 echo "   $(podman image inspect --format '{{.Id}} {{.Size}}' "$IMAGE" | awk '{printf "%.12s, %.0f MB", $1, $2 / 1e6}')"
 done_step
 
