@@ -35,6 +35,11 @@ mapfile -t IMAGE_ENV < <(inspect '{{range .Config.Env}}{{println .}}{{end}}' | s
 VOLUMES=$(inspect '{{range $k, $v := .Config.Volumes}}{{$k}} {{end}}')
 case " $VOLUMES " in *" /srv/data "*) ;; *) fail "image declares no volume /srv/data ($VOLUMES)";; esac
 
+# Another server on the port would answer the checks in this image's place.
+if curl -s -o /dev/null -m 2 "$BASE/"; then
+    echo "FAIL: something already answers on $BASE (set CHECK_PORT)" >&2; exit 1
+fi
+
 MNT=$(podman image mount "$IMAGE")
 DATA=$(mktemp -d /tmp/lateral-dynamics-data.XXXXXX)
 LOG=$(mktemp /tmp/lateral-dynamics-server.XXXXXX.log)
