@@ -10,8 +10,11 @@ container as a string of at most that many characters (a truncated repr), so tha
 3 MB body is not sent back.
 """
 
+import logging
 import re
 import reprlib
+import traceback
+from pathlib import Path
 from typing import Any
 
 import pydantic_core
@@ -23,6 +26,17 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.physics.errors import PhysicsError
 from app.store import StoreError
+
+APP_PACKAGE = Path(__file__).resolve().parent.parent
+"""The ``app`` package: a ``ValueError`` raised outside it (in numpy, scipy...) is internal."""
+INTERNAL_MESSAGE = (
+    "these values could not be processed: they leave the computation without data to work on, "
+    "or make its system singular (inputs that do not move independently, outputs that do not "
+    "respond); check this field's values"
+)
+"""What a 422 says instead of a library's own message ("Singular matrix", "zero-size array to
+reduction operation ...")."""
+logger = logging.getLogger("app.errors")
 
 MAX_INPUT_CHARS = 200
 """Longest ``input`` echoed in a 422, characters."""
@@ -52,9 +66,25 @@ def error_type(err: PhysicsError) -> str:
 
 
 def unprocessable(detail: list) -> Response:
-    """A 422 with ``detail``; non-finite inputs echoed in it are written as strings."""
-    body = pydantic_core.to_json({"detail": detail}, inf_nan_mode="strings")
+    """A 422 with ``detail``; non-finite inputs echoed in it are written as strings, and a lone
+    surrogate in a message or an input (which UTF-8 cannot encode) as its escape ``\\udXXX``."""
+    try:
+        body = pydantic_core.to_json({"detail": detail}, inf_nan_mode="strings")
+    except pydantic_core.PydanticSerializationError:
+        body = pydantic_core.to_json({"detail": _escaped(detail)}, inf_nan_mode="strings")
     return Response(body, status.HTTP_422_UNPROCESSABLE_CONTENT, media_type="application/json")
+
+
+def _escaped(value: Any) -> Any:
+    """``value`` with every string's lone surrogates backslash-escaped (value is small: a
+    422's bounded detail)."""
+    if isinstance(value, str):
+        return value.encode("utf-8", "backslashreplace").decode("utf-8")
+    if isinstance(value, dict):
+        return {_escaped(k): _escaped(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_escaped(v) for v in value]
+    return value
 
 
 async def physics_error_handler(request: Request, err: Exception) -> Response:
@@ -67,12 +97,32 @@ async def physics_error_handler(request: Request, err: Exception) -> Response:
 
 async def validation_error_handler(request: Request, err: Exception) -> Response:
     """FastAPI's 422, each error's ``input`` bounded (:func:`bounded_input`); it can also echo
-    an input of ``Infinity`` or ``NaN``."""
+    an input of ``Infinity`` or ``NaN``. A malformed or refused JSON body
+    (:mod:`app.schemas.json_text`) says why in its message."""
     assert isinstance(err, RequestValidationError)
-    errors = [
-        {**e, "input": bounded_input(e["input"])} if "input" in e else e for e in err.errors()
-    ]
+    errors = [_readable(e) for e in err.errors()]
     return unprocessable(jsonable_encoder(errors))
+
+
+def _readable(error: dict[str, Any]) -> dict[str, Any]:
+    """One error of a 422: its ``input`` bounded, the reason of a refused JSON text (in its
+    ``ctx``) in its message."""
+    if "input" in error:
+        error = {**error, "input": bounded_input(error["input"])}
+    reason = (error.get("ctx") or {}).get("error")
+    if error.get("type") == "json_invalid" and isinstance(reason, str):
+        error = {**error, "msg": f"{error['msg']}: {reason}"}
+    if isinstance(reason, Exception) and _internal(reason):
+        logger.info("422 of a library error at %s: %r", error.get("loc"), reason)
+        error = {**error, "msg": INTERNAL_MESSAGE, "ctx": {"error": INTERNAL_MESSAGE}}
+    return error
+
+
+def _internal(err: Exception) -> bool:
+    """Whether ``err`` was raised outside the ``app`` package: a library's message, which
+    speaks of its own arrays and matrices, not of the request's fields."""
+    frames = traceback.extract_tb(err.__traceback__)
+    return bool(frames) and not Path(frames[-1].filename).resolve().is_relative_to(APP_PACKAGE)
 
 
 async def store_error_handler(request: Request, err: Exception) -> Response:

@@ -8,23 +8,25 @@ responses echo back.
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 
 from app.physics.aircraft import RUDDER_DERIVATIVES, SEED_NAMES, TAIL_FIELDS, Aircraft
 from app.schemas.errors import invalid
 from app.schemas.presets import DESCRIPTIONS, PRESETS, inputs_with_data, preset_values
 
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Real = Annotated[float, Strict()]
+"""A number: an integer or a float, not a boolean (``true`` is no frequency)."""
+Positive = Annotated[Real, Field(gt=0, allow_inf_nan=False)]
 """A strictly positive finite number."""
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+Finite = Annotated[Real, Field(allow_inf_nan=False)]
 """A finite number."""
 MAX_TRIM_ANGLE = 1.0471975511965976  # rad: 60 deg
 
 
-Angle = Annotated[float, Field(ge=-MAX_TRIM_ANGLE, le=MAX_TRIM_ANGLE, allow_inf_nan=False)]
+Angle = Annotated[Real, Field(ge=-MAX_TRIM_ANGLE, le=MAX_TRIM_ANGLE, allow_inf_nan=False)]
 """A trim angle, rad, within +-60 deg (where small perturbations about a trim still make sense
 and ``tan(theta0)`` stays moderate)."""
-Length = Annotated[float, Field(ge=-1e4, le=1e4, allow_inf_nan=False)]
+Length = Annotated[Real, Field(ge=-1e4, le=1e4, allow_inf_nan=False)]
 """A signed offset from the CG, ft (m)."""
 
 SEED_FORM_FIELDS = (*TAIL_FIELDS, "Cl_beta_wf", "Cn_beta_wf")

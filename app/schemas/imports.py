@@ -3,7 +3,7 @@ trimmed, as an :class:`~app.schemas.aircraft.AircraftSpec` in the whole-airframe
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.schemas.aircraft import AircraftSpec
+from app.schemas.aircraft import AircraftSpec, Real
 
 MAX_AIRSPEED_FPS = 3000.0
 """Largest trim airspeed asked of JSBSim, ft/s (Mach 2.7 at sea level)."""
@@ -25,8 +25,8 @@ class JSBSimImportRequest(BaseModel):
         "aircraft/ directory, e.g. 't6texan2', 'T37'). Its flight-control system must map the "
         "commands to the surfaces statically (no yaw damper).",
     )
-    airspeed_fps: float = Field(gt=0, le=MAX_AIRSPEED_FPS, description="Trim true airspeed, ft/s.")
-    altitude_ft: float = Field(
+    airspeed_fps: Real = Field(gt=0, le=MAX_AIRSPEED_FPS, description="Trim true airspeed, ft/s.")
+    altitude_ft: Real = Field(
         ge=-1000.0, le=100000.0, description="Trim altitude, ft (standard atmosphere, no wind)."
     )
 

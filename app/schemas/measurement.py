@@ -31,7 +31,7 @@ from app.identification.measurement import (
 )
 from app.identification.spectra import OVERLAP, estimate_frequency_response
 from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
-from app.schemas.aircraft import Finite, Positive
+from app.schemas.aircraft import Finite, Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.errors import Location, invalid
 
@@ -42,11 +42,20 @@ plot resolves; the grid's edges are allocated before any line is binned."""
 MAX_WINDOWS = 10
 """Most window lengths a composite estimate may combine (CIFER combines up to five)."""
 
+MAX_MAGNITUDE_DB = 2000.0
+"""Largest |magnitude| of a measured response accepted, dB (|x / delta_a| within 1e+-100): far
+beyond any aircraft's, and far enough inside a double's range (1e+-308) that the residuals,
+costs and their squares stay finite."""
+
+SAMPLE_SPACING_S = (1e-6, 1e3)
+"""Range of a time history's mean sample spacing accepted, s (1 MHz to one sample in 17 min):
+beyond it the frequencies' squares over- or underflow in the binning."""
+
 MAX_PHASE_DEG = 1e12
 """Largest phase magnitude accepted, deg: at 1e12 deg a double still resolves 1e-4 deg."""
 
-CoherencePoint = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
-Sample = float | None
+CoherencePoint = Annotated[Real, Field(ge=0, le=1, allow_inf_nan=False)]
+Sample = Real | None
 """A time sample; null (or NaN) marks a missing one, which the estimation refuses as a gap."""
 
 EXAMPLE_FREQUENCY_RESPONSE: dict[str, Any] = {
@@ -126,14 +135,18 @@ class MeasuredChannel(BaseModel):
         },
     )
 
-    magnitude_db: list[Finite] | None = Field(None, description="20 log10 |x / delta_a|, dB.")
+    magnitude_db: (
+        list[Annotated[Finite, Field(ge=-MAX_MAGNITUDE_DB, le=MAX_MAGNITUDE_DB)]] | None
+    ) = Field(None, description=f"20 log10 |x / delta_a|, dB, within +-{MAX_MAGNITUDE_DB:g} dB.")
     phase_deg: list[Annotated[Finite, Field(ge=-MAX_PHASE_DEG, le=MAX_PHASE_DEG)]] | None = Field(
         None,
         description="Phase, deg, wrapped or unwrapped (any 360-degree branch), within "
         f"+-{MAX_PHASE_DEG:g} deg (beyond, a double no longer resolves a degree).",
     )
     real: list[Finite] | None = Field(
-        None, description="Real part of x / delta_a (rad/rad, or (rad/s)/rad for p and r)."
+        None,
+        description="Real part of x / delta_a (rad/rad, or (rad/s)/rad for p and r); with imag, "
+        f"a magnitude within +-{MAX_MAGNITUDE_DB:g} dB.",
     )
     imag: list[Finite] | None = Field(None, description="Imaginary part, in the unit of real.")
     coherence: Annotated[list[CoherencePoint | None] | None, BeforeValidator(_coherence_points)] = (
@@ -169,7 +182,24 @@ class MeasuredChannel(BaseModel):
                 missing = next(name for name in group if name not in given)
                 message = f"required with {given[0]}"
                 raise invalid("MeasuredChannel", [((missing,), message, None)])
+        self._check_cartesian_magnitude()
         return self
+
+    def _check_cartesian_magnitude(self) -> None:
+        """422 at the first real part whose magnitude with its imag lies beyond
+        :data:`MAX_MAGNITUDE_DB` (an overflowing 1e308 + 1e308j, or an underflowing 1e-200)."""
+        if self.real is None or self.imag is None or len(self.real) != len(self.imag):
+            return  # the lengths are checked against omega later, with the grid
+        limit = 10.0 ** (MAX_MAGNITUDE_DB / 20.0)
+        magnitude = np.hypot(np.asarray(self.real), np.asarray(self.imag))
+        outside = (magnitude > limit) | ((magnitude < 1.0 / limit) & (magnitude > 0.0))
+        if outside.any():
+            i = int(np.argmax(outside))
+            message = (
+                f"|real + j imag| = {magnitude[i]:.3g} is outside 1e+-{MAX_MAGNITUDE_DB / 20:g} "
+                f"(+-{MAX_MAGNITUDE_DB:g} dB), beyond any measured response"
+            )
+            raise invalid("MeasuredChannel", [(("real", i), message, self.real[i])])
 
     def arrays(self) -> dict[str, list[float]]:
         """The lists given, by name."""
@@ -205,7 +235,7 @@ class FrequencyResponseMeasurement(BaseModel):
         "m/s^2; inputs delta_a, delta_r, or the short da, dr), e.g. 'beta/delta_a' or "
         "'ay/dr'; a bare output ('beta') is its aileron response. Answers spell the inputs out.",
     )
-    averages: float | None = Field(
+    averages: Real | None = Field(
         None,
         ge=1,
         allow_inf_nan=False,
@@ -304,7 +334,10 @@ class MeasuredRecord(BaseModel):
         },
     )
 
-    t: list[Sample] = Field(description="Sample times, s, uniformly spaced.")
+    t: list[Sample] = Field(
+        description="Sample times, s, uniformly spaced, between "
+        f"{SAMPLE_SPACING_S[0]:g} and {SAMPLE_SPACING_S[1]:g} s apart."
+    )
     delta_a: list[Sample] | None = Field(None, description="Aileron deflection, rad.")
     delta_r: list[Sample] | None = Field(
         None,
@@ -318,6 +351,23 @@ class MeasuredRecord(BaseModel):
     ay: list[Sample] | None = Field(
         None, description="Lateral specific force (accelerometer), ft/s^2 (m/s^2 in SI)."
     )
+
+    @model_validator(mode="after")
+    def _check_spacing(self) -> "MeasuredRecord":
+        """422 at ``t`` when the mean spacing of its ends lies outside
+        :data:`SAMPLE_SPACING_S` (uniformity and gaps are the estimation's to check)."""
+        first, last = (self.t[0], self.t[-1]) if len(self.t) >= 2 else (None, None)
+        if first is None or last is None or not math.isfinite(last - first):
+            return self
+        spacing = (last - first) / (len(self.t) - 1)
+        low, high = SAMPLE_SPACING_S
+        if not low <= abs(spacing) <= high:
+            message = (
+                f"samples {spacing:.3g} s apart on average; the spacing must lie between "
+                f"{low:g} and {high:g} s"
+            )
+            raise invalid("MeasuredRecord", [(("t",), message, None)])
+        return self
 
     def to_record(self) -> TimeRecord:
         """The identification layer's record (null samples as NaN)."""
@@ -400,7 +450,7 @@ class TimeHistoryMeasurement(BaseModel):
         "length: a "
         "single-window estimate.",
     )
-    overlap: float = Field(
+    overlap: Real = Field(
         OVERLAP,
         ge=0.0,
         le=0.9,

@@ -19,6 +19,7 @@ from pydantic import (
     field_validator,
 )
 
+from app.schemas.aircraft import Real
 from app.schemas.channels import Channel
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut
 from app.schemas.diagnose import DiagnoseResponse
@@ -249,7 +250,7 @@ class StudyDiagnoseRequest(BaseModel):
     effects: list[str] | None = Field(
         None, description="Candidate effects to try, as in POST /v1/diagnose; null: all."
     )
-    time_limit_s: float = Field(
+    time_limit_s: Real = Field(
         30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
     )
 

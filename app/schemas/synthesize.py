@@ -10,15 +10,15 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 from app.config import get_settings
 from app.identification import signals
 from app.physics.channels import STATES
-from app.schemas.aircraft import Positive
+from app.schemas.aircraft import Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.errors import invalid
 from app.schemas.frequency import FrequencySpec
 from app.schemas.measurement import Measurement
 from app.schemas.model import ModelSpec
 
-Coherence = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
-NoiseStd = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Coherence = Annotated[Real, Field(gt=0, le=1, allow_inf_nan=False)]
+NoiseStd = Annotated[Real, Field(ge=0, allow_inf_nan=False)]
 Seed = Annotated[int, Field(ge=0, lt=2**63, description="Seed of numpy's default_rng.")]
 ChannelList = Annotated[
     list[Channel],
@@ -73,7 +73,7 @@ class FrequencyResponseRecipe(BaseModel):
         "white sensor noise under a flat input spectrum makes it: gamma^2 = |T|^2 / (|T|^2 + "
         "k^2), floored at 0.001.",
     )
-    averages: float = Field(
+    averages: Real = Field(
         20.0, ge=1, allow_inf_nan=False, description="Independent averages n_d behind each point."
     )
     seed: Seed = 0
@@ -119,7 +119,7 @@ class InputRecipe(BaseModel):
         description="The control flown: aileron (default) or rudder; the other is held at trim "
         "and left out of the records.",
     )
-    amplitude_rad: float = Field(
+    amplitude_rad: Real = Field(
         gt=0, le=0.5, allow_inf_nan=False, description="Peak deflection of the surface, rad."
     )
     band_rad_s: tuple[Positive, Positive] = Field(

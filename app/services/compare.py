@@ -1,6 +1,5 @@
 """``POST /v1/compare`` and its CSV upload: how far a model is from a measurement."""
 
-import json
 from collections.abc import Sequence
 from typing import Any
 
@@ -8,6 +7,7 @@ from app.identification.compare import compare_model
 from app.identification.csv_io import read_measurement
 from app.identification.errors import MeasurementError
 from app.physics.errors import SingularFrequencyError
+from app.schemas import json_text
 from app.schemas.compare import CompareRequest, comparison_data
 from app.schemas.errors import invalid
 from app.schemas.measurement import located, measurement_data
@@ -26,8 +26,8 @@ def upload_request(
         measurement, as for the JSON body
     """
     try:
-        model = json.loads(model_json)
-    except json.JSONDecodeError as err:
+        model = json_text.loads(model_json)
+    except json_text.JSONTextError as err:
         raise invalid("CompareUpload", [(("model",), f"not valid JSON: {err}", None)]) from err
     try:
         measurement = read_measurement(files)

@@ -2,9 +2,10 @@
 
 from fastapi import APIRouter
 
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.channels import Channels
 
-router = APIRouter(prefix="/v1/channels", tags=["catalog"])
+router = APIRouter(route_class=StrictJSONRoute, prefix="/v1/channels", tags=["catalog"])
 
 
 @router.get("", summary="Inputs and outputs")

@@ -5,11 +5,12 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Form
 
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.api.uploads import TOO_LARGE, MeasurementUpload
 from app.schemas.compare import EXAMPLE_REQUESTS, CompareRequest, CompareResponse
 from app.services.compare import compute
 
-router = APIRouter(prefix="/v1/compare", tags=["measurements"])
+router = APIRouter(route_class=StrictJSONRoute, prefix="/v1/compare", tags=["measurements"])
 
 
 @router.post(

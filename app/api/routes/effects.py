@@ -2,9 +2,10 @@
 
 from fastapi import APIRouter
 
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.effects import EffectOut, catalog
 
-router = APIRouter(prefix="/v1/effects", tags=["catalog"])
+router = APIRouter(route_class=StrictJSONRoute, prefix="/v1/effects", tags=["catalog"])
 
 
 @router.get("", summary="Every effect a model may add")

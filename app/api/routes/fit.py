@@ -6,10 +6,11 @@ from fastapi import APIRouter, Body
 
 from app.api import limits
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.fit import EXAMPLE_REQUESTS, FitRequest, FitResponse
 from app.services.fit import compute
 
-router = APIRouter(tags=["identification"])
+router = APIRouter(route_class=StrictJSONRoute, tags=["identification"])
 
 
 @router.post(

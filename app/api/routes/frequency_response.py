@@ -6,6 +6,7 @@ from fastapi import APIRouter, Body
 
 from app.api import limits
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.frequency_response import (
     EXAMPLE_REQUESTS,
     FrequencyResponse,
@@ -13,7 +14,7 @@ from app.schemas.frequency_response import (
 )
 from app.services.frequency_response import compute
 
-router = APIRouter(tags=["frequency response"])
+router = APIRouter(route_class=StrictJSONRoute, tags=["frequency response"])
 
 
 @router.post(

@@ -2,9 +2,10 @@
 
 from fastapi import APIRouter
 
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.health import Health
 
-router = APIRouter(tags=["service"])
+router = APIRouter(route_class=StrictJSONRoute, tags=["service"])
 
 
 @router.get("/health", summary="Service liveness")

@@ -5,6 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Body
 
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.measurement import (
     EXAMPLE_ESTIMATE_REQUESTS,
     EstimateRequest,
@@ -12,7 +13,7 @@ from app.schemas.measurement import (
 )
 from app.services.measurements import compute
 
-router = APIRouter(prefix="/v1/measurements", tags=["measurements"])
+router = APIRouter(route_class=StrictJSONRoute, prefix="/v1/measurements", tags=["measurements"])
 
 
 @router.post(

@@ -10,9 +10,10 @@ from fastapi.responses import JSONResponse
 
 from app.api.deps import get_store
 from app.api.observability import metrics_text
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.operations import Liveness, Readiness
 
-router = APIRouter(tags=["operations"])
+router = APIRouter(route_class=StrictJSONRoute, tags=["operations"])
 logger = logging.getLogger(__name__)
 
 STORE_CHECK_TIMEOUT_S = 2.0

@@ -4,10 +4,11 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, status
 
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.aircraft import Preset
 from app.schemas.presets import PRESETS
 
-router = APIRouter(prefix="/v1/presets", tags=["catalog"])
+router = APIRouter(route_class=StrictJSONRoute, prefix="/v1/presets", tags=["catalog"])
 
 Units = Annotated[
     Literal["imperial", "si"], Query(description="Unit system of the returned values.")

@@ -19,6 +19,7 @@ from fastapi import (
 from app.api import auth, limits
 from app.api.deps import StoreDep, get_store
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.api.uploads import TOO_LARGE, MeasurementUpload, body_errors
 from app.schemas.study import (
     History,
@@ -48,6 +49,7 @@ async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
 
 
 router = APIRouter(
+    route_class=StrictJSONRoute,
     prefix="/v1/studies",
     tags=["studies"],
     lifespan=lifespan,

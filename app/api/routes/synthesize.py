@@ -3,10 +3,11 @@
 from fastapi import APIRouter
 
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.synthesize import SynthesizeRequest, SynthesizeResponse
 from app.services.synthesize import compute
 
-router = APIRouter(tags=["measurements"])
+router = APIRouter(route_class=StrictJSONRoute, tags=["measurements"])
 
 
 @router.post(

@@ -11,6 +11,8 @@ import plotly
 from fastapi import APIRouter, HTTPException, status
 from fastapi.responses import FileResponse
 
+from app.api.strict_json import StrictJSONRoute
+
 WEB_DIR = Path(__file__).resolve().parents[2] / "web"
 """The dashboard's files: index.html, its JavaScript modules and its style sheet."""
 
@@ -19,7 +21,7 @@ PLOTLY_JS = Path(plotly.__file__).resolve().parent / "package_data" / "plotly.mi
 
 MEDIA_TYPES = {".html": "text/html", ".js": "text/javascript", ".css": "text/css"}
 
-router = APIRouter(include_in_schema=False)
+router = APIRouter(route_class=StrictJSONRoute, include_in_schema=False)
 
 
 @router.get("/")
