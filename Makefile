@@ -5,7 +5,9 @@ BIN := $(VENV)/bin
 HOST ?= 127.0.0.1
 PORT ?= 8000
 # The app writes its own JSON access lines; on SIGTERM, requests in flight get 30 s to finish.
-UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30
+# h11 (not httptools, which bounds no header) stops reading a request head at 64 KiB.
+UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30 \
+	--http h11 --h11-max-incomplete-event-size 65536
 
 .PHONY: serve test fuzz bench load openapi lint
 

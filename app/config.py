@@ -16,6 +16,19 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(
         16 * 1024 * 1024, gt=0, description="Largest accepted request body, bytes."
     )
+    max_header_bytes: int = Field(
+        32 * 1024,
+        gt=0,
+        description="Largest accepted request head (every header's name and value), bytes; "
+        "above it the request is a 431. The servers started by make and the image also stop "
+        "reading a head at this size (uvicorn --h11-max-incomplete-event-size).",
+    )
+    body_read_timeout_s: float = Field(
+        30.0,
+        gt=0,
+        description="Longest a request body may take to arrive, s, from the first read; a "
+        "client that stalls past it gets a 408 and its connection is closed.",
+    )
     max_synthesis_samples: int = Field(
         100_000,
         gt=0,

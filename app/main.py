@@ -5,7 +5,7 @@ from fastapi.middleware.cors import CORSMiddleware
 
 from app.api import auth, errors
 from app.api.main import api_router
-from app.api.middleware import BodySizeLimit
+from app.api.middleware import BodyReadTimeout, BodySizeLimit, HeaderSizeLimit
 from app.api.observability import RequestObservation, configure_logging
 from app.config import get_settings
 
@@ -24,7 +24,9 @@ def create_app() -> FastAPI:
     app = FastAPI(title="Lateral dynamics", version="0.1.0", description=DESCRIPTION)
     app.include_router(api_router)
     errors.install(app)
+    app.add_middleware(BodyReadTimeout, timeout_s=settings.body_read_timeout_s)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(HeaderSizeLimit, max_bytes=settings.max_header_bytes)
     if settings.cors_origins:
         app.add_middleware(
             CORSMiddleware,

@@ -16,6 +16,8 @@ import httpx
 
 ROOT = Path(__file__).resolve().parent.parent
 STARTUP_TIMEOUT_S = 60.0
+HTTP_OPTIONS = ("--http", "h11", "--h11-max-incomplete-event-size", "65536")
+"""As ``make serve`` runs uvicorn: h11, whose request head stops at 64 KiB (Makefile)."""
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ def loopback_server(
         port = _free_port()
         command = [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1",
                    "--port", str(port), "--workers", str(workers), "--no-access-log",
-                   "--log-level", log_level]  # fmt: skip
+                   "--log-level", log_level, *HTTP_OPTIONS]  # fmt: skip
         with log.open("ab") as out:
             process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=out, stderr=out)
         server = Server(f"http://127.0.0.1:{port}", process, log)

@@ -1,5 +1,7 @@
 """ASGI middleware of the service."""
 
+import asyncio
+
 from starlette.exceptions import HTTPException
 from starlette.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -49,3 +51,67 @@ class BodySizeLimit:
         """The 413's detail: the size and the setting that limits it."""
         size_text = f"at least {size}" if at_least else f"{size}"
         return f"request body of {size_text} bytes exceeds MAX_BODY_BYTES={self.max_bytes}"
+
+
+class HeaderSizeLimit:
+    """Refuse with 431 a request whose headers (names and values) exceed ``max_bytes``.
+
+    The server has read the head by then: this bounds what the app works with. The head's
+    memory is bounded by the server itself, ``--h11-max-incomplete-event-size`` (Makefile,
+    Dockerfile); httptools, uvicorn's default when installed, has no such bound.
+    """
+
+    def __init__(self, app: ASGIApp, *, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http":
+            size = sum(len(name) + len(value) for name, value in scope.get("headers", ()))
+            if size > self.max_bytes:
+                detail = f"request headers of {size} bytes exceed MAX_HEADER_BYTES={self.max_bytes}"
+                response = JSONResponse({"detail": detail}, status_code=431)
+                await response(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
+
+
+class BodyReadTimeout:
+    """Answer 408 when a request body has not arrived ``timeout_s`` after the app first asked
+    for it (a stalled or trickling client would hold a connection and its buffers forever).
+
+    The deadline covers the whole body; once it is complete, ``receive`` is passed through (a
+    response may wait for the client's disconnect).
+    """
+
+    def __init__(self, app: ASGIApp, *, timeout_s: float) -> None:
+        self.app = app
+        self.timeout_s = timeout_s
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        await self.app(scope, self.timed(receive), send)
+
+    def timed(self, receive: Receive) -> Receive:
+        """``receive`` that raises a 408 ``HTTPException`` past the body's deadline."""
+        deadline: float | None = None
+        complete = False
+
+        async def receive_timed() -> Message:
+            nonlocal deadline, complete
+            if complete:
+                return await receive()
+            loop = asyncio.get_running_loop()
+            deadline = deadline or loop.time() + self.timeout_s
+            try:
+                message = await asyncio.wait_for(receive(), max(deadline - loop.time(), 0.0))
+            except TimeoutError:
+                limit = f"BODY_READ_TIMEOUT_S={self.timeout_s:g}"
+                detail = f"the request body did not arrive within {limit} s"
+                raise HTTPException(408, detail=detail, headers={"Connection": "close"}) from None
+            complete = message["type"] != "http.request" or not message.get("more_body", False)
+            return message
+
+        return receive_timed

@@ -1,0 +1,106 @@
+"""Limits of the transport, through a real server (uvicorn on loopback, started as ``make serve``
+starts it): request heads bounded in size, request bodies in the time they may take to arrive,
+and the probes answering meanwhile."""
+
+import contextlib
+import socket
+import time
+from collections.abc import Iterator
+
+import httpx
+import pytest
+
+from bench.server import Server, loopback_server
+
+BODY_READ_TIMEOUT_S = 1.0
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[Server]:
+    environment = {"BODY_READ_TIMEOUT_S": str(BODY_READ_TIMEOUT_S), "ACCESS_LOG": "false"}
+    with loopback_server(environment=environment, log_level="warning") as running:
+        yield running
+
+
+def address(server: Server) -> tuple[str, int]:
+    host, port = server.url.removeprefix("http://").split(":")
+    return host, int(port)
+
+
+def status_of(answer: bytes) -> int:
+    """The status code of a raw HTTP/1.1 answer (0 when the server sent nothing)."""
+    return int(answer.split(b" ", 2)[1]) if answer.startswith(b"HTTP/1.1 ") else 0
+
+
+def read_answer(sock: socket.socket, timeout_s: float) -> bytes:
+    """What the server sends until it closes the connection or ``timeout_s`` passes."""
+    sock.settimeout(timeout_s)
+    chunks = []
+    try:
+        while chunk := sock.recv(65536):
+            chunks.append(chunk)
+    except (TimeoutError, ConnectionResetError):
+        pass  # the server keeps the connection open, or reset it after its answer
+    return b"".join(chunks)
+
+
+def assert_probes_answer_fast(server: Server) -> None:
+    for probe in ("/livez", "/health"):
+        start = time.perf_counter()
+        assert httpx.get(f"{server.url}{probe}", timeout=5).status_code == 200
+        assert time.perf_counter() - start < 0.5, probe
+
+
+def test_headers_over_max_header_bytes_are_a_431(server):
+    response = httpx.get(f"{server.url}/health", headers={"X-Padding": "x" * 40_000}, timeout=10)
+
+    assert response.status_code == 431
+    assert "MAX_HEADER_BYTES" in response.json()["detail"]
+
+
+def test_a_head_of_a_megabyte_is_refused_without_being_read_whole(server):
+    head = b"GET /health HTTP/1.1\r\nHost: x\r\nX-API-Key: " + b"k" * 1_000_000 + b"\r\n\r\n"
+    start = time.perf_counter()
+    with socket.create_connection(address(server)) as sock:
+        with contextlib.suppress(BrokenPipeError, ConnectionResetError):
+            sock.sendall(head)  # the server may stop reading and close: as refused
+        answer = read_answer(sock, 5.0)
+
+    assert status_of(answer) in (0, 400, 431)
+    assert time.perf_counter() - start < 3.0
+    assert_probes_answer_fast(server)
+
+
+def test_a_stalled_body_is_a_408_after_body_read_timeout_s(server):
+    with socket.create_connection(address(server)) as sock:
+        sock.sendall(
+            b"POST /v1/frequency-response HTTP/1.1\r\nHost: x\r\n"
+            b'Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{"freq'
+        )
+        start = time.perf_counter()
+        answer = read_answer(sock, 10 * BODY_READ_TIMEOUT_S)
+        waited = time.perf_counter() - start
+
+    assert status_of(answer) == 408, answer[:200]
+    assert b"BODY_READ_TIMEOUT_S" in answer
+    assert BODY_READ_TIMEOUT_S * 0.9 <= waited < BODY_READ_TIMEOUT_S + 3.0
+
+
+def test_many_stalled_bodies_neither_stall_the_probes_nor_outlive_the_timeout(server):
+    head = (
+        b"POST /v1/compare HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        b"Content-Length: 100000\r\n\r\n{"
+    )
+    sockets = [socket.create_connection(address(server)) for _ in range(200)]
+    try:
+        for sock in sockets:
+            sock.sendall(head)
+        assert_probes_answer_fast(server)
+        time.sleep(BODY_READ_TIMEOUT_S + 1.0)
+        answers = [read_answer(sock, 2.0) for sock in sockets[:20]]
+    finally:
+        for sock in sockets:
+            sock.close()
+
+    assert {status_of(a) for a in answers} == {408}
+    assert_probes_answer_fast(server)
