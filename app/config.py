@@ -97,6 +97,23 @@ class Settings(BaseSettings):
             "created on start) or postgresql+psycopg://<user>:<password>@<host>/<database>."
         ),
     )
+    store_connect_timeout_s: float = Field(
+        3.0,
+        ge=2,
+        description="Longest wait to connect to PostgreSQL, s (whole seconds); a down store "
+        "is then a 503 within it.",
+    )
+    store_statement_timeout_s: float = Field(
+        10.0,
+        gt=0,
+        description="Longest one statement (or a wait for a lock) may run on PostgreSQL, s.",
+    )
+    store_pool_timeout_s: float = Field(
+        5.0,
+        gt=0,
+        description="Longest a study request waits for a free connection to the store, s; "
+        "a hung store holds at most the pool's connections (5), the other requests get a 503.",
+    )
     cors_origins: list[str] = Field(
         default_factory=list,
         description="Origins allowed to call the API from a browser (CORS), as a JSON list "

@@ -25,7 +25,7 @@ from fastapi.exceptions import RequestValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.physics.errors import PhysicsError
-from app.store import StoreError
+from app.store import StoreError, StoreUnavailableError
 
 APP_PACKAGE = Path(__file__).resolve().parent.parent
 """The ``app`` package: a ``ValueError`` raised outside it (in numpy, scipy...) is internal."""
@@ -125,15 +125,23 @@ def _internal(err: Exception) -> bool:
     return bool(frames) and not Path(frames[-1].filename).resolve().is_relative_to(APP_PACKAGE)
 
 
+STORE_RETRY_AFTER_S = 5
+"""``Retry-After`` of a 503 of the store, s: about a connect timeout."""
+
+
 async def store_error_handler(request: Request, err: Exception) -> Response:
-    """404 for an unknown study (or iteration), 503 when concurrent writers kept colliding."""
-    code = (
-        status.HTTP_404_NOT_FOUND
-        if isinstance(err, LookupError)
-        else status.HTTP_503_SERVICE_UNAVAILABLE
-    )
+    """404 for an unknown study (or iteration); 503 with ``Retry-After`` when the database is
+    down or hung, or concurrent writers kept colliding."""
+    body = pydantic_core.to_json({"detail": str(err)})
+    if isinstance(err, LookupError):
+        return Response(body, status.HTTP_404_NOT_FOUND, media_type="application/json")
+    if isinstance(err, StoreUnavailableError):
+        logger.warning("study store unavailable: %s", err)
     return Response(
-        pydantic_core.to_json({"detail": str(err)}), code, media_type="application/json"
+        body,
+        status.HTTP_503_SERVICE_UNAVAILABLE,
+        headers={"Retry-After": str(STORE_RETRY_AFTER_S)},
+        media_type="application/json",
     )
 
 

@@ -1,11 +1,14 @@
 """Persistence of studies (SQLAlchemy 2, schema migrated by Alembic): SQLite or PostgreSQL."""
 
-from app.store.database import create_store_engine, migrate
+from sqlalchemy.exc import DBAPIError
+
+from app.store.database import StoreTimeouts, create_store_engine, migrate
 from app.store.repository import (
     IterationContent,
     IterationNotFoundError,
     Store,
     StoreError,
+    StoreUnavailableError,
     StudyContent,
     StudyNotFoundError,
     StudySummary,
@@ -14,11 +17,22 @@ from app.store.repository import (
 from app.store.tables import Iteration, Study
 
 
-def open_store(url: str) -> Store:
-    """Connect to the store at ``url`` and bring its schema to the latest revision."""
-    engine = create_store_engine(url)
-    migrate(engine)
-    return Store(engine)
+def open_store(url: str, timeouts: StoreTimeouts | None = None) -> Store:
+    """Connect to the store at ``url`` and bring its schema to the latest revision.
+
+    Raises
+    ------
+    StoreUnavailableError
+        when the database cannot be reached (the engine is disposed of)
+    """
+    timeouts = timeouts or StoreTimeouts()
+    engine = create_store_engine(url, timeouts)
+    try:
+        migrate(engine)
+    except DBAPIError as err:
+        engine.dispose()
+        raise StoreUnavailableError(f"the study store cannot be opened: {err.orig}") from err
+    return Store(engine, slot_timeout_s=timeouts.pool_s)
 
 
 __all__ = [
@@ -27,6 +41,8 @@ __all__ = [
     "IterationNotFoundError",
     "Store",
     "StoreError",
+    "StoreTimeouts",
+    "StoreUnavailableError",
     "Study",
     "StudyContent",
     "StudyNotFoundError",

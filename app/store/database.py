@@ -9,6 +9,7 @@ taking its lock at ``BEGIN`` makes "read the last iteration number, insert the n
 """
 
 import json
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -25,16 +26,42 @@ SQLITE_BUSY_TIMEOUT_S = 30.0
 """How long a SQLite connection waits for the write lock before failing, s."""
 
 
-def create_store_engine(url: str | URL) -> Engine:
+@dataclass(frozen=True)
+class StoreTimeouts:
+    """How long the store waits on PostgreSQL before giving up, s: a down or hung database
+    then fails requests quickly (503) instead of holding their threads.
+
+    Attributes
+    ----------
+    connect_s : to open a connection (libpq ``connect_timeout``, whole seconds, at least 2)
+    statement_s : for one statement, on the server (``statement_timeout``, and as long for a
+        lock: ``lock_timeout``)
+    pool_s : for a pooled connection to come free (SQLAlchemy's ``pool_timeout``)
+    """
+
+    connect_s: float = 3.0
+    statement_s: float = 10.0
+    pool_s: float = 5.0
+
+
+def create_store_engine(url: str | URL, timeouts: StoreTimeouts | None = None) -> Engine:
     """An engine for ``url``; for a SQLite file, its folder is created when missing.
 
     JSON is written strictly (``allow_nan=False``): a NaN or infinity in a result is a bug to
-    surface, not a value PostgreSQL could store.
+    surface, not a value PostgreSQL could store. On PostgreSQL every wait is bounded
+    (:class:`StoreTimeouts`).
     """
     url = make_url(url)
     serializer = partial(json.dumps, allow_nan=False)
     if url.get_backend_name() != "sqlite":
-        return create_engine(url, json_serializer=serializer, pool_pre_ping=True)
+        timeouts = timeouts or StoreTimeouts()
+        return create_engine(
+            url,
+            json_serializer=serializer,
+            pool_pre_ping=True,
+            pool_timeout=timeouts.pool_s,
+            connect_args=_postgres_timeouts(url, timeouts),
+        )
     if url.database and url.database != ":memory:":
         Path(url.database).parent.mkdir(parents=True, exist_ok=True)
     engine = create_engine(
@@ -45,6 +72,18 @@ def create_store_engine(url: str | URL) -> Engine:
     event.listen(engine, "connect", _configure_sqlite)
     event.listen(engine, "begin", _begin_immediate)
     return engine
+
+
+def _postgres_timeouts(url: URL, timeouts: StoreTimeouts) -> dict[str, Any]:
+    """libpq's connection arguments that bound the waits; ``options`` given in ``url`` (such as
+    a ``search_path``) are kept."""
+    statement_ms = round(timeouts.statement_s * 1000)
+    given = url.query.get("options", "")
+    options = " ".join(
+        [*([given] if isinstance(given, str) else given),
+         f"-c statement_timeout={statement_ms}", f"-c lock_timeout={statement_ms}"]
+    ).strip()  # fmt: skip
+    return {"connect_timeout": max(2, round(timeouts.connect_s)), "options": options}
 
 
 def _configure_sqlite(dbapi_connection: Any, _record: Any) -> None:

@@ -7,21 +7,32 @@ transaction only inserts what was computed, which keeps write locks short.
     StoreError (Exception)
     ├── StudyNotFoundError (LookupError)   no study has the id (or it is another owner's)
     ├── IterationNotFoundError (LookupError)  the study has no iteration with that number
-    └── WriteConflictError                 concurrent writers kept taking the next number
+    ├── WriteConflictError                 concurrent writers kept taking the next number
+    └── StoreUnavailableError              the database is down, hung or too slow
+
+Every operation holds one of a bounded number of slots (``max_concurrent``, the engine's pool
+size) while it talks to the database, and waits at most ``slot_timeout_s`` for one, with at most
+as many others waiting: a hung database then holds twice the pool's size of request threads,
+not every thread of the server, and the other study requests fail at once. A failure of
+the database itself (refused or timed-out connection, a statement past its timeout, a pool
+exhausted) is raised as a :class:`StoreUnavailableError`.
 """
 
 import copy
 import random
 import re
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from datetime import datetime
 from typing import Any
 from uuid import uuid4
 
 from sqlalchemy import Engine, func, select
-from sqlalchemy.exc import IntegrityError
+from sqlalchemy.exc import DBAPIError, IntegrityError
+from sqlalchemy.exc import TimeoutError as PoolTimeoutError
 from sqlalchemy.orm import Session, load_only, selectinload, sessionmaker
 
 from app.store.tables import ID_LENGTH, Iteration, Study, utc_now
@@ -56,6 +67,10 @@ class IterationNotFoundError(StoreError, LookupError):
 
 class WriteConflictError(StoreError):
     """An iteration could not be given a number after :data:`WRITE_ATTEMPTS` tries."""
+
+
+class StoreUnavailableError(StoreError):
+    """The database did not answer in time, or refused: the operation did not happen."""
 
 
 @dataclass(frozen=True)
@@ -99,10 +114,47 @@ class StudySummary:
 class Store:
     """The studies behind one engine (see :func:`app.store.database.create_store_engine`)."""
 
-    def __init__(self, engine: Engine) -> None:
+    def __init__(
+        self, engine: Engine, *, max_concurrent: int | None = None, slot_timeout_s: float = 5.0
+    ) -> None:
         self.engine = engine
         self.owner: str | None = None
+        self.slot_timeout_s = slot_timeout_s
+        size = max_concurrent or getattr(engine.pool, "size", lambda: 5)()
+        self._slots = threading.BoundedSemaphore(size)
+        self._waiting = threading.BoundedSemaphore(size)
         self._sessions = sessionmaker(engine, expire_on_commit=False)
+
+    @contextmanager
+    def _transaction(self) -> Iterator[Session]:
+        """A session in one transaction, on one of the store's slots; the database's own
+        failures raised as :class:`StoreUnavailableError`."""
+        if not self._take_slot():
+            raise StoreUnavailableError(
+                "every connection to the study store is busy: the database is slow or hung"
+            )
+        try:
+            with self._sessions.begin() as session:
+                yield session
+        except PoolTimeoutError as err:
+            raise StoreUnavailableError("no connection to the study store came free") from err
+        except DBAPIError as err:
+            if isinstance(err, IntegrityError):
+                raise
+            raise StoreUnavailableError(f"the study store failed: {_first_line(err)}") from err
+        finally:
+            self._slots.release()
+
+    def _take_slot(self) -> bool:
+        """A slot at once, or after waiting up to ``slot_timeout_s`` unless too many wait."""
+        if self._slots.acquire(blocking=False):
+            return True
+        if not self._waiting.acquire(blocking=False):
+            return False
+        try:
+            return self._slots.acquire(timeout=self.slot_timeout_s)
+        finally:
+            self._waiting.release()
 
     def owned_by(self, owner: str | None) -> "Store":
         """This store as one owner sees it: only the studies it owns, and new studies stamped
@@ -118,13 +170,13 @@ class Store:
         study.iterations = [
             Iteration(number=number, **asdict(item)) for number, item in enumerate(iterations)
         ]
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             session.add(study)
         return study
 
     def get_study(self, study_id: str) -> Study:
         """The study with all its iterations, in order."""
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             return self._require(session, study_id, selectinload(Study.iterations))
 
     def list_studies(self, *, limit: int, offset: int = 0) -> list[StudySummary]:
@@ -155,13 +207,13 @@ class Store:
         )
         if self.owner is not None:
             query = query.where(Study.owner == self.owner)
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             rows = session.execute(query).all()
         return [StudySummary(*row) for row in rows]
 
     def history(self, study_id: str) -> list[Iteration]:
         """The study's iterations in order, with only :data:`_HISTORY_COLUMNS` loaded."""
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             self._require(session, study_id)
             query = (
                 select(Iteration)
@@ -191,7 +243,7 @@ class Store:
         )
 
     def _insert_next(self, study_id: str, content: IterationContent) -> Iteration:
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             self._require(session, study_id)
             last = session.scalar(
                 select(func.max(Iteration.number)).where(Iteration.study_id == study_id)
@@ -204,7 +256,7 @@ class Store:
 
     def set_diagnosis(self, study_id: str, number: int, diagnosis: dict[str, Any]) -> Iteration:
         """Record the diagnosis of iteration ``number`` (replacing an earlier one)."""
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             self._require(session, study_id)
             query = select(Iteration).where(
                 Iteration.study_id == study_id, Iteration.number == number
@@ -217,7 +269,7 @@ class Store:
 
     def reveal(self, study_id: str) -> Study:
         """Mark the study's truth revealed (the first time) and return it, iterations loaded."""
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             study = self._require(session, study_id, selectinload(Study.iterations))
             if study.truth is not None and study.revealed_at is None:
                 study.revealed_at = utc_now()
@@ -225,13 +277,27 @@ class Store:
 
     def delete_study(self, study_id: str) -> None:
         """Delete the study and (by the foreign key's cascade) its iterations."""
-        with self._sessions.begin() as session:
+        with self._transaction() as session:
             session.delete(self._require(session, study_id))
 
     def _require(self, session: Session, study_id: str, *options: Any) -> Study:
+        """The study, when it exists and this store's owner may see it.
+
+        The owner is a condition of the query, so another owner's study loads nothing (no
+        iterations, no columns) and costs what a missing id costs: no timing tells them apart.
+        """
         if not STUDY_ID.fullmatch(study_id):  # no lookup of what cannot be an id (NUL bytes...)
             raise StudyNotFoundError(study_id)
-        study = session.get(Study, study_id, options=options)
-        if study is None or (self.owner is not None and study.owner != self.owner):
+        query = select(Study).where(Study.id == study_id).options(*options)
+        if self.owner is not None:
+            query = query.where(Study.owner == self.owner)
+        study = session.scalars(query).one_or_none()
+        if study is None:
             raise StudyNotFoundError(study_id)
         return study
+
+
+def _first_line(err: DBAPIError) -> str:
+    """The driver's message, first line (without the SQL and parameters SQLAlchemy adds)."""
+    lines = str(err.orig).strip().splitlines()
+    return lines[0] if lines else type(err.orig).__name__

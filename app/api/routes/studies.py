@@ -1,5 +1,6 @@
 """Studies: a measurement, a starting model and the iterations that improve it, persisted."""
 
+import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Annotated, Any
@@ -15,9 +16,10 @@ from fastapi import (
     Response,
     status,
 )  # fmt: skip
+from fastapi.concurrency import run_in_threadpool
 
 from app.api import auth, limits
-from app.api.deps import StoreDep, get_store
+from app.api.deps import StoreDep, close_stores, get_store
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
 from app.api.uploads import TOO_LARGE, MeasurementUpload, body_errors
@@ -37,15 +39,23 @@ from app.schemas.study_document import StudyDocument
 from app.services import studies as service
 from app.services.diagnose import compute as diagnose
 from app.services.fit import compute as fit
-from app.store import Store, StudyContent
+from app.store import Store, StoreUnavailableError, StudyContent
+
+STORE_UNAVAILABLE: dict[int | str, dict[str, Any]] = {
+    503: {"description": "The study store is down or hung: retry after Retry-After."}
+}
 
 
 @asynccontextmanager
 async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
-    """Open the store, creating or migrating its schema, when the service starts."""
-    store = get_store()
+    """Open the store, creating or migrating its schema, when the service starts; when the
+    database is down, start anyway (``/readyz`` says not ready) and open it on first use."""
+    try:
+        await run_in_threadpool(get_store)
+    except StoreUnavailableError as err:
+        logger.warning("starting without the study store: %s", err)
     yield
-    store.engine.dispose()
+    close_stores()
 
 
 router = APIRouter(
@@ -54,8 +64,9 @@ router = APIRouter(
     tags=["studies"],
     lifespan=lifespan,
     dependencies=[Depends(auth.caller)],
-    responses=auth.UNAUTHORIZED,
+    responses={**auth.UNAUTHORIZED, **STORE_UNAVAILABLE},
 )
+logger = logging.getLogger(__name__)
 NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"description": "No study has this id."}}
 
 
