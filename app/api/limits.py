@@ -13,8 +13,10 @@ runs those in its thread pool), never from an ``async def`` one.
 """
 
 import math
+import statistics
 import threading
 import time
+from collections import deque
 from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import lru_cache
@@ -79,23 +81,31 @@ def _check_budget(setting: str, loc: tuple[str, ...], **factors: int) -> None:
     raise RequestValidationError([{"loc": loc, "msg": message, "type": "compute_budget"}])
 
 
+MEASURED_DURATIONS = 32
+"""How many of the latest heavy computations' durations ``Retry-After`` is estimated from."""
+
+
 class HeavySlots:
     """At most ``slots`` heavy computations at once in this process.
 
     A request waits up to ``wait_s`` for a free slot, then gets a 503 whose ``Retry-After``
-    (whole seconds) is when the earliest running computation reaches its time limit. At most
-    ``max_waiting`` requests wait at once; more get the 503 at once: each waiter holds a
-    thread of the pool that every synchronous route shares, so an unbounded queue of fits
-    would starve the light requests (and take longer than ``wait_s`` to refuse).
+    (whole seconds) is when a slot should free for it (:meth:`retry_after_s`), from the
+    measured durations of the latest computations. At most ``max_waiting`` requests wait at
+    once; more get the 503 at once: each waiter holds a thread of the pool that every
+    synchronous route shares, so an unbounded queue of fits would starve the light requests
+    (and take longer than ``wait_s`` to refuse).
     """
 
     def __init__(self, slots: int, wait_s: float, max_waiting: int) -> None:
+        self.slots = slots
         self.wait_s = wait_s
         self.max_waiting = max_waiting
         self._semaphore = threading.BoundedSemaphore(slots)
         self._lock = threading.Lock()
         self._waiting = 0
-        self._deadlines: dict[object, float] = {}  # running computation -> time.monotonic()
+        # running computation -> (start, deadline), time.monotonic()
+        self._running: dict[object, tuple[float, float]] = {}
+        self._durations: deque[float] = deque(maxlen=MEASURED_DURATIONS)
 
     @contextmanager
     def slot(self, time_limit_s: float) -> Iterator[None]:
@@ -108,13 +118,15 @@ class HeavySlots:
                 headers={"Retry-After": str(self.retry_after_s())},
             )
         token = object()
+        start = time.monotonic()
         with self._lock:
-            self._deadlines[token] = time.monotonic() + time_limit_s
+            self._running[token] = (start, start + time_limit_s)
         try:
             yield
         finally:
             with self._lock:
-                del self._deadlines[token]
+                del self._running[token]
+                self._durations.append(time.monotonic() - start)
             self._semaphore.release()
 
     def _acquire(self) -> bool:
@@ -132,10 +144,25 @@ class HeavySlots:
                 self._waiting -= 1
 
     def retry_after_s(self) -> int:
-        """Whole seconds until the earliest running computation's time limit (at least 1)."""
+        """Whole seconds until a slot should be free for one more request (at least 1).
+
+        A computation is expected to take the median of the latest measured durations (its
+        time limit until any was measured) and never past its time limit: the earliest
+        running one ends then, and each ``slots`` requests already waiting take one more such
+        duration.
+        """
+        now = time.monotonic()
         with self._lock:
-            earliest = min(self._deadlines.values(), default=time.monotonic())
-        return max(1, math.ceil(earliest - time.monotonic()))
+            typical = statistics.median(self._durations) if self._durations else None
+            ends = [
+                deadline if typical is None else min(start + typical, deadline)
+                for start, deadline in self._running.values()
+            ]
+            waiting = self._waiting
+        earliest = max(min(ends, default=now), now)
+        queued_rounds = waiting // self.slots
+        wait = earliest - now + queued_rounds * (typical or 0.0)
+        return max(1, math.ceil(wait))
 
 
 @lru_cache

@@ -11,6 +11,7 @@ import pytest
 from fastapi import HTTPException
 from fastapi.testclient import TestClient
 
+from app.api import limits
 from app.api.limits import HeavySlots, heavy_slots
 from app.config import get_settings
 from app.main import create_app
@@ -162,3 +163,59 @@ def test_heavy_slots_refuse_at_once_when_enough_requests_already_wait():
         assert refusal.value.status_code == 503
         assert time.monotonic() - start < 1.0  # not the 5 s wait
     waiter.join()
+
+
+class FakeClock:
+    """``time.monotonic`` of :mod:`app.api.limits`, advanced by hand."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+@pytest.fixture
+def clock(monkeypatch) -> FakeClock:
+    fake = FakeClock()
+    monkeypatch.setattr(limits.time, "monotonic", fake)
+    return fake
+
+
+def measure(slots: HeavySlots, clock: FakeClock, *durations: float) -> None:
+    """Run computations of these durations (s) on ``slots``, one after the other."""
+    for duration in durations:
+        with slots.slot(30.0):
+            clock.now += duration
+
+
+def test_retry_after_is_the_measured_duration_not_the_time_limit(clock):
+    slots = HeavySlots(1, wait_s=0, max_waiting=0)
+    measure(slots, clock, 1.5, 2.5, 2.0)  # median 2 s; the time limit is 30 s
+
+    with slots.slot(30.0):
+        clock.now += 0.5
+        with pytest.raises(HTTPException) as refusal, slots.slot(30.0):
+            pass
+
+    assert refusal.value.headers == {"Retry-After": "2"}  # 2 s expected, 0.5 s done: 1.5 s
+
+
+def test_retry_after_counts_the_requests_already_waiting(clock):
+    slots = HeavySlots(2, wait_s=0, max_waiting=8)
+    measure(slots, clock, 3.0, 3.0, 3.0)
+    with slots.slot(30.0), slots.slot(30.0):
+        clock.now += 1.0
+        alone = slots.retry_after_s()
+        slots._waiting = 4  # four requests already wait: two more rounds of 3 s
+        queued = slots.retry_after_s()
+
+    assert (alone, queued) == (2, 8)
+
+
+def test_retry_after_falls_back_to_the_time_limit_until_a_duration_is_measured(clock):
+    slots = HeavySlots(1, wait_s=0, max_waiting=0)
+
+    with slots.slot(12.0):
+        clock.now += 2.0
+        assert slots.retry_after_s() == 10

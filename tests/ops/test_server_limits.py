@@ -1,18 +1,22 @@
 """Limits of the transport, through a real server (uvicorn on loopback, started as ``make serve``
 starts it): request heads bounded in size, request bodies in the time they may take to arrive,
-and the probes answering meanwhile."""
+the probes answering meanwhile, and the Retry-After of a flood of fits."""
 
 import contextlib
+import math
 import socket
 import time
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 
 import httpx
 import pytest
 
+from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
 from bench.server import Server, loopback_server
 
 BODY_READ_TIMEOUT_S = 1.0
+FIT = FIT_EXAMPLES["fit"]["value"]
 
 
 @pytest.fixture(scope="module")
@@ -104,3 +108,21 @@ def test_many_stalled_bodies_neither_stall_the_probes_nor_outlive_the_timeout(se
 
     assert {status_of(a) for a in answers} == {408}
     assert_probes_answer_fast(server)
+
+
+def test_the_retry_after_of_a_flood_of_fits_is_the_measured_fit_duration(tmp_path):
+    environment = {"MAX_CONCURRENT_HEAVY": "1", "HEAVY_QUEUE_WAIT_S": "0", "MAX_HEAVY_WAITING": "0",
+                   "FIT_TIME_LIMIT_S": "30", "ACCESS_LOG": "false"}  # fmt: skip
+    with loopback_server(environment=environment, log=tmp_path / "server.log") as running:
+        fit = f"{running.url}/v1/fit"
+        start = time.perf_counter()
+        assert httpx.post(fit, json=FIT, timeout=60).status_code == 200
+        measured_s = time.perf_counter() - start
+        with ThreadPoolExecutor(8) as pool:
+            answers = list(pool.map(lambda _: httpx.post(fit, json=FIT, timeout=60), range(8)))
+
+    refused = [a for a in answers if a.status_code == 503]
+    assert refused, "no 503: the flood did not saturate the one slot"
+    assert {a.status_code for a in answers} <= {200, 503}
+    for answer in refused:
+        assert 1 <= int(answer.headers["retry-after"]) <= math.ceil(measured_s) + 1  # not 30
