@@ -29,6 +29,13 @@ class Settings(BaseSettings):
         description="Longest a request body may take to arrive, s, from the first read; a "
         "client that stalls past it gets a 408 and its connection is closed.",
     )
+    offload_body_bytes: int = Field(
+        64 * 1024,
+        gt=0,
+        description="Request bodies of at least this many bytes are decoded, validated (time "
+        "histories estimated) and answered on a worker thread, at most max_concurrent_heavy "
+        "at once, so that they do not hold up the event loop (the probes, small requests).",
+    )
     max_synthesis_samples: int = Field(
         100_000,
         gt=0,

@@ -12,6 +12,7 @@ from typing import Any
 from fastapi import Request, Response
 from fastapi.routing import APIRoute
 
+from app.api import offload
 from app.schemas import json_text
 
 
@@ -25,12 +26,13 @@ class StrictJSONRequest(Request):
 
 
 class StrictJSONRoute(APIRoute):
-    """An API route whose endpoint receives a :class:`StrictJSONRequest`."""
+    """An API route whose endpoint receives a :class:`StrictJSONRequest`, handled off the
+    event loop when its body is large (:mod:`app.api.offload`)."""
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         handler = super().get_route_handler()
 
         async def strict_handler(request: Request) -> Response:
-            return await handler(StrictJSONRequest(request.scope, request.receive))
+            return await offload.handle(handler, StrictJSONRequest(request.scope, request.receive))
 
         return strict_handler
