@@ -48,6 +48,17 @@ class EffectSpec(BaseModel):
             raise ValueError(f"unknown effect {name!r}; expected one of {sorted(CATALOG)}")
         return name
 
+    @field_validator("settings")
+    @classmethod
+    def _no_boolean_in_lists(cls, settings: dict[str, Any]) -> dict[str, Any]:
+        """A list of a setting holds numbers (coefficients, a table): ``true`` is none."""
+        for key, value in settings.items():
+            if isinstance(value, list) and any(isinstance(v, bool) for v in value):
+                i = next(i for i, v in enumerate(value) if isinstance(v, bool))
+                message = "must be a number, not a boolean"
+                raise invalid("EffectSpec", [((key, i), message, value[i])])
+        return settings
+
     @model_validator(mode="after")
     def _build(self) -> "EffectSpec":
         try:

@@ -237,3 +237,16 @@ def test_a_value_error_of_the_app_itself_keeps_its_message():
 
     assert response.status_code == 422
     assert "give either omega or a range" in response.json()["detail"][0]["msg"]
+
+
+def test_true_is_not_a_coefficient_of_an_effects_setting():
+    settings = {"target": "Cn_r", "numerator": [1.0], "denominator": [True, 2.0]}
+    effect = {"name": "custom_transfer", "settings": settings}
+    good = {**effect, "settings": {**settings, "denominator": [1.0, 2.0]}}
+
+    refused = client.post("/v1/compare", json={**COMPARE, "model": {"effects": [effect]}})
+    served = client.post("/v1/compare", json={**COMPARE, "model": {"effects": [good]}})
+
+    assert refused.status_code == 422, refused.text
+    assert refused.json()["detail"][0]["loc"][-3:] == ["settings", "denominator", 0]
+    assert served.status_code == 200, served.text
