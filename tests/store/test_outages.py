@@ -149,8 +149,18 @@ def test_a_store_hung_from_the_start_is_a_503_and_compute_keeps_answering(tmp_pa
         with loopback_server(environment=environment, log=tmp_path / "server.log") as server:
             ready, took = timed(httpx.get, f"{server.url}/readyz", timeout=10)
             assert ready.status_code == 503 and took < 3.0
+            assert_readiness_fails_at_once(server)
 
             assert_floods_fail_fast_while_compute_answers(server)
+
+
+def assert_readiness_fails_at_once(server: Server) -> None:
+    """Once a check failed or hung past its timeout, ``/readyz`` is a 503 at once."""
+    with httpx.Client(timeout=10) as client:
+        for _ in range(10):
+            ready, took = timed(client.get, f"{server.url}/readyz")
+            assert ready.status_code == 503 and took < 0.5, took
+            time.sleep(0.3)
 
 
 def test_a_replica_becomes_ready_when_its_store_comes_back(tmp_path, postgres_schema):
@@ -186,6 +196,7 @@ def test_a_store_that_hangs_once_open_is_a_503_then_recovers(tmp_path, postgres_
             proxy.pause()
             ready, took = timed(httpx.get, f"{server.url}/readyz", timeout=10)
             assert ready.status_code == 503 and took < 3.0
+            assert_readiness_fails_at_once(server)
             assert_floods_fail_fast_while_compute_answers(server)
 
             proxy.resume()

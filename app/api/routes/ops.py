@@ -1,6 +1,5 @@
 """Operations: liveness and readiness probes for orchestrators, and Prometheus metrics."""
 
-import asyncio
 import logging
 from pathlib import Path
 from typing import Any
@@ -10,14 +9,14 @@ from fastapi.responses import JSONResponse
 
 from app.api.deps import get_store
 from app.api.observability import metrics_text
+from app.api.readiness import readiness_of
 from app.api.strict_json import StrictJSONRoute
+from app.config import get_settings
 from app.schemas.operations import Liveness, Readiness
 
 router = APIRouter(route_class=StrictJSONRoute, tags=["operations"])
 logger = logging.getLogger(__name__)
 
-STORE_CHECK_TIMEOUT_S = 2.0
-"""Longest the readiness probe waits for the store, s."""
 METRICS_MEDIA_TYPE = "text/plain; version=0.0.4; charset=utf-8"
 """Prometheus' text exposition format."""
 UNAVAILABLE: dict[int | str, dict[str, Any]] = {
@@ -35,15 +34,13 @@ async def livez() -> Liveness:
 @router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")
 async def readyz() -> Response:
     """Check that the study store answers a read of its studies table: 200 when it does, 503
-    when it does not or takes over 2 s (a load balancer then sends this replica no traffic)."""
-    try:
-        # Not in the request thread pool: busy fits there must not make a probe wait.
-        await asyncio.wait_for(asyncio.to_thread(check_store), timeout=STORE_CHECK_TIMEOUT_S)
-    except Exception as err:  # whatever the driver raises, the store cannot serve requests
-        logger.warning("readiness: the store failed its check", exc_info=err)
-        body = Readiness(
-            status="unavailable", checks={"store": f"unreachable ({type(err).__name__})"}
-        )
+    when it does not or takes over 2 s (a load balancer then sends this replica no traffic);
+    a store that failed is answered at once for a second while it is checked again
+    (:mod:`app.api.readiness`)."""
+    problem = await readiness_of(get_settings().database_url, check_store).problem()
+    if problem is not None:
+        logger.warning("readiness: the store failed its check: %s", problem)
+        body = Readiness(status="unavailable", checks={"store": problem})
         return JSONResponse(body.model_dump(), status_code=status.HTTP_503_SERVICE_UNAVAILABLE)
     return JSONResponse(Readiness(status="ready", checks={"store": "ok"}).model_dump())
 
