@@ -1,32 +1,44 @@
-"""``python -m load`` (``make load``): run the load test, print its table, and write its
-section of BENCHMARKS.md in place (``make bench`` writes the same section with the others)."""
+"""``python -m load`` (``make load``): run the load test and the floods, print their tables,
+and write their sections of BENCHMARKS.md in place (``make bench`` writes the load test's
+section with the others)."""
 
 import os
 import re
+from collections.abc import Callable
 from datetime import UTC, datetime
 
 from bench.__main__ import OUTPUT
-from bench.report import markdown_table
-from load.run import TITLE, rows
+from bench.report import Row, markdown_table
+from load import floods, run
+
+SECTIONS = ((run.TITLE, run.rows), (floods.TITLE, floods.rows))
+"""Each section's title and the function that measures its rows (its docstring, the method)."""
 
 
 def main() -> None:
-    """Measure, print, and replace (or append) the section titled :data:`load.run.TITLE`."""
+    """Measure, print, and replace (or append) each section of :data:`SECTIONS`."""
+    missed = []
+    for title, rows in SECTIONS:
+        missed += write_section(title, rows)
+    verdict = f"goals missed: {missed}" if missed else "every goal met"
+    print(f"wrote the sections of {OUTPUT}; {verdict}")
+
+
+def write_section(title: str, rows: Callable[[], list[Row]]) -> list[str]:
+    """Measure one section, print it, write it into BENCHMARKS.md; the goals it missed."""
     table = rows()
-    print(f"## {TITLE}\n\n{markdown_table(table)}\n", flush=True)
+    print(f"## {title}\n\n{markdown_table(table)}\n", flush=True)
     now = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     load_average = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     method = " ".join((rows.__doc__ or "").split())
     section = "\n\n".join([
-        f"## {TITLE}",
+        f"## {title}",
         f"{method} This section alone was refreshed by `make load` on {now} (load average "
         f"at its end: {load_average}).",
         markdown_table(table),
     ])  # fmt: skip
     OUTPUT.write_text(replace_section(OUTPUT.read_text() if OUTPUT.exists() else "", section))
-    missed = [row.measurement for row in table if row.passed is False]
-    verdict = f"goals missed: {missed}" if missed else "every goal met"
-    print(f"wrote its section of {OUTPUT}; {verdict}")
+    return [row.measurement for row in table if row.passed is False]
 
 
 def replace_section(document: str, section: str) -> str:

@@ -36,10 +36,15 @@ class StoreReadiness:
         """None when the store answers its check; else why not, for the probe's body."""
         now = time.monotonic()
         with self._lock:
-            if self._pending is None or self._pending.done():
-                self._pending, self._started = _EXECUTOR.submit(self.check), now
-                self._pending.add_done_callback(self._ended)
-            pending, started, failure = self._pending, self._started, self._failure
+            pending = self._pending
+            fresh = pending is None or pending.done()
+            if fresh:
+                pending = self._pending = _EXECUTOR.submit(self.check)
+                self._started = now
+            started, failure = self._started, self._failure
+        assert pending is not None
+        if fresh:  # not under the lock: a check already done runs the callback right here
+            pending.add_done_callback(self._ended)
         if failure is not None:
             return failure
         remaining = started + CHECK_TIMEOUT_S - now

@@ -19,9 +19,9 @@ import httpx
 import pytest
 from sqlalchemy import create_engine, text
 
+from bench.proxy import StallingProxy, stalling_proxy
 from bench.server import Server, loopback_server
 from tests.store.conftest import _postgres
-from tests.store.proxy import StallingProxy, stalling_proxy
 
 TIMEOUTS = {"STORE_CONNECT_TIMEOUT_S": "4", "STORE_POOL_TIMEOUT_S": "1",
             "STORE_STATEMENT_TIMEOUT_S": "2", "ACCESS_LOG": "false"}  # fmt: skip
