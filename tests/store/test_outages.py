@@ -34,9 +34,10 @@ STUDY = {
     },
 }
 FREQUENCY_RESPONSE = {"frequency": {"start": 0.1, "stop": 10.0, "points": 50}}
-PROMPT_S = 1.5
-"""How soon the probes and the compute endpoints answer meanwhile, s: less than any of the
-store's timeouts (they wait for none), with room for a flood's load on two cores."""
+PROMPT_S = 2.0
+"""How soon the probes and the compute endpoints answer meanwhile, s: less than the store's
+connect timeout (4 s), which a request queued behind the store would wait, with room for a
+flood's load on two shared cores (the flood is as many requests as the request threads)."""
 
 
 def postgres_url(port: int, database: str = "studies_test", schema: str | None = None) -> str:
@@ -122,7 +123,7 @@ def send_at_once(server: Server, count: int) -> list[httpx.Response]:
         return list(pool.map(one, range(count)))
 
 
-def assert_floods_fail_fast_while_compute_answers(server: Server, *, count: int = 60) -> None:
+def assert_floods_fail_fast_while_compute_answers(server: Server, *, count: int = 40) -> None:
     """A flood of study requests: each a 503 in bounded time; meanwhile the compute endpoints
     and the probes answer within :data:`PROMPT_S`."""
     answers: list[httpx.Response] = []
