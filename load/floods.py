@@ -163,7 +163,7 @@ def rows() -> list[Row]:
     difference, low, high = median_difference_interval(others, missing)
     table += [
         Row(f"another key's study - missing id ({ORACLE_POINTS:,} points): median difference",
-            difference, "ms", "|.| < 0.1 ms", abs(difference) < 0.1),
+            difference, "ms", "within +-0.1 ms", abs(difference) < 0.1),
         Row("its 99 % bootstrap interval, low", low, "ms"),
         Row("its 99 % bootstrap interval, high", high, "ms"),
     ]  # fmt: skip
