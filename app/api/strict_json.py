@@ -3,7 +3,8 @@ uses :class:`StrictJSONRoute`, whose requests decode their JSON with
 :func:`app.schemas.json_text.loads` instead of ``json.loads``.
 
 A refused body raises a ``json.JSONDecodeError``, which FastAPI answers as its 422
-``json_invalid`` at ``["body", <position>]``, its reason in ``ctx.error``.
+``json_invalid`` at ``["body", <position>]``; the reason is in ``ctx.error`` and, through
+:func:`app.api.errors.validation_error_handler`, in the message.
 """
 
 from collections.abc import Callable, Coroutine

@@ -34,9 +34,9 @@ async def livez() -> Liveness:
 @router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")
 async def readyz() -> Response:
     """Check that the study store answers a read of its studies table: 200 when it does, 503
-    when it does not or takes over 2 s (a load balancer then sends this replica no traffic);
-    a store that failed is answered at once for a second while it is checked again
-    (:mod:`app.api.readiness`)."""
+    when it does not or takes over 2 s (a load balancer then sends this replica no traffic).
+    Once a check failed, the probe answers 503 at once, each time starting the next check
+    when none runs, until a check passes."""
     problem = await readiness_of(get_settings().database_url, check_store).problem()
     if problem is not None:
         logger.warning("readiness: the store failed its check: %s", problem)
