@@ -16,6 +16,8 @@ from app.schemas.presets import DESCRIPTIONS, PRESETS, inputs_with_data, preset_
 
 Real = Annotated[float, Strict()]
 """A number: an integer or a float, not a boolean (``true`` is no frequency)."""
+Integer = Annotated[int, Strict()]
+"""A whole number given as one (``3``, not ``3.0``, ``"3"`` or ``true``)."""
 Positive = Annotated[Real, Field(gt=0, allow_inf_nan=False)]
 """A strictly positive finite number."""
 Finite = Annotated[Real, Field(allow_inf_nan=False)]

@@ -18,7 +18,7 @@ from app.identification.fit import (
     parameter_problems,
 )
 from app.physics.model import LateralModel
-from app.schemas.aircraft import Finite, Positive, Real
+from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
@@ -87,7 +87,7 @@ class FitRequest(BaseModel):
     priors: dict[str, PriorSpec] = Field(
         default_factory=dict, description="Priors by parameter name, each on a free parameter."
     )
-    max_iterations: int = Field(
+    max_iterations: Integer = Field(
         100, ge=1, le=1000, description="Most iterations (Jacobian evaluations)."
     )
     time_limit_s: Real = Field(10.0, gt=0, le=60, description="Wall-clock budget of the fit, s.")

@@ -6,7 +6,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 from app.config import get_settings
-from app.schemas.aircraft import Finite, Positive
+from app.schemas.aircraft import Finite, Integer, Positive
 from app.schemas.errors import invalid
 
 RANGE_FIELDS = ("start", "stop", "points")
@@ -33,7 +33,7 @@ class FrequencySpec(BaseModel):
     )
     start: Positive | None = Field(None, description="First frequency of a range, in unit.")
     stop: Positive | None = Field(None, description="Last frequency of a range, in unit.")
-    points: int | None = Field(None, ge=2, description="Number of frequencies of a range.")
+    points: Integer | None = Field(None, ge=2, description="Number of frequencies of a range.")
     spacing: Literal["log", "linear"] = Field(
         "log", description="Spacing of a range: logarithmic or linear."
     )

@@ -31,7 +31,7 @@ from app.identification.measurement import (
 )
 from app.identification.spectra import OVERLAP, estimate_frequency_response
 from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
-from app.schemas.aircraft import Finite, Positive, Real
+from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.errors import Location, invalid
 
@@ -425,7 +425,7 @@ class TimeHistoryMeasurement(BaseModel):
         "and Nyquist, and the records must hold at least 4 segments of two cycles of its low "
         "edge.",
     )
-    points: int | None = Field(
+    points: Integer | None = Field(
         None,
         ge=3,
         le=MAX_BINS,

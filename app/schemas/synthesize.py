@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 from app.config import get_settings
 from app.identification import signals
 from app.physics.channels import STATES
-from app.schemas.aircraft import Positive, Real
+from app.schemas.aircraft import Integer, Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.errors import invalid
 from app.schemas.frequency import FrequencySpec
@@ -19,7 +19,7 @@ from app.schemas.model import ModelSpec
 
 Coherence = Annotated[Real, Field(gt=0, le=1, allow_inf_nan=False)]
 NoiseStd = Annotated[Real, Field(ge=0, allow_inf_nan=False)]
-Seed = Annotated[int, Field(ge=0, lt=2**63, description="Seed of numpy's default_rng.")]
+Seed = Annotated[Integer, Field(ge=0, lt=2**63, description="Seed of numpy's default_rng.")]
 ChannelList = Annotated[
     list[Channel],
     Field(
@@ -192,7 +192,7 @@ class TimeHistoryRecipe(BaseModel):
 
     input: InputRecipe = Field(description="The aileron input.")
     noise: SensorNoise = Field(default_factory=SensorNoise, description="Sensor noise.")
-    records: int = Field(1, ge=1, description="Number of records (manoeuvres).")
+    records: Integer = Field(1, ge=1, description="Number of records (manoeuvres).")
     seed: Seed = 0
     channels: ChannelList
 

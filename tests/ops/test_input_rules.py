@@ -21,9 +21,11 @@ from app.api.strict_json import StrictJSONRoute
 from app.main import app
 from app.schemas import json_text
 from app.schemas.compare import EXAMPLE_REQUESTS as COMPARE_EXAMPLES
+from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
 
 client = TestClient(app, raise_server_exceptions=False)
 COMPARE = COMPARE_EXAMPLES["frequency_response"]["value"]
+FIT = FIT_EXAMPLES["fit"]["value"]
 OPENAPI = json.loads(json.dumps(app.openapi()))
 
 
@@ -250,3 +252,25 @@ def test_true_is_not_a_coefficient_of_an_effects_setting():
     assert refused.status_code == 422, refused.text
     assert refused.json()["detail"][0]["loc"][-3:] == ["settings", "denominator", 0]
     assert served.status_code == 200, served.text
+
+
+@pytest.mark.parametrize(
+    ("path", "field", "value"),
+    [("/v1/fit", "max_iterations", True), ("/v1/fit", "max_iterations", 5.5)],
+)
+def test_a_count_is_a_whole_number_not_a_boolean(path, field, value):
+    body = {**FIT, field: value}
+
+    response = client.post(path, json=body)
+
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"][0]["loc"] == ["body", field]
+
+
+def test_true_is_not_a_number_of_points():
+    frequency = {"start": 1.0, "stop": 10.0, "points": True}
+
+    response = client.post("/v1/frequency-response", json={"frequency": frequency})
+
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "frequency", "points"]
