@@ -16,6 +16,26 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(
         16 * 1024 * 1024, gt=0, description="Largest accepted request body, bytes."
     )
+    max_header_bytes: int = Field(
+        32 * 1024,
+        gt=0,
+        description="Largest accepted request head (every header's name and value), bytes; "
+        "above it the request is a 431. The servers started by make and the image also stop "
+        "reading a head at this size (uvicorn --h11-max-incomplete-event-size).",
+    )
+    body_read_timeout_s: float = Field(
+        30.0,
+        gt=0,
+        description="Longest a request body may take to arrive, s, from the first read; a "
+        "client that stalls past it gets a 408 and its connection is closed.",
+    )
+    offload_body_bytes: int = Field(
+        64 * 1024,
+        gt=0,
+        description="Request bodies of at least this many bytes are decoded, validated (time "
+        "histories estimated) and answered on a worker thread, at most max_concurrent_heavy "
+        "at once, so that they do not hold up the event loop (the probes, small requests).",
+    )
     max_synthesis_samples: int = Field(
         100_000,
         gt=0,
@@ -83,6 +103,23 @@ class Settings(BaseSettings):
             "SQLAlchemy URL of the study store: sqlite:///<path> (the default; file and folder "
             "created on start) or postgresql+psycopg://<user>:<password>@<host>/<database>."
         ),
+    )
+    store_connect_timeout_s: float = Field(
+        3.0,
+        ge=2,
+        description="Longest wait to connect to PostgreSQL, s (whole seconds); a down store "
+        "is then a 503 within it.",
+    )
+    store_statement_timeout_s: float = Field(
+        10.0,
+        gt=0,
+        description="Longest one statement (or a wait for a lock) may run on PostgreSQL, s.",
+    )
+    store_pool_timeout_s: float = Field(
+        5.0,
+        gt=0,
+        description="Longest a study request waits for a free connection to the store, s; "
+        "a hung store holds at most the pool's connections (5), the other requests get a 503.",
     )
     cors_origins: list[str] = Field(
         default_factory=list,

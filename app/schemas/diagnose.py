@@ -18,6 +18,7 @@ from app.identification.diagnose import (
 )
 from app.identification.relevance import Tolerance
 from app.physics.effects import CATALOG
+from app.schemas.aircraft import Real
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
 from app.schemas.fit import EXAMPLE_COST, Cost, FitRequest
@@ -88,18 +89,18 @@ class ToleranceSpec(BaseModel):
         },
     )
 
-    magnitude_db: float = Field(
+    magnitude_db: Real = Field(
         DEFAULT_TOLERANCE.magnitude_db, gt=0, le=20,
         description="Largest change of |T| that does not matter, dB. Default 0.5: an error "
         "that size at every point costs J = 5, a tenth of CIFER's J <= 50 (nearly "
         "indistinguishable).",
     )  # fmt: skip
-    phase_deg: float = Field(
+    phase_deg: Real = Field(
         DEFAULT_TOLERANCE.phase_deg, gt=0, le=90,
         description="Largest change of the phase that does not matter, deg. Default 3.8: J = 5 "
         "at every point.",
     )  # fmt: skip
-    derivative_percent: float = Field(
+    derivative_percent: Real = Field(
         DEFAULT_TOLERANCE.derivative_percent, gt=0, le=100,
         description="Largest shift of a free derivative that does not matter, % of its value "
         "(the shift must also exceed its standard error). Default 10: the accuracy derivatives "
@@ -148,7 +149,7 @@ class DiagnoseRequest(FitRequest):
         description="Known aircraft properties to treat as unknown: 'Ixz' (weight and balance) "
         "lets the diagnosis try inertia_coupling, a correction to it.",
     )
-    time_limit_s: float = Field(
+    time_limit_s: Real = Field(
         30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
     )
 

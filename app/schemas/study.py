@@ -20,6 +20,7 @@ from pydantic import (
 )
 
 from app.identification.diagnose import KNOWN_PROPERTIES
+from app.schemas.aircraft import Real
 from app.schemas.channels import Channel
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut
 from app.schemas.diagnose import MAX_REPLICATES, DiagnoseResponse, ToleranceSpec
@@ -265,7 +266,7 @@ class StudyDiagnoseRequest(BaseModel):
     unknown: list[Literal[KNOWN_PROPERTIES]] = Field(  # type: ignore[valid-type]
         default_factory=list, description="Known properties to treat as unknown ('Ixz')."
     )
-    time_limit_s: float = Field(
+    time_limit_s: Real = Field(
         30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
     )
 
