@@ -3,7 +3,8 @@
     PhysicsError (ValueError)
     ├── ParameterError          a parameter is unknown, duplicated or out of its bounds
     ├── EffectConflictError     two effects claim the same part of the model
-    └── SingularFrequencyError  a frequency lands on a pole of the model
+    ├── SingularFrequencyError  a frequency lands on a pole of the model
+    └── NotRationalError        a model has no exact state-space realisation
 
 They inherit ``ValueError`` so that plain Python callers can catch them as such; only
 ``app.api`` turns them into HTTP responses.
@@ -28,3 +29,8 @@ class EffectConflictError(PhysicsError):
 
 class SingularFrequencyError(PhysicsError):
     """``s I - A(s)`` is singular at a requested frequency (a pole on the imaginary axis)."""
+
+
+class NotRationalError(PhysicsError):
+    """A model has no exact finite state-space realisation (an effect not rational in ``s``, or
+    one the realisation does not support); ``field`` names the effect."""

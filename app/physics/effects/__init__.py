@@ -5,7 +5,7 @@ Adding an effect: write one module with a subclass of :class:`Effect` and list i
 
 from app.physics.effects.actuator_lag import ActuatorLag
 from app.physics.effects.aileron_sideforce import AileronSideforce
-from app.physics.effects.base import Effect, Parameter
+from app.physics.effects.base import ChannelFilter, Effect, Parameter
 from app.physics.effects.custom_transfer import CustomTransfer
 from app.physics.effects.inertia_coupling import InertiaCoupling
 from app.physics.effects.sideslip_rate_derivatives import SideslipRateDerivatives
@@ -37,4 +37,4 @@ CATALOG: dict[str, type[Effect]] = {
 SEED_UNSTEADY = ("unsteady_sidewash", "unsteady_tail_sideforce")
 """The two effects of the seed's unsteady model, with the seed's parameter values as defaults."""
 
-__all__ = ["CATALOG", "SEED_UNSTEADY", "Effect", "Parameter"]
+__all__ = ["CATALOG", "SEED_UNSTEADY", "ChannelFilter", "Effect", "Parameter"]

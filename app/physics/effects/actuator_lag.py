@@ -3,7 +3,7 @@
 from collections.abc import Mapping
 
 from app.physics.aircraft import Aircraft, Value
-from app.physics.effects.base import Effect, Parameter
+from app.physics.effects.base import ChannelFilter, Effect, Parameter
 from app.physics.terms import LateralTerms
 
 
@@ -37,3 +37,6 @@ class ActuatorLag(Effect):
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         terms.input_filter[0] = terms.input_filter[0] / (values["tau"] * terms.s + 1.0)
+
+    def channel_filters(self) -> tuple[ChannelFilter, ...]:
+        return (ChannelFilter("input:delta_a", (1.0,), (self.values["tau"], 1.0)),)

@@ -13,6 +13,24 @@ from app.physics.terms import LateralTerms
 
 
 @dataclass(frozen=True)
+class ChannelFilter:
+    """A term that multiplies one measured channel: ``N(s) / D(s) exp(-s delay_s)``.
+
+    Attributes
+    ----------
+    channel : ``"input:<delta_a|delta_r>"`` (an actuator: every response to that input) or
+        ``"output:<beta|p|r|phi|ay>"`` (a sensor: every response of that output)
+    numerator, denominator : coefficients, highest power first, ``s`` in rad/s; proper
+    delay_s : transport delay, s (0: rational)
+    """
+
+    channel: str
+    numerator: tuple[float, ...]
+    denominator: tuple[float, ...]
+    delay_s: float = 0.0
+
+
+@dataclass(frozen=True)
 class Parameter:
     """One parameter of an effect.
 
@@ -110,6 +128,14 @@ class Effect:
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         """Add the effect's contribution to ``terms`` (in place), with parameter ``values``."""
         raise NotImplementedError
+
+    def channel_filters(self) -> tuple[ChannelFilter, ...]:
+        """The terms, with the effect's own values, by which it multiplies measured channels,
+        when that is all it does (its :meth:`apply` then only multiplies
+        ``terms.input_filter`` or ``terms.output_filter`` by them); ``()`` for an effect on
+        the airframe's terms. A state-space realisation puts these in series with the
+        airframe (:mod:`app.physics.state_space`)."""
+        return ()
 
     def why_inapplicable(self, aircraft: Aircraft) -> str | None:
         """Why the effect cannot act on ``aircraft`` (a model refuses it and the diagnosis

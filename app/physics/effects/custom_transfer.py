@@ -8,7 +8,7 @@ import numpy as np
 
 from app.physics.aircraft import Aircraft, Value
 from app.physics.channels import INPUTS, OUTPUTS
-from app.physics.effects.base import Effect, Parameter
+from app.physics.effects.base import ChannelFilter, Effect, Parameter
 from app.physics.effects.settings import finite_number, finite_vector
 from app.physics.errors import ParameterError
 from app.physics.terms import DERIVATIVE_SLOTS, LateralTerms
@@ -119,6 +119,13 @@ class CustomTransfer(Effect):
             terms.input_filter[j] = terms.input_filter[j] * term
         else:
             terms.add(self.target, term)
+
+    def channel_filters(self) -> tuple[ChannelFilter, ...]:
+        if self.target not in CHANNEL_TARGETS:
+            return ()
+        numerator = tuple(float(c) * self.values["k"] for c in self.numerator)
+        return (ChannelFilter(self.target, numerator, tuple(map(float, self.denominator)),
+                              self.delay_s),)  # fmt: skip
 
 
 def _target(value: Any) -> str:

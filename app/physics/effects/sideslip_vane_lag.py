@@ -3,7 +3,7 @@
 from collections.abc import Mapping
 
 from app.physics.aircraft import Aircraft, Value
-from app.physics.effects.base import Effect, Parameter
+from app.physics.effects.base import ChannelFilter, Effect, Parameter
 from app.physics.terms import LateralTerms
 
 
@@ -36,3 +36,6 @@ class SideslipVaneLag(Effect):
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         terms.output_filter[0] = terms.output_filter[0] / (values["tau"] * terms.s + 1.0)
+
+    def channel_filters(self) -> tuple[ChannelFilter, ...]:
+        return (ChannelFilter("output:beta", (1.0,), (self.values["tau"], 1.0)),)

@@ -5,7 +5,8 @@ from collections.abc import Mapping
 import numpy as np
 
 from app.physics.aircraft import Aircraft, Value
-from app.physics.effects.base import Effect, Parameter
+from app.physics.channels import INPUTS
+from app.physics.effects.base import ChannelFilter, Effect, Parameter
 from app.physics.terms import LateralTerms
 
 
@@ -43,3 +44,7 @@ class TimeDelay(Effect):
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         delay = np.exp(-values["tau"] * terms.s)
         terms.input_filter = [f * delay for f in terms.input_filter]
+
+    def channel_filters(self) -> tuple[ChannelFilter, ...]:
+        tau = self.values["tau"]
+        return tuple(ChannelFilter(f"input:{i}", (1.0,), (1.0,), tau) for i in INPUTS)

@@ -1,0 +1,199 @@
+"""The time response against independent references: ``scipy.signal.lsim`` of state spaces
+built by hand in the tests (the steady model, lags in series, the descriptor form of
+``beta'`` derivatives), exact shifts for delays, and the zero-frequency response for the steady
+state after a step."""
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from app.physics.aircraft import NAVION
+from app.physics.effects import CATALOG, SEED_UNSTEADY
+from app.physics.errors import PhysicsError
+from app.physics.model import LateralModel
+from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, fft_response, simulate
+
+DT = 0.02  # s: 50 Hz, a common flight-test rate
+T = np.arange(0.0, 30.0, DT)
+AIRCRAFT = NAVION.with_values(Cy_dr=0.1, Cl_dr=0.01, Cn_dr=-0.07)  # the seed's has no rudder
+FFT_BOUND = 1e-4
+"""The FFT method's stated error on these signals, a fraction of each output's RMS (its error
+against references is about 3e-6 on the seed's unsteady model at 50 Hz)."""
+
+
+def three_two_one_one(t: np.ndarray, start: float = 1.0, unit: float = 0.5) -> np.ndarray:
+    """A 3-2-1-1 of 0.05 rad: pulses of 3, 2, 1 and 1 ``unit`` seconds of alternating sign."""
+    u = np.zeros_like(t)
+    edge = start
+    for length, sign in ((3, 1.0), (2, -1.0), (1, 1.0), (1, -1.0)):
+        u[(t >= edge - 1e-9) & (t < edge + length * unit - 1e-9)] = 0.05 * sign
+        edge += length * unit
+    return u
+
+
+def doublet(t: np.ndarray, start: float = 1.0, width: float = 1.0) -> np.ndarray:
+    """A doublet of 0.05 rad, ``width`` seconds each way."""
+    return 0.05 * (((t >= start) & (t < start + width)) * 1.0
+                   - ((t >= start + width) & (t < start + 2 * width)))  # fmt: skip
+
+
+def chirp(t: np.ndarray) -> np.ndarray:
+    """A 0.03 rad chirp from 0.3 to 12 rad/s over 20 s, then trim."""
+    return 0.03 * signal.chirp(t, 0.3 / (2 * np.pi), 20.0, 12 / (2 * np.pi), phi=-90) * (t < 20)
+
+
+SIGNALS = {
+    "3211": np.stack([three_two_one_one(T), doublet(T, start=8.0)]),
+    "doublet": np.stack([doublet(T), doublet(T, start=5.0, width=0.5)]),
+    "chirp": np.stack([chirp(T), 0.5 * chirp(T[::-1])]),
+}
+
+
+def relative(y: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """RMS error of each output, a fraction of the reference's RMS."""
+    return np.sqrt(np.mean((y - reference) ** 2, axis=1) / np.mean(reference**2, axis=1))
+
+
+def lsim(A, B, C, D, u: np.ndarray, hold: str = "zoh", t: np.ndarray = T) -> np.ndarray:
+    """``scipy.signal.lsim`` from zero state, ``(outputs, n)``."""
+    _, y, _ = signal.lsim((A, B, C, D), u.T, t, interp=hold == "foh")
+    return y.T
+
+
+def steady_matrices(model: LateralModel) -> tuple[np.ndarray, ...]:
+    return tuple(np.real(m) for m in model.state_space(0.0))
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+@pytest.mark.parametrize("name", list(SIGNALS))
+def test_steady_model_matches_lsim(name, hold):
+    model = LateralModel(AIRCRAFT)
+    result = simulate(model, DT, SIGNALS[name], hold=hold)
+    assert result.method == "exact"
+    reference = lsim(*steady_matrices(model), SIGNALS[name], hold)
+    assert np.all(relative(result.outputs, reference) < EXACT_ERROR)
+
+
+def test_the_navion_spiral_diverges_and_the_exact_method_follows_it():
+    model = LateralModel(AIRCRAFT)
+    A = steady_matrices(model)[0]
+    assert np.max(np.linalg.eigvals(A).real) > 0  # the seed's Navion: a slow divergent spiral
+    t = np.arange(0.0, 200.0, DT)
+    u = np.stack([doublet(t), np.zeros_like(t)])
+    result = simulate(model, DT, u)
+    reference = lsim(*steady_matrices(model), u, t=t)
+    assert abs(reference[3, -1]) > 5 * abs(reference[3, t.size // 2])  # e^(0.026 * 100 s)
+    assert np.all(relative(result.outputs, reference) < EXACT_ERROR)
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+def test_actuator_and_vane_lags_match_lsim_of_the_series_connection(hold):
+    tau_a, tau_v = 0.08, 0.03
+    model = LateralModel(AIRCRAFT, (CATALOG["actuator_lag"]({"tau": tau_a}),
+                                    CATALOG["sideslip_vane_lag"]({"tau": tau_v})))  # fmt: skip
+    A, B, C, D = steady_matrices(LateralModel(AIRCRAFT))
+    # states [beta, p, r, phi, surface, vane]: surface' = (da - surface) / tau_a,
+    # vane' = (beta - vane) / tau_v; the airframe sees the surface and the rudder.
+    As = np.zeros((6, 6))
+    As[:4, :4], As[:4, 4] = A, B[:, 0]
+    As[4, 4] = -1 / tau_a
+    As[5, 0], As[5, 5] = 1 / tau_v, -1 / tau_v
+    Bs = np.zeros((6, 2))
+    Bs[:4, 1], Bs[4, 0] = B[:, 1], 1 / tau_a
+    Cs = np.zeros((5, 6))
+    Cs[:, :4], Cs[:, 4] = C, D[:, 0]
+    Cs[0] = 0.0
+    Cs[0, 5] = 1.0
+    Ds = np.zeros((5, 2))
+    Ds[1:, 1] = D[1:, 1]
+    u = SIGNALS["3211"]
+    result = simulate(model, DT, u, hold=hold)
+    assert result.method == "exact"
+    assert np.all(relative(result.outputs, lsim(As, Bs, Cs, Ds, u, hold)) < EXACT_ERROR)
+
+
+def test_a_delay_of_whole_samples_shifts_the_steady_response_exactly():
+    delay = 7  # samples
+    model = LateralModel(AIRCRAFT, (CATALOG["time_delay"]({"tau": delay * DT}),))
+    u = SIGNALS["doublet"]
+    result = simulate(model, DT, u)
+    assert result.method == "exact"
+    undelayed = simulate(LateralModel(AIRCRAFT), DT, u).outputs
+    np.testing.assert_array_equal(result.outputs[:, :delay], 0.0)
+    np.testing.assert_allclose(result.outputs[:, delay:], undelayed[:, :-delay], rtol=0, atol=0)
+
+
+def test_a_delay_of_a_fraction_of_a_sample_goes_by_fft_within_its_stated_error():
+    model = LateralModel(AIRCRAFT, (CATALOG["time_delay"]({"tau": 0.5 * DT}),))
+    u = SIGNALS["chirp"]
+    result = simulate(model, DT, u)
+    assert result.method == "fft"
+    # The delayed response on a grid that holds the delay exactly: half the step.
+    fine_t = np.arange(2 * T.size - 1) * DT / 2
+    fine_u = np.repeat(u, 2, axis=1)[:, : fine_t.size]
+    reference = lsim(*steady_matrices(LateralModel(AIRCRAFT)), fine_u, t=fine_t)
+    shifted = np.concatenate([np.zeros((5, 1)), reference[:, :-1]], axis=1)[:, ::2]
+    error = relative(result.outputs, shifted)
+    assert np.all(error < np.maximum(result.relative_error, 1e-12))
+    assert np.all(error < 5e-3)
+
+
+def test_beta_dot_derivatives_by_fft_match_lsim_of_the_descriptor_form():
+    model = LateralModel(AIRCRAFT, (CATALOG["sideslip_rate_derivatives"](),))
+    # A(s) = A0 + s A1, C(s) = C0 + s C1: (I - A1) x' = A0 x + B u, y = C0 x + C1 x' + D u.
+    A0, B, C0, D = steady_matrices(model)
+    A1 = np.real(model.state_space(1.0)[0]) - A0
+    C1 = np.real(model.state_space(1.0)[2]) - C0
+    E = np.linalg.inv(np.eye(4) - A1)
+    A, Bx = E @ A0, E @ B
+    reference = lsim(A, Bx, C0 + C1 @ A, D + C1 @ Bx, SIGNALS["3211"])
+    result = simulate(model, DT, SIGNALS["3211"])
+    assert result.method == "fft"
+    error = relative(result.outputs, reference)
+    assert np.all(error < result.relative_error)
+    assert np.all(error < FFT_BOUND)
+
+
+def test_the_unsteady_fft_converges_to_within_its_stated_error():
+    model = LateralModel(AIRCRAFT, tuple(CATALOG[name]() for name in SEED_UNSTEADY))
+    u = SIGNALS["3211"]
+    result = simulate(model, DT, u)
+    assert result.method == "fft"
+    assert np.all(result.relative_error < FFT_BOUND)
+    # Against the same convolution with four times finer oversampling (error / 64).
+    steady = simulate(LateralModel(AIRCRAFT), DT, u).outputs
+    from app.physics.simulation import HIGH_FREQUENCY, exact_response
+    from app.physics.state_space import high_frequency
+
+    reference = high_frequency(model, HIGH_FREQUENCY / DT)
+    finer = exact_response(reference, DT, u, "zoh") + fft_response(
+        lambda s: model.response(s) - reference.response(s), DT, u, "zoh", 4 * OVERSAMPLING, 0.1
+    )
+    error = relative(result.outputs, finer)
+    assert np.all(error < result.relative_error)
+    # The unsteady terms matter far more than that.
+    assert np.all(relative(steady, finer) > 50 * result.relative_error)
+
+
+@pytest.mark.parametrize("effects", [(), SEED_UNSTEADY])
+def test_the_steady_state_after_a_step_is_the_zero_frequency_response(effects):
+    # More dihedral and yaw damping: a convergent spiral (time constant 36 s).
+    aircraft = AIRCRAFT.with_values(Cl_beta_wf=-0.2, Cn_r=-0.2)
+    model = LateralModel(aircraft, tuple(CATALOG[name]() for name in effects))
+    t = np.arange(0.0, 600.0, 0.05)
+    u = np.stack([np.ones_like(t) * 0.01, np.ones_like(t) * -0.02])
+    result = simulate(model, 0.05, u)
+    static = model.response(np.array([1e-10]))[..., 0].real @ u[:, -1]
+    # The seed's singular sidewash term (eq. 1) dies out only as 2 F cw / (V t): 2.5e-5 of the
+    # sidewash at 600 s, which leaves the unsteady model's response 1e-4 to 1e-3 from static.
+    rtol = 1e-3 if effects else 1e-6
+    atol = rtol * np.max(np.abs(static))  # p tends to 0
+    np.testing.assert_allclose(result.outputs[:, -1], static, rtol=rtol, atol=atol)
+
+
+def test_simulate_refuses_inputs_of_the_wrong_shape_and_an_unknown_hold():
+    model = LateralModel(AIRCRAFT)
+    with pytest.raises(PhysicsError, match=r"shape \(2, n\)"):
+        simulate(model, DT, np.zeros((3, 10)))
+    with pytest.raises(PhysicsError, match="hold='cubic' must be one of"):
+        simulate(model, DT, np.zeros((2, 10)), hold="cubic")
