@@ -17,8 +17,10 @@ from app.api.routes import (
     measurements,
     ops,
     presets,
+    simulation,
     studies,
     synthesize,
+    verification,
     web,
 )
 
@@ -43,5 +45,7 @@ api_router.include_router(diagnose.router, **COMPUTE)
 api_router.include_router(synthesize.router, **COMPUTE)
 api_router.include_router(compare.router, **COMPUTE)
 api_router.include_router(measurements.router, **COMPUTE)
+api_router.include_router(simulation.router, **COMPUTE)
+api_router.include_router(verification.router, **COMPUTE)
 api_router.include_router(studies.router)
 api_router.include_router(web.router, include_in_schema=False)

@@ -176,6 +176,17 @@ class TimeRecord:
         given = {"delta_a": self.delta_a, "delta_r": self.delta_r}
         return {name: values for name, values in given.items() if values is not None}
 
+    @property
+    def step(self) -> float:
+        """The mean sample interval, s."""
+        return float((self.t[-1] - self.t[0]) / (np.size(self.t) - 1))
+
+    def input_array(self) -> np.ndarray:
+        """``(2, n)``: ``delta_a``, ``delta_r``, rad; an input not recorded is zero (trim)."""
+        zero = np.zeros(np.shape(self.t))
+        return np.stack([zero if values is None else np.asarray(values, dtype=float)
+                         for values in (self.delta_a, self.delta_r)])  # fmt: skip
+
 
 def h1_relative_error(coherence: np.ndarray, averages: float | None) -> np.ndarray:
     """Normalised random error of an H1 frequency-response estimate.

@@ -355,7 +355,7 @@ def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
                 "every record must hold the same outputs",
                 field=f"records.{i}",
             )
-        _check_record(i, record)
+        check_record(record, f"records.{i}")
     return names
 
 
@@ -383,24 +383,29 @@ def moving_inputs(records: Sequence[TimeRecord]) -> dict[str, tuple[int, ...]]:
     return {name: tuple(indices) for name, indices in moving.items() if indices}
 
 
-def _check_record(i: int, record: TimeRecord) -> None:
+def check_record(record: TimeRecord, where: str = "") -> None:
+    """Raise ``MeasurementError`` unless ``record`` has at least ``MIN_SAMPLES`` samples, an
+    input, signals as long as its time, no gap and uniform time; ``field`` is
+    ``<where>.<signal>`` (``"records.0.t"``), or the signal's name when ``where`` is empty."""
+
+    def at(name: str) -> str:
+        return f"{where}.{name}" if where else name
+
     t = np.asarray(record.t, dtype=float)
     if t.ndim != 1 or t.size < MIN_SAMPLES:
         raise MeasurementError(
-            f"a record needs at least {MIN_SAMPLES} samples, got {t.size}", field=f"records.{i}.t"
+            f"a record needs at least {MIN_SAMPLES} samples, got {t.size}", field=at("t")
         )
     if not record.inputs:
-        raise MeasurementError(
-            "a record needs an input: delta_a or delta_r", field=f"records.{i}.delta_a"
-        )
+        raise MeasurementError("a record needs an input: delta_a or delta_r", field=at("delta_a"))
     for name, values in (("t", t), *record.inputs.items(), *record.outputs.items()):
         values = np.asarray(values, dtype=float)
         if values.shape != t.shape:
             raise MeasurementError(
-                f"{name} has {values.size} samples, t has {t.size}", field=f"records.{i}.{name}"
+                f"{name} has {values.size} samples, t has {t.size}", field=at(name)
             )
-        _check_finite(values, t, f"records.{i}.{name}")
-    _check_uniform(t, f"records.{i}.t")
+        _check_finite(values, t, at(name))
+    _check_uniform(t, at("t"))
 
 
 def _check_finite(values: np.ndarray, t: np.ndarray, field: str) -> None:

@@ -1,0 +1,140 @@
+"""The body and the answer of ``POST /v1/simulate``: a model's outputs for measured inputs."""
+
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+
+from app.config import get_settings
+from app.identification.errors import MeasurementError
+from app.identification.measurement import TimeRecord
+from app.identification.spectra import check_record
+from app.physics.channels import OUTPUTS, UNITS
+from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, Simulation
+from app.schemas.aircraft import Finite
+from app.schemas.errors import invalid
+from app.schemas.measurement import MeasuredRecord, located
+from app.schemas.model import ModelSpec
+
+Hold = Literal["zoh", "foh"]
+
+HOLD_DESCRIPTION = (
+    "How the inputs move between samples: zoh holds each sample until the next (a sampled "
+    "command); foh joins samples by straight lines. Either way the inputs are at trim (zero) "
+    "before the first sample and the state starts at trim."
+)
+
+METHODS = {
+    "exact": "Exact state space of the model (channel filters in series, delays of whole "
+    "samples), discretised for the input hold by the matrix exponential; exact up to round-off "
+    f"(tested below {EXACT_ERROR:g} of each output's RMS against scipy.signal.lsim).",
+    "fft": "The model's high-frequency state space simulated exactly, plus the rest of the "
+    "response by an exponentially damped FFT convolution (zero-padded so that nothing wraps "
+    f"around, {OVERSAMPLING} fine steps per sample); relative_error bounds its error, from the "
+    "difference with half the oversampling.",
+}
+"""What each simulation method is, with its accuracy, in words."""
+
+EXAMPLE_INPUTS: dict[str, Any] = {
+    "t": [round(0.05 * k, 2) for k in range(20)],
+    "delta_a": [0.0] * 4 + [0.02] * 6 + [-0.02] * 6 + [0.0] * 4,
+}
+
+
+class SimulateRequest(BaseModel):
+    """A model and input time histories, uniformly sampled, with any start."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [{"model": {"aircraft": {"preset": "navion"}}, **EXAMPLE_INPUTS}]
+        },
+    )
+
+    model: ModelSpec = Field(description="The model, as POST /v1/fit takes it.")
+    t: list[Finite] = Field(
+        description="Sample times, s, uniformly spaced (at least 16; at most "
+        "MAX_SYNTHESIS_SAMPLES, default 100000)."
+    )
+    delta_a: list[Finite] | None = Field(
+        None, description="Aileron deflection from trim, rad; left out: held at trim."
+    )
+    delta_r: list[Finite] | None = Field(
+        None, description="Rudder deflection from trim, rad; left out: held at trim."
+    )
+    hold: Hold = Field("zoh", description=HOLD_DESCRIPTION)
+    _record: TimeRecord = PrivateAttr()
+
+    @model_validator(mode="after")
+    def _check(self) -> "SimulateRequest":
+        limit = get_settings().max_synthesis_samples
+        if len(self.t) > limit:
+            message = f"at most {limit} samples (MAX_SYNTHESIS_SAMPLES), got {len(self.t)}"
+            raise invalid("SimulateRequest", [(("t",), message, len(self.t))])
+        self._record = inputs_record(self.t, self.delta_a, self.delta_r)
+        return self
+
+    def to_record(self) -> TimeRecord:
+        """The inputs as the identification layer's record (no outputs)."""
+        return self._record
+
+
+def inputs_record(
+    t: list[float], delta_a: list[float] | None, delta_r: list[float] | None
+) -> TimeRecord:
+    """A validated record of inputs only; raises a ``ValidationError`` at the bad field."""
+
+    def floats(values: list[float] | None) -> np.ndarray | None:
+        return None if values is None else np.asarray(values, dtype=float)
+
+    record = TimeRecord(np.asarray(t, dtype=float), floats(delta_a), {}, delta_r=floats(delta_r))
+    try:
+        check_record(record)
+    except MeasurementError as err:
+        raise located("SimulateRequest", err) from err
+    return record
+
+
+class SimulateResponse(BaseModel):
+    """The model's outputs from trim at the input's sample times."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "record": {"t": [0.0, 0.05], "delta_a": [0.0, 0.02], "p": [0.0, 0.0]},
+                    "units": {"p": "rad/s"},
+                    "method": "exact",
+                    "accuracy": METHODS["exact"],
+                    "relative_error": {"p": EXACT_ERROR},
+                    "hold": "zoh",
+                }
+            ]
+        },
+    )
+
+    record: MeasuredRecord = Field(
+        description="The inputs and every simulated output, shaped as a time-history "
+        "measurement's record (it can be POSTed back as one)."
+    )
+    units: dict[str, str] = Field(description="Unit of each signal of the record.")
+    method: Literal["exact", "fft"] = Field(description="The simulation method used.")
+    accuracy: str = Field(description="The method and its accuracy, in words.")
+    relative_error: dict[str, float] = Field(
+        description="Per output, the error bound as a fraction of the output's RMS."
+    )
+    hold: Hold = Field(description=HOLD_DESCRIPTION)
+
+
+def simulation_data(record: TimeRecord, simulation: Simulation, hold: str) -> dict[str, Any]:
+    """The :class:`SimulateResponse` of a simulation of ``record``'s inputs, as plain data."""
+    signals = {"t": record.t, **record.inputs}
+    signals.update({o: simulation.outputs[i] for i, o in enumerate(OUTPUTS)})
+    return {
+        "record": signals,
+        "units": {"t": "s", **{name: UNITS[name] for name in signals if name != "t"}},
+        "method": simulation.method,
+        "accuracy": METHODS[simulation.method],
+        "relative_error": dict(zip(OUTPUTS, map(float, simulation.relative_error), strict=True)),
+        "hold": hold,
+    }

@@ -1,0 +1,112 @@
+"""POST /v1/simulate and POST /v1/verify through the ASGI app."""
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from app.physics.aircraft import NAVION
+from app.physics.model import LateralModel
+
+DT = 0.02
+T = np.arange(0.0, 10.0, DT) + 50.0
+DOUBLET = np.where((T >= 51) & (T < 52), 0.03, np.where((T >= 52) & (T < 53), -0.03, 0.0))
+NAVION_MODEL = {"aircraft": {"preset": "navion"}}
+UNSTEADY = {**NAVION_MODEL, "effects": [{"name": "unsteady_sidewash"},
+                                        {"name": "unsteady_tail_sideforce"}]}  # fmt: skip
+
+
+def simulate(client, model, **body):
+    body = {"model": model, "t": T.tolist(), "delta_a": DOUBLET.tolist(), **body}
+    return client.post("/v1/simulate", json=body)
+
+
+def test_simulate_the_steady_navion_matches_lsim(client):
+    response = simulate(client, NAVION_MODEL)
+    assert response.status_code == 200
+    body = response.json()
+    assert body["method"] == "exact"
+    assert body["units"]["p"] == "rad/s"
+    assert set(body["relative_error"]) == {"beta", "p", "r", "phi", "ay"}
+    A, B, C, D = (np.real(m) for m in LateralModel(NAVION).state_space(0.0))
+    _, y, _ = signal.lsim((A, B[:, :1], C, D[:, :1]), DOUBLET, T - T[0], interp=False)
+    for i, name in enumerate(("beta", "p", "r", "phi", "ay")):
+        np.testing.assert_allclose(body["record"][name], y[:, i], rtol=1e-9, atol=1e-12)
+    np.testing.assert_array_equal(body["record"]["t"], T)
+
+
+def test_simulate_an_unsteady_model_by_fft_states_its_error(client):
+    response = simulate(client, UNSTEADY, hold="foh")
+    assert response.status_code == 200
+    body = response.json()
+    assert body["method"] == "fft" and body["hold"] == "foh"
+    assert "FFT" in body["accuracy"]
+    assert max(body["relative_error"].values()) < 1e-4
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "message"),
+    [
+        ({"t": [0.0, 0.02, 0.05] + [0.06 + 0.02 * k for k in range(497)]}, "t",
+         "not uniformly sampled"),
+        ({"delta_a": [0.0] * 10}, "delta_a", "delta_a has 10 samples"),
+        ({"delta_a": None}, "delta_a", "needs an input"),
+        ({"hold": "cubic"}, "hold", ""),
+        ({"t": T[:5].tolist(), "delta_a": DOUBLET[:5].tolist()}, "t", "at least 16 samples"),
+    ],
+)  # fmt: skip
+def test_simulate_refuses_bad_inputs_at_their_field(client, change, field, message):
+    response = simulate(client, NAVION_MODEL, **change)
+    assert response.status_code == 422
+    error = response.json()["detail"][0]
+    assert error["loc"][:2] == ["body", field]
+    assert message in error["msg"]
+
+
+def test_simulate_refuses_more_samples_than_the_limit(client, monkeypatch):
+    monkeypatch.setenv("MAX_SYNTHESIS_SAMPLES", "100")
+    from app.config import get_settings
+
+    get_settings.cache_clear()
+    try:
+        response = simulate(client, NAVION_MODEL)
+    finally:
+        monkeypatch.delenv("MAX_SYNTHESIS_SAMPLES")
+        get_settings.cache_clear()
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "t"]
+    assert "MAX_SYNTHESIS_SAMPLES" in response.json()["detail"][0]["msg"]
+
+
+def measured_record(client, model) -> dict:
+    """The model's simulated record of the doublet, with a trim on the input."""
+    record = simulate(client, model).json()["record"]
+    record["delta_a"] = [x + 0.01 for x in record["delta_a"]]
+    return record
+
+
+def test_verify_the_truth_on_its_own_record(client):
+    record = measured_record(client, UNSTEADY)
+    response = client.post("/v1/verify", json={"model": UNSTEADY, "record": record})
+    assert response.status_code == 200
+    body = response.json()
+    assert body["jrms"] < 1e-3
+    assert all(o["tic"] < 1e-3 for o in body["outputs"].values())
+    assert body["input_trim"]["delta_a"] == pytest.approx(0.01)
+    assert body["verdict"].startswith("Jrms = ") and "good" in body["verdict"]
+    assert len(body["outputs"]["p"]["residual"]) == T.size
+
+
+def test_verify_the_steady_model_on_an_unsteady_record_and_recover_a_bias(client):
+    record = measured_record(client, UNSTEADY)
+    record["r"] = [x + 0.002 for x in record["r"]]
+    truth = client.post("/v1/verify", json={"model": UNSTEADY, "record": record}).json()
+    steady = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record}).json()
+    assert truth["outputs"]["r"]["bias"] == pytest.approx(0.002, abs=1e-6)
+    assert steady["jrms"] > 10 * truth["jrms"]
+
+
+def test_verify_refuses_a_record_without_outputs(client):
+    record = {"t": T.tolist(), "delta_a": DOUBLET.tolist()}
+    response = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "record"]
