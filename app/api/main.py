@@ -18,6 +18,7 @@ from app.api.routes import (
     ops,
     presets,
     simulation,
+    state_space,
     studies,
     synthesize,
     verification,
@@ -47,5 +48,6 @@ api_router.include_router(compare.router, **COMPUTE)
 api_router.include_router(measurements.router, **COMPUTE)
 api_router.include_router(simulation.router, **COMPUTE)
 api_router.include_router(verification.router, **COMPUTE)
+api_router.include_router(state_space.router, **COMPUTE)
 api_router.include_router(studies.router)
 api_router.include_router(web.router, include_in_schema=False)

@@ -121,11 +121,14 @@ def split_filters(model: LateralModel) -> tuple[LateralModel, dict[str, list[Cha
 
 
 def in_series(
-    airframe: tuple[np.ndarray, ...], filters: dict[str, list[ChannelFilter]]
+    airframe: tuple[np.ndarray, ...],
+    filters: dict[str, list[ChannelFilter]],
+    *,
+    states: tuple[str, ...] = STATES,
 ) -> StateSpace:
-    """The airframe's ``A, B, C, D`` with the input filters before it and the output filters
-    after it; each channel's filters multiplied into one transfer function, realised in
-    controllable canonical form (``scipy.signal.tf2ss``)."""
+    """The airframe's ``A, B, C, D`` (states named ``states``) with the input filters before
+    it and the output filters after it; each channel's filters multiplied into one transfer
+    function, realised in controllable canonical form (``scipy.signal.tf2ss``)."""
     A, B, C, D = airframe
     inputs = [_realise_channel(f"input:{i}", filters) for i in INPUTS]
     outputs = [_realise_channel(f"output:{o}", filters) for o in OUTPUTS]
@@ -141,13 +144,13 @@ def in_series(
     A_total[n + m :, : n + m], A_total[n + m :, n + m :] = b_out @ c_core, a_out
     B_total = np.vstack([B @ d_in, b_in, b_out @ d_core])
     C_total = np.hstack([d_out @ c_core, c_out])
-    states = (
-        *STATES,
+    names = (
+        *states,
         *(name for r in inputs for name in r[5]),
         *(name for r in outputs for name in r[5]),
     )
     return StateSpace(
-        A_total, B_total, C_total, d_out @ d_core, states,
+        A_total, B_total, C_total, d_out @ d_core, names,
         tuple(r[4] for r in inputs), tuple(r[4] for r in outputs),
     )  # fmt: skip
 
