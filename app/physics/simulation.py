@@ -10,11 +10,12 @@ Two methods (docs/simulation.md):
   above, plus the rest ``T(s) - T_ref(s)`` by an exponentially damped FFT convolution.
 """
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.fft
+from scipy import signal
 from scipy.linalg import expm
 
 from app.physics.channels import INPUTS, OUTPUTS
@@ -43,6 +44,10 @@ HIGH_FREQUENCY = 1e4
 
 DAMPING_MARGIN = 0.1
 """Rate, 1/s, by which a reference's fastest mode is moved below the model's (:func:`_damped`)."""
+
+MODAL_CONDITION = 1e6
+"""Largest condition number of the eigenvectors of ``exp(A dt)`` for which the exact method
+follows the modes one by one (fast) rather than the state step by step."""
 
 DELAY_TOLERANCE = 1e-9
 """A delay within this fraction of a sample of a whole number of samples counts as whole."""
@@ -105,8 +110,10 @@ def simulate(
 
     growth = max(_growth_rate(model), _growth_rate_of(reference))
     exact_part = exact_response(reference, dt, u, hold)
-    fine = exact_part + fft_response(rest, dt, u, hold, OVERSAMPLING, growth)
-    coarse = exact_part + fft_response(rest, dt, u, hold, OVERSAMPLING // 2, growth)
+    fine, coarse = (
+        exact_part + y
+        for y in fft_responses(rest, dt, u, hold, (OVERSAMPLING, OVERSAMPLING // 2), growth)
+    )
     scale = np.sqrt(np.mean(fine**2, axis=1))
     difference = 2.0 * np.sqrt(np.mean((fine - coarse) ** 2, axis=1))
     error = np.divide(difference, scale, out=np.zeros_like(scale), where=scale > 0)
@@ -143,11 +150,7 @@ def exact_response(system: StateSpace, dt: float, u: np.ndarray, hold: str) -> n
     n = u.shape[1]
     rises = np.diff(u, axis=1, append=u[:, -1:])
     forcing = gamma0[None] * u.T[:, None, :] + gamma1[None] * rises.T[:, None, :]  # (n, x, in)
-    states = np.empty((n, *gamma0.shape))
-    x = np.zeros(gamma0.shape)
-    for k in range(n):
-        states[k] = x
-        x = phi @ x + forcing[k]
+    states = _propagate(phi, forcing)
     pairs = np.einsum("ox,kxi->oik", system.C, states) + system.D[..., None] * u[None]
     y = np.zeros((len(OUTPUTS), n))
     for o, output_delay in enumerate(system.output_delay_s):
@@ -157,15 +160,34 @@ def exact_response(system: StateSpace, dt: float, u: np.ndarray, hold: str) -> n
     return y
 
 
-def fft_response(
+def _propagate(phi: np.ndarray, forcing: np.ndarray) -> np.ndarray:
+    """The states ``x[k]`` (``(n, states, inputs)``) of ``x[k+1] = phi x[k] + forcing[k]``,
+    ``x[0] = 0``: mode by mode with ``scipy.signal.lfilter`` when ``phi``'s eigenvectors are
+    well conditioned (below ``MODAL_CONDITION``), else step by step."""
+    eigenvalues, vectors = np.linalg.eig(phi)
+    if vectors.size and np.linalg.cond(vectors) < MODAL_CONDITION:
+        modal = np.einsum("ij,kjm->kim", np.linalg.inv(vectors), forcing)
+        for j, eigenvalue in enumerate(eigenvalues):
+            modal[:, j] = signal.lfilter([0.0, 1.0], [1.0, -eigenvalue], modal[:, j], axis=0)
+        return np.einsum("ij,kjm->kim", vectors, modal).real
+    states = np.empty_like(forcing)
+    x = np.zeros(forcing.shape[1:])
+    for k in range(forcing.shape[0]):
+        states[k] = x
+        x = phi @ x + forcing[k]
+    return states
+
+
+def fft_responses(
     transfer: Callable[[np.ndarray], np.ndarray],
     dt: float,
     u: np.ndarray,
     hold: str,
-    oversampling: int,
+    oversamplings: Sequence[int],
     growth: float,
-) -> np.ndarray:
-    """``(5, n)`` response of ``transfer(s)`` (shape ``(5, 2, m)``) to ``u`` by FFT.
+) -> list[np.ndarray]:
+    """``(5, n)`` responses of ``transfer(s)`` (shape ``(5, 2, m)``) to ``u`` by FFT, one per
+    oversampling (fine steps per sample).
 
     Notes
     -----
@@ -173,28 +195,36 @@ def fft_response(
     sample repeated; FOH: linear interpolation), ``y(t) = exp(sigma t) IFFT[T(sigma + j w)
     H(sigma + j w) FFT(u(t) exp(-sigma t))]`` with the fine grid's hold ``H(s) = (1 -
     exp(-s h)) / (s h)`` (ZOH) or ``(exp(s h) - 2 + exp(-s h)) / (s h)^2`` (FOH, the triangle),
-    zero-padded to at least twice the record. ``sigma`` lies above the fastest growth of the
-    response by ``ln(1 / WRAP_TOLERANCE) / T_fft``, so that the damped impulse response has
-    fallen below ``WRAP_TOLERANCE`` when it wraps around; ``sigma > 0`` also keeps ``s`` off
-    the branch point of the seed's ``Ei`` term at ``s = 0``.
+    zero-padded to a period ``T_fft`` of at least twice the record. ``sigma`` lies above the
+    fastest growth of the response by ``ln(1 / WRAP_TOLERANCE) / T_fft``, so that the damped
+    impulse response has fallen below ``WRAP_TOLERANCE`` when it wraps around; ``sigma > 0``
+    also keeps ``s`` off the branch point of the seed's ``Ei`` term at ``s = 0``. Every grid
+    has the same period, so a coarser grid's frequencies are the first of the finest's:
+    ``transfer`` is evaluated once.
     """
     n = u.shape[1]
-    h = dt / oversampling
-    fine_n = (n - 1) * oversampling + 1
-    t = np.arange(fine_n) * h
-    if hold == "zoh":
-        fine = np.repeat(u, oversampling, axis=1)[:, :fine_n]
-    else:
-        fine = np.stack([np.interp(t, np.arange(n) * dt, row) for row in u])
-    size = scipy.fft.next_fast_len(2 * fine_n, real=True)
-    sigma = max(growth, 0.0) + np.log(1.0 / WRAP_TOLERANCE) / (size * h)
-    spectrum = scipy.fft.rfft(fine * np.exp(-sigma * t), size, axis=1)
-    s = sigma + 2j * np.pi * np.arange(spectrum.shape[1]) / (size * h)
-    z = s * h
-    held = -np.expm1(-z) / z if hold == "zoh" else (2.0 * np.cosh(z) - 2.0) / z**2
-    response = np.einsum("oik,ik->ok", transfer(s) * held, spectrum)
-    y = scipy.fft.irfft(response, size, axis=1)[:, :fine_n] * np.exp(sigma * t)
-    return y[:, ::oversampling]
+    samples = scipy.fft.next_fast_len(2 * n, real=True)  # per period, at the input's rate
+    period = samples * dt
+    sigma = max(growth, 0.0) + np.log(1.0 / WRAP_TOLERANCE) / period
+    s = sigma + 2j * np.pi * np.arange(max(oversamplings) * samples // 2 + 1) / period
+    values = transfer(s)
+    responses = []
+    for oversampling in oversamplings:
+        h = dt / oversampling
+        fine_n = (n - 1) * oversampling + 1
+        t = np.arange(fine_n) * h
+        if hold == "zoh":
+            fine = np.repeat(u, oversampling, axis=1)[:, :fine_n]
+        else:
+            fine = np.stack([np.interp(t, np.arange(n) * dt, row) for row in u])
+        spectrum = scipy.fft.rfft(fine * np.exp(-sigma * t), oversampling * samples, axis=1)
+        k = spectrum.shape[1]
+        z = s[:k] * h
+        held = -np.expm1(-z) / z if hold == "zoh" else (2.0 * np.cosh(z) - 2.0) / z**2
+        response = np.einsum("oik,ik->ok", values[..., :k] * held, spectrum)
+        y = scipy.fft.irfft(response, oversampling * samples, axis=1)[:, :fine_n]
+        responses.append((y * np.exp(sigma * t))[:, ::oversampling])
+    return responses
 
 
 def _reference(model: LateralModel, dt: float) -> tuple[StateSpace, bool]:

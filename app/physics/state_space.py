@@ -24,6 +24,10 @@ CONSTANCY_POINTS = (1.0, 10.0j, 3.0 + 7.0j)
 """Laplace variables, rad/s, at which an airframe's ``A, B, C, D`` must equal their value at
 ``s = 0`` for the airframe to count as constant."""
 
+MODAL_CONDITION = 1e8
+"""Largest condition number of ``A``'s eigenvectors for which :meth:`StateSpace.response`
+goes through the eigenvalues."""
+
 CONSTANCY_TOLERANCE = 1e-12
 """Largest relative difference between those values that still counts as equal."""
 
@@ -57,12 +61,27 @@ class StateSpace:
 
     def response(self, s: np.ndarray) -> np.ndarray:
         """``y / u`` at ``s`` (1-D, rad/s), delays included: shape ``(5, 2, n)``, as
-        :meth:`LateralModel.response <app.physics.model.LateralModel.response>`."""
+        :meth:`LateralModel.response <app.physics.model.LateralModel.response>`.
+
+        Through the eigenvalues ``A = V diag(lambda) V^-1`` when ``V`` is well conditioned
+        (below ``MODAL_CONDITION``): ``C V diag(1 / (s - lambda)) V^-1 B + D``; otherwise by
+        solving ``(s I - A) x = B`` at each ``s``.
+        """
         s = np.asarray(s, dtype=complex).reshape(-1)
-        n = self.A.shape[0]
-        resolvent = s[:, None, None] * np.eye(n) - self.A
-        x = np.linalg.solve(resolvent, np.broadcast_to(self.B, (s.size, n, self.B.shape[1])))
-        transfer = np.moveaxis(self.C @ x + self.D, 0, -1)
+        eigenvalues, vectors = np.linalg.eig(self.A)
+        if not vectors.size or np.linalg.cond(vectors) < MODAL_CONDITION:
+            left = self.C @ vectors
+            right = np.linalg.solve(vectors, self.B) if vectors.size else self.B[:0]
+            poles = 1.0 / (s[None, :] - eigenvalues[:, None])  # (states, n)
+            residues = left[:, :, None] * right[None]  # (outputs, states, inputs)
+            transfer = np.tensordot(residues, poles, axes=([1], [0])) + self.D[..., None]
+        else:
+            n = self.A.shape[0]
+            resolvent = s[:, None, None] * np.eye(n) - self.A
+            x = np.linalg.solve(resolvent, np.broadcast_to(self.B, (s.size, *self.B.shape)))
+            transfer = np.moveaxis(self.C @ x + self.D, 0, -1)
+        if not self.delayed:
+            return transfer
         delay = np.add.outer(np.asarray(self.output_delay_s), np.asarray(self.input_delay_s))
         return transfer * np.exp(-delay[..., None] * s)
 

@@ -11,7 +11,7 @@ from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
-from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, fft_response, simulate
+from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, fft_responses, simulate
 
 DT = 0.02  # s: 50 Hz, a common flight-test rate
 T = np.arange(0.0, 30.0, DT)
@@ -166,9 +166,10 @@ def test_the_unsteady_fft_converges_to_within_its_stated_error():
     from app.physics.state_space import high_frequency
 
     reference = high_frequency(model, HIGH_FREQUENCY / DT)
-    finer = exact_response(reference, DT, u, "zoh") + fft_response(
-        lambda s: model.response(s) - reference.response(s), DT, u, "zoh", 4 * OVERSAMPLING, 0.1
+    (rest,) = fft_responses(
+        lambda s: model.response(s) - reference.response(s), DT, u, "zoh", (4 * OVERSAMPLING,), 0.1
     )
+    finer = exact_response(reference, DT, u, "zoh") + rest
     error = relative(result.outputs, finer)
     assert np.all(error < result.relative_error)
     # The unsteady terms matter far more than that.
