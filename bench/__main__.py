@@ -6,7 +6,7 @@ the method printed above its table. Add one by appending a line to ``SECTIONS``.
 
 from pathlib import Path
 
-from bench import core, diagnosis, diagnosis_rates, identification, measurements
+from bench import core, diagnosis, diagnosis_rates, identification, measurements, simulation
 from bench.report import Section, document, markdown_table
 from load import run as load
 
@@ -29,6 +29,7 @@ SECTIONS: list[Section] = [
     ),
     ("Measurements: period detection in 1,000,000 samples", measurements.period_detection),
     ("Measurements: POST /v1/compare, 4 channels x 200 frequencies", measurements.compare_latency),
+    ("Simulation: 100,000 samples, 2 inputs", simulation.simulation_rows),
     (load.TITLE, load.rows),
 ]
 

@@ -2,12 +2,12 @@
 
 Two methods (docs/simulation.md):
 
-- ``"exact"``: for a model with an exact state space (:func:`app.physics.state_space.realise`)
-  whose delays are whole numbers of samples, the discretisation of the input hold by the matrix
-  exponential, exact for the held input up to round-off;
-- ``"fft"``: for any other model, the response of that state space, or of the model's
-  high-frequency state space (:func:`app.physics.state_space.high_frequency`), exactly as
-  above, plus the rest ``T(s) - T_ref(s)`` by an exponentially damped FFT convolution.
+- ``"exact"``: for a model with an exact state space (:func:`app.physics.state_space.realise`),
+  the discretisation of the input hold by the matrix exponential (split at a delay's fraction
+  of a sample), exact for the held input up to round-off;
+- ``"fft"``: for any other model, the response of its high-frequency state space
+  (:func:`app.physics.state_space.high_frequency`) as above, plus the rest
+  ``T(s) - T_ref(s)`` by an exponentially damped FFT convolution.
 """
 
 from collections.abc import Callable, Sequence
@@ -39,6 +39,10 @@ WRAP_TOLERANCE = 1e-9
 """Size, relative to the response, of the damped impulse response when it wraps around the
 FFT's period: ``exp(-(sigma - growth) T_fft)``."""
 
+FLOOR = 10 * WRAP_TOLERANCE
+"""Added to the FFT's error bound, a fraction of the RMS: the wrap-around and the round-off
+(a residual of the damped impulse response is relative to its peak, not to the RMS)."""
+
 HIGH_FREQUENCY = 1e4
 """``s_high = HIGH_FREQUENCY / dt``, rad/s: where the reference state space is taken."""
 
@@ -63,9 +67,9 @@ class Simulation:
     method : ``"exact"`` or ``"fft"``
     relative_error : per output, the error bound as a fraction of the output's RMS: the exact
         method's tested :data:`EXACT_ERROR`; for the FFT, twice the RMS difference between the
-        responses at ``OVERSAMPLING`` and at half of it, a bound on the error of the first
-        when that falls at least as fast as the fine step (it falls as its cube when no delay
-        is rounded, as the first power otherwise)
+        responses at ``OVERSAMPLING`` and at half of it, plus :data:`FLOOR`: the error falls as
+        the cube of the fine step (then the bound is about 14 times it) or at least as the
+        step (ay of the seed's singular sidewash; then the bound is about twice it)
     """
 
     outputs: np.ndarray
@@ -100,7 +104,7 @@ def simulate(
         raise PhysicsError(f"inputs must have shape (2, n), got {u.shape}", field="inputs")
     if hold not in HOLDS:
         raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
-    reference, exact = _reference(model, dt)
+    reference, exact = reference_state_space(model, dt)
     if exact:
         return Simulation(exact_response(reference, dt, u, hold), "exact",
                           np.full(len(OUTPUTS), EXACT_ERROR))  # fmt: skip
@@ -117,7 +121,7 @@ def simulate(
     scale = np.sqrt(np.mean(fine**2, axis=1))
     difference = 2.0 * np.sqrt(np.mean((fine - coarse) ** 2, axis=1))
     error = np.divide(difference, scale, out=np.zeros_like(scale), where=scale > 0)
-    return Simulation(fine, "fft", error)
+    return Simulation(fine, "fft", error + FLOOR)
 
 
 def discretise(A: np.ndarray, B: np.ndarray, dt: float, hold: str) -> tuple[np.ndarray, ...]:
@@ -141,23 +145,65 @@ def discretise(A: np.ndarray, B: np.ndarray, dt: float, hold: str) -> tuple[np.n
 
 
 def exact_response(system: StateSpace, dt: float, u: np.ndarray, hold: str) -> np.ndarray:
-    """``(5, n)`` response of ``system`` (delays whole numbers of ``dt``) to ``u`` ``(2, n)``.
+    """``(5, n)`` response of ``system`` to ``u`` ``(2, n)``, exact for the held input.
 
-    Each input's response is followed separately, so that each output-input pair is shifted by
-    its own delay ``input_delay + output_delay``.
+    Each output-input pair is delayed by ``input_delay + output_delay`` (the pair is linear
+    and time-invariant, so the output's delay may act on the input); each input is followed
+    once per distinct delay of its pairs.
     """
-    phi, gamma0, gamma1 = discretise(system.A, system.B, dt, hold)
-    n = u.shape[1]
-    rises = np.diff(u, axis=1, append=u[:, -1:])
-    forcing = gamma0[None] * u.T[:, None, :] + gamma1[None] * rises.T[:, None, :]  # (n, x, in)
-    states = _propagate(phi, forcing)
-    pairs = np.einsum("ox,kxi->oik", system.C, states) + system.D[..., None] * u[None]
-    y = np.zeros((len(OUTPUTS), n))
-    for o, output_delay in enumerate(system.output_delay_s):
-        for i, input_delay in enumerate(system.input_delay_s):
-            d = round((output_delay + input_delay) / dt)
-            y[o, d:] += pairs[o, i, : n - d]
+    y = np.zeros((len(OUTPUTS), u.shape[1]))
+    delays = np.add.outer(np.asarray(system.output_delay_s), np.asarray(system.input_delay_s))
+    for i in range(u.shape[0]):
+        for delay in np.unique(delays[:, i]):
+            rows = np.flatnonzero(delays[:, i] == delay)
+            y[rows] += _delayed_response(system, dt, u[i], i, float(delay), hold)[rows]
     return y
+
+
+def _delayed_response(
+    system: StateSpace, dt: float, u: np.ndarray, i: int, delay: float, hold: str
+) -> np.ndarray:
+    """``(5, n)`` response to input ``i`` (samples ``u``) delayed by ``delay`` s.
+
+    Notes
+    -----
+    With ``delay = (d + f) dt``, ``0 <= f < 1``, the delayed held input ``v(t) = u(t - delay)``
+    changes its law at ``t_k + f dt`` inside each sample: the step is made of two exact
+    transitions, over ``f dt`` and ``(1 - f) dt`` (:func:`discretise` of each), with ``v`` at
+    their ends: for ``zoh`` ``u[k-d-1]`` then ``u[k-d]``; for ``foh`` linear from
+    ``v(t_k) = u[k-d-1] + (1 - f)(u[k-d] - u[k-d-1])`` to ``u[k-d]`` to ``v(t_{k+1})``. The
+    delayed input is zero (trim) until ``t_0 + delay``, a step there as at ``t_0``.
+    """
+    n = u.size
+    whole, fraction = divmod(delay / dt, 1.0)
+    if fraction > 1.0 - DELAY_TOLERANCE:
+        whole, fraction = whole + 1.0, 0.0
+    d = min(int(whole), n)
+    shifted = np.concatenate([np.zeros(d), u[: n - d]])  # v at the samples, u[k - d]
+    following = np.append(shifted[1:], shifted[-1])
+    b = system.B[:, i : i + 1]
+    if fraction <= DELAY_TOLERANCE:
+        phi, gamma0, gamma1 = discretise(system.A, b, dt, hold)
+        forcing = gamma0 * shifted + gamma1 * (following - shifted)
+        at_sample = shifted
+    else:
+        before = np.concatenate([np.zeros(d + 1), u[: max(n - d - 1, 0)]])[:n]  # u[k - d - 1]
+        started = np.arange(n) > d  # v is zero until t_0 + delay
+        if hold == "zoh":
+            first_start = first_end = before
+            second_start = second_end = shifted
+        else:
+            first_start = np.where(started, before + (1.0 - fraction) * (shifted - before), 0.0)
+            first_end = np.where(started, shifted, 0.0)
+            second_start, second_end = shifted, shifted + (1.0 - fraction) * (following - shifted)
+        phi1, g01, g11 = discretise(system.A, b, fraction * dt, hold)
+        phi2, g02, g12 = discretise(system.A, b, (1.0 - fraction) * dt, hold)
+        phi = phi2 @ phi1
+        forcing = (phi2 @ (g01 * first_start + g11 * (first_end - first_start))
+                   + g02 * second_start + g12 * (second_end - second_start))  # fmt: skip
+        at_sample = first_start
+    states = _propagate(phi, forcing.T[:, :, None])[:, :, 0]  # (n, states)
+    return system.C @ states.T + system.D[:, i : i + 1] * at_sample
 
 
 def _propagate(phi: np.ndarray, forcing: np.ndarray) -> np.ndarray:
@@ -194,7 +240,8 @@ def fft_responses(
     On a grid of step ``h = dt / oversampling`` carrying the held input exactly (ZOH: each
     sample repeated; FOH: linear interpolation), ``y(t) = exp(sigma t) IFFT[T(sigma + j w)
     H(sigma + j w) FFT(u(t) exp(-sigma t))]`` with the fine grid's hold ``H(s) = (1 -
-    exp(-s h)) / (s h)`` (ZOH) or ``(exp(s h) - 2 + exp(-s h)) / (s h)^2`` (FOH, the triangle),
+    exp(-s h)) / (s h)`` (ZOH) or ``(exp(s h) - 2 + exp(-s h)) / (s h)^2 = (sinh(s h / 2) /
+    (s h / 2))^2`` (FOH, the triangle; the second form loses no digits at small ``s h``),
     zero-padded to a period ``T_fft`` of at least twice the record. ``sigma`` lies above the
     fastest growth of the response by ``ln(1 / WRAP_TOLERANCE) / T_fft``, so that the damped
     impulse response has fallen below ``WRAP_TOLERANCE`` when it wraps around; ``sigma > 0``
@@ -220,36 +267,23 @@ def fft_responses(
         spectrum = scipy.fft.rfft(fine * np.exp(-sigma * t), oversampling * samples, axis=1)
         k = spectrum.shape[1]
         z = s[:k] * h
-        held = -np.expm1(-z) / z if hold == "zoh" else (2.0 * np.cosh(z) - 2.0) / z**2
+        held = -np.expm1(-z) / z if hold == "zoh" else (np.sinh(z / 2) / (z / 2)) ** 2
         response = np.einsum("oik,ik->ok", values[..., :k] * held, spectrum)
         y = scipy.fft.irfft(response, oversampling * samples, axis=1)[:, :fine_n]
         responses.append((y * np.exp(sigma * t))[:, ::oversampling])
     return responses
 
 
-def _reference(model: LateralModel, dt: float) -> tuple[StateSpace, bool]:
+def reference_state_space(model: LateralModel, dt: float) -> tuple[StateSpace, bool]:
     """The state space simulated exactly, and whether it is the model itself: the model's
-    own when it has one (delays rounded to whole samples), else its high-frequency state space
-    (damped, with the rest's feedthrough)."""
+    own when it has one, else its high-frequency state space (damped, with the rest's
+    feedthrough)."""
     s_high = HIGH_FREQUENCY / dt
     try:
-        system = realise(model)
+        return realise(model), True
     except NotRationalError:
         damped = _damped(high_frequency(model, s_high), _growth_rate(model))
         return _with_feedthrough(model, damped, s_high), False
-    whole = _whole_delays(system, dt)
-    return whole, whole is system
-
-
-def _whole_delays(system: StateSpace, dt: float) -> StateSpace:
-    """``system`` with each delay rounded to a whole number of samples; the same object when
-    every delay already is one (within :data:`DELAY_TOLERANCE`)."""
-    delays = (*system.input_delay_s, *system.output_delay_s)
-    if all(abs(d / dt - round(d / dt)) <= DELAY_TOLERANCE for d in delays):
-        return system
-    rounded = [round(d / dt) * dt for d in delays]
-    k = len(system.input_delay_s)
-    return replace(system, input_delay_s=tuple(rounded[:k]), output_delay_s=tuple(rounded[k:]))
 
 
 def _with_feedthrough(model: LateralModel, system: StateSpace, s_high: float) -> StateSpace:
@@ -257,8 +291,9 @@ def _with_feedthrough(model: LateralModel, system: StateSpace, s_high: float) ->
     T_ref(j s_high)]``, added to ``D``: the rest then has no jump at a step of the input, whose
     sampled value the FFT would give as the mean of its two sides."""
     s = np.array([1j * s_high])
-    extra = (model.response(s) - system.response(s))[..., 0].real
-    return replace(system, D=system.D + extra)
+    delay = np.add.outer(np.asarray(system.output_delay_s), np.asarray(system.input_delay_s))
+    rest = (model.response(s) - system.response(s))[..., 0] * np.exp(1j * s_high * delay)
+    return replace(system, D=system.D + rest.real)
 
 
 def _damped(system: StateSpace, growth: float) -> StateSpace:

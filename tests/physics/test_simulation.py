@@ -11,7 +11,14 @@ from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
-from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, fft_responses, simulate
+from app.physics.simulation import (
+    EXACT_ERROR,
+    OVERSAMPLING,
+    exact_response,
+    fft_responses,
+    reference_state_space,
+    simulate,
+)
 
 DT = 0.02  # s: 50 Hz, a common flight-test rate
 T = np.arange(0.0, 30.0, DT)
@@ -123,19 +130,35 @@ def test_a_delay_of_whole_samples_shifts_the_steady_response_exactly():
     np.testing.assert_allclose(result.outputs[:, delay:], undelayed[:, :-delay], rtol=0, atol=0)
 
 
-def test_a_delay_of_a_fraction_of_a_sample_goes_by_fft_within_its_stated_error():
-    model = LateralModel(AIRCRAFT, (CATALOG["time_delay"]({"tau": 0.5 * DT}),))
-    u = SIGNALS["chirp"]
-    result = simulate(model, DT, u)
-    assert result.method == "fft"
-    # The delayed response on a grid that holds the delay exactly: half the step.
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+@pytest.mark.parametrize("name", list(SIGNALS))
+def test_a_delay_of_a_fraction_of_a_sample_is_exact(name, hold):
+    delay = 3.5 * DT  # an actuator delay of 3.5 samples: split steps
+    model = LateralModel(AIRCRAFT, (CATALOG["time_delay"]({"tau": delay}),))
+    u = SIGNALS[name]
+    result = simulate(model, DT, u, hold=hold)
+    assert result.method == "exact"
+    # The undelayed response on a grid of half the step, which holds the input exactly (ZOH:
+    # each sample twice; FOH: the midpoints on the lines), shifted by 7 half steps.
     fine_t = np.arange(2 * T.size - 1) * DT / 2
-    fine_u = np.repeat(u, 2, axis=1)[:, : fine_t.size]
-    reference = lsim(*steady_matrices(LateralModel(AIRCRAFT)), fine_u, t=fine_t)
-    shifted = np.concatenate([np.zeros((5, 1)), reference[:, :-1]], axis=1)[:, ::2]
-    error = relative(result.outputs, shifted)
-    assert np.all(error < np.maximum(result.relative_error, 1e-12))
-    assert np.all(error < 5e-3)
+    if hold == "zoh":
+        fine_u = np.repeat(u, 2, axis=1)[:, : fine_t.size]
+    else:
+        fine_u = np.stack([np.interp(fine_t, T, row) for row in u])
+    reference = lsim(*steady_matrices(LateralModel(AIRCRAFT)), fine_u, hold, t=fine_t)
+    shifted = np.concatenate([np.zeros((5, 7)), reference[:, :-7]], axis=1)[:, ::2]
+    assert np.all(relative(result.outputs, shifted) < EXACT_ERROR)
+
+
+def test_an_output_delay_acts_on_its_output_only():
+    sensor = CATALOG["custom_transfer"](target="output:p", numerator=[1.0], denominator=[1.0],
+                                        delay_s=0.3 * DT)  # fmt: skip
+    model = LateralModel(AIRCRAFT, (sensor,))
+    u = SIGNALS["3211"]
+    delayed = simulate(model, DT, u).outputs
+    plain = simulate(LateralModel(AIRCRAFT), DT, u).outputs
+    np.testing.assert_array_equal(np.delete(delayed, 1, axis=0), np.delete(plain, 1, axis=0))
+    assert 0 < relative(delayed[1:2], plain[1:2])[0] < 0.1
 
 
 def test_beta_dot_derivatives_by_fft_match_lsim_of_the_descriptor_form():
@@ -154,25 +177,26 @@ def test_beta_dot_derivatives_by_fft_match_lsim_of_the_descriptor_form():
     assert np.all(error < FFT_BOUND)
 
 
-def test_the_unsteady_fft_converges_to_within_its_stated_error():
-    model = LateralModel(AIRCRAFT, tuple(CATALOG[name]() for name in SEED_UNSTEADY))
-    u = SIGNALS["3211"]
-    result = simulate(model, DT, u)
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+@pytest.mark.parametrize("name", list(SIGNALS))
+def test_the_unsteady_fft_converges_to_within_its_stated_error(name, hold):
+    model = LateralModel(AIRCRAFT, tuple(CATALOG[effect]() for effect in SEED_UNSTEADY))
+    u = SIGNALS[name]
+    result = simulate(model, DT, u, hold=hold)
     assert result.method == "fft"
     assert np.all(result.relative_error < FFT_BOUND)
-    # Against the same convolution with four times finer oversampling (error / 64).
-    steady = simulate(LateralModel(AIRCRAFT), DT, u).outputs
-    from app.physics.simulation import HIGH_FREQUENCY, exact_response
-    from app.physics.state_space import high_frequency
-
-    reference = high_frequency(model, HIGH_FREQUENCY / DT)
+    # Against the same convolution with four times finer oversampling (its error is a 64th,
+    # or for ay a quarter: the seed's singular sidewash makes it fall as the fine step).
+    reference, exact = reference_state_space(model, DT)
+    assert not exact
     (rest,) = fft_responses(
-        lambda s: model.response(s) - reference.response(s), DT, u, "zoh", (4 * OVERSAMPLING,), 0.1
+        lambda s: model.response(s) - reference.response(s), DT, u, hold, (4 * OVERSAMPLING,), 0.1
     )
-    finer = exact_response(reference, DT, u, "zoh") + rest
+    finer = exact_response(reference, DT, u, hold) + rest
     error = relative(result.outputs, finer)
     assert np.all(error < result.relative_error)
     # The unsteady terms matter far more than that.
+    steady = simulate(LateralModel(AIRCRAFT), DT, u).outputs
     assert np.all(relative(steady, finer) > 50 * result.relative_error)
 
 
