@@ -49,6 +49,23 @@ class TurbulentFlight:
     ay: np.ndarray
 
 
+def three_two_one_one_doublet(
+    t: np.ndarray, amplitude_rad: tuple[float, float]
+) -> dict[str, np.ndarray]:
+    """An aileron 3-2-1-1 of 1 s units from t = 1 s, then a rudder doublet of 2 s a side from
+    t = 12 s (surface rad), each smoothed over 0.1 s (a pilot's or an actuator's ramp)."""
+
+    def pulse(start: float, width: float) -> np.ndarray:
+        ramp = 0.1  # s
+        rise = np.clip((t - start) / ramp, 0.0, 1.0)
+        fall = np.clip((t - start - width) / ramp, 0.0, 1.0)
+        return rise - fall
+
+    aileron = pulse(1.0, 3.0) - pulse(4.0, 2.0) + pulse(6.0, 1.0) - pulse(7.0, 1.0)
+    rudder = pulse(12.0, 2.0) - pulse(14.0, 2.0)
+    return {"delta_a": amplitude_rad[0] * aileron, "delta_r": amplitude_rad[1] * rudder}
+
+
 @lru_cache(maxsize=16)
 def fly_turbulent(
     aircraft: str,
@@ -61,7 +78,11 @@ def fly_turbulent(
     seed: int = 1,
     duration_s: float = 120.0,
     amplitude_scale: float = 4.0,
+    manoeuvre: str = "sweeps",
 ) -> TurbulentFlight:
+    """``manoeuvre``: ``"sweeps"`` (the sweeps of ``inputs``) or ``"3211_doublet"`` (an aileron
+    3-2-1-1 and a rudder doublet, :func:`three_two_one_one_doublet`: the verification
+    manoeuvre, ``inputs`` ignored), ``amplitude_scale`` times the default sweep amplitudes."""
     import jsbsim
 
     sample_hz, integration_hz = 100.0, 1000.0
@@ -81,16 +102,20 @@ def fly_turbulent(
     commands0 = {name: fdm[c] for name, (c, _) in zip(INPUTS, COMMANDS, strict=True)}
     n_steps = round(duration_s * integration_hz)
     t_fine = np.arange(n_steps + 1) / integration_hz
-    design = sweep_design(
-        inputs,
-        t_fine,
-        duration_s=duration_s,
-        band_rad_s=(0.2, 12.0),
-        amplitude_rad=tuple(amplitude_scale * a for a in DEFAULT_AMPLITUDE_RAD),
-        taper_fraction=0.05,
-        knee_rad_s=1.0,
-        rudder_per_aileron=None,
-    )
+    amplitude = tuple(amplitude_scale * a for a in DEFAULT_AMPLITUDE_RAD)
+    if manoeuvre == "3211_doublet":
+        design = three_two_one_one_doublet(t_fine, amplitude)
+    else:
+        design = sweep_design(
+            inputs,
+            t_fine,
+            duration_s=duration_s,
+            band_rad_s=(0.2, 12.0),
+            amplitude_rad=amplitude,
+            taper_fraction=0.05,
+            knee_rad_s=1.0,
+            rudder_per_aileron=None,
+        )
     channels = INPUTS + OUTPUTS
 
     def read() -> list[float]:
