@@ -19,8 +19,9 @@ class Settings(BaseSettings):
     max_synthesis_samples: int = Field(
         100_000,
         gt=0,
-        description="Most time samples (over all records) one synthesis may produce; the "
-        "default keeps the answer, POSTed back as a measurement, under max_body_bytes.",
+        description="Most time samples (over all records) one synthesis may produce, and one "
+        "simulation or verification may take; the default keeps the answer, POSTed back as a "
+        "measurement, under max_body_bytes.",
     )
     max_time_samples: int = Field(
         2_000_000,

@@ -33,7 +33,8 @@ EXACT_ERROR = 1e-9
 
 OVERSAMPLING = 4
 """Fine samples per input sample of the FFT convolution; the aliasing error of what is left
-after the high-frequency state space falls about as ``OVERSAMPLING**-3``."""
+after the high-frequency state space falls about as ``OVERSAMPLING**-3`` (as its inverse for
+``ay`` of the seed's singular sidewash, whose indicial response is infinite at ``T0``)."""
 
 WRAP_TOLERANCE = 1e-9
 """Size, relative to the response, of the damped impulse response when it wraps around the

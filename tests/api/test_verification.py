@@ -1,0 +1,40 @@
+"""POST /v1/verify through the ASGI app: records simulated by POST /v1/simulate."""
+
+import pytest
+
+from tests.api.test_simulation import DOUBLET, NAVION_MODEL, UNSTEADY, T, simulate
+
+
+def measured_record(client, model) -> dict:
+    """The model's simulated record of the doublet, with a trim on the input."""
+    record = simulate(client, model).json()["record"]
+    record["delta_a"] = [x + 0.01 for x in record["delta_a"]]
+    return record
+
+
+def test_verify_the_truth_on_its_own_record(client):
+    record = measured_record(client, UNSTEADY)
+    response = client.post("/v1/verify", json={"model": UNSTEADY, "record": record})
+    assert response.status_code == 200
+    body = response.json()
+    assert body["jrms"] < 1e-3
+    assert all(o["tic"] < 1e-3 for o in body["outputs"].values())
+    assert body["input_trim"]["delta_a"] == pytest.approx(0.01)
+    assert body["verdict"].startswith("Jrms = ") and "good" in body["verdict"]
+    assert len(body["outputs"]["p"]["residual"]) == T.size
+
+
+def test_verify_the_steady_model_on_an_unsteady_record_and_recover_a_bias(client):
+    record = measured_record(client, UNSTEADY)
+    record["r"] = [x + 0.002 for x in record["r"]]
+    truth = client.post("/v1/verify", json={"model": UNSTEADY, "record": record}).json()
+    steady = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record}).json()
+    assert truth["outputs"]["r"]["bias"] == pytest.approx(0.002, abs=1e-6)
+    assert steady["jrms"] > 10 * truth["jrms"]
+
+
+def test_verify_refuses_a_record_without_outputs(client):
+    record = {"t": T.tolist(), "delta_a": DOUBLET.tolist()}
+    response = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "record"]
