@@ -18,7 +18,7 @@ from app.physics.channels import INPUTS, STATES
 from app.physics.effects import ChannelFilter
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
-from app.physics.modes import modes
+from app.physics.modes import fastest_growth
 from app.physics.state_space import StateSpace, in_series, split_filters
 
 RATE_EXTENSION = 10.0
@@ -58,9 +58,10 @@ class Approximation:
         ``|arg(T_fit / T)|`` over the band's points within ``SIGNIFICANT_DB`` of each pair's peak
     lag_states : states added by the fitted lags
     pade_order : per delayed channel, the order of its Padé approximant
-    spurious_poles : eigenvalues of the fit growing faster than any mode of the model
-        (``Re`` above the model's largest by more than ``SPURIOUS_MARGIN``), 1/s: a fit of the
-        terms may place poles outside the band that the model does not have; empty when none
+    spurious_poles : eigenvalues of the fit growing faster than any root of the model
+        (``Re`` above :func:`~app.physics.modes.fastest_growth` by more than
+        ``SPURIOUS_MARGIN``), 1/s: a fit of the terms may place poles outside the band that
+        the model does not have; empty when none
     """
 
     system: StateSpace
@@ -101,7 +102,7 @@ def approximate(
     system = in_series(matrices, rational, states=states)
     omega = np.geomspace(low, high, CHECK_POINTS)
     magnitude_db, phase_deg = _worst_error(system.response(1j * omega), model.response(1j * omega))
-    growth = max(m.eigenvalue.real for m in modes(model))
+    growth = fastest_growth(model)
     poles = np.linalg.eigvals(system.A)
     spurious = tuple(complex(p) for p in poles if p.real > growth + SPURIOUS_MARGIN and p.imag >= 0)
     return Approximation(system, (low, high), magnitude_db, phase_deg,

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 
 NEWTON_TOLERANCE = 1e-12  # relative step size at which the root refinement stops
@@ -104,3 +105,49 @@ def _refine(model: LateralModel, starts: list[complex]) -> tuple[np.ndarray, np.
         if not active.any():
             break
     return s, converged
+
+
+GROWTH_RESOLUTION = 1e-3
+"""Rate, 1/s, to which :func:`fastest_growth` locates a root the modes missed."""
+
+MAX_GROWTH = 1e3
+"""Fastest growth, 1/s, :func:`fastest_growth` looks for."""
+
+
+def fastest_growth(model: LateralModel) -> float:
+    """An upper bound, within ``GROWTH_RESOLUTION``, of the real parts of all roots of
+    ``det(s I - A(s)) = 0``, 1/s (at least 0).
+
+    The refined modes may miss a root (an effect can make the model diverge far from every
+    mode of the steady aircraft), so the bound is checked by the argument principle: the
+    number of roots right of the line ``Re s = x`` is ``-1 / (2 pi)`` times the change of
+    ``arg[det(s I - A(s)) / (s + 10)^4]`` up that line (the ratio tends to a constant far
+    from the origin). When some are, the line is moved right, doubling, then bisected.
+    """
+    growth = max((m.eigenvalue.real for m in modes(model) if m.converged), default=0.0)
+    low = max(growth, 0.0) + GROWTH_RESOLUTION
+    if _roots_right_of(model, low) == 0:
+        return low
+    high = 2.0 * low + 1.0
+    while _roots_right_of(model, high) > 0:
+        if high > MAX_GROWTH:
+            raise PhysicsError(
+                f"the model grows faster than {MAX_GROWTH:g}/s: a root of det(s I - A(s)) "
+                "lies far right of its modes",
+                field="model",
+            )
+        low, high = high, 2.0 * high + 1.0
+    while high - low > GROWTH_RESOLUTION:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if _roots_right_of(model, middle) > 0 else (low, middle)
+    return high
+
+
+def _roots_right_of(model: LateralModel, x: float) -> int:
+    """The number of roots of ``det(s I - A(s))`` with ``Re s > x`` (see :func:`fastest_growth`)."""
+    omega = np.geomspace(1e-6, 1e5, 4000)
+    s = x + 1j * np.concatenate([-omega[::-1], [0.0], omega])
+    with np.errstate(all="ignore"):
+        ratio = model.characteristic(s) / (s + 10.0) ** 4
+    phase = np.unwrap(np.angle(ratio))
+    return round(-(phase[-1] - phase[0]) / (2.0 * np.pi))

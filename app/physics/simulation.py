@@ -21,7 +21,7 @@ from scipy.linalg import expm
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.errors import NotRationalError, PhysicsError
 from app.physics.model import LateralModel
-from app.physics.modes import modes
+from app.physics.modes import fastest_growth
 from app.physics.state_space import StateSpace, high_frequency, realise
 
 HOLDS = ("zoh", "foh")
@@ -113,7 +113,7 @@ def simulate(
     def rest(s: np.ndarray) -> np.ndarray:
         return model.response(s) - reference.response(s)
 
-    growth = max(_growth_rate(model), _growth_rate_of(reference))
+    growth = max(fastest_growth(model), _growth_rate_of(reference))
     exact_part = exact_response(reference, dt, u, hold)
     fine, coarse = (
         exact_part + y
@@ -283,7 +283,7 @@ def reference_state_space(model: LateralModel, dt: float) -> tuple[StateSpace, b
     try:
         return realise(model), True
     except NotRationalError:
-        damped = _damped(high_frequency(model, s_high), _growth_rate(model))
+        damped = _damped(high_frequency(model, s_high), fastest_growth(model))
         return _with_feedthrough(model, damped, s_high), False
 
 
@@ -309,11 +309,6 @@ def _damped(system: StateSpace, growth: float) -> StateSpace:
     if shift <= 0:
         return system
     return replace(system, A=system.A - (shift + DAMPING_MARGIN) * np.eye(system.A.shape[0]))
-
-
-def _growth_rate(model: LateralModel) -> float:
-    """The largest real part of the model's modes, 1/s (those that converged)."""
-    return max((m.eigenvalue.real for m in modes(model) if m.converged), default=0.0)
 
 
 def _growth_rate_of(system: StateSpace) -> float:

@@ -11,6 +11,7 @@ from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
+from app.physics.modes import fastest_growth, modes
 from app.physics.simulation import (
     EXACT_ERROR,
     OVERSAMPLING,
@@ -222,3 +223,22 @@ def test_simulate_refuses_inputs_of_the_wrong_shape_and_an_unknown_hold():
         simulate(model, DT, np.zeros((3, 10)))
     with pytest.raises(PhysicsError, match="hold='cubic' must be one of"):
         simulate(model, DT, np.zeros((2, 10)), hold="cubic")
+
+
+def test_a_divergence_the_modes_miss_sets_the_damping_of_the_fft():
+    # A tabulated sidewash that reaches the sideslip (1 rad/rad) leaves the tail no directional
+    # stability: a divergence at +3.196/s that no mode refined from the steady aircraft finds.
+    sidewash = CATALOG["tabulated_indicial"](
+        replaces_term="sidewash", time_s=[0.0, 0.05, 0.1, 0.3, 1.0],
+        value=[0.3, 0.6, 0.8, 0.95, 1.0],
+    )  # fmt: skip
+    model = LateralModel(NAVION, (sidewash,))
+    assert max(m.eigenvalue.real for m in modes(model)) < 0.1
+    assert fastest_growth(model) == pytest.approx(3.1959, abs=2e-3)
+    t = np.arange(0.0, 6.0, DT)
+    u = np.stack([doublet(t, start=0.5, width=0.5), np.zeros_like(t)])
+    result = simulate(model, DT, u)
+    assert result.method == "fft"
+    growth = np.diff(np.log(np.abs(result.outputs[0, -50:]))) / DT
+    np.testing.assert_allclose(growth, 3.1959, rtol=1e-3)
+    assert np.all(result.relative_error < FFT_BOUND)
