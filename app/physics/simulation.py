@@ -107,8 +107,8 @@ def simulate(
         raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
     reference, exact = reference_state_space(model, dt)
     if exact:
-        return Simulation(exact_response(reference, dt, u, hold), "exact",
-                          np.full(len(OUTPUTS), EXACT_ERROR))  # fmt: skip
+        y = _finite(exact_response(reference, dt, u, hold), dt)
+        return Simulation(y, "exact", np.full(len(OUTPUTS), EXACT_ERROR))
 
     def rest(s: np.ndarray) -> np.ndarray:
         return model.response(s) - reference.response(s)
@@ -119,7 +119,7 @@ def simulate(
         exact_part + y
         for y in fft_responses(rest, dt, u, hold, (OVERSAMPLING, OVERSAMPLING // 2), growth)
     )
-    scale = np.sqrt(np.mean(fine**2, axis=1))
+    scale = np.sqrt(np.mean(_finite(fine, dt) ** 2, axis=1))
     difference = 2.0 * np.sqrt(np.mean((fine - coarse) ** 2, axis=1))
     error = np.divide(difference, scale, out=np.zeros_like(scale), where=scale > 0)
     return Simulation(fine, "fft", error + FLOOR)
@@ -271,8 +271,21 @@ def fft_responses(
         held = -np.expm1(-z) / z if hold == "zoh" else (np.sinh(z / 2) / (z / 2)) ** 2
         response = np.einsum("oik,ik->ok", values[..., :k] * held, spectrum)
         y = scipy.fft.irfft(response, oversampling * samples, axis=1)[:, :fine_n]
-        responses.append((y * np.exp(sigma * t))[:, ::oversampling])
+        with np.errstate(over="ignore"):  # a divergent model's overflow: refused by the caller
+            responses.append((y * np.exp(sigma * t))[:, ::oversampling])
     return responses
+
+
+def _finite(y: np.ndarray, dt: float) -> np.ndarray:
+    """``y``, unless some of it is not finite (a divergent model over a long record)."""
+    if not np.all(np.isfinite(y)):
+        first = int(np.argmin(np.all(np.isfinite(y), axis=0)))
+        raise PhysicsError(
+            f"the response overflows {first * dt:.6g} s after the first sample: the model "
+            "diverges too fast for the length of the record; shorten it",
+            field="model",
+        )
+    return y
 
 
 def reference_state_space(model: LateralModel, dt: float) -> tuple[StateSpace, bool]:

@@ -242,3 +242,15 @@ def test_a_divergence_the_modes_miss_sets_the_damping_of_the_fft():
     growth = np.diff(np.log(np.abs(result.outputs[0, -50:]))) / DT
     np.testing.assert_allclose(growth, 3.1959, rtol=1e-3)
     assert np.all(result.relative_error < FFT_BOUND)
+
+
+def test_a_response_that_overflows_is_refused():
+    sidewash = CATALOG["tabulated_indicial"](
+        replaces_term="sidewash", time_s=[0.0, 0.05, 0.1, 0.3, 1.0],
+        value=[0.3, 0.6, 0.8, 0.95, 1.0],
+    )  # fmt: skip
+    t = np.arange(0.0, 400.0, 0.1)  # e^(3.2 x 400) overflows
+    u = np.stack([doublet(t), np.zeros_like(t)])
+    with pytest.raises(PhysicsError, match="the response overflows .* diverges too fast") as err:
+        simulate(LateralModel(NAVION, (sidewash,)), 0.1, u)
+    assert err.value.field == "model"
