@@ -20,16 +20,18 @@ from app.physics.effects import ChannelFilter, Effect
 from app.physics.errors import NotRationalError
 from app.physics.model import LateralModel
 
-CONSTANCY_POINTS = (1.0, 10.0j, 3.0 + 7.0j)
-"""Laplace variables, rad/s, at which an airframe's ``A, B, C, D`` must equal their value at
-``s = 0`` for the airframe to count as constant."""
+CONSTANCY_POINTS = (10.0j, 3.0 + 7.0j, -2.0 + 0.5j)
+"""Laplace variables, rad/s, at which an airframe's ``A, B, C, D`` must be the straight line
+through their values at ``s = 0`` and ``s = 1`` for the airframe to count as affine in ``s``
+(constant, or with derivatives in ``beta'``)."""
 
 MODAL_CONDITION = 1e8
 """Largest condition number of ``A``'s eigenvectors for which :meth:`StateSpace.response`
 goes through the eigenvalues."""
 
 CONSTANCY_TOLERANCE = 1e-12
-"""Largest relative difference between those values that still counts as equal."""
+"""Largest departure from that line, relative to the terms at ``s = 0``, still counted as
+none."""
 
 
 @dataclass(frozen=True)
@@ -89,27 +91,35 @@ class StateSpace:
 def realise(model: LateralModel) -> StateSpace:
     """The exact state space of ``model``.
 
+    The airframe's ``A, B, C, D`` may be constant, or ``A`` and ``C`` affine in ``s``
+    (derivatives in ``beta'``: ``A(s) = A0 + s A1``): then ``(I - A1) x' = A0 x + B u`` and
+    ``y = C0 x + C1 x' + D u`` give an ordinary state space.
+
     Raises
     ------
     NotRationalError
-        When an effect makes the airframe's terms depend on ``s`` (``field`` names the first
-        such effect): those effects have no exact finite realisation here.
+        When an effect makes the airframe's terms depend on ``s`` otherwise (``field`` names
+        the first such effect): those effects have no exact finite realisation here.
     """
     airframe, filters = split_filters(model)
-    if not _constant(airframe):
+    terms = _affine(airframe)
+    if terms is None:
         culprit = next(
             (e.name for e in airframe.effects
-             if not _constant(LateralModel(airframe.aircraft, (e,)))),
+             if _affine(LateralModel(airframe.aircraft, (e,))) is None),
             airframe.effects[-1].name,
         )  # fmt: skip
         raise NotRationalError(
             f"effect {culprit!r} makes the airframe's terms depend on frequency: a state "
-            "space is exact only for effects that add constant terms and for channel "
-            "filters (actuator_lag, sideslip_vane_lag, time_delay, custom_transfer on an "
-            "input or an output)",
+            "space is exact only for effects that add constant terms or derivatives in "
+            "beta', and for channel filters (actuator_lag, sideslip_vane_lag, time_delay, "
+            "custom_transfer on an input or an output)",
             field=culprit,
         )
-    return in_series(tuple(m.real for m in _matrices(airframe, 0.0)), filters)
+    (A0, A1), (B, _), (C0, C1), (D, _) = terms
+    solve = np.linalg.inv(np.eye(A0.shape[0]) - A1)
+    A, B = solve @ A0, solve @ B
+    return in_series((A, B, C0 + C1 @ A, D + C1 @ B), filters)
 
 
 def high_frequency(model: LateralModel, s_high: float) -> StateSpace:
@@ -205,13 +215,18 @@ def _matrices(model: LateralModel, s: complex) -> tuple[np.ndarray, ...]:
         return tuple(np.asarray(m) for m in model.state_space(s))
 
 
-def _constant(airframe: LateralModel) -> bool:
-    """Whether the airframe's ``A, B, C, D`` at every :data:`CONSTANCY_POINTS` equal those at
-    ``s = 0`` (a term singular at 0, such as the seed's ``Ei``, is NaN there: not constant)."""
-    at_zero = _matrices(airframe, 0.0)
+def _affine(airframe: LateralModel) -> list[tuple[np.ndarray, np.ndarray]] | None:
+    """``(M0, M1)`` of each of the airframe's ``A, B, C, D`` when ``M(s) = M0 + s M1`` at
+    every :data:`CONSTANCY_POINTS` (``M1`` zero for ``B`` and ``D``), else None. A term
+    singular at 0, such as the seed's ``Ei``, is NaN there: not affine."""
+    at_zero, at_one = _matrices(airframe, 0.0), _matrices(airframe, 1.0)
+    slopes = [m1 - m0 for m0, m1 in zip(at_zero, at_one, strict=True)]
     for s in CONSTANCY_POINTS:
-        for m, m0 in zip(_matrices(airframe, s), at_zero, strict=True):
+        for m, m0, m1 in zip(_matrices(airframe, s), at_zero, slopes, strict=True):
             scale = max(float(np.max(np.abs(m0), initial=0.0)), 1.0)
-            if not np.all(np.abs(m - m0) <= CONSTANCY_TOLERANCE * scale):
-                return False
-    return True
+            if not np.all(np.abs(m - m0 - s * m1) <= CONSTANCY_TOLERANCE * scale):
+                return None
+    for k in (1, 3):  # a control term growing with s has no proper state space
+        if np.any(np.abs(slopes[k]) > CONSTANCY_TOLERANCE * max(np.max(np.abs(at_zero[k])), 1.0)):
+            return None
+    return [(m0.real, m1.real) for m0, m1 in zip(at_zero, slopes, strict=True)]

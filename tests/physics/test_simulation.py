@@ -162,7 +162,7 @@ def test_an_output_delay_acts_on_its_output_only():
     assert 0 < relative(delayed[1:2], plain[1:2])[0] < 0.1
 
 
-def test_beta_dot_derivatives_by_fft_match_lsim_of_the_descriptor_form():
+def test_beta_dot_derivatives_match_lsim_of_the_descriptor_form_exactly():
     model = LateralModel(AIRCRAFT, (CATALOG["sideslip_rate_derivatives"](),))
     # A(s) = A0 + s A1, C(s) = C0 + s C1: (I - A1) x' = A0 x + B u, y = C0 x + C1 x' + D u.
     A0, B, C0, D = steady_matrices(model)
@@ -172,10 +172,36 @@ def test_beta_dot_derivatives_by_fft_match_lsim_of_the_descriptor_form():
     A, Bx = E @ A0, E @ B
     reference = lsim(A, Bx, C0 + C1 @ A, D + C1 @ Bx, SIGNALS["3211"])
     result = simulate(model, DT, SIGNALS["3211"])
+    assert result.method == "exact"
+    assert np.all(relative(result.outputs, reference) < EXACT_ERROR)
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+@pytest.mark.parametrize("name", list(SIGNALS))
+def test_the_seed_tail_lag_by_fft_matches_lsim_of_its_lag_state(name, hold):
+    model = LateralModel(AIRCRAFT, (CATALOG["unsteady_tail_sideforce"](),))
+    # The seed's eq. 14 tail: Cy_v = Cyv (1 - dsigma) [(1 - y) beta + y w], w = a / (s + a) beta
+    # with a = 2 z V / cv: one lag state. The tail's share of the beta column of A and C is
+    # the steady model's less that of the aircraft without a tail side force.
+    y, z = 0.151, 0.68
+    a = 2 * z * AIRCRAFT.V / AIRCRAFT.tail_chord
+    A0, B0, C0, D0 = steady_matrices(LateralModel(AIRCRAFT))
+    A_none, _, C_none, _ = steady_matrices(LateralModel(AIRCRAFT.with_values(Cy_beta_v=0.0)))
+    tail_a, tail_c = A0[:, 0] - A_none[:, 0], C0[:, 0] - C_none[:, 0]
+    A = np.zeros((5, 5))
+    A[:4, :4] = A0
+    A[:4, 0] -= y * tail_a
+    A[:4, 4] = y * tail_a
+    A[4, 0], A[4, 4] = a, -a
+    C = np.hstack([C0, (y * tail_c)[:, None]])
+    C[:, 0] -= y * tail_c
+    B = np.vstack([B0, np.zeros((1, 2))])
+    reference = lsim(A, B, C, D0, SIGNALS[name], hold)
+    result = simulate(model, DT, SIGNALS[name], hold=hold)
     assert result.method == "fft"
     error = relative(result.outputs, reference)
     assert np.all(error < result.relative_error)
-    assert np.all(error < FFT_BOUND)
+    assert np.all(result.relative_error < FFT_BOUND)
 
 
 @pytest.mark.parametrize("hold", ["zoh", "foh"])

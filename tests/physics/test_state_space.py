@@ -24,6 +24,7 @@ MODELS = {
     ),
     "lags": (CATALOG["actuator_lag"](), CATALOG["sideslip_vane_lag"]()),
     "custom sensor": (CUSTOM_SENSOR, CATALOG["actuator_lag"]({"tau": 0.0})),
+    "beta' derivatives": (CATALOG["sideslip_rate_derivatives"](), CATALOG["sideslip_vane_lag"]()),
 }
 
 
@@ -79,7 +80,7 @@ def test_a_channel_filter_is_what_its_effect_multiplies_the_response_by(effect):
     assert relative_error(model.response(s), expected) < 1e-12
 
 
-@pytest.mark.parametrize("names", [SEED_UNSTEADY, ("sideslip_rate_derivatives",)])
+@pytest.mark.parametrize("names", [SEED_UNSTEADY, ("unsteady_tail_sideforce",)])
 def test_an_airframe_term_that_depends_on_frequency_has_no_exact_state_space(names):
     model = LateralModel(AIRCRAFT, (CATALOG["actuator_lag"](), *(CATALOG[n]() for n in names)))
     with pytest.raises(NotRationalError, match=f"effect '{names[0]}' makes the airframe") as err:
