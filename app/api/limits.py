@@ -32,7 +32,7 @@ from app.identification.fit import default_free
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import FitRequest
 
-HeavyKind = Literal["fit", "diagnosis"]
+HeavyKind = Literal["fit", "diagnosis", "simulation"]
 
 
 def check_frequency_response_budget(points: int, models: int) -> None:
@@ -177,15 +177,17 @@ def heavy_slots() -> HeavySlots:
 
 @contextmanager
 def heavy(kind: HeavyKind, requested_s: float | None = None) -> Iterator[float]:
-    """Hold one of this process's slots for a fit or a diagnosis; yield its time limit, s.
+    """Hold one of this process's slots for a fit, a diagnosis or a simulation (simulate,
+    verify, a fitted state-space export); yield its time limit, s.
 
-    The limit is ``FIT_TIME_LIMIT_S`` or ``DIAGNOSIS_TIME_LIMIT_S``, or ``requested_s`` when
+    The limit is ``FIT_TIME_LIMIT_S`` (fits and simulations) or ``DIAGNOSIS_TIME_LIMIT_S``, or
+    ``requested_s`` when
     the request asks for less. :func:`app.identification.fit.fit` and
     :func:`app.identification.diagnose.diagnose` stop at it and return their best result so
     far with a status. Raises a 503 with ``Retry-After`` when no slot frees in time.
     """
     settings = get_settings()
-    limit = settings.fit_time_limit_s if kind == "fit" else settings.diagnosis_time_limit_s
+    limit = settings.diagnosis_time_limit_s if kind == "diagnosis" else settings.fit_time_limit_s
     if requested_s is not None:
         limit = min(limit, requested_s)
     with heavy_slots().slot(limit), timed_identification(kind):

@@ -7,7 +7,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from app.physics.approximation import Approximation
 from app.physics.channels import INPUTS, OUTPUTS, UNITS
 from app.physics.state_space import StateSpace
-from app.schemas.aircraft import Positive
+from app.schemas.aircraft import Positive, Real
 from app.schemas.errors import invalid
 from app.schemas.frequency_response import Eigenvalue
 from app.schemas.model import ModelSpec
@@ -43,7 +43,7 @@ class StateSpaceRequest(BaseModel):
         "approximation of a model that has none exactly (an effect not rational in s, a delay, "
         "or derivatives that depend on frequency); ignored for a model exported exactly.",
     )
-    lags_per_decade: float = Field(
+    lags_per_decade: Real = Field(
         2.0,
         ge=0.5,
         le=8.0,

@@ -2,11 +2,13 @@
 
 from fastapi import APIRouter
 
+from app.api import limits
 from app.api.responses import FastJSONResponse
+from app.api.strict_json import StrictJSONRoute
 from app.schemas.simulation import SimulateRequest, SimulateResponse
 from app.services.simulation import compute
 
-router = APIRouter(tags=["time domain"])
+router = APIRouter(route_class=StrictJSONRoute, tags=["time domain"])
 
 
 @router.post(
@@ -18,4 +20,5 @@ router = APIRouter(tags=["time domain"])
 def simulate(request: SimulateRequest) -> FastJSONResponse:
     """The outputs beta, p, r, phi, ay from trim for the given aileron and rudder inputs, with
     the method used and its accuracy."""
-    return FastJSONResponse(compute(request))
+    with limits.heavy("simulation"):
+        return FastJSONResponse(compute(request))
