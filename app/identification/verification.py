@@ -99,8 +99,8 @@ def verify(
     remove_input_trim : take each input's first sample as its trim and simulate the
         deflection from it (the aircraft at trim at the first sample); else use the inputs as
         given
-    weights : per output, the weight of a squared residual in the output's unit; default
-        :func:`cifer_weights` of the model's aircraft
+    weights : per output, the weight of a squared residual in the output's unit; the outputs
+        not given keep their :func:`cifer_weights` of the model's aircraft
 
     Returns
     -------
@@ -130,7 +130,7 @@ def verify(
     trims = inputs[:, 0] if remove_input_trim else np.zeros(len(INPUTS))
     simulation = simulate(model, record.step, inputs - trims[:, None], hold=hold)
     trim = {name: float(trims[INPUTS.index(name)]) for name in record.inputs}
-    weights = dict(weights or cifer_weights(model.aircraft.units))
+    weights = {**cifer_weights(model.aircraft.units), **(weights or {})}
     basis = np.stack([np.ones_like(t), t - t[0]], axis=1)[:, : 2 if drift else 1]
     fits = {
         name: _fit(np.asarray(z, dtype=float), simulation.outputs[OUTPUTS.index(name)], basis,

@@ -17,7 +17,7 @@ from scipy.linalg import block_diag
 
 from app.physics.channels import INPUTS, OUTPUTS, STATES
 from app.physics.effects import ChannelFilter, Effect
-from app.physics.errors import NotRationalError
+from app.physics.errors import NotRationalError, PhysicsError
 from app.physics.model import LateralModel
 
 CONSTANCY_POINTS = (10.0j, 3.0 + 7.0j, -2.0 + 0.5j)
@@ -107,8 +107,14 @@ def realise(model: LateralModel) -> StateSpace:
         culprit = next(
             (e.name for e in airframe.effects
              if _affine(LateralModel(airframe.aircraft, (e,))) is None),
-            airframe.effects[-1].name,
+            None,
         )  # fmt: skip
+        if culprit is None:  # the aircraft alone: its values overflow or vanish in the terms
+            raise PhysicsError(
+                "the aircraft's values give a state space that is not finite (values that "
+                "overflow or vanish in double precision): check their magnitudes",
+                field="model.aircraft",
+            )
         raise NotRationalError(
             f"effect {culprit!r} makes the airframe's terms depend on frequency: a state "
             "space is exact only for effects that add constant terms or derivatives in "

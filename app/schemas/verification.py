@@ -48,9 +48,9 @@ class VerifyRequest(BaseModel):
     )
     weights: dict[Output, Positive] | None = Field(
         None,
-        description="Weight of a squared residual per output, in the output's unit; default "
-        "CIFER's: 1 per deg^2, (deg/s)^2 and (ft/s^2)^2, i.e. (180/pi)^2 for the angles and "
-        "rates in rad, 1 for ay in ft/s^2 (1/0.3048^2 in m/s^2).",
+        description="Weight of a squared residual per output, in the output's unit; an output "
+        "left out keeps CIFER's: 1 per deg^2, (deg/s)^2 and (ft/s^2)^2, i.e. (180/pi)^2 for the "
+        "angles and rates in rad, 1 for ay in ft/s^2 (1/0.3048^2 in m/s^2).",
     )
     _record: TimeRecord = PrivateAttr()
 

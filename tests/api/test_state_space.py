@@ -83,3 +83,13 @@ def test_a_band_must_increase(client):
     response = export(client, UNSTEADY, band_rad_s=[30.0, 0.1])
     assert response.status_code == 422
     assert response.json()["detail"][0]["loc"] == ["body", "band_rad_s"]
+
+
+def test_an_aircraft_whose_values_vanish_is_a_422_at_the_aircraft(client):
+    """Fuzzing found a 500: values of 5e-324 (the smallest double) make no finite state space."""
+    tiny = {name: 5e-324 for name in ("Ix", "Iz", "V", "mass", "rho", "span", "wing_area",
+                                      "wing_chord", "Zv", "tail_area", "tail_chord")}  # fmt: skip
+    model = {"aircraft": {"preset": "navion", **tiny}, "effects": [{"name": "actuator_lag"}]}
+    response = client.post("/v1/models/state-space", json={"model": model, "band_rad_s": [0.1, 30]})
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"][0]["loc"] == ["body", "model", "aircraft"]

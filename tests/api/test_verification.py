@@ -38,3 +38,16 @@ def test_verify_refuses_a_record_without_outputs(client):
     response = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record})
     assert response.status_code == 422
     assert response.json()["detail"][0]["loc"] == ["body", "record"]
+
+
+def test_a_weight_given_for_one_output_keeps_the_others_default(client):
+    """Fuzzing found a 500 when weights named only some outputs."""
+    record = measured_record(client, NAVION_MODEL)
+    default = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record}).json()
+    weights = {"beta": 2 * default["outputs"]["beta"]["weight"]}
+    body = {"model": NAVION_MODEL, "record": record, "weights": weights}
+    response = client.post("/v1/verify", json=body)
+    assert response.status_code == 200, response.text
+    outputs = response.json()["outputs"]
+    assert outputs["beta"]["weight"] == weights["beta"]
+    assert outputs["p"]["weight"] == default["outputs"]["p"]["weight"]
