@@ -17,6 +17,7 @@ from pydantic import (
     Field,
     ValidationError,
     field_validator,
+    model_validator,
 )
 
 from app.identification.diagnose import KNOWN_PROPERTIES
@@ -33,14 +34,19 @@ from app.schemas.fit import (
 )
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
+    MeasuredRecord,
     Measurement,
     Provenance,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
+from app.schemas.verification import EXAMPLE_RECORD, checked_record
 
 SCHEMA_VERSION = 1
 """Version of the export document; an import of any other version is refused."""
+
+MAX_VERIFICATION_RECORDS = 4
+"""Verification records a study may hold (each simulated for every iteration)."""
 
 Name = Annotated[
     str | None,
@@ -59,6 +65,9 @@ EXAMPLE_CHANGE: dict[str, Any] = {
     "free": ["Cn_r", "Cl_p", "unsteady_sidewash.F", "unsteady_sidewash.G", "unsteady_sidewash.H"],
     "priors": {"Cn_r": {"mean": -0.09, "std": 0.02}},
 }
+EXAMPLE_RECORD_MATCH: dict[str, Any] = {
+    "record": 0, "jrms": 0.8, "tic": {"p": 0.12, "r": 0.2}, "worst_tic": 0.2, "worst_output": "r"
+}  # fmt: skip
 EXAMPLE_ITERATION: dict[str, Any] = {
     "number": 0,
     "parent": None,
@@ -70,6 +79,7 @@ EXAMPLE_ITERATION: dict[str, Any] = {
     "costs": EXAMPLE_COST,
     "failing_bands": [EXAMPLE_BAND],
     "diagnosis": None,
+    "verification": [EXAMPLE_RECORD_MATCH],
 }
 EXAMPLE_POINT: dict[str, Any] = {
     "number": 2,
@@ -79,6 +89,7 @@ EXAMPLE_POINT: dict[str, Any] = {
     "channels": {"beta": 7.6, "p": 5.6, "r": 6.4, "phi": 5.8},
     "chi_square": 802.0,
     "reduced_chi_square": 1.01,
+    "verification": [EXAMPLE_RECORD_MATCH],
 }
 EXAMPLE_LIST_ITEM: dict[str, Any] = {
     "id": "7eb7dd1a316a457bbe40a81c8a23907a",
@@ -105,11 +116,22 @@ EXAMPLE_STUDY: dict[str, Any] = {
     "frequency_response": EXAMPLE_FREQUENCY_RESPONSE,
     "provenance": None,
     "starting_model": STARTING_MODEL,
+    "verification": [EXAMPLE_RECORD],
     "iterations": [EXAMPLE_ITERATION],
 }
 
 
 # -- requests ------------------------------------------------------------------------------------
+VERIFICATION_DESCRIPTION = (
+    "Verification records: manoeuvres the fits never see (the record POST /v1/verify takes, "
+    f"at most {MAX_VERIFICATION_RECORDS}, each at most MAX_SYNTHESIS_SAMPLES samples with an "
+    "input and a measured output). Every iteration's model is simulated with each record's "
+    "inputs, as POST /v1/verify does with its defaults (zero-order hold, a bias per output, no "
+    "drift, the inputs' first samples as trim, CIFER's weights), and reports its Jrms and worst "
+    "Theil coefficient on it."
+)
+
+
 class StudyCreate(BaseModel):
     """A measurement and the model to start from."""
 
@@ -129,6 +151,17 @@ class StudyCreate(BaseModel):
     name: Name
     measurement: Measurement
     model: ModelSpec = Field(description="The starting model (iteration 0).")
+    verification: list[MeasuredRecord] = Field(
+        default_factory=list,
+        max_length=MAX_VERIFICATION_RECORDS,
+        description=VERIFICATION_DESCRIPTION,
+    )
+
+    @model_validator(mode="after")
+    def _check_verification(self) -> "StudyCreate":
+        for i, record in enumerate(self.verification):
+            checked_record(record, "StudyCreate", f"verification.{i}")
+        return self
 
 
 class SyntheticStudyCreate(SynthesizeRequest):
@@ -284,6 +317,22 @@ class Change(BaseModel):
     priors: dict[str, PriorSpec] = Field(description="The priors of the fit.")
 
 
+class RecordMatch(BaseModel):
+    """An iteration's model against one of the study's verification records (POST /v1/verify
+    with its defaults)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_RECORD_MATCH]})
+
+    record: int = Field(ge=0, description="Index of the record in the study's verification.")
+    jrms: float = Field(
+        description="CIFER's Jrms of the model on the record (as POST /v1/verify); <= 1 to 2 "
+        "is a good match."
+    )
+    tic: dict[str, float] = Field(description="Theil's inequality coefficient per output.")
+    worst_tic: float = Field(description="The largest Theil coefficient (<= 0.25-0.3: good).")
+    worst_output: str = Field(description="The output with the largest Theil coefficient.")
+
+
 class IterationOut(BaseModel):
     """One step of a study."""
 
@@ -312,6 +361,12 @@ class IterationOut(BaseModel):
         None,
         description="The diagnosis of this iteration's model (as POST /v1/diagnose), once "
         "asked for by POST /v1/studies/{id}/diagnose.",
+    )
+    verification: list[RecordMatch] = Field(
+        default_factory=list,
+        description="The model on each of the study's verification records, in their order "
+        "(empty when the study has none): the time-domain error beside costs' frequency-domain "
+        "one. Computed when the iteration is stored.",
     )
 
 
@@ -342,6 +397,10 @@ class StudyOut(StudyBase):
         "when a frequency response was sent (or for a study stored before provenance was kept)."
     )
     starting_model: ModelSpec = Field(description="The model the study started from.")
+    verification: list[dict[str, Any]] = Field(
+        default_factory=list,
+        description="The verification records, as sent (each as POST /v1/verify's record).",
+    )
     iterations: list[IterationOut] = Field(description="Every iteration, in order.")
 
 
@@ -364,6 +423,11 @@ class HistoryPoint(BaseModel):
         description="chi_square per degree of freedom (about 1 within the noise); it can rise "
         "when an added parameter lowers chi_square by less than the reduced chi-square "
         "itself: then the F test says the parameter is not worth having."
+    )
+    verification: list[RecordMatch] = Field(
+        default_factory=list,
+        description="Jrms and worst Theil coefficient on each of the study's verification "
+        "records (empty when it has none).",
     )
 
 

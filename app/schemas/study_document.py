@@ -16,6 +16,7 @@ from app.schemas.errors import Location, invalid
 from app.schemas.fit import fitted_model
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
+    MeasuredRecord,
     Measurement,
     Provenance,
     provenance_data,
@@ -24,12 +25,14 @@ from app.schemas.model import ModelSpec
 from app.schemas.study import (
     EXAMPLE_ITERATION,
     EXAMPLE_STUDY,
+    MAX_VERIFICATION_RECORDS,
     SCHEMA_VERSION,
     STARTING_MODEL,
     IterationOut,
     Name,
     Truth,
 )
+from app.schemas.verification import checked_record
 
 
 class StudyDocument(BaseModel):
@@ -70,11 +73,19 @@ class StudyDocument(BaseModel):
         "what the measurement gives.",
     )
     starting_model: ModelSpec = Field(description="The model the study started from.")
+    verification: list[MeasuredRecord] = Field(
+        default_factory=list,
+        max_length=MAX_VERIFICATION_RECORDS,
+        description="The study's verification records (as POST /v1/studies takes them); an "
+        "import recomputes every iteration's verification from its model and these.",
+    )
     iterations: list[IterationOut] = Field(min_length=1, description="Every iteration, in order.")
     truth: Truth | None = Field(None, description="A revealed challenge's truth; else null.")
 
     @model_validator(mode="after")
     def _consistent(self) -> "StudyDocument":
+        for i, record in enumerate(self.verification):
+            checked_record(record, "StudyDocument", f"verification.{i}")
         errors = []
         measured = self.measurement.to_measurement()
         errors.extend(_provenance_problems(self.provenance, measured))

@@ -20,6 +20,31 @@ from app.schemas.simulation import EXAMPLE_INPUTS, HOLD_DESCRIPTION, Hold, Simul
 EXAMPLE_RECORD: dict[str, Any] = {**EXAMPLE_INPUTS, "p": [0.0] * 5 + [0.01] * 15}
 
 
+def checked_record(record: MeasuredRecord, title: str, where: str) -> TimeRecord:
+    """``record`` as the identification layer's, once it can be verified against: at most
+    MAX_SYNTHESIS_SAMPLES samples, uniform, with an input and a measured output.
+
+    Raises
+    ------
+    pydantic.ValidationError
+        At ``<where>.<signal>`` (``"verification.0.t"``), or at ``where`` without an output.
+    """
+    at = tuple(int(part) if part.isdigit() else part for part in where.split("."))
+    limit = get_settings().max_synthesis_samples
+    if len(record.t) > limit:
+        message = f"at most {limit} samples (MAX_SYNTHESIS_SAMPLES), got {len(record.t)}"
+        raise invalid(title, [((*at, "t"), message, len(record.t))])
+    result = record.to_record()
+    try:
+        check_record(result, where)
+    except MeasurementError as err:
+        raise located(title, err) from err
+    if not result.outputs:
+        message = "the record needs a measured output (beta, p, r, phi or ay) to verify"
+        raise invalid(title, [(at, message, None)])
+    return result
+
+
 class VerifyRequest(BaseModel):
     """A model and a measured manoeuvre it was not identified from."""
 
@@ -56,19 +81,7 @@ class VerifyRequest(BaseModel):
 
     @model_validator(mode="after")
     def _check(self) -> "VerifyRequest":
-        limit = get_settings().max_synthesis_samples
-        if len(self.record.t) > limit:
-            message = f"at most {limit} samples (MAX_SYNTHESIS_SAMPLES), got {len(self.record.t)}"
-            raise invalid("VerifyRequest", [(("record", "t"), message, len(self.record.t))])
-        record = self.record.to_record()
-        try:
-            check_record(record, "record")
-        except MeasurementError as err:
-            raise located("VerifyRequest", err) from err
-        if not record.outputs:
-            message = "the record needs a measured output (beta, p, r, phi or ay) to verify"
-            raise invalid("VerifyRequest", [(("record",), message, None)])
-        self._record = record
+        self._record = checked_record(self.record, "VerifyRequest", "record")
         return self
 
     def to_record(self) -> TimeRecord:

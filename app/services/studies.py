@@ -16,11 +16,14 @@ from pydantic import TypeAdapter
 from app.identification.compare import compare_model
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.study import chi_square
+from app.identification.verification import verify
+from app.physics.model import LateralModel
 from app.schemas.compare import comparison_data
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import FitRequest, FitResponse, cost_data, fitted_model
 from app.schemas.measurement import (
     FrequencyResponseMeasurement,
+    MeasuredRecord,
     Measurement,
     Provenance,
     measurement_data,
@@ -33,6 +36,7 @@ from app.schemas.study import (
     HistoryPoint,
     IterationOut,
     IterationRequest,
+    RecordMatch,
     Reveal,
     StudyCreate,
     StudyDiagnoseRequest,
@@ -54,12 +58,34 @@ def _measured(measurement_data: dict[str, Any]) -> FrequencyMeasurement:
     return FrequencyResponseMeasurement.model_validate(measurement_data).to_measurement()
 
 
+def verification_matches(model: LateralModel, records: list[Any] | None) -> list[dict[str, Any]]:
+    """``model`` on each stored verification record (:attr:`Study.verification`), as
+    ``POST /v1/verify`` with its defaults: per record its Jrms, the Theil coefficient of each
+    output, and the worst of them (:class:`RecordMatch` as plain data)."""
+    matches = []
+    for i, data in enumerate(records or []):
+        found = verify(model, MeasuredRecord.model_validate(data).to_record())
+        tic = {name: f.tic for name, f in found.outputs.items()}
+        worst = max(tic, key=tic.__getitem__)
+        matches.append({"record": i, "jrms": found.jrms, "tic": tic, "worst_tic": tic[worst],
+                        "worst_output": worst})  # fmt: skip
+    return matches
+
+
+def _with_verification(costs: dict[str, Any], model: LateralModel, study: Any) -> dict[str, Any]:
+    """``costs`` with the model's :func:`verification_matches` on ``study``'s records (a
+    :class:`Study` or :class:`StudyContent`), when it has any."""
+    records = study.verification
+    return {**costs, "verification": verification_matches(model, records)} if records else costs
+
+
 def study_content(
     name: str | None,
     measurement: Any,
     model: ModelSpec,
     truth: Truth | None = None,
     revealed_at: datetime | None = None,
+    verification: list[Any] | None = None,
 ) -> StudyContent:
     """What the store keeps of a study: the measurement as sent and as the fits use it (a
     frequency response) with its provenance (which records made which channel, and how; None
@@ -74,6 +100,7 @@ def study_content(
         name=name,
         truth=None if truth is None else truth.model_dump(mode="json"),
         revealed_at=revealed_at,
+        verification=verification or None,
     )
 
 
@@ -89,14 +116,15 @@ def baseline(content: StudyContent) -> IterationContent:
         change=change.model_dump(mode="json"),
         model=fitted_model(spec, model),
         parameters=model.parameter_values(),
-        costs=cost_data(comparison, chi2, chi2 / residuals),
+        costs=_with_verification(cost_data(comparison, chi2, chi2 / residuals), model, content),
         failing_bands=comparison["failing_bands"],
     )
 
 
 def new_study(request: StudyCreate) -> StudyContent:
     """What the store keeps of a new study (its iterations apart)."""
-    return study_content(request.name, request.measurement, request.model)
+    records = [r.model_dump(mode="json", exclude_none=True) for r in request.verification]
+    return study_content(request.name, request.measurement, request.model, verification=records)
 
 
 def new_challenge(request: SyntheticStudyCreate) -> StudyContent:
@@ -160,11 +188,12 @@ def next_iteration(
         free=list(result["estimates"]),
         priors=fitted.priors,
     )
+    model = ModelSpec.model_validate(result["model"]).to_model()
     return IterationContent(
         change=change.model_dump(mode="json"),
         model=result["model"],
-        parameters=ModelSpec.model_validate(result["model"]).to_model().parameter_values(),
-        costs=result["after"],
+        parameters=model.parameter_values(),
+        costs=_with_verification(result["after"], model, study),
         failing_bands=result["failing_bands_after"],
         fit=FitResponse.model_validate(result).model_dump(mode="json"),
         parent=study.iterations[-1].number,
@@ -192,9 +221,15 @@ def diagnose_request(study: Study, request: StudyDiagnoseRequest) -> DiagnoseReq
 
 
 # -- answers from the store's rows ----------------------------------------------------------------
+def _matches(costs: dict[str, Any]) -> list[RecordMatch]:
+    return [RecordMatch.model_validate(m) for m in costs.get("verification", [])]
+
+
 def iteration_out(row: Iteration) -> IterationOut:
     """The answer for a stored iteration."""
-    return IterationOut.model_validate(row, from_attributes=True)
+    out = IterationOut.model_validate(row, from_attributes=True)
+    out.verification = _matches(row.costs)
+    return out
 
 
 def study_out(study: Study) -> StudyOut:
@@ -211,6 +246,7 @@ def study_out(study: Study) -> StudyOut:
         if study.provenance is None
         else Provenance.model_validate(study.provenance),
         starting_model=ModelSpec.model_validate(study.starting_model),
+        verification=study.verification or [],
         iterations=[iteration_out(i) for i in study.iterations],
     )
 
@@ -226,6 +262,7 @@ def history_point(row: Iteration) -> HistoryPoint:
         channels={name: c["J"] for name, c in costs["channels"].items()},
         chi_square=costs["chi_square"],
         reduced_chi_square=costs["reduced_chi_square"],
+        verification=_matches(costs),
     )
 
 
@@ -274,6 +311,7 @@ def document(study: Study) -> dict[str, Any]:
         "measurement": study.measurement,
         "provenance": study.provenance,
         "starting_model": study.starting_model,
+        "verification": study.verification or [],
         "iterations": iterations,
         "truth": study.truth if study.revealed_at is not None else None,
     }
@@ -283,19 +321,22 @@ def imported(document: StudyDocument) -> tuple[StudyContent, list[IterationConte
     """What the store keeps of an imported document (the frequency response and its provenance
     re-derived from the measurement)."""
     revealed = None if document.truth is None else datetime.now(UTC)  # its holder knows it
+    records = [r.model_dump(mode="json", exclude_none=True) for r in document.verification]
     study = study_content(
-        document.name, document.measurement, document.starting_model, document.truth, revealed
-    )
-    return study, [_content(item) for item in document.iterations]
+        document.name, document.measurement, document.starting_model, document.truth, revealed,
+        records,
+    )  # fmt: skip
+    return study, [_content(item, study) for item in document.iterations]
 
 
-def _content(item: IterationOut) -> IterationContent:
+def _content(item: IterationOut, study: StudyContent) -> IterationContent:
     data = item.model_dump(mode="json")
+    model = item.model.to_model()
     return IterationContent(
         change=data["change"],
         model=data["model"],
         parameters=data["parameters"],
-        costs=data["costs"],
+        costs=_with_verification(data["costs"], model, study),
         failing_bands=data["failing_bands"],
         fit=data["fit"],
         diagnosis=data["diagnosis"],

@@ -99,6 +99,7 @@ class StudyContent:
     truth: dict[str, Any] | None = None
     revealed_at: datetime | None = None
     owner: str | None = None
+    verification: list[Any] | None = None
 
 
 @dataclass(frozen=True)

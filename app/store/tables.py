@@ -61,6 +61,8 @@ class Study(Base):
     starting_model : the model the study began with (the request's JSON)
     truth : for a challenge, the hidden truth model and the synthesis recipe; None otherwise
     revealed_at : when a challenge's truth was revealed; None while it is hidden
+    verification : the verification records (time histories the fits never see, as sent),
+        or None (none, or a study stored before revision 0003)
     owner : the API key owner who created the study; None while access control is off
     """
 
@@ -76,6 +78,7 @@ class Study(Base):
     starting_model: Mapped[dict[str, Any]]
     truth: Mapped[dict[str, Any] | None]
     revealed_at: Mapped[datetime | None]
+    verification: Mapped[list[Any] | None]
 
     iterations: Mapped[list["Iteration"]] = relationship(
         back_populates="study",
@@ -97,7 +100,9 @@ class Iteration(Base):
     model : the model (effects and every parameter value), ready to POST again
     parameters : every parameter's value, flat (``"Cn_r"``, ``"unsteady_sidewash.F"``)
     fit : the fit result (estimates, standard errors, status); None for iteration 0
-    costs : J overall and per channel, and the reduced chi-square, of ``model``
+    costs : J overall and per channel, and the reduced chi-square, of ``model``; with the
+        study's verification records, also ``"verification"``: per record its Jrms and Theil
+        coefficients (``app.schemas.study.RecordMatch``)
     failing_bands : the frequency bands where ``model`` fails, ranked
     diagnosis : the diagnosis of ``model``, once asked for
     """

@@ -27,7 +27,7 @@ def test_migrating_twice_is_a_no_op_and_downgrade_drops_the_tables(database_url)
     migrate(engine)
     migrate(engine)
     with engine.connect() as connection:
-        assert connection.scalar(text("SELECT version_num FROM alembic_version")) == "0002"
+        assert connection.scalar(text("SELECT version_num FROM alembic_version")) == "0003"
     assert {"studies", "iterations"} <= set(inspect(engine).get_table_names())
     config = Config()
     config.set_main_option("script_location", str(MIGRATIONS))
@@ -70,6 +70,36 @@ def test_0002_keeps_the_studies_of_0001_with_no_provenance_and_its_downgrade_kee
     with engine.begin() as connection:
         command.downgrade(_config(connection), "0001")
     assert "provenance" not in {c["name"] for c in inspect(engine).get_columns("studies")}
+    with engine.connect() as connection:  # no copy of the table: the cascade deleted nothing
+        assert connection.execute(select(iterations.c.number)).scalars().all() == [0]
+    engine.dispose()
+
+
+def test_0003_keeps_the_studies_of_0002_with_no_verification_and_its_downgrade_keeps_them(
+    database_url,
+):
+    engine = create_store_engine(database_url)
+    migrate(engine, "0002")
+    tables = MetaData()
+    tables.reflect(engine)
+    studies, iterations = tables.tables["studies"], tables.tables["iterations"]
+    now = datetime(2026, 12, 16, 10, 0, 0, tzinfo=UTC)
+    with engine.begin() as connection:
+        connection.execute(studies.insert().values(
+            id="b" * 32, created_at=now, measurement={}, measurement_data={}, starting_model={}
+        ))  # fmt: skip
+        connection.execute(iterations.insert().values(
+            study_id="b" * 32, number=0, created_at=now, change={}, model={}, parameters={},
+            costs={}, failing_bands=[],
+        ))  # fmt: skip
+    migrate(engine)
+    with engine.connect() as connection:
+        assert connection.execute(text("SELECT id, verification FROM studies")).all() == [
+            ("b" * 32, None)
+        ]
+    with engine.begin() as connection:
+        command.downgrade(_config(connection), "0002")
+    assert "verification" not in {c["name"] for c in inspect(engine).get_columns("studies")}
     with engine.connect() as connection:  # no copy of the table: the cascade deleted nothing
         assert connection.execute(select(iterations.c.number)).scalars().all() == [0]
     engine.dispose()
