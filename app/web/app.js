@@ -127,6 +127,8 @@ const study = new StudyView(
     summary: $("study-summary"),
     overlay: $("overlay-plot"),
     history: $("history-plot"),
+    verificationTable: $("verification-table"),
+    verificationPlot: $("verification-plot"),
     diagnosisTable: $("diagnosis-table"),
     diagnosisExplanation: $("diagnosis-explanation"),
     revealOutput: $("reveal-output"),

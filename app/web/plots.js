@@ -209,3 +209,34 @@ export function drawHistory(element, points) {
   };
   window.Plotly.react(element, [trace], layout, CONFIG);
 }
+
+// record: a measured record (t, inputs, outputs); answer: POST /v1/verify's for it. Per measured
+// output, one row: measured (solid) and simulated plus its estimated bias (dashed), against t.
+export function drawVerification(element, record, answer, label) {
+  const names = Object.keys(answer.outputs);
+  const traces = [];
+  names.forEach((name, k) => {
+    const axis = k === 0 ? "" : String(k + 1);
+    const match = answer.outputs[name];
+    const simulated = answer.simulation.record[name].map((y) => y + match.bias);
+    const common = { x: record.t, xaxis: `x${axis}`, yaxis: `y${axis}`, mode: "lines" };
+    traces.push({ ...common, y: record[name], name: `${name} measured`,
+                  line: { color: COLORS.measurement } });
+    traces.push({ ...common, y: simulated, name: `${name} ${label}`,
+                  line: { color: COLORS.model, dash: "dash" } });
+  });
+  const layout = {
+    height: 150 * names.length + 80,
+    margin: { l: 70, r: 30, t: 40, b: 50 },
+    grid: { rows: names.length, columns: 1, pattern: "independent" },
+    title: { text: `Jrms = ${formatCost(answer.jrms)}`, font: { size: 13 } },
+    showlegend: true,
+  };
+  names.forEach((name, k) => {
+    const axis = k === 0 ? "" : String(k + 1);
+    const unit = answer.outputs[name].unit;
+    layout[`yaxis${axis}`] = { title: { text: `${SYMBOLS[name] ?? name} (${unit})` } };
+    layout[`xaxis${axis}`] = k === names.length - 1 ? { title: { text: "t (s)" } } : {};
+  });
+  window.Plotly.react(element, traces, layout, CONFIG);
+}

@@ -6,7 +6,7 @@ import { get, post, request } from "./api.js";
 import { clearDiagnosis, renderDiagnosis } from "./diagnosis.js";
 import { formatCost } from "./format.js";
 import { drawStudyOverlay } from "./overlay.js";
-import { drawHistory } from "./plots.js";
+import { drawHistory, drawVerification } from "./plots.js";
 
 const CURVE_POINTS = 400;
 const CHALLENGE_RECIPE = { frequency: { start: 0.3, stop: 30.0, points: 100 }, averages: 20 };
@@ -104,7 +104,8 @@ export class StudyView {
     this.el.refit.disabled = false;
     this.el.reveal.disabled = !study.challenge;
     this.el.addEffect.disabled = true;
-    await Promise.all([this.drawOverlay(latest), this.drawHistory()]);
+    await Promise.all(
+      [this.drawOverlay(latest), this.drawHistory(), this.drawVerification(latest)]);
   }
 
   summarise(study, latest) {
@@ -148,6 +149,42 @@ export class StudyView {
       { iteration: p.number, chi2: p.chi_square, reduced: p.reduced_chi_square, J: p.J,
         label: p.label }));
     drawHistory(this.el.history, points);
+    this.listVerification(history.points);
+  }
+
+  // Jrms (worst Theil coefficient) of each iteration on each verification record, beside its
+  // chi-square; hidden for a study without records.
+  listVerification(points) {
+    const table = this.el.verificationTable;
+    const count = this.state.study.verification?.length ?? 0;
+    table.hidden = count === 0;
+    if (!count) return;
+    const records = [...Array(count).keys()].map(
+      (i) => `<th scope="col">record ${i}: Jrms (worst TIC)</th>`);
+    table.tHead.innerHTML =
+      `<tr><th scope="col">iteration</th><th scope="col">χ²</th>${records.join("")}</tr>`;
+    const rows = points.map((p) => {
+      const row = document.createElement("tr");
+      const cells = [`${p.number} (${p.label})`, formatCost(p.chi_square),
+        ...p.verification.map((m) =>
+          `${formatCost(m.jrms)} (${m.worst_output} ${m.worst_tic.toFixed(2)})`)];
+      cells.forEach((text) => row.appendChild(Object.assign(document.createElement("td"), {
+        textContent: text })));
+      return row;
+    });
+    table.tBodies[0].replaceChildren(...rows);
+  }
+
+  // The latest model against the first verification record (POST /v1/verify): measured and
+  // simulated time histories overlaid; hidden for a study without records.
+  async drawVerification(latest) {
+    const [record] = this.state.study.verification ?? [];
+    this.el.verificationPlot.hidden = !record;
+    if (!record) return;
+    const answer = await post("/v1/verify", { model: latest.model, record },
+      "Simulating the latest model on the verification record");
+    this.state.verification = answer;
+    drawVerification(this.el.verificationPlot, record, answer, modelLabel(latest));
   }
 
   // Diagnose the latest iteration; the service stores the diagnosis on it.

@@ -206,3 +206,49 @@ def test_a_whole_airframe_preset_shows_both_controls_and_no_unsteady_model(page)
     assert len(titles) == 10 and "r / δr ((rad/s)/rad)" in titles
     assert page.locator("#param-Cn_dr").input_value() == "-0.0365"
     assert page.locator("#param-lv").count() == 0  # no tail geometry to invent
+
+
+def test_a_study_with_a_verification_record_overlays_measured_and_simulated_outputs(
+    page, screenshot
+):
+    from tests.api.test_studies import MEASUREMENT, START
+    from tests.api.test_study_verification import AILERON, RUDDER, TRUTH, T
+
+    wait_for_bode(page, 1)
+    body = {"model": TRUTH, "t": T.tolist(), "delta_a": AILERON.tolist(),
+            "delta_r": RUDDER.tolist()}  # fmt: skip
+    simulated = page.request.post("/v1/simulate", data=body).json()["record"]
+    record = {k: simulated[k] for k in ("t", "delta_a", "delta_r", "p", "r")}
+    created = page.request.post(
+        "/v1/studies",
+        data={"name": "verified", "measurement": MEASUREMENT, "model": START,
+              "verification": [record]},
+    )  # fmt: skip
+    assert created.status == 201, created.text()
+    study_id = created.json()["id"]
+    page.reload()
+    page.wait_for_function(
+        "id => [...document.getElementById('study-picker').options].some(o => o.value === id)",
+        arg=study_id,
+    )
+    page.select_option("#study-picker", study_id)
+    page.click("#open-button")
+    page.wait_for_function("window.dashboard.verification && window.dashboard.history")
+    wait_idle(page)
+    traces = plotted(page, "verification-plot")
+    names = [t["name"] for t in traces]
+    assert names == ["p measured", "p model 0 (baseline)", "r measured", "r model 0 (baseline)"]
+    assert traces[0]["y"] == pytest.approx(record["p"])
+    assert traces[0]["x"] == pytest.approx(record["t"])
+    answer = page.evaluate("window.dashboard.verification")
+    bias = answer["outputs"]["p"]["bias"]
+    expected = [y + bias for y in answer["simulation"]["record"]["p"]]
+    assert traces[1]["y"] == pytest.approx(expected)
+    assert page.is_visible("#verification-table")
+    rows = page.eval_on_selector_all(
+        "#verification-table tbody tr", "rows => rows.map(r => r.innerText)"
+    )
+    jrms = created.json()["iterations"][0]["verification"][0]["jrms"]
+    assert len(rows) == 1 and rows[0].startswith("0 (baseline)")
+    assert jrms >= 0.01 and f"{jrms:.2f} (" in rows[0]  # formatCost: two decimals
+    screenshot("dashboard-verification")
