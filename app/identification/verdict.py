@@ -196,6 +196,9 @@ def _decide(evidence: Evidence) -> Verdict:
         if c.significant and not c.acceptable
     ]
     accepted = [c for c in ranking if c.acceptable]
+    undetermined = _better_but_undetermined(ranking)
+    if accepted and undetermined is not None:
+        return _undetermined_rival(undetermined, accepted[0], findings)
     if accepted and not _beats(leftover, accepted[0]):
         return _named(residual, comparison, accepted, findings, evidence.leftover_after_best)
     if accepted and leftover is not None:
@@ -254,6 +257,44 @@ def _decide(evidence: Evidence) -> Verdict:
     return Verdict("nothing_missing", None, findings, words)
 
 
+def _better_but_undetermined(ranking: Sequence[Candidate]) -> Candidate | None:
+    """The candidate that explains the data best (lowest BIC among those that pass every test
+    but determination and replication), when the data do not determine its parameters; else
+    None. Naming another effect then would name one the data like less, or no better."""
+    contenders = [c for c in ranking if c.finding in ("missing", "not_determined")]
+    best = min(contenders, key=lambda c: c.delta_bic, default=None)
+    return best if best is not None and best.finding == "not_determined" else None
+
+
+def _undetermined_rival(
+    undetermined: Candidate, accepted: Candidate, findings: list[Finding]
+) -> Verdict:
+    """The verdict when ``undetermined`` explains the data as well as or better than the best
+    acceptable candidate: nothing is named."""
+    gap = accepted.delta_bic - undetermined.delta_bic
+    effects: tuple[str, ...]
+    if gap <= DISTINGUISHABLE_BIC:
+        kind, effects = "inseparable", (accepted.effect, undetermined.effect)
+        head = (
+            f"Cannot tell {accepted.effect} from {undetermined.effect}: both explain the misfit "
+            f"(BIC differ by {gap:.1f}, at most {DISTINGUISHABLE_BIC:g}), and the data do not "
+            f"determine {undetermined.effect}'s parameters, so neither is named."
+        )
+    else:
+        kind, effects = "not_determined", (undetermined.effect,)
+        head = (
+            f"{undetermined.effect} explains the data best (BIC lower by {gap:.1f} than "
+            f"{accepted.effect}), but the data do not determine its parameters "
+            f"({', '.join(undetermined.relevance.undetermined)}): nothing is named."
+        )
+    words = (
+        f"{head} {undetermined.explanation} {accepted.explanation} A prior on its parameters, "
+        "free derivatives fixed where they are known, or a record that excites it more would "
+        "determine it."
+    )
+    return Verdict(kind, None, [Finding(kind, effects, words), *findings], words)
+
+
 def _beats(leftover: Leftover | None, best: Candidate) -> bool:
     """True when the out-of-catalog correction of the baseline's misfit is better than the
     best candidate by more than :data:`DISTINGUISHABLE_BIC` (both ``chi^2 + k ln n`` in the
@@ -279,13 +320,15 @@ def _named(
     if runner is not None and runner.delta_bic - best.delta_bic <= DISTINGUISHABLE_BIC:
         gap = runner.delta_bic - best.delta_bic
         words = (
-            f"Cannot tell {best.effect} from {runner.effect}: both explain the misfit "
-            f"(BIC differ by {gap:.1f}, at most {DISTINGUISHABLE_BIC:g}). {best.explanation} "
-            f"{runner.explanation} A record that excites them differently (the other "
-            "control, a wider band) or a prior on one of them would separate them."
+            f"Cannot tell {best.effect} from {runner.effect}: both pass every test and explain "
+            f"the misfit alike (BIC differ by {gap:.1f}, at most {DISTINGUISHABLE_BIC:g}). "
+            f"{best.effect}, the lower BIC, is offered as the effect to add; either fits these "
+            f"data. {best.explanation} {runner.explanation} A record that excites them "
+            "differently (the other control, a wider band) or a prior on one of them would "
+            "separate them."
         )
         finding = Finding("inseparable", (best.effect, runner.effect), words)
-        return Verdict("inseparable", None, [finding, *findings], words)
+        return Verdict("inseparable", best.effect, [finding, *findings], words)
     confirmed = bool(best.replication)
     k = best.added_parameters
     words = (
