@@ -33,8 +33,9 @@ class Settings(BaseSettings):
         64 * 1024,
         gt=0,
         description="Request bodies of at least this many bytes are decoded, validated (time "
-        "histories estimated) and answered on a worker thread, at most max_concurrent_heavy "
-        "at once, so that they do not hold up the event loop (the probes, small requests).",
+        "histories estimated) and answered by a worker process, at most max_concurrent_heavy "
+        "at once, so that they do not hold up the server's process (the probes, small "
+        "requests).",
     )
     max_synthesis_samples: int = Field(
         100_000,
@@ -79,7 +80,16 @@ class Settings(BaseSettings):
     max_concurrent_heavy: int = Field(
         2,
         gt=0,
-        description="Most fits and diagnoses one server process runs at once; the others wait.",
+        description="Most fits, diagnoses and large request bodies one server process handles "
+        "at once; the others wait. Large bodies are handled by as many worker processes.",
+    )
+    worker_time_limit_s: float = Field(
+        60.0,
+        gt=0,
+        description="Longest a worker process may take over one large request body (decoding, "
+        "validation, estimation and the computation), s; past it the worker is replaced and "
+        "the request is a 503. Above diagnosis_time_limit_s, at which diagnoses stop by "
+        "themselves, so that it stops only the work no other limit bounds.",
     )
     heavy_queue_wait_s: float = Field(
         5.0,
@@ -92,6 +102,20 @@ class Settings(BaseSettings):
         ge=0,
         description="Most fits and diagnoses that wait for a slot at once; more are a 503 at "
         "once (each waiter holds one of the threads that every other request needs too).",
+    )
+    request_threads: int = Field(
+        40,
+        gt=0,
+        description="Threads that run the synchronous routes (fits, studies ...) of one server "
+        "process; anyio's default, 40.",
+    )
+    liveness_stall_s: float = Field(
+        120.0,
+        gt=0,
+        description="/livez is a 503 (wedged) once every request thread has been held by the "
+        "same requests this long, s, while others wait for one. Above every limit that "
+        "releases a thread (worker_time_limit_s, diagnosis_time_limit_s, the store's), so that "
+        "only a process that no longer progresses is restarted.",
     )
     access_log: bool = Field(
         True,

@@ -113,7 +113,8 @@ class HeavySlots:
         if not self._acquire():
             raise HTTPException(
                 status.HTTP_503_SERVICE_UNAVAILABLE,
-                detail="the server is running as many fits and diagnoses as it may "
+                detail="the server is running as many fits, diagnoses and large requests as "
+                "it may "
                 "(MAX_CONCURRENT_HEAVY, MAX_HEAVY_WAITING); retry after the Retry-After delay",
                 headers={"Retry-After": str(self.retry_after_s())},
             )

@@ -129,6 +129,11 @@ def _request_id(scope: Scope) -> str:
     return uuid.uuid4().hex
 
 
+_reported: list[tuple[str, float]] | None = None
+"""In a worker process (:mod:`app.api.workers`), the job's identifications (kind, s), which
+the worker reports to the server's process, whose metrics are the ones exposed."""
+
+
 @contextmanager
 def timed_identification(kind: str) -> Iterator[None]:
     """Record the duration of the enclosed fit or diagnosis in ``identification_duration``."""
@@ -136,7 +141,28 @@ def timed_identification(kind: str) -> Iterator[None]:
     try:
         yield
     finally:
-        IDENTIFICATION.labels(kind).observe(time.perf_counter() - start)
+        duration_s = time.perf_counter() - start
+        if _reported is None:
+            IDENTIFICATION.labels(kind).observe(duration_s)
+        else:  # counted once, by the server's process
+            _reported.append((kind, duration_s))
+
+
+@contextmanager
+def reported_identifications() -> Iterator[list[tuple[str, float]]]:
+    """The identifications (kind, duration in s) timed within, for a worker to report."""
+    global _reported
+    _reported = []
+    try:
+        yield _reported
+    finally:
+        _reported = None
+
+
+def record_identifications(identifications: list[tuple[str, float]]) -> None:
+    """Record in ``identification_duration`` the identifications a worker reported."""
+    for kind, duration_s in identifications:
+        IDENTIFICATION.labels(kind).observe(duration_s)
 
 
 def metrics_text() -> bytes:

@@ -1,45 +1,35 @@
-"""Large request bodies handled off the event loop.
+"""Large request bodies answered by worker processes (:mod:`app.api.workers`).
 
-Decoding a JSON body of megabytes, validating it and estimating the frequency response of its
-time histories (all of which FastAPI does before the route runs) take a large fraction of a
-second of CPU. On the event loop, a flood of such bodies would delay every other request,
-``/livez`` included. A request whose body holds at least ``OFFLOAD_BODY_BYTES`` is therefore
-read on the event loop (bounded by ``MAX_BODY_BYTES`` and ``BODY_READ_TIMEOUT_S``), then handled
-whole, from decoding to the rendered response, on a worker thread with an event loop of its
-own; at most ``MAX_CONCURRENT_HEAVY`` at once, as for fits (a request waits up to
-``HEAVY_QUEUE_WAIT_S`` for its turn, then gets a 503 with ``Retry-After``).
-
-The route's handler finds the body already read (Starlette keeps it on the request), so it
-never calls the event loop's ``receive`` from the worker.
+A request whose body holds at least ``OFFLOAD_BODY_BYTES`` is read on the event loop (bounded
+by ``MAX_BODY_BYTES`` and ``BODY_READ_TIMEOUT_S``), then answered whole, from decoding to the
+rendered response, by a worker process, under one of the ``MAX_CONCURRENT_HEAVY`` slots that
+fits take too, within ``WORKER_TIME_LIMIT_S``. The other requests are answered here.
 """
 
-import threading
 from collections.abc import Awaitable, Callable
-from functools import lru_cache
 
-import anyio
 import anyio.to_thread
-from fastapi import HTTPException, Request, Response, status
+from fastapi import Request, Response
 
+from app.api import workers
+from app.api.limits import heavy_slots
 from app.config import get_settings
 
 Handler = Callable[[Request], Awaitable[Response]]
 
 
-@lru_cache
-def _turns() -> threading.BoundedSemaphore:
-    """This process's turns at handling a large body: ``MAX_CONCURRENT_HEAVY``."""
-    return threading.BoundedSemaphore(get_settings().max_concurrent_heavy)
-
-
 async def handle(handler: Handler, request: Request) -> Response:
-    """``handler(request)``, on a worker thread when the request's body is large."""
-    if not _may_have_large_body(request):
+    """``handler(request)``, or its response from a worker when the request's body is large."""
+    if workers.in_worker() or not _may_have_large_body(request):
         return await handler(request)
     body = await request.body()
     if len(body) < get_settings().offload_body_bytes:
         return await handler(request)
-    return await anyio.to_thread.run_sync(_handle_in_worker, handler, request)
+    scope = {key: request.scope[key] for key in workers.SCOPE_KEYS if key in request.scope}
+    reply = await anyio.to_thread.run_sync(_answered_by_a_worker, workers.Job(scope, body))
+    response = Response(content=reply.body, status_code=reply.status)
+    response.raw_headers = reply.headers
+    return response
 
 
 def _may_have_large_body(request: Request) -> bool:
@@ -49,17 +39,8 @@ def _may_have_large_body(request: Request) -> bool:
     return "transfer-encoding" in request.headers
 
 
-def _handle_in_worker(handler: Handler, request: Request) -> Response:
-    settings = get_settings()
-    turns = _turns()
-    if not turns.acquire(timeout=settings.heavy_queue_wait_s):
-        raise HTTPException(
-            status.HTTP_503_SERVICE_UNAVAILABLE,
-            detail="the server is handling as many large request bodies as it may "
-            "(MAX_CONCURRENT_HEAVY); retry after the Retry-After delay",
-            headers={"Retry-After": "1"},
-        )
-    try:
-        return anyio.run(handler, request)
-    finally:
-        turns.release()
+def _answered_by_a_worker(job: workers.Job) -> workers.Reply:
+    """``job`` answered by a worker once a slot is free (a 503 when none frees in time)."""
+    time_limit_s = get_settings().worker_time_limit_s
+    with heavy_slots().slot(time_limit_s):
+        return workers.answer(job, time_limit_s)

@@ -27,8 +27,9 @@ class StrictJSONRequest(Request):
 
 
 class StrictJSONRoute(APIRoute):
-    """An API route whose endpoint receives a :class:`StrictJSONRequest`, handled off the
-    event loop when its body is large (:mod:`app.api.offload`)."""
+    """A route of the service whose endpoint receives a :class:`StrictJSONRequest`, answered
+    by a worker process when its body is large (:mod:`app.api.offload`; the worker runs the
+    service's own app, :func:`app.main.create_worker_app`)."""
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         handler = super().get_route_handler()

@@ -6,11 +6,26 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 class Liveness(BaseModel):
-    """The process is up and serving requests."""
+    """Whether the process makes progress: ``alive`` (HTTP 200), or ``wedged`` (503) when its
+    request threads have all been held by the same requests past ``LIVENESS_STALL_S``."""
 
-    model_config = ConfigDict(json_schema_extra={"examples": [{"status": "alive"}]})
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {"status": "alive", "detail": None},
+                {
+                    "status": "wedged",
+                    "detail": "wedged: all 40 request threads have been held by the same "
+                    "requests for 125 s while 3 requests wait for one (LIVENESS_STALL_S=120)",
+                },
+            ]
+        }
+    )
 
-    status: Literal["alive"] = Field("alive", description="Always ``alive`` when it answers.")
+    status: Literal["alive", "wedged"] = Field(
+        "alive", description="``alive`` (HTTP 200) or ``wedged`` (503: restart the process)."
+    )
+    detail: str | None = Field(None, description="Why the process is wedged; null when alive.")
 
 
 class Readiness(BaseModel):

@@ -1,12 +1,16 @@
 """A client that calls the ASGI app in-process (httpx.ASGITransport: no network, no server)."""
 
+from collections.abc import Iterator
 from typing import Any
 
 import anyio
 import httpx
 import pytest
 
+from app.api.deps import close_stores, get_store
+from app.config import get_settings
 from app.main import app
+from app.store import Store
 
 
 class ASGIClient:
@@ -39,3 +43,20 @@ def client() -> ASGIClient:
 def client_of() -> type[ASGIClient]:
     """Make a client of another app (e.g. one built with other settings)."""
     return ASGIClient
+
+
+@pytest.fixture
+def database(tmp_path, monkeypatch) -> Iterator[str]:
+    """A fresh SQLite store at ``DATABASE_URL`` for one test: the app's, and its workers'."""
+    url = f"sqlite:///{tmp_path}/studies.db"
+    monkeypatch.setenv("DATABASE_URL", url)
+    get_settings.cache_clear()
+    yield url
+    close_stores()
+    get_settings.cache_clear()
+
+
+@pytest.fixture
+def store(database) -> Store:
+    """The app's store of :func:`database`."""
+    return get_store()

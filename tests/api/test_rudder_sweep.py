@@ -173,20 +173,6 @@ def test_a_synthesized_rudder_sweep_with_ay_compares_within_its_noise(client):
     assert compared.json()["failing_bands"] == []
 
 
-@pytest.fixture
-def store(tmp_path):
-    """A fresh store behind the app, for one test."""
-    from app.api.deps import get_store
-    from app.main import app
-    from app.store import open_store
-
-    store = open_store(f"sqlite:///{tmp_path}/studies.db")
-    app.dependency_overrides[get_store] = lambda: store
-    yield store
-    app.dependency_overrides.pop(get_store)
-    store.engine.dispose()
-
-
 def test_a_study_of_a_rudder_sweep_holds_its_pairs_and_its_error_falls(client, store, t37):
     files = _csv_files(_flights(t37))
     start = {"aircraft": {**T37, "Cn_dr": 1.3 * t37["Cn_dr"]}}

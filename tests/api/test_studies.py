@@ -8,14 +8,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from app.api.deps import get_store
 from app.identification.synthesize import noisy_frequency_response
-from app.main import app
 from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG
 from app.physics.model import LateralModel
 from app.schemas.measurement import measurement_data
-from app.store import open_store
 
 OMEGA = np.logspace(-1, np.log10(20.0), 60)  # rad/s
 TRUTH = LateralModel(NAVION, (CATALOG["unsteady_sidewash"](),))
@@ -23,16 +20,6 @@ MEASUREMENT = measurement_data(noisy_frequency_response(TRUTH, OMEGA, 0.9, 20, s
 START = {"aircraft": {"preset": "navion", "Cn_r": -0.11, "Cl_p": -0.42}}
 FREE = ["Cn_r", "Cl_p", "Cl_da", "Cn_da", "Cn_beta_wf"]
 MISSING = "0" * 32
-
-
-@pytest.fixture
-def store(tmp_path):
-    """A fresh store behind the app, for one test."""
-    store = open_store(f"sqlite:///{tmp_path}/studies.db")
-    app.dependency_overrides[get_store] = lambda: store
-    yield store
-    app.dependency_overrides.pop(get_store)
-    store.engine.dispose()
 
 
 def create(client, **body: Any) -> dict[str, Any]:

@@ -13,9 +13,7 @@ import control
 import numpy as np
 import pytest
 
-from app.api.deps import get_store
-from app.main import app
-from app.store import open_store
+from app.api.deps import close_stores
 from tests.api.test_studies import MEASUREMENT
 from tests.reference import WHOLE_AIRFRAME, written_out_state_space
 
@@ -50,20 +48,6 @@ BY_CHANNEL = {"p": [0], "r": [0], "p/delta_r": [1], "r/delta_r": [1]}
 
 
 @pytest.fixture
-def database(tmp_path) -> str:
-    return f"sqlite:///{tmp_path}/studies.db"
-
-
-@pytest.fixture
-def store(database):
-    store = open_store(database)
-    app.dependency_overrides[get_store] = lambda: store
-    yield store
-    app.dependency_overrides.pop(get_store)
-    store.engine.dispose()
-
-
-@pytest.fixture
 def study(client, store) -> dict[str, Any]:
     body = {"name": "two sweeps", "measurement": TIME_HISTORY, "model": MODEL}
     response = client.post("/v1/studies", json=body)
@@ -86,13 +70,9 @@ def test_a_study_of_two_sweeps_says_which_record_made_each_channel(client, study
 
 def test_the_provenance_survives_a_reload_of_the_store(client, study, database):
     before = client.get(f"/v1/studies/{study['id']}").json()
-    reopened = open_store(database)  # a new engine on the same file: a restarted service
-    app.dependency_overrides[get_store] = lambda: reopened
-    try:
-        after = client.get(f"/v1/studies/{study['id']}").json()
-        step = client.post(f"/v1/studies/{study['id']}/iterations", json={"free": ["Cn_r"]})
-    finally:
-        reopened.engine.dispose()
+    close_stores()  # the next request opens a new engine on the same file: a restarted service
+    after = client.get(f"/v1/studies/{study['id']}").json()
+    step = client.post(f"/v1/studies/{study['id']}/iterations", json={"free": ["Cn_r"]})
     assert after == before
     assert after["provenance"]["records_by_channel"] == BY_CHANNEL
     assert step.status_code == 201, step.text  # the stored frequency response still fits

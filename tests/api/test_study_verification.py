@@ -4,12 +4,9 @@ Theil coefficient on time histories the fits never see, beside its frequency-dom
 import numpy as np
 import pytest
 
-from app.api.deps import get_store
 from app.identification.verification import verify
-from app.main import app
 from app.schemas.measurement import MeasuredRecord
 from app.schemas.model import ModelSpec
-from app.store import open_store
 from tests.api.test_studies import FREE, MEASUREMENT, START, create, iterate
 
 DT = 0.02
@@ -17,16 +14,6 @@ T = np.arange(0.0, 12.0, DT)
 AILERON = np.where((T >= 1) & (T < 2), 0.03, np.where((T >= 2) & (T < 3), -0.03, 0.0))
 RUDDER = np.where((T >= 6) & (T < 7), 0.03, np.where((T >= 7) & (T < 8), -0.03, 0.0))
 TRUTH = {"aircraft": {"preset": "navion"}, "effects": [{"name": "unsteady_sidewash"}]}
-
-
-@pytest.fixture
-def store(tmp_path):
-    """A fresh store behind the app, for one test."""
-    store = open_store(f"sqlite:///{tmp_path}/studies.db")
-    app.dependency_overrides[get_store] = lambda: store
-    yield store
-    app.dependency_overrides.pop(get_store)
-    store.engine.dispose()
 
 
 @pytest.fixture

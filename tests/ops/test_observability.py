@@ -111,11 +111,11 @@ def test_metrics_are_served_in_prometheus_text_format():
     assert "# TYPE http_request_duration_seconds histogram" in response.text
 
 
-def test_liveness_checks_only_that_the_process_answers():
-    response = client.get("/livez")
+def test_liveness_is_alive_while_the_request_threads_progress():
+    response = client.get("/livez")  # the wedged process: tests/ops/test_liveness.py
 
     assert response.status_code == 200
-    assert response.json() == {"status": "alive"}
+    assert response.json() == {"status": "alive", "detail": None}
 
 
 def test_readiness_is_200_when_the_store_answers(tmp_path, monkeypatch):

@@ -1,68 +1,102 @@
-"""Large request bodies are decoded, validated and answered off the event loop
-(:mod:`app.api.offload`): in process, where their validation runs; through a real server, the
-probes' latency under a flood of large time histories."""
+"""Large request bodies are decoded, validated and answered by worker processes
+(:mod:`app.api.workers`): in process, the same answer as this process gives, within the
+workers' time limit, with their identifications in this process's metrics; through a real
+server, the probes' latency under a flood of large time histories."""
 
 import json
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 import httpx
 import numpy as np
-from fastapi import APIRouter, FastAPI
+import pytest
 from fastapi.testclient import TestClient
-from pydantic import BaseModel, field_validator
 
-from app.api.strict_json import StrictJSONRoute
+from app.api import workers
 from app.config import get_settings
+from app.main import app
 from bench.server import loopback_server
 
-validated_on: list[int] = []
+JSON = {"content-type": "application/json"}
 
 
-class Payload(BaseModel):
-    values: list[float]
+@pytest.fixture
+def settings_from(monkeypatch):
+    """Set environment variables and read the settings again (the workers follow them)."""
 
-    @field_validator("values")
-    @classmethod
-    def _where(cls, values: list[float]) -> list[float]:
-        validated_on.append(threading.get_ident())
-        return values
+    def configure(**variables: str) -> None:
+        for name, value in variables.items():
+            monkeypatch.setenv(name, value)
+        get_settings.cache_clear()
 
-
-def recording_app() -> tuple[FastAPI, list[int]]:
-    """An app with one StrictJSONRoute; a middleware records the event loop's thread."""
-    loop_threads: list[int] = []
-    app = FastAPI()
-    router = APIRouter(route_class=StrictJSONRoute)
-
-    @router.post("/payload")
-    async def payload(body: Payload) -> dict:
-        return {"count": len(body.values)}
-
-    app.include_router(router)
-
-    @app.middleware("http")
-    async def record(request, call_next):
-        loop_threads.append(threading.get_ident())
-        return await call_next(request)
-
-    return app, loop_threads
+    yield configure
+    monkeypatch.undo()
+    get_settings.cache_clear()
+    workers.stop_pool()
 
 
-def test_a_large_body_is_validated_off_the_event_loop_and_a_small_one_on_it():
-    app, loop_threads = recording_app()
+@pytest.fixture
+def answered_by_workers(monkeypatch) -> list[workers.Job]:
+    """The jobs that the workers answer."""
+    jobs: list[workers.Job] = []
+    answer = workers.answer
+
+    def recorded(job: workers.Job, time_limit_s: float) -> workers.Reply:
+        jobs.append(job)
+        return answer(job, time_limit_s)
+
+    monkeypatch.setattr(workers, "answer", recorded)
+    return jobs
+
+
+def test_a_worker_answers_a_large_body_as_this_process_does(settings_from, answered_by_workers):
+    fit = json.loads(time_history_body(20_000)) | {"free": ["Cl_p", "Cn_r"]}
+    invalid = json.loads(time_history_body(20_000))
+    invalid["measurement"]["records"][0]["p"][5] = "fast"
     client = TestClient(app)
-    large = {"values": [0.5] * (get_settings().offload_body_bytes // 4)}
-    validated_on.clear()
+    settings_from(OFFLOAD_BODY_BYTES=str(64 * 1024 * 1024))  # answered here
+    here = [client.post("/v1/fit", json=fit), client.post("/v1/compare", json=invalid)]
+    assert answered_by_workers == []
+    settings_from(OFFLOAD_BODY_BYTES="65536")  # answered by a worker
+    there = [client.post("/v1/fit", json=fit), client.post("/v1/compare", json=invalid)]
 
-    small_answer = client.post("/payload", json={"values": [1.0, 2.0]})
-    large_answer = client.post("/payload", json=large)
+    assert len(answered_by_workers) == 2
+    assert [r.status_code for r in there] == [200, 422]
+    assert there[0].json()["estimates"] == here[0].json()["estimates"]
+    assert there[1].json() == here[1].json()  # the 422 names the same field, rendered there
+    assert "X-Request-ID" in there[1].headers  # this process's middleware applied to it
 
-    assert small_answer.json() == {"count": 2}
-    assert large_answer.json() == {"count": len(large["values"])}
-    assert validated_on[0] == loop_threads[0]  # small: on the loop, no thread hop
-    assert validated_on[1] != loop_threads[1]  # large: on a worker
+
+def test_a_worker_past_its_time_limit_is_replaced_and_its_request_is_a_503(settings_from):
+    settings_from(OFFLOAD_BODY_BYTES="65536", WORKER_TIME_LIMIT_S="0.3", MAX_CONCURRENT_HEAVY="1")
+    client = TestClient(app)
+    quick, slow = time_history_body(3_000), time_history_body(300_000)  # about 0.03 s, 0.6 s
+    assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
+
+    start = time.perf_counter()
+    stopped = client.post("/v1/compare", content=slow, headers=JSON)
+    took = time.perf_counter() - start
+
+    assert stopped.status_code == 503 and "Retry-After" in stopped.headers
+    assert "WORKER_TIME_LIMIT_S=0.3" in stopped.json()["detail"]
+    assert took < 1.5
+    assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
+
+
+def test_the_identifications_of_a_worker_are_in_this_process_metrics(settings_from):
+    settings_from(OFFLOAD_BODY_BYTES="65536")
+    client = TestClient(app)
+    fit = json.loads(time_history_body(20_000)) | {"free": ["Cl_p"]}
+
+    def fits_counted() -> float:
+        for line in client.get("/metrics").text.splitlines():
+            if line.startswith('identification_duration_seconds_count{kind="fit"}'):
+                return float(line.split()[-1])
+        return 0.0
+
+    before = fits_counted()
+    assert client.post("/v1/fit", json=fit).status_code == 200
+    assert fits_counted() == before + 1
 
 
 def time_history_body(samples: int = 100_000) -> bytes:
@@ -93,5 +127,4 @@ def test_livez_stays_responsive_under_a_flood_of_large_time_histories(tmp_path):
     median, p99 = np.percentile(latencies_ms, [50, 99])
     print(f"/livez under the flood: median {median:.1f} ms, p99 {p99:.1f} ms")
     assert statuses <= {200, 503}
-    assert median < 75.0, latencies_ms  # on the event loop: about 100 ms
-    assert max(latencies_ms) < 1500.0
+    assert p99 < 100.0, latencies_ms  # the issue's goal; on a thread of the server: 150 ms

@@ -1,20 +1,24 @@
 """Operations: liveness and readiness probes for orchestrators, and Prometheus metrics."""
 
 import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from fastapi import APIRouter, Response, status
+from anyio.to_thread import current_default_thread_limiter
+from fastapi import APIRouter, FastAPI, Response, status
 from fastapi.responses import JSONResponse
 
 from app.api.deps import get_store
+from app.api.liveness import ThreadProgress
 from app.api.observability import metrics_text
 from app.api.readiness import readiness_of
 from app.api.strict_json import StrictJSONRoute
 from app.config import get_settings
 from app.schemas.operations import Liveness, Readiness
 
-router = APIRouter(route_class=StrictJSONRoute, tags=["operations"])
 logger = logging.getLogger(__name__)
 
 METRICS_MEDIA_TYPE = "text/plain; version=0.0.4; charset=utf-8"
@@ -24,11 +28,36 @@ UNAVAILABLE: dict[int | str, dict[str, Any]] = {
 }
 
 
-@router.get("/livez", summary="Liveness probe")
-async def livez() -> Liveness:
-    """Report that the process is up; checks nothing else, so that an orchestrator restarts
-    the process only when it no longer answers."""
-    return Liveness()
+@asynccontextmanager
+async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
+    """Size the pool of request threads (``REQUEST_THREADS``) of the server's event loop."""
+    current_default_thread_limiter().total_tokens = get_settings().request_threads
+    yield
+
+
+router = APIRouter(route_class=StrictJSONRoute, tags=["operations"], lifespan=lifespan)
+
+
+@lru_cache
+def _progress(stall_s: float) -> ThreadProgress:
+    return ThreadProgress(stall_s)
+
+
+@router.get(
+    "/livez",
+    responses={503: {"model": Liveness, "description": "The process is wedged."}},
+    summary="Liveness probe",
+)
+async def livez() -> Response:
+    """200 while the process makes progress; 503 when it is wedged: every request thread
+    held by the same requests for ``LIVENESS_STALL_S`` while others wait (an orchestrator
+    then restarts it). Checks nothing outside the process: a down store is ``/readyz``'s."""
+    problem = _progress(get_settings().liveness_stall_s).problem()
+    if problem is not None:
+        logger.error("liveness: %s", problem)
+        body = Liveness(status="wedged", detail=problem)
+        return JSONResponse(body.model_dump(), status_code=status.HTTP_503_SERVICE_UNAVAILABLE)
+    return JSONResponse(Liveness().model_dump())
 
 
 @router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")

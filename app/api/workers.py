@@ -1,0 +1,243 @@
+"""Worker processes that answer the requests with large bodies, whole, in place of this one.
+
+Decoding megabytes of JSON, validating it, estimating the frequency responses of its time
+histories and computing the answer take a large fraction of a second of CPU, much of it in C
+or Rust code that holds the interpreter lock throughout (``json``, pydantic-core). On a thread
+of this process such work would still delay the event loop, ``/livez`` included, by as long as
+each such call lasts. A worker process holds no lock of this one's: meanwhile this process
+answers the probes and the small requests in milliseconds.
+
+This process reads and bounds the request (its outer middleware: size, read timeout, headers,
+request id, access log, metrics), takes one of the ``MAX_CONCURRENT_HEAVY`` slots that fits
+take too (:func:`app.api.limits.heavy_slots`: a request waits for it up to
+``HEAVY_QUEUE_WAIT_S``, then gets a 503 with a measured ``Retry-After``), and hands the
+request's head and body to an idle worker. The worker runs the service's own routes and error
+handlers on it (:func:`app.main.create_worker_app`) and sends the rendered response back. A
+worker that has not answered within ``WORKER_TIME_LIMIT_S`` is killed and replaced, and its
+request is a 503: the limit bounds the work no other limit does (parsing and estimation), and
+stays above the fits' and diagnoses' own limits, at which they stop by themselves.
+
+Workers are started by ``spawn`` (a fresh interpreter, which inherits this process's
+environment, hence its settings), one per slot, and replaced when the settings object changes.
+"""
+
+import asyncio
+import logging
+import multiprocessing
+import pickle
+import queue
+import signal
+import threading
+import traceback
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from typing import Any
+
+from fastapi import HTTPException, status
+
+from app.api.observability import record_identifications, reported_identifications
+from app.config import Settings, get_settings
+
+STARTUP_TIMEOUT_S = 30.0
+"""Longest a new worker may take to import the service and say it is ready, s (some 2-6 s
+on two busy cores)."""
+
+SCOPE_KEYS = ("type", "asgi", "http_version", "method", "scheme", "path", "raw_path",
+              "query_string", "root_path", "headers", "client", "server")  # fmt: skip
+"""The parts of a request's ASGI scope that travel to a worker (all plain data)."""
+
+_READY = b"ready"
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Job:
+    """A request for a worker: its ASGI scope (:data:`SCOPE_KEYS`) and its whole body."""
+
+    scope: dict[str, Any]
+    body: bytes
+
+
+@dataclass(frozen=True)
+class Reply:
+    """A worker's answer: the rendered response, the identifications it timed (kind, s), or
+    the traceback of an exception that the service's error handlers did not handle."""
+
+    status: int = 500
+    headers: list[tuple[bytes, bytes]] = field(default_factory=list)
+    body: bytes = b""
+    identifications: list[tuple[str, float]] = field(default_factory=list)
+    error: str | None = None
+
+
+class WorkerError(RuntimeError):
+    """An exception the worker's app did not handle, with the worker's traceback: raised here
+    so that this process logs it and answers its JSON 500."""
+
+
+class _Worker:
+    """One worker process and this process's end of its pipe."""
+
+    def __init__(self, context: Any) -> None:
+        self.connection, child = context.Pipe()
+        self.process = context.Process(target=serve, args=(child,), daemon=True)
+        self.process.start()
+        child.close()
+        self.ready = False
+
+    def answer(self, job: bytes, time_limit_s: float) -> Reply | None:
+        """The worker's reply to ``job``, or None when it gave none within ``time_limit_s``
+        (counted once it is ready) or ended."""
+        try:
+            if not self.ready:
+                if not self.connection.poll(STARTUP_TIMEOUT_S):
+                    return None
+                self.ready = self.connection.recv_bytes() == _READY
+            self.connection.send_bytes(job)
+            if not self.connection.poll(time_limit_s):
+                return None
+            reply: Reply = pickle.loads(self.connection.recv_bytes())
+        except (EOFError, OSError):  # the worker ended
+            return None
+        return reply
+
+    def stop(self) -> None:
+        self.process.kill()
+        self.process.join()
+        self.connection.close()
+
+
+class WorkerPool:
+    """``size`` workers, each answering one request at a time; blocking calls, for a thread."""
+
+    def __init__(self, size: int, settings: Settings) -> None:
+        self.settings = settings
+        self._context = multiprocessing.get_context("spawn")
+        self._idle: queue.SimpleQueue[_Worker] = queue.SimpleQueue()
+        for _ in range(size):
+            self._idle.put(_Worker(self._context))
+
+    def answer(self, job: Job, time_limit_s: float) -> Reply:
+        """A worker's reply to ``job``; a 503 when none answered within ``time_limit_s``.
+
+        The caller holds one of as many slots as there are workers, so one is idle.
+        """
+        worker = self._idle.get()
+        reply = worker.answer(pickle.dumps(job, pickle.HIGHEST_PROTOCOL), time_limit_s)
+        if reply is None:
+            worker.stop()
+            worker = _Worker(self._context)
+        self._idle.put(worker)
+        if reply is None:
+            raise HTTPException(
+                status.HTTP_503_SERVICE_UNAVAILABLE,
+                detail=f"the request's work ran past WORKER_TIME_LIMIT_S="
+                f"{self.settings.worker_time_limit_s:g} s and was stopped; send a smaller "
+                "request (fewer samples, fewer free parameters)",
+                headers={"Retry-After": str(max(1, round(time_limit_s)))},
+            )
+        return reply
+
+    def stop(self) -> None:
+        """Stop every idle worker (the busy ones end with this process)."""
+        while True:
+            try:
+                self._idle.get_nowait().stop()
+            except queue.Empty:
+                return
+
+
+_pool: WorkerPool | None = None
+_pool_lock = threading.Lock()
+
+
+def pool() -> WorkerPool:
+    """This process's workers, started on first use (``MAX_CONCURRENT_HEAVY`` of them)."""
+    global _pool
+    settings = get_settings()
+    with _pool_lock:
+        if _pool is None or _pool.settings is not settings:
+            if _pool is not None:
+                _pool.stop()
+            _pool = WorkerPool(settings.max_concurrent_heavy, settings)
+        return _pool
+
+
+def stop_pool() -> None:
+    """Stop the workers (at shutdown)."""
+    global _pool
+    with _pool_lock:
+        if _pool is not None:
+            _pool.stop()
+            _pool = None
+
+
+def answer(job: Job, time_limit_s: float) -> Reply:
+    """``job`` answered by a worker; records the identifications it timed in this process's
+    metrics. Raises :class:`WorkerError` for an exception the worker's app did not handle."""
+    reply = pool().answer(job, time_limit_s)
+    record_identifications(reply.identifications)
+    if reply.error is not None:
+        raise WorkerError(reply.error)
+    return reply
+
+
+# -- in the worker ----------------------------------------------------------------------------
+_in_worker = False
+
+
+def in_worker() -> bool:
+    """Whether this process is a worker (which answers everything itself)."""
+    return _in_worker
+
+
+def serve(connection: Connection) -> None:
+    """A worker's life: import the service, then answer jobs until this process's end of the
+    pipe closes. Ctrl-C is the server's to handle: the worker ignores SIGINT."""
+    global _in_worker
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _in_worker = True
+    from app.main import create_worker_app
+
+    app = create_worker_app()
+    with asyncio.Runner() as runner:
+        connection.send_bytes(_READY)
+        while True:
+            try:
+                job: Job = pickle.loads(connection.recv_bytes())
+            except EOFError:
+                return
+            reply = runner.run(_respond(app, job))
+            connection.send_bytes(pickle.dumps(reply, pickle.HIGHEST_PROTOCOL))
+
+
+async def _respond(app: Any, job: Job) -> Reply:
+    """Run ``app`` on ``job``; its response, whole."""
+    start: dict[str, Any] = {}
+    chunks: list[bytes] = []
+    body_sent = False
+
+    async def receive() -> dict[str, Any]:
+        nonlocal body_sent
+        if body_sent:  # the body was read: nothing more comes (no disconnect either)
+            await asyncio.Future()
+        body_sent = True
+        return {"type": "http.request", "body": job.body, "more_body": False}
+
+    async def send(message: dict[str, Any]) -> None:
+        if message["type"] == "http.response.start":
+            start.update(message)
+        elif message["type"] == "http.response.body":
+            chunks.append(message.get("body", b""))
+
+    with reported_identifications() as identifications:
+        try:
+            await app(dict(job.scope), receive, send)
+        except Exception:
+            return Reply(error=traceback.format_exc(), identifications=identifications)
+    return Reply(
+        status=start["status"],
+        headers=[(bytes(k), bytes(v)) for k, v in start.get("headers", ())],
+        body=b"".join(chunks),
+        identifications=identifications,
+    )
