@@ -114,7 +114,9 @@ class Settings(BaseSettings):
     store_statement_timeout_s: float = Field(
         10.0,
         gt=0,
-        description="Longest one statement (or a wait for a lock) may run on PostgreSQL, s.",
+        description="Longest one statement (or a wait for a lock) may run on PostgreSQL, s; "
+        "a statement, commit or rollback that has not returned 2 s after it (the server "
+        "cannot answer at all) has its connection shut down, and the request is a 503.",
     )
     store_pool_timeout_s: float = Field(
         5.0,

@@ -14,8 +14,9 @@ Every operation holds one of a bounded number of slots (``max_concurrent``, the 
 size) while it talks to the database, and waits at most ``slot_timeout_s`` for one, with at most
 as many others waiting: a hung database then holds twice the pool's size of request threads,
 not every thread of the server, and the other study requests fail at once. A failure of
-the database itself (refused or timed-out connection, a statement past its timeout, a pool
-exhausted) is raised as a :class:`StoreUnavailableError`.
+the database itself (refused or timed-out connection, a statement past its timeout, or past
+the client's deadline when the server cannot answer at all, a pool exhausted) is raised as a
+:class:`StoreUnavailableError`.
 """
 
 import copy

@@ -133,3 +133,18 @@ def test_a_call_that_returned_in_time_is_not_shut_down_later(proxied):
 
         assert connection.execute(text("SELECT 3")).scalar() == 3
         assert connection.connection.dbapi_connection is driver
+
+
+def test_a_raw_cursor_is_bounded_too(proxied):
+    """What the readiness probe's check uses: the driver's own cursor of a pooled connection."""
+    engine, proxy = proxied
+    raw = engine.raw_connection()
+    cursor = raw.cursor()
+    cursor.execute("SELECT 1")
+    proxy.pause()
+
+    [(error, took)] = at_once([partial(cursor.execute, "SELECT 1")], TIMEOUTS.deadline_s + MARGIN_S)
+
+    assert "the client's deadline" in str(error), error
+    assert TIMEOUTS.deadline_s <= took, took
+    raw.invalidate()

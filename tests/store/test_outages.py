@@ -13,12 +13,14 @@ import threading
 import time
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
+from functools import partial
 from uuid import uuid4
 
 import httpx
 import pytest
 from sqlalchemy import create_engine, text
 
+from app.store.database import DEADLINE_GRACE_S
 from bench.proxy import StallingProxy, stalling_proxy
 from bench.server import Server, loopback_server
 from tests.store.conftest import _postgres
@@ -38,6 +40,8 @@ PROMPT_S = 2.0
 """How soon the probes and the compute endpoints answer meanwhile, s: less than the store's
 connect timeout (4 s), which a request queued behind the store would wait, with room for a
 flood's load on two shared cores (the flood is as many requests as the request threads)."""
+POOL_SIZE = 5
+"""The store's connections (and slots) per process: SQLAlchemy's default pool."""
 
 
 def postgres_url(port: int, database: str = "studies_test", schema: str | None = None) -> str:
@@ -203,6 +207,47 @@ def test_a_store_that_hangs_once_open_is_a_503_then_recovers(tmp_path, postgres_
             proxy.resume()
             deadline = time.monotonic() + 30
             while (answer := httpx.get(study, timeout=30)).status_code != 200:
+                assert answer.status_code == 503 and time.monotonic() < deadline
+                time.sleep(0.5)
+            assert answer.json()["id"] == created.json()["id"]
+
+
+def test_a_store_that_hangs_for_good_frees_its_requests_and_connections(tmp_path, postgres_schema):
+    """With the store hung once open and never back, each study request is a 503 within the
+    client's deadline on its statements (``STORE_STATEMENT_TIMEOUT_S`` + the grace, here the
+    pool's pre-ping) and the connect timeout of the one new connection tried after it: its
+    thread is freed, not held until the client gives up. Then requests as many as the pool's
+    connections each get a slot and a connection (no 503 for "busy"), and fail as promptly."""
+    schema, port = postgres_schema
+    connect_s = float(TIMEOUTS["STORE_CONNECT_TIMEOUT_S"])
+    deadline_s = float(TIMEOUTS["STORE_STATEMENT_TIMEOUT_S"]) + DEADLINE_GRACE_S
+    with stalling_proxy(("127.0.0.1", port)) as proxy:
+        environment = {**TIMEOUTS, "DATABASE_URL": postgres_url(proxy.port, schema=schema)}
+        with loopback_server(environment=environment, log=tmp_path / "server.log") as server:
+            created = httpx.post(f"{server.url}/v1/studies", json=STUDY, timeout=30)
+            assert created.status_code == 201, created.text
+            study = f"{server.url}/v1/studies/{created.json()['id']}"
+            client = httpx.Client(timeout=30)
+            read = partial(timed, client.get, study)
+            write = partial(timed, client.post, f"{server.url}/v1/studies", json=STUDY)
+
+            proxy.pause()
+            with ThreadPoolExecutor(2) as pool:
+                hung = [pool.submit(read), pool.submit(write)]
+            for response, took in (future.result() for future in hung):
+                assert_unavailable(response)
+                assert took < deadline_s + connect_s + PROMPT_S, took
+
+            with ThreadPoolExecutor(POOL_SIZE) as pool:
+                after = [pool.submit([read, write][i % 2]) for i in range(POOL_SIZE)]
+            for response, took in (future.result() for future in after):
+                assert_unavailable(response)
+                assert response.json()["detail"].startswith("the study store failed")
+                assert took < connect_s + PROMPT_S, took
+
+            proxy.resume()
+            deadline = time.monotonic() + 30
+            while (answer := client.get(study)).status_code != 200:
                 assert answer.status_code == 503 and time.monotonic() < deadline
                 time.sleep(0.5)
             assert answer.json()["id"] == created.json()["id"]
