@@ -142,3 +142,19 @@ def test_singular_term_at_negative_frequency_is_the_conjugate(omega):
 
     assert abs(got[0] - np.conj(_singular_term_integral(omega))) < TOLERANCE * abs(got[0])
     assert got[0] == np.conj(got[1])
+
+
+def test_the_series_near_the_axis_matches_complex_expi():
+    """Off the axis (an FFT simulation's damped contour) the Taylor series from ``j x`` agrees
+    with ``scipy.special.expi`` within 1e-11 of the value, its edges included, and the points
+    outside its region go by ``expi`` itself."""
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-5e3, 5e3, 5000), [-10.0, 10.0, 10.0, -10.0]])
+    delta = np.concatenate([rng.uniform(-0.1, 0.1, 5000), [0.1, -0.1, 0.1, -0.1]])
+    outside = rng.uniform(-3.0, 3.0, 500) + 1j * rng.uniform(-30.0, 30.0, 500)
+    z = np.concatenate([delta + 1j * x, outside])
+    expected = np.exp(-z) * special.expi(z)
+
+    got = shifted_exponential_integral(z / T0, T0)
+
+    assert np.max(np.abs(got - expected) / np.abs(expected)) < 1e-11

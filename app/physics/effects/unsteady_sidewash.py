@@ -1,5 +1,6 @@
 """Unsteady sidewash at the vertical tail (seed eqs. 1, 3 and 14)."""
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -8,6 +9,16 @@ from scipy import special
 from app.physics.aircraft import Aircraft, Value
 from app.physics.effects.base import Effect, Parameter
 from app.physics.terms import LateralTerms
+
+SERIES_MIN_X = 10.0
+"""Smallest ``|Im(s T0)|`` at which the series of :func:`shifted_exponential_integral` is used."""
+
+SERIES_MAX_DELTA = 0.1
+"""Largest ``|Re(s T0)|`` at which the series of :func:`shifted_exponential_integral` is used."""
+
+SERIES_TERMS = 6
+"""Terms of that series: its remainder is below 5e-12 where it is used (about 2e-12 of the
+value, whose modulus is near pi there)."""
 
 
 def shifted_exponential_integral(s: np.ndarray, T0: Value) -> np.ndarray:
@@ -20,19 +31,52 @@ def shifted_exponential_integral(s: np.ndarray, T0: Value) -> np.ndarray:
 
     Notes
     -----
-    ``PV int_0^inf exp(-s t) / (T0 - t) dt = exp(-s T0) Ei(s T0)``. On the imaginary axis
-    (``s = j omega``, real ``T0``) it uses ``Ei(j x) = Ci(|x|) + j sign(x) (Si(|x|) + pi/2)``
-    through ``scipy.special.sici``, cheaper than complex ``expi``; elsewhere complex
-    ``scipy.special.expi``, analytic away from the negative real axis (docs/model.md: the
-    ``-exp1(-z)`` branch differs by ``j pi`` and is wrong here).
+    ``PV int_0^inf exp(-s t) / (T0 - t) dt = exp(-s T0) Ei(s T0)``. With real ``T0`` and
+    ``z = s T0 = delta + j x``: on the imaginary axis (``delta = 0``) through
+    ``Ei(j x) = Ci(|x|) + j sign(x) (Si(|x|) + pi/2)`` (``scipy.special.sici``, some 25 times
+    cheaper than complex ``expi``); near it (``|delta| <= SERIES_MAX_DELTA``,
+    ``|x| >= SERIES_MIN_X``, as in an FFT simulation's damped contour) by the Taylor series
+    from ``j x``: ``Ei^(n)(z) = exp(z) h_(n-1)(1/z)`` with
+    ``h_m(w) = sum_k (-1)^k m! / (m - k)! w^(k+1)`` (the derivatives of ``exp(z) / z``), so
+    ``exp(-z) Ei(z) = exp(-delta) [exp(-j x) Ei(j x) + sum_n delta^n / n! h_(n-1)(1 / (j x))]``.
+    Elsewhere complex ``scipy.special.expi``, analytic away from the negative real axis
+    (docs/model.md: the ``-exp1(-z)`` branch differs by ``j pi`` and is wrong here).
     """
     s = np.asarray(s)
-    if np.isrealobj(T0) and not np.any(s.real):
-        x = s.imag * T0
-        si, ci = special.sici(np.abs(x))
-        ei = ci + 1j * np.sign(x) * (si + np.pi / 2)
-        return np.exp(-1j * x) * ei
-    return np.exp(-s * T0) * special.expi(s * T0)
+    if not np.isrealobj(T0):
+        return np.exp(-s * T0) * special.expi(s * T0)
+    z = np.asarray(s * T0, dtype=complex)
+    if not np.any(z.real):
+        return _on_the_axis(z.imag)
+    series = (np.abs(z.imag) >= SERIES_MIN_X) & (np.abs(z.real) <= SERIES_MAX_DELTA)
+    result = np.empty(z.shape, dtype=complex)
+    rest = z[~series]
+    result[~series] = np.exp(-rest) * special.expi(rest)
+    x, delta = z.imag[series], z.real[series]
+    result[series] = np.exp(-delta) * (_on_the_axis(x) + _series(delta, 1.0 / (1j * x)))
+    return result
+
+
+def _series(delta: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``sum_n delta^n / n! h_(n-1)(w)``, ``n = 1 .. SERIES_TERMS``, as a polynomial in ``w``
+    (by Horner's rule) whose coefficient of ``w^(k+1)`` is
+    ``(-1)^k sum_(n>k) delta^n / n! (n-1)! / (n-1-k)!``."""
+    coefficients = [
+        (-1) ** k
+        * sum(delta**n * (math.perm(n - 1, k) / math.factorial(n))
+              for n in range(k + 1, SERIES_TERMS + 1))
+        for k in range(SERIES_TERMS)
+    ]  # fmt: skip
+    total = np.zeros_like(w)
+    for coefficient in reversed(coefficients):
+        total = (total + coefficient) * w
+    return total
+
+
+def _on_the_axis(x: np.ndarray) -> np.ndarray:
+    """``exp(-j x) Ei(j x)`` for real ``x``."""
+    si, ci = special.sici(np.abs(x))
+    return np.exp(-1j * x) * (ci + 1j * np.sign(x) * (si + np.pi / 2))
 
 
 class UnsteadySidewash(Effect):
