@@ -70,6 +70,10 @@ class Reply:
     error: str | None = None
 
 
+class _NoAnswerError(Exception):
+    """A worker gave no answer; the message says why (for the 503 and the log)."""
+
+
 class WorkerError(RuntimeError):
     """An exception the worker's app did not handle, with the worker's traceback: raised here
     so that this process logs it and answers its JSON 500."""
@@ -85,20 +89,21 @@ class _Worker:
         child.close()
         self.ready = False
 
-    def answer(self, job: bytes, time_limit_s: float) -> Reply | None:
-        """The worker's reply to ``job``, or None when it gave none within ``time_limit_s``
-        (counted once it is ready) or ended."""
+    def answer(self, job: bytes, time_limit_s: float) -> Reply:
+        """The worker's reply to ``job``; raises :class:`_NoAnswerError` when it gave none within
+        ``time_limit_s`` (counted once it is ready) or ended."""
         try:
             if not self.ready:
                 if not self.connection.poll(STARTUP_TIMEOUT_S):
-                    return None
+                    raise _NoAnswerError(f"did not start within {STARTUP_TIMEOUT_S:g} s")
                 self.ready = self.connection.recv_bytes() == _READY
             self.connection.send_bytes(job)
             if not self.connection.poll(time_limit_s):
-                return None
+                raise _NoAnswerError(f"ran past WORKER_TIME_LIMIT_S={time_limit_s:g} s")
             reply: Reply = pickle.loads(self.connection.recv_bytes())
-        except (EOFError, OSError):  # the worker ended
-            return None
+        except (EOFError, OSError) as err:
+            self.process.join(1.0)
+            raise _NoAnswerError(f"ended (exit code {self.process.exitcode})") from err
         return reply
 
     def stop(self) -> None:
@@ -123,20 +128,21 @@ class WorkerPool:
         The caller holds one of as many slots as there are workers, so one is idle.
         """
         worker = self._idle.get()
-        reply = worker.answer(pickle.dumps(job, pickle.HIGHEST_PROTOCOL), time_limit_s)
-        if reply is None:
+        try:
+            return worker.answer(pickle.dumps(job, pickle.HIGHEST_PROTOCOL), time_limit_s)
+        except _NoAnswerError as why:
+            logger.warning("a worker %s on %s %s: replaced", why, job.scope["method"],
+                           job.scope["path"])  # fmt: skip
             worker.stop()
             worker = _Worker(self._context)
-        self._idle.put(worker)
-        if reply is None:
             raise HTTPException(
                 status.HTTP_503_SERVICE_UNAVAILABLE,
-                detail=f"the request's work ran past WORKER_TIME_LIMIT_S="
-                f"{self.settings.worker_time_limit_s:g} s and was stopped; send a smaller "
-                "request (fewer samples, fewer free parameters)",
+                detail=f"the worker handling the request {why} and was stopped; if it ran "
+                "out of time, send a smaller request (fewer samples, fewer free parameters)",
                 headers={"Retry-After": str(max(1, round(time_limit_s)))},
-            )
-        return reply
+            ) from None
+        finally:
+            self._idle.put(worker)
 
     def stop(self) -> None:
         """Stop every idle worker (the busy ones end with this process)."""

@@ -4,6 +4,9 @@ workers' time limit, with their identifications in this process's metrics; throu
 server, the probes' latency under a flood of large time histories."""
 
 import json
+import multiprocessing
+import os
+import signal
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -128,3 +131,21 @@ def test_livez_stays_responsive_under_a_flood_of_large_time_histories(tmp_path):
     print(f"/livez under the flood: median {median:.1f} ms, p99 {p99:.1f} ms")
     assert statuses <= {200, 503}
     assert p99 < 100.0, latencies_ms  # the issue's goal; on a thread of the server: 150 ms
+
+
+def test_a_worker_that_dies_is_replaced_and_its_request_is_a_503(settings_from):
+    settings_from(OFFLOAD_BODY_BYTES="65536", MAX_CONCURRENT_HEAVY="1")
+    client = TestClient(app)
+    quick, slow = time_history_body(3_000), time_history_body(300_000)
+    assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
+    (worker,) = multiprocessing.active_children()
+
+    with ThreadPoolExecutor(1) as pool:
+        answer = pool.submit(client.post, "/v1/compare", content=slow, headers=JSON)
+        time.sleep(0.2)  # the worker is decoding the body
+        os.kill(worker.pid, signal.SIGKILL)
+        died = answer.result(timeout=30)
+
+    assert died.status_code == 503 and "Retry-After" in died.headers
+    assert f"ended (exit code -{signal.SIGKILL})" in died.json()["detail"]
+    assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
