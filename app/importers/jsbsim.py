@@ -1,7 +1,9 @@
 """Whole-airframe lateral aircraft fields from a JSBSim aircraft, trimmed in straight level flight.
 
 The importer loads an aircraft that ships with the PyPI ``jsbsim`` package (or one from a folder),
-trims it wings-level at a true airspeed and altitude, and takes the lateral-directional
+trims it wings-level at a true airspeed and altitude (an asymmetric aircraft, such as a single
+propeller's, with the aileron, rudder and slight bank of JSBSim's full trim), and takes the
+lateral-directional
 derivatives by central differences of JSBSim's own aerodynamic force and moment outputs at that
 trim. JSBSim's linearisation (``jsbsim.FGLinearization``) is deliberately not used, so that it
 stays an independent check of the result (``tests/importers``).
@@ -58,6 +60,11 @@ TRIM_RESIDUAL_LIMIT = 1e-6
 """Largest lateral acceleration left by the trim: rad/s^2 for ``p'``, ``r'``; ft/s^2 for ``v'``
 beyond the Coriolis term."""
 
+MAX_TRIM_BANK_RAD = math.radians(5.0)
+"""Largest bank, and sideslip, of a full (asymmetric) trim, rad: the model is linearised about
+wings-level flight without sideslip, and drops terms of order ``1 - cos`` of them (0.4 % at
+5 deg). A propeller's torque is balanced by a few tenths of a degree of aileron and no bank."""
+
 
 class JSBSimImportError(Exception):
     """Base class of the JSBSim importer's errors."""
@@ -89,6 +96,9 @@ class _Trim:
     qbar: float  # lbf/ft^2
     aileron_command: float  # normalised
     rudder_command: float  # normalised
+    phi0: float = 0.0  # rad, bank of a full trim
+    beta0: float = 0.0  # rad, sideslip of a full trim
+    full: bool = False  # JSBSim's full trim (controls balancing an asymmetry), not the level one
 
 
 NOT_INSTALLED = "the JSBSim importer needs the optional extra 'jsbsim': pip install '.[jsbsim]'"
@@ -151,7 +161,10 @@ def standard_gravity_latitude(fdm: Any, altitude_ft: float) -> float:
 
 
 def _trim(fdm: Any, airspeed_fps: float, altitude_ft: float, latitude_deg: float) -> _Trim:
-    """Trim wings-level, straight and level (JSBSim's longitudinal trim), gear and flaps up."""
+    """Trim straight and level, gear and flaps up: wings level with the lateral controls
+    centred (JSBSim's longitudinal trim) when that leaves no lateral acceleration; else (an
+    asymmetric aircraft: a propeller's torque and slipstream) JSBSim's full trim, whose aileron,
+    rudder and bank balance it, within :data:`MAX_TRIM_BANK_RAD` of wings level."""
     for prop, value in {
         "ic/lat-geod-deg": latitude_deg,
         "ic/long-gc-deg": 0.0,
@@ -172,23 +185,16 @@ def _trim(fdm: Any, airspeed_fps: float, altitude_ft: float, latitude_deg: float
         fdm[prop] = value
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
-    try:
-        fdm.do_trim(0)  # tLongitudinal: alpha, throttle and pitch trim; beta, phi, p, r stay 0
-    except Exception as err:  # JSBSim raises its own TrimFailureError, or a RuntimeError
-        raise JSBSimTrimError(
-            f"JSBSim cannot trim in level flight at {airspeed_fps=} ft/s, {altitude_ft=} ft: {err}"
-        ) from err
-    # The Coriolis acceleration 2 Omega x V has a lateral part (up to 2 Omega V, 0.04 ft/s^2 at
-    # 300 ft/s) that a longitudinal trim leaves in v'; it is constant, not part of the Jacobian.
-    residual = max(
-        abs(fdm["accelerations/vdot-ft_sec2"]) - 2.0 * EARTH_RATE_RAD_S * airspeed_fps,
-        abs(fdm["accelerations/pdot-rad_sec2"]),
-        abs(fdm["accelerations/rdot-rad_sec2"]),
-    )
+    condition = f"{airspeed_fps=} ft/s, {altitude_ft=} ft"
+    _do_trim(fdm, 0, condition)  # tLongitudinal: alpha, throttle and pitch; beta, phi, p, r 0
+    full = _lateral_residual(fdm, airspeed_fps) > TRIM_RESIDUAL_LIMIT
+    if full:
+        _do_trim(fdm, 1, condition)  # tFull: also aileron (p'), rudder (r'), bank (v')
+    residual = _lateral_residual(fdm, airspeed_fps)
     if residual > TRIM_RESIDUAL_LIMIT:
         raise JSBSimTrimError(
-            f"the trim leaves a lateral acceleration of {residual:.3g} (limit "
-            f"{TRIM_RESIDUAL_LIMIT}): the aircraft is not laterally symmetric at this trim"
+            f"JSBSim's full trim leaves a lateral acceleration of {residual:.3g} (limit "
+            f"{TRIM_RESIDUAL_LIMIT}) at {condition}"
         )
     trim = _Trim(
         V=fdm["velocities/vt-fps"],
@@ -201,15 +207,49 @@ def _trim(fdm: Any, airspeed_fps: float, altitude_ft: float, latitude_deg: float
         qbar=fdm["aero/qbar-psf"],
         aileron_command=fdm[AILERON_COMMAND],
         rudder_command=fdm[RUDDER_COMMAND],
+        phi0=fdm["attitude/phi-rad"] if full else 0.0,
+        beta0=fdm["aero/beta-rad"] if full else 0.0,
+        full=full,
     )
+    if max(abs(trim.phi0), abs(trim.beta0)) > MAX_TRIM_BANK_RAD:
+        raise JSBSimTrimError(
+            f"the full trim at {condition} banks {math.degrees(trim.phi0):.2f} deg with "
+            f"{math.degrees(trim.beta0):.2f} deg of sideslip, beyond "
+            f"{math.degrees(MAX_TRIM_BANK_RAD):g} deg: the wings-level lateral model does not "
+            "describe it"
+        )
     # The trim leaves the FDM at the trimmed state but JSBSim's IC at the requested one; put the
     # trimmed attitude into the IC so that every evaluation below starts from the trim.
     fdm["ic/alpha-rad"] = trim.alpha0
+    fdm["ic/beta-rad"] = trim.beta0
+    fdm["ic/phi-rad"] = trim.phi0
     fdm["ic/gamma-rad"] = 0.0
     _evaluate(fdm, {})
-    if abs(fdm["aero/alpha-rad"] - trim.alpha0) > 1e-9:
-        raise JSBSimTrimError("JSBSim did not restart from its own trimmed angle of attack")
+    if (
+        abs(fdm["aero/alpha-rad"] - trim.alpha0) > 1e-9
+        or abs(fdm["attitude/phi-rad"] - trim.phi0) > 1e-9
+    ):
+        raise JSBSimTrimError("JSBSim did not restart from its own trimmed attitude")
     return trim
+
+
+def _do_trim(fdm: Any, mode: int, condition: str) -> None:
+    try:
+        fdm.do_trim(mode)
+    except Exception as err:  # JSBSim raises its own TrimFailureError, or a RuntimeError
+        raise JSBSimTrimError(f"JSBSim cannot trim in level flight at {condition}: {err}") from err
+
+
+def _lateral_residual(fdm: Any, airspeed_fps: float) -> float:
+    """The largest lateral acceleration at the trim: ``|p'|``, ``|r'|`` (rad/s^2) and ``|v'|``
+    (ft/s^2) beyond the Coriolis acceleration ``2 Omega x V``, whose lateral part (up to
+    ``2 Omega V``, 0.04 ft/s^2 at 300 ft/s) a level trim leaves: constant, not part of the
+    Jacobian."""
+    return max(
+        abs(fdm["accelerations/vdot-ft_sec2"]) - 2.0 * EARTH_RATE_RAD_S * airspeed_fps,
+        abs(fdm["accelerations/pdot-rad_sec2"]),
+        abs(fdm["accelerations/rdot-rad_sec2"]),
+    )
 
 
 def _evaluate(fdm: Any, settings: dict[str, float]) -> tuple[float, float, float]:
@@ -265,7 +305,7 @@ def _derivatives(fdm: Any, trim: _Trim, S: float, b: float) -> tuple[dict[str, f
 
     out: dict[str, float] = {}
     wrt = {
-        "beta": coefficients(_central(fdm, "ic/beta-rad", 0.0, STATE_STEPS["beta"])),
+        "beta": coefficients(_central(fdm, "ic/beta-rad", trim.beta0, STATE_STEPS["beta"])),
         "p": coefficients(_central(fdm, "ic/p-rad_sec", 0.0, STATE_STEPS["p"]), rate),
         "r": coefficients(_central(fdm, "ic/r-rad_sec", 0.0, STATE_STEPS["r"]), rate),
     }
@@ -275,6 +315,21 @@ def _derivatives(fdm: Any, trim: _Trim, S: float, b: float) -> tuple[dict[str, f
     for suffix, (cy, cl, cn) in wrt.items():
         out[f"Cy_{suffix}"], out[f"Cl_{suffix}"], out[f"Cn_{suffix}"] = cy, cl, cn
     return out, {"delta_a": gain_a, "delta_r": gain_r}
+
+
+def _full_trim_text(trim: _Trim, gains: dict[str, float]) -> str:
+    """The description's account of a full trim (empty for a level one)."""
+    if not trim.full:
+        return ""
+    aileron = math.degrees(trim.aileron_command * gains["delta_a"])
+    rudder = math.degrees(trim.rudder_command * gains["delta_r"])
+    return (
+        ", by JSBSim's full trim: the level trim left a rolling or yawing acceleration (an "
+        f"asymmetry such as a propeller's torque), balanced by {aileron:.3g} deg of aileron, "
+        f"{rudder:.3g} deg of rudder and {math.degrees(trim.phi0):.3g} deg of bank "
+        f"({math.degrees(trim.beta0):.3g} deg of sideslip); the lateral model neglects that "
+        "bank, and the coupling of the lateral and longitudinal motions such an asymmetry brings"
+    )
 
 
 def _file_revision(xml: Path) -> str:
@@ -333,8 +388,8 @@ def import_jsbsim_aircraft(
         The aircraft cannot be loaded, or lacks ``fcs/left-aileron-pos-rad`` or
         ``fcs/rudder-pos-rad``.
     JSBSimTrimError
-        JSBSim cannot trim it level at that airspeed and altitude, or the trim is not laterally
-        symmetric.
+        JSBSim cannot trim it level at that airspeed and altitude, or only with more than
+        :data:`MAX_TRIM_BANK_RAD` of bank or sideslip.
 
     Notes
     -----
@@ -370,7 +425,8 @@ def import_jsbsim_aircraft(
         f"JSBSim {fdm.get_version().split()[0]} aircraft {xml.parent.name}/{xml.name} "
         f"({_file_revision(xml)}), trimmed straight and level at {trim.V:g} ft/s true airspeed, "
         f"{trim.altitude_ft:g} ft, latitude {trim.latitude_deg:.2f} deg (effective gravity "
-        f"{trim.gravity:.3f} ft/s^2); derivatives by central differences of JSBSim's body-axis "
+        f"{trim.gravity:.3f} ft/s^2){_full_trim_text(trim, gains)}; derivatives by central "
+        "differences of JSBSim's body-axis "
         f"aerodynamic forces and moments about the CG; delta_a = {AILERON_POSITION} "
         f"({gains['delta_a']:.4g} rad per unit {AILERON_COMMAND}), delta_r = {RUDDER_POSITION} "
         f"({gains['delta_r']:.4g} rad per unit {RUDDER_COMMAND})."

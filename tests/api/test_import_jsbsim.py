@@ -27,6 +27,19 @@ def test_an_imported_aircraft_is_whole_airframe_and_computes(client):
     assert "r/delta_r" in bode.json()["responses"]["steady"]
 
 
+def test_a_single_propeller_aircraft_is_imported_through_the_full_trim(client):
+    """The pa28's propeller torque leaves a level trim rolling (0.46 rad/s^2): JSBSim's full
+    trim balances it with aileron, and the import says so (it was a 422)."""
+    pytest.importorskip("jsbsim")
+
+    response = client.post(URL, json={"aircraft": "pa28", "airspeed_fps": 140.0,
+                                      "altitude_ft": 3000.0})  # fmt: skip
+
+    assert response.status_code == 200, response.text
+    assert "full trim" in response.json()["description"]
+    assert "deg of aileron" in response.json()["description"]
+
+
 def test_an_unknown_aircraft_is_a_422_at_aircraft(client):
     pytest.importorskip("jsbsim")
 

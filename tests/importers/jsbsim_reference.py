@@ -70,6 +70,7 @@ class LateralReference:
 
 def _trim(fdm, airspeed_fps: float, altitude_ft: float, latitude_deg: float) -> None:
     fdm["ic/lat-geod-deg"] = latitude_deg
+    fdm["ic/long-gc-deg"] = 0.0
     fdm["ic/h-sl-ft"] = altitude_ft
     fdm["ic/vt-fps"] = airspeed_fps
     fdm["ic/gamma-deg"] = 0.0
@@ -78,6 +79,8 @@ def _trim(fdm, airspeed_fps: float, altitude_ft: float, latitude_deg: float) -> 
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
     fdm.do_trim(0)  # JSBSim's tLongitudinal: wings level, beta = p = r = 0
+    if max(abs(fdm["accelerations/pdot-rad_sec2"]), abs(fdm["accelerations/rdot-rad_sec2"])) > 1e-6:
+        fdm.do_trim(1)  # an asymmetric aircraft (a propeller): tFull, as the importer does
 
 
 def _specific_force_y(fdm, settings: dict[str, float]) -> float:

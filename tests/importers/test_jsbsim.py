@@ -3,12 +3,13 @@
 For two shipped aircraft with a plain, static flight-control system (``t6texan2``: single engine
 with a direct thruster, no propeller model, ``Ixz != 0``; ``T37``: twin jet, CG 8.8 in below its
 aerodynamic reference point, ``Ixz = 0``), at a cruise trim and a slow trim with ``alpha0 > 2``
-deg each: the aircraft fields come from :func:`app.importers.jsbsim.import_jsbsim_aircraft`
+deg each, and two propeller aircraft whose torque needs JSBSim's full trim (``J3Cub``,
+``pa28``): the aircraft fields come from :func:`app.importers.jsbsim.import_jsbsim_aircraft`
 (finite differences of JSBSim's aerodynamic forces and moments), the model is the service's own
 (``AircraftSpec`` in the whole-airframe form, then ``LateralModel``), and the reference
 JSBSim's ``FGLinearization`` (``tests/importers/jsbsim_reference.py``). All 10 ``output/input``
-pairs over 0.1-20 rad/s must agree within 0.1 dB and 0.5 deg, and fail to when
-the trim kinematics or ``Ixz`` are dropped.
+pairs over 0.1-20 rad/s must agree within 0.1 dB and 0.5 deg (off notches 40 dB deep; there
+within 1.45 % of the peak), and fail to when the trim kinematics or ``Ixz`` are dropped.
 """
 
 import functools
@@ -21,6 +22,7 @@ import pytest
 pytest.importorskip("jsbsim")
 
 from app.importers.jsbsim import (  # noqa: E402
+    MAX_TRIM_BANK_RAD,
     JSBSimModelError,
     import_jsbsim_aircraft,
     standard_gravity_latitude,
@@ -38,14 +40,24 @@ from tests.importers.jsbsim_reference import (  # noqa: E402
 G_FT_S2 = 32.174
 OMEGA = np.logspace(-1.0, math.log10(20.0), 200)  # rad/s
 DB_LIMIT, DEG_LIMIT = 0.1, 0.5
+RELATIVE_LIMIT = abs(10.0 ** (DB_LIMIT / 20.0) * np.exp(1j * np.radians(DEG_LIMIT)) - 1.0)
+"""Both limits as one complex difference relative to the response: 1.45 %."""
+NOTCH_DB = 40.0
+"""More than this below a pair's peak, its dB and deg differences measure JSBSim's own finite
+differences more than the import: a difference of 1.6e-4 of the pa28's ``N_beta`` (JSBSim's
+linearisation against the importer's) moves its ay/delta_r notch, 50 dB below the peak, by
+0.18 dB. There the complex difference, relative to the peak, is held to RELATIVE_LIMIT."""
 
 TRIMS = {  # aircraft, true airspeed ft/s, altitude ft
     "t6texan2-cruise": ("t6texan2", 300.0, 5000.0),
     "t6texan2-slow": ("t6texan2", 200.0, 5000.0),
     "T37-cruise": ("T37", 400.0, 10000.0),
     "T37-slow": ("T37", 230.0, 5000.0),
+    "J3Cub-cruise": ("J3Cub", 100.0, 3000.0),  # propeller: the full trim
+    "pa28-cruise": ("pa28", 140.0, 3000.0),
 }
 SLOW = ["t6texan2-slow", "T37-slow"]
+FULL_TRIMS = ["J3Cub-cruise", "pa28-cruise"]  # a propeller's torque: JSBSim's full trim
 WITH_IXZ = ["t6texan2-cruise", "t6texan2-slow"]  # the T37's file gives no product of inertia
 
 
@@ -95,11 +107,32 @@ def _reference(name: str):
     )
 
 
-def _errors(name: str, **options: bool) -> dict[str, tuple[float, float]]:
+def _responses(name: str, **options: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The service's and JSBSim's responses, ``(5, 2, n)`` each."""
     reference = _reference(name)
     H_ref = frequency_response(reference.A, reference.B, reference.C, reference.D, OMEGA)
-    H_model = service_response(_imported(name), **options)
-    return compare_bode(H_model, H_ref)
+    return service_response(_imported(name), **options), H_ref
+
+
+def _errors(name: str, **options: bool) -> dict[str, tuple[float, float]]:
+    return compare_bode(*_responses(name, **options))
+
+
+def _errors_off_notches(name: str) -> dict[str, tuple[float, float, float]]:
+    """Per pair: the largest dB and deg differences where the reference is within
+    :data:`NOTCH_DB` of its peak, and the largest complex difference relative to the peak."""
+    H_model, H_ref = _responses(name)
+    peak = np.abs(H_ref).max(axis=-1, keepdims=True)
+    off_notch = np.abs(H_ref) >= peak * 10.0 ** (-NOTCH_DB / 20.0)
+    ratio = np.where(off_notch, H_model / H_ref, 1.0)
+    db = np.abs(20.0 * np.log10(np.abs(ratio))).max(axis=-1)
+    deg = np.abs(np.degrees(np.angle(ratio))).max(axis=-1)
+    relative = (np.abs(H_model - H_ref) / peak).max(axis=-1)
+    return {
+        f"{output}/{input_}": (float(db[i, k]), float(deg[i, k]), float(relative[i, k]))
+        for i, output in enumerate(("beta", "p", "r", "phi", "ay"))
+        for k, input_ in enumerate(("delta_a", "delta_r"))
+    }
 
 
 def _worst(errors: dict[str, tuple[float, float]]) -> tuple[float, float]:
@@ -107,9 +140,13 @@ def _worst(errors: dict[str, tuple[float, float]]) -> tuple[float, float]:
 
 
 def test_imported_model_matches_jsbsim_linearisation_on_all_pairs(trim):
-    errors = _errors(trim)
+    errors = _errors_off_notches(trim)
     assert set(errors) == set(PAIRS)
-    failing = {p: e for p, e in errors.items() if e[0] > DB_LIMIT or e[1] > DEG_LIMIT}
+    failing = {
+        p: e
+        for p, e in errors.items()
+        if e[0] > DB_LIMIT or e[1] > DEG_LIMIT or e[2] > RELATIVE_LIMIT
+    }
     assert not failing, f"{trim}: {failing}"
 
 
@@ -126,9 +163,20 @@ def test_dropping_product_of_inertia_breaks_the_agreement(name):
     assert worst_db > DB_LIMIT and worst_deg > DEG_LIMIT, (worst_db, worst_deg)
 
 
-def test_lateral_block_stands_for_the_whole_linearisation(trim):
-    worst_db, worst_deg = _worst(lateral_coupling(_reference(trim), OMEGA))
+@pytest.mark.parametrize("name", [t for t in TRIMS if t not in FULL_TRIMS])
+def test_lateral_block_stands_for_the_whole_linearisation(name):
+    worst_db, worst_deg = _worst(lateral_coupling(_reference(name), OMEGA))
     assert worst_db < 1e-3 and worst_deg < 1e-2, (worst_db, worst_deg)
+
+
+@pytest.mark.parametrize("name", FULL_TRIMS)
+def test_a_propeller_couples_the_longitudinal_motion_into_the_lateral(name):
+    """What the lateral model leaves out on a propeller aircraft: JSBSim's whole linearisation
+    differs from its lateral block by tenths of a dB and 1-3 deg (the torque and slipstream
+    change with airspeed and pitch), two to three orders beyond the symmetric aircraft's."""
+    worst_db, worst_deg = _worst(lateral_coupling(_reference(name), OMEGA))
+    assert 0.05 < worst_db < 1.0 and 0.5 < worst_deg < 5.0, (worst_db, worst_deg)
+    assert "full trim" in _imported(name)["description"]
 
 
 def test_imported_signs_and_mass_properties(trim):
@@ -138,7 +186,10 @@ def test_imported_signs_and_mass_properties(trim):
     assert ac["Cy_beta"] < 0.0 and ac["Cn_beta"] > 0.0 and ac["Cl_beta"] < 0.0
     assert ac["Cl_p"] < 0.0 and ac["Cn_r"] < 0.0
     assert ac["alpha0"] == pytest.approx(_reference(trim).alpha0, abs=1e-9)
-    assert ac["theta0"] == pytest.approx(ac["alpha0"], abs=1e-9)  # level flight
+    # Level flight: theta0 = alpha0 wings level; tan(theta0) = tan(alpha0) cos(phi0) banked.
+    assert ac["theta0"] == pytest.approx(ac["alpha0"], rel=1.0 - math.cos(MAX_TRIM_BANK_RAD))
+    if trim not in FULL_TRIMS:
+        assert ac["theta0"] == pytest.approx(ac["alpha0"], abs=1e-9)
     assert "JSBSim" in ac["description"] and TRIMS[trim][0] in ac["description"]
 
 
