@@ -1,19 +1,21 @@
 """Fuzzing every operation of openapi/openapi.json with schemathesis, against the app in process.
 
-Run by ``make fuzz`` (not by ``make test``: the file name is outside pytest's ``test_*.py``
-pattern). ``FUZZ_EXAMPLES`` bounds the generated cases per operation (default 25). Every
-answer must be a non-5xx status that the operation documents, with a body and headers that
-match its schema. With ``FUZZ_API_KEY`` set, the service requires that key and every case
-sends it (the owner-scoped paths of the studies).
+Run by ``make fuzz`` with :mod:`tests.fuzz.fuzz_hostile` (not by ``make test``: the file names
+are outside pytest's ``test_*.py`` pattern). Every answer must be a non-5xx status that the
+operation documents, with a body and headers that match its schema.
+
+The environment chooses the run (:mod:`tests.fuzz.target`): ``FUZZ_EXAMPLES`` bounds the
+generated cases per operation (default 25); with ``FUZZ_API_KEY`` set, the service requires
+that key and every case sends it (the owner-scoped paths of the studies). With
+``FUZZ_STORE=down`` (PostgreSQL stopped) or ``FUZZ_STORE=hung`` (a proxy that accepts and never
+answers), only the ``/v1/studies`` operations are fuzzed, and the one 5xx allowed is the 503
+of the store, with ``Retry-After``; each case may wait for the connect timeout (2 s), so keep
+``FUZZ_EXAMPLES`` small there.
 """
 
-import os
-import tempfile
-from pathlib import Path
-
-import schemathesis
-from hypothesis import HealthCheck, settings
-from schemathesis.checks import not_a_server_error
+from hypothesis import HealthCheck, Phase, settings
+from schemathesis import Case, Response
+from schemathesis.checks import CheckContext, not_a_server_error
 from schemathesis.specs.openapi.checks import (
     content_type_conformance,
     response_headers_conformance,
@@ -21,29 +23,35 @@ from schemathesis.specs.openapi.checks import (
     status_code_conformance,
 )
 
-SCRATCH = tempfile.TemporaryDirectory(prefix="fuzz-")
-os.environ["DATABASE_URL"] = f"sqlite:///{SCRATCH.name}/studies.db"  # before the app reads it
-KEY = os.environ.get("FUZZ_API_KEY")
-if KEY:
-    os.environ["API_KEYS"] = KEY
+from tests.fuzz.target import EXAMPLES, HEADERS, OUTAGE, schema
 
-from app.main import app  # noqa: E402
-
-SPEC = Path(__file__).resolve().parents[2] / "openapi" / "openapi.json"
-EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "25"))
-CHECKS = [
-    not_a_server_error,
+DOCUMENTED = [
     status_code_conformance,
     content_type_conformance,
     response_headers_conformance,
     response_schema_conformance,
 ]
 
-schema = schemathesis.openapi.from_path(SPEC)
-schema.app = app
+
+def only_a_store_503(ctx: CheckContext, response: Response, case: Case) -> None:
+    """In a store outage, no 5xx besides a 503 with ``Retry-After``."""
+    if response.status_code >= 500:
+        assert response.status_code == 503, f"{response.status_code} in a store outage"
+        assert "retry-after" in response.headers, "a 503 without Retry-After"
+
+
+CHECKS = [only_a_store_503 if OUTAGE else not_a_server_error, *DOCUMENTED]
+PHASES = (Phase.generate,) if OUTAGE else tuple(Phase)
+"""In an outage, only the ``FUZZ_EXAMPLES`` generated cases: not the documented examples nor the
+coverage cases (hundreds), since each case may wait for the connect timeout."""
 
 
 @schema.parametrize()
-@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    suppress_health_check=list(HealthCheck),
+    phases=PHASES,
+)
 def test_every_answer_is_documented_and_no_5xx(case):
-    case.call_and_validate(checks=CHECKS, headers={"X-API-Key": KEY} if KEY else None)
+    case.call_and_validate(checks=CHECKS, headers=HEADERS or None)

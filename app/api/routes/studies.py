@@ -42,7 +42,17 @@ from app.services.fit import compute as fit
 from app.store import Store, StoreUnavailableError, StudyContent
 
 STORE_UNAVAILABLE: dict[int | str, dict[str, Any]] = {
-    503: {"description": "The study store is down or hung: retry after Retry-After."}
+    503: {
+        "description": "The study store is down or hung (or, for an iteration or a "
+        "diagnosis, no slot of MAX_CONCURRENT_HEAVY freed in time): retry after Retry-After.",
+        "headers": {
+            "Retry-After": {
+                "description": "Seconds to wait before retrying.",
+                "required": True,
+                "schema": {"type": "integer", "minimum": 0},
+            }
+        },
+    }
 }
 
 
