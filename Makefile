@@ -30,7 +30,7 @@ test: .stamp-test ## install the test extras and run the whole suite
 	$(BIN)/pytest
 
 fuzz: .stamp-test ## fuzz every operation of openapi/openapi.json (FUZZ_EXAMPLES per operation, 25)
-	$(BIN)/pytest tests/fuzz/fuzz_openapi.py -p no:logging
+	$(BIN)/pytest tests/fuzz/fuzz_openapi.py tests/fuzz/fuzz_hostile.py -p no:logging
 
 bench: .stamp-test ## run the benchmarks and write BENCHMARKS.md
 	$(BIN)/python -m bench
