@@ -22,6 +22,7 @@ this module: what it varies is refused or answered before the store is used.
 """
 
 import json
+import re
 from collections.abc import Iterator
 from typing import Any
 
@@ -29,7 +30,6 @@ import pytest
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, Phase, assume, settings
 from hypothesis import strategies as st
-from starlette.routing import Match
 
 from app.config import get_settings
 from app.schemas.json_text import MAX_DEPTH
@@ -81,13 +81,12 @@ def below(at: tuple | None, key: str | int) -> tuple | None:
 def places(value: Any, path: tuple = ()) -> Iterator[tuple[tuple, Any]]:
     """``(path, value)`` of ``value`` and of every value inside it."""
     yield path, value
-    items = (
-        value.items()
-        if isinstance(value, dict)
-        else enumerate(value)
-        if isinstance(value, list)
-        else ()
-    )
+    if isinstance(value, dict):
+        items: Any = value.items()
+    elif isinstance(value, list):
+        items = enumerate(value)
+    else:
+        return
     for key, item in items:
         yield from places(item, (*path, key))
 
@@ -102,6 +101,7 @@ def is_json(body: Any) -> bool:
 
 
 def is_number(value: Any) -> bool:
+    """Whether ``value`` is a JSON number (not a boolean)."""
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
@@ -143,13 +143,11 @@ def strict_json(text: str) -> Any:
     return json.loads(text, parse_constant=refuse)
 
 
-def routes_to(path: str, method: str, template: str) -> bool:
-    """Whether a request of ``method`` at ``path`` reaches the route of the path ``template``."""
-    scope = {"type": "http", "method": method, "path": path}
-    return any(
-        route.matches(scope)[0] is Match.FULL and getattr(route, "path", None) == template
-        for route in app.routes
-    )
+def routes_to(path: str, template: str) -> bool:
+    """Whether ``path`` matches the path ``template`` of an operation (each parameter one
+    segment, as the app's routes match it): whether the request reaches that operation."""
+    parts = re.split(r"\{[^}]+\}", template)
+    return re.fullmatch("[^/]+".join(re.escape(part) for part in parts), path) is not None
 
 
 def transport_kwargs(case: Any) -> dict[str, Any]:
@@ -189,8 +187,8 @@ def test_a_hostile_json_body_is_a_422_or_a_documented_answer_of_strict_json(case
     assume(case.media_type == "application/json" and is_json(case.body))
     kind = data.draw(st.sampled_from(["duplicate", "surrogate", "extreme", "nesting"]), "kind")
     text = changed(data.draw, kind, case.body)
-    response = send(case, text.encode("utf-8", "surrogatepass"), {})
-    if kind in REFUSED and routes_to(response.request.url.path, case.method, case.path):
+    response = send(case, text.encode(), {})
+    if kind in REFUSED and routes_to(response.request.url.path, case.path):
         assert response.status_code == 422, (kind, response.status_code, text[:300])
         assert response.json()["detail"][0]["type"] == "json_invalid", response.text[:300]
 
@@ -200,7 +198,7 @@ def test_a_hostile_json_body_is_a_422_or_a_documented_answer_of_strict_json(case
 @FUZZ_SETTINGS
 def test_a_request_head_over_max_header_bytes_is_a_431_and_under_it_is_answered(case, data):
     over = data.draw(st.booleans(), "over")
-    margin = data.draw(st.integers(1, 4096) if over else st.integers(0, 256), "margin")
+    margin = data.draw(st.integers(1, 4 * HEADER_LIMIT) if over else st.integers(0, 256), "margin")
     head = client.build_request(**transport_kwargs(case)).headers
     head_bytes = sum(len(name) + len(value) for name, value in head.raw) + len(PADDING)
     size = HEADER_LIMIT - head_bytes + (margin if over else -margin)
