@@ -13,10 +13,6 @@ from app.config import get_settings
 from app.schemas.compare import CompareRequest
 from app.services.compare import upload_request
 
-TOO_LARGE: dict[int | str, dict[str, Any]] = {
-    status.HTTP_413_CONTENT_TOO_LARGE: {"description": "Body over MAX_BODY_BYTES."}
-}
-
 
 @contextmanager
 def body_errors() -> Iterator[None]:

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Body, Form
 
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
-from app.api.uploads import TOO_LARGE, MeasurementUpload
+from app.api.uploads import MeasurementUpload
 from app.schemas.compare import EXAMPLE_REQUESTS, CompareRequest, CompareResponse
 from app.services.compare import compute
 
@@ -18,7 +18,6 @@ router = APIRouter(route_class=StrictJSONRoute, prefix="/v1/compare", tags=["mea
     response_model=CompareResponse,
     response_class=FastJSONResponse,
     summary="Compare a model with a measurement",
-    responses=TOO_LARGE,
 )
 def compare(
     request: Annotated[CompareRequest, Body(openapi_examples=EXAMPLE_REQUESTS)],
@@ -34,7 +33,6 @@ def compare(
     response_model=CompareResponse,
     response_class=FastJSONResponse,
     summary="Compare a model with an uploaded CSV measurement",
-    responses=TOO_LARGE,
 )
 def compare_upload(form: Annotated[MeasurementUpload, Form()]) -> FastJSONResponse:
     """As POST /v1/compare, with the measurement uploaded as CSV (multipart form)."""

@@ -20,9 +20,10 @@ from fastapi.concurrency import run_in_threadpool
 
 from app.api import auth, limits
 from app.api.deps import StoreDep, close_stores, get_store
+from app.api.documented import RETRY_AFTER
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
-from app.api.uploads import TOO_LARGE, MeasurementUpload, body_errors
+from app.api.uploads import MeasurementUpload, body_errors
 from app.schemas.study import (
     History,
     IterationOut,
@@ -43,15 +44,10 @@ from app.store import Store, StoreUnavailableError, StudyContent
 
 STORE_UNAVAILABLE: dict[int | str, dict[str, Any]] = {
     503: {
-        "description": "The study store is down or hung (or, for an iteration or a "
-        "diagnosis, no slot of MAX_CONCURRENT_HEAVY freed in time): retry after Retry-After.",
-        "headers": {
-            "Retry-After": {
-                "description": "Seconds to wait before retrying.",
-                "required": True,
-                "schema": {"type": "integer", "minimum": 0},
-            }
-        },
+        "description": "The study store is down or hung; or no slot of MAX_CONCURRENT_HEAVY "
+        "freed in time (an iteration, a diagnosis, a large body), or the worker handling a "
+        "large body ran past WORKER_TIME_LIMIT_S: retry after Retry-After.",
+        "headers": RETRY_AFTER,
     }
 }
 
@@ -103,7 +99,6 @@ class StudyUpload(MeasurementUpload):
     "/upload",
     status_code=status.HTTP_201_CREATED,
     summary="Create a study from an uploaded CSV measurement",
-    responses=TOO_LARGE,
 )
 def create_study_from_upload(form: Annotated[StudyUpload, Form()], store: StoreDep) -> StudyOut:
     """As POST /v1/studies, with the measurement uploaded as CSV (multipart form) and stored
