@@ -257,14 +257,21 @@ def check_usable(
 def check_usable_channel(name: str, coherence: np.ndarray, field: str) -> None:
     """Raise ``MeasurementError`` (at ``field``) unless channel ``name`` keeps at least 3
     points of coherence >= 0.6 (a NaN coherence is not usable)."""
-    kept = int(np.count_nonzero(usable(coherence)))
-    if kept < MIN_USABLE_POINTS:
+    if (shortfall := usable_shortfall(coherence)) is not None:
         raise MeasurementError(
-            f"channel {name!r} has {kept} of {coherence.size} points with coherence >= "
-            f"{COHERENCE_THRESHOLD}; at least {MIN_USABLE_POINTS} are needed (drop the "
+            f"channel {name!r} has {shortfall}; at least {MIN_USABLE_POINTS} are needed (drop the "
             "channel, or excite it more strongly in this band)",
             field=field,
         )
+
+
+def usable_shortfall(coherence: np.ndarray) -> str | None:
+    """``"<kept> of <n> points with coherence >= 0.6"`` when a channel keeps fewer than 3
+    usable points (a NaN coherence is not usable); None when it keeps enough."""
+    kept = int(np.count_nonzero(usable(coherence)))
+    if kept >= MIN_USABLE_POINTS:
+        return None
+    return f"{kept} of {np.size(coherence)} points with coherence >= {COHERENCE_THRESHOLD}"
 
 
 # -- the comparison ------------------------------------------------------------------------------

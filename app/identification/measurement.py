@@ -70,11 +70,13 @@ class Estimation:
         estimated from)
     windows_s : the window lengths combined, s, longest first (one: the period, when periodic)
     period_s : the period of a periodic input transformed exactly, s; None: Hann windows
-    period_detected : True when ``period_s`` was detected from the records, not given
     multiple_coherence : output -> fraction of its power the inputs explain, per frequency
     input_coherence : coherence between the two inputs per frequency; None for one input
     inseparable_omega : frequencies left out because the inputs were too correlated there to
         separate their responses, rad/s
+    period_detected : True when ``period_s`` was detected from the records, not given
+    dropped_pairs : channel name (``"ay"``, the aileron's, ``"ay/delta_r"``) -> why its pair is
+        left out of the channels: it keeps fewer than 3 points of (partial) coherence >= 0.6
     """
 
     conditioning: str
@@ -86,6 +88,7 @@ class Estimation:
     input_coherence: np.ndarray | None
     inseparable_omega: np.ndarray
     period_detected: bool = False
+    dropped_pairs: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,12 @@ from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft, signal
 
 from app.identification.binning import LineSpectra, segment_averages, smooth
-from app.identification.compare import MIN_USABLE_POINTS, check_usable_channel, usable
+from app.identification.compare import (
+    COHERENCE_THRESHOLD,
+    MIN_USABLE_POINTS,
+    usable,
+    usable_shortfall,
+)
 from app.identification.composite import combine
 from app.identification.errors import MeasurementError
 from app.identification.measurement import (
@@ -41,7 +46,7 @@ from app.identification.measurement import (
     TimeRecord,
 )
 from app.identification.periodicity import MIN_PERIODS, MOVING_FRACTION, detect_period
-from app.physics.channels import DEFAULT_INPUT, INPUTS
+from app.physics.channels import DEFAULT_INPUT, INPUTS, pair_name
 
 Conditioning = Literal["multi_input", "single_input"]
 
@@ -145,7 +150,11 @@ def estimate_frequency_response(
 
     Every input that moves in some record (:func:`moving_inputs`) is an input of the estimate;
     the channels are named as pairs, a bare output for the aileron's (``"beta"``),
-    ``"<output>/delta_r"`` for the rudder's.
+    ``"<output>/delta_r"`` for the rudder's. A pair that keeps fewer than 3 points of coherence
+    >= 0.6 (its output does not respond to its input in the band, or too weakly for the noise:
+    ``ay`` to an aileron without side force) is left out of the channels and listed in
+    ``estimation.dropped_pairs``; the others are estimated as if it were there (conditioning on
+    every moving input).
 
     Parameters
     ----------
@@ -181,7 +190,8 @@ def estimate_frequency_response(
         averages; ``dropped_points`` counts, per channel, the points of coherence < 0.6 (kept
         for plotting, left out of every comparison and fit); ``estimation`` tells how the
         estimate was made (inputs, records per input, windows, multiple and input coherences,
-        the frequencies left out because the inputs could not be separated)
+        the frequencies left out because the inputs could not be separated, the pairs left out
+        because they keep fewer than 3 points of coherence >= 0.6, each with why)
 
     Raises
     ------
@@ -191,7 +201,8 @@ def estimate_frequency_response(
         index), records at different sample rates or with different outputs, a record in which
         no input moves, a band outside what the records can resolve, records too short for the
         band or holding fewer than 4 Hann segments (2 periods) in all, a period that is not a
-        whole number of samples, fewer than 3 points of coherence >= 0.6
+        whole number of samples, no pair with 3 points of coherence >= 0.6 (the message lists
+        every pair and how many it keeps)
 
     Notes
     -----
@@ -255,9 +266,16 @@ def estimate_frequency_response(
             "them independently, or send records of each alone",
             field="records",
         )
-    for i, (name, input_name) in enumerate(pairs):  # before the measurement refuses NaNs
-        field = f"records.{sources[input_name][0]}.{name}"
-        check_usable_channel(_channel(name, input_name), composite.coherence[i], field=field)
+    dropped = _unusable_pairs(pairs, composite.coherence)
+    if len(dropped) == len(pairs):
+        name, input_name = pairs[0]
+        reasons = "; ".join(f"{pair_name(pair)} ({why})" for pair, why in dropped.items())
+        raise MeasurementError(
+            f"no pair keeps the {MIN_USABLE_POINTS} points with coherence >= "
+            f"{COHERENCE_THRESHOLD} it needs: {reasons}. Excite the inputs more strongly in this "
+            "band, or record outputs that respond to them",
+            field=f"records.{sources[input_name][0]}.{name}",
+        )
     channels = {
         _channel(name, input_name): ChannelMeasurement(
             response=composite.response[i],
@@ -266,6 +284,7 @@ def estimate_frequency_response(
             std_phase_deg=np.degrees(composite.std_log[i]),
         )
         for i, (name, input_name) in enumerate(pairs)
+        if _channel(name, input_name) not in dropped
     }
     estimation = Estimation(
         conditioning=conditioning,
@@ -277,6 +296,7 @@ def estimate_frequency_response(
         input_coherence=composite.input_coherence,
         inseparable_omega=composite.inseparable_omega,
         period_detected=period_s is None and plans[0].window == "boxcar",
+        dropped_pairs=dropped,
     )
     return FrequencyMeasurement(
         omega=composite.omega,
@@ -313,6 +333,19 @@ def window_samples(name: str, n: int) -> np.ndarray:
     window = signal.get_window(name, n)
     window.setflags(write=False)
     return window
+
+
+def _unusable_pairs(pairs: Sequence[tuple[str, str]], coherence: np.ndarray) -> dict[str, str]:
+    """The pairs (``(output, input)``, each with its row of ``coherence``) that keep fewer
+    than 3 points of coherence >= 0.6, by channel name, each with why (a NaN coherence, that
+    of a constant output, is not usable)."""
+    dropped = {}
+    for (output, input_name), row in zip(pairs, coherence, strict=True):
+        if (shortfall := usable_shortfall(row)) is not None:
+            dropped[_channel(output, input_name)] = (
+                f"{shortfall}: {output} not excited by {input_name} in this band"
+            )
+    return dropped
 
 
 def _channel(output: str, input_name: str) -> str:

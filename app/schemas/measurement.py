@@ -552,9 +552,12 @@ EXAMPLE_ESTIMATION: dict[str, Any] = {
     "period_s": None,
     "period_detected": False,
     "omega_rad_s": [1.0, 4.0, 5.0],
-    "multiple_coherence": {"r": [0.95, 0.97, 0.98]},
+    "multiple_coherence": {"r": [0.95, 0.97, 0.98], "ay": [0.9, 0.93, 0.95]},
     "input_coherence": [0.02, 0.1, 0.05],
     "inseparable_omega_rad_s": [],
+    "dropped_pairs": {
+        "ay": "0 of 3 points with coherence >= 0.6: ay not excited by delta_a in this band"
+    },
 }
 
 
@@ -588,6 +591,15 @@ class Estimation(BaseModel):
         description="Frequencies left out, rad/s: the inputs were so correlated there "
         "(coherence > 0.9 in every window) that their responses cannot be separated."
     )
+    dropped_pairs: dict[Channel, str] = Field(
+        default_factory=dict,
+        description="Pairs left out of the estimate, by channel name (a bare output for the "
+        "aileron's), each with why: it keeps fewer than 3 points of partial coherence >= 0.6 "
+        "over the grid (the fraction, 0 to 1, of the output's power at a frequency that its "
+        "input explains beyond the other input), so its output does not respond to its input in "
+        "the band, or too weakly for the noise (ay to an aileron without side force). The other "
+        "pairs are estimated as usual; empty when every pair is kept.",
+    )
 
 
 def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
@@ -606,11 +618,12 @@ def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
         "multiple_coherence": {k: v.tolist() for k, v in e.multiple_coherence.items()},
         "input_coherence": None if e.input_coherence is None else e.input_coherence.tolist(),
         "inseparable_omega_rad_s": e.inseparable_omega.tolist(),
+        "dropped_pairs": dict(e.dropped_pairs),
     }
 
 
 EXAMPLE_PROVENANCE: dict[str, Any] = {
-    "records_by_channel": {"r": [0, 2], "r/delta_r": [1, 2]},
+    "records_by_channel": {"r": [0, 2], "r/delta_r": [1, 2], "ay/delta_r": [1, 2]},
     "estimation": EXAMPLE_ESTIMATION,
 }
 

@@ -15,12 +15,16 @@ function modelLabel(iteration) {
   return `model ${iteration.number} (${iteration.change.label})`;
 }
 
-// Which records each channel was estimated from (time histories only), for the summary.
+// Which records each channel was estimated from (time histories only), and the pairs left
+// out for too little coherence, for the summary.
 function recordsUsed(provenance) {
   if (!provenance) return "";
   const used = Object.entries(provenance.records_by_channel)
     .map(([channel, records]) => `${channel} from record(s) ${records.join(", ")}`);
-  return ` Estimated from the time histories: ${used.join("; ")}.`;
+  const dropped = Object.entries(provenance.estimation.dropped_pairs)
+    .map(([channel, reason]) => `${channel} (${reason})`);
+  const left = dropped.length ? ` Left out: ${dropped.join("; ")}.` : "";
+  return ` Estimated from the time histories: ${used.join("; ")}.${left}`;
 }
 
 export class StudyView {

@@ -3,6 +3,8 @@ frequency response of the steady model and of a lightly damped mode, analytic co
 known signal-to-noise ratio, the Monte Carlo scatter of repeated estimates, and the chi-square
 distribution that the truth's residuals over the stated standard deviations must follow."""
 
+import re
+
 import control
 import numpy as np
 import pytest
@@ -301,11 +303,24 @@ def test_a_record_too_short_for_the_band_is_refused():
     assert err.value.field == "records.0.t"
 
 
-def test_a_channel_without_coherence_is_refused():
+def test_a_record_whose_only_pair_has_no_coherence_is_refused_naming_the_pair():
     noise = {"p": np.random.default_rng(9).standard_normal(2000)}
-    with pytest.raises(MeasurementError, match="'p' has [0-2] of") as err:
+    with pytest.raises(MeasurementError, match=r"p/delta_a \([0-2] of \d+ points") as err:
         estimate_frequency_response([record(outputs=noise)])
     assert err.value.field == "records.0.p"
+
+
+def test_a_channel_without_coherence_is_left_out_and_said_so():
+    """One input, two outputs: ``r`` is noise, so its only pair is dropped and ``p`` kept."""
+    outputs = {**record().outputs, "r": np.random.default_rng(9).standard_normal(2000)}
+
+    measurement = estimate_frequency_response([record(outputs=outputs)])
+
+    assert set(measurement.channels) == {"p"} and set(measurement.dropped_points) == {"p"}
+    [(channel, reason)] = measurement.estimation.dropped_pairs.items()
+    assert channel == "r" and re.fullmatch(
+        r"[0-2] of \d+ points with coherence >= 0.6: r not excited by delta_a in this band", reason
+    )
 
 
 @pytest.mark.parametrize(

@@ -34,7 +34,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -184,7 +184,8 @@ def windowed_measurement(trim: str, windows_s: tuple[float, ...]) -> FrequencyMe
 def turbulent_measurement(trim: str, severity: int = 1, seed: int = 1) -> FrequencyMeasurement:
     """The composite estimate of an aileron and a rudder sweep flown in JSBSim's MIL-F-8785C
     turbulence of ``severity`` (:mod:`tests.importers.jsbsim_turbulence`: sweeps 4 times the
-    default amplitudes; at 10000 ft "light", severity 1, is nearly calm)."""
+    default amplitudes; at 10000 ft "light", severity 1, is nearly calm), less the pairs that
+    keep fewer than 3 points of coherence >= 0.6 (``estimation.dropped_pairs``)."""
     from tests.importers.jsbsim_turbulence import fly_turbulent
 
     c = _conditions(trim)
@@ -200,25 +201,7 @@ def turbulent_measurement(trim: str, severity: int = 1, seed: int = 1) -> Freque
         )
         for k, inputs in enumerate((("delta_a",), ("delta_r",)))
     ]
-    return usable_channels(_records(flown))
-
-
-def usable_channels(records: list[TimeRecord]) -> FrequencyMeasurement:
-    """The composite estimate over :data:`BAND` with the pairs that keep fewer than 3 points of
-    coherence >= 0.6 left out, as a flight-test engineer drops them (the estimator refuses the
-    whole estimate otherwise)."""
-    from unittest import mock
-
-    from app.identification import spectra
-
-    with mock.patch.object(spectra, "check_usable_channel", lambda *args, **kwargs: None):
-        measurement = estimate_frequency_response(records, band_rad_s=BAND)
-    keep = {
-        name: channel
-        for name, channel in measurement.channels.items()
-        if np.count_nonzero(np.asarray(channel.coherence) >= 0.6) >= 3
-    }
-    return replace(measurement, channels=keep)
+    return estimate_frequency_response(_records(flown), band_rad_s=BAND)
 
 
 @dataclass(frozen=True)
