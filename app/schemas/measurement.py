@@ -721,7 +721,8 @@ class EstimateResponse(BaseModel):
 
     measurement: FrequencyResponseMeasurement = Field(
         description="H1 estimate per channel with its coherence and per-point standard "
-        "deviations (from each point's equivalent number of averages); averages is the smallest."
+        "deviations (from each point's equivalent number of averages); averages is the smallest. "
+        "The pairs of estimation.dropped_pairs are not among the channels."
     )
     dropped_points: dict[str, int] = Field(
         description="Per channel, points of coherence below 0.6 (kept, but left out of every "
