@@ -22,6 +22,7 @@ environment, hence its settings), one per slot, and replaced when the settings o
 """
 
 import asyncio
+import contextlib
 import logging
 import multiprocessing
 import pickle
@@ -93,10 +94,8 @@ class _Worker:
         """The worker's reply to ``job``; raises :class:`_NoAnswerError` when it gave none within
         ``time_limit_s`` (counted once it is ready) or ended."""
         try:
-            if not self.ready:
-                if not self.connection.poll(STARTUP_TIMEOUT_S):
-                    raise _NoAnswerError(f"did not start within {STARTUP_TIMEOUT_S:g} s")
-                self.ready = self.connection.recv_bytes() == _READY
+            if not self.started():
+                raise _NoAnswerError(f"did not start within {STARTUP_TIMEOUT_S:g} s")
             self.connection.send_bytes(job)
             if not self.connection.poll(time_limit_s):
                 raise _NoAnswerError(f"ran past WORKER_TIME_LIMIT_S={time_limit_s:g} s")
@@ -105,6 +104,12 @@ class _Worker:
             self.process.join(1.0)
             raise _NoAnswerError(f"ended (exit code {self.process.exitcode})") from err
         return reply
+
+    def started(self) -> bool:
+        """Whether the worker said it is ready, waiting up to ``STARTUP_TIMEOUT_S`` for it."""
+        if not self.ready and self.connection.poll(STARTUP_TIMEOUT_S):
+            self.ready = self.connection.recv_bytes() == _READY
+        return self.ready
 
     def stop(self) -> None:
         self.process.kill()
@@ -142,6 +147,13 @@ class WorkerPool:
                 headers={"Retry-After": str(max(1, round(time_limit_s)))},
             ) from None
         finally:
+            self._idle.put(worker)
+
+    def wait_ready(self) -> None:
+        """Wait until every idle worker has started (up to ``STARTUP_TIMEOUT_S`` each)."""
+        for worker in [self._idle.get() for _ in range(self._idle.qsize())]:
+            with contextlib.suppress(EOFError, OSError):  # its first job will replace it
+                worker.started()
             self._idle.put(worker)
 
     def stop(self) -> None:

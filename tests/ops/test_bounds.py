@@ -7,6 +7,7 @@ import time
 import pytest
 from fastapi.testclient import TestClient
 
+from app.api import workers
 from app.config import get_settings
 from app.main import app
 
@@ -51,6 +52,7 @@ CASES = {
 
 @pytest.mark.parametrize(("path", "body", "loc"), CASES.values(), ids=CASES.keys())
 def test_a_count_over_its_bound_is_a_cheap_422_at_the_field(path, body, loc):
+    workers.pool().wait_ready()  # a large body goes to a worker: not the time to start them
     start = time.perf_counter()
     response = client.post(path, json=body)
 
