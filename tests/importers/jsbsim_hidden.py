@@ -1,0 +1,210 @@
+"""JSBSim flights with a hidden effect: something the flight has and the imported model lacks.
+
+The product's promise is "compare the model with measurements, see where it fails, learn which
+physical effect is missing, add it, and watch the error fall". These helpers make the flights
+that test it, for the propeller aircraft the importer takes through JSBSim's full trim
+(:data:`TRIMS`: the ``J3Cub`` at 100 ft/s and the ``pa28`` at 140 ft/s, both at 3000 ft): the
+aileron and the rudder sweeps of :func:`tests.importers.jsbsim_flights.fly_sweeps` (the same
+trim, FCS map, sweep design, 1000 Hz integration, 100 Hz recording, 120 s, unforced drift
+subtracted), with one effect inserted by the test harness around JSBSim (JSBSim's XML is
+untouched):
+
+- ``actuator_lag``: the pilot's aileron command (the designed surface deflection, rad, turned
+  into JSBSim's normalised command by the FCS gain as ``fly_sweeps`` does) passes through
+  ``1 / (tau s + 1)`` before it reaches ``fcs/aileron-cmd-norm``. The record's ``delta_a`` is
+  the un-lagged design: the measured input is the command, the surface lags it. The rudder is
+  untouched (the catalog's ``actuator_lag`` acts on ``input:delta_a`` only).
+- ``sensor_lag_p``: the roll rate is recorded through ``1 / (tau s + 1)`` (a sensor's or an
+  anti-aliasing filter's lag, on ``p`` alone): nothing in the catalog acts on one output, so
+  the diagnosis should call it out of catalog and locate it in ``p``.
+- ``time_delay``: both surface commands reach JSBSim ``tau`` late (a transport delay, a whole
+  number of 1 ms integration steps); the record holds the commands as given.
+
+The null case (``hidden=None``) records the designed deflections too: for these aircraft the
+FCS is static and the one-sided FCS map makes the surface position the design to rounding
+(checked: :data:`DESIGN_MATCH_RAD`), so the null flight is ``fly_sweeps``' own.
+
+The lags are discretised by the bilinear transform at the rate they run at (1000 Hz for the
+actuator, 100 Hz for the sensor): at 10 rad/s its frequency warping is 0.08 % at 100 Hz, far
+below anything an estimate resolves.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+from scipy import signal
+
+from app.identification.measurement import FrequencyMeasurement, TimeRecord
+from app.identification.spectra import estimate_frequency_response
+from app.physics.model import LateralModel
+from tests.importers.jsbsim_diagnosis import BAND, latitude_deg
+from tests.importers.jsbsim_flights import (
+    DEFAULT_AMPLITUDE_RAD,
+    FORCE_Y,
+    INPUTS,
+    MASS,
+    OUTPUTS,
+    PROPERTIES,
+    Flight,
+    _command,
+    fly_sweeps,
+    sweep_design,
+)
+from tests.importers.jsbsim_reference import COMMANDS, _trim
+
+TRIMS = {  # aircraft, true airspeed ft/s, altitude ft (as tests/importers/test_jsbsim.py)
+    "J3Cub": ("J3Cub", 100.0, 3000.0),
+    "pa28": ("pa28", 140.0, 3000.0),
+}
+TRUTH = {
+    "actuator_lag": 0.08,  # s: the aileron servo's time constant (12.5 rad/s bandwidth)
+    "sensor_lag_p": 0.05,  # s: the roll-rate sensor's time constant
+    "time_delay": 0.06,  # s: transport delay of both commands (60 integration steps)
+}
+HIDDEN = tuple(TRUTH)
+SWEEPS = (("delta_a",), ("delta_r",))
+DESIGN_MATCH_RAD = 1e-9
+"""The null flight's measured surface position and its design agree within this (rad)."""
+
+
+def conditions(trim: str) -> dict[str, float]:
+    _, airspeed, altitude = TRIMS[trim]
+    return {
+        "airspeed_fps": airspeed,
+        "altitude_ft": altitude,
+        "latitude_deg": latitude_deg(altitude),
+    }
+
+
+@functools.cache
+def imported_model(trim: str) -> LateralModel:
+    """The service's model of the aircraft from its JSBSim data (whole-airframe form, JSBSim's
+    full trim), as :func:`tests.importers.jsbsim_diagnosis.imported_model` builds it."""
+    from app.importers.jsbsim import import_jsbsim_aircraft
+    from app.schemas.aircraft import AircraftSpec
+
+    ac = import_jsbsim_aircraft(TRIMS[trim][0], **conditions(trim))
+    fields = {k: v for k, v in ac.items() if k != "description"}
+    return LateralModel(AircraftSpec(preset=None, tail="none", **fields).to_aircraft())
+
+
+def first_order_lag(x: np.ndarray, tau: float, rate_hz: float) -> np.ndarray:
+    """``1 / (tau s + 1)`` applied to samples of ``x`` at ``rate_hz`` (bilinear), from rest."""
+    b, a = signal.bilinear([1.0], [tau, 1.0], fs=rate_hz)
+    return signal.lfilter(b, a, x)
+
+
+def delayed(x: np.ndarray, steps: int) -> np.ndarray:
+    """``x`` ``steps`` samples late, zero (the trim) before."""
+    out = np.zeros_like(x)
+    out[steps:] = x[: len(x) - steps]
+    return out
+
+
+def _null(trim: str, inputs: tuple[str, ...]) -> Flight:
+    flight = fly_sweeps(TRIMS[trim][0], inputs=inputs, **conditions(trim))
+    for name in INPUTS:
+        gap = float(np.max(np.abs(getattr(flight, name) - flight.design[name])))
+        if gap > DESIGN_MATCH_RAD:
+            raise RuntimeError(f"{trim}: {name}'s surface departs from its design by {gap} rad")
+    return flight
+
+
+@functools.cache
+def _fly_commanded(trim: str, inputs: tuple[str, ...], hidden: str) -> dict[str, np.ndarray]:
+    """The outputs (deviations from the trim, less the unforced drift) of the sweep ``inputs``
+    flown with the surface commands altered by ``hidden`` (``actuator_lag``, ``time_delay``)."""
+    import jsbsim
+
+    null = _null(trim, inputs)
+    aircraft = TRIMS[trim][0]
+    c = conditions(trim)
+    rate = null.integration_rate_hz
+    k = round(rate / null.sample_rate_hz)
+    dt = 1.0 / rate
+    duration = float(null.t[-1])
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model(aircraft)
+    _trim(fdm, c["airspeed_fps"], c["altitude_ft"], c["latitude_deg"])
+    if abs(fdm["aero/alpha-rad"] - null.trim.alpha0) > 1e-9:
+        raise RuntimeError("the flight's trim is not the null flight's")
+    fdm["propulsion/fuel_freeze"] = 1
+    fdm.set_dt(dt)
+    n_steps = round(duration * rate)
+    t_fine = np.arange(n_steps + 1) * dt
+    design = sweep_design(
+        inputs,
+        t_fine,
+        duration_s=duration,
+        band_rad_s=(0.2, 12.0),
+        amplitude_rad=DEFAULT_AMPLITUDE_RAD,
+        taper_fraction=0.05,
+        knee_rad_s=1.0,
+        rudder_per_aileron=None,
+    )  # fly_sweeps' defaults, as the null flight
+    for name in INPUTS:
+        if np.max(np.abs(design[name][::k] - null.design[name])) > 1e-12:
+            raise RuntimeError(f"{name}: the design is not the null flight's")
+    tau = TRUTH[hidden]
+    if hidden == "actuator_lag":
+        flown = {
+            "delta_a": first_order_lag(design["delta_a"], tau, rate),
+            "delta_r": design["delta_r"],
+        }
+    elif hidden == "time_delay":
+        steps = round(tau * rate)
+        flown = {name: delayed(design[name], steps) for name in INPUTS}
+    else:
+        raise ValueError(f"hidden={hidden!r} does not alter the commands")
+    gains, commands0 = null.trim.gains, null.trim.commands
+    cmd = {
+        name: [_command(s, commands0[name], gains[name]) for s in flown[name]] for name in INPUTS
+    }
+    (ca, _), (cr, _) = COMMANDS
+    props = [PROPERTIES[o] for o in OUTPUTS if o != "ay"]
+
+    def read() -> list[float]:
+        return [fdm[p] for p in props] + [fdm[FORCE_Y] / fdm[MASS]]
+
+    rows = [read()]
+    for i in range(1, n_steps + 1):
+        fdm[ca] = cmd["delta_a"][i]
+        fdm[cr] = cmd["delta_r"][i]
+        fdm.run()
+        if i % k == 0:
+            rows.append(read())
+    data = np.asarray(rows)
+    data -= data[0]
+    names = [o for o in OUTPUTS if o != "ay"] + ["ay"]
+    return {o: data[:, j] - null.unforced[o] for j, o in enumerate(names)}
+
+
+def record(trim: str, inputs: tuple[str, ...], hidden: str | None) -> TimeRecord:
+    """One sweep's record with ``hidden`` (None: the null flight): the inputs as commanded (the
+    design, rad of surface), the outputs as sensed."""
+    null = _null(trim, inputs)
+    outputs = {o: np.array(getattr(null, o)) for o in OUTPUTS}
+    if hidden in ("actuator_lag", "time_delay"):
+        outputs = _fly_commanded(trim, inputs, hidden)
+    elif hidden == "sensor_lag_p":
+        outputs["p"] = first_order_lag(outputs["p"], TRUTH[hidden], null.sample_rate_hz)
+    elif hidden is not None:
+        raise ValueError(f"hidden={hidden!r}: one of {HIDDEN} or None")
+    return TimeRecord(null.t, null.design["delta_a"], outputs, delta_r=null.design["delta_r"])
+
+
+@functools.cache
+def measurement(trim: str, hidden: str | None) -> FrequencyMeasurement:
+    """The composite estimate (the estimator's defaults, over :data:`BAND`) of the trim's
+    aileron and rudder sweeps with ``hidden``, as ``jsbsim_diagnosis.chirp_measurement``."""
+    records = [record(trim, inputs, hidden) for inputs in SWEEPS]
+    return estimate_frequency_response(records, band_rad_s=BAND)
+
+
+def delay_phase_deg(tau: float, omega: float = BAND[1]) -> float:
+    """Phase lag of a delay ``tau`` at ``omega`` (deg)."""
+    return math.degrees(tau * omega)
