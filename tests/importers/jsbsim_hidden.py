@@ -32,7 +32,6 @@ below anything an estimate resolves.
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
 from scipy import signal
@@ -66,6 +65,7 @@ TRUTH = {
 }
 HIDDEN = tuple(TRUTH)
 SWEEPS = (("delta_a",), ("delta_r",))
+TURBULENT_AMPLITUDE_SCALE = 4.0  # as jsbsim_turbulence.fly_turbulent's default
 DESIGN_MATCH_RAD = 1e-9
 """The null flight's measured surface position and its design agree within this (rad)."""
 
@@ -149,17 +149,7 @@ def _fly_commanded(trim: str, inputs: tuple[str, ...], hidden: str) -> dict[str,
     for name in INPUTS:
         if np.max(np.abs(design[name][::k] - null.design[name])) > 1e-12:
             raise RuntimeError(f"{name}: the design is not the null flight's")
-    tau = TRUTH[hidden]
-    if hidden == "actuator_lag":
-        flown = {
-            "delta_a": first_order_lag(design["delta_a"], tau, rate),
-            "delta_r": design["delta_r"],
-        }
-    elif hidden == "time_delay":
-        steps = round(tau * rate)
-        flown = {name: delayed(design[name], steps) for name in INPUTS}
-    else:
-        raise ValueError(f"hidden={hidden!r} does not alter the commands")
+    flown = _altered(design, hidden, rate)
     gains, commands0 = null.trim.gains, null.trim.commands
     cmd = {
         name: [_command(s, commands0[name], gains[name]) for s in flown[name]] for name in INPUTS
@@ -205,6 +195,114 @@ def measurement(trim: str, hidden: str | None) -> FrequencyMeasurement:
     return estimate_frequency_response(records, band_rad_s=BAND)
 
 
-def delay_phase_deg(tau: float, omega: float = BAND[1]) -> float:
-    """Phase lag of a delay ``tau`` at ``omega`` (deg)."""
-    return math.degrees(tau * omega)
+def _altered(design: dict[str, np.ndarray], hidden: str, rate_hz: float) -> dict:
+    """The surface commands JSBSim is given: the design with ``hidden`` applied."""
+    tau = TRUTH[hidden]
+    if hidden == "actuator_lag":
+        return {
+            "delta_a": first_order_lag(design["delta_a"], tau, rate_hz),
+            "delta_r": design["delta_r"],
+        }
+    if hidden == "time_delay":
+        return {name: delayed(design[name], round(tau * rate_hz)) for name in INPUTS}
+    raise ValueError(f"hidden={hidden!r} does not alter the commands")
+
+
+@functools.cache
+def _fly_turbulent_commanded(
+    trim: str, inputs: tuple[str, ...], hidden: str, severity: int, seed: int
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """:func:`tests.importers.jsbsim_turbulence.fly_turbulent`'s flight (the same trim, seed,
+    turbulence, sweeps 4 times the default amplitudes) with the surface commands altered by
+    ``hidden``: the outputs (deviations from the trim) and the commands as given (the design).
+    """
+    import jsbsim
+
+    from tests.importers.jsbsim_turbulence import fly_turbulent
+
+    aircraft = TRIMS[trim][0]
+    c = conditions(trim)
+    null = _null(trim, inputs)  # the FCS map and trim commands
+    rate, k = 1000.0, 10
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model(aircraft)
+    fdm["simulation/randomseed"] = seed
+    _trim(fdm, c["airspeed_fps"], c["altitude_ft"], c["latitude_deg"])
+    fdm["propulsion/fuel_freeze"] = 1
+    fdm.set_dt(1.0 / rate)
+    fdm["atmosphere/turb-type"] = 3
+    fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = 15.0
+    fdm["atmosphere/turbulence/milspec/severity"] = severity
+    n_steps = round(120.0 * rate)
+    t_fine = np.arange(n_steps + 1) / rate
+    design = sweep_design(
+        inputs,
+        t_fine,
+        duration_s=120.0,
+        band_rad_s=(0.2, 12.0),
+        amplitude_rad=tuple(TURBULENT_AMPLITUDE_SCALE * a for a in DEFAULT_AMPLITUDE_RAD),
+        taper_fraction=0.05,
+        knee_rad_s=1.0,
+        rudder_per_aileron=None,
+    )  # fly_turbulent's
+    flown = _altered(design, hidden, rate)
+    gains, commands0 = null.trim.gains, null.trim.commands
+    cmd = {n: [_command(v, commands0[n], gains[n]) for v in flown[n]] for n in INPUTS}
+    (ca, _), (cr, _) = COMMANDS
+    props = [PROPERTIES[o] for o in OUTPUTS if o != "ay"]
+    rows = [[fdm[p] for p in props] + [fdm[FORCE_Y] / fdm[MASS]]]
+    for i in range(1, n_steps + 1):
+        fdm[ca] = cmd["delta_a"][i]
+        fdm[cr] = cmd["delta_r"][i]
+        fdm.run()
+        if i % k == 0:
+            rows.append([fdm[p] for p in props] + [fdm[FORCE_Y] / fdm[MASS]])
+    data = np.asarray(rows)
+    data -= data[0]
+    reference = fly_turbulent(
+        aircraft, c["airspeed_fps"], c["altitude_ft"], c["latitude_deg"], inputs,
+        severity=severity, seed=seed,
+    )  # fmt: skip
+    for name in INPUTS:  # the design is fly_turbulent's (its surfaces: the design, static FCS)
+        if np.max(np.abs(design[name][::k] - getattr(reference, name))) > DESIGN_MATCH_RAD:
+            raise RuntimeError(f"{name}: the design is not fly_turbulent's")
+    names = [o for o in OUTPUTS if o != "ay"] + ["ay"]
+    return {o: data[:, j] for j, o in enumerate(names)}, {n: design[n][::k] for n in INPUTS}
+
+
+def turbulent_record(
+    trim: str, inputs: tuple[str, ...], hidden: str | None, severity: int = 1, seed: int = 1
+) -> TimeRecord:
+    """One sweep flown in JSBSim's MIL-F-8785C turbulence of ``severity`` (the gusts seeded),
+    4 times the default amplitudes, with ``hidden``; inputs as commanded."""
+    from tests.importers.jsbsim_turbulence import fly_turbulent
+
+    c = conditions(trim)
+    if hidden in ("actuator_lag", "time_delay"):
+        outputs, commanded = _fly_turbulent_commanded(trim, inputs, hidden, severity, seed)
+        t = np.arange(len(outputs["p"])) / 100.0
+        return TimeRecord(t, commanded["delta_a"], outputs, delta_r=commanded["delta_r"])
+    flight = fly_turbulent(
+        TRIMS[trim][0], c["airspeed_fps"], c["altitude_ft"], c["latitude_deg"], inputs,
+        severity=severity, seed=seed,
+    )  # fmt: skip
+    outputs = {o: np.array(getattr(flight, o)) for o in OUTPUTS}
+    if hidden == "sensor_lag_p":
+        outputs["p"] = first_order_lag(outputs["p"], TRUTH[hidden], 100.0)
+    elif hidden is not None:
+        raise ValueError(f"hidden={hidden!r}: one of {HIDDEN} or None")
+    return TimeRecord(flight.t, flight.delta_a, outputs, delta_r=flight.delta_r)
+
+
+@functools.cache
+def turbulent_measurement(
+    trim: str, hidden: str | None, severity: int = 1, seed: int = 1
+) -> FrequencyMeasurement:
+    """The composite estimate of the two sweeps flown in turbulence (seeds ``seed``,
+    ``seed + 1``), as ``jsbsim_diagnosis.turbulent_measurement``."""
+    records = [
+        turbulent_record(trim, inputs, hidden, severity, seed + k)
+        for k, inputs in enumerate(SWEEPS)
+    ]
+    return estimate_frequency_response(records, band_rad_s=BAND)

@@ -23,7 +23,10 @@ The null control: the same flights without a hidden effect name nothing (both ai
 Measured (``python -m tests.importers.jsbsim_hidden``): the delay is named and removed;
 the sensor lag is located in ``p`` and its proposal removes it; the actuator lag is the one
 acceptable candidate, sized within 3 % and removing the misfit, but the verdict is
-``out_of_catalog`` (a strict xfail below, with the numbers).
+``out_of_catalog`` (a strict xfail below, with the numbers). In light turbulence (the last
+test): the null names nothing; the delay is named on both (pa28 sized 13 % short: xfail); the
+actuator lag is named on the pa28 (70.7 +- 3.8 ms), not determined on the J3Cub (xfail); the
+sensor lag is out of catalog on p on the pa28, unseen on the J3Cub (xfail).
 """
 
 import math
@@ -109,7 +112,8 @@ def test_a_hidden_actuator_lag_is_the_one_candidate_that_explains_it_and_removes
         "but verdict._beats compares it with the baseline's out-of-catalog correction, a "
         "pole/zero on input:delta_a (zero 214/165 rad/s, pole 11.8/11.6 rad/s) at chi-square "
         "129.4/133.8 with 2 more parameters: below the null flight's own 140.1/152.7, i.e. it "
-        "also fits the structural misfit that is within the noise; BIC gap 15.9/12.9 > 6"
+        "also fits the structural misfit that is within the noise; BIC gap 16.0/13.3 > 6 "
+        "(verdict.py _decide/_beats, DISTINGUISHABLE_BIC)"
     ),
 )
 @pytest.mark.parametrize("trim", list(TRIMS))
@@ -166,3 +170,69 @@ def test_a_hidden_sensor_lag_on_p_is_out_of_catalog_on_p_sized_and_removed(trim)
     assert compare_model(refit.model, data).J < d.baseline_comparison.J
     after = diagnose(refit.model, data)
     assert after.missing_effect is None and after.kind == "nothing_missing", after.explanation
+
+
+# --- In light turbulence -----------------------------------------------------------------
+# The same sweeps 4 times larger in JSBSim's MIL-F-8785C turbulence of severity 1 ("light",
+# seeded), as jsbsim_diagnosis.turbulent_measurement: on these slow, light aircraft it leaves
+# only 5 (J3Cub) and 7 (pa28) of the 10 pairs coherent enough to keep. The gusts are process
+# noise, whose effect on a fitted parameter the fit states as its standard error: the size
+# tolerance is 10 % or 3 standard errors, the larger.
+
+TURBULENT_XFAIL = {
+    ("J3Cub", "actuator_lag"): (
+        "not_determined: actuator_lag lowers chi-square 260.2 -> 215.8 (p = 5.6e-5) but tau "
+        "= 119 +- 25 ms (truth 80) is not determined (CR bound > 20 %); only 5 pairs kept"
+    ),
+    ("J3Cub", "sensor_lag_p"): (
+        "nothing_missing: reduced chi-square 1.28 with p/delta_r dropped (coherence), the lag "
+        "on p/delta_a alone is within the tolerance (0.5 dB, 3.8 deg) of the gusts' scatter"
+    ),
+    ("pa28", "time_delay"): (
+        "named right, sized 13 % short: tau = 52.3 +- 1.8 ms (truth 60; 4.2 standard errors), "
+        "chi-square 1345 -> 249 and nothing named after: the stated error does not cover "
+        "the estimate's bias in turbulence (cause not established)"
+    ),
+}
+
+
+def _turbulent_cases():
+    for trim in TRIMS:
+        for hidden in (None, *TRUTH):
+            reason = TURBULENT_XFAIL.get((trim, hidden))
+            marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+            yield pytest.param(trim, hidden, marks=marks, id=f"{trim}-{hidden}")
+
+
+@pytest.mark.parametrize(("trim", "hidden"), list(_turbulent_cases()))
+def test_in_light_turbulence(trim, hidden):
+    from tests.importers.jsbsim_hidden import turbulent_measurement
+
+    model, data = imported_model(trim), turbulent_measurement(trim, hidden)
+    if hidden == "sensor_lag_p":
+        d = diagnose(model, data)
+        assert d.missing_effect is None and d.kind == "out_of_catalog", d.explanation
+        (finding,) = [f for f in d.findings if f.kind == "out_of_catalog"]
+        assert "p alone" in finding.explanation, finding.explanation
+        assert finding.proposal["settings"]["target"] == "output:p", finding.proposal
+        tau = TRUTH[hidden]
+        assert abs(equivalent_lag_s(finding.proposal) - tau) <= SIZE_TOLERANCE * tau
+        effect = EffectSpec.model_validate(finding.proposal).to_effect()
+        refit = fit(LateralModel(model.aircraft, (*model.effects, effect)), data)
+        assert refit.chi_square_after < d.baseline.chi_square_after
+        assert compare_model(refit.model, data).J < d.baseline_comparison.J
+        after = diagnose(refit.model, data)
+        assert after.missing_effect is None, after.explanation
+        return
+    history = iterate(model, data, max_steps=3)
+    first = history[0]
+    if hidden is None:
+        assert len(history) == 1 and first.effect is None, _steps(history)
+        return
+    assert first.effect == hidden and first.diagnosis.kind in NAMED, _steps(history)
+    (estimate,) = next(c for c in first.diagnosis.ranking if c.effect == hidden).parameters.values()
+    tolerance = max(SIZE_TOLERANCE * TRUTH[hidden], 3.0 * estimate.std)
+    assert abs(estimate.value - TRUTH[hidden]) <= tolerance, (estimate, tolerance)
+    assert first.reduced_chi_square_after < first.reduced_chi_square, _steps(history)
+    assert first.J_after < first.J, _steps(history)
+    assert len(history) == 2 and history[1].effect is None, _steps(history)
