@@ -199,7 +199,7 @@ def _decide(evidence: Evidence) -> Verdict:
     undetermined = _better_but_undetermined(ranking)
     if accepted and undetermined is not None:
         return _undetermined_rival(undetermined, accepted[0], findings)
-    if accepted and not _beats(leftover, accepted[0]):
+    if accepted and (evidence.leftover_after_best is None or not _beats(leftover, accepted[0])):
         return _named(residual, comparison, accepted, findings, evidence.leftover_after_best)
     if accepted and leftover is not None:
         best = accepted[0]

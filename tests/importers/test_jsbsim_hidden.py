@@ -22,8 +22,9 @@ The null control: the same flights without a hidden effect name nothing (both ai
 
 Measured (``python -m tests.importers.jsbsim_hidden``): the delay is named and removed;
 the sensor lag is located in ``p`` and its proposal removes it; the actuator lag is the one
-acceptable candidate, sized within 3 % and removing the misfit, but the verdict is
-``out_of_catalog`` (a strict xfail below, with the numbers). In light turbulence (the last
+acceptable candidate, sized within 3 %, removing the misfit, and named (it was
+``out_of_catalog`` until the verdict stopped weighing a correction outside the catalog against
+a candidate that leaves nothing beyond the noise and the tolerance). In light turbulence (the last
 test): the null names nothing; the delay is named on both (pa28 sized 13 % short: xfail); the
 actuator lag is named on the pa28 (70.7 +- 3.8 ms), not determined on the J3Cub (xfail); the
 sensor lag is out of catalog on p on the pa28, unseen on the J3Cub (xfail).
@@ -89,8 +90,7 @@ def test_a_hidden_time_delay_is_named_sized_and_removed(trim):
 def test_a_hidden_actuator_lag_is_the_one_candidate_that_explains_it_and_removes_it(trim):
     """80 ms on the aileron: ``actuator_lag`` is the best (and only) acceptable candidate, its
     tau within 10 % (78.8 ms J3Cub, 77.8 ms pa28), its refit lowers chi-square and J, and the
-    diagnosis of the model with it names nothing. Whether the verdict NAMES it: the xfail
-    below."""
+    diagnosis of the model with it names nothing."""
     model, data = imported_model(trim), measurement(trim, "actuator_lag")
     d = diagnose(model, data)
     acceptable = [c for c in d.ranking if c.acceptable]
@@ -104,18 +104,6 @@ def test_a_hidden_actuator_lag_is_the_one_candidate_that_explains_it_and_removes
     assert after.missing_effect is None and after.kind == "nothing_missing", after.explanation
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "verdict out_of_catalog, not actuator_lag: actuator_lag refits chi-square 12418 -> "
-        "159.2 (J3Cub; pa28 30378 -> 160.6), within the noise (reduced 0.16/0.19, limit 1.11), "
-        "but verdict._beats compares it with the baseline's out-of-catalog correction, a "
-        "pole/zero on input:delta_a (zero 214/165 rad/s, pole 11.8/11.6 rad/s) at chi-square "
-        "129.4/133.8 with 2 more parameters: below the null flight's own 140.1/152.7, i.e. it "
-        "also fits the structural misfit that is within the noise; BIC gap 16.0/13.3 > 6 "
-        "(verdict.py _decide/_beats, DISTINGUISHABLE_BIC)"
-    ),
-)
 @pytest.mark.parametrize("trim", list(TRIMS))
 def test_a_hidden_actuator_lag_is_named(trim):
     d = diagnose(imported_model(trim), measurement(trim, "actuator_lag"))
