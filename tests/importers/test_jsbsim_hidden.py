@@ -178,8 +178,13 @@ TURBULENT_XFAIL = {
     ),
     ("pa28", "time_delay"): (
         "named right, sized 13 % short: tau = 52.3 +- 1.8 ms (truth 60; 4.2 standard errors), "
-        "chi-square 1345 -> 249 and nothing named after: the stated error does not cover "
-        "the estimate's bias in turbulence (cause not established)"
+        "chi-square 1345 -> 249 and nothing named after. The estimate's phase is unbiased "
+        "(mean z +0.04); with the derivatives held tau is 58.5 ms. The structural misfit (the "
+        "propeller's coupling) trades into tau through the free Cl_p, Cl_da once the "
+        "low-frequency and aileron beta/r/ay points are lost (about -5 ms), plus a gust draw "
+        "of -2.7 ms; and the stated +-1.8 ms is 1.5 times low: the fit's covariance treats "
+        "adjacent bins as independent, their residuals correlate at 0.59 (fit.py, the "
+        "Cramer-Rao covariance; a sandwich with the estimator's bin correlation is the fix)"
     ),
 }
 
