@@ -36,7 +36,7 @@ from app.identification.misfit import describe_misfit
 from app.identification.relevance import Relevance, Tolerance, relevance
 from app.identification.replication import Replication, replicate
 from app.identification.residuals import WeightedData
-from app.identification.significance import ResidualStatistics, drop_test, residual_statistics
+from app.identification.significance import ResidualStatistics, drop_test
 from app.identification.verdict import Evidence, Finding, Leftover, decide, explain
 from app.physics.effects import CATALOG, Effect
 from app.physics.model import LateralModel
@@ -264,7 +264,7 @@ def diagnose(
     tried = list(candidates(model, unknown) if effects is None else effects)
     context = _Context(
         measurement, data, names, priors, baseline,
-        residual_statistics(baseline.model, data, len(names)),
+        baseline.residual,
         tuple(WeightedData.from_measurement(m) for m in replicates), tolerance, len(tried),
     )  # fmt: skip
     ranking, untried = [], []
@@ -337,7 +337,7 @@ def _refit(context: _Context, effect: Effect, added: tuple[str, ...], deadline: 
         model, context.measurement, free, context.priors,
         time_limit_s=max(deadline - time.perf_counter(), 1e-3),
     )  # fmt: skip
-    residual = residual_statistics(refit.model, context.data, len(free))
+    residual = refit.residual
     drop = max(baseline.chi_square_after - refit.chi_square_after, 0.0)
     statistic, p_value = drop_test(drop, len(added), residual)
     excess = context.baseline_residual.excess
@@ -358,15 +358,7 @@ def _refit(context: _Context, effect: Effect, added: tuple[str, ...], deadline: 
         identifiable=not aliases,
         aliases=aliases,
         plausible=all(_inside(effect, name, refit.estimates[name]) for name in added),
-        relevance=relevance(
-            baseline,
-            context.baseline_residual,
-            refit,
-            residual,
-            added,
-            context.data,
-            context.tolerance,
-        ),  # fmt: skip
+        relevance=relevance(baseline, refit, added, context.data, context.tolerance),
         replication=replicate(baseline.model, refit.model, len(added), context.replicates),
         explanation="",
     )

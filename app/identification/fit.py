@@ -1,5 +1,6 @@
 """Estimate a model's parameters from a measured frequency response: weighted least squares on
-log-magnitude and phase residuals, with Cramer-Rao standard errors.
+log-magnitude and phase residuals, with Cramer-Rao standard errors corrected for what the fit
+leaves.
 
 The cost is ``chi^2 = sum r^2`` over the residuals of :mod:`app.identification.residuals`, plus
 one residual ``(theta_k - mean_k) / std_k`` per prior. It is minimised by scipy's trust-region
@@ -7,6 +8,15 @@ reflective least squares (a Levenberg-Marquardt-like method that keeps every ite
 bounds), with the Jacobian of :mod:`app.identification.jacobian` (exact to about 1e-12) and the
 variables scaled by the Jacobian's columns. It starts from the model's own values; a fit that
 stops early (iterations, time) or fails returns its best point and says so.
+
+The Cramer-Rao bound ``M^-1`` holds when the residuals are independent and as large as their
+stated standard deviations. A windowed estimate correlates neighbouring frequencies, and a model
+a little wrong leaves a smooth residual beyond the noise; both make ``M^-1`` optimistic (on a
+JSBSim record in turbulence, 1.5 times). The standard errors are therefore those of the
+sandwich ``M^-1 (s^2 J^T R J) M^-1``, with ``R`` the AR(1) correlation of the residuals' own
+lag-one correlation along frequency and ``s^2`` their variance beyond the noise
+(:mod:`app.identification.significance`; Morelli and Klein 1997). White residuals within the
+noise give ``R = I``, ``s^2 = 1``: the Cramer-Rao bound.
 """
 
 import math
@@ -21,6 +31,11 @@ from app.identification.compare import NO_CONTROL_POWER, inputs_without_control_
 from app.identification.jacobian import log_response, log_response_derivatives
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.residuals import WeightedData
+from app.identification.significance import (
+    ResidualStatistics,
+    correlated_information,
+    statistics_of,
+)
 from app.physics.aircraft import SEED_NAMES, Aircraft
 from app.physics.channels import pair_name, split_pair
 from app.physics.effects import CATALOG
@@ -73,7 +88,8 @@ class Estimate:
     Attributes
     ----------
     value : the estimate, in the parameter's unit
-    std : Cramer-Rao standard error (data and priors), same unit; None when the data and
+    std : standard error (data and priors; the Cramer-Rao bound corrected for the residuals'
+        correlation and model error, module docstring), same unit; None when the data and
         priors do not determine the parameter (singular information)
     std_percent : ``100 std / |value|``; None when ``std`` is None or the value is 0
     insensitivity_percent : ``100 / (|value| sqrt(M_kk))`` with ``M`` the information of the
@@ -109,6 +125,8 @@ class FitResult:
         are then scaled by ``sqrt(noise_variance_factor)`` and significance tests must use F
         rather than chi-square statistics
     noise_variance_factor : ``chi_square_after / degrees_of_freedom`` when estimated, else 1
+    residual : what the fit leaves: chi-square, degrees of freedom, and the residuals' lag-one
+        correlation along frequency, by which the standard errors are corrected
     iterations : Jacobian evaluations (accepted steps, plus one)
     """
 
@@ -122,6 +140,7 @@ class FitResult:
     degrees_of_freedom: int
     noise_scale_estimated: bool
     noise_variance_factor: float
+    residual: ResidualStatistics
     iterations: int
 
     @property
@@ -268,10 +287,11 @@ def fit(
     Notes
     -----
     Bounds: an effect's parameters stay inside their physical bounds, aircraft derivatives
-    inside +-:data:`DERIVATIVE_BOUND`; the start is clipped into them. When the noise scale is
-    unknown (no number of averages, no user standard deviations) and there are priors, the fit
-    is repeated once with the data weights rescaled by the noise factor of the first fit, so
-    that data and priors are weighed consistently.
+    inside +-:data:`DERIVATIVE_BOUND`; the start is clipped into them. With priors, the fit is
+    repeated once with the data's variances scaled by what the first fit leaves, ``s^2 kappa``
+    (the noise scale when it is unknown, the model error beyond the noise, and the residuals'
+    correlation: :class:`~app.identification.significance.ResidualStatistics`), so that data
+    and priors are weighed by the information each really holds.
     """
     names = tuple(default_free(model, measurement.channels) if free is None else free)
     priors = dict(priors or {})
@@ -302,9 +322,11 @@ def fit(
     start = np.clip(given, *problem.bounds)
     budget = _Budget(max_iterations, time_limit_s)
     theta, status, message = _solve(problem, start, budget)
-    if not data.scale_known and priors and status == "converged":
-        problem.noise_variance = _chi_square(problem, theta) / (data.size - len(names))
-        theta, status, message = _solve(problem, theta, budget)
+    if priors and status == "converged":
+        first = statistics_of(problem.data_residuals(theta), data, len(names))
+        problem.noise_variance = first.variance_scale * first.correlation_factor
+        if problem.noise_variance != 1.0:
+            theta, status, message = _solve(problem, theta, budget)
     return _result(problem, theta, before, status, message, budget.iterations)
 
 
@@ -462,12 +484,20 @@ def _result(
     """Statistics at the estimate ``theta``."""
     data = problem.data
     dof = data.size - theta.size
-    after = _chi_square(problem, theta)
+    residual = statistics_of(problem.data_residuals(theta), data, theta.size)
+    after = residual.chi_square
     estimated = not data.scale_known
     factor = after / dof if estimated else 1.0
     data_jacobian, prior_jacobian = problem.jacobians(theta)
     data_information = data_jacobian.T @ data_jacobian / factor
-    covariance = _covariance(data_information + prior_jacobian.T @ prior_jacobian)
+    prior_information = prior_jacobian.T @ prior_jacobian
+    weight = problem.noise_variance  # the data's variance scale in the cost
+    covariance = _sandwich(
+        data_jacobian.T @ data_jacobian / weight + prior_information,
+        correlated_information(data_jacobian, data.runs, residual.correlation)
+        * (residual.variance_scale / weight**2)
+        + prior_information,
+    )
     std = np.sqrt(np.diag(covariance))
     with np.errstate(divide="ignore"):
         insensitivity = 1.0 / np.sqrt(np.diag(data_information))
@@ -482,7 +512,8 @@ def _result(
                    for k, name in enumerate(problem.names)},
         correlation=covariance / np.outer(std, std),
         chi_square_before=before, chi_square_after=after, degrees_of_freedom=dof,
-        noise_scale_estimated=estimated, noise_variance_factor=factor, iterations=iterations,
+        noise_scale_estimated=estimated, noise_variance_factor=factor, residual=residual,
+        iterations=iterations,
     )  # fmt: skip
 
 
@@ -515,6 +546,17 @@ def _covariance(information: np.ndarray) -> np.ndarray:
     inverse = (kept / eigenvalues[~null]) @ kept.T / np.outer(scale[known], scale[known])
     keep = known[determined]
     covariance[np.ix_(keep, keep)] = inverse[np.ix_(determined, determined)]
+    return covariance
+
+
+def _sandwich(information: np.ndarray, scatter: np.ndarray) -> np.ndarray:
+    """``M^-1 S M^-1``: the covariance of an estimate of information ``M`` whose score has the
+    covariance ``S``, on the directions ``M`` determines (NaN elsewhere, :func:`_covariance`)."""
+    inverse = _covariance(information)
+    keep = np.flatnonzero(np.isfinite(np.diag(inverse)))
+    covariance = np.full_like(inverse, np.nan)
+    block = inverse[np.ix_(keep, keep)]
+    covariance[np.ix_(keep, keep)] = block @ scatter[np.ix_(keep, keep)] @ block
     return covariance
 
 

@@ -15,8 +15,8 @@ effect is named only if it also matters (:class:`Tolerance`, user options with t
 
 An effect whose own parameters are not determined is not named either: by CIFER's guidelines a
 Cramer-Rao bound above 20 % of the value, or an insensitivity above 10 %, means the data do not
-determine it. Both bounds are corrected for what the refit leaves (model error, correlated
-residuals: :mod:`app.identification.significance`).
+determine it. The standard errors are the fit's, which are corrected for what it leaves (model
+error, correlated residuals: :mod:`app.identification.fit`).
 """
 
 import math
@@ -28,7 +28,6 @@ from app.identification.fit import Estimate, FitResult
 from app.identification.jacobian import log_response
 from app.identification.measurement import DB_PER_NEPER
 from app.identification.residuals import WeightedData, wrap
-from app.identification.significance import ResidualStatistics
 
 MAX_CRAMER_RAO_PERCENT = 20.0
 """A parameter whose (corrected) Cramer-Rao bound exceeds this share of its value is not
@@ -81,9 +80,7 @@ class Relevance:
 
 def relevance(
     baseline: FitResult,
-    baseline_residual: ResidualStatistics,
     refit: FitResult,
-    refit_residual: ResidualStatistics,
     added: tuple[str, ...],
     data: WeightedData,
     tolerance: Tolerance,
@@ -93,11 +90,9 @@ def relevance(
     after = log_response(refit.model, data.omega, {}, data.pairs)
     magnitude = float(DB_PER_NEPER * np.max(np.abs(after.real - before.real)[data.usable]))
     phase = math.degrees(float(np.max(np.abs(wrap(after.imag - before.imag))[data.usable])))
-    name, percent, sigma = _largest_shift(baseline, refit, _inflation(baseline_residual))
+    name, percent, sigma = _largest_shift(baseline, refit)
     moves_derivative = percent > tolerance.derivative_percent and sigma > 1.0
-    undetermined = tuple(
-        n for n in added if not _determined(refit.estimates[n], _inflation(refit_residual))
-    )
+    undetermined = tuple(n for n in added if not _determined(refit.estimates[n]))
     return Relevance(
         magnitude_change_db=magnitude,
         phase_change_deg=phase,
@@ -111,22 +106,13 @@ def relevance(
     )
 
 
-def _inflation(residual: ResidualStatistics) -> float:
-    """Factor on a Cramer-Rao bound for what the fit leaves: ``sqrt(s^2 kappa)``, over the
-    ``sqrt(noise_variance_factor)`` the fit has already applied when the scale is estimated."""
-    applied = 1.0 if residual.scale_known else residual.variance_scale
-    return math.sqrt(residual.variance_scale * residual.correlation_factor / applied)
-
-
-def _largest_shift(
-    baseline: FitResult, refit: FitResult, inflation: float
-) -> tuple[str | None, float, float]:
+def _largest_shift(baseline: FitResult, refit: FitResult) -> tuple[str | None, float, float]:
     """The free derivative that moves most relative to its value: name, %, sigmas."""
     best: tuple[str | None, float, float] = (None, 0.0, 0.0)
     for name, before in baseline.estimates.items():
         shift = abs(refit.estimates[name].value - before.value)
         percent = _ratio(100.0 * shift, abs(before.value))
-        sigma = _ratio(shift, (before.std or 0.0) * inflation)
+        sigma = _ratio(shift, before.std or 0.0)
         if percent > best[1]:
             best = (name, percent, sigma)
     return best
@@ -139,11 +125,11 @@ def _ratio(x: float, scale: float) -> float:
     return math.inf if x > 0.0 else 0.0
 
 
-def _determined(estimate: Estimate, inflation: float) -> bool:
-    """Cramer-Rao bound (corrected) within 20 % of the value, insensitivity within 10 %."""
+def _determined(estimate: Estimate) -> bool:
+    """Standard error within 20 % of the value, insensitivity within 10 %."""
     if estimate.std_percent is None or estimate.insensitivity_percent is None:
         return False
     return (
-        estimate.std_percent * inflation <= MAX_CRAMER_RAO_PERCENT
+        estimate.std_percent <= MAX_CRAMER_RAO_PERCENT
         and estimate.insensitivity_percent <= MAX_INSENSITIVITY_PERCENT
     )

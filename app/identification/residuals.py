@@ -56,6 +56,12 @@ class WeightedData:
         """Number of residuals: two (magnitude, phase) per usable point."""
         return 2 * int(np.count_nonzero(self.usable))
 
+    @property
+    def runs(self) -> tuple[int, ...]:
+        """Lengths of the runs of :meth:`residuals` that follow one channel along frequency:
+        each channel's usable points for the magnitudes, then again for the phases."""
+        return tuple(int(n) for n in np.count_nonzero(self.usable, axis=1)) * 2
+
     @classmethod
     def from_measurement(cls, measurement: FrequencyMeasurement) -> "WeightedData":
         """The usable points of ``measurement`` and their standard deviations.

@@ -24,13 +24,14 @@ else as ``F = Delta chi^2 / (k s^2 kappa) ~ F(k, nu / kappa)``. White residuals 
 give ``rho ~ 0`` and ``s^2 = 1``: the ordinary likelihood-ratio test.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import signal, stats
 
 from app.identification.jacobian import log_response
-from app.identification.residuals import WeightedData, wrap
+from app.identification.residuals import WeightedData
 from app.physics.model import LateralModel
 
 LEVEL = 0.01
@@ -101,40 +102,57 @@ def residual_statistics(
     model: LateralModel, data: WeightedData, free_parameters: int
 ) -> ResidualStatistics:
     """The chi-square, degrees of freedom and correlation that ``model`` leaves on ``data``."""
-    magnitude, phase = weighted_residuals(model, data)
-    chi_square = float(sum(np.sum(part[data.usable] ** 2) for part in (magnitude, phase)))
+    residuals = data.residuals(log_response(model, data.omega, {}, data.pairs))
+    return statistics_of(residuals, data, free_parameters)
+
+
+def statistics_of(
+    residuals: np.ndarray, data: WeightedData, free_parameters: int
+) -> ResidualStatistics:
+    """:class:`ResidualStatistics` of ``residuals`` (as :meth:`WeightedData.residuals` lays
+    them out) left by a fit of ``free_parameters`` parameters."""
     return ResidualStatistics(
-        chi_square=chi_square,
+        chi_square=float(residuals @ residuals),
         degrees_of_freedom=max(data.size - free_parameters, 1),
-        correlation=residual_correlation(magnitude, phase, data.usable),
+        correlation=residual_correlation(residuals, data.runs),
         scale_known=data.scale_known,
     )
 
 
-def weighted_residuals(model: LateralModel, data: WeightedData) -> tuple[np.ndarray, np.ndarray]:
-    """Magnitude and phase residuals of ``model`` over their standard deviations, ``(C, n)``
-    each (model minus measurement; meaningful where ``data.usable``)."""
-    log_model = log_response(model, data.omega, {}, data.pairs)
-    magnitude = (log_model.real - data.log_magnitude) / data.sigma_log_magnitude
-    phase = wrap(log_model.imag - data.phase) / data.sigma_phase
-    return magnitude, phase
-
-
-def residual_correlation(magnitude: np.ndarray, phase: np.ndarray, usable: np.ndarray) -> float:
+def residual_correlation(residuals: np.ndarray, runs: Sequence[int]) -> float:
     """Lag-one autocorrelation of weighted residuals along frequency, pooled over the channels
-    and over magnitude and phase: ``sum r_i r_(i+1) / sum r_i^2`` over neighbouring usable points
-    of one channel. Not centred: a residual of constant sign is correlation, as it should be.
-    Clipped into ``[0, MAX_CORRELATION]`` (a negative value would claim more information than
-    independent points hold)."""
-    products = squares = 0.0
-    for part in (magnitude, phase):
-        for row, keep in zip(part, usable, strict=True):
-            r = row[keep]
-            products += float(np.dot(r[:-1], r[1:]))
-            squares += float(np.dot(r, r))
+    and over magnitude and phase: ``sum r_i r_(i+1) / sum r_i^2`` over neighbouring usable
+    points of one channel (``runs``: :attr:`WeightedData.runs`). Not centred: a residual of
+    constant sign is correlation, as it should be. Clipped into ``[0, MAX_CORRELATION]`` (a
+    negative value would claim more information than independent points hold)."""
+    squares = float(residuals @ residuals)
     if squares == 0.0:
         return 0.0
+    products = sum(float(r[:-1] @ r[1:]) for r in _split(residuals, runs))
     return float(np.clip(products / squares, 0.0, MAX_CORRELATION))
+
+
+def correlated_information(jacobian: np.ndarray, runs: Sequence[int], rho: float) -> np.ndarray:
+    """``J^T R J`` for residuals whose correlation along each run is ``R_ij = rho^|i - j|``
+    (AR(1), the model behind ``kappa``), ``(P, P)`` from ``jacobian`` ``(size, P)``.
+
+    The middle of the sandwich covariance ``M^-1 J^T R J M^-1`` of a least-squares estimate
+    whose residuals are correlated (Morelli and Klein, "Accuracy of aerodynamic model
+    parameters estimated from flight test data", J. Guidance 20(1), 1997, for coloured
+    output-error residuals). ``R x`` of one run is the forward and the backward first-order
+    recursion ``f_i = x_i + rho f_(i-1)`` summed, minus ``x``.
+    """
+    products = np.zeros((jacobian.shape[1],) * 2)
+    for block in _split(jacobian, runs):
+        forward = signal.lfilter([1.0], [1.0, -rho], block, axis=0)
+        backward = signal.lfilter([1.0], [1.0, -rho], block[::-1], axis=0)[::-1]
+        products += block.T @ (forward + backward - block)
+    return products
+
+
+def _split(values: np.ndarray, runs: Sequence[int]) -> list[np.ndarray]:
+    """``values`` cut along its first axis into consecutive pieces of the lengths ``runs``."""
+    return np.split(values, np.cumsum(runs)[:-1])
 
 
 def drop_test(drop: float, added: int, refit: ResidualStatistics) -> tuple[str, float]:

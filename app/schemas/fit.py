@@ -122,9 +122,12 @@ class EstimateOut(BaseModel):
 
     value: float = Field(description="The estimate, in the parameter's unit.")
     std: float | None = Field(
-        description="Cramer-Rao standard error (data and priors), parameter's unit; scaled by "
-        "the estimated noise when the measurement's scale is unknown. Null: the data and "
-        "priors do not determine the parameter (it is aliased with others)."
+        description="Standard error (data and priors), parameter's unit: the Cramer-Rao bound "
+        "corrected for what the fit leaves (the sandwich M^-1 s^2 J^T R J M^-1, R the AR(1) "
+        "correlation of residual_correlation, s^2 the reduced chi-square when it is beyond "
+        "the noise; Morelli and Klein 1997), and scaled by the estimated noise when the "
+        "measurement's scale is unknown. Null: the data and priors do not determine the "
+        "parameter (it is aliased with others)."
     )
     std_percent: float | None = Field(description="100 std / |value|, %; null if value is 0.")
     insensitivity_percent: float | None = Field(
@@ -222,6 +225,7 @@ class FitResponse(BaseModel):
                     "noise_scale_estimated": False,
                     "noise_variance_factor": 1.0,
                     "degrees_of_freedom": 199,
+                    "residual_correlation": 0.1,
                 }
             ]
         }
@@ -257,6 +261,11 @@ class FitResponse(BaseModel):
         "chi-square after the fit); 1 when the scale is known."
     )
     degrees_of_freedom: int = Field(description="Weighted residuals minus free parameters.")
+    residual_correlation: float = Field(
+        description="Lag-one correlation of the fit's weighted residuals along frequency, in "
+        "[0, 0.98] (dimensionless): neighbouring points of a windowed estimate, or a smooth "
+        "misfit, share their error; the standard errors are corrected for it."
+    )
 
 
 def cost_data(comparison: dict[str, Any], chi_square: float, reduced: float) -> dict[str, Any]:

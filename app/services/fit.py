@@ -48,6 +48,7 @@ def compute(request: FitRequest) -> dict[str, Any]:
         "noise_scale_estimated": result.noise_scale_estimated,
         "noise_variance_factor": result.noise_variance_factor,
         "degrees_of_freedom": result.degrees_of_freedom,
+        "residual_correlation": result.residual.correlation,
     }
 
 

@@ -4,6 +4,7 @@ that pull as Gaussian algebra says, honest statuses, bounds, and located errors.
 
 import numpy as np
 import pytest
+from scipy import signal
 
 from app.identification.fit import (
     DEFAULT_FREE_DERIVATIVES,
@@ -59,6 +60,46 @@ def test_cramer_rao_standard_errors_match_the_scatter_over_100_noise_realisation
     Cl_p (correlation 0.89)."""
     fits = [fit(TRUTH, _measurement(TRUTH, seed), ELEVEN) for seed in range(100, 200)]
     assert all(f.status == "converged" for f in fits)
+    for name in ELEVEN:
+        values = np.array([f.estimates[name].value for f in fits])
+        predicted = np.mean([f.estimates[name].std for f in fits])
+        assert abs(values.std(ddof=1) / predicted - 1.0) < 0.3, name
+
+
+def _correlated_measurement(seed: int, rho: float, std_db: float, std_deg: float):
+    """The truth's response with magnitude and phase errors that follow an AR(1) sequence along
+    frequency (lag-one correlation ``rho``), of stated standard deviations ``std_db`` (dB) and
+    ``std_deg`` (deg): the error of neighbouring bins of a windowed estimate."""
+    rng = np.random.default_rng(seed)
+    response = TRUTH.response(1j * OMEGA)[:4, 0]
+
+    def ar1(std: float) -> np.ndarray:
+        e = rng.normal(size=OMEGA.size) * np.sqrt(1.0 - rho**2)
+        e[0] /= np.sqrt(1.0 - rho**2)
+        return signal.lfilter([1.0], [1.0, -rho], e) * std
+
+    channels = {
+        name: ChannelMeasurement(
+            row * 10.0 ** (ar1(std_db) / 20.0) * np.exp(1j * np.deg2rad(ar1(std_deg))),
+            np.ones(OMEGA.size),
+            np.full(OMEGA.size, std_db),
+            np.full(OMEGA.size, std_deg),
+        )
+        for name, row in zip(STATES, response, strict=True)
+    }
+    return FrequencyMeasurement(omega=OMEGA, channels=channels)
+
+
+def test_standard_errors_cover_errors_correlated_along_frequency() -> None:
+    """Errors correlated at 0.6 from one frequency to the next (as neighbouring bins of a
+    windowed estimate are) make the Cramer-Rao bound about sqrt((1 + 0.6) / (1 - 0.6)) = 2
+    times optimistic for a smooth Jacobian: over 60 seeds the stated standard errors (the
+    sandwich with the residuals' own correlation) match the scatter of the estimates within
+    30 % (a 60-sample standard deviation is good to 9 %), where the bound would be 50 % low."""
+    fits = [fit(TRUTH, _correlated_measurement(seed, 0.6, 0.3, 2.0), ELEVEN)
+            for seed in range(300, 360)]  # fmt: skip
+    assert all(f.status == "converged" for f in fits)
+    assert 0.45 < np.mean([f.residual.correlation for f in fits]) < 0.65
     for name in ELEVEN:
         values = np.array([f.estimates[name].value for f in fits])
         predicted = np.mean([f.estimates[name].std for f in fits])

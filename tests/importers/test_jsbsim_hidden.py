@@ -25,9 +25,11 @@ the sensor lag is located in ``p`` and its proposal removes it; the actuator lag
 acceptable candidate, sized within 3 %, removing the misfit, and named (it was
 ``out_of_catalog`` until the verdict stopped weighing a correction outside the catalog against
 a candidate that leaves nothing beyond the noise and the tolerance). In light turbulence (the last
-test): the null names nothing; the delay is named on both (pa28 sized 13 % short: xfail); the
-actuator lag is named on the pa28 (70.7 +- 3.8 ms), not determined on the J3Cub (xfail); the
-sensor lag is out of catalog on p on the pa28, unseen on the J3Cub (xfail).
+test): the null names nothing; the delay is named on both (pa28 52.3 +- 3.0 ms, J3Cub 55.9 +-
+8.0 ms, truth 60: the propeller's structural misfit trades a few ms into tau through the free
+Cl_p, Cl_da, and the standard errors, corrected for the residuals' correlation along frequency,
+cover it); the actuator lag is named on the pa28 (70.7 +- 6.6 ms), not determined on the J3Cub
+(xfail); the sensor lag is out of catalog on p on the pa28, unseen on the J3Cub (xfail).
 """
 
 import math
@@ -170,21 +172,11 @@ def test_a_hidden_sensor_lag_on_p_is_out_of_catalog_on_p_sized_and_removed(trim)
 TURBULENT_XFAIL = {
     ("J3Cub", "actuator_lag"): (
         "not_determined: actuator_lag lowers chi-square 260.2 -> 215.8 (p = 5.6e-5) but tau "
-        "= 119 +- 25 ms (truth 80) is not determined (CR bound > 20 %); only 5 pairs kept"
+        "= 119 +- 34 ms (truth 80) is not determined (standard error > 20 %); only 5 pairs kept"
     ),
     ("J3Cub", "sensor_lag_p"): (
         "nothing_missing: reduced chi-square 1.28 with p/delta_r dropped (coherence), the lag "
         "on p/delta_a alone is within the tolerance (0.5 dB, 3.8 deg) of the gusts' scatter"
-    ),
-    ("pa28", "time_delay"): (
-        "named right, sized 13 % short: tau = 52.3 +- 1.8 ms (truth 60; 4.2 standard errors), "
-        "chi-square 1345 -> 249 and nothing named after. The estimate's phase is unbiased "
-        "(mean z +0.04); with the derivatives held tau is 58.5 ms. The structural misfit (the "
-        "propeller's coupling) trades into tau through the free Cl_p, Cl_da once the "
-        "low-frequency and aileron beta/r/ay points are lost (about -5 ms), plus a gust draw "
-        "of -2.7 ms; and the stated +-1.8 ms is 1.5 times low: the fit's covariance treats "
-        "adjacent bins as independent, their residuals correlate at 0.59 (fit.py, the "
-        "Cramer-Rao covariance; a sandwich with the estimator's bin correlation is the fix)"
     ),
 }
 
