@@ -28,6 +28,9 @@ standard deviations account for the three errors the smoothing brings:
   ``BIAS_FRACTION`` of the stated random error.
 - What bias remains (the window's share, which no narrowing removes, or a curvature the grid
   cannot resolve) is added in quadrature to the stated standard deviation.
+- **Crosstalk.** With two inputs, the variation of one input's response across the frequencies
+  a point averages leaks into the other's estimate through their sample cross-spectrum, and
+  counts as noise in that pair's random error (:func:`_crosstalk`).
 """
 
 from dataclasses import dataclass, replace
@@ -109,7 +112,8 @@ class Smoothed:
         power not explained by the other input and ``G_nn`` the pooled noise power, ``(P, B)``
     multiple_coherence : fraction of each output's power the inputs explain, ``(C, B)``
     input_coherence : coherence between the two inputs, ``(B,)``; None for one input
-    random : random error of ``ln|H|`` and of the phase (rad), floored at 1 %, ``(P, B)``
+    random : random error of ``ln|H|`` and of the phase (rad), ``(P, B)`` (not floored: the
+        composite weighs windows by it)
     bias : the remaining smoothing bias of ``ln H``, ``(P, B)``
     slope : ``d ln H / d omega`` of the first estimate at the point (complex), s/rad, ``(P, B)``
     averages : equivalent independent averages of each point, ``(B,)``
@@ -131,8 +135,10 @@ class Smoothed:
 
     @property
     def std_log(self) -> np.ndarray:
-        """The stated standard deviation: random error and bias in quadrature, ``(P, B)``."""
-        return np.hypot(self.random, self.bias)
+        """The stated standard deviation: random error (floored at
+        :data:`~app.identification.compare.RELATIVE_ERROR_FLOOR`) and bias in quadrature,
+        ``(P, B)``."""
+        return np.hypot(np.maximum(self.random, RELATIVE_ERROR_FLOOR), self.bias)
 
 
 @dataclass(frozen=True)
@@ -146,6 +152,7 @@ class _Sums:
     noise: np.ndarray  # noise power expected in the bin, (q, C, B)
     averages: np.ndarray
     variance: np.ndarray  # weighted variance of the frequencies averaged, rad^2/s^2
+    crosstalk: np.ndarray | float = 0.0  # the other inputs' varying power (_crosstalk)
 
     @property
     def conditioned(self) -> np.ndarray:
@@ -159,9 +166,13 @@ class _Sums:
     @property
     def coherence(self) -> np.ndarray:
         """Partial coherence per pair, ``(P, B)``."""
+        return self._coherence(self.noise)
+
+    def _coherence(self, noise: np.ndarray) -> np.ndarray:
+        """The partial coherence of each pair with the output power ``noise`` unexplained."""
         inverse_diagonal = np.real(np.diagonal(inverse(self.regressors), axis1=0, axis2=1)).T
         explained = np.abs(self.conditioned) ** 2 / inverse_diagonal[:, None, :]
-        return _pairs(explained / (explained + self.noise))
+        return _pairs(explained / (explained + noise))
 
     @property
     def multiple_coherence(self) -> np.ndarray:
@@ -179,7 +190,9 @@ class _Sums:
 
     @property
     def random_error(self) -> np.ndarray:
-        return h1_relative_error(self.coherence, None) / np.sqrt(self.averages)
+        """H1's random error with the noise and the other inputs' crosstalk unexplained."""
+        coherence = self._coherence(self.noise + self.crosstalk)
+        return h1_relative_error(coherence, None) / np.sqrt(self.averages)
 
 
 def _diagonal(gxx: np.ndarray) -> np.ndarray:
@@ -225,6 +238,9 @@ def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smooth
     curvature, slope = _curvature(pilot)
     kept = _central_lines(index, _allowed_lines(lines, index, pilot, curvature))
     final = _sums(lines, scatter, index, kept)
+    if lines.conditioned and lines.inputs > 1:
+        spread = final.variance - _window_variance(lines.window) * lines.resolution**2
+        final = replace(final, crosstalk=_crosstalk(final, slope, spread))
     return Smoothed(
         bins=bins,
         omega=final.omega,
@@ -232,7 +248,7 @@ def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smooth
         coherence=final.coherence,
         multiple_coherence=final.multiple_coherence,
         input_coherence=final.input_coherence,
-        random=np.maximum(final.random_error, RELATIVE_ERROR_FLOOR),
+        random=final.random_error,
         bias=0.5 * curvature * final.variance,
         slope=slope,
         averages=final.averages,
@@ -331,6 +347,31 @@ def _curvature(pilot: _Sums) -> tuple[np.ndarray, np.ndarray]:
     curvature = second + slope**2
     noise2 = 2.0 * (4.0 * covariance[..., 2, 2] + 4.0 * np.abs(slope) ** 2 * covariance[..., 1, 1])
     return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0)), slope
+
+
+def _crosstalk(sums: _Sums, slope: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """The output power of the other inputs that varies across a point's frequencies,
+    ``sum_(a != i) |g_a'|^2 V |H_a|^2 G_aa.x``, ``(q, C, B)``: noise to pair ``i``.
+
+    A point solves one ``H`` for all the lines it merges, while ``H_a`` varies across them by
+    ``H_a g_a' (omega - omega_c)``; ``spread`` is their weighted variance ``V``, rad^2/s^2.
+    The inputs' sample cross-spectra, random even for independent inputs, carry that
+    variation into the other input's estimate (only their random part: ``G_aa.x = 1 /
+    [G_xx^-1]_aa``, the power of input ``a`` the other does not explain; the correlated part
+    cancels at the centroid), with the variance of the output power it leaves unexplained, as
+    noise would: a strong pair's slope spoils a weak pair of the same output (roll to rudder
+    beside roll to aileron: 0.3 dB of error where its random error said 0.1). It enters the
+    random error, not the partial coherence (which stays Bendat and Piersol's). ``slope`` is
+    the first estimate's ``g' = d ln H / d omega``, ``(P, B)``; its own noise only adds to it.
+    The window's own share of the smoothing is left out: within one segment's main lobe the
+    same argument overstated the error of single-window estimates of roll to rudder 1.5 times
+    (standardized RMS 0.68 against 1.10 without it, four seeds), and once per line it is small.
+    """
+    q, outputs, _ = sums.gxy.shape
+    slope = np.swapaxes(slope.reshape(outputs, q, -1), 0, 1)  # (q, C, B)
+    power = 1.0 / np.real(np.diagonal(inverse(sums.gxx), axis1=0, axis2=1)).T  # (q, B)
+    varying = np.abs(slope) ** 2 * spread * np.abs(sums.conditioned) ** 2 * power[:, None]
+    return np.sum(varying, axis=0, keepdims=True) - varying
 
 
 def _allowed_lines(

@@ -7,6 +7,10 @@ COMPOSITE does (Tischler and Remple, *Aircraft and Rotorcraft System Identificat
 AIAA 2012, ch. 8), the estimates of every window length on one log grid are combined per point
 and pair, each weighted by its inverse random-error variance. Here:
 
+- the weights are the random errors' own; the 1 % floor of a stated error (a calibration
+  tolerance, :data:`~app.identification.compare.RELATIVE_ERROR_FLOOR`) applies to the
+  combination, and to the tests of a window's bias, not to the weights: floored alike, a
+  window of coherence 0.77 would weigh as much as one of 0.998;
 - the points are the bins that hold lines of the longest Hann window: between its lines, at
   low frequency, a shorter window's estimate only smooths more. The whole record, transformed
   once with no window (exact for a manoeuvre that starts and ends at rest, whose response no
@@ -26,7 +30,7 @@ and pair, each weighted by its inverse random-error variance. Here:
 - each point's frequency is the longest window's centroid; every other window's estimate, at
   the centroid of its own lines, is moved there along the slope of ``ln H`` of its first
   estimate, and counts only where that move is at most its random error (a lightly damped
-  mode may bend in between);
+  mode may bend in between); where no window is that near, the move counts as bias;
 - each window's bias (its smoothing bias, and the disagreement of the two longest windows
   beyond the noise, read as a ``1 / T`` bias: :func:`_length_bias`) is averaged with the same
   weights and added to the random error in quadrature.
@@ -38,10 +42,15 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from app.identification.binning import Smoothed
+from app.identification.compare import RELATIVE_ERROR_FLOOR
 
 BIAS_LIMIT = 1.0
 """A window counts at a point where its estimated bias is at most this many random errors:
 beyond, an inverse-random-variance weight would favour a smooth but biased short window."""
+
+NOISE_FREE = 1e-6
+"""Smallest random error a weight is computed from: only keeps a noise-free record's weights
+finite (the stated errors are floored far above it, at ``RELATIVE_ERROR_FLOOR``)."""
 
 INSEPARABLE_COHERENCE = 0.9
 """Above this coherence between the two inputs, their responses are not separated: the
@@ -100,13 +109,17 @@ def combine(
     moved = stack.slope * np.nan_to_num(omega - stack.omega)[:, None, :]  # to the point's omega
     stack = replace(stack, response=stack.response * np.exp(moved))
     rho = _correlation(stack, time_correlation)
-    bias = np.hypot(stack.bias, _length_bias(stack, present, np.asarray(lengths_s), rho))
-    present &= np.abs(moved) <= BIAS_LIMIT * stack.random  # else the mode bends in between
-    valid = present & (bias <= BIAS_LIMIT * stack.random)
-    total = np.where(present, np.hypot(stack.random, bias), np.inf)
+    stated = np.maximum(stack.random, RELATIVE_ERROR_FLOOR)  # (K, P, B)
+    bias = np.hypot(stack.bias, _length_bias(stack, stated, present, np.asarray(lengths_s), rho))
+    far = np.abs(moved) > BIAS_LIMIT * stated  # the mode may bend in between
+    stranded = ~(present & ~far).any(axis=0)  # no window near enough: the far ones, stated so
+    present &= ~far | stranded
+    bias = np.where(far, np.hypot(bias, np.abs(moved)), bias)
+    valid = present & (bias <= BIAS_LIMIT * stated)
+    total = np.where(present, np.hypot(stated, bias), np.inf)
     alone = ~valid.any(axis=0) & present.any(axis=0)
     valid |= alone & (total == total.min(axis=0))
-    weight = np.where(valid, stack.random**-2.0, 0.0)  # (K, P, B)
+    weight = np.where(valid, np.maximum(stack.random, NOISE_FREE) ** -2.0, 0.0)  # (K, P, B)
     total_weight = np.where(kept, weight.sum(axis=0), 1.0)
     reference = np.take_along_axis(stack.response, weight.argmax(axis=0)[None], axis=0)[0]
     log_ratio = np.log(np.where(valid, stack.response, 1.0) / reference)
@@ -114,7 +127,8 @@ def combine(
     scaled = weight * np.where(valid, stack.random, 0.0)  # (K, P, B)
     random = np.sqrt(np.einsum("jpb,jkb,kpb->pb", scaled, rho, scaled))
     combined_bias = np.sum(weight * np.where(valid, bias, 0.0), axis=0)
-    std_log = np.hypot(random, combined_bias) / total_weight
+    random = np.maximum(random / total_weight, RELATIVE_ERROR_FLOOR)
+    std_log = np.hypot(random, combined_bias / total_weight)
     coherence = np.sum(weight * np.nan_to_num(stack.coherence), axis=0) / total_weight
     used = valid.any(axis=1)  # (K, B): windows used by any pair
     averages = np.max(np.where(used, stack.averages, 0.0), axis=0)
@@ -199,7 +213,7 @@ def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:
 
 
 def _length_bias(
-    stack: "_Stack", present: np.ndarray, lengths: np.ndarray, rho: np.ndarray
+    stack: "_Stack", stated: np.ndarray, present: np.ndarray, lengths: np.ndarray, rho: np.ndarray
 ) -> np.ndarray:
     """Each window's bias, from the disagreement of the two longest windows at the point,
     ``(K, P, B)``.
@@ -221,8 +235,8 @@ def _length_bias(
     two = (rank[-1] >= 2) if count > 1 else np.zeros(first.shape, dtype=bool)
     take = lambda a, k: np.take_along_axis(a, k[None], axis=0)[0]  # noqa: E731
     g1, g2 = np.log(take(stack.response, first)), np.log(take(stack.response, second))
-    s1 = np.where(two, take(stack.random, first), 0.0)
-    s2 = np.where(two, take(stack.random, second), 0.0)
+    s1 = np.where(two, take(stated, first), 0.0)
+    s2 = np.where(two, take(stated, second), 0.0)
     r12 = rho[first, second, np.arange(first.shape[-1])[None, :]]
     v = s1**2 + s2**2 - 2.0 * r12 * s1 * s2
     d = np.where(two, g1 - g2, 0.0)

@@ -23,6 +23,9 @@ from scipy import signal
 from app.identification.errors import MeasurementError
 from app.identification.measurement import DB_PER_NEPER, TimeRecord
 from app.identification.spectra import estimate_frequency_response
+from app.identification.synthesize import periodic_response
+from app.physics.aircraft import NAVION
+from app.physics.model import LateralModel
 from tests.reference import WHOLE_AIRFRAME, written_out_state_space
 
 RATE_HZ = 50.0
@@ -416,8 +419,10 @@ stop, forward and backward: 40 dB or more from 3.3 to 5.5 rad/s), so that there 
 ``MIXING`` times the aileron, coherence ~1."""
 
 
-def test_frequencies_where_the_inputs_move_together_are_left_out_and_listed():
-    rng = np.random.default_rng(6)
+def notch_flights(seed: int) -> list[TimeRecord]:
+    """Four records whose rudder is ``MIXING`` times the aileron plus an independent part
+    band-stopped over ``NOTCH``: inseparable inputs there, separable elsewhere."""
+    rng = np.random.default_rng(seed)
     stop = signal.butter(4, np.divide(NOTCH, 2.0 * np.pi), btype="bandstop", fs=RATE_HZ,
                          output="sos")  # fmt: skip
     records = []
@@ -425,7 +430,11 @@ def test_frequencies_where_the_inputs_move_together_are_left_out_and_listed():
         aileron = AILERON * rng.standard_normal(6000)
         independent = signal.sosfiltfilt(stop, AILERON * rng.standard_normal(6000))
         records.append(simulate(aileron, MIXING * aileron + independent, rng))
+    return records
 
+
+def test_frequencies_where_the_inputs_move_together_are_left_out_and_listed():
+    records = notch_flights(6)
     measurement = estimate_frequency_response(records)
 
     left_out = measurement.estimation.inseparable_omega
@@ -451,6 +460,56 @@ def test_frequencies_where_the_inputs_move_together_are_left_out_and_listed():
     # where it is kept, the estimate is separable and matches both inputs' exact responses
     assert np.all(measurement.estimation.input_coherence <= 0.9)
     assert_within_stated_std(measurement)
+
+
+def test_a_point_no_window_reaches_within_its_error_is_still_estimated():
+    """Seed 7 of the notch flights: at 3.14 rad/s the longest window is inseparable and the
+    next one's estimate, moved to the point along its slope, moves by more than its random
+    error. The point is kept (other pairs have windows there), and this pair's estimate is that
+    window's, with the move stated as bias: before, no window was left and the response was
+    NaN (a 500 through the API)."""
+    measurement = estimate_frequency_response(notch_flights(7))
+
+    truth = exact(measurement.omega)
+    for c, output in enumerate(OUTPUTS):
+        for i, input_name in enumerate(INPUTS):
+            ch = measurement.channels[channel(output, input_name)]
+            assert np.all(np.isfinite(ch.response)) and np.all(np.isfinite(ch.std_magnitude_db))
+            z = standardized(measurement, channel(output, input_name), truth[c, i])
+            assert rms(z) <= RMS_BOUNDS[1], channel(output, input_name)
+
+
+def test_a_weak_pair_beside_a_strong_one_states_the_crosstalk_in_its_error():
+    """The Navion's roll to rudder lies 20 dB below its roll to aileron, whose slope across a
+    point's lines leaks into it through the inputs' sample cross-spectrum (binning._crosstalk).
+    Independent white inputs, 2,000 s at 100 Hz, flown periodically (the exact periodic steady
+    state): its stated errors cover its errors (standardized RMS 1.84, largest 5.8 without the
+    crosstalk term), and no pair's largest error exceeds MAX_Z. A lone input has none: only
+    what varies in the other input's response counts."""
+    model = LateralModel(NAVION.with_values(Cy_dr=0.144, Cl_dr=0.0107, Cn_dr=-0.072))
+    rate, size = 100.0, 200_000
+    rng = np.random.default_rng(3)
+    inputs = {name: AILERON * rng.standard_normal(size) for name in INPUTS}
+    inputs = {name: u - u.mean() for name, u in inputs.items()}
+    y = sum(periodic_response(model, u, rate, surface=name) for name, u in inputs.items())
+    noise = np.array([1e-4, 1e-3, 3e-4, 3e-4, 3e-2])[:, None] * rng.standard_normal(y.shape)
+    outputs = dict(zip(OUTPUTS, y + noise, strict=True))
+    record = TimeRecord(
+        np.arange(size) / rate, inputs["delta_a"], outputs, delta_r=inputs["delta_r"]
+    )
+
+    measurement = estimate_frequency_response([record])
+
+    truth = model.frequency_response(measurement.omega)
+    for c, output in enumerate(OUTPUTS):
+        for i, input_name in enumerate(INPUTS):
+            name = channel(output, input_name)
+            if name not in measurement.channels:
+                continue
+            z = standardized(measurement, name, truth[c, i])
+            assert np.abs(z).max() < MAX_Z, name
+            if name == "phi/delta_r":
+                assert rms(z) <= RMS_BOUNDS[1], rms(z)
 
 
 # -- 6. through the HTTP API ---------------------------------------------------------------------
