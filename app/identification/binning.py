@@ -31,6 +31,7 @@ standard deviations account for the three errors the smoothing brings:
 """
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -92,6 +93,23 @@ class LineSpectra:
     def regressors(self) -> np.ndarray:
         """The input matrix each pair's estimate solves with: ``G_xx``, or its diagonal."""
         return self.gxx if self.conditioned else _diagonal(self.gxx)
+
+    @cached_property
+    def window_variance(self) -> float:
+        """Variance of the window's spectral kernel ``|W|^2`` on the line grid, in lines
+        squared: 1/3 for Hann, 0 for a rectangular window (the exact DFT of whole periods)."""
+        power = np.abs(np.fft.fft(self.window)) ** 2
+        k = np.fft.fftfreq(self.window.size, 1.0 / self.window.size)
+        return float(np.sum(k**2 * power) / np.sum(power))
+
+    @cached_property
+    def line_correlation(self) -> np.ndarray:
+        """``rho_j``, the correlation of the spectra of one segment's lines ``j = 1, 2, ...``
+        apart (up to half the window's lines), up to the last above 1e-12 (Hann: two; none for
+        a rectangular window)."""
+        leakage = np.abs(np.fft.fft(self.window**2)) ** 2
+        rho = leakage[1 : self.window.size // 2 + 1] / leakage[0]
+        return rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1]
 
 
 @dataclass(frozen=True)
@@ -255,23 +273,25 @@ def _sums(lines: LineSpectra, scatter: np.ndarray, bins: np.ndarray, kept: np.nd
     """Bin sums over the ``kept`` lines, with the noise power pooled over neighbouring bins."""
     bins, omega = bins[kept], lines.omega[kept]
     gxx, gxy, scatter = lines.gxx[..., kept], lines.gxy[..., kept], scatter[..., kept]
-    count = np.bincount(bins).astype(float)
+    starts = np.flatnonzero(np.diff(bins, prepend=-1))  # every bin keeps a line
+    count = np.diff(starts, append=bins.size).astype(float)
     power = np.real(np.diagonal(gxx)).T  # (q, L): each input's auto-spectrum
     weight = np.sum(power / np.sum(power, axis=-1, keepdims=True), axis=0)  # inputs alike
-    summed_weight = np.bincount(bins, weight)
-    centroid = np.bincount(bins, weight * omega) / summed_weight
-    spread = np.bincount(bins, weight * omega**2) / summed_weight - centroid**2
+    summed_weight, centroid, spread = _bin_sums(starts, np.stack([weight, weight * omega,
+                                                                  weight * omega**2]))  # fmt: skip
+    centroid = centroid / summed_weight
+    spread = spread / summed_weight - centroid**2
     fitted = lines.inputs if lines.conditioned else 1  # responses fitted at each line
-    averages = lines.segment_averages * _line_averages(lines.window, count)
-    summed_gxx = _complex_bincount(bins, gxx)
+    averages = lines.segment_averages * _line_averages(lines, count)
+    summed_gxx, summed_gxy = _bin_sums(starts, gxx), _bin_sums(starts, gxy)
     if lines.noise_from_bins:  # the bin's lines about the bin's estimate: count K - q of them
-        gyy = np.stack([np.bincount(bins, g) for g in lines.gyy[:, kept]])
-        binned = replace(lines, gxx=summed_gxx, gxy=_complex_bincount(bins, gxy), gyy=gyy)
+        binned = replace(lines, gxx=summed_gxx, gxy=summed_gxy,
+                         gyy=_bin_sums(starts, lines.gyy[:, kept]))  # fmt: skip
         residual, weight = line_noise(binned), np.maximum(count * lines.segments - fitted, 0.0)
         dof = 2.0 * weight
     else:
         independent = 1.0 - fitted / lines.segment_averages  # E[scatter] / (K sigma^2)
-        residual = np.stack([np.bincount(bins, s) for s in scatter.reshape(-1, scatter.shape[-1])])
+        residual = _bin_sums(starts, scatter)
         weight, dof = count * lines.segments * independent, 2.0 * averages * independent
     noise_per_line = _pooled(residual.reshape(-1, residual.shape[-1]), weight=weight, dof=dof)
     noise_per_line = noise_per_line.reshape(*scatter.shape[:2], -1)
@@ -279,18 +299,17 @@ def _sums(lines: LineSpectra, scatter: np.ndarray, bins: np.ndarray, kept: np.nd
         omega=centroid,
         gxx=summed_gxx,
         regressors=summed_gxx if lines.conditioned else _diagonal(summed_gxx),
-        gxy=_complex_bincount(bins, gxy),
+        gxy=summed_gxy,
         noise=noise_per_line * count * lines.segments,
         averages=averages,
-        variance=np.maximum(spread, 0.0) + _window_variance(lines.window) * lines.resolution**2,
+        variance=np.maximum(spread, 0.0) + lines.window_variance * lines.resolution**2,
     )
 
 
-def _complex_bincount(bins: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Sums of ``values[..., line]`` over the lines of each bin, ``(..., B)``."""
-    flat = values.reshape(-1, values.shape[-1])
-    sums = np.stack([np.bincount(bins, v.real) + 1j * np.bincount(bins, v.imag) for v in flat])
-    return sums.reshape(*values.shape[:-1], sums.shape[-1])
+def _bin_sums(starts: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Sums of ``values[..., line]`` over the lines of each bin, ``(..., B)``: the lines are in
+    order of their bins, and bin ``b``'s start at ``starts[b]``."""
+    return np.add.reduceat(values, starts, axis=-1)
 
 
 def _pooled(noise: np.ndarray, weight: np.ndarray, dof: np.ndarray) -> np.ndarray:
@@ -338,19 +357,17 @@ def _allowed_lines(
 ) -> np.ndarray:
     """The most central lines each bin may keep: bias ``curvature V / 2`` at most
     ``BIAS_FRACTION`` of the random error, in every channel (at least one line)."""
-    count = np.bincount(bins)
-    candidates = np.arange(1, count.max() + 1)
+    starts = np.flatnonzero(np.diff(bins, prepend=-1))
+    candidates = np.arange(bins.size) - starts[bins] + 1  # 1 to the bin's count, per bin
     step = np.median(np.diff(lines.omega)) if lines.omega.size > 1 else 0.0  # excited lines
     variance = (step**2 * (candidates**2 - 1) / 12.0) + (
-        _window_variance(lines.window) * lines.resolution**2
+        lines.window_variance * lines.resolution**2
     )
-    averages = lines.segment_averages * _line_averages(lines.window, candidates)
-    error = pilot.random_error[..., None] * np.sqrt(pilot.averages[:, None] / averages)
+    averages = lines.segment_averages * _line_averages(lines, candidates)
+    error = pilot.random_error[:, bins] * np.sqrt(pilot.averages[bins] / averages)
     error = np.maximum(error, RELATIVE_ERROR_FLOOR)  # as stated: the floor is part of it
-    fits = 0.5 * curvature[..., None] * variance <= BIAS_FRACTION * error  # (C, B, M)
-    fits = fits.all(axis=0) & (candidates <= count[:, None])
-    fits[:, 0] = True
-    return np.max(np.where(fits, candidates, 1), axis=-1)
+    fits = np.all(0.5 * curvature[:, bins] * variance <= BIAS_FRACTION * error, axis=0)
+    return np.maximum.reduceat(np.where(fits, candidates, 1), starts)
 
 
 def _central_lines(bins: np.ndarray, allowed: np.ndarray) -> np.ndarray:
@@ -360,14 +377,6 @@ def _central_lines(bins: np.ndarray, allowed: np.ndarray) -> np.ndarray:
     first = start + (count - allowed) // 2
     index = np.arange(bins.size)
     return (index >= first[bins]) & (index < first[bins] + allowed[bins])
-
-
-def _window_variance(window: np.ndarray) -> float:
-    """Variance of the window's spectral kernel ``|W|^2`` on the line grid, in lines squared:
-    1/3 for Hann, 0 for a rectangular window (the exact DFT of whole periods)."""
-    power = np.abs(np.fft.fft(window)) ** 2
-    k = np.fft.fftfreq(window.size, 1.0 / window.size)
-    return float(np.sum(k**2 * power) / np.sum(power))
 
 
 # -- equivalent number of averages ---------------------------------------------------------------
@@ -389,9 +398,6 @@ def segment_averages(window: np.ndarray, noverlap: int, segments: tuple[int, ...
     return float(sum(equivalent_averages(np.array(k), rho) for k in segments))
 
 
-def _line_averages(window: np.ndarray, count: np.ndarray) -> np.ndarray:
+def _line_averages(lines: LineSpectra, count: np.ndarray) -> np.ndarray:
     """Equivalent independent lines in bins of ``count`` adjacent lines of one segment."""
-    leakage = np.abs(np.fft.fft(window**2)) ** 2
-    rho = leakage[1 : max(int(np.max(count)), 1)] / leakage[0]
-    rho = rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1]  # Hann: two non-zero lags
-    return equivalent_averages(count, rho)
+    return equivalent_averages(count, lines.line_correlation)

@@ -15,8 +15,10 @@ uncorrelated. ``e(P) = 1 - 2 r(P) / (E_tail(P) + E_head(P))`` with ``r`` the aut
 (one FFT of the zero-padded input) and the overlaps' energies from a cumulative sum, so every
 lag up to half the record costs ``O(N log N)`` in all. The numerators and denominators are
 summed over the records (each input by itself), and an input's residual is the largest over
-the inputs that move. Lags inside the autocorrelation's main lobe (before ``r`` first reaches
-0) are passed over: samples close together are alike in any smooth signal. The period is the
+the inputs that move (taken one at a time: once one of them repeats at no lag, no period is
+left to find, and the others are not transformed). Lags inside the autocorrelation's main
+lobe (before ``r`` first reaches 0) are passed over: samples close together are alike in any
+smooth signal. The period is the
 lag of least residual in the first run of lags whose residual is below
 :data:`MAX_RESIDUAL` (the fundamental: ``2P`` repeats as well as ``P``, but comes later),
 moved to the nearest least residual computed directly in double precision, and accepted when
@@ -124,13 +126,9 @@ def detect_period(records: Sequence[TimeRecord]) -> PeriodDetection | None:
         return None
     residual = np.zeros(longest_lag + 1)
     for name in names:
-        numerator, denominator = np.zeros_like(residual), np.zeros_like(residual)
-        for inputs in moving:
-            if name in inputs:
-                n, d = _lag_energies(inputs[name], longest_lag)
-                numerator += n
-                denominator += d
-        residual = np.maximum(residual, numerator / denominator)
+        residual = np.maximum(residual, _pooled_residual(moving, name, longest_lag))
+        if not np.any(residual[MIN_SAMPLES:] <= MAX_RESIDUAL):
+            return None  # this input repeats at no lag, so the inputs together cannot either
     candidate = _fundamental(residual)
     if candidate is None:
         return None
@@ -160,17 +158,32 @@ def _moving_inputs(record: TimeRecord) -> dict[str, np.ndarray]:
     }
 
 
+def _pooled_residual(
+    moving: Sequence[dict[str, np.ndarray]], name: str, longest_lag: int
+) -> np.ndarray:
+    """The relative repetition residual of input ``name`` at every lag ``0 .. longest_lag``,
+    its energies summed over the records in which it moves."""
+    numerator, denominator = np.zeros(longest_lag + 1), np.zeros(longest_lag + 1)
+    for inputs in moving:
+        if name in inputs:
+            n, d = _lag_energies(inputs[name], longest_lag)
+            numerator += n
+            denominator += d
+    return numerator / denominator
+
+
 def _lag_energies(u: np.ndarray, longest_lag: int) -> tuple[np.ndarray, np.ndarray]:
     """``||u[n + P] - u[n]||^2`` and ``||u[n + P]||^2 + ||u[n]||^2`` over the overlap, for
     every lag ``P = 0 .. longest_lag`` samples: the autocorrelation by one FFT, zero-padded so
     that no lag wraps round, and the overlaps' energies by a cumulative sum. The FFT is in
     single precision (half the time; its error, ~1e-6 of the energy, is far below
-    ``MAX_RESIDUAL``): :func:`_refine` recomputes the lags it chooses between in double."""
+    ``MAX_RESIDUAL``): :func:`_refine` recomputes the lags it chooses between in double. One
+    thread (the service's worker processes share the machine's cores)."""
     size = u.size
     nfft = fft.next_fast_len(size + longest_lag, real=True)
-    with fft.set_workers(-1):
-        spectrum = fft.rfft(u.astype(np.float32), nfft)
-        correlation = fft.irfft(spectrum.real**2 + spectrum.imag**2, nfft)[: longest_lag + 1]
+    spectrum = fft.rfft(u.astype(np.float32), nfft, workers=1)
+    power = spectrum.real**2 + spectrum.imag**2
+    correlation = fft.irfft(power, nfft, workers=1)[: longest_lag + 1]
     energy = np.concatenate(([0.0], np.cumsum(u**2)))
     lags = np.arange(longest_lag + 1)
     overlap = energy[size - lags] + (energy[size] - energy[lags])  # head, then tail

@@ -358,9 +358,9 @@ def _omega(lines: np.ndarray | int, plan: SegmentPlan) -> np.ndarray:
     return np.asarray(2.0 * np.pi * plan.sample_rate * np.asarray(lines) / plan.nperseg)
 
 
-def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
-    """Indices of the spectral lines inside the band that the window serves (from
-    :attr:`SegmentPlan.lowest`); raise if fewer than 3."""
+def _lines_in_band(plan: SegmentPlan) -> slice:
+    """The spectral lines inside the band that the window serves (from
+    :attr:`SegmentPlan.lowest`), consecutive; raise if fewer than 3."""
     omega = _omega(np.arange(plan.nperseg // 2 + 1), plan)
     low = max(plan.band[0], plan.lowest)
     lines = np.flatnonzero((omega >= low * (1 - 1e-9)) & (omega <= plan.band[1]))
@@ -370,7 +370,7 @@ def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
             f"{_omega(1, plan):.4g} rad/s); at least {MIN_USABLE_POINTS} are needed: widen it",
             field="band_rad_s",
         )
-    return lines
+    return slice(int(lines[0]), int(lines[-1]) + 1)
 
 
 # -- checks --------------------------------------------------------------------------------------
@@ -731,11 +731,12 @@ def _signals(
     at zero."""
     out = []
     for record in records:
-        held = np.zeros(record.t.size)
-        stacked = np.stack(
-            [record.inputs.get(name, held) for name in inputs] + [record.outputs[n] for n in names]
-        )
-        out.append((stacked - stacked.mean(axis=1, keepdims=True)).astype(np.float32))
+        stacked = np.zeros((len(inputs) + len(names), record.t.size), dtype=np.float32)
+        channels = [record.inputs.get(name) for name in inputs] + [record.outputs[n] for n in names]
+        for row, values in zip(stacked, channels, strict=True):
+            if values is not None:
+                np.subtract(values, np.mean(values), out=row, casting="same_kind")
+        out.append(stacked)
     return out
 
 
@@ -747,23 +748,19 @@ def _line_spectra(
     an input's power is below ``EXCITED_POWER`` of its strongest are left out (a multisine's
     unexcited harmonics, beyond a sweep's ends: no estimate exists there)."""
     lines = _lines_in_band(plan)
-    outputs = signals[0].shape[0] - q
-    gxx = np.zeros((q, q, lines.size), dtype=complex)
-    gxy = np.zeros((q, outputs, lines.size), dtype=complex)
-    gyy = np.zeros((outputs, lines.size))
+    auto = np.zeros((signals[0].shape[0], lines.stop - lines.start))  # every signal's
+    cross = np.zeros((q, *auto.shape), dtype=complex)
     for record, count in zip(signals, plan.segments, strict=True):
         if count == 0:
             continue
         for Z in _segment_spectra(record, plan, count, lines):  # scale cancels in every ratio
-            x, y = Z[:q], Z[q:]
-            gxx += np.einsum("ifk,jfk->ijf", x.conj(), x)
-            gxy += np.einsum("ifk,cfk->icf", x.conj(), y)
-            gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
-    power = np.real(np.diagonal(gxx)).T  # (q, L)
+            _add_products(Z, q, cross, auto)
+    gxx, gxy, gyy = _hermitian(cross[:, :q], auto[:q]), cross[:, q:], auto[q:]
+    power = auto[:q]  # (q, L): each input's
     excited = np.all(power > EXCITED_POWER * power.max(axis=-1, keepdims=True), axis=0)
     window = window_samples(plan.taper, plan.nperseg)
     return LineSpectra(
-        omega=_omega(lines[excited], plan),
+        omega=_omega(np.arange(lines.start, lines.stop)[excited], plan),
         gxx=gxx[..., excited],
         gxy=gxy[..., excited],
         gyy=gyy[:, excited],
@@ -776,43 +773,79 @@ def _line_spectra(
     )
 
 
+def _add_products(spectra: np.ndarray, q: int, cross: np.ndarray, auto: np.ndarray) -> None:
+    """Add a chunk's products to the sums over its segments: ``auto[j] += |Z_j|^2`` of every
+    signal, and ``cross[i, j] += X_i^* Z_j`` of each input ``i`` with every signal after it
+    (``j > i``; :func:`_hermitian` completes ``G_xx``). ``spectra``: ``(signals, segments,
+    lines)``, taken to double before any product (products rounded in single precision would
+    each err by 6e-8, which the noise power ``G_yy - |G_xy|^2 / G_xx`` of a coherent line
+    multiplies by ``1 / (1 - g^2)``)."""
+    spectra = spectra.astype(complex)
+    real, imag = spectra.real, spectra.imag
+    auto += np.einsum("skl,skl->sl", real, real) + np.einsum("skl,skl->sl", imag, imag)
+    for i in range(q):
+        cross[i, i + 1 :] += np.add.reduce(spectra[i].conj() * spectra[i + 1 :], axis=1)
+
+
+def _hermitian(upper: np.ndarray, diagonal: np.ndarray) -> np.ndarray:
+    """``G_xx`` ``(q, q, L)`` from its terms above the diagonal (``upper[i, j]``, ``j > i``)
+    and its real diagonal."""
+    gxx = upper.copy()
+    for i in range(upper.shape[0]):
+        gxx[i, i] = diagonal[i]
+        gxx[i + 1 :, i] = gxx[i, i + 1 :].conj()
+    return gxx
+
+
 def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.ndarray:
     """``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of the windows' weights in time, ``(K, K)``:
     ``c(t)`` is the sum of the squared windows of a plan's segments over every record."""
     coverage = np.zeros((len(plans), sum(sizes)))
+    starts = np.cumsum([0, *sizes])
     for k, plan in enumerate(plans):
-        window = window_samples(plan.taper, plan.nperseg) ** 2
-        start = 0
-        for size, count in zip(sizes, plan.segments, strict=True):
-            if plan.window == "record":
-                coverage[k, start : start + size] = 1.0
-            first = size - count * plan.nperseg if plan.window == "boxcar" else 0
-            step = plan.nperseg - plan.noverlap
-            for s in range(count if plan.window != "record" else 0):
-                at = start + first + s * step
-                coverage[k, at : at + plan.nperseg] += window
-            start += size
+        for start, size, count in zip(starts[:-1], sizes, plan.segments, strict=True):
+            _add_coverage(coverage[k, start : start + size], plan, count)
     gram = coverage @ coverage.T
     norm = np.sqrt(np.diag(gram))
     return gram / np.outer(norm, norm)
 
 
-CHUNK_SAMPLES = 4_000_000
+def _add_coverage(out: np.ndarray, plan: SegmentPlan, count: int) -> None:
+    """Add ``c(t)`` of one record cut into ``count`` segments of ``plan`` to ``out`` (the
+    record's samples): one over a whole record; else the squared window of every segment,
+    added a piece of one step at a time (piece ``j`` of segment ``s`` lands ``s + j`` steps
+    from the first segment)."""
+    if plan.window == "record":
+        out += 1.0
+        return
+    squared = window_samples(plan.taper, plan.nperseg) ** 2
+    step = plan.nperseg - plan.noverlap
+    first = out.size - count * plan.nperseg if plan.window == "boxcar" else 0
+    padded = np.zeros(first + (count + -(-plan.nperseg // step)) * step)  # whole steps
+    for at in range(0, plan.nperseg, step):
+        piece = squared[at : at + step]
+        rows = padded[first + at : first + at + count * step].reshape(count, step)
+        rows[:, : piece.size] += piece
+    out += padded[: out.size]
+
+
+CHUNK_SAMPLES = 500_000
 """Most samples (segments times their length times signals) transformed at once: bounds the
-memory of the segment spectra (64 MB of doubles) whatever the record's length."""
+memory of the segment spectra (some 10 MB in all) whatever the record's length; chunks of
+4,000,000 samples, beyond the processor's cache, took a quarter longer."""
 
 
 def _segment_spectra(
-    signals: np.ndarray, plan: SegmentPlan, count: int, lines: np.ndarray
+    signals: np.ndarray, plan: SegmentPlan, count: int, lines: slice
 ) -> Iterator[np.ndarray]:
     """Spectra at ``lines`` of the ``count`` segments of one record, in chunks of segments,
-    each ``(signals, lines, segments)``: Hann-windowed overlapping segments from the record's
+    each ``(signals, segments, lines)``: Hann-windowed overlapping segments from the record's
     start (Welch), or its last ``count`` whole periods with no window (exact at the
     harmonics). No segment's mean is removed: a constant reaches only lines 0 and 1 of a
     periodic Hann window (line 0 without one), and a window's lines start at two cycles. The
     segments are transformed in single precision (half the time; an error of a few 1e-7 of the
     record's strongest line, below the 1 % floor of every stated error down to lines 80 dB
-    weaker), the spectra summed in double."""
+    weaker) on one thread (the service's worker processes share the machine's cores)."""
     if plan.window == "record":  # zero-padded to the longest record
         segments = np.zeros((signals.shape[0], 1, plan.nperseg), dtype=signals.dtype)
         segments[:, 0, : signals.shape[1]] = signals
@@ -830,6 +863,4 @@ def _segment_spectra(
     scale = np.asarray(1.0 if window is None else window, dtype=np.float32)
     for first in range(0, count, chunk):
         part = segments[:, first : first + chunk] * scale
-        with fft.set_workers(-1):
-            spectra = fft.rfft(part, axis=-1)
-        yield np.swapaxes(spectra[..., lines], 1, 2).astype(complex)
+        yield fft.rfft(part, axis=-1, workers=1)[..., lines]
