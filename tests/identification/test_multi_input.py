@@ -22,7 +22,7 @@ from scipy import signal
 
 from app.identification.errors import MeasurementError
 from app.identification.measurement import DB_PER_NEPER, TimeRecord
-from app.identification.spectra import estimate_frequency_response
+from app.identification.spectra import HALF_RATE_SAMPLES, estimate_frequency_response
 from tests.reference import WHOLE_AIRFRAME, written_out_state_space
 
 RATE_HZ = 50.0
@@ -283,6 +283,53 @@ def test_a_dual_input_estimate_solves_scipys_input_matrix_at_single_line_points(
             np.testing.assert_allclose(
                 pair.coherence, unbiased(partial, 2, segments), rtol=SINGLE_PRECISION
             )
+
+
+HALF_RATE_NPERSEG = 2400
+"""48 s segments, in steps of 480 samples at 80 % overlap: at least ``HALF_RATE_SAMPLES``, so
+transformed from the records filtered and halved, on a band to 60 rad/s (below a fifth of the
+sample rate, 62.8 rad/s)."""
+
+
+def test_a_window_transformed_at_half_the_rate_solves_scipys_spectra_at_single_line_points():
+    """As above, for a window cut from the halved records: 16 records of 120 s, 128 segments,
+    and 4,000 bins from 0.26 to 60 rad/s, narrower than the lines' spacing (0.13 rad/s), so
+    that every point is one line. ``H`` solves scipy's ``G_xx H = G_xy`` of the full-rate
+    records (no detrending within segments: the estimate removes each record's mean) within
+    single precision, as the windows at the full rate do. Roll angle is left out, as above."""
+    assert HALF_RATE_NPERSEG >= HALF_RATE_SAMPLES
+    records = dual_input_records(16, seed=4, noise=SCIPY_NOISE)
+    low = 2.0 * 2.0 * np.pi * RATE_HZ / HALF_RATE_NPERSEG
+
+    measurement = estimate_frequency_response(
+        records, band_rad_s=(low, 60.0), points=4000, nperseg=HALF_RATE_NPERSEG, overlap=0.8
+    )
+
+    k = np.round(measurement.omega * HALF_RATE_NPERSEG / (2.0 * np.pi * RATE_HZ)).astype(int)
+    np.testing.assert_allclose(measurement.omega, 2.0 * np.pi * RATE_HZ * k / HALF_RATE_NPERSEG,
+                               rtol=1e-12)  # fmt: skip
+    assert k.size == k[-1] - k[0] + 1  # every line in the band, each alone in its bin
+    options = {"fs": RATE_HZ, "window": "hann", "nperseg": HALF_RATE_NPERSEG,
+               "noverlap": int(0.8 * HALF_RATE_NPERSEG), "detrend": False}  # fmt: skip
+    signals = [{"delta_a": r.delta_a, "delta_r": r.delta_r, **r.outputs} for r in records]
+    G = {
+        (a, b): sum(signal.csd(s[a] - s[a].mean(), s[b] - s[b].mean(), **options)[1][k]
+                    for s in signals)
+        for a in signals[0] for b in signals[0]
+    }  # fmt: skip
+    gxx = np.moveaxis(np.array([[G[a, b] for b in INPUTS] for a in INPUTS]), -1, 0)
+    np.testing.assert_allclose(
+        measurement.estimation.input_coherence,
+        np.abs(G["delta_a", "delta_r"]) ** 2
+        / (G["delta_a", "delta_a"].real * G["delta_r", "delta_r"].real),
+        rtol=SINGLE_PRECISION,
+    )
+    for name in (name for name in OUTPUTS if name != "phi"):
+        gxy = np.stack([G[a, name] for a in INPUTS], axis=-1)
+        expected = np.linalg.solve(gxx, gxy[..., None])[..., 0]
+        for i, x in enumerate(INPUTS):
+            np.testing.assert_allclose(measurement.channels[channel(name, x)].response,
+                                       expected[:, i], rtol=SINGLE_PRECISION)  # fmt: skip
 
 
 # -- 2. and 3. a dual-input flight: conditioned against naive ------------------------------------

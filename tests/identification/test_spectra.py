@@ -8,14 +8,17 @@ import re
 import control
 import numpy as np
 import pytest
+from scipy import signal as scipy_signal
 
-from app.identification import signals
+from app.identification import signals, spectra
 from app.identification.errors import MeasurementError
 from app.identification.measurement import DB_PER_NEPER, TimeRecord
 from app.identification.residuals import WeightedData
 from app.identification.spectra import (
+    HALF_BAND_PASS,
     TARGET_SEGMENTS,
     estimate_frequency_response,
+    half_band,
     plan_segments,
 )
 from app.identification.synthesize import noisy_time_histories
@@ -172,6 +175,49 @@ def test_default_band_runs_from_two_cycles_per_segment_to_a_fifth_of_the_sample_
     measurement = estimate_frequency_response([record])
     assert plan.band[0] <= measurement.omega[0] and measurement.omega[-1] <= plan.band[1]
     assert np.all(np.diff(measurement.omega) > 0)
+
+
+def test_the_half_band_filter_passes_the_band_and_stops_its_mirror():
+    """The filter a long window's records are halved with: a gain of 1 within 1e-7 up to a
+    fifth of the sample rate, below 1e-7 from 0.3 of it (where the halved rate folds the band
+    back onto itself), and zero at the even offsets but the centre."""
+    odd = half_band()
+    taps = np.zeros(4 * odd.size - 1)
+    centre = 2 * odd.size - 1
+    taps[centre] = 0.5
+    taps[centre + np.arange(1, 2 * odd.size, 2)] = odd
+    taps[centre - np.arange(1, 2 * odd.size, 2)] = odd
+    frequency, gain = scipy_signal.freqz(taps, worN=1 << 16, fs=1.0)
+    assert np.max(np.abs(np.abs(gain[frequency <= HALF_BAND_PASS]) - 1.0)) < 1e-7
+    assert np.max(np.abs(gain[frequency >= 0.5 - HALF_BAND_PASS])) < 1e-7
+
+
+def test_long_windows_transformed_at_half_the_rate_move_the_estimate_by_round_off_only(
+    monkeypatch,
+):
+    """The default windows of a record of 30,000 samples at 100 Hz: the two longest (64.8 and
+    22.5 s) are cut from the record filtered and halved. The same estimate with every window
+    at the full rate (Welch's spectra of every sample) differs by single-precision round-off:
+    3e-6 at most here, relative, in the response and the stated error, 1e-6 in the coherence."""
+    model = LateralModel(NAVION)
+    u = 0.02 * np.random.default_rng(0).standard_normal(30_000)
+    records = noisy_time_histories(
+        model, u - u.mean(), 100.0, {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}, seed=1
+    )
+    halved = estimate_frequency_response(records)
+    windows = halved.estimation.windows_s
+    assert sum(w * 100.0 >= spectra.HALF_RATE_SAMPLES for w in windows) == 2
+    monkeypatch.setattr(spectra, "HALF_RATE_SAMPLES", 10**12)  # every window at the full rate
+    full = estimate_frequency_response(records)
+
+    np.testing.assert_allclose(halved.omega, full.omega, rtol=1e-8)
+    assert not np.array_equal(halved.channels["p"].response, full.channels["p"].response)
+    for name, channel in full.channels.items():
+        np.testing.assert_allclose(halved.channels[name].response, channel.response, rtol=2e-5)
+        np.testing.assert_allclose(halved.channels[name].coherence, channel.coherence, atol=1e-5)
+        np.testing.assert_allclose(
+            halved.channels[name].std_magnitude_db, channel.std_magnitude_db, rtol=2e-5
+        )
 
 
 def test_low_coherence_points_are_kept_and_counted_as_dropped():
