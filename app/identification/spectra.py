@@ -4,10 +4,12 @@ with composite windows.
 Every record (manoeuvre) is cut into segments: Hann-windowed and overlapping (Welch's method),
 or, for records that are whole periods of a periodic input flown to its steady state, one
 period each with no window, whose DFT at the harmonics is exact (no leakage: a periodic signal
-is a sum of those harmonics). The auto and cross spectra of all segments of all records are
-summed at each spectral line (each record counts by its number of segments), the lines are
-merged onto a log-spaced grid (:mod:`app.identification.binning`), and the estimate at each
-point is the conditioned (multiple-input) response
+is a sum of those harmonics); long Hann segments are cut from the records filtered and halved
+in rate, which leaves their spectra within single precision (:data:`HALF_RATE_SAMPLES`). The
+auto and cross spectra of all segments of all records are summed at each spectral line (each
+record counts by its number of segments), the lines are merged onto a log-spaced grid
+(:mod:`app.identification.binning`), and the estimate at each point is the conditioned
+(multiple-input) response
 
     H = G_xx^-1 G_xy
 
@@ -21,8 +23,8 @@ standard deviation covering its random error and smoothing bias.
 """
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
-from functools import lru_cache
+from dataclasses import dataclass, replace
+from functools import cached_property, lru_cache
 from typing import Literal
 
 import numpy as np
@@ -242,7 +244,7 @@ def estimate_frequency_response(
     plans = _detected_periodic_plan(records, options) if period_s is None else None
     plans = plans or plan_windows(records, period_s=period_s, **options)  # type: ignore[arg-type]
     band = plans[0].band
-    signals = _signals(records, names, inputs)
+    signals = _Signals(_signals(records, names, inputs))
     estimates = [
         smooth(
             _line_spectra(signals, len(inputs), plan, conditioned=conditioning == "multi_input"),
@@ -358,9 +360,9 @@ def _omega(lines: np.ndarray | int, plan: SegmentPlan) -> np.ndarray:
     return np.asarray(2.0 * np.pi * plan.sample_rate * np.asarray(lines) / plan.nperseg)
 
 
-def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
-    """Indices of the spectral lines inside the band that the window serves (from
-    :attr:`SegmentPlan.lowest`); raise if fewer than 3."""
+def _lines_in_band(plan: SegmentPlan) -> slice:
+    """The spectral lines inside the band that the window serves (from
+    :attr:`SegmentPlan.lowest`), consecutive; raise if fewer than 3."""
     omega = _omega(np.arange(plan.nperseg // 2 + 1), plan)
     low = max(plan.band[0], plan.lowest)
     lines = np.flatnonzero((omega >= low * (1 - 1e-9)) & (omega <= plan.band[1]))
@@ -370,7 +372,7 @@ def _lines_in_band(plan: SegmentPlan) -> np.ndarray:
             f"{_omega(1, plan):.4g} rad/s); at least {MIN_USABLE_POINTS} are needed: widen it",
             field="band_rad_s",
         )
-    return lines
+    return slice(int(lines[0]), int(lines[-1]) + 1)
 
 
 # -- checks --------------------------------------------------------------------------------------
@@ -731,39 +733,51 @@ def _signals(
     at zero."""
     out = []
     for record in records:
-        held = np.zeros(record.t.size)
-        stacked = np.stack(
-            [record.inputs.get(name, held) for name in inputs] + [record.outputs[n] for n in names]
-        )
-        out.append((stacked - stacked.mean(axis=1, keepdims=True)).astype(np.float32))
+        stacked = np.zeros((len(inputs) + len(names), record.t.size), dtype=np.float32)
+        channels = [record.inputs.get(name) for name in inputs] + [record.outputs[n] for n in names]
+        for row, values in zip(stacked, channels, strict=True):
+            if values is not None:
+                np.subtract(values, np.mean(values), out=row, casting="same_kind")
+        out.append(stacked)
     return out
 
 
+@dataclass
+class _Signals:
+    """The records' signals (:func:`_signals`), and the same at half the sample rate
+    (:func:`_halve`), made once, when a window first needs them."""
+
+    full: list[np.ndarray]
+
+    @cached_property
+    def halved(self) -> list[np.ndarray]:
+        return [_halve(record) for record in self.full]
+
+
 def _line_spectra(
-    signals: Sequence[np.ndarray], q: int, plan: SegmentPlan, *, conditioned: bool
+    signals: _Signals, q: int, plan: SegmentPlan, *, conditioned: bool
 ) -> LineSpectra:
     """The spectral matrices of the excited lines in the band, summed over every segment of
-    every record (``signals``: :func:`_signals`, the first ``q`` rows the inputs); lines where
-    an input's power is below ``EXCITED_POWER`` of its strongest are left out (a multisine's
-    unexcited harmonics, beyond a sweep's ends: no estimate exists there)."""
+    every record (the first ``q`` signals the inputs), transformed at half the sample rate
+    where the plan allows it (:func:`_half_rate_plan`); lines where an input's power is below
+    ``EXCITED_POWER`` of its strongest are left out (a multisine's unexcited harmonics, beyond
+    a sweep's ends: no estimate exists there)."""
     lines = _lines_in_band(plan)
-    outputs = signals[0].shape[0] - q
-    gxx = np.zeros((q, q, lines.size), dtype=complex)
-    gxy = np.zeros((q, outputs, lines.size), dtype=complex)
-    gyy = np.zeros((outputs, lines.size))
-    for record, count in zip(signals, plan.segments, strict=True):
+    halved = _half_rate_plan(plan)
+    transformed, source = (plan, signals.full) if halved is None else (halved, signals.halved)
+    auto = np.zeros((source[0].shape[0], lines.stop - lines.start))  # every signal's
+    cross = np.zeros((q, *auto.shape), dtype=complex)
+    for record, count in zip(source, plan.segments, strict=True):
         if count == 0:
             continue
-        for Z in _segment_spectra(record, plan, count, lines):  # scale cancels in every ratio
-            x, y = Z[:q], Z[q:]
-            gxx += np.einsum("ifk,jfk->ijf", x.conj(), x)
-            gxy += np.einsum("ifk,cfk->icf", x.conj(), y)
-            gyy += np.einsum("cfk,cfk->cf", y.conj(), y).real
-    power = np.real(np.diagonal(gxx)).T  # (q, L)
+        for Z in _segment_spectra(record, transformed, count, lines):  # scale cancels in ratios
+            _add_products(Z, q, cross, auto)
+    gxx, gxy, gyy = _hermitian(cross[:, :q], auto[:q]), cross[:, q:], auto[q:]
+    power = auto[:q]  # (q, L): each input's
     excited = np.all(power > EXCITED_POWER * power.max(axis=-1, keepdims=True), axis=0)
     window = window_samples(plan.taper, plan.nperseg)
     return LineSpectra(
-        omega=_omega(lines[excited], plan),
+        omega=_omega(np.arange(lines.start, lines.stop)[excited], plan),
         gxx=gxx[..., excited],
         gxy=gxy[..., excited],
         gyy=gyy[:, excited],
@@ -776,43 +790,79 @@ def _line_spectra(
     )
 
 
+def _add_products(spectra: np.ndarray, q: int, cross: np.ndarray, auto: np.ndarray) -> None:
+    """Add a chunk's products to the sums over its segments: ``auto[j] += |Z_j|^2`` of every
+    signal, and ``cross[i, j] += X_i^* Z_j`` of each input ``i`` with every signal after it
+    (``j > i``; :func:`_hermitian` completes ``G_xx``). ``spectra``: ``(signals, segments,
+    lines)``, taken to double before any product (products rounded in single precision would
+    each err by 6e-8, which the noise power ``G_yy - |G_xy|^2 / G_xx`` of a coherent line
+    multiplies by ``1 / (1 - g^2)``)."""
+    spectra = spectra.astype(complex)
+    real, imag = spectra.real, spectra.imag
+    auto += np.einsum("skl,skl->sl", real, real) + np.einsum("skl,skl->sl", imag, imag)
+    for i in range(q):
+        cross[i, i + 1 :] += np.add.reduce(spectra[i].conj() * spectra[i + 1 :], axis=1)
+
+
+def _hermitian(upper: np.ndarray, diagonal: np.ndarray) -> np.ndarray:
+    """``G_xx`` ``(q, q, L)`` from its terms above the diagonal (``upper[i, j]``, ``j > i``)
+    and its real diagonal."""
+    gxx = upper.copy()
+    for i in range(upper.shape[0]):
+        gxx[i, i] = diagonal[i]
+        gxx[i + 1 :, i] = gxx[i, i + 1 :].conj()
+    return gxx
+
+
 def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.ndarray:
     """``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of the windows' weights in time, ``(K, K)``:
     ``c(t)`` is the sum of the squared windows of a plan's segments over every record."""
     coverage = np.zeros((len(plans), sum(sizes)))
+    starts = np.cumsum([0, *sizes])
     for k, plan in enumerate(plans):
-        window = window_samples(plan.taper, plan.nperseg) ** 2
-        start = 0
-        for size, count in zip(sizes, plan.segments, strict=True):
-            if plan.window == "record":
-                coverage[k, start : start + size] = 1.0
-            first = size - count * plan.nperseg if plan.window == "boxcar" else 0
-            step = plan.nperseg - plan.noverlap
-            for s in range(count if plan.window != "record" else 0):
-                at = start + first + s * step
-                coverage[k, at : at + plan.nperseg] += window
-            start += size
+        for start, size, count in zip(starts[:-1], sizes, plan.segments, strict=True):
+            _add_coverage(coverage[k, start : start + size], plan, count)
     gram = coverage @ coverage.T
     norm = np.sqrt(np.diag(gram))
     return gram / np.outer(norm, norm)
 
 
-CHUNK_SAMPLES = 4_000_000
+def _add_coverage(out: np.ndarray, plan: SegmentPlan, count: int) -> None:
+    """Add ``c(t)`` of one record cut into ``count`` segments of ``plan`` to ``out`` (the
+    record's samples): one over a whole record; else the squared window of every segment,
+    added a piece of one step at a time (piece ``j`` of segment ``s`` lands ``s + j`` steps
+    from the first segment)."""
+    if plan.window == "record":
+        out += 1.0
+        return
+    squared = window_samples(plan.taper, plan.nperseg) ** 2
+    step = plan.nperseg - plan.noverlap
+    first = out.size - count * plan.nperseg if plan.window == "boxcar" else 0
+    padded = np.zeros(first + (count + -(-plan.nperseg // step)) * step)  # whole steps
+    for at in range(0, plan.nperseg, step):
+        piece = squared[at : at + step]
+        rows = padded[first + at : first + at + count * step].reshape(count, step)
+        rows[:, : piece.size] += piece
+    out += padded[: out.size]
+
+
+CHUNK_SAMPLES = 500_000
 """Most samples (segments times their length times signals) transformed at once: bounds the
-memory of the segment spectra (64 MB of doubles) whatever the record's length."""
+memory of the segment spectra (some 10 MB in all) whatever the record's length; chunks of
+4,000,000 samples, beyond the processor's cache, took a quarter longer."""
 
 
 def _segment_spectra(
-    signals: np.ndarray, plan: SegmentPlan, count: int, lines: np.ndarray
+    signals: np.ndarray, plan: SegmentPlan, count: int, lines: slice
 ) -> Iterator[np.ndarray]:
     """Spectra at ``lines`` of the ``count`` segments of one record, in chunks of segments,
-    each ``(signals, lines, segments)``: Hann-windowed overlapping segments from the record's
+    each ``(signals, segments, lines)``: Hann-windowed overlapping segments from the record's
     start (Welch), or its last ``count`` whole periods with no window (exact at the
     harmonics). No segment's mean is removed: a constant reaches only lines 0 and 1 of a
     periodic Hann window (line 0 without one), and a window's lines start at two cycles. The
     segments are transformed in single precision (half the time; an error of a few 1e-7 of the
     record's strongest line, below the 1 % floor of every stated error down to lines 80 dB
-    weaker), the spectra summed in double."""
+    weaker) on one thread (the service's worker processes share the machine's cores)."""
     if plan.window == "record":  # zero-padded to the longest record
         segments = np.zeros((signals.shape[0], 1, plan.nperseg), dtype=signals.dtype)
         segments[:, 0, : signals.shape[1]] = signals
@@ -830,6 +880,72 @@ def _segment_spectra(
     scale = np.asarray(1.0 if window is None else window, dtype=np.float32)
     for first in range(0, count, chunk):
         part = segments[:, first : first + chunk] * scale
-        with fft.set_workers(-1):
-            spectra = fft.rfft(part, axis=-1)
-        yield np.swapaxes(spectra[..., lines], 1, 2).astype(complex)
+        yield fft.rfft(part, axis=-1, workers=1)[..., lines]
+
+
+# -- half the sample rate ------------------------------------------------------------------------
+HALF_RATE_SAMPLES = 2048
+"""Hann windows of at least this many samples are transformed at half the sample rate
+(:func:`_half_rate_plan`). A halved segment's DFT at a line is the full one's plus the windowed
+spectrum folded about the new Nyquist frequency (a quarter of the sample rate): what the
+filter (:func:`half_band`) passes from 0.3 of the sample rate, 9e-8 at most, and the Hann
+window's leakage into the fold of what it passes with a gain above one half, from a quarter of
+the sample rate down, at least ``d = 0.05 N`` lines from the band's top: ``1 / (pi d^3)``, at
+most 3e-7 at 2,048 samples, below the transforms' own single precision (a few 1e-7)."""
+
+HALF_BAND_PASS = 0.2
+"""The half-band filter passes up to this fraction of the sample rate (the default band's top,
+:data:`TOP_OF_BAND`) and stops from ``0.5 - HALF_BAND_PASS`` up: there the halved rate's
+mirror of the band begins."""
+
+HALF_BAND_TAPS = 26
+"""Coefficients of the half-band filter on each side at odd offsets (103 taps in all, every
+other one zero): with :data:`HALF_BAND_BETA`, a gain of 1 within 9e-8 up to
+:data:`HALF_BAND_PASS` and below 9e-8 from 0.3 of the sample rate (tested)."""
+
+HALF_BAND_BETA = 14.5
+"""Kaiser window parameter of the half-band filter (about 140 dB of side-lobe rejection)."""
+
+
+def _half_rate_plan(plan: SegmentPlan) -> SegmentPlan | None:
+    """``plan`` at half the sample rate (half the samples per segment and per step: the same
+    segments and lines), when its segments can be cut from the halved records
+    (:func:`_halve`) within single precision: Hann segments of at least
+    :data:`HALF_RATE_SAMPLES`, an even number of samples in even steps, on a band that ends
+    inside the filter's passband; None otherwise (the windows then see every sample)."""
+    step = plan.nperseg - plan.noverlap
+    top = 2.0 * np.pi * HALF_BAND_PASS * plan.sample_rate
+    if (plan.window != "hann" or plan.nperseg < HALF_RATE_SAMPLES or plan.nperseg % 2
+            or step % 2 or plan.band[1] > top):  # fmt: skip
+        return None
+    return replace(plan, sample_rate=plan.sample_rate / 2, nperseg=plan.nperseg // 2,
+                   noverlap=plan.noverlap // 2)  # fmt: skip
+
+
+@lru_cache(maxsize=1)
+def half_band() -> np.ndarray:
+    """The half-band low-pass filter's coefficients at the odd offsets ``1, 3, ..., 51`` (its
+    centre is 1/2, its other even offsets 0): the ideal half-band ``sin(pi n / 2) / (pi n)``
+    under a Kaiser window of 103 taps (see :data:`HALF_BAND_TAPS`), read-only."""
+    offsets = 2 * np.arange(1, HALF_BAND_TAPS + 1) - 1
+    reach = int(offsets[-1])
+    window = signal.windows.kaiser(2 * reach + 1, HALF_BAND_BETA)[reach + offsets]
+    coefficients = 0.5 * np.sinc(offsets / 2.0) * window
+    coefficients.setflags(write=False)
+    return coefficients
+
+
+def _halve(signals: np.ndarray) -> np.ndarray:
+    """``signals`` ``(rows, N)`` low-pass filtered by :func:`half_band` and kept at their even
+    samples, ``(rows, ceil(N / 2))``: ``y[m] = x[2m] / 2 + sum_i h_i (x[2m - i] + x[2m + i])``
+    over the odd offsets ``i``, a convolution of the odd samples (samples beyond the record
+    taken as zero, which a Hann segment's ends weigh by less than 1e-6). In single precision,
+    as the transforms are: the halved records are rounded once more than the records, which
+    adds up to as much round-off again (2e-5 relative at most in the benchmark's estimates
+    against double precision, 1.5e-5 at the full rate)."""
+    coefficients = half_band()
+    kernel = np.concatenate([coefficients[::-1], coefficients]).astype(signals.dtype)
+    even, odd = signals[:, 0::2], signals[:, 1::2]
+    filtered = signal.oaconvolve(odd, kernel[None], mode="full", axes=-1)
+    start = coefficients.size - 1
+    return 0.5 * even + filtered[:, start : start + even.shape[1]]
