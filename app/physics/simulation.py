@@ -149,22 +149,25 @@ def exact_response(system: StateSpace, dt: float, u: np.ndarray, hold: str) -> n
     """``(5, n)`` response of ``system`` to ``u`` ``(2, n)``, exact for the held input.
 
     Each output-input pair is delayed by ``input_delay + output_delay`` (the pair is linear
-    and time-invariant, so the output's delay may act on the input); each input is followed
-    once per distinct delay of its pairs.
+    and time-invariant, so the output's delay may act on the input). The inputs that one
+    delay reaches through the same outputs are followed together, once per distinct delay.
     """
     y = np.zeros((len(OUTPUTS), u.shape[1]))
     delays = np.add.outer(np.asarray(system.output_delay_s), np.asarray(system.input_delay_s))
-    for i in range(u.shape[0]):
-        for delay in np.unique(delays[:, i]):
-            rows = np.flatnonzero(delays[:, i] == delay)
-            y[rows] += _delayed_response(system, dt, u[i], i, float(delay), hold)[rows]
+    for delay in np.unique(delays):
+        rows_of = [tuple(np.flatnonzero(column == delay)) for column in delays.T]
+        for rows in sorted(set(rows_of) - {()}):
+            inputs = [i for i, reached in enumerate(rows_of) if reached == rows]
+            response = _delayed_response(system, dt, u[inputs], inputs, float(delay), hold)
+            y[list(rows)] += response[list(rows)]
     return y
 
 
 def _delayed_response(
-    system: StateSpace, dt: float, u: np.ndarray, i: int, delay: float, hold: str
+    system: StateSpace, dt: float, u: np.ndarray, inputs: list[int], delay: float, hold: str
 ) -> np.ndarray:
-    """``(5, n)`` response to input ``i`` (samples ``u``) delayed by ``delay`` s.
+    """``(5, n)`` response to the ``inputs`` (samples ``u``, one row each) delayed by
+    ``delay`` s.
 
     Notes
     -----
@@ -175,20 +178,20 @@ def _delayed_response(
     ``v(t_k) = u[k-d-1] + (1 - f)(u[k-d] - u[k-d-1])`` to ``u[k-d]`` to ``v(t_{k+1})``. The
     delayed input is zero (trim) until ``t_0 + delay``, a step there as at ``t_0``.
     """
-    n = u.size
+    n = u.shape[1]
     whole, fraction = divmod(delay / dt, 1.0)
     if fraction > 1.0 - DELAY_TOLERANCE:
         whole, fraction = whole + 1.0, 0.0
     d = min(int(whole), n)
-    shifted = np.concatenate([np.zeros(d), u[: n - d]])  # v at the samples, u[k - d]
-    following = np.append(shifted[1:], shifted[-1])
-    b = system.B[:, i : i + 1]
+    shifted = _shift(u, d)  # v at the samples, u[k - d]
+    following = np.concatenate([shifted[:, 1:], shifted[:, -1:]], axis=1)
+    b = system.B[:, inputs]
     if fraction <= DELAY_TOLERANCE:
         phi, gamma0, gamma1 = discretise(system.A, b, dt, hold)
-        forcing = gamma0 * shifted + gamma1 * (following - shifted)
+        forcing = gamma0 @ shifted + gamma1 @ (following - shifted)
         at_sample = shifted
     else:
-        before = np.concatenate([np.zeros(d + 1), u[: max(n - d - 1, 0)]])[:n]  # u[k - d - 1]
+        before = _shift(u, d + 1)  # u[k - d - 1]
         started = np.arange(n) > d  # v is zero until t_0 + delay
         if hold == "zoh":
             first_start = first_end = before
@@ -200,25 +203,31 @@ def _delayed_response(
         phi1, g01, g11 = discretise(system.A, b, fraction * dt, hold)
         phi2, g02, g12 = discretise(system.A, b, (1.0 - fraction) * dt, hold)
         phi = phi2 @ phi1
-        forcing = (phi2 @ (g01 * first_start + g11 * (first_end - first_start))
-                   + g02 * second_start + g12 * (second_end - second_start))  # fmt: skip
+        forcing = (phi2 @ (g01 @ first_start + g11 @ (first_end - first_start))
+                   + g02 @ second_start + g12 @ (second_end - second_start))  # fmt: skip
         at_sample = first_start
-    states = _propagate(phi, forcing.T[:, :, None])[:, :, 0]  # (n, states)
-    return system.C @ states.T + system.D[:, i : i + 1] * at_sample
+    states = _propagate(phi, forcing.T)  # (n, states)
+    return system.C @ states.T + system.D[:, inputs] @ at_sample
+
+
+def _shift(u: np.ndarray, d: int) -> np.ndarray:
+    """``u`` (one row per input) delayed by ``d`` samples, zero before."""
+    n = u.shape[1]
+    return np.concatenate([np.zeros((u.shape[0], min(d, n))), u[:, : max(n - d, 0)]], axis=1)
 
 
 def _propagate(phi: np.ndarray, forcing: np.ndarray) -> np.ndarray:
-    """The states ``x[k]`` (``(n, states, inputs)``) of ``x[k+1] = phi x[k] + forcing[k]``,
+    """The states ``x[k]`` (``(n, states)``) of ``x[k+1] = phi x[k] + forcing[k]``,
     ``x[0] = 0``: mode by mode with ``scipy.signal.lfilter`` when ``phi``'s eigenvectors are
     well conditioned (below ``MODAL_CONDITION``), else step by step."""
     eigenvalues, vectors = np.linalg.eig(phi)
     if vectors.size and np.linalg.cond(vectors) < MODAL_CONDITION:
-        modal = np.einsum("ij,kjm->kim", np.linalg.inv(vectors), forcing)
+        modal = forcing @ np.linalg.inv(vectors).T
         for j, eigenvalue in enumerate(eigenvalues):
-            modal[:, j] = signal.lfilter([0.0, 1.0], [1.0, -eigenvalue], modal[:, j], axis=0)
-        return np.einsum("ij,kjm->kim", vectors, modal).real
+            modal[:, j] = signal.lfilter([0.0, 1.0], [1.0, -eigenvalue], modal[:, j])
+        return (modal @ vectors.T).real
     states = np.empty_like(forcing)
-    x = np.zeros(forcing.shape[1:])
+    x = np.zeros(forcing.shape[1])
     for k in range(forcing.shape[0]):
         states[k] = x
         x = phi @ x + forcing[k]
