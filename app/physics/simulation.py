@@ -7,11 +7,13 @@ Two methods (docs/simulation.md):
   of a sample), exact for the held input up to round-off;
 - ``"fft"``: for any other model, the response of its high-frequency state space
   (:func:`app.physics.state_space.high_frequency`) as above, plus the rest
-  ``T(s) - T_ref(s)`` by an exponentially damped FFT convolution.
+  ``T(s) - T_ref(s)`` by an exponentially damped FFT convolution, its spectrum evaluated
+  where interpolating it does not fit and interpolated elsewhere.
 """
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 import scipy.fft
@@ -20,6 +22,7 @@ from scipy.linalg import expm
 
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.errors import NotRationalError, PhysicsError
+from app.physics.interpolation import interpolate_adaptively
 from app.physics.model import LateralModel
 from app.physics.modes import fastest_growth
 from app.physics.state_space import StateSpace, high_frequency, realise
@@ -32,9 +35,15 @@ EXACT_ERROR = 1e-9
 """The exact method's tested error, a fraction of each output's RMS (tests/physics)."""
 
 OVERSAMPLING = 4
-"""Fine samples per input sample of the FFT convolution; the aliasing error of what is left
-after the high-frequency state space falls about as ``OVERSAMPLING**-3`` (as its inverse for
-``ay`` of the seed's singular sidewash, whose indicial response is infinite at ``T0``)."""
+"""Fine samples per input sample of the FFT convolution (even): it keeps the frequencies below
+``OVERSAMPLING * pi / dt``. The aliasing error of what is left after the high-frequency state
+space falls about as ``OVERSAMPLING**-3`` (as its inverse for ``ay`` of the seed's singular
+sidewash, whose indicial response is infinite at ``T0``)."""
+
+INTERPOLATION_TOLERANCE = 1e-10
+"""Largest error of the FFT's interpolated spectrum at held-out frequencies, relative to the
+largest value near them, where it is interpolated rather than evaluated
+(:func:`app.physics.interpolation.interpolate_adaptively`)."""
 
 WRAP_TOLERANCE = 1e-9
 """Size, relative to the response, of the damped impulse response when it wraps around the
@@ -67,10 +76,15 @@ class Simulation:
     outputs : ``(5, n)``: ``beta`` rad, ``p``, ``r`` rad/s, ``phi`` rad, ``ay`` ft/s^2 (m/s^2)
     method : ``"exact"`` or ``"fft"``
     relative_error : per output, the error bound as a fraction of the output's RMS: the exact
-        method's tested :data:`EXACT_ERROR`; for the FFT, twice the RMS difference between the
-        responses at ``OVERSAMPLING`` and at half of it, plus :data:`FLOOR`: the error falls as
-        the cube of the fine step (then the bound is about 14 times it) or at least as the
-        step (ay of the seed's singular sidewash; then the bound is about twice it)
+        method's tested :data:`EXACT_ERROR`; for the FFT, :data:`FLOOR` plus twice the sum of
+        the RMS difference between the responses at ``OVERSAMPLING`` and at half of it (the
+        error falls as the cube of the fine step, and twice the difference is then about 14
+        times it, or at least as the step: ay of the seed's singular sidewash, about twice
+        it) and the RMS response to the estimated error of the interpolated spectrum
+        (:attr:`Convolution.interpolation_error`: some ``2**8`` times the error where the
+        spectrum is resolved between the frequencies evaluated, about as large where a
+        feature finer than their spacing is too small for :data:`INTERPOLATION_TOLERANCE`
+        to have them refined)
     """
 
     outputs: np.ndarray
@@ -105,24 +119,39 @@ def simulate(
         raise PhysicsError(f"inputs must have shape (2, n), got {u.shape}", field="inputs")
     if hold not in HOLDS:
         raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
-    reference, exact = reference_state_space(model, dt)
-    if exact:
-        y = _finite(exact_response(reference, dt, u, hold), dt)
-        return Simulation(y, "exact", np.full(len(OUTPUTS), EXACT_ERROR))
+    try:
+        system = realise(model)
+    except NotRationalError:
+        return _simulate_by_fft(model, dt, u, hold)
+    y = _finite(exact_response(system, dt, u, hold), dt)
+    return Simulation(y, "exact", np.full(len(OUTPUTS), EXACT_ERROR))
+
+
+def _simulate_by_fft(model: LateralModel, dt: float, u: np.ndarray, hold: str) -> Simulation:
+    """The ``"fft"`` method: the high-frequency state space exactly, the rest by FFT at
+    ``OVERSAMPLING`` and at half of it, and the error bound from their difference."""
+    model_growth = fastest_growth(model)
+    reference = _high_frequency_reference(model, dt, model_growth)
 
     def rest(s: np.ndarray) -> np.ndarray:
         return model.response(s) - reference.response(s)
 
-    growth = max(fastest_growth(model), _growth_rate_of(reference))
+    convolution = fft_responses(
+        rest, dt, u, hold, (OVERSAMPLING, OVERSAMPLING // 2),
+        max(model_growth, _growth_rate_of(reference)),
+        delays=(reference.output_delay_s, reference.input_delay_s),
+    )  # fmt: skip
     exact_part = exact_response(reference, dt, u, hold)
-    fine, coarse = (
-        exact_part + y
-        for y in fft_responses(rest, dt, u, hold, (OVERSAMPLING, OVERSAMPLING // 2), growth)
-    )
-    scale = np.sqrt(np.mean(_finite(fine, dt) ** 2, axis=1))
-    difference = 2.0 * np.sqrt(np.mean((fine - coarse) ** 2, axis=1))
+    fine, coarse = (exact_part + y for y in convolution.responses)
+    scale = _rms(_finite(fine, dt))
+    difference = 2.0 * (_rms(fine - coarse) + _rms(convolution.interpolation_error))
     error = np.divide(difference, scale, out=np.zeros_like(scale), where=scale > 0)
     return Simulation(fine, "fft", error + FLOOR)
+
+
+def _rms(y: np.ndarray) -> np.ndarray:
+    """The RMS of each row of ``y``."""
+    return np.sqrt(np.mean(y**2, axis=1))
 
 
 def discretise(A: np.ndarray, B: np.ndarray, dt: float, hold: str) -> tuple[np.ndarray, ...]:
@@ -234,6 +263,22 @@ def _propagate(phi: np.ndarray, forcing: np.ndarray) -> np.ndarray:
     return states
 
 
+@dataclass(frozen=True)
+class Convolution:
+    """Responses by :func:`fft_responses`.
+
+    Attributes
+    ----------
+    responses : ``(5, n)`` per oversampling
+    interpolation_error : ``(5, n)``: the response to the estimated error of the finest
+        oversampling's interpolated spectrum (the difference of
+        :class:`~app.physics.interpolation.Samples`), which exceeds its actual error
+    """
+
+    responses: list[np.ndarray]
+    interpolation_error: np.ndarray
+
+
 def fft_responses(
     transfer: Callable[[np.ndarray], np.ndarray],
     dt: float,
@@ -241,48 +286,141 @@ def fft_responses(
     hold: str,
     oversamplings: Sequence[int],
     growth: float,
-) -> list[np.ndarray]:
+    *,
+    delays: tuple[Sequence[float], Sequence[float]] = ((0.0,) * len(OUTPUTS), (0.0,) * len(INPUTS)),
+    tolerance: float = INTERPOLATION_TOLERANCE,
+) -> Convolution:
     """``(5, n)`` responses of ``transfer(s)`` (shape ``(5, 2, m)``) to ``u`` by FFT, one per
-    oversampling (fine steps per sample).
+    (even) oversampling: fine steps per sample.
+
+    ``delays`` are the ``(output, input)`` delays, s, that ``transfer``'s pairs carry
+    (``exp(-s (output_delay + input_delay))``), factored out before its spectrum is
+    interpolated; ``tolerance`` is the interpolation's (0: every frequency evaluated).
 
     Notes
     -----
-    On a grid of step ``h = dt / oversampling`` carrying the held input exactly (ZOH: each
-    sample repeated; FOH: linear interpolation), ``y(t) = exp(sigma t) IFFT[T(sigma + j w)
-    H(sigma + j w) FFT(u(t) exp(-sigma t))]`` with the fine grid's hold ``H(s) = (1 -
-    exp(-s h)) / (s h)`` (ZOH) or ``(exp(s h) - 2 + exp(-s h)) / (s h)^2 = (sinh(s h / 2) /
-    (s h / 2))^2`` (FOH, the triangle; the second form loses no digits at small ``s h``),
-    zero-padded to a period ``T_fft`` of at least twice the record. ``sigma`` lies above the
-    fastest growth of the response by ``ln(1 / WRAP_TOLERANCE) / T_fft``, so that the damped
-    impulse response has fallen below ``WRAP_TOLERANCE`` when it wraps around; ``sigma > 0``
-    also keeps ``s`` off the branch point of the seed's ``Ei`` term at ``s = 0``. Every grid
-    has the same period, so a coarser grid's frequencies are the first of the finest's:
-    ``transfer`` is evaluated once.
+    The held input is ``v(t) = sum_k u_k g(t - t_k)``: ``g`` the unit pulse of one sample
+    (ZOH) or the triangle of two (FOH, less its half before ``t_0``: the input is zero before
+    the first sample). On the line ``s = sigma + j w`` its transform is ``V(s) = dt [U(exp(s
+    dt)) H(s dt) - (FOH) u_0 L(s dt)]``, with ``U(z) = sum_k u_k z^-k`` and ``H(z) = (1 -
+    exp(-z)) / z`` (ZOH) or ``(sinh(z / 2) / (z / 2))^2`` (FOH), ``L(z) = (exp(z) - 1 - z) /
+    z^2`` (the triangle's leading half). Zero-padded to a period ``T_fft`` of ``samples >= 2
+    n`` samples, ``y(t) = exp(sigma t) IFFT[T V]`` at ``w_k = 2 pi k / T_fft``; ``sigma``
+    lies above the fastest growth of the response by ``ln(1 / WRAP_TOLERANCE) / T_fft``, so
+    that the damped impulse response has fallen below ``WRAP_TOLERANCE`` when it wraps around;
+    ``sigma > 0`` also keeps ``s`` off the branch point of the seed's ``Ei`` term at ``s = 0``.
+
+    At the sample times the frequencies fold onto ``samples`` bins: ``U(exp(s dt))`` is the
+    FFT of ``u exp(-sigma t)``, the same at bins ``samples`` apart, so each bin ``k`` of
+    ``0 .. samples / 2`` takes the sum of ``T H`` (and ``T L``) over its aliases ``k + l
+    samples`` and ``-k + l samples`` below ``oversampling * pi / dt``, one band of
+    ``samples`` bins after another. This is, to round-off, the convolution on a grid of step
+    ``dt / oversampling`` carrying the held input exactly, sampled at the input's times; a
+    coarser oversampling's bands are the first of a finer's. Each band's sums, the pairs'
+    delays factored out, are smooth in ``k`` but near the poles of ``T`` and the branch point:
+    they are evaluated where their interpolation from fewer bins fails ``tolerance`` at bins
+    held out, and interpolated elsewhere
+    (:func:`app.physics.interpolation.interpolate_adaptively`); the response to the
+    interpolation's estimated error is returned beside the responses. ``L`` is computed as
+    ``(expm1(z) - z) / z^2``, which loses about ``2e-16 / |z|`` of itself to round-off
+    (``|z| >= ln(1 / WRAP_TOLERANCE) / samples``: below ``1e-11`` for a million samples).
     """
+    if any(m % 2 for m in oversamplings):
+        raise ValueError(f"{oversamplings=} must be even")
     n = u.shape[1]
     samples = scipy.fft.next_fast_len(2 * n, real=True)  # per period, at the input's rate
-    period = samples * dt
-    sigma = max(growth, 0.0) + np.log(1.0 / WRAP_TOLERANCE) / period
-    s = sigma + 2j * np.pi * np.arange(max(oversamplings) * samples // 2 + 1) / period
+    grid = _Grid(max(growth, 0.0) + np.log(1.0 / WRAP_TOLERANCE) / (samples * dt), samples, dt)
+    t = np.arange(n) * dt
+    s = grid.laplace(np.arange(samples // 2 + 1))
+    kernels, forcing = _held_input(hold, u, np.exp(-grid.sigma * t), samples)
+    output_delay, input_delay = (np.asarray(d, dtype=float) for d in delays)
+    input_delay = np.tile(input_delay, len(kernels))  # per forcing
+    forcing *= _phase(input_delay, s[:, None])
+    pair_delay = np.add.outer(output_delay, input_delay)
+    responses, errors, size_of_values = [], [], None
+    for band in range(max(oversamplings) // 2):  # the first's size sets every band's tolerance
+        aliases = partial(_aliases, transfer, kernels, grid, pair_delay, band)
+        sampled = interpolate_adaptively(aliases, s.size, tolerance, size_of_values)
+        size_of_values = sampled.size_of_values
+        response, error = sampled.contract(forcing)
+        responses.append(response)
+        errors.append(error)
+    spectra = np.stack([*(sum(responses[: m // 2]) for m in oversamplings), sum(errors)])
+    spectra *= _phase(output_delay[:, None], s)
+    y = scipy.fft.irfft(spectra, samples, axis=2)[..., :n]
+    with np.errstate(over="ignore", invalid="ignore"):  # a divergent model: refused by the caller
+        y *= np.exp(grid.sigma * t)
+    return Convolution(list(y[:-1]), y[-1])
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """The FFT's frequencies: bin ``k`` at ``s = sigma + 2 pi j k / (samples dt)``."""
+
+    sigma: float
+    samples: int
+    dt: float
+
+    def laplace(self, k: np.ndarray) -> np.ndarray:
+        """The Laplace variable of bins ``k``, rad/s."""
+        return self.sigma + 2j * np.pi * k / (self.samples * self.dt)
+
+
+def _phase(delay: np.ndarray, s: np.ndarray) -> np.ndarray | float:
+    """``exp(-s delay)`` (broadcast); 1 when there is no delay."""
+    return np.exp(-delay * s) if np.any(delay) else 1.0
+
+
+def _held_input(
+    hold: str, u: np.ndarray, damping: np.ndarray, samples: int
+) -> tuple[tuple[Callable[[np.ndarray], np.ndarray], ...], np.ndarray]:
+    """The hold's kernels ``H(z)`` (``z = s dt``) and what each multiplies, per input,
+    ``(samples // 2 + 1, kernels * 2)``: the FFT of ``u damping`` (``damping = exp(-sigma
+    t)``); for FOH with a first sample that is not zero also ``L(z)``, times ``-u_0``."""
+    spectrum = np.ascontiguousarray(scipy.fft.rfft(u * damping, samples, axis=1).T)
+    if hold == "zoh":
+        return (_zero_order_hold,), spectrum
+    if not np.any(u[:, 0]):
+        return (_triangle,), spectrum
+    first = np.broadcast_to(-u[:, 0], spectrum.shape)
+    return (_triangle, _leading_ramp), np.hstack([spectrum, first])
+
+
+def _zero_order_hold(z: np.ndarray) -> np.ndarray:
+    """``(1 - exp(-z)) / z``: a sample held for ``dt``, per ``dt``."""
+    return -np.expm1(-z) / z
+
+
+def _triangle(z: np.ndarray) -> np.ndarray:
+    """``(sinh(z / 2) / (z / 2))^2 = (exp(z) - 2 + exp(-z)) / z^2``: the FOH's triangle from
+    ``-dt`` to ``dt``, per ``dt`` (the first form loses no digits at small ``z``)."""
+    return (np.sinh(z / 2) / (z / 2)) ** 2
+
+
+def _leading_ramp(z: np.ndarray) -> np.ndarray:
+    """``(exp(z) - 1 - z) / z^2``: the triangle's half before its sample, per ``dt``."""
+    return (np.expm1(z) - z) / z**2
+
+
+def _aliases(
+    transfer: Callable[[np.ndarray], np.ndarray],
+    kernels: tuple[Callable[[np.ndarray], np.ndarray], ...],
+    grid: _Grid,
+    pair_delay: np.ndarray,
+    band: int,
+    k: np.ndarray,
+) -> np.ndarray:
+    """``(len(k), 5, kernels * 2)``: ``T H`` at bin ``band samples + k`` plus its conjugate
+    at ``(band + 1) samples - k`` (``T H`` at the alias ``k - (band + 1) samples``), for each
+    kernel ``H``, times ``exp(s_k pair_delay)``: the pair's delay at bin ``k``, which
+    :func:`fft_responses` restores after interpolating."""
+    s = grid.laplace(np.concatenate([band * grid.samples + k, (band + 1) * grid.samples - k]))
     values = transfer(s)
-    responses = []
-    for oversampling in oversamplings:
-        h = dt / oversampling
-        fine_n = (n - 1) * oversampling + 1
-        t = np.arange(fine_n) * h
-        if hold == "zoh":
-            fine = np.repeat(u, oversampling, axis=1)[:, :fine_n]
-        else:
-            fine = np.stack([np.interp(t, np.arange(n) * dt, row) for row in u])
-        spectrum = scipy.fft.rfft(fine * np.exp(-sigma * t), oversampling * samples, axis=1)
-        k = spectrum.shape[1]
-        z = s[:k] * h
-        held = -np.expm1(-z) / z if hold == "zoh" else (np.sinh(z / 2) / (z / 2)) ** 2
-        response = np.einsum("oik,ik->ok", values[..., :k] * held, spectrum)
-        y = scipy.fft.irfft(response, oversampling * samples, axis=1)[:, :fine_n]
-        with np.errstate(over="ignore"):  # a divergent model's overflow: refused by the caller
-            responses.append((y * np.exp(sigma * t))[:, ::oversampling])
-    return responses
+    held = np.concatenate([values * kernel(s * grid.dt) for kernel in kernels], axis=1)
+    pairs = (held[..., : k.size] + np.conj(held[..., k.size :])).transpose(2, 0, 1)
+    if np.any(pair_delay):
+        pairs *= np.exp(np.multiply.outer(grid.laplace(k), pair_delay))
+    return pairs
 
 
 def _finite(y: np.ndarray, dt: float) -> np.ndarray:
@@ -301,12 +439,19 @@ def reference_state_space(model: LateralModel, dt: float) -> tuple[StateSpace, b
     """The state space simulated exactly, and whether it is the model itself: the model's
     own when it has one, else its high-frequency state space (damped, with the rest's
     feedthrough)."""
-    s_high = HIGH_FREQUENCY / dt
     try:
         return realise(model), True
     except NotRationalError:
-        damped = _damped(high_frequency(model, s_high), fastest_growth(model))
-        return _with_feedthrough(model, damped, s_high), False
+        return _high_frequency_reference(model, dt, fastest_growth(model)), False
+
+
+def _high_frequency_reference(model: LateralModel, dt: float, growth: float) -> StateSpace:
+    """The high-frequency state space of a model without an exact one, at ``s_high =
+    HIGH_FREQUENCY / dt``, damped to grow no faster than ``growth`` (the model's, 1/s), with
+    the rest's feedthrough."""
+    s_high = HIGH_FREQUENCY / dt
+    damped = _damped(high_frequency(model, s_high), growth)
+    return _with_feedthrough(model, damped, s_high)
 
 
 def _with_feedthrough(model: LateralModel, system: StateSpace, s_high: float) -> StateSpace:

@@ -30,8 +30,9 @@ METHODS = {
     f"(tested below {EXACT_ERROR:g} of each output's RMS against scipy.signal.lsim).",
     "fft": "The model's high-frequency state space simulated exactly, plus the rest of the "
     "response by an exponentially damped FFT convolution (zero-padded so that nothing wraps "
-    f"around, {OVERSAMPLING} fine steps per sample); relative_error bounds its error, from the "
-    "difference with half the oversampling.",
+    f"around, {OVERSAMPLING} fine steps per sample, the spectrum interpolated between "
+    "frequencies where the interpolation is shown to fit); relative_error bounds its error, "
+    "from the difference with half the oversampling and the interpolation's estimated error.",
 }
 """What each simulation method is, with its accuracy, in words."""
 

@@ -14,6 +14,7 @@ from app.physics.model import LateralModel
 from app.physics.modes import fastest_growth, modes
 from app.physics.simulation import (
     EXACT_ERROR,
+    INTERPOLATION_TOLERANCE,
     OVERSAMPLING,
     exact_response,
     fft_responses,
@@ -213,18 +214,108 @@ def test_the_unsteady_fft_converges_to_within_its_stated_error(name, hold):
     assert result.method == "fft"
     assert np.all(result.relative_error < FFT_BOUND)
     # Against the same convolution with four times finer oversampling (its error is a 64th,
-    # or for ay a quarter: the seed's singular sidewash makes it fall as the fine step).
+    # or for ay a quarter: the seed's singular sidewash makes it fall as the fine step), its
+    # spectrum evaluated at every frequency (no interpolation).
     reference, exact = reference_state_space(model, DT)
     assert not exact
-    (rest,) = fft_responses(
-        lambda s: model.response(s) - reference.response(s), DT, u, hold, (4 * OVERSAMPLING,), 0.1
-    )
-    finer = exact_response(reference, DT, u, hold) + rest
+    convolution = fft_responses(
+        lambda s: model.response(s) - reference.response(s), DT, u, hold, (4 * OVERSAMPLING,),
+        0.1, tolerance=0.0,
+    )  # fmt: skip
+    finer = exact_response(reference, DT, u, hold) + convolution.responses[0]
     error = relative(result.outputs, finer)
     assert np.all(error < result.relative_error)
     # The unsteady terms matter far more than that.
     steady = simulate(LateralModel(AIRCRAFT), DT, u).outputs
     assert np.all(relative(steady, finer) > 50 * result.relative_error)
+
+
+def rms(y: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.mean(y**2, axis=1))
+
+
+def tail_table(t_end: float) -> object:
+    """The seed's tail side force (eq. 2) as a table to ``t_end`` (61 samples), with a kink
+    between samples: its transform oscillates in frequency with period ``2 pi / t``."""
+    a = 2 * 0.68 * AIRCRAFT.V / AIRCRAFT.tail_chord
+    t = np.linspace(0.0, t_end, 61)
+    value = AIRCRAFT.Cy_beta_v * (1 - 0.151 * np.exp(-a * t) + 0.02 * (t > t_end / 3))
+    return CATALOG["tabulated_indicial"](replaces_term="tail_sideforce", time_s=t, value=value)
+
+
+INTERPOLATED_MODELS = {
+    # the seed's sidewash and a tabulated tail, behind a 0.3 s delay of both inputs and a
+    # 2.5 s delay of the roll-rate sensor (periods of 21 and 2.5 rad/s in frequency)
+    "delays": (
+        CATALOG["unsteady_sidewash"](),
+        tail_table(0.3),
+        CATALOG["time_delay"]({"tau": 0.3}),
+        CATALOG["custom_transfer"](target="output:p", numerator=[1.0], denominator=[1.0],
+                                   delay_s=2.5),
+    ),
+    # a tail table as long as most of the record: its transform oscillates every 2.4 bins of
+    # the FFT, which no interpolation resolves (every frequency is evaluated)
+    "long table": (CATALOG["unsteady_sidewash"](), tail_table(25.0)),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+@pytest.mark.parametrize("effects", list(INTERPOLATED_MODELS))
+def test_the_interpolated_spectrum_is_within_its_estimated_error(effects, hold):
+    model = LateralModel(AIRCRAFT, INTERPOLATED_MODELS[effects])
+    u = SIGNALS["chirp"] + SIGNALS["3211"]
+    reference, exact = reference_state_space(model, DT)
+    assert not exact and reference.delayed == (effects == "delays")
+    growth = fastest_growth(model) + 0.1
+    arguments = (lambda s: model.response(s) - reference.response(s), DT, u, hold)
+    delays = (reference.output_delay_s, reference.input_delay_s)
+    (evaluated,) = fft_responses(*arguments, (OVERSAMPLING,), growth, tolerance=0.0).responses
+    scale = rms(exact_response(reference, DT, u, hold) + evaluated)
+    # Against every frequency evaluated (the delays kept in), the interpolation's error is
+    # within twice its estimate (the bound simulate states: the estimate is about the error
+    # where the stride misses a feature), at the default tolerance and at a loose one.
+    for tolerance, largest in ((INTERPOLATION_TOLERANCE, 3e-9), (1e-5, 1e-3)):
+        convolution = fft_responses(
+            *arguments, (OVERSAMPLING,), growth, delays=delays, tolerance=tolerance
+        )
+        error = rms(convolution.responses[0] - evaluated) / scale
+        estimate = rms(convolution.interpolation_error) / scale
+        assert np.all(estimate < largest)
+        assert np.all(error <= 2 * estimate)
+    # The simulation's stated error covers its error against four times the oversampling,
+    # every frequency evaluated.
+    result = simulate(model, DT, u, hold=hold)
+    assert result.method == "fft"
+    (finer,) = fft_responses(*arguments, (4 * OVERSAMPLING,), growth, tolerance=0.0).responses
+    error = relative(result.outputs, exact_response(reference, DT, u, hold) + finer)
+    assert np.all(error < result.relative_error)
+    assert np.all(result.relative_error < FFT_BOUND)
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+def test_a_first_sample_off_trim_is_a_step_there_for_the_fft(hold):
+    # As test_the_seed_tail_lag_by_fft_matches_lsim_of_its_lag_state, with inputs that start
+    # away from trim: the FOH's line starts at the first sample (nothing before it).
+    model = LateralModel(AIRCRAFT, (CATALOG["unsteady_tail_sideforce"](),))
+    y, z = 0.151, 0.68
+    a = 2 * z * AIRCRAFT.V / AIRCRAFT.tail_chord
+    A0, B0, C0, D0 = steady_matrices(LateralModel(AIRCRAFT))
+    A_none, _, C_none, _ = steady_matrices(LateralModel(AIRCRAFT.with_values(Cy_beta_v=0.0)))
+    tail_a, tail_c = A0[:, 0] - A_none[:, 0], C0[:, 0] - C_none[:, 0]
+    A = np.zeros((5, 5))
+    A[:4, :4] = A0
+    A[:4, 0] -= y * tail_a
+    A[:4, 4] = y * tail_a
+    A[4, 0], A[4, 4] = a, -a
+    C = np.hstack([C0, (y * tail_c)[:, None]])
+    C[:, 0] -= y * tail_c
+    B = np.vstack([B0, np.zeros((1, 2))])
+    u = np.stack([0.05 * np.cos(T), 0.02 * (1 + np.sin(3 * T))])
+    result = simulate(model, DT, u, hold=hold)
+    assert result.method == "fft"
+    error = relative(result.outputs, lsim(A, B, C, D0, u, hold))
+    assert np.all(error < result.relative_error)
+    assert np.all(result.relative_error < FFT_BOUND)
 
 
 @pytest.mark.parametrize("effects", [(), SEED_UNSTEADY])
