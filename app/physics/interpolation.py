@@ -40,16 +40,6 @@ round-off would refine the block for nothing."""
 
 
 @dataclass(frozen=True)
-class Blocks:
-    """Blocks of one stride: their first bins ``(blocks,)`` and their nodes, the values at
-    every ``stride``-th bin from there, ``(blocks, BLOCK + 1, groups, channels)``."""
-
-    starts: np.ndarray
-    stride: int
-    nodes: np.ndarray
-
-
-@dataclass(frozen=True)
 class Samples:
     """A function at the bins ``0 .. size - 1``: exact at its blocks' nodes, interpolated
     between (every bin is a node where the stride is 1).
@@ -61,7 +51,12 @@ class Samples:
     """
 
     size: int
-    blocks: tuple[Blocks, ...]
+    starts: np.ndarray
+    """``(blocks,)``: each block's first bin, increasing; the blocks tile the bins."""
+    strides: np.ndarray
+    """``(blocks,)``: the bins between a block's nodes."""
+    nodes: np.ndarray
+    """``(blocks, BLOCK + 1, groups, channels)``: the values at a block's nodes."""
     evaluations: int
     """The number of bins evaluated (some beyond ``size``, up to a block's end)."""
     size_of_values: np.ndarray
@@ -69,28 +64,32 @@ class Samples:
 
     def contract(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(groups, size)`` each: the values, and the differences, summed over the channels
-        with ``weights`` ``(size, channels)``, bin by bin; in chunks of about
-        :data:`CHUNK_BINS` bins, so that the interpolated values are used as they are made."""
-        extent = max(int(b.starts.max(initial=0)) + BLOCK * b.stride for b in self.blocks)
-        groups = self.blocks[0].nodes.shape[2]
-        values = np.zeros((extent, groups), dtype=complex)
-        difference = np.zeros_like(values)
-        padded = np.zeros((extent, weights.shape[1]), dtype=weights.dtype)
-        padded[: self.size] = weights
-        for blocks in self.blocks:
-            count = max(1, CHUNK_BINS // (BLOCK * blocks.stride))
-            for first in range(0, blocks.starts.size, count):
-                starts = blocks.starts[first : first + count]
-                nodes = blocks.nodes[first : first + count]
-                bins = starts[:, None] + np.arange(BLOCK * blocks.stride)
-                w = padded[bins]
-                if blocks.stride == 1:
-                    values[bins] = np.einsum("bkgc,bkc->bkg", nodes[:, :-1], w)
+        with ``weights`` ``(size, channels)``, bin by bin; a run of blocks of one stride at a
+        time, in chunks of about :data:`CHUNK_BINS` bins, so that the interpolated values are
+        used as they are made."""
+        extent = int(self.starts[-1] + BLOCK * self.strides[-1])
+        groups = self.nodes.shape[2]
+        values = np.empty((extent, groups), dtype=complex)
+        difference = np.empty_like(values)
+        padded = np.concatenate([weights, np.zeros((extent - self.size, weights.shape[1]))])
+        runs = np.flatnonzero(np.diff(self.strides, prepend=0, append=0))
+        for first, end in zip(runs[:-1], runs[1:], strict=True):
+            stride = int(self.strides[first])
+            width = BLOCK * stride
+            step = max(1, CHUNK_BINS // width)  # blocks at once
+            for chunk in range(first, end, step):
+                count = min(step, end - chunk)
+                bins = slice(int(self.starts[chunk]), int(self.starts[chunk]) + count * width)
+                w = padded[bins].reshape(count, width, -1)
+                out = values[bins].reshape(count, width, groups)
+                nodes = self.nodes[chunk : chunk + count]
+                if stride == 1:
+                    np.einsum("bkgc,bkc->bkg", nodes[:, :-1], w, out=out)
+                    difference[bins] = 0.0
                     continue
-                fine = _apply(_weights(blocks.stride), nodes)
-                values[bins] = np.einsum("bkgc,bkc->bkg", fine, w)
-                rough = _apply(_difference_weights(blocks.stride), nodes)
-                difference[bins] = np.einsum("bkgc,bkc->bkg", rough, w)
+                np.einsum("bkgc,bkc->bkg", _apply(_weights(stride), nodes), w, out=out)
+                rough = _apply(_difference_weights(stride), nodes)
+                np.einsum("bkgc,bkc->bkg", rough, w, out=difference[bins].reshape(out.shape))
         return values[: self.size].T, difference[: self.size].T
 
 
@@ -119,18 +118,20 @@ def interpolate_adaptively(
     if size_of_values is None:
         size_of_values = np.abs(first).max(axis=(0, 2))
     starts = np.arange(count) * BLOCK * stride
-    done = []
+    done: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # starts, strides, nodes
     while stride > 1 and starts.size:
         passed = _passes(nodes, tolerance, SCALE_FLOOR * size_of_values)
-        done.append(Blocks(starts[passed], stride, nodes[passed]))
+        done.append((starts[passed], np.full(passed.sum(), stride), nodes[passed]))
         starts, nodes = _halves(starts[~passed], nodes[~passed], stride)
         stride //= 2
         new = (starts[:, None] + stride * np.arange(1, BLOCK, 2)).ravel()
         if new.size:
             nodes[:, 1::2] = evaluate(new).reshape(starts.size, BLOCK // 2, *nodes.shape[2:])
             evaluations += new.size
-    done.append(Blocks(starts, stride, nodes))
-    return Samples(size, tuple(done), evaluations, size_of_values)
+    done.append((starts, np.full(starts.size, stride), nodes))
+    starts, strides, nodes = (np.concatenate([level[i] for level in done]) for i in range(3))
+    order = np.argsort(starts)
+    return Samples(size, starts[order], strides[order], nodes[order], evaluations, size_of_values)
 
 
 def _first_stride(size: int) -> int:

@@ -19,7 +19,7 @@ def function(k: np.ndarray) -> np.ndarray:
 
 def dense(samples) -> tuple[np.ndarray, np.ndarray]:
     """``(size, groups, channels)`` each: the values and the differences, channel by channel."""
-    channels = samples.blocks[0].nodes.shape[3]
+    channels = samples.nodes.shape[3]
     each = [samples.contract(np.ones((SIZE, 1)) * np.eye(channels)[c]) for c in range(channels)]
     return tuple(np.stack([pair[i].T for pair in each], -1) for i in (0, 1))
 
