@@ -28,9 +28,9 @@ standard deviations account for the three errors the smoothing brings:
   ``BIAS_FRACTION`` of the stated random error.
 - What bias remains (the window's share, which no narrowing removes, or a curvature the grid
   cannot resolve) is added in quadrature to the stated standard deviation.
-- **Crosstalk.** With two inputs, the variation of one input's response across the frequencies
-  a point averages leaks into the other's estimate through their sample cross-spectrum, and
-  counts as noise in that pair's random error (:func:`_crosstalk`).
+- **Merging error.** With two inputs, the variation of one input's response across a point's
+  lines leaks into the other's estimate through their sample cross-spectrum; its first-order
+  term is computed from the lines and subtracted (:func:`_merge_error`).
 """
 
 from dataclasses import dataclass, replace
@@ -170,7 +170,6 @@ class _Sums:
     noise: np.ndarray  # noise power expected in the bin, (q, C, B)
     averages: np.ndarray
     variance: np.ndarray  # weighted variance of the frequencies averaged, rad^2/s^2
-    crosstalk: np.ndarray | float = 0.0  # the other inputs' varying power (_crosstalk)
 
     @property
     def conditioned(self) -> np.ndarray:
@@ -184,13 +183,9 @@ class _Sums:
     @property
     def coherence(self) -> np.ndarray:
         """Partial coherence per pair, ``(P, B)``."""
-        return self._coherence(self.noise)
-
-    def _coherence(self, noise: np.ndarray) -> np.ndarray:
-        """The partial coherence of each pair with the output power ``noise`` unexplained."""
         inverse_diagonal = np.real(np.diagonal(inverse(self.regressors), axis1=0, axis2=1)).T
         explained = np.abs(self.conditioned) ** 2 / inverse_diagonal[:, None, :]
-        return _pairs(explained / (explained + noise))
+        return _pairs(explained / (explained + self.noise))
 
     @property
     def multiple_coherence(self) -> np.ndarray:
@@ -208,9 +203,7 @@ class _Sums:
 
     @property
     def random_error(self) -> np.ndarray:
-        """H1's random error with the noise and the other inputs' crosstalk unexplained."""
-        coherence = self._coherence(self.noise + self.crosstalk)
-        return h1_relative_error(coherence, None) / np.sqrt(self.averages)
+        return h1_relative_error(self.coherence, None) / np.sqrt(self.averages)
 
 
 def _diagonal(gxx: np.ndarray) -> np.ndarray:
@@ -256,13 +249,13 @@ def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smooth
     curvature, slope = _curvature(pilot)
     kept = _central_lines(index, _allowed_lines(lines, index, pilot, curvature))
     final = _sums(lines, scatter, index, kept)
+    response = final.response
     if lines.conditioned and lines.inputs > 1:
-        spread = final.variance - lines.window_variance * lines.resolution**2
-        final = replace(final, crosstalk=_crosstalk(final, slope, spread))
+        response = response - _merge_error(lines, index, kept, final, slope)
     return Smoothed(
         bins=bins,
         omega=final.omega,
-        response=final.response,
+        response=response,
         coherence=final.coherence,
         multiple_coherence=final.multiple_coherence,
         input_coherence=final.input_coherence,
@@ -368,29 +361,28 @@ def _curvature(pilot: _Sums) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(np.maximum(np.abs(curvature) ** 2 - 4.0 * noise2, 0.0)), slope
 
 
-def _crosstalk(sums: _Sums, slope: np.ndarray, spread: np.ndarray) -> np.ndarray:
-    """The output power of the other inputs that varies across a point's frequencies,
-    ``sum_(a != i) |g_a'|^2 V |H_a|^2 G_aa.x``, ``(q, C, B)``: noise to pair ``i``.
+def _merge_error(
+    lines: LineSpectra, index: np.ndarray, kept: np.ndarray, sums: _Sums, slope: np.ndarray
+) -> np.ndarray:
+    """The first-order error of solving one ``H`` for all of a point's lines, ``(P, B)``:
+    ``(sum_l G_l)^-1 sum_l (omega_l - omega_c) G_l H'``, with ``G_l`` the input matrix of each
+    kept line, ``omega_c`` the point's centroid and ``H' = H g'`` the slope of the first
+    estimate (``slope``: ``g' = d ln H / d omega``, ``(P, B)``).
 
-    A point solves one ``H`` for all the lines it merges, while ``H_a`` varies across them by
-    ``H_a g_a' (omega - omega_c)``; ``spread`` is their weighted variance ``V``, rad^2/s^2.
-    The inputs' sample cross-spectra, random even for independent inputs, carry that
-    variation into the other input's estimate (only their random part: ``G_aa.x = 1 /
-    [G_xx^-1]_aa``, the power of input ``a`` the other does not explain; the correlated part
-    cancels at the centroid), with the variance of the output power it leaves unexplained, as
-    noise would: a strong pair's slope spoils a weak pair of the same output (roll to rudder
-    beside roll to aileron: 0.3 dB of error where its random error said 0.1). It enters the
-    random error, not the partial coherence (which stays Bendat and Piersol's). ``slope`` is
-    the first estimate's ``g' = d ln H / d omega``, ``(P, B)``; its own noise only adds to it.
-    The window's own share of the smoothing is left out: within one segment's main lobe the
-    same argument overstated the error of single-window estimates of roll to rudder 1.5 times
-    (standardized RMS 0.68 against 1.10 without it, four seeds), and once per line it is small.
+    Each line holds ``G_l H(omega_l)``, and ``H`` varies across the lines by ``H' (omega_l -
+    omega_c)``. The centroid cancels that in a pair's own term on average, but not through the
+    inputs' sample cross-spectra, random even for independent inputs: they carry one input's
+    slope into the other's estimate. A strong pair spoils a weak pair of the same output (the
+    Navion's roll to rudder, 20 dB below its roll to aileron: 0.3 dB of error where its random
+    error said 0.1). The realised term is computed from the lines themselves and subtracted.
     """
     q, outputs, _ = sums.gxy.shape
-    slope = np.swapaxes(slope.reshape(outputs, q, -1), 0, 1)  # (q, C, B)
-    power = 1.0 / np.real(np.diagonal(inverse(sums.gxx), axis1=0, axis2=1)).T  # (q, B)
-    varying = np.abs(slope) ** 2 * spread * np.abs(sums.conditioned) ** 2 * power[:, None]
-    return np.sum(varying, axis=0, keepdims=True) - varying
+    bins = index[kept]
+    starts = np.flatnonzero(np.diff(bins, prepend=-1))
+    offset = lines.omega[kept] - sums.omega[bins]  # rad/s
+    moment = _bin_sums(starts, lines.gxx[..., kept] * offset)  # (q, q, B)
+    derivative = sums.conditioned * np.swapaxes(slope.reshape(outputs, q, -1), 0, 1)
+    return _pairs(solve(sums.regressors, np.einsum("ijb,jcb->icb", moment, derivative)))
 
 
 def _allowed_lines(

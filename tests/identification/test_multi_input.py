@@ -526,13 +526,13 @@ def test_a_point_no_window_reaches_within_its_error_is_still_estimated():
             assert rms(z) <= RMS_BOUNDS[1], channel(output, input_name)
 
 
-def test_a_weak_pair_beside_a_strong_one_states_the_crosstalk_in_its_error():
+def test_a_weak_pair_beside_a_strong_one_is_not_spoiled_by_its_slope():
     """The Navion's roll to rudder lies 20 dB below its roll to aileron, whose slope across a
-    point's lines leaks into it through the inputs' sample cross-spectrum (binning._crosstalk).
-    Independent white inputs, 2,000 s at 100 Hz, flown periodically (the exact periodic steady
-    state): its stated errors cover its errors (standardized RMS 1.84, largest 5.8 without the
-    crosstalk term), and no pair's largest error exceeds MAX_Z. A lone input has none: only
-    what varies in the other input's response counts."""
+    point's lines leaks into it through the inputs' sample cross-spectrum; the first-order
+    term is subtracted (binning._merge_error). Independent white inputs, 2,000 s at 100 Hz,
+    flown periodically (the exact periodic steady state): its stated errors cover its errors
+    (standardized RMS 1.84, largest 5.75 without the correction; 0.66 and 2.0 with it), and no
+    pair's largest error exceeds MAX_Z."""
     model = LateralModel(NAVION.with_values(Cy_dr=0.144, Cl_dr=0.0107, Cn_dr=-0.072))
     rate, size = 100.0, 200_000
     rng = np.random.default_rng(3)
