@@ -196,13 +196,19 @@ class _Stack:
 
     @property
     def separable(self) -> np.ndarray:
-        """``(K, B)``: the window's bin exists and its inputs are separable."""
+        """``(K, B)``: the window's bin exists, its inputs are separable, and so are every
+        longer window's present there: a shorter window's wider main lobe only mixes in input
+        power from beside a band where the inputs move together (a rudder that follows the
+        aileron except outside 3-6 rad/s: a 10.8 s window saw them at coherence 0.85 where the
+        25.6 s and 60 s ones saw 0.987 and 0.999, and its estimate was 5.6 dB off)."""
         present = self.present[:, 0, :]
         if self.input_coherence is None:
             return present
         limit = INSEPARABLE_COHERENCE
         error = np.sqrt(2.0) * (1.0 - limit) / np.sqrt(limit * np.maximum(self.averages, 1.0))
-        return present & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit - 2.0 * error)
+        own = present & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit - 2.0 * error)
+        vetoed = np.cumsum(present & ~own, axis=0) > 0  # windows are longest first
+        return own & ~vetoed
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:

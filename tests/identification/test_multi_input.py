@@ -509,6 +509,23 @@ def test_frequencies_where_the_inputs_move_together_are_left_out_and_listed():
     assert_within_stated_std(measurement)
 
 
+def test_no_window_separates_inputs_a_longer_window_sees_move_together():
+    """Ten seeds of the notch flights: inside 3-6 rad/s the rudder follows the aileron, and a
+    short window's wide main lobe mixes in independent rudder power from beside the band (seed
+    9 at 3.49 rad/s: input coherence 0.850 in the 10.8 s window, 0.987 and 0.999 in the 25.6 s
+    and 60 s ones; its estimate, used alone, was 5.6 dB off, 9.8 stated standard deviations).
+    A point a longer window finds inseparable is inseparable for the shorter ones: every point
+    left out lies in the band, and no pair's largest error exceeds MAX_Z (largest 3.5 over
+    the seeds; 9.8, 7.2 and 5.3 before)."""
+    for seed in range(6, 16):
+        measurement = estimate_frequency_response(notch_flights(seed))
+        left_out = measurement.estimation.inseparable_omega
+        assert np.all((left_out > NOTCH[0]) & (left_out < NOTCH[1])), (seed, left_out)
+        for name, (value, largest, _, at) in errors_by_pair(measurement).items():
+            assert largest < MAX_Z, (seed, name, largest, at)
+            assert value <= RMS_BOUNDS[1], (seed, name, value)
+
+
 def test_a_point_no_window_reaches_within_its_error_is_still_estimated():
     """Seed 7 of the notch flights: at 3.14 rad/s the longest window is inseparable and the
     next one's estimate, moved to the point along its slope, moves by more than its random
