@@ -261,10 +261,12 @@ class FitResponse(BaseModel):
         "chi-square after the fit); 1 when the scale is known."
     )
     degrees_of_freedom: int = Field(description="Weighted residuals minus free parameters.")
-    residual_correlation: float = Field(
+    residual_correlation: float | None = Field(
+        None,
         description="Lag-one correlation of the fit's weighted residuals along frequency, in "
         "[0, 0.98] (dimensionless): neighbouring points of a windowed estimate, or a smooth "
-        "misfit, share their error; the standard errors are corrected for it."
+        "misfit, share their error; the standard errors are corrected for it. Null only in "
+        "fits a study stored before it was reported.",
     )
 
 

@@ -371,3 +371,26 @@ def test_a_name_with_a_nul_byte_is_a_422(client, store):
 
 def test_an_id_with_a_nul_byte_is_404(client, store):
     assert client.get("/v1/studies/%00").status_code == 404
+
+
+def test_a_fit_stored_before_residual_correlation_was_reported_still_reads(client, database):
+    """Studies outlive versions: an iteration whose stored fit lacks a field added since (here
+    ``residual_correlation``) is answered with it null, not a 500."""
+    import sqlalchemy
+
+    study = create(client)
+    iterate(client, study["id"], free=FREE)
+    engine = sqlalchemy.create_engine(database)
+    with engine.begin() as connection:
+        rows = connection.execute(sqlalchemy.text("SELECT id, fit FROM iterations")).all()
+        for row_id, fit in rows:
+            if fit is not None:
+                old = {k: v for k, v in json.loads(fit).items() if k != "residual_correlation"}
+                connection.execute(sqlalchemy.text("UPDATE iterations SET fit = :f WHERE id = :i"),
+                                   {"f": json.dumps(old), "i": row_id})  # fmt: skip
+    engine.dispose()
+
+    response = client.get(f"/v1/studies/{study['id']}")
+    assert response.status_code == 200, response.text
+    fitted = response.json()["iterations"][1]["fit"]
+    assert fitted["residual_correlation"] is None and fitted["estimates"]["Cn_r"]["std"] > 0
