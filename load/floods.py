@@ -93,11 +93,10 @@ class FloodResult:
 
 
 def flood(server: Server, send: Send) -> FloodResult:
-    """``FLOOD_CLIENTS`` clients send ``send`` for ``FLOOD_S`` s while a prober times
-    ``/livez`` and ``/readyz`` on a connection of its own."""
+    """After one request of its kind (a warm-up), ``FLOOD_CLIENTS`` clients send ``send`` for
+    ``FLOOD_S`` s while a prober times ``/livez`` and ``/readyz`` on a connection of its own."""
     statuses: Counter = Counter()
     lock = threading.Lock()
-    deadline = time.perf_counter() + FLOOD_S
 
     def client_loop() -> None:
         with httpx.Client(base_url=server.url, timeout=120) as client:
@@ -111,6 +110,9 @@ def flood(server: Server, send: Send) -> FloodResult:
 
     probes_ms: dict[str, list[float]] = {"/livez": [], "/readyz": []}
     threads = [threading.Thread(target=client_loop) for _ in range(FLOOD_CLIENTS)]
+    with httpx.Client(base_url=server.url, timeout=120) as warming:
+        send(warming)  # the workers start on the first large body: not a flood's cost
+    deadline = time.perf_counter() + FLOOD_S
     with httpx.Client(base_url=server.url, timeout=30) as prober:
         prober.get("/livez")
         for thread in threads:
@@ -129,16 +131,19 @@ def flood(server: Server, send: Send) -> FloodResult:
 def rows() -> list[Row]:
     """Three floods, each against a fresh single-worker uvicorn server on loopback, for
     ``LOAD_FLOOD_S`` s (default 10) from ``LOAD_FLOOD_CLIENTS`` clients (default 12, threads
-    with httpx in one process on the same machine, each on its own kept-alive connection):
-    fits of 4 derivatives (more than ``MAX_CONCURRENT_HEAVY`` = 2 at once), compares of 5 MB
-    time histories (decoded, validated and estimated off the event loop), and study requests
-    while PostgreSQL accepts connections and never answers (a stalling TCP proxy). Meanwhile
-    one prober alternates ``GET /livez`` and ``GET /readyz`` every 50 ms on a connection of its
-    own; their latencies are timed by the prober (``/readyz`` is a 503 when the store is hung:
-    its latency is what counts). A 503 with ``Retry-After`` is the floods' expected refusal;
-    any other 5xx, or a transport error, is counted as an error. Then the timing oracle:
-    another key's study of 20,000 points against a missing id, 300 interleaved pairs on one
-    connection, the median of the paired differences with its bootstrap 99 % interval."""
+    with httpx in one process on the same machine, each on its own kept-alive connection): fits
+    of 4 derivatives (more than ``MAX_CONCURRENT_HEAVY`` = 2 at once), compares of 5 MB time
+    histories (decoded, validated and estimated off the event loop), and study requests while
+    PostgreSQL accepts connections and never answers (a stalling TCP proxy), each after one
+    request of its kind: the worker processes start on the first large body, 2-6 s of two
+    interpreters importing the service, during which the probes took up to 1.3 s (a known cost
+    of a replica's first large body, not of a flood). Meanwhile one prober alternates ``GET
+    /livez`` and ``GET /readyz`` every 50 ms on a connection of its own; their latencies are
+    timed by the prober (``/readyz`` is a 503 when the store is hung: its latency is what
+    counts). A 503 with ``Retry-After`` is the floods' expected refusal; any other 5xx, or a
+    transport error, is counted as an error. Then the timing oracle: another key's study of
+    20,000 points against a missing id, 300 interleaved pairs on one connection, the median of
+    the paired differences with its bootstrap 99 % interval."""
     table: list[Row] = []
     for name, (serve, send) in FLOODS.items():
         with serve() as server:
