@@ -165,11 +165,14 @@ def test_a_200_holds_only_finite_numbers_and_a_422_a_documented_refusal(
 
 LOW_OMEGA = [1e-3, 1e-5, 1e-7, 1e-9]  # rad/s, falling
 LIMIT_TOLERANCE = 1e-3  # relative difference of every channel at the lowest frequency
-ROUND_OFF = 1e-10
+ROUND_OFF = 1e-8
 """Relative differences below this are double-precision round-off of ``unsteady / steady - 1``,
-whose order from one frequency to the next means nothing: a few ulps on the states, up to 4e-12
-on ``ay``, a sum of terms that nearly cancel at low frequency (hypothesis found 3.96e-12 after
-3.88e-12); 1e-10 leaves seven orders of magnitude below :data:`LIMIT_TOLERANCE`."""
+whose order from one frequency to the next means nothing: a few ulps on the states, more on
+``ay``, a sum of terms that nearly cancel at low frequency (hypothesis found 3.96e-12 after
+3.88e-12, then on another aircraft 1.7e-10, 1.1e-10, 1.3e-10 and 3.7e-11 at the four
+frequencies, and the same example passed on its replay: the order of multithreaded sums moves
+the last bits, which the cancellation amplifies); 1e-8 leaves five orders of magnitude below
+:data:`LIMIT_TOLERANCE`, which the limit itself must meet."""
 
 
 def complex_response(channel: dict[str, list[float]]) -> np.ndarray:
