@@ -5,6 +5,7 @@ A frequency-domain match can hide a trim offset, a sensor bias or a misfit where
 not excite the aircraft; a manoeuvre the model was not identified from shows them.
 """
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -137,7 +138,16 @@ def verify(
                    weights[name])
         for name, z in record.outputs.items()
     }  # fmt: skip
-    jrms = float(np.sqrt(np.mean([f.weight * np.mean(f.residual**2) for f in fits.values()])))
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below
+        jrms = float(np.sqrt(np.mean([f.weight * np.mean(f.residual**2) for f in fits.values()])))
+    for name, f in fits.items():
+        if not (math.isfinite(jrms) and math.isfinite(f.tic) and math.isfinite(f.bias)):
+            raise MeasurementError(
+                f"the match of {name} overflows double precision (its samples reach "
+                f"{np.max(np.abs(record.outputs[name])):.3g} in its unit): give physical "
+                "values",
+                field=f"record.{name}",
+            )
     return Verification(simulation, trim, fits, jrms)
 
 
@@ -145,11 +155,12 @@ def _fit(
     measured: np.ndarray, simulated: np.ndarray, basis: np.ndarray, weight: float
 ) -> OutputFit:
     """Bias (and drift) of ``measured - simulated`` by least squares, and what is left."""
-    coefficients = np.linalg.lstsq(basis, measured - simulated, rcond=None)[0]
-    model = simulated + basis @ coefficients
-    residual = measured - model
-    denominator = _rms(measured) + _rms(model)
-    tic = _rms(residual) / denominator if denominator > 0 else 0.0
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by verify
+        coefficients = np.linalg.lstsq(basis, measured - simulated, rcond=None)[0]
+        model = simulated + basis @ coefficients
+        residual = measured - model
+        denominator = _rms(measured) + _rms(model)
+        tic = _rms(residual) / denominator if denominator > 0 else 0.0
     drift = float(coefficients[1]) if coefficients.size > 1 else 0.0
     return OutputFit(float(coefficients[0]), drift, residual, float(weight), float(tic))
 

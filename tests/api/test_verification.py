@@ -51,3 +51,15 @@ def test_a_weight_given_for_one_output_keeps_the_others_default(client):
     outputs = response.json()["outputs"]
     assert outputs["beta"]["weight"] == weights["beta"]
     assert outputs["p"]["weight"] == default["outputs"]["p"]["weight"]
+
+
+def test_a_record_whose_match_overflows_is_a_422_at_its_output(client):
+    """Fuzzing found a 200 with a null Jrms and TIC (non-finite, not JSON numbers) for a
+    measured roll rate of 9.5e307 rad/s: the squares of its residuals overflow."""
+    t = [0.05 * i for i in range(20)]
+    record = {"t": t, "delta_a": [0.0] * 4 + [0.02] * 6 + [-0.02] * 6 + [0.0] * 4,
+              "p": [0.0] * 5 + [0.01] * 5 + [9.5e307] + [0.01] * 9}  # fmt: skip
+    response = client.post("/v1/verify", json={"model": NAVION_MODEL, "record": record})
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"][0]["loc"] == ["body", "record", "p"]
+    assert "overflows" in response.json()["detail"][0]["msg"]
