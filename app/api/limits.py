@@ -51,7 +51,7 @@ def check_diagnosis_budget(request: DiagnoseRequest) -> None:
     ``MAX_IDENTIFICATION_WORK``."""
     tried = request.effects
     if tried is None:
-        tried = candidates(request.model.to_model(), request.unknown)
+        tried = candidates(request.model.to_model(), request.unknown_properties())
     _check_identification_budget(request, candidates=len(tried))
 
 

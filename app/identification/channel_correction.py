@@ -173,6 +173,8 @@ def orthonormal_columns(matrix: np.ndarray) -> np.ndarray:
     """Orthonormal basis ``(N, r)`` of the column space of ``matrix`` (``r``: its numerical
     rank, singular values above 1e-10 of the largest)."""
     u, singular, _ = np.linalg.svd(matrix, full_matrices=False)
+    if not singular.size:  # no columns: an empty basis
+        return u
     return u[:, singular > 1e-10 * singular[0]]
 
 

@@ -2,6 +2,9 @@
 whether it explains the data better than the model without it, by enough to matter, and again
 on records it was not fitted to.
 
+The free derivatives are the user's, or, by default, those a stepwise selection from the model
+as given enters (:mod:`app.identification.stepwise`), with the effects competing for entry, so
+that an effect the data ask for is not absorbed first by derivative shifts that mimic it.
 For each candidate the model is refitted with the same free parameters plus the effect's own.
 A candidate is named (``acceptable``) only when it is:
 
@@ -9,7 +12,9 @@ A candidate is named (``acceptable``) only when it is:
   says (likelihood ratio, or F with an estimated scale, both corrected for model error and for
   residuals correlated along frequency), Bonferroni-corrected for the candidates tried;
 - **identifiable**: its signature is not reproduced by the free parameters;
-- **plausible**: its fitted parameters inside their bounds, not pinned at one;
+- **plausible**: its fitted parameters inside their bounds, not pinned at one that only ends
+  the search range (a physical limit, such as ``y = 1`` for the whole fin force lagging, may
+  be reached);
 - **determined** and **practical** (:mod:`app.identification.relevance`): its parameters'
   Cramer-Rao bounds within 20 % of their values, and it changes the fitted response or a free
   derivative by more than the modelling tolerance;
@@ -17,14 +22,15 @@ A candidate is named (``acceptable``) only when it is:
   point are given: it predicts each of them better than the baseline does.
 
 Effects that correct a known mass property (``inertia_coupling``: ``Ixz``) are tried only when
-the user marks the property unknown. The diagnosis only ever sees the model and the
-measurements, never how the data was made.
+the property is unknown (the user marks it so, or does not state it: the service adds it); the
+verdict names those held, and the other effects not tried, with why. The diagnosis only ever
+sees the model and the measurements, never how the data was made.
 """
 
 import math
 import time
 from collections.abc import Collection, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -37,9 +43,12 @@ from app.identification.relevance import Relevance, Tolerance, relevance
 from app.identification.replication import Replication, replicate
 from app.identification.residuals import WeightedData
 from app.identification.significance import ResidualStatistics, drop_test
+from app.identification.stepwise import Structure, correctable_derivatives, select
 from app.identification.verdict import Evidence, Finding, Leftover, decide, explain
 from app.physics.effects import CATALOG, Effect
+from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
+from app.physics.modes import Mode, modes
 
 SIGNIFICANCE = 0.01
 """Family-wise significance level of the diagnosis (after the Bonferroni correction)."""
@@ -47,6 +56,13 @@ SIGNIFICANCE = 0.01
 ALIAS_RESIDUAL = 0.02
 """An effect is not identifiable when the free parameters reproduce all but this fraction of
 the norm of one of its (weighted) sensitivity columns."""
+
+HELD_ALIAS_CORRELATION = 0.9
+"""Held derivatives are a candidate's rivals when together they reproduce its signature with
+a multiple correlation of at least this (both orthogonal to the free parameters'): then an
+error in their given values could pass for the effect, whose size would move by about
+``1 / sqrt(1 - R^2)`` (2.3 at 0.9) times its own standard error; the words name them, and
+they are freed for the test of a candidate that is itself a derivative (:func:`_freeing`)."""
 
 ALIAS_SHARE = 0.2
 """A free parameter is named as an alias when it carries at least this share of the
@@ -90,6 +106,10 @@ class Candidate:
     relevance : how much it changes the fitted model; whether that matters
     replication : its verdict on each replicate (empty with one record)
     explanation : a sentence on this candidate
+    dutch_roll_without, dutch_roll_with : the Dutch roll of the baseline fit and of the refit
+        with the effect (None where the model has no oscillatory Dutch roll)
+    held_aliases : held derivatives that together nearly reproduce the effect's signature
+        (:data:`HELD_ALIAS_CORRELATION`), each with its share; freed for its test
     """
 
     effect: str
@@ -110,6 +130,9 @@ class Candidate:
     relevance: Relevance
     replication: tuple[Replication, ...]
     explanation: str
+    dutch_roll_without: Mode | None = None
+    dutch_roll_with: Mode | None = None
+    held_aliases: dict[str, float] = field(default_factory=dict)
 
     @property
     def significant(self) -> bool:
@@ -130,8 +153,8 @@ class Candidate:
             return "not_determined"
         if not self.relevance.practical:
             return "minor"
-        if not all(r.confirmed for r in self.replication):
-            return "not_replicated"
+        if any(r.verdict == "not_confirmed" for r in self.replication):
+            return "not_replicated"  # an inconclusive replicate counts neither way
         return "missing"
 
     @property
@@ -161,7 +184,10 @@ class Diagnosis:
     status : ``"complete"``, or ``"time_limit"`` when some candidates were not tried
     untried : candidates not tried (time limit)
     inapplicable : catalog effects left out because they cannot act on the aircraft, each with
-        the reason (e.g. the seed's tail effects on a whole-airframe aircraft)
+        the reason (e.g. the seed's tail effects on an aircraft without a fin)
+    structure : the stepwise selection that chose the free derivatives, or None when the user
+        named them
+    not_tried : the other catalog effects not tried, each with why (:func:`not_tried`)
     """
 
     baseline: FitResult
@@ -177,6 +203,8 @@ class Diagnosis:
     status: str
     untried: tuple[str, ...]
     inapplicable: dict[str, str]
+    structure: Structure | None = None
+    not_tried: dict[str, str] = field(default_factory=dict)
 
 
 def candidates(model: LateralModel, unknown: Collection[str] = ()) -> list[str]:
@@ -209,6 +237,38 @@ def inapplicable(model: LateralModel) -> dict[str, str]:
     return {name: reason for name, reason in reasons.items() if reason}
 
 
+def not_tried(
+    model: LateralModel, tried: Collection[str], unknown: Collection[str] = ()
+) -> dict[str, str]:
+    """The catalog effects that can act on ``model``'s aircraft but are not among ``tried``,
+    each with why: already in the model, needing user data, replacing a term already replaced,
+    correcting a known property that is stated (held), or not among the requested effects."""
+    present = {e.name: e for e in model.effects}
+    replaced = {e.replaces: e.name for e in model.effects if e.replaces}
+    left_out = inapplicable(model)
+    reasons = {}
+    for name, effect in CATALOG.items():
+        if name in tried or name in left_out:
+            continue
+        if name in present:
+            reasons[name] = "already in the model"
+        elif effect.required_settings:
+            reasons[name] = (
+                f"needs data only the user has ({', '.join(effect.required_settings)}): never "
+                "tried automatically"
+            )
+        elif effect.replaces in replaced:
+            reasons[name] = f"{replaced[effect.replaces]} already replaces its {effect.replaces}"
+        elif effect.corrects_known is not None and effect.corrects_known not in unknown:
+            reasons[name] = (
+                f"{effect.corrects_known} is stated, so held at its value: list "
+                f"{effect.corrects_known!r} in unknown to try its correction"
+            )
+        else:
+            reasons[name] = "not among the requested effects"
+    return reasons
+
+
 @dataclass(frozen=True)
 class _Context:
     """What every candidate is tested against."""
@@ -222,6 +282,7 @@ class _Context:
     replicates: tuple[WeightedData, ...]
     tolerance: Tolerance
     tested: int
+    dutch_roll: Mode | None
 
 
 def diagnose(
@@ -242,7 +303,9 @@ def diagnose(
     ----------
     model : the user's model (its values are the starting point of every fit)
     measurement : the measured frequency response (record 1: every fit is to it)
-    free : the parameters free in every fit (default: :func:`default_free` of ``model``)
+    free : the parameters free in every fit; default: the derivatives that a stepwise selection
+        from the model as given enters (:func:`~app.identification.stepwise.select`), plus the
+        parameters of the model's own effects; ``()``: the model as given
     priors : priors on free parameters, as in :func:`fit`
     effects : candidates to try (default: :func:`candidates`)
     replicates : other measurements of the same test point (records 2, 3, ...), on which a
@@ -257,22 +320,48 @@ def diagnose(
     Diagnosis
     """
     deadline = time.perf_counter() + time_limit_s
-    names = tuple(default_free(model, measurement.channels) if free is None else free)
+    tried = list(candidates(model, unknown) if effects is None else effects)
+    structure = None
+    if free is None:
+        structure = select(model, measurement, tried, priors, time_limit_s=time_limit_s / 2)
+        own = [name for name in model.parameter_values() if "." in name]
+        held_with_prior = [n for n in priors or {} if n not in structure.derivatives + tuple(own)]
+        names = (*structure.derivatives, *own, *held_with_prior)
+        conventional = _conventional(model, measurement, structure, priors, deadline)
+        if conventional is not None:
+            names = conventional
+            structure = replace(structure, status="fallback")
+    else:
+        names = tuple(free)
     baseline = fit(model, measurement, names, priors, time_limit_s=time_limit_s)
     baseline_comparison = compare_model(baseline.model, measurement)
     data = WeightedData.from_measurement(measurement)
-    tried = list(candidates(model, unknown) if effects is None else effects)
     context = _Context(
         measurement, data, names, priors, baseline,
         baseline.residual,
         tuple(WeightedData.from_measurement(m) for m in replicates), tolerance, len(tried),
+        dutch_roll(baseline.model),
     )  # fmt: skip
+    together = () if structure is None else structure.effects
+    selected = {} if structure is None else {
+        e.name: e for e in structure.fit.model.effects if e.name in together
+    }  # fmt: skip
+    bases: dict[frozenset[str], _Context] = {frozenset(): context}
     ranking, untried = [], []
     for effect in tried:
         if deadline <= time.perf_counter():
             untried.append(effect)
             continue
-        ranking.append(_try(context, CATALOG[effect](), deadline))
+        # An effect the selection entered beside others is judged by what it adds to them,
+        # and every other candidate by what it adds to all of them. With one selected effect
+        # every candidate has the same baseline, so a rival of it (an actuator lag beside a
+        # delay) shows as one.
+        others = frozenset(together) - {effect} if len(together) > 1 else frozenset()
+        if others and others not in bases:
+            assert structure is not None
+            bases[others] = _with_effects(context, structure.fit, effect, deadline)
+        start = selected.get(effect) or CATALOG[effect]()
+        ranking.append(_try(bases[others], start, deadline))
     ranking = [
         replace(c, explanation=explain(c, baseline_comparison, tolerance))
         for c in _with_bic(ranking)
@@ -280,6 +369,7 @@ def diagnose(
     ranking.sort(key=lambda c: (not c.acceptable, FINDINGS.index(c.finding)
                                 if c.significant else len(FINDINGS), c.delta_bic))  # fmt: skip
     accepted = next((c for c in ranking if c.acceptable), None)
+    skipped = not_tried(model, tried, unknown)
     verdict = decide(
         Evidence(
             context.baseline_residual, baseline_comparison, ranking, len(tried), tolerance,
@@ -288,6 +378,9 @@ def diagnose(
             None if accepted is None else _leftover(
                 accepted.fit, accepted.comparison, accepted.residual, measurement, tolerance
             ),
+            together=together,
+            not_tried={**skipped, **dict.fromkeys(untried, "not reached (time limit)")},
+            inapplicable=tuple(inapplicable(model)), unknown=tuple(unknown),
         )
     )  # fmt: skip
     return Diagnosis(
@@ -304,7 +397,59 @@ def diagnose(
         status="time_limit" if untried else "complete",
         untried=tuple(untried),
         inapplicable=inapplicable(model),
+        structure=structure,
+        not_tried=skipped,
     )
+
+
+def _conventional(
+    model: LateralModel,
+    measurement: FrequencyMeasurement,
+    structure: Structure,
+    priors: Mapping[str, Prior] | None,
+    deadline: float,
+) -> tuple[str, ...] | None:
+    """The conventional free set (:func:`default_free`, with the selection's derivatives) when
+    it fits better than the selected model, else None.
+
+    The selection stops when no single term passes the F-to-enter test; far from the data
+    (several derivatives much off, a misfit large and correlated) that test has little power,
+    and it may stop with a model the conventional set beats. The two are compared by
+    ``chi^2 + k ln n`` in the measurement's weights (the selected model's ``k``: its
+    derivatives and effects' parameters)."""
+    if structure.fit.residual.within_noise:
+        return None
+    names = tuple(dict.fromkeys((*default_free(model, measurement.channels),
+                                 *structure.derivatives)))  # fmt: skip
+    budget = max(deadline - time.perf_counter(), 1e-3)
+    wide = fit(model, measurement, names, priors, time_limit_s=budget)
+    points = wide.degrees_of_freedom + len(wide.estimates)
+    selected = structure.fit.chi_square_after + len(structure.fit.estimates) * math.log(points)
+    return names if wide.chi_square_after + len(names) * math.log(points) < selected else None
+
+
+def _with_effects(
+    context: _Context, selected: FitResult, left_out: str, deadline: float
+) -> _Context:
+    """The context in which a candidate is tested when the stepwise selection entered other
+    effects too: its baseline is the selected model without ``left_out``, refitted from the
+    selection's estimates with the others' parameters free (each effect the data ask for is
+    judged by what it adds to the others, as stepwise regression judges a term by its
+    F-to-remove)."""
+    model = selected.model
+    own = {e.name for e in model.effects} - {left_out}
+    kept = tuple(e for e in model.effects if e.name in own)
+    reduced = LateralModel(model.aircraft, kept)
+    added = tuple(
+        f"{e.name}.{p}" for e in kept for p in e.values if f"{e.name}.{p}" not in context.free
+    )
+    free = context.free + added
+    budget = max(deadline - time.perf_counter(), 1e-3)
+    base = fit(reduced, context.measurement, free, context.priors, time_limit_s=budget)
+    return replace(
+        context, free=free, baseline=base, baseline_residual=base.residual,
+        dutch_roll=dutch_roll(base.model),
+    )  # fmt: skip
 
 
 def _try(context: _Context, effect: Effect, deadline: float) -> Candidate:
@@ -314,12 +459,32 @@ def _try(context: _Context, effect: Effect, deadline: float) -> Candidate:
     effect refitted with the others; the candidate keeps the last refit."""
     added = tuple(f"{effect.name}.{p}" for p in effect.values)
     candidate = _refit(context, effect, added, deadline)
+    if candidate.significant and candidate.held_aliases and effect.whole_airframe_derivative:
+        context = _freeing(context, tuple(candidate.held_aliases), deadline)
+        candidate = _refit(context, effect, added, deadline)
     while candidate.significant and candidate.relevance.undetermined and len(added) > 1:
         worst = max(candidate.relevance.undetermined, key=lambda n: _std_percent(candidate, n))
         added = tuple(n for n in added if n != worst)
         held = (*candidate.held, worst)
         candidate = replace(_refit(context, effect, added, deadline), held=held)
     return candidate
+
+
+def _freeing(context: _Context, derivatives: tuple[str, ...], deadline: float) -> _Context:
+    """The context with held ``derivatives`` freed, its baseline refitted. A candidate that is
+    itself a derivative the aircraft's form lacks (``aileron_sideforce``: ``Cy_da`` of the seed
+    form) competes with the held derivatives that together reproduce its signature on equal
+    terms: they are freed for its test, so that an error in their given values is not named
+    as a missing derivative. A dynamic effect (a lag, the unsteady tail), whose signature
+    derivatives only approximate, keeps the selection's baseline, and its words name them."""
+    free = context.free + derivatives
+    budget = max(deadline - time.perf_counter(), 1e-3)
+    base = fit(context.baseline.model, context.measurement, free, context.priors,
+               time_limit_s=budget)  # fmt: skip
+    return replace(
+        context, free=free, baseline=base, baseline_residual=base.residual,
+        dutch_roll=dutch_roll(base.model),
+    )  # fmt: skip
 
 
 def _std_percent(candidate: Candidate, name: str) -> float:
@@ -361,7 +526,18 @@ def _refit(context: _Context, effect: Effect, added: tuple[str, ...], deadline: 
         relevance=relevance(baseline, refit, added, context.data, context.tolerance),
         replication=replicate(baseline.model, refit.model, len(added), context.replicates),
         explanation="",
+        dutch_roll_without=context.dutch_roll,
+        dutch_roll_with=dutch_roll(refit.model),
+        held_aliases=_held_aliases(refit, context, added),
     )
+
+
+def dutch_roll(model: LateralModel) -> Mode | None:
+    """The model's Dutch roll, or None when it has no oscillatory one (or no root is found)."""
+    try:
+        return next((m for m in modes(model) if m.name == "dutch_roll"), None)
+    except (PhysicsError, ArithmeticError, np.linalg.LinAlgError):
+        return None
 
 
 def _with_bic(ranking: list[Candidate]) -> list[Candidate]:
@@ -384,10 +560,15 @@ def _with_bic(ranking: list[Candidate]) -> list[Candidate]:
 
 
 def _inside(effect: Effect, name: str, estimate: Estimate) -> bool:
-    """True when ``estimate`` lies strictly inside its parameter's bounds (not pinned)."""
+    """True when ``estimate`` is plausible: inside its parameter's bounds, and not pinned at a
+    bound that only ends the search range (a physical limit such as ``y = 1`` may be reached:
+    :attr:`Parameter.attainable`)."""
     spec = next(p for p in effect.parameters if f"{effect.name}.{p.name}" == name)
     margin = 1e-6 * (spec.upper - spec.lower)
-    return spec.lower + margin < estimate.value < spec.upper - margin
+    low_ok, high_ok = spec.attainable
+    above = estimate.value > spec.lower + margin or (low_ok and estimate.value >= spec.lower)
+    below = estimate.value < spec.upper - margin or (high_ok and estimate.value <= spec.upper)
+    return above and below
 
 
 def _aliases(
@@ -417,6 +598,43 @@ def _aliases(
     share = np.abs(coefficients[:, worst]) / np.sum(np.abs(coefficients[:, worst]))
     order = np.argsort(-share)
     return tuple(free[i] for i in order if share[i] >= ALIAS_SHARE) or (free[order[0]],)
+
+
+def _held_aliases(refit: FitResult, context: _Context, added: tuple[str, ...]) -> dict[str, float]:
+    """The held derivatives (of the measured inputs) that together nearly reproduce one of the
+    effect's parameters' signatures: when the multiple correlation of that signature with
+    theirs (all taken orthogonal to the free parameters' sensitivities) reaches
+    :data:`HELD_ALIAS_CORRELATION`, those carrying at least :data:`ALIAS_SHARE` of the
+    reproduction, each with its share; {} otherwise."""
+    model, data = refit.model, context.data
+    held = [
+        n for n in correctable_derivatives(model.aircraft, context.measurement.channels)
+        if n not in context.free
+    ]  # fmt: skip
+    if not held:
+        return {}
+    values = model.parameter_values()
+    names = (*context.free, *added, *held)
+    theta = np.array([values[n] for n in names])
+    _, derivatives = log_response_derivatives(model, data.omega, names, theta, data.pairs)
+    J = data.jacobian(derivatives)
+    free, signature, others = np.split(J, [len(context.free), len(context.free) + len(added)], 1)
+    if free.shape[1]:
+        q, _ = np.linalg.qr(free)
+        signature = signature - q @ (q.T @ signature)
+        others = others - q @ (q.T @ others)
+    norms = np.linalg.norm(others, axis=0)
+    norms[norms == 0] = 1.0
+    others = others / norms
+    coefficients, *_ = np.linalg.lstsq(others, signature, rcond=None)
+    size = np.linalg.norm(signature, axis=0)
+    size[size == 0] = 1.0
+    correlation = np.linalg.norm(others @ coefficients, axis=0) / size
+    worst = int(np.argmax(correlation))
+    if correlation[worst] < HELD_ALIAS_CORRELATION:
+        return {}
+    share = np.abs(coefficients[:, worst]) / np.sum(np.abs(coefficients[:, worst]))
+    return {n: float(x) for n, x in zip(held, share, strict=True) if x >= ALIAS_SHARE}
 
 
 def _leftover(

@@ -201,8 +201,6 @@ def parameter_problems(
     """
     known = model.parameter_values()
     problems: list[tuple[tuple[str | int, ...], str]] = []
-    if not free:
-        problems.append((("free",), "at least one parameter must be free"))
     for i, name in enumerate(free):
         if name not in known:
             problems.append((("free", i), _not_in_model(model, name)))
@@ -319,6 +317,8 @@ def fit(
             "that overflow double precision): check the magnitudes of the aircraft values",
             field="model.aircraft",
         )
+    if not names:  # the model as given: its statistics, nothing estimated
+        return _result(problem, given, before, "converged", "no free parameters", 0)
     start = np.clip(given, *problem.bounds)
     budget = _Budget(max_iterations, time_limit_s)
     theta, status, message = _solve(problem, start, budget)
@@ -367,6 +367,8 @@ class _Problem:
 
         The last one is kept: the optimiser's final Jacobian serves the statistics.
         """
+        if not self.names:  # nothing free: empty Jacobians
+            return np.zeros((self.data.size, 0)), np.zeros((0, 0))
         if self._last is None or not np.array_equal(self._last[0], theta):
             omega = self.data.omega
             _, derivatives = log_response_derivatives(
@@ -552,6 +554,8 @@ def _covariance(information: np.ndarray) -> np.ndarray:
 def _sandwich(information: np.ndarray, scatter: np.ndarray) -> np.ndarray:
     """``M^-1 S M^-1``: the covariance of an estimate of information ``M`` whose score has the
     covariance ``S``, on the directions ``M`` determines (NaN elsewhere, :func:`_covariance`)."""
+    if not information.size:  # nothing free
+        return information.copy()
     inverse = _covariance(information)
     keep = np.flatnonzero(np.isfinite(np.diag(inverse)))
     covariance = np.full_like(inverse, np.nan)

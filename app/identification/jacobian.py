@@ -125,6 +125,9 @@ def log_response_derivatives(
     """
     omega = np.asarray(omega, dtype=float)
     theta = np.asarray(theta, dtype=float)
+    if not len(names):  # no parameters: ln T, and an empty (0, C, n) stack of derivatives
+        log_T = log_response(model, omega, {}, pairs)
+        return log_T, np.zeros((0, *log_T.shape), dtype=complex)
     if one_column is None:
         one_column = model.aircraft.derivative_names
     offsets = [

@@ -297,7 +297,9 @@ def _channel_test(
         return np.concatenate([v[0][data.usable], v[1][data.usable]])
 
     r = off_correction(residuals)
-    jacobian = np.column_stack([off_correction(b) for b in basis.T])
+    jacobian = np.zeros((r.size, basis.shape[1]))
+    for k, b in enumerate(basis.T):
+        jacobian[:, k] = off_correction(b)
     b, _, rank, _ = np.linalg.lstsq(jacobian, r, rcond=1e-10)
     left = float(np.sum((r - jacobian @ b) ** 2))
     dof_left = data.size - int(np.count_nonzero(norm2 > 0)) - int(rank)

@@ -10,15 +10,15 @@ stated standard deviations, and the verdict says so when it happens.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 from app.identification.compare import J_ACCEPTABLE, J_NEARLY_INDISTINGUISHABLE, Comparison
 from app.identification.relevance import MAX_CRAMER_RAO_PERCENT, Tolerance
 from app.identification.significance import ResidualStatistics
 from app.physics.channels import pair_name
-from app.physics.effects import CATALOG
+from app.physics.effects import CATALOG, SEED_UNSTEADY
 
 if TYPE_CHECKING:
     from app.identification.diagnose import Candidate
@@ -119,13 +119,54 @@ def cifer_words(comparison: Comparison) -> str:
     return f"By CIFER's guidelines every pair is {quality} (largest J {worst:.1f})."
 
 
+def held_words(c: Candidate) -> str:
+    """The parameters held, at what, and why that is an assumption."""
+    if not c.held:
+        return ""
+    values = c.fit.model.parameter_values()
+    defaults = {p.name: p.default for p in CATALOG[c.effect].parameters}
+    parts = []
+    for name in c.held:
+        param = name.split(".", 1)[1]
+        if values[name] != defaults[param]:
+            origin = "the stepwise selection's estimate"
+        elif c.effect in SEED_UNSTEADY:
+            origin = "the seed's Navion's value: an assumption on another aircraft"
+        else:
+            origin = "the catalog's default"
+        parts.append(f"{param} = {values[name]:.3g} ({origin})")
+    return f"; held, as the data do not determine it beside the rest: {', '.join(parts)}"
+
+
+def size_words(c: Candidate) -> str:
+    """The fitted effect in physical words, then the Dutch roll without and with it."""
+    effect = next(e for e in c.fit.model.effects if e.name == c.effect)
+    values = {name.split(".", 1)[1]: e.value for name, e in c.parameters.items()}
+    std = {name.split(".", 1)[1]: e.std for name, e in c.parameters.items()}
+    words = effect.size_words(values, std, c.fit.model.aircraft) + held_words(c)
+    if c.held_aliases:
+        listed = ", ".join(c.held_aliases)
+        words += (
+            f"; the held {listed} together nearly reproduce its signature (multiple "
+            "correlation >= 0.9 beyond the free parameters): its size rests on their given "
+            "values (refit with them free, or with priors, if they are uncertain)"
+        )
+    before, after = c.dutch_roll_without, c.dutch_roll_with
+    if before is not None and after is not None and effect.changes_dynamics:
+        words += (
+            f"; Dutch roll {before.natural_frequency_rad_s:.3g} rad/s, damping ratio "
+            f"{before.damping_ratio:.3f} without it, {after.natural_frequency_rad_s:.3g} rad/s, "
+            f"{after.damping_ratio:.3f} with it"
+        )
+    return words
+
+
 def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
     """One sentence on candidate ``c`` (``baseline``: the baseline fit's comparison)."""
     k = c.added_parameters
     r = c.relevance
-    held = f", {', '.join(c.held)} held at the default (not determined)" if c.held else ""
     words = (
-        f"{c.effect} ({k} parameter{'s' * (k > 1)}{held}): chi-square falls by "
+        f"{c.effect} ({k} parameter{'s' * (k > 1)}: {size_words(c)}): chi-square falls by "
         f"{c.delta_chi_square:.1f}"
         + (f" ({c.share_of_excess:.0%} of the excess)" if c.share_of_excess else "")
         + f", J from {baseline.J:.1f} to {c.comparison.J:.1f}, {_test_words(c)}, "
@@ -166,6 +207,11 @@ class Evidence:
     tolerance : the modelling tolerance
     leftover : the baseline's misfit beyond the noise and the tolerance, or None
     leftover_after_best : what the best acceptable candidate leaves, or None
+    together : the effects the stepwise selection entered together; each was tested by what it
+        adds to the others, so two of them that pass are both missing, not rivals
+    not_tried : catalog effects not tried (but applicable), each with why
+    inapplicable : catalog effects that cannot act on the aircraft
+    unknown : the known properties treated as unknown (their corrections are candidates)
     """
 
     residual: ResidualStatistics
@@ -175,6 +221,10 @@ class Evidence:
     tolerance: Tolerance
     leftover: Leftover | None
     leftover_after_best: Leftover | None
+    together: tuple[str, ...] = ()
+    not_tried: Mapping[str, str] = field(default_factory=dict)
+    inapplicable: Sequence[str] = ()
+    unknown: Sequence[str] = ()
 
 
 def decide(evidence: Evidence) -> Verdict:
@@ -183,7 +233,14 @@ def decide(evidence: Evidence) -> Verdict:
     verdict = _decide(evidence)
     named = next((c for c in evidence.ranking if c.effect == verdict.missing_effect), None)
     final = evidence.comparison if named is None else named.comparison
-    return replace(verdict, explanation=f"{verdict.explanation} {cifer_words(final)}")
+    residual = evidence.residual if named is None else named.residual
+    words = cifer_words(final)
+    if residual.scale_known and not residual.within_noise:
+        words += (
+            f" (J measures the size of the misfit, not whether the data reject the model: "
+            f"they do, {misfit_words(residual)})"
+        )
+    return replace(verdict, explanation=f"{verdict.explanation} {words}")
 
 
 def _decide(evidence: Evidence) -> Verdict:
@@ -200,6 +257,9 @@ def _decide(evidence: Evidence) -> Verdict:
     if accepted and undetermined is not None:
         return _undetermined_rival(undetermined, accepted[0], findings)
     if accepted and (evidence.leftover_after_best is None or not _beats(leftover, accepted[0])):
+        also = [c for c in accepted[1:] if c.effect in evidence.together]
+        if accepted[0].effect in evidence.together and also:
+            return _named_together(residual, accepted[0], also, findings)
         return _named(residual, comparison, accepted, findings, evidence.leftover_after_best)
     if accepted and leftover is not None:
         best = accepted[0]
@@ -208,12 +268,23 @@ def _decide(evidence: Evidence) -> Verdict:
             f"{best.share_of_excess:.0%} of the excess chi-square (reduced chi-square "
             f"{residual.reduced_chi_square:.2f} to {best.residual.reduced_chi_square:.2f}), and "
             f"a correction outside the catalog explains more. {leftover.description}"
+            f"{_not_tried_words(evidence)}"
         )
-        finding = Finding("out_of_catalog", (), leftover.description, leftover.proposal)
+        finding = Finding(
+            "out_of_catalog", (), leftover.description + _not_tried_words(evidence),
+            leftover.proposal,
+        )  # fmt: skip
         partial = Finding("partial", (best.effect,), best.explanation)
         return Verdict("out_of_catalog", None, [finding, partial, *findings], words)
     misfit = (
-        [Finding("out_of_catalog", (), leftover.description, leftover.proposal)]
+        [
+            Finding(
+                "out_of_catalog",
+                (),
+                leftover.description + _not_tried_words(evidence),
+                leftover.proposal,
+            )
+        ]  # fmt: skip
         if leftover is not None
         else []
     )
@@ -230,6 +301,7 @@ def _decide(evidence: Evidence) -> Verdict:
         words = (
             f"Not in the catalog: no candidate of the {tested} tried explains the misfit "
             f"(J = {comparison.J:.1f}, {misfit_words(residual)}). {leftover.description}"
+            f"{_not_tried_words(evidence)}"
         )
         return Verdict("out_of_catalog", None, [*misfit, *findings], words)
     if residual.within_noise:
@@ -255,6 +327,38 @@ def _decide(evidence: Evidence) -> Verdict:
         f"significantly (family-wise level 0.01); {state}."
     )
     return Verdict("nothing_missing", None, findings, words)
+
+
+def _not_tried_words(evidence: Evidence) -> str:
+    """The catalog effects an out-of-catalog verdict did not try, with why (those already in
+    the model or needing the user's data left out): a correction of a stated property first,
+    which the user can mark unknown; a correction of an unknown property not tried is one to
+    try before any out-of-catalog proposal."""
+    skipped = {
+        name: why
+        for name, why in evidence.not_tried.items()
+        if why != "already in the model" and not CATALOG[name].required_settings
+    }
+    order = sorted(skipped, key=lambda name: CATALOG[name].corrects_known is None)
+    parts = [f"{name} ({skipped[name]})" for name in order]
+    if evidence.inapplicable:
+        parts.append(
+            f"{', '.join(evidence.inapplicable)} (cannot act on this aircraft: see inapplicable)"
+        )
+    if not parts:
+        return ""
+    words = " Not tried: " + "; ".join(parts) + "."
+    pending = [
+        f"{name} ({CATALOG[name].corrects_known})"
+        for name in order
+        if CATALOG[name].corrects_known in evidence.unknown
+    ]
+    if pending:
+        words += (
+            f" Before any out-of-catalog correction, try {', '.join(pending)}: the correction "
+            "of an unknown property may explain this misfit."
+        )
+    return words
 
 
 def _better_but_undetermined(ranking: Sequence[Candidate]) -> Candidate | None:
@@ -329,10 +433,16 @@ def _named(
         )
         finding = Finding("inseparable", (best.effect, runner.effect), words)
         return Verdict("inseparable", best.effect, [finding, *findings], words)
-    confirmed = bool(best.replication)
+    confirmed = any(r.confirmed for r in best.replication)
     k = best.added_parameters
+    lead = (
+        ""
+        if baseline.within_noise or not baseline.scale_known
+        else f"The model misses the data beyond the noise ({misfit_words(baseline)}). "
+    )
     words = (
-        f"Missing: {CATALOG[best.effect].description} Adding {best.effect} "
+        f"{lead}Missing: {CATALOG[best.effect].description} {size_words(best)}. "
+        f"Adding {best.effect} "
         f"({k} parameter{'s' * (k > 1)}) and refitting lowers the reduced chi-square from "
         f"{baseline.reduced_chi_square:.2f} to {best.residual.reduced_chi_square:.2f} "
         f"(noise limit {best.residual.upper_limit:.2f}) and J to {best.comparison.J:.1f}; "
@@ -341,7 +451,9 @@ def _named(
     words += (
         "; found in record 1" + _replication_words(best)
         if confirmed
-        else "; from one record: give another record of the same test point to confirm it"
+        else "; from one record"
+        + _replication_words(best)
+        + ": give another record of the same test point, one that excites it, to confirm it"
     )
     words += "."
     if best.comparison.J > comparison.J:
@@ -372,14 +484,50 @@ def _named(
     return Verdict(kind, best.effect, [named, *extra, *findings], words)
 
 
+def _named_together(
+    baseline: ResidualStatistics, best: Candidate, also: Sequence[Candidate], findings: list
+) -> Verdict:
+    """Several effects the data ask for together, each significant beside the others."""
+    others = ", ".join(c.effect for c in also)
+    words = (
+        f"Missing together: {best.effect} and {others}, each significant when the others are "
+        f"in the model (the stepwise selection from the model as given entered them all; "
+        f"{misfit_words(baseline)} without any). {best.effect}: "
+        f"{CATALOG[best.effect].description} {size_words(best)}; {_test_words(best)}"
+        f"{_replication_words(best)}. "
+        + " ".join(f"{c.effect}: {size_words(c)}; {_test_words(c)}{_replication_words(c)}."
+                   for c in also)
+    )  # fmt: skip
+    confirmed = bool(best.replication) and all(r.confirmed for r in best.replication)
+    kind = "missing_confirmed" if confirmed else "missing_single_record"
+    named = [Finding("missing", (c.effect,), c.explanation) for c in (best, *also)]
+    return Verdict(kind, best.effect, [*named, *findings], words)
+
+
 def _replication_words(c: Candidate) -> str:
+    """``, confirmed on record 2 (its chi-square 1830 -> 812), inconclusive on record 3 (the
+    effect would change its chi-square by 3.1, power 0.12 to show it)``; empty with one
+    record."""
     if not c.replication:
         return ""
-    parts = [
-        f"{'confirmed' if r.confirmed else 'NOT confirmed'} on record {r.record} "
-        f"(its chi-square {r.chi_square_baseline:.0f} -> {r.chi_square_effect:.0f})"
-        for r in c.replication
-    ]
+    parts = []
+    for r in c.replication:
+        if r.verdict == "confirmed":
+            parts.append(
+                f"confirmed on record {r.record} (its chi-square {r.chi_square_baseline:.0f} -> "
+                f"{r.chi_square_effect:.0f})"
+            )
+        elif r.verdict == "inconclusive":
+            parts.append(
+                f"inconclusive on record {r.record} (the effect would change its chi-square by "
+                f"{r.expected_improvement:.1f}, power {r.power:.2f} to show it)"
+            )
+        else:
+            parts.append(
+                f"NOT confirmed on record {r.record} (its chi-square {r.chi_square_baseline:.0f} "
+                f"-> {r.chi_square_effect:.0f}; a real effect would improve it by "
+                f"{r.expected_improvement:.1f}, power {r.power:.2f} to show it)"
+            )
     return ", " + ", ".join(parts)
 
 

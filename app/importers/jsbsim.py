@@ -367,6 +367,72 @@ def _full_trim_text(trim: _Trim, gains: dict[str, float]) -> str:
     )
 
 
+FIN_FIELDS = ("tail_area", "lv", "Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta", "wing_chord")
+"""The whole-airframe form's optional description of the vertical fin (docs/model.md)."""
+
+FIN_SOURCES = {
+    "tail_area": ("metrics/Sv-sqft", "<vtailarea>"),
+    "lv": ("metrics/lv-ft", "<vtailarm>"),
+    "wing_chord": ("metrics/cbarw-ft", "<chord>"),
+}
+"""Where a JSBSim file gives a fin field: the loaded FDM's property and the ``<metrics>``
+element it is read from (``FGAircraft::Load``; an element left out reads 0)."""
+
+NOT_IN_JSBSIM = {
+    "Zv": "the fin's height above the CG",
+    "tail_chord": "its chord",
+    "Cy_beta_v": "its own side-force slope (the file's aerodynamics are the whole airframe's)",
+    "dsigma_dbeta": "the sidewash gradient (the service then takes 0)",
+}
+"""The fin fields a JSBSim file never gives, each with what it lacks."""
+
+VTAILARM_REFERENCE = (
+    "JSBSim stores <vtailarm> as a bare length (FGAircraft.cpp: metrics/lv-ft, and only the "
+    "tail-volume ratios lv-norm = lv / cbar and vbarv-norm = lv Sv / (b S) are made from it; "
+    "no force is applied there) and defines no reference point for it; its generator "
+    "aeromatic++ (Aircraft.cpp) estimates it as the distance from the CG to the vertical "
+    "tail's aerodynamic centre, which is how it is taken here (lv)"
+)
+
+
+def fin_geometry(fdm: Any) -> dict[str, Any]:
+    """What a loaded aircraft's ``<metrics>`` give of the fin: ``found`` (field -> value, ft^2
+    or ft; a zero in the file is not a value), ``missing`` (the fin fields not found, in
+    :data:`FIN_FIELDS` order) and ``explanation`` (one sentence: where the values came from
+    and why the others are missing)."""
+    found: dict[str, float] = {}
+    zero: list[str] = []
+    for name, (prop, _) in FIN_SOURCES.items():
+        value = float(fdm[prop])
+        if math.isfinite(value) and value > 0.0:
+            found[name] = value
+        else:
+            zero.append(name)
+    missing = [name for name in FIN_FIELDS if name not in found]
+    given = ", ".join(
+        f"{name} = {found[name]:g} from {FIN_SOURCES[name][1]} ({FIN_SOURCES[name][0]})"
+        for name in found
+    )
+    absent = "; ".join(
+        [f"{FIN_SOURCES[n][1]} is 0 or absent (no {n})" for n in zero]
+        + ["JSBSim's file format has no " + ", ".join(
+            f"{text} ({name})" for name, text in NOT_IN_JSBSIM.items())]
+    )  # fmt: skip
+    arm = f"; {VTAILARM_REFERENCE}" if "lv" in found else ""
+    explanation = (
+        f"Fin from the file's <metrics>: {given or 'nothing'}{arm}; missing "
+        f"{', '.join(missing)}: {absent}."
+    )
+    return {"found": found, "missing": missing, "explanation": explanation}
+
+
+def aircraft_fields(imported: dict[str, Any]) -> dict[str, Any]:
+    """The :class:`~app.schemas.aircraft.AircraftSpec` fields of an import's answer: the
+    aircraft's, with the fin's values the file gives (``fin["found"]``)."""
+    fields = {k: v for k, v in imported.items() if k not in ("description", "fin")}
+    return {**fields, **imported["fin"]["found"]}
+
+
 def _file_revision(xml: Path) -> str:
     import xml.etree.ElementTree as ET
 
@@ -412,8 +478,11 @@ def import_jsbsim_aircraft(
         ``mass`` (slug), ``Ix``, ``Iz``, ``Ixz`` (slug ft^2, ``Ixz = +∫ x z dm`` in body axes),
         ``span`` (``b``, ft), ``wing_area`` (``S``, ft^2), ``V`` (ft/s), ``rho`` (slug/ft^3),
         ``alpha0``, ``theta0`` (rad), the 15 whole-airframe derivatives ``Cy_beta`` ... ``Cn_dr``
-        (body axes, about the CG, per rad, rates by ``b/2V``) and ``description`` (the JSBSim
-        version, the aircraft file and its revision, the trim, the command-to-surface gains).
+        (body axes, about the CG, per rad, rates by ``b/2V``), ``description`` (the JSBSim
+        version, the aircraft file and its revision, the trim, the command-to-surface gains,
+        where the fin's values came from) and ``fin`` (:func:`fin_geometry`: the fin fields
+        the file gives, those it does not, and why). :func:`aircraft_fields` drops the last
+        two.
 
     Raises
     ------
@@ -467,6 +536,7 @@ def _fields(
     trim = _trim(fdm, airspeed_fps, altitude_ft, latitude_deg)
     S, b = fdm["metrics/Sw-sqft"], fdm["metrics/bw-ft"]
     derivatives, gains = _derivatives(fdm, trim, S, b)
+    fin = fin_geometry(fdm)
     description = (
         f"JSBSim {fdm.get_version().split()[0]} aircraft {xml.parent.name}/{xml.name} "
         f"({_file_revision(xml)}), trimmed straight and level at {trim.V:g} ft/s true airspeed, "
@@ -488,5 +558,6 @@ def _fields(
         "alpha0": trim.alpha0,
         "theta0": trim.theta0,
         **derivatives,
-        "description": description,
+        "description": f"{description} {fin['explanation']}",
+        "fin": fin,
     }

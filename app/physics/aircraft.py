@@ -1,12 +1,13 @@
 """The aircraft and its trim: mass properties, flight condition and aerodynamic derivatives.
 
-Two forms describe the aerodynamics (``docs/model.md``, "The aircraft"):
+Two forms describe the aerodynamics (``docs/model.md``, "The two forms of the aircraft"):
 
 - **whole airframe** (``tail="none"``): the total derivatives ``Cy_beta`` ... ``Cn_dr`` as
-  wind-tunnel tables, DATCOM, CFD or JSBSim give them;
+  wind-tunnel tables, DATCOM, CFD or JSBSim give them, optionally with the vertical fin's
+  description (:data:`FIN_FIELDS`), whose steady share is already inside the derivatives and
+  on which the seed's unsteady tail effects act as the difference from that steady share;
 - **seed split** (``tail="seed"``): the seed's wing-fuselage derivatives plus a vertical tail
-  whose sideslip side force and sidewash are modelled separately (seed Table 1, eqs. 5-6),
-  which the seed's unsteady tail effects need.
+  whose sideslip side force and sidewash are modelled separately (seed Table 1, eqs. 5-6).
 
 Every number is held in one consistent unit system: imperial (slug, ft, s: the seed's) or SI
 (kg, m, s). The equations are dimensionally homogeneous, so only the gravitational
@@ -54,7 +55,13 @@ SEED_NAMES = {"Cl_beta_wf": "Cl_beta", "Cn_beta_wf": "Cn_beta"}
 wing-fuselage ``(Cl_beta)_wF``, ``(Cn_beta)_wF``."""
 
 TAIL_FIELDS = ("wing_chord", "tail_chord", "tail_area", "lv", "Zv", "Cy_beta_v", "dsigma_dbeta")
-"""The seed form's vertical-tail data; None in the whole-airframe form."""
+"""The vertical tail's data: all required in the seed form; in the whole-airframe form the fin's
+optional description (None where not given)."""
+
+FIN_FIELDS = ("tail_area", "lv", "Zv", "Cy_beta_v")
+"""The fin data every unsteady tail term needs: its area, its arms behind and above the CG and
+its side-force slope; the side-force build-up also needs ``tail_chord``, the sidewash
+``wing_chord`` and a non-zero ``dsigma_dbeta``."""
 
 
 @dataclass(frozen=True)
@@ -82,14 +89,17 @@ class Aircraft:
     moment_reference_x, moment_reference_z : position of the moment reference point of the
         derivatives ahead of and below the CG, ft (m); 0 when they are about the CG
     tail : ``"seed"`` (the seed's vertical-tail split) or ``"none"`` (whole airframe)
-    wing_chord, tail_chord : ``cw``, ``cv``, ft (m) (seed form only)
-    tail_area : ``Sv``, ft^2 (m^2); lv, Zv : tail quarter-chord point behind and above the CG,
-        ft (m) (seed form only)
-    Cy_beta_v : steady tail side-force slope ``(Cy_beta)_ss,v``, per rad (seed eq. 2)
+    wing_chord, tail_chord : ``cw``, ``cv``, ft (m)
+    tail_area : ``Sv``, ft^2 (m^2); lv, Zv : the tail's (fin's) aerodynamic centre behind and
+        above the CG, ft (m)
+    Cy_beta_v : steady tail side-force slope ``(Cy_beta)_ss,v``, per rad (seed eq. 2), on the
+        tail area ``Sv``
     dsigma_dbeta : steady sidewash gradient ``(dsigma/dbeta)_ss``, rad/rad (seed eq. 1)
+        (required in the seed form; optional fin description in the whole-airframe form)
     units : ``"imperial"`` or ``"si"``; fixes the gravitational acceleration
-    tail_moment_reference : reference length of the tail moments, seed eqs. 5-6: the printed
-        ``"mean_chord"`` ``cw`` (default, see docs/model.md) or ``"span"`` ``b``
+    tail_moment_reference : reference length of the seed tail's moments, seed eqs. 5-6: the
+        printed ``"mean_chord"`` ``cw`` (default, see docs/model.md) or ``"span"`` ``b``; a
+        whole airframe's fin always uses the span, its derivatives' reference
     """
 
     mass: Value
@@ -149,6 +159,16 @@ class Aircraft:
         return self.tail == "seed"
 
     @property
+    def has_fin(self) -> bool:
+        """Whether the vertical tail is described (:data:`FIN_FIELDS`): always in the seed form;
+        in the whole-airframe form when its fin is given."""
+        return not self.fin_missing(FIN_FIELDS)
+
+    def fin_missing(self, names: tuple[str, ...]) -> list[str]:
+        """Which of the fin fields ``names`` the aircraft does not give."""
+        return [name for name in names if getattr(self, name) is None]
+
+    @property
     def derivative_names(self) -> tuple[str, ...]:
         """The derivatives a fit may free: the seed form's or the whole airframe's."""
         return SEED_DERIVATIVES if self.has_seed_tail else WHOLE_AIRFRAME_DERIVATIVES
@@ -169,8 +189,16 @@ class Aircraft:
 
     @property
     def tail_reference_length(self) -> Value:
-        """Reference length of the tail moments (seed eqs. 5-6), ft (m)."""
-        return self.wing_chord if self.tail_moment_reference == "mean_chord" else self.span
+        """Reference length of the tail moments (seed eqs. 5-6), ft (m): the seed form's choice;
+        the span for a whole airframe's fin (the reference of its derivatives)."""
+        if self.has_seed_tail and self.tail_moment_reference == "mean_chord":
+            return self.wing_chord
+        return self.span
+
+    @property
+    def sidewash_gradient(self) -> Value:
+        """``(dsigma/dbeta)_ss``, rad/rad: 0 for a fin whose sidewash is not given."""
+        return 0.0 if self.dsigma_dbeta is None else self.dsigma_dbeta
 
     def with_values(self, **values: Value) -> "Aircraft":
         """A copy with some fields or derivatives replaced (values may be arrays, for batched

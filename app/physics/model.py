@@ -246,7 +246,8 @@ class LateralModel:
         s = np.asarray(s)
         aircraft, terms, r, k, matrix = self._reduced(s, values)
         adjugate = _adjugate(matrix)
-        det = sum(matrix[0][j] * adjugate[j][0] for j in range(3))
+        det = matrix[0][0] * adjugate[0][0] + matrix[0][1] * adjugate[1][0]
+        det = det + matrix[0][2] * adjugate[2][0]
         _check_regular(s, det, *matrix)
         columns = []
         for i, gain in enumerate(terms.input_filter):

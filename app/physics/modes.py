@@ -4,11 +4,38 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.physics.effects.base import Effect
+from app.physics.effects.tabulated_indicial import (
+    SETTLED_TOLERANCE,
+    TabulatedIndicial,
+    settled_table,
+    step_transform,
+    transform_error_bound,
+)
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 
 NEWTON_TOLERANCE = 1e-12  # relative step size at which the root refinement stops
 NEWTON_MAX_STEPS = 60
+
+ROOT_RESOLUTION = 1e-6
+"""Largest uncertainty of a root of a model with a tabulated indicial response, relative to
+``|s|``, at which the mode is still reported as converged (:func:`_table_doubt`).
+
+Six significant figures: beyond the four docs/model.md quotes and the two or three to which a
+damping ratio is used, and a thousand times the precision a settled table is taken to have
+(``SETTLED_TOLERANCE``, 1e-9), so that a root passes unless leaving the frequency axis
+amplifies the table's error some thousandfold."""
+
+UNSETTLED_AMPLIFICATION = 10.0
+"""Largest amplification of a table's error at a root, against the frequency axis at the same
+``|s|`` (:func:`~app.physics.effects.tabulated_indicial.transform_error_bound` there and
+here), at which the root of a table that has not settled to ``SETTLED_TOLERANCE`` by its end
+is still reported as converged.
+
+Such a table's precision is unknown (noise in its tail, or a response cut while still
+moving): its root is trusted only as far as its frequency response is, within an order of
+magnitude, the factor by which a decade of error changes the verdict on a model fit."""
 
 
 @dataclass(frozen=True)
@@ -23,7 +50,9 @@ class Mode:
     eigenvalue : the root, 1/s (upper half-plane member of a complex pair)
     natural_frequency_rad_s, damping_ratio : of an oscillatory mode, else None
     time_constant_s : ``-1 / Re(eigenvalue)`` of a real root, s (negative: divergent), else None
-    converged : False when the root refinement of a non-rational model did not converge
+    converged : False when the root refinement of a non-rational model did not converge, or
+        converged to a root that the model's data do not determine
+    reason : why ``converged`` is False, else None
     """
 
     name: str
@@ -32,16 +61,21 @@ class Mode:
     damping_ratio: float | None
     time_constant_s: float | None
     converged: bool = True
+    reason: str | None = None
 
     @classmethod
-    def from_root(cls, name: str, root: complex, converged: bool = True) -> "Mode":
+    def from_root(
+        cls, name: str, root: complex, converged: bool = True, reason: str | None = None
+    ) -> "Mode":
         """Fill the derived fields from the root ``root`` (1/s)."""
         if root.imag > 0:
             wn = abs(root)
-            return cls(name, complex(root), float(wn), float(-root.real / wn), None, converged)
+            return cls(
+                name, complex(root), float(wn), float(-root.real / wn), None, converged, reason
+            )
         root = complex(root.real, 0.0)
         time_constant = float(-1.0 / root.real) if root.real else None
-        return cls(name, root, None, None, time_constant, converged)
+        return cls(name, root, None, None, time_constant, converged, reason)
 
 
 def classify(eigenvalues: np.ndarray) -> list[tuple[str, complex]]:
@@ -75,17 +109,99 @@ def modes(model: LateralModel) -> list[Mode]:
     of the quasi-steady aircraft is followed to the nearby root of ``det(s I - A(s)) = 0`` by
     a complex Newton iteration (all modes at once, derivative by central difference), which
     shows how the effects move it. Effects acting only on the input or the sensors move no mode.
+
+    A tabulated indicial response defines its transform on the frequency axis; off it, where
+    a damped mode lies, the transform weighs the table's late samples by ``exp(|Re s| t)``.
+    The search therefore uses the table with its settled tail replaced by its last value
+    (:func:`~app.physics.effects.tabulated_indicial.settled_table`: the round-off of a
+    settled response is no aerodynamics), and a root that the table's precision still leaves
+    uncertain by more than ``ROOT_RESOLUTION`` of ``|s|`` is reported as not converged, with
+    the reason (:func:`_table_doubt`).
     """
     steady = LateralModel(model.aircraft)
     named = classify(np.linalg.eigvals(steady.state_space(0j)[0]))
     dynamic = tuple(e for e in model.effects if e.changes_dynamics)
     if not dynamic:
         return [Mode.from_root(name, root) for name, root in named]
-    roots, converged = _refine(LateralModel(model.aircraft, dynamic), [r for _, r in named])
-    return [
-        Mode.from_root(name, complex(root), bool(ok))
-        for (name, _), root, ok in zip(named, roots, converged, strict=True)
-    ]
+    search = LateralModel(model.aircraft, tuple(_for_root_search(e) for e in dynamic))
+    roots, converged = _refine(search, [r for _, r in named])
+    found = []
+    for (name, _), root, ok in zip(named, roots, converged, strict=True):
+        reason = _table_doubt(search, complex(root)) if ok else (
+            f"Newton's iteration on det(s I - A(s)) did not settle within {NEWTON_MAX_STEPS} "
+            "steps"
+        )  # fmt: skip
+        found.append(Mode.from_root(name, complex(root), reason is None, reason))
+    return found
+
+
+def _for_root_search(effect: Effect) -> Effect:
+    """The effect as the root search evaluates it: a table with its settled tail replaced by
+    its last value (:func:`~app.physics.effects.tabulated_indicial.settled_table`)."""
+    if not isinstance(effect, TabulatedIndicial):
+        return effect
+    time_s, value = settled_table(effect.time_s, effect.value)
+    if time_s.size == effect.time_s.size and np.array_equal(value, effect.value):
+        return effect
+    return TabulatedIndicial(
+        effect.values, replaces_term=effect.replaces, time_s=time_s, value=value
+    )
+
+
+def _table_doubt(model: LateralModel, root: complex) -> str | None:
+    """Why the tables of ``model`` do not determine its root ``root``, or None when they do.
+
+    Each sample of a table is taken as known to ``SETTLED_TOLERANCE`` of the table's largest
+    value; :func:`~app.physics.effects.tabulated_indicial.transform_error_bound` bounds the
+    transform's error ``dT`` at the root, and the root moves by at most
+    ``|d char / d ln k| |dT / T| / |d char / d s|`` (``char = det(s I - A(s))``; the table's
+    scale ``k`` multiplies its term, so ``d ln k`` is a relative change of the term). The root
+    is doubted when that exceeds ``ROOT_RESOLUTION |s|``.
+    """
+    shift = 0.0
+    amplification = 0.0
+    effects = model.effects
+    point = np.array([root])
+    axis = np.array([1j * abs(root)])
+    h = 1e-6 * max(abs(root), 1e-3)
+    with np.errstate(all="ignore"):
+        char, above, below = model.characteristic(np.array([root, root + h, root - h]))
+    slope = abs((above - below) / (2 * h))
+    for i, table in enumerate(effects):
+        if not isinstance(table, TabulatedIndicial) or not table.values["k"]:
+            continue
+        k = table.values["k"]
+        transform = abs(step_transform(point, table.time_s, table.value)[0])
+        bound = transform_error_bound(point, table.time_s, table.value)[0]
+        step = 1e-6  # relative change of k for the secant d char / d ln k
+        lower = table.with_values({"k": k * (1.0 - step)})
+        moved = LateralModel(model.aircraft, (*effects[:i], lower, *effects[i + 1 :]))
+        with np.errstate(all="ignore"):
+            by_k = abs(char - moved.characteristic(point)[0]) / step
+            table_shift = by_k * bound / transform / slope
+        shift += float(table_shift) if np.isfinite(table_shift) else np.inf
+        if table.value[-2] != table.value[-1]:  # not settled by its end (settled_table)
+            on_axis = transform_error_bound(axis, table.time_s, table.value)[0]
+            amplification = max(amplification, float(bound / on_axis))
+    if shift <= ROOT_RESOLUTION * abs(root) and amplification <= UNSETTLED_AMPLIFICATION:
+        return None
+    where = f"the root at {root.real:.4g}{root.imag:+.4g}j 1/s"
+    table_end = max(e.time_s[-1] for e in effects if isinstance(e, TabulatedIndicial))
+    growth = f"exp({abs(min(root.real, 0.0)) * table_end:.3g})"
+    if amplification > UNSETTLED_AMPLIFICATION:
+        return (
+            f"{where} is not determined by the tabulated indicial response: the table has "
+            f"not settled to {SETTLED_TOLERANCE:g} of its last value by its end at "
+            f"{table_end:.4g} s, and off the frequency axis the root weighs its error "
+            f"{amplification:.3g} times more than the frequency response does (up to "
+            f"{growth}); a table that settles (or ends once settled) determines it"
+        )
+    return (
+        f"{where} is uncertain by {shift:.2g} 1/s: off the frequency axis the tabulated "
+        f"indicial response, unsettled until {table_end:.4g} s (within {SETTLED_TOLERANCE:g} "
+        f"of its last value), weighs its precision by up to {growth}; a table that settles "
+        "earlier determines it"
+    )
 
 
 def _refine(model: LateralModel, starts: list[complex]) -> tuple[np.ndarray, np.ndarray]:
@@ -95,8 +211,9 @@ def _refine(model: LateralModel, starts: list[complex]) -> tuple[np.ndarray, np.
     converged = np.zeros(s.size, dtype=bool)
     for _ in range(NEWTON_MAX_STEPS):
         h = 1e-6 * np.maximum(np.abs(s), 1e-3)
-        f, above, below = model.characteristic(np.stack([s, s + h, s - h])).reshape(3, -1)
-        step = f / ((above - below) / (2 * h))
+        with np.errstate(all="ignore"):  # an overflow is a non-finite step: that root stops
+            f, above, below = model.characteristic(np.stack([s, s + h, s - h])).reshape(3, -1)
+            step = f / ((above - below) / (2 * h))
         active &= np.isfinite(step)
         s = np.where(active, s - step, s)
         done = active & (np.abs(step) <= NEWTON_TOLERANCE * np.maximum(np.abs(s), 1e-3))

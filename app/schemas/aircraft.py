@@ -8,11 +8,26 @@ responses echo back.
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    Strict,
+    field_validator,
+    model_validator,
+)  # fmt: skip
 
 from app.physics.aircraft import RUDDER_DERIVATIVES, SEED_NAMES, TAIL_FIELDS, Aircraft
+from app.physics.fin import RAYMER_ENDPLATE_FACTOR, FinShare, helmbold_lift_slope
 from app.schemas.errors import invalid
-from app.schemas.presets import DESCRIPTIONS, PRESETS, inputs_with_data, preset_values
+from app.schemas.presets import (
+    DESCRIPTIONS,
+    PRESETS,
+    STATED_MASS_PROPERTIES,
+    inputs_with_data,
+    preset_values,
+)
 
 Real = Annotated[float, Strict()]
 """A number: an integer or a float, not a boolean (``true`` is no frequency)."""
@@ -31,15 +46,23 @@ and ``tan(theta0)`` stays moderate)."""
 Length = Annotated[Real, Field(ge=-1e4, le=1e4, allow_inf_nan=False)]
 """A signed offset from the CG, ft (m)."""
 
-SEED_FORM_FIELDS = (*TAIL_FIELDS, "Cl_beta_wf", "Cn_beta_wf")
+SEED_ONLY_FIELDS = ("Cl_beta_wf", "Cn_beta_wf")
 """Fields of the seed form only."""
+SEED_FORM_FIELDS = (*TAIL_FIELDS, *SEED_ONLY_FIELDS)
+"""Fields the seed form requires (the tail's are optional in the whole-airframe form)."""
 WHOLE_AIRFRAME_FIELDS = ("Cy_beta", "Cl_beta", "Cn_beta", "Cy_da")
 """Fields of the whole-airframe form only."""
+FIN_GEOMETRY_FIELDS = ("tail_span", "tail_sweep")
+"""Whole-airframe form: the fin's geometry from which ``Cy_beta_v`` is estimated when not given."""
 ZERO_BY_DEFAULT = (
     "Ixz", "alpha0", "theta0", "sensor_x", "sensor_z", "moment_reference_x",
     "moment_reference_z", *RUDDER_DERIVATIVES,
 )  # fmt: skip
 """Fields that are 0 when neither the request nor a preset gives them (the seed's values)."""
+UNKNOWN_WHEN_UNSTATED = ("Ixz",)
+"""Mass properties that are unknown, not known to be 0, when neither the request nor its preset
+states them (:data:`~app.schemas.presets.STATED_MASS_PROPERTIES`): the diagnosis tries their
+corrections (docs/diagnosis.md D5)."""
 
 
 class AircraftSpec(BaseModel):
@@ -109,7 +132,8 @@ class AircraftSpec(BaseModel):
     tail_moment_reference: Literal["mean_chord", "span"] = Field(
         "mean_chord",
         description="Seed form: reference length of the tail's yaw and roll moments (seed "
-        "eqs. 5-6): the printed wing mean chord cw (default) or the span b (see README).",
+        "eqs. 5-6): the printed wing mean chord cw (default) or the span b (see README). A "
+        "whole airframe's fin always uses the span, the reference of its derivatives.",
     )
     mass: Positive | None = Field(None, description="Mass m, slug (kg).")
     Ix: Positive | None = Field(None, description="Roll moment of inertia Ix, slug ft^2 (kg m^2).")
@@ -171,22 +195,30 @@ class AircraftSpec(BaseModel):
     moment_reference_z: Length | None = Field(
         None, description="Moment reference point below the CG, ft (m). Default 0."
     )
-    wing_chord: Positive | None = Field(None, description="Seed form: wing mean chord cw, ft (m).")
+    wing_chord: Positive | None = Field(
+        None,
+        description="Wing mean chord cw, ft (m): seed form; whole airframe, optional (the "
+        "unsteady sidewash needs it).",
+    )
     tail_chord: Positive | None = Field(
-        None, description="Seed form: vertical-tail mean chord cv, ft (m)."
+        None,
+        description="Vertical-tail (fin) mean chord cv, ft (m): seed form; whole airframe, "
+        "optional (the unsteady tail side force needs it).",
     )
     tail_area: Positive | None = Field(
-        None, description="Seed form: vertical-tail area Sv, ft^2 (m^2)."
+        None,
+        description="Vertical-tail (fin) area Sv, ft^2 (m^2): seed form; whole airframe, part "
+        "of the optional fin (tail_area, lv, Zv, Cy_beta_v) on which the unsteady tail acts.",
     )
     lv: Positive | None = Field(
         None,
-        description="Seed form: tail arm, tail quarter-chord point behind the centre of "
-        "gravity, ft (m); must exceed wing_chord.",
+        description="Tail arm: the fin's aerodynamic centre (quarter-chord point) behind the "
+        "centre of gravity, ft (m); the unsteady sidewash needs lv > wing_chord.",
     )
     Zv: Positive | None = Field(
         None,
-        description="Seed form: height of the tail's centre of pressure above the centre of "
-        "gravity, ft (m).",
+        description="Height of the fin's aerodynamic centre (centre of pressure) above the "
+        "centre of gravity, ft (m).",
     )
     Cl_beta_wf: Finite | None = Field(
         None,
@@ -199,12 +231,29 @@ class AircraftSpec(BaseModel):
     )
     Cy_beta_v: Finite | None = Field(
         None,
-        description="Seed form: steady tail side-force slope (Cy_beta)_ss,v, per rad (seed eq. 2).",
+        description="The fin's steady side-force slope (Cy_beta)_ss,v, per rad of its angle of "
+        "attack, on the fin area Sv (seed eq. 2; negative). Whole airframe: when not given but "
+        "tail_span is, estimated by Helmbold's formula (docs/model.md (F3)) and said so.",
     )
     dsigma_dbeta: Finite | None = Field(
         None,
-        description="Seed form: steady sidewash gradient (dsigma/dbeta)_ss, rad/rad (seed eq. 1).",
+        description="Steady sidewash gradient at the fin (dsigma/dbeta)_ss, rad/rad (seed "
+        "eq. 1). Whole airframe with a fin: default 0 (no sidewash: the fin sees the "
+        "sideslip; the steady derivatives hold whatever sidewash there is, and only the "
+        "unsteady sidewash needs a non-zero gradient), stated in the answer.",
     )
+    tail_span: Positive | None = Field(
+        None,
+        description="Whole airframe: the fin's height b_v from its root, ft (m); with tail_area "
+        "it gives Cy_beta_v's estimate when Cy_beta_v is not given.",
+    )
+    tail_sweep: Angle | None = Field(
+        None,
+        description="Whole airframe: sweep of the fin's half-chord line, rad, for the "
+        "Cy_beta_v estimate. Default 0.",
+    )
+    _assumed: dict[str, str] = PrivateAttr(default_factory=dict)
+    _unstated: tuple[str, ...] = PrivateAttr(default=())
 
     @field_validator("preset")
     @classmethod
@@ -222,14 +271,18 @@ class AircraftSpec(BaseModel):
         if preset_form is not None and preset_form != self.tail:
             raise invalid("AircraftSpec", [(("tail",), self._other_form(), self.tail)])
         own, other = (
-            (SEED_FORM_FIELDS, WHOLE_AIRFRAME_FIELDS)
+            (SEED_FORM_FIELDS, (*WHOLE_AIRFRAME_FIELDS, *FIN_GEOMETRY_FIELDS))
             if self.tail == "seed"
-            else (WHOLE_AIRFRAME_FIELDS, SEED_FORM_FIELDS)
+            else (WHOLE_AIRFRAME_FIELDS, SEED_ONLY_FIELDS)
         )
         foreign = [name for name in other if getattr(self, name) is not None]
         if foreign:
             message = f"not a field of the tail={self.tail!r} form (docs/model.md)"
             raise invalid("AircraftSpec", [((n,), message, getattr(self, n)) for n in foreign])
+        stated = {} if self.preset is None else STATED_MASS_PROPERTIES[self.preset]
+        self._unstated = tuple(
+            n for n in UNKNOWN_WHEN_UNSTATED if getattr(self, n) is None and n not in stated
+        )
         if self.preset is not None:
             for name, value in preset_values(self.preset, self.units).items():
                 if getattr(self, name) is None:
@@ -241,8 +294,52 @@ class AircraftSpec(BaseModel):
         if missing:
             message = "required when preset is null (no preset fills it)"
             raise invalid("AircraftSpec", [((name,), message, None) for name in missing])
+        if self.tail == "none":
+            self._resolve_fin()
         self._check_pairs()
         return self
+
+    def _resolve_fin(self) -> None:
+        """A whole airframe's fin: estimate ``Cy_beta_v`` from the geometry when not given,
+        default ``dsigma_dbeta`` to 0, each stated in :attr:`assumed`; refuse a fin whose
+        steady share of the derivatives cannot be (:meth:`FinShare.problems`)."""
+        if self.Cy_beta_v is None and self.tail_span is not None and self.tail_area is not None:
+            sweep = self.tail_sweep or 0.0
+            self.Cy_beta_v = -helmbold_lift_slope(self.tail_span, self.tail_area, sweep)
+            self._assumed["Cy_beta_v"] = (
+                f"estimated {self.Cy_beta_v:.4g} per rad from tail_span and tail_area (half-chord "
+                f"sweep {sweep:g} rad) by Helmbold's formula with DATCOM's sweep correction, "
+                f"incompressible, on an effective aspect ratio {RAYMER_ENDPLATE_FACTOR} times "
+                "the geometric (end plates; docs/model.md (F3)): an estimate, give Cy_beta_v "
+                "where it is known"
+            )
+        given = [n for n in TAIL_FIELDS if getattr(self, n) is not None]
+        if given and self.dsigma_dbeta is None:
+            self.dsigma_dbeta = 0.0
+            self._assumed["dsigma_dbeta"] = (
+                "0 (not given): the fin sees the sideslip with no sidewash; the steady "
+                "derivatives already hold any steady sidewash, and only the unsteady sidewash "
+                "needs a non-zero gradient"
+            )
+        aircraft = self.to_aircraft()
+        share = FinShare.of(aircraft)
+        problems = [] if share is None else share.problems(float(aircraft.Cy_beta))
+        if problems:
+            raise invalid(
+                "AircraftSpec",
+                [((name,), why, getattr(self, name)) for names, why in problems for name in names],
+            )
+
+    @property
+    def unstated(self) -> tuple[str, ...]:
+        """The mass properties of :data:`UNKNOWN_WHEN_UNSTATED` that neither the request nor
+        the preset states: 0 assumed, and unknown to the diagnosis."""
+        return self._unstated
+
+    @property
+    def assumed(self) -> dict[str, str]:
+        """Values the request did not give and the service assumed, by field, with the reason."""
+        return dict(self._assumed)
 
     def _check_pairs(self) -> None:
         """The checks that involve two fields."""
@@ -278,7 +375,7 @@ class AircraftSpec(BaseModel):
         values = {
             SEED_NAMES.get(name, name): getattr(self, name)
             for name in SPEC_NUMERIC_FIELDS
-            if getattr(self, name) is not None
+            if getattr(self, name) is not None and name not in FIN_GEOMETRY_FIELDS
         }
         return Aircraft(
             **values, tail=self.tail or "none", units=self.units,
@@ -293,7 +390,9 @@ SPEC_NUMERIC_FIELDS = tuple(
 )
 """The spec's numeric fields, of both forms."""
 COMMON_FIELDS = tuple(
-    n for n in SPEC_NUMERIC_FIELDS if n not in SEED_FORM_FIELDS + WHOLE_AIRFRAME_FIELDS
+    n
+    for n in SPEC_NUMERIC_FIELDS
+    if n not in SEED_FORM_FIELDS + WHOLE_AIRFRAME_FIELDS + FIN_GEOMETRY_FIELDS
 )
 """Numeric fields of both forms."""
 

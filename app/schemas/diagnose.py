@@ -16,13 +16,21 @@ from app.identification.diagnose import (
     SIGNIFICANCE,
     candidates,
 )
+from app.identification.independence import copied_run, same_response
 from app.identification.relevance import Tolerance
+from app.identification.replication import POWER, VERDICTS
 from app.physics.effects import CATALOG
 from app.schemas.aircraft import Real
 from app.schemas.compare import FailingBandOut
-from app.schemas.errors import invalid
+from app.schemas.errors import Location, invalid
 from app.schemas.fit import EXAMPLE_COST, Cost, FitRequest
-from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
+from app.schemas.measurement import (
+    EXAMPLE_FREQUENCY_RESPONSE,
+    FrequencyResponseMeasurement,
+    MeasuredRecord,
+    Measurement,
+    TimeHistoryMeasurement,
+)
 
 MAX_REPLICATES = 4
 """Most replicate measurements in one diagnosis (each is estimated and checked)."""
@@ -119,6 +127,17 @@ class DiagnoseRequest(FitRequest):
         json_schema_extra={"examples": [e["value"] for e in EXAMPLE_REQUESTS.values()]},
     )
 
+    free: list[str] | None = Field(
+        None,
+        description="Parameters free in every fit (aircraft derivatives or '<effect>.<param>' "
+        "of the model's effects). Null: the model's values are prior knowledge, and a stepwise "
+        "selection from the model as given (F-to-enter at the diagnosis's level, BIC) enters "
+        "the derivative corrections and effects the data ask for; the baseline frees the "
+        "derivatives it entered (see `structure` in the answer), plus every parameter of the "
+        "model's own effects and any parameter with a prior. []: the model as given, every "
+        "derivative held: 'what does this model lack?'.",
+    )
+
     effects: list[str] | None = Field(
         None,
         description="Candidate effects to try. Null: every catalog effect not in the model that "
@@ -131,7 +150,10 @@ class DiagnoseRequest(FitRequest):
         description="Other measurements of the same test point (another run, another flight): "
         "records 2, 3, ... Every fit is to `measurement`; a candidate is named only if it "
         "also predicts each replicate better than the baseline fit does (cross-validation: "
-        "'found in record 1, confirmed on record 2'). See also `replicate_records`.",
+        "'found in record 1, confirmed on record 2'). A replicate too noisy to show the "
+        f"effect (power below {POWER:g}) is inconclusive and counts neither way. A replicate "
+        "that is the measurement again, or a slice of it (equal samples or equal responses), "
+        "is refused: it is not independent. See also `replicate_records`.",
     )
     replicate_records: bool = Field(
         True,
@@ -147,11 +169,51 @@ class DiagnoseRequest(FitRequest):
     unknown: list[Literal[KNOWN_PROPERTIES]] = Field(  # type: ignore[valid-type]
         default_factory=list,
         description="Known aircraft properties to treat as unknown: 'Ixz' (weight and balance) "
-        "lets the diagnosis try inertia_coupling, a correction to it.",
+        "lets the diagnosis try inertia_coupling, a correction to it. An Ixz that neither the "
+        "aircraft nor its preset states (the navion's, the t37's) is unknown without being "
+        "listed: 0 is assumed and its correction tried; a stated one is held.",
     )
     time_limit_s: Real = Field(
         30.0, gt=0, le=120, description="Wall-clock budget of the whole diagnosis, s."
     )
+
+    def unknown_properties(self) -> list[str]:
+        """The known properties the diagnosis treats as unknown: those listed in ``unknown``,
+        then those neither the aircraft nor its preset states (``AircraftSpec.unstated``)."""
+        unstated = self.model.aircraft.unstated
+        return [*self.unknown, *(name for name in unstated if name not in self.unknown)]
+
+    @model_validator(mode="after")
+    def _check_independent(self) -> "DiagnoseRequest":
+        """422 at ``replicates.<i>`` when a replicate is the measurement again, or a slice of
+        it (:mod:`app.identification.independence`); with ``replicate_records`` and no
+        replicates, at ``measurement.records.<k>`` when a record is a slice of record 1."""
+        problems: list[tuple[Location, str, Any]] = [
+            (("replicates", i), why, None)
+            for i, replicate in enumerate(self.replicates)
+            if (why := _not_independent(self.measurement, replicate, i)) is not None
+        ]
+        measured = self.measurement
+        if (
+            self.replicate_records
+            and not self.replicates
+            and isinstance(measured, TimeHistoryMeasurement)
+        ):
+            first = measured.records[0].to_record()
+            for k, record in enumerate(measured.records[1:], start=1):
+                start = copied_run(first, record.to_record())
+                if start is not None:
+                    problems.append((
+                        ("measurement", "records", k),
+                        f"record {k + 1} is not independent of record 1: its samples are "
+                        f"{_run_words(start, record)} of record 1, every signal equal, so it "
+                        "cannot replicate it; give another run or flight, or set "
+                        "replicate_records to false",
+                        None,
+                    ))  # fmt: skip
+        if problems:
+            raise invalid("DiagnoseRequest", problems)
+        return self
 
     @model_validator(mode="after")
     def _check_effects(self) -> "DiagnoseRequest":
@@ -169,6 +231,40 @@ class DiagnoseRequest(FitRequest):
                 [(loc, msg, self.effects[loc[1]]) for loc, msg in problems],
             )
         return self
+
+
+def _not_independent(
+    measurement: FrequencyResponseMeasurement | TimeHistoryMeasurement,
+    replicate: FrequencyResponseMeasurement | TimeHistoryMeasurement,
+    i: int,
+) -> str | None:
+    """Why replicate ``i`` is not independent of ``measurement`` (a copy or a slice), or None."""
+    head = f"replicate {i} (record {i + 2}) is not independent of the measurement (record 1): "
+    tail = "; a replicate must be another run or flight of the test point"
+    if isinstance(measurement, TimeHistoryMeasurement) and isinstance(
+        replicate, TimeHistoryMeasurement
+    ):
+        firsts = [r.to_record() for r in measurement.records]
+        for j, record in enumerate(replicate.records):
+            for m, first in enumerate(firsts):
+                start = copied_run(first, record.to_record())
+                if start is not None:
+                    return (
+                        f"{head}the samples of its record {j} are {_run_words(start, record)}"
+                        f" of the measurement's record {m}, every signal equal{tail}"
+                    )
+    shared = same_response(measurement.to_measurement(), replicate.to_measurement())
+    if shared:
+        return (
+            f"{head}its responses equal the measurement's at all {shared} shared frequencies, "
+            f"on every shared pair (the same estimate, or a slice of it){tail}"
+        )
+    return None
+
+
+def _run_words(start: int, record: MeasuredRecord) -> str:
+    """``samples 500 to 1499`` (0-based, inclusive): where ``record`` lies in the first."""
+    return f"samples {start} to {start + len(record.t) - 1}"
 
 
 def _why_not(name: str, allowed: list[str]) -> str:
@@ -216,6 +312,9 @@ class ReplicationOut(BaseModel):
                     "improvement": 1018.0,
                     "threshold": 6.63,
                     "confirmed": True,
+                    "expected_improvement": 1040.0,
+                    "power": 1.0,
+                    "verdict": "confirmed",
                 }
             ]
         }
@@ -229,6 +328,22 @@ class ReplicationOut(BaseModel):
     )
     threshold: float = Field(description="The improvement that confirms: chi2(k) 99 % quantile.")
     confirmed: bool = Field(description="improvement > threshold.")
+    expected_improvement: float = Field(
+        description="lambda: the improvement expected if the effect is real at its fitted "
+        "size, sum of |(ln T_effect - ln T_baseline) / sigma|^2 over the record's usable points "
+        "in its own standard deviations, over the same variance scale and correlation factor "
+        "as improvement (dimensionless, a chi-square)."
+    )
+    power: float = Field(
+        description="Probability, in [0, 1], that the test confirms a real effect of that "
+        "size: P(noncentral chi2(k, lambda) > threshold)."
+    )
+    verdict: Literal[VERDICTS] = Field(  # type: ignore[valid-type]
+        description="confirmed (improvement > threshold); not_confirmed (not confirmed at a "
+        f"power of at least {POWER:g}: evidence against, the candidate is not_replicated); "
+        f"inconclusive (not confirmed, power below {POWER:g}: the record could not show the "
+        "effect, and counts neither for nor against it)."
+    )
 
 
 class CandidateOut(BaseModel):
@@ -371,14 +486,99 @@ class Verdict(BaseModel):
         "identifiable and plausible."
     )
     kind: Literal[VERDICT_KINDS] = Field(  # type: ignore[valid-type]
-        description="missing_confirmed (named, confirmed on every replicate), "
-        "missing_single_record (named from one record), inseparable (cannot tell two "
-        "explanations apart), not_replicated (found on record 1, not confirmed on another), "
+        description="missing_confirmed (named, confirmed on a replicate and refuted by none), "
+        "missing_single_record (named from one record; any replicates were inconclusive: too "
+        "noisy to show it), inseparable (cannot tell two explanations apart), not_replicated "
+        "(found on record 1, not confirmed on another that had the power to show it), "
         "out_of_catalog (misfit no candidate explains: see the findings' proposal), "
         "not_determined, minor (significant but below the tolerance), nothing_missing."
     )
     findings: list[FindingOut] = Field(description="Every finding, the verdict's first.")
     explanation: str = Field(description="Sentences a person reads.")
+
+
+EXAMPLE_STEP: dict[str, Any] = {
+    "term": "unsteady_tail_sideforce",
+    "parameters": ["unsteady_tail_sideforce.y", "unsteady_tail_sideforce.z"],
+    "chi_square": 197.1,
+    "p_value": 1e-191,
+    "delta_bic": -871.1,
+    "tried": 20,
+}
+
+
+class StepOut(BaseModel):
+    """One term the stepwise selection entered."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_STEP]})
+
+    term: str = Field(description="A derivative correction ('Cn_r') or an effect.")
+    parameters: list[str] = Field(description="The parameters it freed.")
+    chi_square: float = Field(description="Chi-square after it entered.")
+    p_value: float = Field(
+        description="F-to-enter p-value, Bonferroni-corrected for the terms tried at that step."
+    )
+    delta_bic: float = Field(description="The BIC change it brought (negative).")
+    tried: int = Field(description="Terms tried at that step.")
+
+
+class DerivativeMoveOut(BaseModel):
+    """A derivative the baseline fit freed: how far it moved from its given value."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {"parameter": "Cn_r", "given": -0.1, "fitted": -0.13, "percent": -30.0,
+                 "sigma": -4.1}
+            ]
+        }
+    )  # fmt: skip
+
+    parameter: str = Field(description="The derivative.")
+    given: float = Field(description="Its value in the model as given, per rad.")
+    fitted: float = Field(description="The baseline fit's estimate, per rad.")
+    percent: float | None = Field(
+        description="(fitted - given) / |given|, %; null when the given value is 0."
+    )
+    sigma: float | None = Field(
+        description="(fitted - given) / standard error; null when not determined."
+    )
+
+
+class StructureOut(BaseModel):
+    """The stepwise selection from the model as given (app.identification.stepwise)."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "chi_square_given": 5594.2,
+                    "steps": [EXAMPLE_STEP],
+                    "derivatives": [],
+                    "effects": ["unsteady_tail_sideforce"],
+                    "shifts": [],
+                    "status": "complete",
+                }
+            ]
+        }
+    )
+
+    chi_square_given: float = Field(description="Chi-square of the model as given.")
+    steps: list[StepOut] = Field(description="The terms entered, in order.")
+    derivatives: list[str] = Field(
+        description="The derivative corrections entered: the baseline's free derivatives "
+        "(every other derivative held at its given value)."
+    )
+    effects: list[str] = Field(description="The effects that entered the selection.")
+    shifts: list[DerivativeMoveOut] = Field(
+        description="Each freed derivative's move in the baseline."
+    )
+    status: Literal["complete", "time_limit", "fallback"] = Field(
+        description="time_limit: the selection's half of the budget ran out. fallback: the "
+        "selected model stayed beyond the noise and the conventional set of free derivatives "
+        "(see `free`) fits better (chi-square + k ln n): far from the data the F-to-enter "
+        "test has little power, so the baseline frees that set with the selected ones."
+    )
 
 
 class DiagnoseResponse(BaseModel):
@@ -414,6 +614,12 @@ class DiagnoseResponse(BaseModel):
                     },
                     "untried": [],
                     "inapplicable": {},
+                    "not_tried": {},
+                    "unknown": ["Ixz"],
+                    "assumed": {
+                        "Ixz": "not stated (by the request or preset 'navion'): 0 "
+                        "assumed, and its correction inertia_coupling tried"
+                    },
                     "baseline_model": {"aircraft": {"preset": "navion"}, "effects": []},
                 }
             ]
@@ -443,8 +649,31 @@ class DiagnoseResponse(BaseModel):
     inapplicable: dict[str, str] = Field(
         default_factory=dict,
         description="Catalog effects left out because they cannot act on this aircraft, each "
-        "with the reason (the seed's tail effects on a whole-airframe aircraft; an effect whose "
-        "term the aircraft has among its own derivatives).",
+        "with the reason (the seed's tail effects on an aircraft that gives no fin; an effect "
+        "whose term the aircraft has among its own derivatives).",
+    )
+    structure: "StructureOut | None" = Field(
+        None,
+        description="With `free` null: the stepwise selection from the model as given that "
+        "chose the baseline's free derivatives (effects competing for entry); null when the "
+        "request named the free parameters.",
+    )
+    not_tried: dict[str, str] = Field(
+        default_factory=dict,
+        description="The other catalog effects not tried, each with why: already in the model, "
+        "needing the user's data, replacing a term already replaced, correcting a stated "
+        "property (held: list it in unknown to try it), or not among `effects`.",
+    )
+    unknown: list[str] = Field(
+        default_factory=list,
+        description="The known properties treated as unknown, whose corrections are "
+        "candidates: those the request lists in `unknown`, and those its aircraft does not "
+        "state (see `assumed`).",
+    )
+    assumed: dict[str, str] = Field(
+        default_factory=dict,
+        description="Properties neither the request nor its preset states, by name: the value "
+        "assumed and what the diagnosis did about it.",
     )
     baseline_model: dict[str, Any] = Field(
         description="The baseline fit's model (ModelSpec JSON), ready to POST again."

@@ -21,6 +21,7 @@ class ParameterOut(BaseModel):
                     "lower": -5.0,
                     "upper": 5.0,
                     "description": "Strength of the singular (wake-passage) term",
+                    "attainable": [False, False],
                 }
             ]
         }
@@ -29,9 +30,14 @@ class ParameterOut(BaseModel):
     name: str = Field(description="Name inside the effect (a fit calls it <effect>.<name>).")
     unit: str = Field(description="Physical unit ('1': dimensionless).")
     default: float = Field(description="Value used when a request gives none, in unit.")
-    lower: float = Field(description="Lower physical bound (inclusive), in unit.")
-    upper: float = Field(description="Upper physical bound (inclusive), in unit.")
+    lower: float = Field(description="Lower bound (inclusive), in unit.")
+    upper: float = Field(description="Upper bound (inclusive), in unit.")
     description: str = Field(description="What the parameter is.")
+    attainable: tuple[bool, bool] = Field(
+        description="[lower, upper]: whether each bound is a physical limit a value may take "
+        "(y = 1 of unsteady_tail_sideforce: the whole fin force lags; a time constant of 0); "
+        "a diagnosis calls an estimate pinned at a bound that is not attainable implausible."
+    )
 
     @classmethod
     def from_parameter(cls, parameter: Parameter) -> "ParameterOut":
@@ -62,6 +68,7 @@ class EffectOut(BaseModel):
                             "lower": 0.0,
                             "upper": 1.0,
                             "description": "Fraction of the side force that lags",
+                            "attainable": [True, True],
                         }
                     ],
                 }

@@ -70,10 +70,10 @@ class FrequencyResponseRequest(BaseModel):
         None,
         min_length=1,
         max_length=MAX_MODELS,
-        description="Models by name, each a list of effects on the aircraft; null: the seed's "
-        "'steady' (no effects) and 'unsteady' (unsteady_sidewash and unsteady_tail_sideforce "
-        "with the seed's parameters, those of the two that can act on the aircraft; no "
-        "'unsteady' model for a whole-airframe aircraft, which has no seed tail).",
+        description="Models by name, each {'effects': [...]}; null: the seed's 'steady' (no "
+        "effects) and 'unsteady' (unsteady_sidewash and unsteady_tail_sideforce with the "
+        "seed's parameters, those of the two that can act on the aircraft: the seed form, or "
+        "a whole airframe with its fin given; 'fin.unsteady' says which and why).",
     )
     frequency: FrequencySpec = Field(
         default_factory=lambda: FrequencySpec(start=0.1, stop=100.0, points=500),
@@ -243,4 +243,50 @@ class FrequencyResponse(BaseModel):
         "the aileron-only answer keep working."
     )
     modes: dict[str, list[ModeOut]] = Field(description="Per model, its lateral modes.")
+    fin: "FinOut" = Field(description="The vertical tail the unsteady effects act on.")
     resolved: ResolvedInput = Field(description="The fully resolved input.")
+
+
+class FinShareOut(BaseModel):
+    """The fin's steady share of the whole airframe's sideslip derivatives (docs/model.md (F2))."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"Cy_beta": -0.395, "Cl_beta": -0.0299, "Cn_beta": 0.188}]}
+    )
+
+    Cy_beta: float = Field(description="(Sv/S) Cy_beta_v (1 - dsigma_dbeta), per rad.")
+    Cl_beta: float = Field(description="(Zv/b) times the side-force share, per rad.")
+    Cn_beta: float = Field(description="-(lv/b) times the side-force share, per rad.")
+
+
+class FinOut(BaseModel):
+    """What the aircraft says of its vertical tail, and what the service assumed of it."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "share": {"Cy_beta": -0.39, "Cl_beta": -0.029, "Cn_beta": 0.18},
+                    "assumed": {"dsigma_dbeta": "0 (not given): ..."},
+                    "missing": ["wing_chord"],
+                    "unsteady": "unsteady_tail_sideforce acts; unsteady_sidewash cannot: ...",
+                }
+            ]
+        }
+    )
+
+    share: FinShareOut | None = Field(
+        description="Whole airframe with a fin: the fin's steady share of the derivatives (the "
+        "rest is the wing and fuselage); null in the seed form or without a fin."
+    )
+    assumed: dict[str, str] = Field(
+        description="Tail values the request did not give and the service assumed, with why."
+    )
+    missing: list[str] = Field(
+        description="Tail fields not given (wing_chord, tail_chord, tail_area, lv, Zv, "
+        "Cy_beta_v): the unsteady effects that need them cannot act."
+    )
+    unsteady: str = Field(
+        description="Which of the seed's unsteady effects can act on this aircraft, and why "
+        "the others cannot."
+    )

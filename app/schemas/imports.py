@@ -31,6 +31,36 @@ class JSBSimImportRequest(BaseModel):
     )
 
 
+class ImportedFin(BaseModel):
+    """What the JSBSim file gives of the vertical fin (the whole-airframe form's optional fin
+    fields, docs/model.md), and what it does not."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "found": {"tail_area": 10.2, "lv": 13.4, "wing_chord": 5.25},
+                    "missing": ["Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta"],
+                    "explanation": "Fin from the file's <metrics>: tail_area = 10.2 from "
+                    "<vtailarea> (metrics/Sv-sqft), lv = 13.4 from <vtailarm> ...",
+                }
+            ]
+        }
+    )
+
+    found: dict[str, float] = Field(
+        description="The fin fields the file gives, by name (tail_area ft^2 from <vtailarea>, "
+        "lv ft from <vtailarm>, wing_chord ft from <chord>): only values the file states and "
+        "that are above 0 (many files give the fin's area and an arm of 0)."
+    )
+    missing: list[str] = Field(
+        description="The fin fields the file does not give: a JSBSim file never gives Zv, "
+        "tail_chord, Cy_beta_v or dsigma_dbeta; tail_area or lv when <vtailarea> or "
+        "<vtailarm> is 0 or absent. The fin's effects say what they lack without them."
+    )
+    explanation: str = Field(description="Where the values came from and why the rest is missing.")
+
+
 class ImportedAircraft(BaseModel):
     """The imported aircraft, ready to POST as a model's aircraft."""
 
@@ -41,6 +71,12 @@ class ImportedAircraft(BaseModel):
                     "description": "JSBSim 1.3.3 aircraft t6texan2/t6texan2.xml (revision "
                     "1.14), trimmed straight and level at 300 ft/s true airspeed, 5000 ft, ...",
                     "aircraft": {"preset": None, "tail": "none", "mass": 186.486, "Ixz": 997.41},
+                    "fin": {
+                        "found": {"tail_area": 50.0, "wing_chord": 5.27},
+                        "missing": ["lv", "Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta"],
+                        "explanation": "Fin from the file's <metrics>: tail_area = 50 from "
+                        "<vtailarea> (metrics/Sv-sqft), ...",
+                    },
                 }
             ]
         }
@@ -53,4 +89,8 @@ class ImportedAircraft(BaseModel):
     aircraft: AircraftSpec = Field(
         description="The aircraft in the whole-airframe form (tail 'none', preset null), "
         "imperial units: derivatives about the CG in body axes at the trim."
+    )
+    fin: ImportedFin = Field(
+        description="The vertical fin as the file gives it: the values found, the fields "
+        "missing and why."
     )

@@ -46,6 +46,20 @@ DESCRIPTIONS = {
 }
 """One line per preset, naming its source."""
 
+STATED_MASS_PROPERTIES: dict[str, dict[str, str]] = {
+    "navion": {},
+    "t37": {},
+    "t6texan2": {
+        "Ixz": "JSBSim 1.3.3's t6texan2.xml gives <ixz> (-1000 slug ft^2, negated cross "
+        "products); with its point masses JSBSim's inertia tensor gives Ixz = +997.41",
+    },
+}
+"""The mass properties whose value each preset states, with where it is stated. The navion's
+Ixz is 0 only because the seed's Table 1 gives none (the seed assumes principal axes); the
+T37's because JSBSim's T37.xml has no <ixz> element (JSBSim defaults it to 0). A property a
+preset does not state, and the request does not give, is 0 assumed and unknown to the
+diagnosis (docs/diagnosis.md D5)."""
+
 FOOT = 0.3048  # m
 SLUG = 14.59390294  # kg
 SI_FACTORS: dict[str, float] = {
@@ -56,6 +70,7 @@ SI_FACTORS: dict[str, float] = {
             "span",
             "wing_chord",
             "tail_chord",
+            "tail_span",
             "lv",
             "Zv",
             "V",

@@ -19,7 +19,7 @@ def compute(request: DiagnoseRequest) -> dict[str, Any]:
     diagnosis = diagnose(
         request.model.to_model(), measurement, request.free,
         request.to_priors(), effects=request.effects, replicates=replicates,
-        tolerance=request.tolerance.to_tolerance(), unknown=request.unknown,
+        tolerance=request.tolerance.to_tolerance(), unknown=request.unknown_properties(),
         time_limit_s=request.time_limit_s,
     )  # fmt: skip
     return diagnosis_data(diagnosis, request)
@@ -71,8 +71,54 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
         },
         "untried": list(d.untried),
         "inapplicable": d.inapplicable,
+        "structure": None if d.structure is None else _structure(d),
+        "not_tried": d.not_tried,
+        "unknown": request.unknown_properties(),
+        "assumed": _assumed(d, request),
         "baseline_model": fitted_model(request.model, d.baseline.model),
     }
+
+
+def _structure(d: Diagnosis) -> dict[str, Any]:
+    """The stepwise selection's steps, and what the baseline fit did to the derivatives it
+    freed: each one's shift from its given value, % and in sigma."""
+    assert d.structure is not None
+    s = d.structure
+    shifts = []
+    for name, initial in s.given_values.items():
+        estimate = d.baseline.estimates[name]
+        change = estimate.value - initial
+        shifts.append({
+            "parameter": name, "given": initial, "fitted": estimate.value,
+            "percent": 100.0 * change / abs(initial) if initial else None,
+            "sigma": change / estimate.std if estimate.std else None,
+        })  # fmt: skip
+    return {
+        "chi_square_given": s.chi_square_given,
+        "steps": [asdict(step) for step in s.steps],
+        "derivatives": list(s.derivatives),
+        "effects": list(s.effects),
+        "shifts": shifts,
+        "status": s.status,
+    }
+
+
+def _assumed(d: Diagnosis, request: DiagnoseRequest) -> dict[str, str]:
+    """What the diagnosis assumed of each property the aircraft does not state, and did."""
+    aircraft = request.model.aircraft
+    source = "the request" + ("" if aircraft.preset is None else f" or preset {aircraft.preset!r}")
+    tried = {c.effect for c in d.ranking}
+    notes = {}
+    for name in aircraft.unstated:
+        corrections = [e for e, effect in CATALOG.items() if effect.corrects_known == name]
+        head = f"not stated (by {source}): {getattr(aircraft, name):g} assumed"
+        left = [e for e in corrections if e not in tried]
+        if not left:
+            notes[name] = f"{head}, and its correction {' and '.join(corrections)} tried"
+            continue
+        why = "; ".join(f"{e}: {d.not_tried.get(e, 'not reached (time limit)')}" for e in left)
+        notes[name] = f"{head} and unknown, but its correction was not tried ({why})"
+    return notes
 
 
 def _candidate(c: Candidate) -> dict[str, Any]:

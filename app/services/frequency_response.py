@@ -4,10 +4,14 @@ from typing import Any
 
 import numpy as np
 
+from app.physics.aircraft import TAIL_FIELDS
 from app.physics.channels import DEFAULT_INPUT, INPUTS, OUTPUTS
+from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.errors import PhysicsError
+from app.physics.fin import FinShare
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
+from app.schemas.aircraft import AircraftSpec
 from app.schemas.frequency_response import FrequencyResponseRequest
 from app.schemas.model import EffectsSpec
 
@@ -22,7 +26,31 @@ def compute(request: FrequencyResponseRequest) -> dict[str, Any]:
     """
     omega = request.frequency.omega_rad_s()
     models = request.to_models()
-    return {"omega_rad_s": omega.tolist(), **evaluate(models, omega), "resolved": resolved(request)}
+    return {
+        "omega_rad_s": omega.tolist(),
+        **evaluate(models, omega),
+        "fin": fin_data(request.aircraft),
+        "resolved": resolved(request),
+    }
+
+
+def fin_data(spec: AircraftSpec) -> dict[str, Any]:
+    """The :class:`FinOut` of an aircraft: the fin's share, what was assumed, what is missing,
+    and which of the seed's unsteady effects can act."""
+    aircraft = spec.to_aircraft()
+    share = None if aircraft.has_seed_tail else FinShare.of(aircraft)
+    reasons = {name: CATALOG[name]().why_inapplicable(aircraft) for name in SEED_UNSTEADY}
+    acting = [name for name, why in reasons.items() if why is None]
+    unsteady = "; ".join(
+        ([f"{' and '.join(acting)} can act"] if acting else [])
+        + [f"{name} cannot: {why}" for name, why in reasons.items() if why is not None]
+    )
+    return {
+        "share": None if share is None else share.__dict__,
+        "assumed": spec.assumed,
+        "missing": aircraft.fin_missing(tuple(n for n in TAIL_FIELDS if n != "dsigma_dbeta")),
+        "unsteady": unsteady,
+    }
 
 
 def evaluate(models: dict[str, LateralModel], omega: np.ndarray) -> dict[str, Any]:

@@ -3,6 +3,7 @@
 from typing import Any
 
 from app.importers.isolated import import_jsbsim_isolated
+from app.importers.jsbsim import aircraft_fields
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.imports import JSBSimImportRequest
 
@@ -16,6 +17,9 @@ def import_jsbsim(request: JSBSimImportRequest) -> dict[str, Any]:
     fields = import_jsbsim_isolated(
         request.aircraft, airspeed_fps=request.airspeed_fps, altitude_ft=request.altitude_ft
     )
-    description = fields.pop("description")
-    aircraft = AircraftSpec(preset=None, tail="none", **fields)
-    return {"description": description, "aircraft": aircraft.model_dump()}
+    aircraft = AircraftSpec(preset=None, tail="none", **aircraft_fields(fields))
+    return {
+        "description": fields["description"],
+        "aircraft": aircraft.model_dump(),
+        "fin": fields["fin"],
+    }

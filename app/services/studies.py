@@ -99,11 +99,12 @@ def study_content(
     for a frequency response sent), the starting model, and a challenge's truth (hidden until
     revealed)."""
     measured = measurement.to_measurement()
+    unstated = model.aircraft.unstated  # left out, so that it stays unstated when read back
     return StudyContent(
         measurement=measurement.model_dump(mode="json", exclude_unset=True),
         measurement_data=measurement_data(measured),
         provenance=provenance_data(measured),
-        starting_model=model.model_dump(mode="json"),
+        starting_model=model.model_dump(mode="json", exclude={"aircraft": set(unstated)}),
         name=name,
         truth=None if truth is None else truth.model_dump(mode="json"),
         revealed_at=revealed_at,
@@ -217,8 +218,10 @@ def diagnose_request(study: Study, request: StudyDiagnoseRequest) -> DiagnoseReq
         At ``effects`` (an unknown effect, or one that cannot be tried on the model).
     """
     latest = study.iterations[-1]
+    unstated = ModelSpec.model_validate(study.starting_model).aircraft.unstated
+    aircraft = {k: v for k, v in latest.model["aircraft"].items() if k not in unstated}
     body = {
-        "model": latest.model,
+        "model": {**latest.model, "aircraft": aircraft},
         "measurement": study.measurement_data,
         "free": latest.change["free"] or None,
         "priors": latest.change["priors"],

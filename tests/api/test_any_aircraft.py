@@ -37,14 +37,64 @@ def test_whole_airframe_aircraft_returns_every_pair_as_python_control(client):
             np.testing.assert_allclose(got, expected[o, i], rtol=1e-10)
 
 
-def test_whole_airframe_aircraft_refuses_the_seed_tail_effects(client):
+def test_whole_airframe_aircraft_without_a_fin_refuses_the_seed_tail_effects(client):
     body = {
         "aircraft": WHOLE,
         "models": {"unsteady": {"effects": [{"name": "unsteady_sidewash"}]}},
         "frequency": {"omega": OMEGA},
     }
 
-    _rejected(client.post(URL, json=body), "unsteady_sidewash", "tail='seed'")
+    _rejected(client.post(URL, json=body), "unsteady_sidewash", "tail_area", "Cy_beta_v")
+
+
+FIN = {"tail_area": 38.0, "tail_chord": 4.4, "lv": 19.5, "Zv": 3.1, "Cy_beta_v": -2.6}
+
+
+def test_whole_airframe_with_a_fin_gets_the_unsteady_model_by_default_and_its_share(client):
+    body = {"aircraft": {**WHOLE, **FIN}, "frequency": {"omega": OMEGA}}
+
+    response = client.post(URL, json=body)
+
+    assert response.status_code == 200, response.text
+    answer = response.json()
+    assert list(answer["responses"]) == ["steady", "unsteady"]
+    assert [e["name"] for e in answer["resolved"]["models"]["unsteady"]["effects"]] == [
+        "unsteady_tail_sideforce"
+    ]
+    fin = answer["fin"]
+    assert fin["share"]["Cy_beta"] == pytest.approx(38.0 / 250.0 * -2.6, rel=1e-12)
+    assert fin["share"]["Cn_beta"] > 0 and fin["share"]["Cl_beta"] < 0
+    assert "dsigma_dbeta" in fin["assumed"] and answer["resolved"]["aircraft"]["dsigma_dbeta"] == 0
+    assert fin["missing"] == ["wing_chord"]
+    assert "unsteady_sidewash cannot" in fin["unsteady"] and "wing_chord" in fin["unsteady"]
+    steady = answer["responses"]["steady"]["r"]["magnitude_db"]
+    unsteady = answer["responses"]["unsteady"]["r"]["magnitude_db"]
+    assert steady != unsteady
+
+
+def test_a_fin_estimated_from_its_geometry_says_so(client):
+    fin = {k: v for k, v in FIN.items() if k != "Cy_beta_v"}
+    body = {"aircraft": {**WHOLE, **fin, "tail_span": 6.5}, "frequency": {"omega": OMEGA}}
+
+    answer = client.post(URL, json=body).json()
+
+    slope = answer["resolved"]["aircraft"]["Cy_beta_v"]
+    aspect = 1.55 * 6.5**2 / 38.0
+    assert slope == pytest.approx(-2 * np.pi * aspect / (2 + np.sqrt(aspect**2 + 4)), rel=1e-12)
+    assert "Helmbold" in answer["fin"]["assumed"]["Cy_beta_v"]
+
+
+@pytest.mark.parametrize(
+    ("fin", "words"),
+    [
+        ({**FIN, "Cy_beta_v": 2.6}, ("Cy_beta_v", "must be negative")),
+        ({**FIN, "tail_area": 90.0}, ("Cy_beta", "tail_area", "larger in magnitude")),
+    ],
+)
+def test_a_fin_whose_share_cannot_be_is_a_422_naming_the_fields(client, fin, words):
+    body = {"aircraft": {**WHOLE, **fin}, "frequency": {"omega": OMEGA}}
+
+    _rejected(client.post(URL, json=body), *words)
 
 
 def test_whole_airframe_aircraft_refuses_a_duplicate_of_its_own_derivative(client):
@@ -61,7 +111,11 @@ def test_whole_airframe_aircraft_refuses_a_duplicate_of_its_own_derivative(clien
     ("aircraft", "words"),
     [
         ({"preset": "navion", "Cl_beta": -0.1}, ("Cl_beta", "not a field")),
-        ({"preset": None, "tail": "none", **WHOLE_AIRFRAME, "lv": 15.0}, ("lv", "not a field")),
+        (
+            {"preset": None, "tail": "none", **WHOLE_AIRFRAME, "Cn_beta_wf": -0.1},
+            ("Cn_beta_wf", "not a field"),
+        ),
+        ({"preset": "navion", "tail_span": 5.0}, ("tail_span", "not a field")),
         ({"preset": "navion", "tail": "none"}, ("tail", "seed")),
         ({"preset": "navion", "Ixz": 2100.0}, ("Ixz", "sqrt(Ix Iz)")),
         ({"preset": "navion", "alpha0": 1.2}, ("alpha0",)),
@@ -97,11 +151,14 @@ def test_navion_trim_angles_change_the_answer_and_zero_keeps_the_seed(client):
     assert np.max(np.abs(np.subtract(beta[0], beta[2]))) > 0.05
 
 
-def test_default_models_of_a_whole_airframe_aircraft_are_the_steady_one(client):
+def test_default_models_of_a_whole_airframe_aircraft_without_a_fin_are_the_steady_one(client):
     response = client.post(URL, json={"aircraft": WHOLE, "frequency": {"omega": OMEGA}})
 
     assert response.status_code == 200, response.text
     assert list(response.json()["responses"]) == ["steady"]
+    fin = response.json()["fin"]
+    assert fin["share"] is None and "tail_area" in fin["missing"]
+    assert "unsteady_tail_sideforce cannot" in fin["unsteady"]
 
 
 def test_t37_preset_has_both_controls(client):

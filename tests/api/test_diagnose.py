@@ -1,10 +1,12 @@
 """POST /v1/diagnose through the ASGI app: a hidden effect named in words, the null verdict,
 the aliasing report, and located 422s."""
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from app.identification.fit import DEFAULT_FREE_DERIVATIVES
 from app.identification.signals import multisine
 from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
 from app.physics.aircraft import NAVION
@@ -17,6 +19,7 @@ DELAYED = LateralModel(NAVION, (CATALOG["time_delay"]({"tau": 0.05}),))
 HIDDEN = measurement_data(noisy_frequency_response(DELAYED, OMEGA, 0.95, 30, seed=2))
 PLAIN = measurement_data(noisy_frequency_response(LateralModel(NAVION), OMEGA, 0.95, 30, seed=2))
 NAVION_MODEL = {"aircraft": {"preset": "navion"}}
+IXZ_OMEGA = np.logspace(np.log10(0.3), np.log10(30.0), 100)  # rad/s
 
 
 def _post(client, measurement: dict, **body: Any):
@@ -29,16 +32,20 @@ def test_diagnose_names_the_hidden_time_delay_in_words(client) -> None:
     assert response.status_code == 200
     body = response.json()
     assert body["verdict"]["missing_effect"] == "time_delay"
-    assert body["verdict"]["explanation"].startswith("Missing:")
+    explanation = body["verdict"]["explanation"]
+    assert explanation.startswith("The model misses the data beyond the noise")  # the misfit first
+    assert "Missing: Pure time delay" in explanation and "tau = 0.05" in explanation
     best = body["ranking"][0]
     assert best["effect"] == "time_delay" and best["identifiable"] and best["plausible"]
     assert best["p_value"] < 1e-6 and best["delta_bic"] < 0
     tau = best["parameters"]["time_delay.tau"]
     assert abs(tau["value"] - 0.05) < 4 * tau["std"]
     assert best["after"]["J"] < body["baseline"]["J"]
+    # The navion preset states no Ixz: its correction is a candidate without `unknown`.
     assert {c["effect"] for c in body["ranking"]} == set(CATALOG) - {
-        "custom_transfer", "tabulated_indicial", "inertia_coupling"
+        "custom_transfer", "tabulated_indicial"
     }  # fmt: skip
+    assert body["unknown"] == ["Ixz"] and "not stated" in body["assumed"]["Ixz"]
     assert body["verdict"]["kind"] == "missing_single_record"
     assert body["verdict"]["findings"][0] == {
         "kind": "missing", "effects": ["time_delay"], "explanation": best["explanation"],
@@ -55,7 +62,8 @@ def test_diagnose_of_an_adequate_model_names_nothing(client) -> None:
 
 
 def test_diagnose_reports_inertia_coupling_aliased_with_moment_derivatives(client) -> None:
-    response = _post(client, PLAIN, effects=["inertia_coupling"])
+    free = list(DEFAULT_FREE_DERIVATIVES)  # the moment derivatives free, as the name says
+    response = _post(client, PLAIN, effects=["inertia_coupling"], free=free)
     assert response.status_code == 200
     (candidate,) = response.json()["ranking"]
     assert candidate["identifiable"] is False and candidate["aliases"]
@@ -84,13 +92,15 @@ def test_diagnose_rejects_a_free_parameter_not_in_the_model(client) -> None:
     assert response.json()["detail"][0]["loc"] == ["body", "free", 1]
 
 
-def _records(model: LateralModel, seed: int, count: int) -> list[dict]:
-    """``count`` noisy manoeuvres of ``model`` flying 2 periods of one multisine (40 s at 50 Hz),
-    as the JSON records of a time history."""
+def _records(model: LateralModel, seed: int, count: int, periods: int = 2) -> list[dict]:
+    """``count`` noisy manoeuvres of ``model`` flying ``periods`` periods of one multisine (20 s
+    each at 50 Hz), as the JSON records of a time history."""
     u = multisine(0.02, (0.5, 15.0), 20.0, 50.0)  # rad; band rad/s; period s; Hz
     noise = {"beta": 1e-3, "p": 5e-3, "r": 2e-3, "phi": 1e-3}  # rad, rad/s, rad/s, rad
     out = []
-    for record in noisy_time_histories(model, np.tile(u, 2), 50.0, noise, seed, records=count):
+    for record in noisy_time_histories(
+        model, np.tile(u, periods), 50.0, noise, seed, records=count
+    ):
         out.append({"t": record.t.tolist(), "delta_a": record.delta_a.tolist(),
                     **{k: v.tolist() for k, v in record.outputs.items()}})  # fmt: skip
     return out
@@ -121,9 +131,9 @@ def test_the_records_of_a_time_history_replicate_each_other_unless_told_not_to(c
 
 
 def test_an_effect_within_the_tolerance_is_minor_and_not_named(client) -> None:
-    """A 4 ms delay: significant (p ~ 1e-83), it changes the phase by 6.3 deg at 30 rad/s and
-    moves Cn_da by 13 %: named at the default tolerance (3.8 deg, 10 %; with actuator_lag,
-    which a lag that short cannot be told from), minor at 10 deg and 20 %."""
+    """A 4 ms delay: significant (p ~ 1e-83), it changes the phase by 6.3 deg at 30 rad/s:
+    named at the default tolerance (3.8 deg, 10 %; with actuator_lag, which a lag that short
+    cannot be told from), minor at 10 deg and 20 %."""
     short = LateralModel(NAVION, (CATALOG["time_delay"]({"tau": 0.004}),))
     data = measurement_data(noisy_frequency_response(short, OMEGA, 0.95, 30, seed=2))
     default = _post(client, data).json()
@@ -136,12 +146,52 @@ def test_an_effect_within_the_tolerance_is_minor_and_not_named(client) -> None:
     assert body["verdict"]["kind"] == "minor"
     delay = next(c for c in body["ranking"] if c["effect"] == "time_delay")
     assert delay["finding"] == "minor" and not delay["practical"] and delay["p_value"] < 1e-6
-    assert delay["phase_change_deg"] < 10.0 and delay["largest_shift"]["percent"] < 20.0
+    shift = delay["largest_shift"]  # none when the selection freed no derivative
+    assert delay["phase_change_deg"] < 10.0 and (shift is None or shift["percent"] < 20.0)
 
 
-def test_ixz_marked_unknown_lets_the_diagnosis_try_inertia_coupling(client) -> None:
-    tried = {c["effect"] for c in _post(client, PLAIN, unknown=["Ixz"]).json()["ranking"]}
-    assert "inertia_coupling" in tried
+def test_a_stated_ixz_is_held_unless_marked_unknown(client) -> None:
+    stated = {"aircraft": {"preset": "navion", "Ixz": 0.0}}
+    held = _post(client, PLAIN, model=stated).json()
+    assert "inertia_coupling" not in {c["effect"] for c in held["ranking"]}
+    assert held["unknown"] == [] and held["assumed"] == {}
+    assert held["not_tried"]["inertia_coupling"].startswith("Ixz is stated")
+    marked = _post(client, PLAIN, model=stated, unknown=["Ixz"]).json()
+    assert "inertia_coupling" in {c["effect"] for c in marked["ranking"]}
+    assert marked["unknown"] == ["Ixz"] and marked["assumed"] == {}
+
+
+def test_hidden_ixz_of_an_unstated_navion_is_named_not_described_as_a_delay(client) -> None:
+    """A held-out Navion whose true Ixz is 250 slug ft^2; the navion preset states none (0
+    assumed), the moment derivatives are held (known), only Cy_p and Cy_r free. Before, Ixz
+    was held at 0 and the verdict was out_of_catalog with "a pure delay of 0.0887 s on r
+    removes 79 % of the excess" (reduced chi-square 144.8). Now its correction is tried and
+    named, dIxz = 250.0 +- 1.1; the refit is within the noise (1.00)."""
+    truth = LateralModel(replace(NAVION, Ixz=250.0))
+    measured = measurement_data(noisy_frequency_response(truth, IXZ_OMEGA, 0.95, 30, seed=0))
+    free = ["Cy_p", "Cy_r"]
+    body = _post(client, measured, free=free).json()
+    verdict = body["verdict"]
+    assert verdict["missing_effect"] == "inertia_coupling", verdict["explanation"]
+    assert verdict["kind"] == "missing_single_record"
+    dIxz = body["ranking"][0]["parameters"]["inertia_coupling.dIxz"]
+    assert abs(dIxz["value"] - 250.0) < 3 * dIxz["std"], dIxz
+    assert all(f["proposal"] is None for f in verdict["findings"])
+    assert "delay" not in verdict["explanation"]
+    assert body["unknown"] == ["Ixz"]
+    assert body["assumed"]["Ixz"] == (
+        "not stated (by the request or preset 'navion'): 0 assumed, and its correction "
+        "inertia_coupling tried"
+    )
+
+    stated = {"aircraft": {"preset": "navion", "Ixz": 0.0}}
+    held = _post(client, measured, model=stated, free=free).json()
+    assert "inertia_coupling" not in {c["effect"] for c in held["ranking"]}
+    verdict = held["verdict"]
+    assert verdict["kind"] == "out_of_catalog"
+    why = "inertia_coupling (Ixz is stated, so held at its value: list 'Ixz' in unknown to try"
+    assert why in verdict["explanation"]
+    assert why in verdict["findings"][0]["explanation"]
 
 
 def test_diagnose_refuses_an_unknown_property_and_too_many_replicates(client) -> None:
@@ -151,3 +201,54 @@ def test_diagnose_refuses_an_unknown_property_and_too_many_replicates(client) ->
     response = _post(client, PLAIN, replicates=[PLAIN] * 5)
     assert response.status_code == 422
     assert response.json()["detail"][0]["loc"] == ["body", "replicates"]
+
+
+def _assert_not_independent(response, loc: list) -> str:
+    assert response.status_code == 422, response.text
+    (error,) = response.json()["detail"]
+    assert error["loc"] == ["body", *loc]
+    assert "not independent" in error["msg"]
+    return error["msg"]
+
+
+def test_a_replicate_that_is_the_measurement_again_is_refused(client) -> None:
+    """A record passed as its own replicate "confirmed" the effect (missing_confirmed)."""
+    message = _assert_not_independent(_post(client, HIDDEN, replicates=[HIDDEN]), ["replicates", 0])
+    assert f"at all {OMEGA.size} shared frequencies" in message
+
+
+def test_a_replicate_that_is_a_slice_of_the_measurements_grid_is_refused(client) -> None:
+    part = slice(20, 60)
+    sliced = {**HIDDEN, "omega_rad_s": HIDDEN["omega_rad_s"][part],
+              "channels": {name: {key: values[part] for key, values in channel.items()}
+                           for name, channel in HIDDEN["channels"].items()}}  # fmt: skip
+    second = measurement_data(noisy_frequency_response(DELAYED, OMEGA, 0.95, 30, seed=3))
+    response = _post(client, HIDDEN, replicates=[second, sliced])
+    message = _assert_not_independent(response, ["replicates", 1])
+    assert "at all 40 shared frequencies" in message
+
+
+def test_a_time_history_replicate_that_is_a_slice_of_the_measured_record_is_refused(
+    client,
+) -> None:
+    (record,) = _records(DELAYED, seed=4, count=1, periods=3)  # 60 s
+    history = {"kind": "time_history", "records": [record], "band_rad_s": [0.5, 15.0],
+               "period_s": 20.0}  # fmt: skip
+    last_periods = {key: values[1000:] for key, values in record.items()}
+    last_periods["t"] = [t - last_periods["t"][0] for t in last_periods["t"]]  # clock set back
+    replicate = {**history, "records": [last_periods]}
+    message = _assert_not_independent(
+        _post(client, history, replicates=[replicate]), ["replicates", 0]
+    )
+    assert "samples 1000 to 2999" in message
+
+
+def test_a_record_of_a_time_history_that_repeats_record_1_is_refused_as_its_replicate(
+    client,
+) -> None:
+    (record,) = _records(DELAYED, seed=4, count=1)
+    history = {"kind": "time_history", "records": [record, record], "band_rad_s": [0.5, 15.0],
+               "period_s": 20.0}  # fmt: skip
+    _assert_not_independent(_post(client, history), ["measurement", "records", 1])
+    combined = _post(client, history, replicate_records=False)
+    assert combined.status_code == 200, combined.text

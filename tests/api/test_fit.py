@@ -102,7 +102,6 @@ def test_an_iteration_limit_returns_the_best_point_with_its_status(client) -> No
         ({"free": ["Cn_r", "Cn_x"]}, ["body", "free", 1], "unknown parameter 'Cn_x'"),
         ({"free": ["unsteady_sidewash.F"]}, ["body", "free", 0], "add the effect"),
         ({"free": ["Cn_r", "Cn_r"]}, ["body", "free", 1], "listed twice"),
-        ({"free": []}, ["body", "free"], "at least one"),
         ({"free": ["Cn_r"], "priors": {"Cl_p": {"mean": -0.5, "std": 0.1}}},
          ["body", "priors", "Cl_p"], "not free"),
         ({"free": ["Cn_r"], "priors": {"Cn_q": {"mean": -0.5, "std": 0.1}}},

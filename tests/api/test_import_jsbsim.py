@@ -65,3 +65,17 @@ def test_without_the_extra_the_import_is_a_501_and_the_rest_works(client, monkey
     assert response.status_code == 501, response.text
     assert "jsbsim" in response.json()["detail"]
     assert client.post("/v1/frequency-response", json={}).status_code == 200
+
+
+def test_the_answer_says_what_the_file_gives_of_the_fin(client):
+    """The t6texan2's file gives its fin's area (50 ft^2) and an arm of 0: the answer's fin has
+    the area and the wing chord, lists the rest as missing and says why."""
+    pytest.importorskip("jsbsim")
+
+    response = client.post(URL, json=T6)
+
+    assert response.status_code == 200, response.text
+    fin = response.json()["fin"]
+    assert fin["found"] == pytest.approx({"tail_area": 50.0, "wing_chord": 5.27})
+    assert fin["missing"] == ["lv", "Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta"]
+    assert "<vtailarm> is 0" in fin["explanation"]

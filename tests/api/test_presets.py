@@ -2,7 +2,12 @@
 
 import pytest
 
-from app.schemas.aircraft import SPEC_NUMERIC_FIELDS, WHOLE_AIRFRAME_FIELDS, ZERO_BY_DEFAULT
+from app.schemas.aircraft import (
+    FIN_GEOMETRY_FIELDS,
+    SPEC_NUMERIC_FIELDS,
+    WHOLE_AIRFRAME_FIELDS,
+    ZERO_BY_DEFAULT,
+)
 from tests.reference import NAVION_NUMBERS
 
 NAVION = NAVION_NUMBERS
@@ -22,7 +27,7 @@ def test_presets_lists_the_navion_with_every_aircraft_field(client):
     assert navion["description"]
     aircraft = navion["aircraft"]
     # the seed form's fields are the ones typed here, and those the seed does not give are 0
-    seed_form = set(SPEC_NUMERIC_FIELDS) - set(WHOLE_AIRFRAME_FIELDS)
+    seed_form = set(SPEC_NUMERIC_FIELDS) - set(WHOLE_AIRFRAME_FIELDS) - set(FIN_GEOMETRY_FIELDS)
     assert seed_form - set(ZERO_BY_DEFAULT) == set(NAVION)
     assert {k: aircraft[k] for k in NAVION} == NAVION
     assert all(aircraft[k] == 0.0 for k in ZERO_BY_DEFAULT)

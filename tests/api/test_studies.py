@@ -146,6 +146,9 @@ def test_the_diagnosis_is_stored_on_the_latest_iteration_and_its_effect_lowers_J
     missing = diagnosed["diagnosis"]["verdict"]["missing_effect"]
     assert missing in ("unsteady_sidewash", "unsteady_tail_sideforce")
     assert diagnosed["diagnosis"]["ranking"][0]["effect"] == missing
+    # START gives no Ixz, nor does the navion preset: its correction was a candidate.
+    assert diagnosed["diagnosis"]["unknown"] == ["Ixz"]
+    assert "inertia_coupling" in {c["effect"] for c in diagnosed["diagnosis"]["ranking"]}
     stored = client.get(f"/v1/studies/{study_id}").json()["iterations"]
     assert stored[1]["diagnosis"] == diagnosed["diagnosis"] and stored[0]["diagnosis"] is None
     added = iterate(client, study_id, add_effects=[missing])

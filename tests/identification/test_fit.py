@@ -14,6 +14,7 @@ from app.identification.fit import (
     fit,
 )
 from app.identification.measurement import ChannelMeasurement, FrequencyMeasurement
+from app.identification.residuals import WeightedData
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
 from app.physics.channels import STATES
@@ -173,7 +174,7 @@ def test_a_time_limit_returns_the_start_when_nothing_better_was_found() -> None:
     start = _perturbed(TRUTH, ELEVEN, 0.3, seed=0)
     result = fit(start, _measurement(TRUTH, seed=1), ELEVEN, time_limit_s=1e-9)
     assert result.status == "time_limit"
-    assert result.chi_square_after == result.chi_square_before
+    assert result.chi_square_after == pytest.approx(result.chi_square_before, rel=1e-14)
     assert result.model.parameter_values() == start.parameter_values()
 
 
@@ -232,7 +233,6 @@ def test_default_free_set_is_the_identifiable_derivatives_and_every_effect_param
         (["Cn_r", "Cn_x"], {}, "free.1", "unknown parameter 'Cn_x'"),
         (["unsteady_sidewash.F"], {}, "free.0", "add the effect 'unsteady_sidewash'"),
         (["Cn_r", "Cn_r"], {}, "free.1", "listed twice"),
-        ([], {}, "free", "at least one"),
         (["Cn_r"], {"Cl_p": Prior(-0.5, 0.1)}, "priors.Cl_p", "not free"),
         (["Cn_r"], {"Cn_q": Prior(-0.5, 0.1)}, "priors.Cn_q", "unknown parameter"),
         (["Cn_r"], {"Cn_r": Prior(-0.1, 0.0)}, "priors.Cn_r.std", "must be finite and >="),
@@ -242,6 +242,23 @@ def test_bad_free_sets_and_priors_name_the_field(free, priors, field, match) -> 
     with pytest.raises(ParameterError, match=match) as error:
         fit(TRUTH, _measurement(TRUTH, seed=0), free, priors)
     assert error.value.field == field
+
+
+def test_a_fit_of_nothing_is_the_model_as_given_with_its_chi_square() -> None:
+    """``free = ()``: nothing estimated; the chi-square is the weighted residuals' sum of squares
+    of the model as given, computed here from the measurement's own numbers."""
+    measurement = _measurement(TRUTH, seed=0)
+    wrong = TRUTH.with_values({"Cn_r": TRUTH.parameter_values()["Cn_r"] * 1.2})
+
+    result = fit(wrong, measurement, ())
+
+    data = WeightedData.from_measurement(measurement)
+    response = wrong.frequency_response(data.omega).reshape(10, -1)  # PAIRS, output-major
+    expected = data.residuals(np.log(response[data.pairs]))
+    assert result.estimates == {} and result.model == wrong
+    assert result.chi_square_after == pytest.approx(float(expected @ expected), rel=1e-12)
+    assert result.chi_square_after == pytest.approx(result.chi_square_before, rel=1e-14)
+    assert result.degrees_of_freedom == data.size
 
 
 def test_more_free_parameters_than_residuals_is_refused() -> None:

@@ -98,11 +98,11 @@ def _conditions(trim: str) -> dict:
 @functools.cache
 def imported_model(trim: str) -> LateralModel:
     """The service's model of the aircraft from its JSBSim data (whole-airframe form)."""
-    from app.importers.jsbsim import import_jsbsim_aircraft
+    from app.importers.jsbsim import aircraft_fields, import_jsbsim_aircraft
     from app.schemas.aircraft import AircraftSpec
 
     ac = import_jsbsim_aircraft(TRIMS[trim][0], **_conditions(trim))
-    fields = {k: v for k, v in ac.items() if k != "description"}
+    fields = aircraft_fields(ac)
     return LateralModel(AircraftSpec(preset=None, tail="none", **fields).to_aircraft())
 
 

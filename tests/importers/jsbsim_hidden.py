@@ -83,11 +83,11 @@ def conditions(trim: str) -> dict[str, float]:
 def imported_model(trim: str) -> LateralModel:
     """The service's model of the aircraft from its JSBSim data (whole-airframe form, JSBSim's
     full trim), as :func:`tests.importers.jsbsim_diagnosis.imported_model` builds it."""
-    from app.importers.jsbsim import import_jsbsim_aircraft
+    from app.importers.jsbsim import aircraft_fields, import_jsbsim_aircraft
     from app.schemas.aircraft import AircraftSpec
 
     ac = import_jsbsim_aircraft(TRIMS[trim][0], **conditions(trim))
-    fields = {k: v for k, v in ac.items() if k != "description"}
+    fields = aircraft_fields(ac)
     return LateralModel(AircraftSpec(preset=None, tail="none", **fields).to_aircraft())
 
 

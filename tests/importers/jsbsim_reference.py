@@ -28,6 +28,7 @@ from __future__ import annotations
 import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -48,7 +49,9 @@ _SCRATCH = tempfile.TemporaryDirectory(prefix="jsbsim-test-output-")
 
 
 def open_aircraft(aircraft: str):
-    """A quiet ``FGFDMExec`` with ``aircraft`` (a name shipped with ``jsbsim``) loaded.
+    """A quiet ``FGFDMExec`` with ``aircraft`` loaded: a name shipped with ``jsbsim``, or the
+    path of an aircraft folder ``<name>/<name>.xml`` (engines and systems then looked for in
+    it and in the package's ``engine/``, ``systems/``; e.g. a test's altered copy).
 
     Its declared output files go to a scratch folder, not the working directory.
     """
@@ -57,7 +60,15 @@ def open_aircraft(aircraft: str):
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_debug_level(0)
     fdm.set_output_path(_SCRATCH.name)
-    if not fdm.load_model(aircraft):
+    folder = Path(aircraft)
+    if folder.is_absolute() and (folder / f"{folder.name}.xml").is_file():
+        root = Path(fdm.get_root_dir())
+        loaded = fdm.load_model_with_paths(
+            folder.name, str(folder.parent), str(root / "engine"), str(root / "systems")
+        )
+    else:
+        loaded = fdm.load_model(aircraft)
+    if not loaded:
         raise ValueError(f"JSBSim cannot load {aircraft!r}")
     return fdm
 

@@ -27,6 +27,7 @@ from app.importers.jsbsim import (  # noqa: E402
     MAX_TRIM_BANK_RAD,
     JSBSimModelError,
     JSBSimTrimError,
+    aircraft_fields,
     import_jsbsim_aircraft,
     standard_gravity_latitude,
     without_sockets,
@@ -72,7 +73,7 @@ def service_response(
     """The service's response (``(5, 2, n)``) of the imported aircraft, through the request
     schema (whole-airframe form) and the compute core. ``trim_kinematics=False`` sets
     ``alpha0 = theta0 = 0`` (the seed's kinematics); ``product_of_inertia=False`` ``Ixz = 0``."""
-    fields = {k: v for k, v in ac.items() if k != "description"}
+    fields = aircraft_fields(ac)
     if not trim_kinematics:
         fields.update(alpha0=0.0, theta0=0.0)
     if not product_of_inertia:
@@ -220,9 +221,7 @@ def test_import_from_an_aircraft_folder_matches_the_name(tmp_path):
     folder = shutil.copytree(source, tmp_path / "T37")
     by_folder = import_jsbsim_aircraft(folder, airspeed_fps=400.0, altitude_ft=10000.0)
     by_name = import_jsbsim_aircraft("T37", airspeed_fps=400.0, altitude_ft=10000.0)
-    assert {k: v for k, v in by_folder.items() if k != "description"} == pytest.approx(
-        {k: v for k, v in by_name.items() if k != "description"}
-    )
+    assert aircraft_fields(by_folder) == pytest.approx(aircraft_fields(by_name))
 
 
 @pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")  # jsbsim returns np.matrix
@@ -275,3 +274,58 @@ def test_an_import_opens_no_socket_the_aircraft_declares(capfd):
     captured = capfd.readouterr()
     assert "bind" not in captured.out + captured.err
     assert fields["alpha0"] > 0.0
+
+
+# --- The vertical fin -------------------------------------------------------------------------
+# A JSBSim file's <metrics> may give the fin's area (<vtailarea>) and arm (<vtailarm>); many
+# give the area and an arm of 0 (pa28, t6texan2, T37, f16, c172p); none give its height, chord
+# or side-force slope. The import fills what is there, never a zero, and says what is missing.
+
+
+def _metrics(aircraft: str) -> dict[str, float]:
+    import xml.etree.ElementTree as ET
+
+    xml = Path(jsbsim.get_default_root_dir()) / "aircraft" / aircraft / f"{aircraft}.xml"
+    metrics = ET.parse(xml).getroot().find("metrics")
+    return {e.tag: float(e.text) for e in metrics if e.tag in ("vtailarea", "vtailarm", "chord")}
+
+
+def test_the_fin_of_an_aircraft_with_area_and_arm_is_filled_from_its_metrics():
+    """The J3Cub's file gives <vtailarea> 10.2 ft^2 and <vtailarm> 13.4 ft (its FDM's
+    metrics/Sv-sqft and metrics/lv-ft): both are found, with the wing chord; Zv, tail_chord,
+    Cy_beta_v and dsigma_dbeta are missing, and the answer says where lv is measured from."""
+    fin = _imported("J3Cub-cruise")["fin"]
+    metrics = _metrics("J3Cub")
+    assert fin["found"] == pytest.approx(
+        {"tail_area": metrics["vtailarea"], "lv": metrics["vtailarm"], "wing_chord": 5.25}
+    )
+    assert fin["found"]["tail_area"] == pytest.approx(10.2)
+    assert fin["found"]["lv"] == pytest.approx(13.4)
+    assert fin["missing"] == ["Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta"]
+    assert "<vtailarm>" in fin["explanation"] and "from the CG" in fin["explanation"]
+    assert fin["explanation"] in _imported("J3Cub-cruise")["description"]
+
+
+def test_an_arm_of_zero_is_missing_not_a_value():
+    """The pa28's file gives <vtailarea> 11.4 ft^2 and <vtailarm> 0: the area is found, the
+    arm is missing (a zero is not a length), and the explanation says the file's arm is 0."""
+    ac = _imported("pa28-cruise")
+    fin = ac["fin"]
+    assert _metrics("pa28")["vtailarm"] == 0.0
+    assert fin["found"] == pytest.approx({"tail_area": 11.4, "wing_chord": 5.25})
+    assert "lv" not in fin["found"]
+    assert fin["missing"] == ["lv", "Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta"]
+    assert "<vtailarm> is 0 or absent (no lv)" in fin["explanation"]
+    assert "lv" not in aircraft_fields(ac) and "fin" not in aircraft_fields(ac)
+    assert aircraft_fields(ac)["tail_area"] == pytest.approx(11.4)
+
+
+def test_the_fin_is_read_from_the_loaded_fdm_as_the_file_states_it():
+    """metrics/Sv-sqft and metrics/lv-ft of a loaded FDM are the file's <vtailarea> and
+    <vtailarm> (FGAircraft::Load; 0 when left out) for every aircraft the tests trim."""
+    for aircraft in ("J3Cub", "pa28", "t6texan2", "T37"):
+        fdm = open_aircraft(aircraft)
+        metrics = _metrics(aircraft)
+        assert fdm["metrics/Sv-sqft"] == pytest.approx(metrics["vtailarea"]), aircraft
+        assert fdm["metrics/lv-ft"] == pytest.approx(metrics["vtailarm"]), aircraft
+        assert fdm["metrics/cbarw-ft"] == pytest.approx(metrics["chord"]), aircraft

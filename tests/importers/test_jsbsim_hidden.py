@@ -90,13 +90,15 @@ def test_a_hidden_time_delay_is_named_sized_and_removed(trim):
 
 @pytest.mark.parametrize("trim", list(TRIMS))
 def test_a_hidden_actuator_lag_is_the_one_candidate_that_explains_it_and_removes_it(trim):
-    """80 ms on the aileron: ``actuator_lag`` is the best (and only) acceptable candidate, its
-    tau within 10 % (78.8 ms J3Cub, 77.8 ms pa28), its refit lowers chi-square and J, and the
-    diagnosis of the model with it names nothing."""
+    """80 ms on the aileron: ``actuator_lag`` is the best acceptable candidate, any other
+    (a time delay, which the derivatives the selection holds let through as well) worse by
+    more than the verdict's BIC margin, its tau within 10 % (79.5 ms J3Cub), its refit lowers
+    chi-square and J, and the diagnosis of the model with it names nothing."""
     model, data = imported_model(trim), measurement(trim, "actuator_lag")
     d = diagnose(model, data)
     acceptable = [c for c in d.ranking if c.acceptable]
-    assert [c.effect for c in acceptable] == ["actuator_lag"], d.explanation
+    assert acceptable and acceptable[0].effect == "actuator_lag", d.explanation
+    assert all(c.delta_bic - acceptable[0].delta_bic > 6.0 for c in acceptable[1:]), d.explanation
     best = acceptable[0]
     tau = best.parameters["actuator_lag.tau"].value
     assert abs(tau - TRUTH["actuator_lag"]) <= SIZE_TOLERANCE * TRUTH["actuator_lag"], tau

@@ -32,7 +32,7 @@ class ActuatorLag(Effect):
 
     name = "actuator_lag"
     description = "First-order aileron actuator lag between command and surface (tau)."
-    parameters = (Parameter("tau", "s", 0.05, 0.0, 1.0, "Actuator time constant"),)
+    parameters = (Parameter("tau", "s", 0.05, 0.0, 1.0, "Actuator time constant", (True, False)),)
     changes_dynamics = False
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from app.physics.aircraft import Aircraft, Value
+from app.physics.aircraft import FIN_FIELDS, Aircraft, Value
 from app.physics.effects.settings import check_names
 from app.physics.errors import ParameterError
 from app.physics.terms import LateralTerms
@@ -39,8 +39,11 @@ class Parameter:
     name : the parameter's name inside its effect (the model calls it ``<effect>.<name>``)
     unit : its physical unit, as text
     default : the value used when a request gives none, in ``unit``
-    lower, upper : physical bounds (inclusive), in ``unit``
+    lower, upper : bounds (inclusive), in ``unit``
     description : one line on what it is
+    attainable : which bounds are physical limits a value may take (``y = 1``: the whole fin
+        force lags; a time constant of 0), ``(lower, upper)``; the others end the search range,
+        and an estimate pinned there is not plausible (docs/diagnosis.md)
     """
 
     name: str
@@ -49,6 +52,7 @@ class Parameter:
     lower: float
     upper: float
     description: str
+    attainable: tuple[bool, bool] = (False, False)
 
     def check(self, value: float, *, field: str) -> None:
         """Raise ``ParameterError`` unless ``value`` is finite and inside the bounds."""
@@ -78,7 +82,9 @@ class Effect:
         transfer function's coefficients) the effect takes; :meth:`configure` validates them
     replaces : the term of :class:`LateralTerms` it replaces (``"sidewash"``,
         ``"tail_sideforce"``) or None when it only adds; two effects may not replace one term
-    needs_seed_tail : whether the effect acts on the seed's vertical tail (the seed form only)
+    tail_fields : None for an effect that does not act on the vertical tail; else the tail
+        data it needs besides :data:`~app.physics.aircraft.FIN_FIELDS` (the seed form has them
+        all; a whole airframe has them when its fin is described)
     whole_airframe_derivative : the derivative the effect adds, when a whole-airframe aircraft
         has it already (the effect then only stands in for it in the seed form)
     corrects_known : the aircraft's known property the effect corrects (``"Ixz"``), or None; the
@@ -95,7 +101,7 @@ class Effect:
     optional_settings: ClassVar[tuple[str, ...]] = ()
     # Class defaults that an effect's settings may override per instance.
     replaces: str | None = None
-    needs_seed_tail: ClassVar[bool] = False
+    tail_fields: ClassVar[tuple[str, ...] | None] = None
     whole_airframe_derivative: ClassVar[str | None] = None
     corrects_known: ClassVar[str | None] = None
     rational: bool = True
@@ -140,17 +146,31 @@ class Effect:
     def why_inapplicable(self, aircraft: Aircraft) -> str | None:
         """Why the effect cannot act on ``aircraft`` (a model refuses it and the diagnosis
         leaves it out, giving this reason), or None when it can."""
-        if self.needs_seed_tail and not aircraft.has_seed_tail:
-            return (
-                "it acts on the seed's separately modelled vertical tail (tail='seed'), and "
-                "this aircraft's derivatives are of the whole airframe (tail='none')"
-            )
+        if self.tail_fields is not None:
+            missing = aircraft.fin_missing((*FIN_FIELDS, *self.tail_fields))
+            if missing:
+                return (
+                    f"it acts on the vertical tail, and the aircraft does not give the tail's "
+                    f"{', '.join(missing)} (a whole airframe's fin: docs/model.md (F1))"
+                )
         if self.whole_airframe_derivative and not aircraft.has_seed_tail:
             return (
                 f"a whole-airframe aircraft has {self.whole_airframe_derivative} among its "
                 "own derivatives: free it in the fit instead"
             )
         return None
+
+    def size_words(
+        self, values: Mapping[str, float], std: Mapping[str, float | None], aircraft: Aircraft
+    ) -> str:
+        """The fitted effect in physical words: each parameter with its standard error and
+        unit (``tau = 81 +- 6 ms``); effects with a physical reading add it."""
+        return ", ".join(
+            f"{p.name} = {_with_sigma(values[p.name], std.get(p.name))}"
+            + ("" if p.unit == "1" else f" {p.unit}")
+            for p in self.parameters
+            if p.name in values
+        )
 
     def with_values(self, values: Mapping[str, float]) -> "Effect":
         """A validated copy with some parameter values replaced."""
@@ -162,3 +182,8 @@ class Effect:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.values!r})"
+
+
+def _with_sigma(value: float, std: float | None) -> str:
+    """``0.87 +- 0.07`` (or ``0.87`` when the standard error is unknown)."""
+    return f"{value:.3g}" if std is None else f"{value:.3g} +- {std:.2g}"

@@ -31,7 +31,9 @@ class SideslipVaneLag(Effect):
 
     name = "sideslip_vane_lag"
     description = "First-order lag of the sideslip sensor, on the measured beta only (tau)."
-    parameters = (Parameter("tau", "s", 0.02, 0.0, 0.5, "Sideslip sensor time constant"),)
+    parameters = (
+        Parameter("tau", "s", 0.02, 0.0, 0.5, "Sideslip sensor time constant", (True, False)),
+    )
     changes_dynamics = False
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:

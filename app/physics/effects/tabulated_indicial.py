@@ -51,6 +51,72 @@ def step_transform(s: np.ndarray, time_s: np.ndarray, value: np.ndarray) -> np.n
     return total.reshape(s.shape)
 
 
+SETTLED_TOLERANCE = 1e-9
+"""Relative to the table's largest ``|value|``: the samples that stay this close to the last
+value, to the end of the table, are its settled tail (:func:`settled_table`).
+
+Nine significant figures: far finer than any measured or computed indicial response (wind
+tunnel and CFD give three to five), so nothing physical is taken for settled, and far coarser
+than the round-off of the values (1.1e-16 of a double, some 1e-14 after the arithmetic that
+made them), so round-off always is. A tail still moving by more (a solver's residual, a slow
+approach such as the ``1 / t`` wake term of seed eq. 1) is kept, and
+:func:`transform_error_bound` says whether the root found with it can be trusted."""
+
+
+def settled_table(
+    time_s: np.ndarray, value: np.ndarray, tolerance: float = SETTLED_TOLERANCE
+) -> tuple[np.ndarray, np.ndarray]:
+    """The table with its settled tail replaced by its last value, for the search of roots.
+
+    Returns the samples up to the first of the settled tail (the samples within ``tolerance``
+    times the largest ``|value|`` of the last value, to the end), that one set to the last
+    value; at least ``MIN_SAMPLES`` samples (the later ones, if needed, also at the last value).
+
+    Notes
+    -----
+    On the frequency axis the table defines its transform well: ``exp(-s t)`` has modulus 1,
+    and the tail changes the transform by no more than the tail's own variation. A mode is a
+    root off the axis, at ``Re s = sigma < 0`` when damped, where :func:`step_transform`
+    weighs the rise at time ``t`` by ``exp(|sigma| t)``: a rise of one unit in the last place
+    of ``-2.08`` at 200 s weighs 4e-16 exp(0.56 x 200) = 2e33 at the Navion's Dutch roll.
+    Such rises are round-off, not aerodynamics, and the continuation they make is meaningless;
+    replaced by the value the tail has settled to, they contribute nothing, as the
+    aerodynamics after the response has settled does. The interpolant changes by at most
+    ``tolerance`` of the table's scale, and only after it has settled to that.
+    """
+    scale = float(np.max(np.abs(value)))
+    outside = np.flatnonzero(np.abs(value - value[-1]) > tolerance * scale)
+    first = int(outside[-1]) + 1 if outside.size else 0
+    stop = min(max(first + 1, MIN_SAMPLES), value.size)
+    t, f = time_s[:stop].copy(), value[:stop].copy()
+    f[first:] = value[-1]
+    return t, f
+
+
+def transform_error_bound(
+    s: np.ndarray, time_s: np.ndarray, value: np.ndarray, tolerance: float = SETTLED_TOLERANCE
+) -> np.ndarray:
+    """The largest change of :func:`step_transform` at ``s`` when each sample moves by up to
+    ``tolerance`` times the table's largest ``|value|`` (its stated precision).
+
+    Notes
+    -----
+    ``s L[f](s) = sum_k f_k c_k`` with ``c_0 = 1 - w_0``, ``c_k = w_(k-1) - w_k`` and
+    ``c_(n-1) = w_(n-2)``, ``w_k = exp(-s t_k) phi(s (t_(k+1) - t_k))``; the bound is
+    ``tolerance max|f| sum_k |c_k|``. On the frequency axis it is of the order of ``tolerance``
+    (times ``omega`` times the table's length at most); off it, at ``Re s < 0``, it grows as
+    ``exp(|Re s| t_end)``. Infinite where that overflows.
+    """
+    s = np.asarray(s, dtype=complex)
+    flat = s.reshape(-1, 1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        w = np.exp(-flat * time_s[:-1]) * _phi(flat * np.diff(time_s))
+        c = np.concatenate([1.0 - w[:, :1], w[:, :-1] - w[:, 1:], w[:, -1:]], axis=1)
+        total = np.abs(c).sum(axis=1)
+    total = np.where(np.isnan(total), np.inf, total)
+    return (tolerance * float(np.max(np.abs(value))) * total).reshape(s.shape)
+
+
 def _phi(z: np.ndarray) -> np.ndarray:
     """``(1 - exp(-z)) / z``, 1 at ``z = 0``."""
     safe = np.where(z == 0, 1.0, z)
@@ -100,12 +166,14 @@ class TabulatedIndicial(Effect):
 
     name = "tabulated_indicial"
     description = "User-tabulated indicial sidewash or tail side force, transformed numerically."
-    parameters = (Parameter("k", "1", 1.0, 0.0, 5.0, "Scale of the tabulated response"),)
+    parameters = (
+        Parameter("k", "1", 1.0, 0.0, 5.0, "Scale of the tabulated response", (True, False)),
+    )
     rational = False
 
     required_settings = ("replaces_term", "time_s", "value")
 
-    needs_seed_tail = True
+    tail_fields = ()
 
     def configure(self, settings: Mapping[str, Any]) -> None:
         term = choice(
@@ -120,10 +188,11 @@ class TabulatedIndicial(Effect):
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
         response = values["k"] * self._transform(np.asarray(terms.s))
+        steady = values["k"] * self.value[-1]  # the transform's limit as s -> 0
         if self.replaces == "sidewash":
-            terms.sidewash = response
+            terms.sidewash, terms.steady_sidewash = response, steady
         else:
-            terms.tail_sideforce = response
+            terms.tail_sideforce, terms.steady_tail_sideforce = response, steady
 
     def _transform(self, s: np.ndarray) -> np.ndarray:
         """:func:`step_transform` of the table, reusing the last result at the same ``s``.

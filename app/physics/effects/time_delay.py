@@ -37,7 +37,7 @@ class TimeDelay(Effect):
 
     name = "time_delay"
     description = "Pure time delay between the control commands and all responses (tau)."
-    parameters = (Parameter("tau", "s", 0.03, 0.0, 0.5, "Time delay"),)
+    parameters = (Parameter("tau", "s", 0.03, 0.0, 0.5, "Time delay", (True, False)),)
     rational = False
     changes_dynamics = False
 

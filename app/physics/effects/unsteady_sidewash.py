@@ -100,12 +100,18 @@ class UnsteadySidewash(Effect):
     replaces = "sidewash"
     rational = False
 
-    needs_seed_tail = True
+    tail_fields = ("wing_chord",)
 
     def why_inapplicable(self, aircraft: Aircraft) -> str | None:
         reason = super().why_inapplicable(aircraft)
-        if reason is None and aircraft.dsigma_dbeta == 0:
+        if reason is None and not aircraft.sidewash_gradient:
             reason = "the aircraft's dsigma_dbeta is 0, so the term it makes unsteady is absent"
+        if reason is None and not aircraft.lv > aircraft.wing_chord:
+            reason = (
+                f"lv={aircraft.lv} does not exceed wing_chord={aircraft.wing_chord}: the "
+                "singular point T0 = 2 (lv - cw) / V of the indicial sidewash (seed eq. 1) "
+                "would lie at or before t = 0"
+            )
         return reason
 
     def apply(self, terms: LateralTerms, aircraft: Aircraft, values: Mapping[str, Value]) -> None:
@@ -116,4 +122,4 @@ class UnsteadySidewash(Effect):
             * shifted_exponential_integral(s, a.singular_time)
         )
         lag = values["G"] * s / (s + values["H"] * a.V / a.wing_chord)
-        terms.sidewash = a.dsigma_dbeta * (1.0 - singular - lag)
+        terms.sidewash = a.sidewash_gradient * (1.0 - singular - lag)
