@@ -62,7 +62,7 @@ HELD_ALIAS_CORRELATION = 0.9
 a multiple correlation of at least this (both orthogonal to the free parameters'): then an
 error in their given values could pass for the effect, whose size would move by about
 ``1 / sqrt(1 - R^2)`` (2.3 at 0.9) times its own standard error; the words name them, and
-they are freed for the test of a candidate that is itself a derivative (:func:`_freeing`)."""
+they are freed for the candidate's test (:func:`_freeing`)."""
 
 ALIAS_SHARE = 0.2
 """A free parameter is named as an alias when it carries at least this share of the
@@ -98,7 +98,8 @@ class Candidate:
         freedom) that the drop removes, in [0, 1]; 0 when the baseline is within the noise
     statistic : ``"chi2"`` (likelihood ratio) or ``"F"`` (estimated scale or model error)
     p_value : Bonferroni-corrected p-value of the drop
-    delta_bic : ``BIC(candidate) - BIC(baseline)`` in units of the refit's variance scale and
+    delta_bic : ``BIC(candidate) - BIC(baseline)`` against the diagnosis's baseline (every
+        parameter freed beyond it counted), in units of the best refit's variance scale and
         correlation factor; negative when the effect is worth its parameters
     identifiable : False when the free parameters can reproduce the effect's signature
     aliases : the free parameters it cannot be told from (empty when identifiable)
@@ -283,6 +284,8 @@ class _Context:
     tolerance: Tolerance
     tested: int
     dutch_roll: Mode | None
+    selected: bool
+    """the free set is the stepwise selection's (not the user's), so held aliases may be freed"""
 
 
 def diagnose(
@@ -340,7 +343,7 @@ def diagnose(
         measurement, data, names, priors, baseline,
         baseline.residual,
         tuple(WeightedData.from_measurement(m) for m in replicates), tolerance, len(tried),
-        dutch_roll(baseline.model),
+        dutch_roll(baseline.model), free is None,
     )  # fmt: skip
     together = () if structure is None else structure.effects
     selected = {} if structure is None else {
@@ -364,7 +367,7 @@ def diagnose(
         ranking.append(_try(bases[others], start, deadline))
     ranking = [
         replace(c, explanation=explain(c, baseline_comparison, tolerance))
-        for c in _with_bic(ranking)
+        for c in _with_bic(ranking, baseline)
     ]
     ranking.sort(key=lambda c: (not c.acceptable, FINDINGS.index(c.finding)
                                 if c.significant else len(FINDINGS), c.delta_bic))  # fmt: skip
@@ -453,30 +456,40 @@ def _with_effects(
 
 
 def _try(context: _Context, effect: Effect, deadline: float) -> Candidate:
-    """Refit with ``effect`` added (from the baseline estimates) and test it. While some of
+    """Refit with ``effect`` added (from the baseline estimates) and test it. While it is
+    significant and held derivatives nearly reproduce its signature, they are freed and it is
+    refitted from its last fit (:func:`_freeing`; only in the stepwise selection's free set: a
+    user's list is used as given, except against a derivative the form lacks); while some of
     its parameters are not determined and more than one is free, the least determined is held
     at its default (CIFER's model reduction: drop what the data cannot estimate) and the
-    effect refitted with the others; the candidate keeps the last refit."""
+    effect refitted with the others. The candidate keeps the last refit."""
     added = tuple(f"{effect.name}.{p}" for p in effect.values)
+    held: tuple[str, ...] = ()
+    frees = context.selected or effect.whole_airframe_derivative is not None
     candidate = _refit(context, effect, added, deadline)
-    if candidate.significant and candidate.held_aliases and effect.whole_airframe_derivative:
-        context = _freeing(context, tuple(candidate.held_aliases), deadline)
-        candidate = _refit(context, effect, added, deadline)
-    while candidate.significant and candidate.relevance.undetermined and len(added) > 1:
-        worst = max(candidate.relevance.undetermined, key=lambda n: _std_percent(candidate, n))
-        added = tuple(n for n in added if n != worst)
-        held = (*candidate.held, worst)
-        candidate = replace(_refit(context, effect, added, deadline), held=held)
+    while candidate.significant:
+        start = None
+        if candidate.held_aliases and frees:
+            context = _freeing(context, tuple(candidate.held_aliases), deadline)
+            start = candidate.fit.model  # its chi-square can then only fall
+        elif candidate.relevance.undetermined and len(added) > 1:
+            worst = max(candidate.relevance.undetermined, key=lambda n: _std_percent(candidate, n))
+            added = tuple(n for n in added if n != worst)
+            held = (*held, worst)
+        else:
+            break
+        candidate = replace(_refit(context, effect, added, deadline, start), held=held)
     return candidate
 
 
 def _freeing(context: _Context, derivatives: tuple[str, ...], deadline: float) -> _Context:
-    """The context with held ``derivatives`` freed, its baseline refitted. A candidate that is
-    itself a derivative the aircraft's form lacks (``aileron_sideforce``: ``Cy_da`` of the seed
-    form) competes with the held derivatives that together reproduce its signature on equal
-    terms: they are freed for its test, so that an error in their given values is not named
-    as a missing derivative. A dynamic effect (a lag, the unsteady tail), whose signature
-    derivatives only approximate, keeps the selection's baseline, and its words name them."""
+    """The context with held ``derivatives`` freed, its baseline refitted. A candidate
+    competes with the held derivatives that together reproduce its signature on equal terms:
+    they are freed for its test, so that an error in their given values is not named as a
+    missing effect. A derivative the aircraft's form lacks (``aileron_sideforce``: ``Cy_da``)
+    and a dynamic effect (a lag, the unsteady tail) alike: a real lag stays significant with
+    the damping derivatives free when the band reaches past its corner, and one that does not
+    is a derivative error the data cannot tell from it."""
     free = context.free + derivatives
     budget = max(deadline - time.perf_counter(), 1e-3)
     base = fit(context.baseline.model, context.measurement, free, context.priors,
@@ -492,11 +505,17 @@ def _std_percent(candidate: Candidate, name: str) -> float:
     return math.inf if std is None else std
 
 
-def _refit(context: _Context, effect: Effect, added: tuple[str, ...], deadline: float) -> Candidate:
+def _refit(
+    context: _Context,
+    effect: Effect,
+    added: tuple[str, ...],
+    deadline: float,
+    start: LateralModel | None = None,
+) -> Candidate:
     """The candidate of ``effect`` with the parameters ``added`` free (the others at their
-    defaults)."""
+    defaults), fitted from ``start`` (default: the baseline with ``effect`` added)."""
     baseline = context.baseline
-    model = LateralModel(baseline.model.aircraft, (*baseline.model.effects, effect))
+    model = start or LateralModel(baseline.model.aircraft, (*baseline.model.effects, effect))
     free = context.free + added
     refit = fit(
         model, context.measurement, free, context.priors,
@@ -540,10 +559,12 @@ def dutch_roll(model: LateralModel) -> Mode | None:
         return None
 
 
-def _with_bic(ranking: list[Candidate]) -> list[Candidate]:
-    """The candidates with their ``Delta BIC = -Delta chi^2 / (s^2 kappa) + k ln n``, on one
-    scale for all: the variance scale and correlation factor of the best-fitting refit, the
-    best estimate of the noise that a right model leaves (a model error shrinks every
+def _with_bic(ranking: list[Candidate], baseline: FitResult) -> list[Candidate]:
+    """The candidates with their ``Delta BIC = -(chi^2_0 - chi^2) / (s^2 kappa) + k ln n``
+    against one ``baseline`` (the diagnosis's, ``chi^2_0``) for all, ``k`` counting every
+    parameter the candidate's refit frees beyond it (its own, and the held derivatives freed
+    for its test), on one scale: the variance scale and correlation factor of the best-fitting
+    refit, the best estimate of the noise that a right model leaves (a model error shrinks every
     candidate's evidence alike, and the gaps between them with it)."""
     if not ranking:
         return ranking
@@ -552,8 +573,9 @@ def _with_bic(ranking: list[Candidate]) -> list[Candidate]:
     return [
         replace(
             c,
-            delta_bic=-c.delta_chi_square / scale
-            + c.added_parameters * math.log(c.fit.degrees_of_freedom + len(c.fit.estimates)),
+            delta_bic=-(baseline.chi_square_after - c.fit.chi_square_after) / scale
+            + (len(c.fit.estimates) - len(baseline.estimates))
+            * math.log(c.fit.degrees_of_freedom + len(c.fit.estimates)),
         )
         for c in ranking
     ]

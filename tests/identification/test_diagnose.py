@@ -142,13 +142,6 @@ def test_fit_then_add_effect_reaches_the_noise_floor_from_time_limited_diagnosis
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="stepwise default (issue 21): 4 of 20 null time-history records name "
-    "unsteady_sidewash or sideslip_rate_derivatives (3-parameter dynamic effects standing in "
-    "for derivative errors of 0-15 %; held derivatives are freed only for derivative-like "
-    "candidates); was 0-1 of 20 with ten derivatives always free",
-)
 def test_null_case_on_time_histories_names_no_effect_in_at_least_95_percent_of_20_trials():
     """The same null case with the frequency response estimated from noisy time histories
     (4 periods of a multisine, estimated with the period given): the estimate's stated error

@@ -87,15 +87,7 @@ def null_rates(trial, trials: int) -> tuple[float, float, Counter]:
     "trial",
     [
         null_frequency_response_trial,
-        pytest.param(
-            null_time_history_trial,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="stepwise default (issue 21): 18 % of 200 null time-history records "
-                "name an effect (27 missing_single_record; dynamic effects standing in for "
-                "derivative errors, see test_diagnose's time-history null case)",
-            ),
-        ),
+        null_time_history_trial,
     ],
     ids=["fr", "time"],
 )
