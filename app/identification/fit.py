@@ -144,6 +144,13 @@ class FitResult:
     iterations: int
 
     @property
+    def covariance(self) -> np.ndarray:
+        """``(P, P)`` covariance of the estimates, in their units (the sandwich whose diagonal
+        gives each ``std``); NaN in the rows and columns of parameters without one."""
+        std = np.array([np.nan if e.std is None else e.std for e in self.estimates.values()])
+        return self.correlation * np.outer(std, std)
+
+    @property
     def reduced_chi_square_before(self) -> float:
         """``chi_square_before / degrees_of_freedom``."""
         return self.chi_square_before / self.degrees_of_freedom
