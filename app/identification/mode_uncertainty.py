@@ -179,7 +179,7 @@ def _nonlinearity(
                                                           strict=True)))), nominal)
                 for h in (axis, -axis)
             )  # fmt: skip
-        except PhysicsError as err:
+        except (PhysicsError, np.linalg.LinAlgError) as err:
             return [f"{ONE_SIGMA_NOTE}: a point one standard deviation from the estimate is "
                     f"outside the model's bounds ({err})"] * len(nominal)  # fmt: skip
         for i, (reference, above, below) in enumerate(zip(nominal, plus, minus, strict=True)):
@@ -218,7 +218,7 @@ def _slopes(
     for h in (step, -step):
         try:
             found = modes(model.with_values({name: value + h}))
-        except PhysicsError:  # a bound of the parameter, or a model the step makes invalid
+        except (PhysicsError, np.linalg.LinAlgError):  # a bound, or a model made invalid
             continue
         sides.append((h, _matched(found, nominal)))
     if not sides:

@@ -23,7 +23,7 @@ from app.physics.effects import CATALOG
 from app.schemas.aircraft import Real
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import Location, invalid
-from app.schemas.fit import EXAMPLE_COST, Cost, FitRequest
+from app.schemas.fit import EXAMPLE_COST, EXAMPLE_FITTED_MODE, Cost, FitRequest, FittedModeOut
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     FrequencyResponseMeasurement,
@@ -74,6 +74,7 @@ EXAMPLE_CANDIDATE: dict[str, Any] = {
     "practical": True,
     "replication": [],
     "explanation": "unsteady_sidewash (3 parameters): chi-square falls by 2410.5, ...",
+    "modes": [EXAMPLE_FITTED_MODE],
 }
 EXAMPLE_REQUESTS: dict[str, Any] = {
     "diagnose": {
@@ -404,6 +405,13 @@ class CandidateOut(BaseModel):
     practical: bool = Field(description="It changes the model by more than the tolerance.")
     replication: list[ReplicationOut] = Field(description="Each replicate's verdict on it.")
     explanation: str = Field(description="One sentence on this candidate.")
+    modes: list[FittedModeOut] | None = Field(
+        None,
+        description="The refit model's lateral modes with their standard deviations (as "
+        "POST /v1/fit's modes), for the accepted candidate only (the first of the ranking "
+        "that passes every test: finding missing); null for the others, whose refits the "
+        "verdict does not adopt.",
+    )
 
 
 class FindingOut(BaseModel):
@@ -621,6 +629,7 @@ class DiagnoseResponse(BaseModel):
                         "assumed, and its correction inertia_coupling tried"
                     },
                     "baseline_model": {"aircraft": {"preset": "navion"}, "effects": []},
+                    "baseline_modes": [EXAMPLE_FITTED_MODE],
                 }
             ]
         }
@@ -677,4 +686,10 @@ class DiagnoseResponse(BaseModel):
     )
     baseline_model: dict[str, Any] = Field(
         description="The baseline fit's model (ModelSpec JSON), ready to POST again."
+    )
+    baseline_modes: list[FittedModeOut] | None = Field(
+        None,
+        description="The baseline fit's lateral modes with their standard deviations (as "
+        "POST /v1/fit's modes). Null only in diagnoses a study stored before they were "
+        "reported.",
     )

@@ -22,6 +22,7 @@ from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
+from app.schemas.frequency_response import ModeOut
 from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
 from app.schemas.model import EffectsSpec, ModelSpec
 
@@ -37,6 +38,18 @@ EXAMPLE_COST: dict[str, Any] = {
     "chi_square": 770.2,
     "reduced_chi_square": 0.98,
     "channels": {"r": {"J": 2.9, "rms_magnitude_db": 0.42, "rms_phase_deg": 2.6, "points": 100}},
+}
+EXAMPLE_FITTED_MODE: dict[str, Any] = {
+    "name": "dutch_roll",
+    "eigenvalue": {"real": -0.5889, "imag": 4.8621},
+    "natural_frequency_rad_s": 4.8976,
+    "damping_ratio": 0.1202,
+    "time_constant_s": None,
+    "converged": True,
+    "natural_frequency_std_rad_s": 0.0089,
+    "damping_ratio_std": 0.0019,
+    "time_constant_std_s": None,
+    "std_note": None,
 }
 EXAMPLE_REQUESTS: dict[str, Any] = {
     "fit": {
@@ -140,6 +153,33 @@ class EstimateOut(BaseModel):
     )
 
 
+class FittedModeOut(ModeOut):
+    """A mode of the fitted model, with the standard deviations its parameters' covariance
+    gives it by the delta method (J C J^T, J the mode quantity's derivatives by the free
+    parameters; docs/estimation.md). Fields that do not apply to the mode are null."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_FITTED_MODE]})
+
+    natural_frequency_std_rad_s: float | None = Field(
+        description="Standard deviation of natural_frequency_rad_s, rad/s; null when it does "
+        "not apply or cannot be had (std_note says why)."
+    )
+    damping_ratio_std: float | None = Field(
+        description="Standard deviation of damping_ratio (dimensionless); null likewise."
+    )
+    time_constant_std_s: float | None = Field(
+        description="Standard deviation of time_constant_s, s; null likewise, and for a real "
+        "root within 2 standard deviations of 0 (the time constant then runs through infinity)."
+    )
+    std_note: str | None = Field(
+        description="Why a standard deviation that applies is null (root search not converged, "
+        "root lost or changing kind within a step, dependence on an undetermined parameter, a "
+        "root within 2 sigma of 0), or why the given ones are only indicative (the quantity is "
+        "far from linear within one sigma of the estimate, or that sigma reaches a parameter's "
+        "bound); null when they are as meant."
+    )
+
+
 class Correlation(BaseModel):
     """Correlation matrix of the estimates, rows and columns in the order of names."""
 
@@ -226,6 +266,7 @@ class FitResponse(BaseModel):
                     "noise_variance_factor": 1.0,
                     "degrees_of_freedom": 199,
                     "residual_correlation": 0.1,
+                    "modes": [EXAMPLE_FITTED_MODE],
                 }
             ]
         }
@@ -267,6 +308,13 @@ class FitResponse(BaseModel):
         "[0, 0.98] (dimensionless): neighbouring points of a windowed estimate, or a smooth "
         "misfit, share their error; the standard errors are corrected for it. Null only in "
         "fits a study stored before it was reported.",
+    )
+    modes: list[FittedModeOut] | None = Field(
+        None,
+        description="The fitted model's lateral modes (Dutch-roll natural frequency rad/s and "
+        "damping ratio, roll and spiral time constants s; with unsteady effects the roots of "
+        "det(s I - A(s)) = 0), each with its standard deviations from the estimates' "
+        "covariance. Null only in fits a study stored before they were reported.",
     )
 
 

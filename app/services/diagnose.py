@@ -11,6 +11,7 @@ from app.schemas.compare import comparison_data
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import cost_data, fitted_model
 from app.schemas.measurement import TimeHistoryMeasurement
+from app.services.fit import modes_data
 
 
 def compute(request: DiagnoseRequest) -> dict[str, Any]:
@@ -46,6 +47,7 @@ def _measurements(
 def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
     """A :class:`Diagnosis` as plain data in the shape of :class:`DiagnoseResponse`."""
     baseline = comparison_data(d.baseline_comparison)
+    accepted = next((c for c in d.ranking if c.acceptable), None)
     return {
         "status": d.status,
         "significance_level": SIGNIFICANCE,
@@ -62,7 +64,7 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
         },
         "tolerance": asdict(d.tolerance),
         "replicates": d.replicates,
-        "ranking": [_candidate(c) for c in d.ranking],
+        "ranking": [_candidate(c, c is accepted) for c in d.ranking],
         "verdict": {
             "missing_effect": d.missing_effect,
             "kind": d.kind,
@@ -76,6 +78,7 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
         "unknown": request.unknown_properties(),
         "assumed": _assumed(d, request),
         "baseline_model": fitted_model(request.model, d.baseline.model),
+        "baseline_modes": modes_data(d.baseline),
     }
 
 
@@ -121,7 +124,8 @@ def _assumed(d: Diagnosis, request: DiagnoseRequest) -> dict[str, str]:
     return notes
 
 
-def _candidate(c: Candidate) -> dict[str, Any]:
+def _candidate(c: Candidate, accepted: bool) -> dict[str, Any]:
+    """One :class:`CandidateOut`; the modes with their sigma only for the ``accepted`` one."""
     comparison = comparison_data(c.comparison)
     r = c.relevance
     return {
@@ -156,4 +160,5 @@ def _candidate(c: Candidate) -> dict[str, Any]:
         "practical": r.practical,
         "replication": [asdict(x) for x in c.replication],
         "explanation": c.explanation,
+        "modes": modes_data(c.fit) if accepted else None,
     }

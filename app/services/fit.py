@@ -8,9 +8,11 @@ import numpy as np
 from app.identification.compare import compare_model
 from app.identification.fit import FitResult, Prior, fit
 from app.identification.measurement import FrequencyMeasurement
+from app.identification.mode_uncertainty import fitted_modes
 from app.physics.model import LateralModel
 from app.schemas.compare import comparison_data
 from app.schemas.fit import FitRequest, cost_data, fitted_model
+from app.services.frequency_response import mode_data
 
 TENSION_SIGMA = 3.0
 """Estimates further than this many prior standard deviations from the prior mean are listed
@@ -49,7 +51,23 @@ def compute(request: FitRequest) -> dict[str, Any]:
         "noise_variance_factor": result.noise_variance_factor,
         "degrees_of_freedom": result.degrees_of_freedom,
         "residual_correlation": result.residual.correlation,
+        "modes": modes_data(result),
     }
+
+
+def modes_data(result: FitResult, field: str = "model") -> list[dict[str, Any]]:
+    """The :class:`FittedModeOut` of each mode of a fit's model, as plain data (a root that
+    is not finite: ``PhysicsError`` at ``field``)."""
+    return [
+        {
+            **mode_data("fitted", u.mode, field=field),
+            "natural_frequency_std_rad_s": u.natural_frequency_std_rad_s,
+            "damping_ratio_std": u.damping_ratio_std,
+            "time_constant_std_s": u.time_constant_std_s,
+            "std_note": u.std_note,
+        }
+        for u in fitted_modes(result)
+    ]
 
 
 def comparison_of(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, Any]:

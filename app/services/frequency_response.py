@@ -129,14 +129,15 @@ def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[st
     }
 
 
-def mode_data(name: str, mode: Mode) -> dict[str, Any]:
-    """One mode of model ``name`` as plain data; raises ``PhysicsError`` if not finite."""
+def mode_data(name: str, mode: Mode, *, field: str | None = None) -> dict[str, Any]:
+    """One mode of model ``name`` as plain data; raises ``PhysicsError`` at ``field``
+    (default ``models.<name>``) if not finite."""
     numbers = (mode.natural_frequency_rad_s, mode.damping_ratio, mode.time_constant_s)
     if not np.isfinite([mode.eigenvalue, *(x for x in numbers if x is not None)]).all():
         raise PhysicsError(
             f"model {name!r}: the {mode.name} root search ended at {mode.eigenvalue}, which "
             "is not finite (inputs that overflow double precision)",
-            field=f"models.{name}",
+            field=field or f"models.{name}",
         )
     return {
         "name": mode.name,

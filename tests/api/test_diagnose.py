@@ -12,6 +12,7 @@ from app.identification.synthesize import noisy_frequency_response, noisy_time_h
 from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG
 from app.physics.model import LateralModel
+from app.physics.modes import modes
 from app.schemas.measurement import measurement_data
 
 OMEGA = np.logspace(np.log10(0.3), np.log10(30.0), 80)  # rad/s
@@ -252,3 +253,21 @@ def test_a_record_of_a_time_history_that_repeats_record_1_is_refused_as_its_repl
     _assert_not_independent(_post(client, history), ["measurement", "records", 1])
     combined = _post(client, history, replicate_records=False)
     assert combined.status_code == 200, combined.text
+
+
+def test_the_baseline_and_the_accepted_candidate_carry_modes_with_sigma(client) -> None:
+    """A delay moves no mode: the refit with it has the truth's modes within 3 sigma (the
+    default derivatives free, which move them); the candidates the verdict does not adopt
+    carry none."""
+    body = _post(client, HIDDEN, free=list(DEFAULT_FREE_DERIVATIVES)).json()
+    truth = {m.name: m for m in modes(DELAYED)}
+    accepted, *others = body["ranking"]
+    assert accepted["effect"] == "time_delay" and accepted["finding"] == "missing"
+    assert all(c["modes"] is None for c in others)
+    for found in (accepted["modes"], body["baseline_modes"]):
+        assert {m["name"] for m in found} == set(truth)
+    dutch_roll = next(m for m in accepted["modes"] if m["name"] == "dutch_roll")
+    for key, std in [("natural_frequency_rad_s", "natural_frequency_std_rad_s"),
+                     ("damping_ratio", "damping_ratio_std")]:  # fmt: skip
+        assert 0 < dutch_roll[std] < 0.05 * dutch_roll[key]
+        assert abs(dutch_roll[key] - getattr(truth["dutch_roll"], key)) < 3 * dutch_roll[std]

@@ -10,6 +10,7 @@ from app.identification.fit import DEFAULT_FREE_DERIVATIVES
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
 from app.physics.model import LateralModel
+from app.physics.modes import modes
 from app.schemas.measurement import measurement_data
 
 OMEGA = np.logspace(-1, np.log10(20.0), 60)  # rad/s
@@ -122,3 +123,28 @@ def test_bad_free_sets_and_priors_are_422_naming_the_field(client, body, loc, ma
     assert response.status_code == 422
     errors = response.json()["detail"]
     assert any(e["loc"] == loc and match in e["msg"] for e in errors), errors
+
+
+def test_the_fitted_modes_come_with_sigma_that_cover_the_truth(client) -> None:
+    body = _post(client, free=FREE).json()
+    again = client.post("/v1/frequency-response", json={"aircraft": body["model"]["aircraft"],
+                                                        "frequency": {"omega": [1.0]}})  # fmt: skip
+    assert again.status_code == 200
+    bare = {m["name"]: m for m in again.json()["modes"]["steady"]}
+    truth = {m.name: m for m in modes(TRUTH)}
+    found = {m["name"]: m for m in body["modes"]}
+    assert set(found) == set(bare) == {"dutch_roll", "roll", "spiral"}
+    for name, mode in found.items():
+        for key in ("natural_frequency_rad_s", "damping_ratio", "time_constant_s"):
+            expected = bare[name][key]
+            assert mode[key] == (None if expected is None else pytest.approx(expected, rel=1e-12))
+    dutch_roll, roll = found["dutch_roll"], found["roll"]
+    assert dutch_roll["time_constant_std_s"] is None and roll["damping_ratio_std"] is None
+    for mode, key, std in [
+        (dutch_roll, "natural_frequency_rad_s", "natural_frequency_std_rad_s"),
+        (dutch_roll, "damping_ratio", "damping_ratio_std"),
+        (roll, "time_constant_s", "time_constant_std_s"),
+    ]:
+        assert 0 < mode[std] < 0.05 * abs(mode[key])
+        assert abs(mode[key] - getattr(truth[mode["name"]], key)) < 3 * mode[std], key
+    assert dutch_roll["std_note"] is None
