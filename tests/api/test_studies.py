@@ -77,6 +77,8 @@ def test_the_error_falls_as_the_model_is_refitted_and_the_missing_effect_added(c
         assert value == (sidewash["params"][param] if effect else added["model"]["aircraft"][name])
     for name, estimate in added["fit"]["estimates"].items():
         assert added["parameters"][name] == estimate["value"]
+    dutch_roll = next(m for m in added["fit"]["modes"] if m["name"] == "dutch_roll")
+    assert (dutch_roll["natural_frequency_std_rad_s"] or 0) > 0 or dutch_roll["std_note"]
     points = client.get(f"/v1/studies/{study_id}/history").json()["points"]
     assert [p["label"] for p in points] == ["baseline", "refit", "+unsteady_sidewash"]
     J = [p["J"] for p in points]
