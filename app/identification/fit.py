@@ -320,27 +320,32 @@ def fit(
     if not names:  # the model as given: its statistics, nothing estimated
         return _result(problem, given, before, "converged", "no free parameters", 0)
     start = np.clip(given, *problem.bounds)
-    budget = _Budget(max_iterations, time_limit_s)
-    theta, status, message = _solve(problem, start, budget)
+    budget = Budget(max_iterations, time_limit_s)
+    theta, status, message = solve(problem, start, budget)
     if priors and status == "converged":
         first = statistics_of(problem.data_residuals(theta), data, len(names))
         problem.noise_variance = first.variance_scale * first.correlation_factor
         if problem.noise_variance != 1.0:
-            theta, status, message = _solve(problem, theta, budget)
+            theta, status, message = solve(problem, theta, budget)
     return _result(problem, theta, before, status, message, budget.iterations)
 
 
-class _Problem:
-    """The residuals and Jacobian of one fit, in the parameters ``names``."""
+class ParameterProblem:
+    """The cost of a weighted least-squares fit in the parameters ``names``: the data residuals
+    (in their own weights, scaled by ``noise_variance``), then one residual per prior.
+
+    A subclass supplies :meth:`data_residuals`, :meth:`data_jacobian` and :attr:`size`; the
+    priors, the bounds and the assembled cost are shared by the frequency-domain fit and the
+    time-domain output-error fit (:mod:`app.identification.output_error`).
+    """
+
+    trial_errors: tuple[type[Exception], ...] = (SingularFrequencyError,)
+    """Errors of a trial point the optimiser rejects (its cost is infinite) rather than fails on."""
 
     def __init__(
-        self,
-        model: LateralModel,
-        data: WeightedData,
-        names: tuple[str, ...],
-        priors: Mapping[str, Prior],
+        self, model: LateralModel, names: tuple[str, ...], priors: Mapping[str, Prior]
     ) -> None:
-        self.model, self.data, self.names = model, data, names
+        self.model, self.names = model, names
         self.noise_variance = 1.0  # the data weights' scale factor (only ever != 1 with priors)
         self.prior_index = np.array([names.index(name) for name in priors], dtype=int)
         self.prior_mean = np.array([p.mean for p in priors.values()], dtype=float)
@@ -349,12 +354,18 @@ class _Problem:
         self.bounds = np.array([_bounds(effects, name) for name in names]).T
         self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
+    @property
+    def size(self) -> int:
+        """Number of data residuals."""
+        raise NotImplementedError
+
     def data_residuals(self, theta: np.ndarray) -> np.ndarray:
-        """The measurement's weighted residuals at ``theta`` (in its own weights)."""
-        values = dict(zip(self.names, theta, strict=True))
-        return self.data.residuals(
-            log_response(self.model, self.data.omega, values, self.data.pairs)
-        )
+        """The data's weighted residuals at ``theta`` (in their own weights), ``(size,)``."""
+        raise NotImplementedError
+
+    def data_jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Their derivatives, ``(size, P)`` (per unit of each parameter)."""
+        raise NotImplementedError
 
     def residuals(self, theta: np.ndarray) -> np.ndarray:
         """The cost's residuals: data (rescaled), then priors."""
@@ -368,20 +379,54 @@ class _Problem:
         The last one is kept: the optimiser's final Jacobian serves the statistics.
         """
         if not self.names:  # nothing free: empty Jacobians
-            return np.zeros((self.data.size, 0)), np.zeros((0, 0))
+            return np.zeros((self.size, 0)), np.zeros((0, 0))
         if self._last is None or not np.array_equal(self._last[0], theta):
-            omega = self.data.omega
-            _, derivatives = log_response_derivatives(
-                self.model, omega, self.names, theta, self.data.pairs
-            )
             prior = np.eye(theta.size)[self.prior_index] / self.prior_std[:, None]
-            self._last = (theta.copy(), self.data.jacobian(derivatives), prior)
+            self._last = (theta.copy(), self.data_jacobian(theta), prior)
         return self._last[1], self._last[2]
 
     def jacobian(self, theta: np.ndarray) -> np.ndarray:
         """Jacobian of :meth:`residuals`."""
         data, prior = self.jacobians(theta)
         return np.vstack([data / math.sqrt(self.noise_variance), prior])
+
+    def tension(self, theta: np.ndarray) -> np.ndarray:
+        """``(theta - prior mean) / prior std`` per parameter; NaN without a prior."""
+        tension = np.full(theta.size, np.nan)
+        tension[self.prior_index] = (theta[self.prior_index] - self.prior_mean) / self.prior_std
+        return tension
+
+
+class _Problem(ParameterProblem):
+    """The frequency-domain fit: log-magnitude and phase residuals of :class:`WeightedData`."""
+
+    def __init__(
+        self,
+        model: LateralModel,
+        data: WeightedData,
+        names: tuple[str, ...],
+        priors: Mapping[str, Prior],
+    ) -> None:
+        super().__init__(model, names, priors)
+        self.data = data
+
+    @property
+    def size(self) -> int:
+        return self.data.size
+
+    def data_residuals(self, theta: np.ndarray) -> np.ndarray:
+        """The measurement's weighted residuals at ``theta`` (in its own weights)."""
+        values = dict(zip(self.names, theta, strict=True))
+        return self.data.residuals(
+            log_response(self.model, self.data.omega, values, self.data.pairs)
+        )
+
+    def data_jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Exact derivatives of the log response (:mod:`app.identification.jacobian`)."""
+        _, derivatives = log_response_derivatives(
+            self.model, self.data.omega, self.names, theta, self.data.pairs
+        )
+        return self.data.jacobian(derivatives)
 
 
 def _bounds(effects: Mapping, name: str) -> tuple[float, float]:
@@ -393,7 +438,7 @@ def _bounds(effects: Mapping, name: str) -> tuple[float, float]:
     return spec.lower, spec.upper
 
 
-def _chi_square(problem: _Problem, theta: np.ndarray) -> float:
+def _chi_square(problem: ParameterProblem, theta: np.ndarray) -> float:
     return float(np.sum(problem.data_residuals(theta) ** 2))
 
 
@@ -405,7 +450,7 @@ class _BudgetSpentError(Exception):
         self.status, self.message = status, message
 
 
-class _Budget:
+class Budget:
     """Iterations and time left, and the best point evaluated so far.
 
     The time limit covers the closing statistics too: the optimiser is stopped while there is
@@ -448,15 +493,17 @@ class _Budget:
         return jacobian
 
 
-def _solve(problem: _Problem, start: np.ndarray, budget: _Budget) -> tuple[np.ndarray, str, str]:
+def solve(
+    problem: ParameterProblem, start: np.ndarray, budget: Budget
+) -> tuple[np.ndarray, str, str]:
     """Minimise the cost from ``start``: ``(best theta, status, message)``."""
     budget.begin(start)
 
     def residuals(theta: np.ndarray) -> np.ndarray:
         try:
             r = problem.residuals(theta)
-        except SingularFrequencyError:  # a trial step put a pole on a frequency: reject it
-            return np.full(problem.data.size + problem.prior_index.size, np.inf)
+        except problem.trial_errors:  # a trial step put a pole on a frequency: reject it
+            return np.full(problem.size + problem.prior_index.size, np.inf)
         budget.record(theta, r)
         return r
 
@@ -472,7 +519,7 @@ def _solve(problem: _Problem, start: np.ndarray, budget: _Budget) -> tuple[np.nd
         )  # fmt: skip
     except _BudgetSpentError as stop:
         return budget.best_theta, stop.status, stop.message
-    except (SingularFrequencyError, np.linalg.LinAlgError) as err:
+    except (*problem.trial_errors, np.linalg.LinAlgError) as err:
         return budget.best_theta, "failed", f"the optimiser failed: {err}"
     status = (
         "failed" if result.status < 0 else "max_iterations" if result.status == 0 else "converged"
@@ -494,29 +541,40 @@ def _result(
     data_information = data_jacobian.T @ data_jacobian / factor
     prior_information = prior_jacobian.T @ prior_jacobian
     weight = problem.noise_variance  # the data's variance scale in the cost
-    covariance = _sandwich(
+    covariance = sandwich(
         data_jacobian.T @ data_jacobian / weight + prior_information,
         correlated_information(data_jacobian, data.runs, residual.correlation)
         * (residual.variance_scale / weight**2)
         + prior_information,
     )
-    std = np.sqrt(np.diag(covariance))
-    with np.errstate(divide="ignore"):
-        insensitivity = 1.0 / np.sqrt(np.diag(data_information))
-    tension = np.full(theta.size, np.nan)
-    tension[problem.prior_index] = (
-        theta[problem.prior_index] - problem.prior_mean
-    ) / problem.prior_std
+    estimates, correlation = estimates_of(problem, theta, covariance, data_information)
     return FitResult(
         status=status, message=message,
         model=problem.model.with_values(dict(zip(problem.names, theta.tolist(), strict=True))),
-        estimates={name: _estimate(theta[k], std[k], insensitivity[k], tension[k])
-                   for k, name in enumerate(problem.names)},
-        correlation=covariance / np.outer(std, std),
+        estimates=estimates, correlation=correlation,
         chi_square_before=before, chi_square_after=after, degrees_of_freedom=dof,
         noise_scale_estimated=estimated, noise_variance_factor=factor, residual=residual,
         iterations=iterations,
     )  # fmt: skip
+
+
+def estimates_of(
+    problem: ParameterProblem,
+    theta: np.ndarray,
+    covariance: np.ndarray,
+    data_information: np.ndarray,
+) -> tuple[dict[str, Estimate], np.ndarray]:
+    """The :class:`Estimate` of each parameter and the correlation of the estimates, from
+    their ``covariance`` and the information of the data alone (for the insensitivities)."""
+    std = np.sqrt(np.diag(covariance))
+    with np.errstate(divide="ignore"):
+        insensitivity = 1.0 / np.sqrt(np.diag(data_information))
+    tension = problem.tension(theta)
+    estimates = {
+        name: _estimate(theta[k], std[k], insensitivity[k], tension[k])
+        for k, name in enumerate(problem.names)
+    }
+    return estimates, covariance / np.outer(std, std)
 
 
 def _estimate(value: float, std: float, insensitivity: float, tension: float) -> Estimate:
@@ -551,7 +609,7 @@ def _covariance(information: np.ndarray) -> np.ndarray:
     return covariance
 
 
-def _sandwich(information: np.ndarray, scatter: np.ndarray) -> np.ndarray:
+def sandwich(information: np.ndarray, scatter: np.ndarray) -> np.ndarray:
     """``M^-1 S M^-1``: the covariance of an estimate of information ``M`` whose score has the
     covariance ``S``, on the directions ``M`` determines (NaN elsewhere, :func:`_covariance`)."""
     if not information.size:  # nothing free
