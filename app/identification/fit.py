@@ -519,7 +519,7 @@ def solve(
         )  # fmt: skip
     except _BudgetSpentError as stop:
         return budget.best_theta, stop.status, stop.message
-    except (*problem.trial_errors, np.linalg.LinAlgError) as err:
+    except problem.trial_errors + (np.linalg.LinAlgError,) as err:
         return budget.best_theta, "failed", f"the optimiser failed: {err}"
     status = (
         "failed" if result.status < 0 else "max_iterations" if result.status == 0 else "converged"

@@ -1,0 +1,440 @@
+"""Estimate a model's parameters from time histories by output error: the measured surface
+histories drive the model's exact simulation, and the parameters minimise the weighted squared
+difference between the simulated and the measured outputs.
+
+Output error (Maine and Iliff 1986; Morelli and Klein, *Aircraft System Identification*, 2nd
+ed., 2016, ch. 6; SIDPAC's ``oe``) needs no separation of the inputs: a rudder sweep flown
+with a wings-leveller on the aileron, whose two inputs are too correlated for a frequency
+response, is fitted as flown. With ``y_m`` the measured outputs of a record, ``u`` its inputs
+less their trim and ``y(theta)`` the response of the model to ``u`` from trim
+(:func:`app.physics.simulation.simulate`, exact for the held input, the non-rational unsteady
+terms included), the cost is
+
+    J(theta) = sum_records sum_c sum_k (y_c(t_k; theta) + b_c - y_mc(t_k))^2 / R_c
+
+plus one term per prior. ``b_c`` is a constant bias per output and record (trim and sensor
+offset); it is eliminated exactly, each residual less its record mean (variable projection:
+the constants do not depend on ``theta``), which also makes the covariance of ``theta`` the
+one marginal over the biases. ``R_c`` is the noise variance of output ``c``, estimated as the
+mean squared residual (``R = diag(v v^T) / N``, SIDPAC's ``oe``) and re-estimated after each
+minimisation until it changes by less than :data:`NOISE_TOLERANCE`: the maximum-likelihood
+estimate with unknown diagonal ``R``. Each minimisation is :func:`app.identification.fit.solve`
+(trust-region reflective least squares within the fit's bounds) with the sensitivities
+``dy / dtheta`` by central differences of the exact simulation.
+
+Standard errors: output-error residuals are seldom white (model error, turbulence, a sensor's
+lag); the Cramer-Rao bound ``M^-1``, ``M = sum S^T R^-1 S``, is then optimistic. They come from
+Morelli and Klein's correction for coloured residuals (J. Guidance 20(1), 1997; SIDPAC's
+``m_colores``): ``Cov = M^-1 [sum_i sum_j S_i^T R^-1 R_vv(i - j) R^-1 S_j] M^-1``, with
+``R_vv(k)`` the residuals' biased auto- and cross-correlation over every lag, computed by FFT.
+White residuals give ``M^-1``.
+"""
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+
+from app.identification.errors import MeasurementError
+from app.identification.fit import (
+    Budget,
+    FitResult,
+    ParameterProblem,
+    Prior,
+    default_free,
+    estimates_of,
+    parameter_problems,
+    sandwich,
+    solve,
+)
+from app.identification.measurement import TimeRecord
+from app.identification.significance import ResidualStatistics, residual_correlation
+from app.identification.spectra import check_record
+from app.physics.channels import INPUTS, OUTPUTS
+from app.physics.errors import ParameterError, PhysicsError
+from app.physics.model import LateralModel
+from app.physics.simulation import EXACT_ERROR, HOLDS, simulate
+
+TRIM_WINDOW_S = 1.0
+"""The default trim of an input is its mean over this first stretch of the record, s."""
+
+DEFAULT_HOLD = "foh"
+"""Measured surfaces are samples of continuous signals: joined by straight lines by default."""
+
+NOISE_TOLERANCE = 1e-3
+"""The noise variances are re-estimated until none changes by more than this fraction."""
+
+MAX_NOISE_ITERATIONS = 10
+"""Most minimisations, each with the noise variances of the last."""
+
+DIFFERENCE_STEP = 1e-4
+"""Central-difference step of a parameter, relative to ``max(|theta|, DIFFERENCE_FLOOR)``:
+the simulation is exact to round-off (1e-12 of its RMS), so the truncation error ``~ step^2``
+(1e-8) and the round-off ``~ 1e-16 / step`` are both far below any noise."""
+DIFFERENCE_FLOOR = 1e-2
+
+
+@dataclass(frozen=True)
+class OutputResidual:
+    """What the fit leaves on one output, pooled over the records.
+
+    Attributes
+    ----------
+    noise_std : ``sqrt(R_c)``, the RMS residual at the estimate (the output's unit): the
+        estimated noise, with any model error
+    lag_one_correlation : ``sum v_k v_(k+1) / sum v_k^2`` of its residuals (dimensionless):
+        near 0 for white residuals, near 1 for a slow residual
+    biases : the fitted constant per record, in the output's unit (measured less simulated)
+    samples : residuals of this output
+    """
+
+    noise_std: float
+    lag_one_correlation: float
+    biases: tuple[float | None, ...]
+    samples: int
+
+
+@dataclass(frozen=True)
+class OutputErrorResult:
+    """The outcome of :func:`fit_output_error`.
+
+    Attributes
+    ----------
+    fit : estimates and statistics as the frequency-domain fit gives them; its chi-square is
+        ``sum v^2 / R`` at the final noise variances, ``noise_scale_estimated`` is True
+    outputs : output name -> :class:`OutputResidual`
+    trims : per record, the input trims subtracted, rad
+    trim_source : per input, ``"stated"`` or ``"first_second_mean"`` (:data:`TRIM_WINDOW_S`)
+    held_inputs : per record, the inputs it lacks, taken as held at trim
+    hold : the input hold of the simulation
+    noise_iterations : minimisations run (each with re-estimated noise variances)
+    variance_inflation : per parameter, the coloured-residual variance over the white
+        Cramer-Rao one (dimensionless); None where the parameter has no standard error
+    """
+
+    fit: FitResult
+    outputs: dict[str, OutputResidual]
+    trims: tuple[dict[str, float], ...]
+    trim_source: dict[str, str]
+    held_inputs: tuple[tuple[str, ...], ...]
+    hold: str
+    noise_iterations: int
+    variance_inflation: dict[str, float | None]
+
+
+@dataclass(frozen=True)
+class _Record:
+    """One record ready to simulate: the inputs less their trim, the measured outputs."""
+
+    dt: float
+    inputs: np.ndarray  # (2, n), rad
+    outputs: tuple[str, ...]
+    measured: np.ndarray  # (len(outputs), n)
+    rows: np.ndarray  # indices of ``outputs`` in OUTPUTS
+
+
+def fit_output_error(
+    model: LateralModel,
+    records: Sequence[TimeRecord],
+    free: Sequence[str] | None = None,
+    priors: Mapping[str, Prior] | None = None,
+    *,
+    trim: Mapping[str, float] | None = None,
+    hold: str = DEFAULT_HOLD,
+    max_iterations: int = 100,
+    time_limit_s: float = 10.0,
+) -> OutputErrorResult:
+    """Estimate the free parameters of ``model`` from time histories by output error.
+
+    Parameters
+    ----------
+    model : the model; its parameter values are the start
+    records : the manoeuvres, each from trim; inputs ``delta_a``, ``delta_r`` rad (one a record
+        lacks is held at trim), outputs any of ``beta`` rad, ``p``, ``r`` rad/s, ``phi`` rad,
+        ``ay`` ft/s^2 (m/s^2)
+    free : parameters to estimate; None: :func:`app.identification.fit.default_free` for the
+        recorded outputs and inputs
+    priors : parameter name -> :class:`Prior`, each on a free parameter
+    trim : input name -> its trim, rad, subtracted from every record; an input not named:
+        its mean over the record's first :data:`TRIM_WINDOW_S` s
+    hold : the simulation's input hold, ``"zoh"`` or ``"foh"``
+    max_iterations : most Jacobian evaluations over all minimisations (>= 1)
+    time_limit_s : wall-clock budget, s
+
+    Raises
+    ------
+    MeasurementError
+        A record with a gap, non-uniform time, fewer than 16 samples, no input, or no output
+        (``field`` ``records.<i>.<signal>``); a trim not finite (``trim.<input>``).
+    ParameterError
+        For the problems of :func:`app.identification.fit.parameter_problems`, or fewer
+        residuals than free parameters and biases.
+    PhysicsError
+        When the starting model's response overflows over a record (``field`` ``model``).
+    """
+    trim = dict(trim or {})
+    prepared, trims, held = _prepare(records, trim)
+    channels = sorted({f"{o}/{i}" for r, h in zip(records, held, strict=True)
+                       for o in r.outputs for i in INPUTS if i not in h})  # fmt: skip
+    names = tuple(default_free(model, channels) if free is None else free)
+    priors = dict(priors or {})
+    for location, message in parameter_problems(model, names, priors):
+        raise ParameterError(message, field=".".join(str(part) for part in location))
+    problem = _OutputErrorProblem(model, prepared, names, priors, hold)
+    if problem.size <= len(names) + problem.biases:
+        raise ParameterError(
+            f"{len(names)} free parameters and {problem.biases} biases need more than "
+            f"{problem.size} residuals",
+            field="free",
+        )
+    given = np.array([model.parameter_values()[name] for name in names])
+    problem.estimate_noise(given)
+    budget = Budget(max_iterations, time_limit_s)
+    theta = np.clip(given, *problem.bounds)
+    status, message, rounds = "converged", "no free parameters", 0
+    while names and rounds < MAX_NOISE_ITERATIONS:
+        theta, status, message = solve(problem, theta, budget)
+        rounds += 1
+        change = problem.estimate_noise(theta)
+        if status != "converged" or change <= NOISE_TOLERANCE:
+            break
+    return _result(problem, given, theta, status, message, budget.iterations, rounds,
+                   trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
+                                             for i in INPUTS},
+                   held=held, hold=hold)  # fmt: skip
+
+
+def _prepare(
+    records: Sequence[TimeRecord], trim: Mapping[str, float]
+) -> tuple[list[_Record], tuple[dict[str, float], ...], tuple[tuple[str, ...], ...]]:
+    """Checked records with their inputs less trim; the trims and the held inputs of each."""
+    if not records:
+        raise MeasurementError("at least one record is needed", field="records")
+    for name, value in trim.items():
+        if name not in INPUTS or not math.isfinite(value):
+            raise MeasurementError(
+                f"a trim must be a finite deflection, rad, of one of {INPUTS}",
+                field=f"trim.{name}",
+            )
+    prepared, trims, held = [], [], []
+    for i, record in enumerate(records):
+        check_record(record, f"records.{i}")
+        if not record.outputs:
+            raise MeasurementError("the record has no output signal", field=f"records.{i}")
+        dt = record.step
+        window = max(1, int(round(TRIM_WINDOW_S / dt)))
+        u = record.input_array()
+        levels = {name: float(trim.get(name, np.mean(u[k, :window])))
+                  for k, name in enumerate(INPUTS) if name in record.inputs}  # fmt: skip
+        u = u - np.array([[levels.get(name, 0.0)] for name in INPUTS])
+        outputs = tuple(o for o in OUTPUTS if o in record.outputs)
+        measured = np.stack([np.asarray(record.outputs[o], dtype=float) for o in outputs])
+        rows = np.array([OUTPUTS.index(o) for o in outputs])
+        prepared.append(_Record(dt, u, outputs, measured, rows))
+        trims.append(levels)
+        held.append(tuple(name for name in INPUTS if name not in record.inputs))
+    return prepared, tuple(trims), tuple(held)
+
+
+class _OutputErrorProblem(ParameterProblem):
+    """The output-error residuals ``(y(theta) - y_m - mean) / sqrt(R_c)``, record by record and
+    output by output."""
+
+    trial_errors = (PhysicsError,)  # a trial model that diverges over a record is rejected
+
+    def __init__(
+        self,
+        model: LateralModel,
+        records: list[_Record],
+        names: tuple[str, ...],
+        priors: Mapping[str, Prior],
+        hold: str = DEFAULT_HOLD,
+    ) -> None:
+        super().__init__(model, names, priors)
+        if hold not in HOLDS:
+            raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
+        self.records, self.hold = records, hold
+        self.noise = {o: 1.0 for r in records for o in r.outputs}  # R_c, output unit squared
+
+    @property
+    def size(self) -> int:
+        return sum(r.measured.size for r in self.records)
+
+    @property
+    def biases(self) -> int:
+        """Number of biases eliminated: one per output and record."""
+        return sum(len(r.outputs) for r in self.records)
+
+    @property
+    def runs(self) -> tuple[int, ...]:
+        """Lengths of the consecutive residual blocks that follow one output in time."""
+        return tuple(r.measured.shape[1] for r in self.records for _ in r.outputs)
+
+    def differences(self, theta: np.ndarray) -> list[np.ndarray]:
+        """Per record, ``(outputs, n)``: simulated less measured (the output's unit)."""
+        model = self.model.with_values(dict(zip(self.names, theta.tolist(), strict=True)))
+        return [
+            simulate(model, r.dt, r.inputs, hold=self.hold).outputs[r.rows] - r.measured
+            for r in self.records
+        ]
+
+    def errors(self, theta: np.ndarray) -> list[np.ndarray]:
+        """:meth:`differences`, each row less its mean (the bias eliminated)."""
+        return [e - e.mean(axis=1, keepdims=True) for e in self.differences(theta)]
+
+    def _weights(self, record: _Record) -> np.ndarray:
+        return np.array([1.0 / math.sqrt(self.noise[o]) for o in record.outputs])[:, None]
+
+    def weighted(self, errors: list[np.ndarray]) -> np.ndarray:
+        """``errors`` over ``sqrt(R_c)``, concatenated record by record, output by output."""
+        return np.concatenate(
+            [(e * self._weights(r)).ravel() for e, r in zip(errors, self.records, strict=True)]
+        )
+
+    def data_residuals(self, theta: np.ndarray) -> np.ndarray:
+        return self.weighted(self.errors(theta))
+
+    def data_jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Central differences of :meth:`data_residuals` (one-sided at a bound)."""
+        columns = []
+        lower, upper = self.bounds
+        for k in range(theta.size):
+            h = DIFFERENCE_STEP * max(abs(theta[k]), DIFFERENCE_FLOOR)
+            high, low = theta.copy(), theta.copy()
+            high[k], low[k] = min(theta[k] + h, upper[k]), max(theta[k] - h, lower[k])
+            step = high[k] - low[k]
+            columns.append((self.data_residuals(high) - self.data_residuals(low)) / step)
+        return np.stack(columns, axis=1)
+
+    def estimate_noise(self, theta: np.ndarray) -> float:
+        """Set ``R_c`` to the mean squared residual of each output at ``theta`` (floored at
+        :data:`EXACT_ERROR` of the output's RMS); return the largest relative change."""
+        squares: dict[str, list[float]] = {o: [] for o in self.noise}
+        scale: dict[str, list[float]] = {o: [] for o in self.noise}
+        for e, record in zip(self.errors(theta), self.records, strict=True):
+            for row, name in enumerate(record.outputs):
+                squares[name].extend(e[row] ** 2)
+                scale[name].extend(record.measured[row] ** 2)
+        change = 0.0
+        for name in self.noise:
+            floor = EXACT_ERROR**2 * max(float(np.mean(scale[name])), 1e-300)
+            value = max(float(np.mean(squares[name])), floor)
+            change = max(change, abs(value / self.noise[name] - 1.0))
+            self.noise[name] = value
+        self._last = None  # the weighted Jacobian changes with the weights
+        return change
+
+
+def coloured_scatter(jacobian: np.ndarray, residuals: np.ndarray, runs: Sequence[int],
+                     channels: Sequence[int]) -> np.ndarray:  # fmt: skip
+    """``sum_i sum_j S_i^T R_vv(j - i) S_j`` over every lag, ``(P, P)``, of weighted
+    sensitivities ``jacobian`` ``(size, P)`` and weighted residuals ``(size,)``.
+
+    The residuals are laid out in blocks of ``runs`` samples, one output after another, and
+    ``channels`` gives how many consecutive blocks make one record (blocks of one record share
+    its time axis and are cross-correlated; records are independent). ``R_vv(k)`` is the biased
+    correlation ``(1 / n) sum_t v_t v_(t+k)^T``. By Parseval over an FFT of at least ``2 n``
+    points (no wrap-around), the double sum is ``sum_f |Z(f)|^2 / (n N_fft)`` with
+    ``Z_p(f) = sum_c S_cp(f) conj(V_c(f))`` (Morelli and Klein 1997, eq. 31, evaluated in the
+    frequency domain).
+    """
+    scatter = np.zeros((jacobian.shape[1],) * 2)
+    edges = np.cumsum([0, *runs])
+    block = 0
+    for count in channels:
+        n = runs[block]
+        size = scipy.fft.next_fast_len(2 * n, real=True)
+        z = np.zeros((size // 2 + 1, jacobian.shape[1]), dtype=complex)
+        for b in range(block, block + count):
+            piece = slice(edges[b], edges[b + 1])
+            s = scipy.fft.rfft(jacobian[piece], size, axis=0)
+            v = scipy.fft.rfft(residuals[piece], size)
+            z += s * np.conj(v)[:, None]
+        weight = np.full(z.shape[0], 2.0)
+        weight[0] = 1.0
+        if size % 2 == 0:
+            weight[-1] = 1.0
+        scatter += ((np.conj(z) * weight[:, None]).T @ z).real / (n * size)
+        block += count
+    return scatter
+
+
+def _result(
+    problem: _OutputErrorProblem,
+    given: np.ndarray,
+    theta: np.ndarray,
+    status: str,
+    message: str,
+    iterations: int,
+    rounds: int,
+    *,
+    trims: tuple[dict[str, float], ...],
+    trim_source: dict[str, str],
+    held: tuple[tuple[str, ...], ...],
+    hold: str,
+) -> OutputErrorResult:
+    """Statistics at the estimate, with the noise variances estimated there."""
+    differences = problem.differences(theta)
+    residuals = problem.weighted([e - e.mean(axis=1, keepdims=True) for e in differences])
+    before = float(np.sum(problem.data_residuals(np.clip(given, *problem.bounds)) ** 2))
+    after = float(residuals @ residuals)
+    dof = max(problem.size - theta.size - problem.biases, 1)
+    data_jacobian, prior_jacobian = problem.jacobians(theta)
+    information = data_jacobian.T @ data_jacobian
+    prior_information = prior_jacobian.T @ prior_jacobian
+    channels = [len(r.outputs) for r in problem.records]
+    scatter = coloured_scatter(data_jacobian, residuals, problem.runs, channels)
+    covariance = sandwich(information + prior_information, scatter + prior_information)
+    white = sandwich(information + prior_information, information + prior_information)
+    estimates, correlation = estimates_of(problem, theta, covariance, information)
+    statistics = ResidualStatistics(
+        chi_square=after, degrees_of_freedom=dof,
+        correlation=residual_correlation(residuals, problem.runs), scale_known=False,
+    )  # fmt: skip
+    fit = FitResult(
+        status=status, message=message,
+        model=problem.model.with_values(dict(zip(problem.names, theta.tolist(), strict=True))),
+        estimates=estimates, correlation=correlation, chi_square_before=before,
+        chi_square_after=after, degrees_of_freedom=dof, noise_scale_estimated=True,
+        noise_variance_factor=after / dof, residual=statistics, iterations=iterations,
+    )  # fmt: skip
+    inflation = np.diag(covariance) / np.diag(white)
+    return OutputErrorResult(
+        fit=fit,
+        outputs=_output_residuals(problem, differences),
+        trims=trims,
+        trim_source=trim_source,
+        held_inputs=held,
+        hold=hold,
+        noise_iterations=rounds,
+        variance_inflation={name: float(x) if math.isfinite(x) else None
+                            for name, x in zip(problem.names, inflation, strict=True)},
+    )  # fmt: skip
+
+
+def _output_residuals(
+    problem: _OutputErrorProblem, differences: list[np.ndarray]
+) -> dict[str, OutputResidual]:
+    """Per output: the noise, the residuals' lag-one correlation and the biases per record
+    (measured less simulated, the mean of ``-differences``)."""
+    out = {}
+    for name in problem.noise:
+        pieces: list[np.ndarray] = []
+        biases: list[float | None] = []
+        for e, record in zip(differences, problem.records, strict=True):
+            if name not in record.outputs:
+                biases.append(None)
+                continue
+            row = e[record.outputs.index(name)]
+            biases.append(-float(np.mean(row)))
+            pieces.append(row - row.mean())
+        values = np.concatenate(pieces)
+        out[name] = OutputResidual(
+            noise_std=math.sqrt(problem.noise[name]),
+            lag_one_correlation=residual_correlation(values, [p.size for p in pieces]),
+            biases=tuple(biases),
+            samples=values.size,
+        )
+    return out
