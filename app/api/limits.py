@@ -17,7 +17,7 @@ import statistics
 import threading
 import time
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from functools import lru_cache
 from typing import Literal
@@ -29,8 +29,10 @@ from app.api.observability import timed_identification
 from app.config import get_settings
 from app.identification.diagnose import candidates
 from app.identification.fit import default_free
+from app.identification.output_error import recorded_pairs
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import FitRequest
+from app.schemas.fit_time_domain import TimeDomainFitRequest
 
 HeavyKind = Literal["fit", "diagnosis", "simulation"]
 
@@ -44,6 +46,21 @@ def check_fit_budget(request: FitRequest) -> None:
     """422 at ``free`` when measured frequencies x free parameters exceeds
     ``MAX_IDENTIFICATION_WORK``."""
     _check_identification_budget(request, candidates=1)
+
+
+def check_time_domain_fit_budget(request: TimeDomainFitRequest) -> None:
+    """422 at ``free`` when time samples x free parameters exceeds ``MAX_IDENTIFICATION_WORK``
+    (each iteration simulates every record twice per free parameter)."""
+    free: Sequence[str] | None = request.free
+    if free is None:
+        pairs = recorded_pairs([r.to_record() for r in request.records])
+        free = default_free(request.model.to_model(), pairs)
+    _check_budget(
+        "max_identification_work",
+        ("body", "free"),
+        time_samples=sum(len(r.t) for r in request.records),
+        free_parameters=max(len(free), 1),
+    )
 
 
 def check_diagnosis_budget(request: DiagnoseRequest) -> None:

@@ -12,6 +12,7 @@ from app.api.routes import (
     diagnose,
     effects,
     fit,
+    fit_time_domain,
     frequency_response,
     health,
     imports,
@@ -43,6 +44,7 @@ api_router.include_router(imports.router, **COMPUTE)
 api_router.include_router(effects.router, **COMPUTE)
 api_router.include_router(channels.router, **COMPUTE)
 api_router.include_router(fit.router, **COMPUTE)
+api_router.include_router(fit_time_domain.router, **COMPUTE)
 api_router.include_router(diagnose.router, **COMPUTE)
 api_router.include_router(synthesize.router, **COMPUTE)
 api_router.include_router(compare.router, **COMPUTE)

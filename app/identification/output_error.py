@@ -176,9 +176,7 @@ def fit_output_error(
     """
     trim = dict(trim or {})
     prepared, trims, held = _prepare(records, trim)
-    channels = sorted({f"{o}/{i}" for r, h in zip(records, held, strict=True)
-                       for o in r.outputs for i in INPUTS if i not in h})  # fmt: skip
-    names = tuple(default_free(model, channels) if free is None else free)
+    names = tuple(default_free(model, recorded_pairs(records)) if free is None else free)
     priors = dict(priors or {})
     for location, message in parameter_problems(model, names, priors):
         raise ParameterError(message, field=".".join(str(part) for part in location))
@@ -204,6 +202,11 @@ def fit_output_error(
                    trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
                                              for i in INPUTS},
                    held=held, hold=hold)  # fmt: skip
+
+
+def recorded_pairs(records: Sequence[TimeRecord]) -> list[str]:
+    """Every ``"<output>/<input>"`` pair of a recorded output and a recorded input."""
+    return sorted({f"{o}/{i}" for r in records for o in r.outputs for i in r.inputs})
 
 
 def _prepare(

@@ -94,19 +94,30 @@ class FitRequest(BaseModel):
 
     @model_validator(mode="after")
     def _check_parameters(self) -> "FitRequest":
-        model = self.model.to_model()
-        free = default_free(model) if self.free is None else self.free
-        problems = parameter_problems(model, free, self.to_priors())
-        if problems:
-            raise invalid("FitRequest", [(loc, msg, _at(self, loc)) for loc, msg in problems])
+        check_parameters("FitRequest", self)
         return self
 
     def to_priors(self) -> dict[str, Prior]:
         """The identification layer's priors."""
-        return {name: Prior(p.mean, p.std) for name, p in self.priors.items()}
+        return priors_of(self.priors)
 
 
-def _at(request: FitRequest, location: tuple) -> Any:
+def priors_of(priors: dict[str, PriorSpec]) -> dict[str, Prior]:
+    """The identification layer's priors of a request's."""
+    return {name: Prior(p.mean, p.std) for name, p in priors.items()}
+
+
+def check_parameters(title: str, request: Any) -> None:
+    """422 at ``free.<i>`` or ``priors.<name>...`` for each problem of a request's ``model``,
+    ``free`` and ``priors`` (:func:`app.identification.fit.parameter_problems`)."""
+    model = request.model.to_model()
+    free = default_free(model) if request.free is None else request.free
+    problems = parameter_problems(model, free, priors_of(request.priors))
+    if problems:
+        raise invalid(title, [(loc, msg, _at(request, loc)) for loc, msg in problems])
+
+
+def _at(request: Any, location: tuple) -> Any:
     """The input value at ``location`` (``("free", 2)``, ``("priors", name, "std")``)."""
     if location[0] == "free":
         return request.free[location[1]] if request.free and len(location) > 1 else request.free

@@ -469,7 +469,7 @@ class TimeHistoryMeasurement(BaseModel):
 
     @model_validator(mode="after")
     def _build(self) -> "TimeHistoryMeasurement":
-        _check_size(self.records)
+        check_size(self.records)
         try:
             self._measurement = self._estimate([r.to_record() for r in self.records])
         except MeasurementError as err:
@@ -502,18 +502,19 @@ class TimeHistoryMeasurement(BaseModel):
         )  # fmt: skip
 
 
-def _check_size(records: list[MeasuredRecord]) -> None:
+def check_size(records: list[MeasuredRecord], title: str = "TimeHistoryMeasurement") -> None:
+    """422 at ``records`` beyond ``MAX_RECORDS`` records or ``MAX_TIME_SAMPLES`` samples."""
     settings = get_settings()
     samples = sum(len(r.t) for r in records)
     if len(records) > settings.max_records:
         message = f"at most {settings.max_records} records (MAX_RECORDS), got {len(records)}"
-        raise invalid("TimeHistoryMeasurement", [(("records",), message, len(records))])
+        raise invalid(title, [(("records",), message, len(records))])
     if samples > settings.max_time_samples:
         message = (
             f"at most {settings.max_time_samples} samples in all records (MAX_TIME_SAMPLES), got "
             f"{samples}"
         )
-        raise invalid("TimeHistoryMeasurement", [(("records",), message, samples)])
+        raise invalid(title, [(("records",), message, samples)])
 
 
 Measurement = Annotated[

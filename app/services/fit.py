@@ -38,12 +38,12 @@ def compute(request: FitRequest) -> dict[str, Any]:
         "message": result.message,
         "iterations": result.iterations,
         "estimates": {name: asdict(e) for name, e in result.estimates.items()},
-        "correlation": _correlation(result),
+        "correlation": correlation_data(result),
         "before": cost_data(before, result.chi_square_before, result.reduced_chi_square_before),
         "after": cost_data(after, result.chi_square_after, result.reduced_chi_square_after),
         "failing_bands_before": before["failing_bands"],
         "failing_bands_after": after["failing_bands"],
-        "prior_tension": _tensions(result, request.to_priors()),
+        "prior_tension": tensions(result, request.to_priors()),
         "model": fitted_model(request.model, result.model),
         "noise_scale_estimated": result.noise_scale_estimated,
         "noise_variance_factor": result.noise_variance_factor,
@@ -57,12 +57,14 @@ def comparison_of(model: LateralModel, measurement: FrequencyMeasurement) -> dic
     return comparison_data(compare_model(model, measurement))
 
 
-def _correlation(result: FitResult) -> dict[str, Any]:
+def correlation_data(result: FitResult) -> dict[str, Any]:
+    """A :class:`~app.schemas.fit.Correlation` of the estimates, as plain data."""
     matrix = [[float(x) if np.isfinite(x) else None for x in row] for row in result.correlation]
     return {"names": list(result.estimates), "matrix": matrix}
 
 
-def _tensions(result: FitResult, priors: dict[str, Prior]) -> list[dict[str, Any]]:
+def tensions(result: FitResult, priors: dict[str, Prior]) -> list[dict[str, Any]]:
+    """The estimates beyond :data:`TENSION_SIGMA` of their prior, as plain data."""
     return [
         {"parameter": name, "value": e.value, "prior_mean": priors[name].mean,
          "prior_std": priors[name].std, "sigma": e.prior_tension_sigma}

@@ -1,0 +1,224 @@
+"""The body and the answer of ``POST /v1/fit/time-domain``: the model's free parameters
+estimated from time histories by output error (:mod:`app.identification.output_error`).
+
+The records are those of a ``time_history`` measurement, but no frequency response is
+estimated from them: the measured surfaces drive the model's simulation, so inputs correlated
+by feedback (a wings-leveller on the aileron during a rudder sweep) need no separation.
+"""
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from app.identification.output_error import TRIM_WINDOW_S
+from app.physics.channels import INPUTS, OUTPUTS
+from app.schemas.aircraft import Finite, Integer, Real
+from app.schemas.errors import invalid
+from app.schemas.fit import (
+    EXAMPLE_ESTIMATE,
+    Correlation,
+    EstimateOut,
+    PriorSpec,
+    PriorTension,
+    check_parameters,
+)
+from app.schemas.measurement import MeasuredRecord, check_size
+from app.schemas.model import ModelSpec
+
+Input = Literal["delta_a", "delta_r"]
+Output = Literal["beta", "p", "r", "phi", "ay"]
+
+EXAMPLE_RECORD: dict[str, Any] = {
+    "t": [0.0, 0.02, 0.04, 0.06],
+    "delta_a": [-0.004, -0.004, -0.0041, -0.0043],
+    "delta_r": [0.01, 0.012, 0.016, 0.02],
+    "p": [0.0, 0.0001, 0.0004, 0.001],
+    "r": [0.0, -0.0002, -0.0008, -0.0016],
+}
+EXAMPLE_REQUESTS: dict[str, Any] = {
+    "leveller": {
+        "summary": "Fit the T-37's yaw derivatives to a rudder sweep flown with a leveller",
+        "value": {
+            "model": {"aircraft": {"preset": "t37"}},
+            "records": [EXAMPLE_RECORD],
+            "free": ["Cn_r", "Cn_dr"],
+            "trim": {"delta_r": 0.01},
+        },
+    },
+}
+EXAMPLE_OUTPUT: dict[str, Any] = {
+    "noise_std": 0.003,
+    "lag_one_correlation": 0.02,
+    "biases": [0.0011],
+    "samples": 3300,
+}
+
+
+class TimeDomainFitRequest(BaseModel):
+    """A model to fit, time histories, the parameters to estimate and what is known of them."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [e["value"] for e in EXAMPLE_REQUESTS.values()]},
+    )
+
+    model: ModelSpec = Field(description="The model; its parameter values are the start.")
+    records: list[MeasuredRecord] = Field(
+        min_length=1,
+        description="Manoeuvres, each starting at trim: time, the measured surfaces (an input a "
+        "record lacks is taken as held at trim, and the answer says so in held_inputs) and any "
+        "outputs; at most MAX_RECORDS (default 100), MAX_TIME_SAMPLES (default 2000000) "
+        "samples in all. The records may move both inputs at once, however correlated.",
+    )
+    free: list[str] | None = Field(
+        None,
+        description="Parameters to estimate, as for POST /v1/fit; null: its default for the "
+        "recorded outputs and inputs.",
+    )
+    priors: dict[str, PriorSpec] = Field(
+        default_factory=dict, description="Priors by parameter name, each on a free parameter."
+    )
+    trim: dict[Input, Finite] = Field(
+        default_factory=dict,
+        description="Trim deflection of an input, rad, subtracted from every record; an input "
+        f"not named: its mean over each record's first {TRIM_WINDOW_S:g} s (which must then be "
+        "at trim).",
+        examples=[{"delta_a": -0.004, "delta_r": 0.01}],
+    )
+    hold: Literal["zoh", "foh"] = Field(
+        "foh",
+        description="How the simulation holds the sampled surfaces between samples: foh "
+        "(straight lines, the default for samples of continuous signals) or zoh (steps).",
+    )
+    max_iterations: Integer = Field(
+        100, ge=1, le=1000, description="Most iterations (Jacobian evaluations), in all."
+    )
+    time_limit_s: Real = Field(10.0, gt=0, le=60, description="Wall-clock budget of the fit, s.")
+
+    @model_validator(mode="after")
+    def _check(self) -> "TimeDomainFitRequest":
+        check_size(self.records, "TimeDomainFitRequest")
+        for i, record in enumerate(self.records):
+            if not any(getattr(record, o) is not None for o in OUTPUTS):
+                message = f"a record needs an output: one of {OUTPUTS}"
+                raise invalid("TimeDomainFitRequest", [(("records", i), message, None)])
+            if not any(getattr(record, name) is not None for name in INPUTS):
+                message = "a record needs an input: delta_a or delta_r"
+                raise invalid("TimeDomainFitRequest", [(("records", i), message, None)])
+        check_parameters("TimeDomainFitRequest", self)
+        return self
+
+
+class OutputResidualOut(BaseModel):
+    """What the fit leaves on one output, pooled over the records."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_OUTPUT]})
+
+    noise_std: float = Field(
+        description="RMS residual at the estimate, the output's unit (beta, phi rad; p, r "
+        "rad/s; ay ft/s^2 or m/s^2): the estimated noise, with any model error; its square is "
+        "the output's weight R in the cost."
+    )
+    lag_one_correlation: float = Field(
+        description="Lag-one autocorrelation of its residuals in time, in [0, 0.98] "
+        "(dimensionless): near 0 when white; the standard errors are corrected for the "
+        "correlation at every lag."
+    )
+    biases: list[float | None] = Field(
+        description="The fitted constant per record (measured less simulated), the output's "
+        "unit: trim and sensor offset; null for a record without the output."
+    )
+    samples: int = Field(description="Residuals of this output, over the records.")
+
+
+class TimeDomainFitResponse(BaseModel):
+    """The estimates with their uncertainty, the weighted cost before and after, and what the
+    fit assumed (trims, holds) and left (noise, biases, residual correlation)."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "status": "converged",
+                    "message": "`ftol` termination condition is satisfied.",
+                    "iterations": 8,
+                    "noise_iterations": 3,
+                    "estimates": {"Cn_r": EXAMPLE_ESTIMATE},
+                    "correlation": {"names": ["Cn_r"], "matrix": [[1.0]]},
+                    "chi_square_before": 41000.0,
+                    "chi_square_after": 16500.0,
+                    "reduced_chi_square_after": 1.0,
+                    "degrees_of_freedom": 16494,
+                    "prior_tension": [],
+                    "model": {"aircraft": {"preset": "t37", "Cn_r": -0.139}, "effects": []},
+                    "noise_scale_estimated": True,
+                    "noise_variance_factor": 1.0,
+                    "residual_correlation": 0.01,
+                    "variance_inflation": {"Cn_r": 1.1},
+                    "outputs": {"r": EXAMPLE_OUTPUT},
+                    "trims": [{"delta_a": -0.004, "delta_r": 0.01}],
+                    "trim_source": {"delta_a": "first_second_mean", "delta_r": "stated"},
+                    "held_inputs": [[]],
+                    "hold": "foh",
+                }
+            ]
+        }
+    )
+
+    status: Literal["converged", "max_iterations", "time_limit", "failed"] = Field(
+        description="As POST /v1/fit: converged, or the best point reached."
+    )
+    message: str = Field(description="What the optimiser said.")
+    iterations: int = Field(description="Jacobian evaluations over all minimisations.")
+    noise_iterations: int = Field(
+        description="Minimisations run, each with the noise variances re-estimated from the "
+        "last one's residuals (until none changes by more than 0.1 %)."
+    )
+    estimates: dict[str, EstimateOut] = Field(
+        description="Per free parameter; std is the Cramer-Rao bound corrected for coloured "
+        "residuals (Morelli and Klein 1997), marginal over the biases."
+    )
+    correlation: Correlation = Field(description="Correlation of the estimates.")
+    chi_square_before: float = Field(
+        description="Sum of squared residuals over their noise variance R (dimensionless) of "
+        "the starting model, at the final R."
+    )
+    chi_square_after: float = Field(
+        description="The same at the estimate: the number of residuals, by the choice of R."
+    )
+    reduced_chi_square_after: float = Field(
+        description="chi_square_after / degrees_of_freedom (dimensionless)."
+    )
+    degrees_of_freedom: int = Field(
+        description="Residuals minus free parameters minus biases (one per output and record)."
+    )
+    prior_tension: list[PriorTension] = Field(
+        description="Estimates more than 3 prior standard deviations from their prior mean."
+    )
+    model: ModelSpec = Field(description="The fitted model, ready to POST again.")
+    noise_scale_estimated: bool = Field(
+        description="Always true: the noise variances are estimated from the residuals."
+    )
+    noise_variance_factor: float = Field(
+        description="chi_square_after / degrees_of_freedom (dimensionless)."
+    )
+    residual_correlation: float = Field(
+        description="Lag-one correlation of the weighted residuals in time, pooled over the "
+        "outputs, in [0, 0.98] (dimensionless)."
+    )
+    variance_inflation: dict[str, float | None] = Field(
+        description="Per parameter, the coloured-residual variance over the Cramer-Rao bound's "
+        "(dimensionless): about 1 for white residuals; null without a standard error."
+    )
+    outputs: dict[Output, OutputResidualOut] = Field(description="Per recorded output.")
+    trims: list[dict[Input, float]] = Field(
+        description="Per record, the trim subtracted from each input it holds, rad."
+    )
+    trim_source: dict[Input, Literal["stated", "first_second_mean"]] = Field(
+        description="Per input: stated in the request, or each record's mean over its first "
+        f"{TRIM_WINDOW_S:g} s."
+    )
+    held_inputs: list[list[Input]] = Field(
+        description="Per record, the inputs it lacks, taken as held at trim."
+    )
+    hold: Literal["zoh", "foh"] = Field(description="The simulation's input hold.")
