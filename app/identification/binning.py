@@ -48,6 +48,17 @@ residual over the stated variance then has mean ``100/98``, against 1 for a know
 CURVATURE_POINTS = 5
 """Points of the first estimate a curvature is fitted to (a quadratic in frequency)."""
 
+SEPARABILITY_AVERAGES = 20.0
+"""Fewest equivalent independent averages ``n_d`` behind the input coherence that decides
+whether two inputs can be separated at a point (:attr:`Smoothed.separability`): pooled over
+neighbouring bins until they hold as many. With ``n_d`` averages the coherence estimate of two
+independent inputs is ``Beta(1, n_d - 1)`` distributed, of mean ``1 / n_d`` (its noise floor,
+0.05 here) and ``P(g^2 > x) = (1 - x)^(n_d - 1)``: 1e-15 beyond the decision threshold near
+0.84 (:data:`~app.identification.composite.INSEPARABLE_COHERENCE`), while a coherence of 0.9
+is biased by ``(1 - g^2)^2 / n_d`` = 5e-4 only (Bendat and Piersol, *Random Data*, 4th ed.,
+sec. 9.2.3). A bin of one line of one segment has ``n_d = 1`` and a coherence of exactly 1
+whatever the inputs: it tells nothing."""
+
 BIAS_FRACTION = 0.25
 """Largest smoothing bias a bin may keep, as a fraction of its random error (it adds 3 % to the
 variance, and is stated in the standard deviation)."""
@@ -130,6 +141,9 @@ class Smoothed:
         power not explained by the other input and ``G_nn`` the pooled noise power, ``(P, B)``
     multiple_coherence : fraction of each output's power the inputs explain, ``(C, B)``
     input_coherence : coherence between the two inputs, ``(B,)``; None for one input
+    separability : the input coherence over the neighbouring bins around each point that
+        hold :data:`SEPARABILITY_AVERAGES` (all bins when fewer), and its averages ``n_d``,
+        ``(2, B)``; None for one input or the single-input ratios (no separation is made)
     random : random error of ``ln|H|`` and of the phase (rad), ``(P, B)`` (not floored: the
         composite weighs windows by it)
     bias : the remaining smoothing bias of ``ln H``, ``(P, B)``
@@ -150,6 +164,7 @@ class Smoothed:
     slope: np.ndarray
     averages: np.ndarray
     bandwidth: np.ndarray
+    separability: np.ndarray | None = None
 
     @property
     def std_log(self) -> np.ndarray:
@@ -264,7 +279,21 @@ def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smooth
         slope=slope,
         averages=final.averages,
         bandwidth=final.averages / lines.segment_averages * lines.resolution,
+        separability=_separability(pilot) if lines.conditioned and lines.inputs > 1 else None,
     )
+
+
+def _separability(pilot: _Sums) -> np.ndarray:
+    """The input coherence ``|G_12|^2 / (G_11 G_22)`` of the input matrices summed over the
+    bins around each bin that hold :data:`SEPARABILITY_AVERAGES` of ``pilot`` (every line of
+    each bin), and the averages summed, ``(2, B)``: frequency smoothing of the input spectra
+    over adjacent bins (Bendat and Piersol sec. 11.5.2), so that the coherence has a meaning."""
+    first, stop = _neighbourhoods(pilot.averages, SEPARABILITY_AVERAGES)
+    terms = np.stack([pilot.gxx[0, 0].real, pilot.gxx[1, 1].real, pilot.gxx[0, 1].real,
+                      pilot.gxx[0, 1].imag, pilot.averages])  # fmt: skip
+    total = np.concatenate([np.zeros((terms.shape[0], 1)), np.cumsum(terms, axis=-1)], axis=-1)
+    g11, g22, re12, im12, averages = total[:, stop] - total[:, first]
+    return np.stack([(re12**2 + im12**2) / (g11 * g22), averages])
 
 
 def _bin_index(
@@ -324,16 +353,24 @@ def _bin_sums(starts: np.ndarray, values: np.ndarray) -> np.ndarray:
 def _pooled(noise: np.ndarray, weight: np.ndarray, dof: np.ndarray) -> np.ndarray:
     """``sum noise / sum weight`` over the consecutive bins around each bin that hold
     ``NOISE_DOF`` degrees of freedom ``dof`` (all of them when there are fewer)."""
-    edges = np.concatenate([[0.0], np.cumsum(dof)])
-    width = min(NOISE_DOF, edges[-1])
-    low = np.clip(0.5 * (edges[:-1] + edges[1:]) - 0.5 * width, 0.0, edges[-1] - width)
-    index = np.arange(dof.size)
-    first = np.minimum(np.searchsorted(edges, low, side="right") - 1, index)
-    stop = np.maximum(np.searchsorted(edges, low + width, side="left") - 1, index) + 1
+    first, stop = _neighbourhoods(dof, NOISE_DOF)
     total_noise = np.concatenate([np.zeros((noise.shape[0], 1)), np.cumsum(noise, axis=-1)], -1)
     total_weight = np.concatenate([[0.0], np.cumsum(weight)])
     pooled = total_noise[:, stop] - total_noise[:, first]
     return pooled / (total_weight[stop] - total_weight[first])
+
+
+def _neighbourhoods(amount: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per bin, the first and one-past-the-last of the consecutive bins around it (itself
+    included) whose ``amount`` sums to ``width`` (all bins when they hold less), centred on it
+    where the ends allow."""
+    edges = np.concatenate([[0.0], np.cumsum(amount)])
+    width = min(width, edges[-1])
+    low = np.clip(0.5 * (edges[:-1] + edges[1:]) - 0.5 * width, 0.0, edges[-1] - width)
+    index = np.arange(amount.size)
+    first = np.minimum(np.searchsorted(edges, low, side="right") - 1, index)
+    stop = np.maximum(np.searchsorted(edges, low + width, side="left") - 1, index) + 1
+    return first, stop
 
 
 # -- the smoothing bias --------------------------------------------------------------------------

@@ -56,10 +56,18 @@ finite (the stated errors are floored far above it, at ``RELATIVE_ERROR_FLOOR``)
 INSEPARABLE_COHERENCE = 0.9
 """Above this coherence between the two inputs, their responses are not separated: the
 conditioned estimate's variance grows by ``1 / (1 - gamma^2)``, 10 here, the variance
-inflation that regression practice takes as the mark of collinear regressors. A window's point
-counts as inseparable unless its estimated input coherence is below this by two random errors
-of a coherence there, ``sqrt(2) (1 - gamma^2) / (|gamma| sqrt(n_d))`` (Bendat and Piersol eq.
-9.82): a one-sided test, at 2.3 %, that the inputs are separable."""
+inflation that regression practice takes as the mark of collinear regressors. Two tests:
+
+- the inputs are separable at a window's point when their coherence over the neighbouring
+  bins that hold at least :data:`~app.identification.binning.SEPARABILITY_AVERAGES` averages
+  ``n_d`` (:attr:`~app.identification.binning.Smoothed.separability`) is below this by two
+  standard deviations of a coherence estimate there, ``sqrt(2) (1 - gamma^2) |gamma| /
+  sqrt(n_d)`` (Bendat and Piersol eq. 9.82, as an absolute error): a one-sided test, at 2.3 %,
+  near 0.84 for 20 averages, 17 times the noise floor ``1 / n_d`` of that estimate;
+- the point's own estimate solves with its own input matrix, whose sample coherence must be
+  at most this too (its realised variance inflation at most 10): a point of one line of one
+  segment (coherence 1 whatever the inputs) gives no separated estimate, but says nothing of
+  the inputs either."""
 
 
 @dataclass(frozen=True)
@@ -159,6 +167,7 @@ class _Stack:
     bandwidth: np.ndarray  # (K, B), rad/s
     multiple_coherence: np.ndarray  # (K, C, B)
     input_coherence: np.ndarray | None  # (K, B)
+    separability: np.ndarray | None  # (K, 2, B): pooled input coherence and its averages
 
     @classmethod
     def of(cls, estimates: Sequence[Smoothed], bins: np.ndarray) -> "_Stack":
@@ -189,22 +198,28 @@ class _Stack:
             input_coherence=None
             if estimates[0].input_coherence is None
             else spread("input_coherence"),
+            separability=None if estimates[0].separability is None else spread("separability"),
         )
 
     @property
     def separable(self) -> np.ndarray:
-        """``(K, B)``: the window's bin exists, its inputs are separable, and so are every
-        longer window's present there: a shorter window's wider main lobe only mixes in input
-        power from beside a band where the inputs move together (a rudder that follows the
-        aileron except outside 3-6 rad/s: a 10.8 s window saw them at coherence 0.85 where the
-        25.6 s and 60 s ones saw 0.987 and 0.999, and its estimate was 5.6 dB off)."""
+        """``(K, B)``: the window's bin exists, the inputs are separable there by the pooled
+        test and by the bin's own input matrix (:data:`INSEPARABLE_COHERENCE`), and no longer
+        window present there finds them inseparable by the pooled test: a shorter window's
+        wider main lobe only mixes in input power from beside a band where the inputs move
+        together (a rudder that follows the aileron except outside 3-6 rad/s: a 10.8 s window
+        saw them at coherence 0.85 where the 25.6 s and 60 s ones saw 0.987 and 0.999, and its
+        estimate was 5.6 dB off). A bin whose own matrix is singular (too few lines) vetoes
+        nothing."""
         present = self.present[:, 0, :]
-        if self.input_coherence is None:
+        if self.separability is None or self.input_coherence is None:
             return present
         limit = INSEPARABLE_COHERENCE
-        error = np.sqrt(2.0) * (1.0 - limit) / np.sqrt(limit * np.maximum(self.averages, 1.0))
-        own = present & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit - 2.0 * error)
-        vetoed = np.cumsum(present & ~own, axis=0) > 0  # windows are longest first
+        pooled, averages = np.nan_to_num(self.separability[:, 0], nan=1.0), self.separability[:, 1]
+        error = np.sqrt(2.0) * (1.0 - limit) * np.sqrt(limit / np.maximum(averages, 1.0))
+        apart = present & (pooled <= limit - 2.0 * error)
+        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit)
+        vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
         return own & ~vetoed
 
 

@@ -31,7 +31,12 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft, signal
 
-from app.identification.binning import LineSpectra, segment_averages, smooth
+from app.identification.binning import (
+    SEPARABILITY_AVERAGES,
+    LineSpectra,
+    segment_averages,
+    smooth,
+)
 from app.identification.compare import (
     COHERENCE_THRESHOLD,
     MIN_USABLE_POINTS,
@@ -262,10 +267,15 @@ def estimate_frequency_response(
         time_correlation(plans, [r.t.size for r in records]),
     )
     if composite.omega.size < MIN_USABLE_POINTS:
+        first, second = inputs
         raise MeasurementError(
-            f"the inputs {' and '.join(inputs)} are too correlated to separate their responses "
-            f"at all but {composite.omega.size} points (coherence between them > 0.9): fly "
-            "them independently, or send records of each alone",
+            f"the inputs {first} and {second} are too correlated to separate their responses "
+            f"at all but {composite.omega.size} points (coherence between them > 0.9 over "
+            f"{SEPARABILITY_AVERAGES:g} averages or more). These records give each input's "
+            f"response with the other input moving as it was flown ({first}'s with {second} "
+            f"following it, H_a + (G_ar / G_aa) H_r): request it with conditioning "
+            "'single_input'. To separate them, send records in which each input moves alone "
+            "with these, or fly the inputs independently",
             field="records",
         )
     dropped = _unusable_pairs(pairs, composite.coherence)
