@@ -81,8 +81,9 @@ class Composite:
     :class:`~app.identification.binning.Smoothed`; multiple_coherence ``(C, B)``;
     input_coherence ``(B,)`` or None; averages ``(B,)``: the largest of the windows used;
     windows : number of windows combined at each point and pair, ``(P, B)``;
-    inseparable_omega : frequencies of the bins left out because the inputs were too correlated
-    there in every window, rad/s
+    inseparable_omega : frequencies of the bins left out because no window present there could
+    separate the inputs (too correlated, or too few lines for a window's own input matrix to be
+    regular), rad/s
     """
 
     omega: np.ndarray
@@ -211,16 +212,24 @@ class _Stack:
         saw them at coherence 0.85 where the 25.6 s and 60 s ones saw 0.987 and 0.999, and its
         estimate was 5.6 dB off). A bin whose own matrix is singular (too few lines) vetoes
         nothing."""
+        present, apart = self.present[:, 0, :], self.apart
+        if self.input_coherence is None:
+            return apart
+        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
+        vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
+        return own & ~vetoed
+
+    @property
+    def apart(self) -> np.ndarray:
+        """``(K, B)``: the window's bin exists and the inputs are separable there by the pooled
+        test (:data:`INSEPARABLE_COHERENCE`); every present bin with one input or none pooled."""
         present = self.present[:, 0, :]
-        if self.separability is None or self.input_coherence is None:
+        if self.separability is None:
             return present
         limit = INSEPARABLE_COHERENCE
         pooled, averages = np.nan_to_num(self.separability[:, 0], nan=1.0), self.separability[:, 1]
         error = np.sqrt(2.0) * (1.0 - limit) * np.sqrt(limit / np.maximum(averages, 1.0))
-        apart = present & (pooled <= limit - 2.0 * error)
-        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit)
-        vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
-        return own & ~vetoed
+        return present & (pooled <= limit - 2.0 * error)
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:

@@ -74,6 +74,11 @@ class Estimation:
     input_coherence : coherence between the two inputs per frequency; None for one input
     inseparable_omega : frequencies left out because the inputs were too correlated there to
         separate their responses, rad/s
+    band : ``(low, high)`` of the estimate's grid, rad/s: given, or the default band (the
+        longest window's reach to a fifth of the sample rate, narrowed to ``excited_band``)
+    excited_band : ``(low, high)`` the inputs excite, rad/s: where each input's power per log
+        frequency is within a thousandth of its peak
+        (:func:`~app.identification.excitation.excited_band`), whatever band was given
     period_detected : True when ``period_s`` was detected from the records, not given
     dropped_pairs : channel name (``"ay"``, the aileron's, ``"ay/delta_r"``) -> why its pair is
         left out of the channels: it keeps fewer than 3 points of (partial) coherence >= 0.6
@@ -87,6 +92,8 @@ class Estimation:
     multiple_coherence: dict[str, np.ndarray]
     input_coherence: np.ndarray | None
     inseparable_omega: np.ndarray
+    band: tuple[float, float]
+    excited_band: tuple[float, float]
     period_detected: bool = False
     dropped_pairs: dict[str, str] = field(default_factory=dict)
 

@@ -45,6 +45,7 @@ from app.identification.compare import (
 )
 from app.identification.composite import combine
 from app.identification.errors import MeasurementError
+from app.identification.excitation import excited_band
 from app.identification.measurement import (
     DB_PER_NEPER,
     ChannelMeasurement,
@@ -169,7 +170,10 @@ def estimate_frequency_response(
     records : manoeuvres, all at one sample rate and with the same outputs (rad, rad/s,
         ft/s^2); an input column a record lacks is taken as held at trim
     band_rad_s : ``(low, high)`` of the reported grid, rad/s; None: from two cycles of the
-        longest window (with ``period_s``, the first harmonic) to ``2 pi * 0.2 * sample_rate``
+        longest window (with ``period_s``, the first harmonic) to ``2 pi * 0.2 * sample_rate``,
+        narrowed to the band every moving input excites
+        (:func:`~app.identification.excitation.excited_band`: power per log frequency within
+        30 dB of its peak), stated in ``estimation.band`` and ``estimation.excited_band``
     points : number of log-spaced bins in the band (default 100); bins that hold no excited
         spectral line are left out, so the grid may be shorter
     nperseg : samples per Hann segment, for a single-window estimate; None: composite windows
@@ -245,8 +249,9 @@ def estimate_frequency_response(
         )
     sources = moving_inputs(records)
     inputs = tuple(sources)
+    excited = excited_band(records, inputs)
     options = {"band_rad_s": band_rad_s, "nperseg": nperseg, "windows_s": windows_s,
-               "overlap": overlap}  # fmt: skip
+               "overlap": overlap, "excited_rad_s": excited}  # fmt: skip
     plans = _detected_periodic_plan(records, options) if period_s is None else None
     plans = plans or plan_windows(records, period_s=period_s, **options)  # type: ignore[arg-type]
     band = plans[0].band
@@ -307,6 +312,8 @@ def estimate_frequency_response(
         multiple_coherence={name: composite.multiple_coherence[c] for c, name in enumerate(names)},
         input_coherence=composite.input_coherence,
         inseparable_omega=composite.inseparable_omega,
+        band=band,
+        excited_band=excited,
         period_detected=period_s is None and plans[0].window == "boxcar",
         dropped_pairs=dropped,
     )
@@ -334,7 +341,8 @@ def _detected_periodic_plan(
         return None
     try:
         return [plan_segments(records, band_rad_s=options["band_rad_s"],
-                              period_s=detection.period_s)]  # fmt: skip
+                              period_s=detection.period_s,
+                              excited_rad_s=options["excited_rad_s"])]  # fmt: skip
     except MeasurementError:
         return None
 
@@ -528,11 +536,12 @@ def _fast(nperseg: int, *, least: int = MIN_SAMPLES) -> int:
 
 
 def _default_windows(
-    sizes: Sequence[int], overlap: float, band: tuple[float, float] | None, rate: float
+    sizes: Sequence[int], overlap: float, band: tuple[float | None, float] | None, rate: float
 ) -> list[int]:
-    """Default window lengths, samples: see :func:`estimate_frequency_response`."""
+    """Default window lengths, samples: see :func:`estimate_frequency_response`; ``band``'s
+    low edge None: the longest window's own (two of its cycles)."""
     longest = _fast(min(_longest_nperseg(sizes, overlap), max(sizes) // 2))
-    if band is not None:
+    if band is not None and band[0] is not None:
         needed = int(np.ceil(CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / band[0]))
         if needed > longest:
             fast = fft.next_fast_len(needed, real=True)
@@ -628,27 +637,36 @@ def plan_windows(
     windows_s: Sequence[float] | None = None,
     overlap: float = OVERLAP,
     period_s: float | None = None,
+    excited_rad_s: tuple[float, float] | None = None,
 ) -> list[SegmentPlan]:
     """The windows of an estimate, longest first, all on one band (see
     :func:`estimate_frequency_response`); windows that hold fewer than 4 segments in all are
     left out. By default the first is each whole record, end-matched and with no window, when
-    the aircraft's state has settled at both ends of every record (:func:`settled`). Raise
+    the aircraft's state has settled at both ends of every record (:func:`settled`).
+    ``excited_rad_s``: the band the inputs excite (None: found from the records,
+    :func:`~app.identification.excitation.excited_band`), which bounds the default band. Raise
     ``MeasurementError`` when the records cannot resolve the band."""
     given = [name for name, v in (("period_s", period_s), ("nperseg", nperseg),
                                   ("windows_s", windows_s)) if v is not None]  # fmt: skip
     if len(given) > 1:
         raise MeasurementError(f"give one of {' and '.join(given)}, not both", field=given[1])
+    excited = excited_rad_s or _excited(records)
     if nperseg is not None or period_s is not None:
         return [
             plan_segments(
-                records, band_rad_s=band_rad_s, nperseg=nperseg, overlap=overlap, period_s=period_s
-            )
+                records,
+                band_rad_s=band_rad_s,
+                nperseg=nperseg,
+                overlap=overlap,
+                period_s=period_s,
+                excited_rad_s=excited,
+            )  # fmt: skip
         ]
     rate = _sample_rate(records)
     if windows_s is None:
         sizes = [r.t.size for r in records]
-        hann = _plans(records, _default_windows(sizes, overlap, band_rad_s, rate), band_rad_s,
-                      overlap)  # fmt: skip
+        lengths = _default_windows(sizes, overlap, band_rad_s or _top_only(rate, excited), rate)
+        hann = _plans(records, lengths, band_rad_s, overlap, excited)
         if not settled(records):
             return hann
         whole = SegmentPlan(rate, max(sizes), 0, hann[0].band, (1,) * len(sizes), "record")
@@ -665,7 +683,7 @@ def plan_windows(
         lengths.append(n)
     if not lengths:
         raise MeasurementError("give at least one window length", field="windows_s")
-    return _plans(records, sorted(set(lengths), reverse=True), band_rad_s, overlap)
+    return _plans(records, sorted(set(lengths), reverse=True), band_rad_s, overlap, excited)
 
 
 def _plans(
@@ -673,9 +691,11 @@ def _plans(
     lengths: Sequence[int],
     band_rad_s: tuple[float, float] | None,
     overlap: float,
+    excited: tuple[float, float],
 ) -> list[SegmentPlan]:
     """The plans of windows ``lengths`` (samples, longest first) on one band."""
-    longest = plan_segments(records, band_rad_s=band_rad_s, nperseg=lengths[0], overlap=overlap)
+    longest = plan_segments(records, band_rad_s=band_rad_s, nperseg=lengths[0], overlap=overlap,
+                            excited_rad_s=excited)  # fmt: skip
     sizes = [r.t.size for r in records]
     plans = [longest]
     for n in lengths[1:]:
@@ -697,22 +717,25 @@ def plan_segments(
     nperseg: int | None = None,
     overlap: float = OVERLAP,
     period_s: float | None = None,
+    excited_rad_s: tuple[float, float] | None = None,
 ) -> SegmentPlan:
     """The plan of the longest window, or of the one window ``nperseg`` or ``period_s``, of an
-    estimate (see :func:`estimate_frequency_response`); raise ``MeasurementError`` when the
-    records cannot resolve the band."""
+    estimate (see :func:`estimate_frequency_response`; ``excited_rad_s`` as in
+    :func:`plan_windows`); raise ``MeasurementError`` when the records cannot resolve the
+    band."""
     if not 0.0 <= overlap < 1.0:
         raise MeasurementError(f"{overlap=} must be in [0, 1)", field="overlap")
     rate = _sample_rate(records)
     sizes = [r.t.size for r in records]
     if band_rad_s is not None:
         _check_band(band_rad_s, rate, max(sizes))
+    excited = excited_rad_s or _excited(records)
     if period_s is not None:
-        return _periodic_plan(sizes, rate, band_rad_s, period_s, nperseg)
+        return _periodic_plan(sizes, rate, band_rad_s, period_s, nperseg, excited)
     if nperseg is None:
-        nperseg = _default_windows(sizes, overlap, band_rad_s, rate)[0]
+        nperseg = _default_windows(sizes, overlap, band_rad_s or _top_only(rate, excited), rate)[0]
     lowest = CYCLES_PER_SEGMENT * 2.0 * np.pi * rate / nperseg
-    band = band_rad_s or (lowest, 2.0 * np.pi * TOP_OF_BAND * rate)
+    band = band_rad_s or default_band(lowest, rate, excited)
     if band[0] < lowest * (1.0 - 1e-9):
         raise MeasurementError(
             f"{nperseg=} samples hold {band[0] * nperseg / (2 * np.pi * rate):.3g} cycles of "
@@ -731,6 +754,7 @@ def _periodic_plan(
     band: tuple[float, float] | None,
     period_s: float,
     nperseg: int | None,
+    excited: tuple[float, float],
 ) -> SegmentPlan:
     """Segments of one period each, the last whole periods of every record, no window."""
     if nperseg is not None:
@@ -742,7 +766,7 @@ def _periodic_plan(
             f"{MIN_SAMPLES}) at {rate:.6g} Hz",
             field="period_s",
         )
-    band = band or (2.0 * np.pi * rate / period, 2.0 * np.pi * TOP_OF_BAND * rate)
+    band = band or default_band(2.0 * np.pi * rate / period, rate, excited)
     segments = tuple(n // period for n in sizes)
     if sum(segments) < MIN_PERIODS:
         raise MeasurementError(
@@ -752,6 +776,25 @@ def _periodic_plan(
             field="period_s",
         )
     return SegmentPlan(rate, period, 0, (float(band[0]), float(band[1])), segments, "boxcar")
+
+
+def default_band(lowest: float, rate: float, excited: tuple[float, float]) -> tuple[float, float]:
+    """The default band, rad/s: from ``lowest`` (what the longest window or the period serves)
+    to :data:`TOP_OF_BAND` of the sample rate, narrowed to the band the inputs excite
+    (``excited``, :func:`~app.identification.excitation.excited_band`) where it is inside."""
+    low = max(lowest, excited[0])
+    high = min(2.0 * np.pi * TOP_OF_BAND * rate, excited[1])
+    return (low, high) if low < high else (lowest, 2.0 * np.pi * TOP_OF_BAND * rate)
+
+
+def _top_only(rate: float, excited: tuple[float, float]) -> tuple[None, float]:
+    """The default band's top alone (its low edge is the longest window's, not yet known)."""
+    return None, min(2.0 * np.pi * TOP_OF_BAND * rate, excited[1])
+
+
+def _excited(records: Sequence[TimeRecord]) -> tuple[float, float]:
+    """The band the records' moving inputs excite, rad/s."""
+    return excited_band(records, tuple(moving_inputs(records)))
 
 
 def _check_band(band: tuple[float, float], rate: float, longest: int) -> None:

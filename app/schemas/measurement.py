@@ -557,6 +557,8 @@ EXAMPLE_ESTIMATION: dict[str, Any] = {
     "multiple_coherence": {"r": [0.95, 0.97, 0.98], "ay": [0.9, 0.93, 0.95]},
     "input_coherence": [0.02, 0.1, 0.05],
     "inseparable_omega_rad_s": [],
+    "band_rad_s": [0.39, 12.3],
+    "excited_band_rad_s": [0.042, 12.3],
     "dropped_pairs": {
         "ay": "0 of 3 points with coherence >= 0.6: ay not excited by delta_a in this band"
     },
@@ -593,6 +595,24 @@ class Estimation(BaseModel):
         description="Frequencies left out, rad/s: the inputs were so correlated there "
         "(coherence > 0.9 in every window) that their responses cannot be separated."
     )
+    band_rad_s: list[float] = Field(
+        min_length=2,
+        max_length=2,
+        description="[low, high] of the estimate's grid, rad/s: the band given, or by default "
+        "from two cycles of the longest window (the first harmonic of a period) to a fifth of "
+        "the sample rate, narrowed to excited_band_rad_s.",
+        examples=[[0.39, 12.3]],
+    )
+    excited_band_rad_s: list[float] = Field(
+        min_length=2,
+        max_length=2,
+        description="[low, high] the inputs excite, rad/s: the band where every moving "
+        "input's power per unit of log frequency (its periodogram summed over the records in "
+        "bins of 1/20 decade) is at least 1e-3 of its peak bin's (30 dB below). A point's "
+        "random error grows as 1/sqrt(power per log frequency): beyond, it is 32 times the best "
+        "point's; a tapered sweep crosses that within 12 % of its end frequency.",
+        examples=[[0.042, 12.3]],
+    )
     dropped_pairs: dict[Channel, str] = Field(
         default_factory=dict,
         description="Pairs left out of the estimate, by channel name (a bare output for the "
@@ -620,6 +640,8 @@ def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
         "multiple_coherence": {k: v.tolist() for k, v in e.multiple_coherence.items()},
         "input_coherence": None if e.input_coherence is None else e.input_coherence.tolist(),
         "inseparable_omega_rad_s": e.inseparable_omega.tolist(),
+        "band_rad_s": [float(b) for b in e.band],
+        "excited_band_rad_s": [float(b) for b in e.excited_band],
         "dropped_pairs": dict(e.dropped_pairs),
     }
 

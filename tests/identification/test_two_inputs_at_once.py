@@ -32,10 +32,11 @@ COHERENT = 0.9
 """The points compared: coherence at least this (the issue's acceptance)."""
 DB_LIMIT, DEG_LIMIT = 0.6, 4.0
 """Largest RMS error of a pair over its compared points (the issue's acceptance): measured
-0.11-0.28 dB and 0.5-1.6 deg over the pairs with 3 points or more (seed 1)."""
+0.07-0.24 dB and 0.65-1.54 deg over the 9 pairs with 22-47 such points (phi/delta_r keeps
+one, 0.85 dB and 3.1 deg off, within its stated 0.97 dB)."""
 STANDARDIZED_LIMIT = 1.5
 """Largest standardized RMS of a pair (error over stated standard deviation): measured
-0.32-1.03."""
+0.28-0.88."""
 
 
 def sweep(low: float, high: float) -> np.ndarray:
@@ -75,14 +76,17 @@ def test_the_crossing_sweeps_are_nearly_incoherent_in_welch_segments(crossing_sw
 
 def test_two_sweeps_flown_at_once_give_all_ten_pairs_within_their_stated_error(crossing_sweeps):
     """Before, the whole record (one transform, one line per point) showed an input coherence
-    of exactly 1 at every point and vetoed every window: a 422, "too correlated at all but 0
-    points". Now every pair is estimated; only the points near the crossing are left out."""
+        of exactly 1 at every point and vetoed every window: a 422, "too correlated at all but 0
+        points". Now every pair is estimated; the points left out are near the crossing (0.4-2.2
+    rad/s), and a few up to 3.6 rad/s that only the whole record's lines reach (one line each:
+    too few to solve for two inputs)."""
     measurement = estimate_frequency_response([crossing_sweeps])
 
     names = [f"{o}{s}" for o in OUTPUTS for s in ("", "/delta_r")]
     assert sorted(measurement.channels) == sorted(names)
     left_out = measurement.estimation.inseparable_omega
-    assert left_out.size and np.all((left_out > 0.3) & (left_out < 3.0)), left_out
+    assert left_out.size and np.all((left_out > 0.3) & (left_out < 4.0)), left_out
+    assert measurement.omega.size >= 2 * left_out.size
     assert np.all(measurement.estimation.input_coherence <= COHERENT)
     reference = truth(measurement.omega, names)
     for name, exact in zip(names, reference, strict=True):
