@@ -213,8 +213,8 @@ class _Stack:
         estimate was 5.6 dB off). A bin whose own matrix is singular (too few lines) vetoes
         nothing."""
         present, apart = self.present[:, 0, :], self.apart
-        if self.input_coherence is None:
-            return apart
+        if self.separability is None or self.input_coherence is None:
+            return apart  # one input, or single-input ratios: nothing to separate
         own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
         vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
         return own & ~vetoed

@@ -13,6 +13,7 @@ rule: a point of low coherence inside the band is kept and flagged (``dropped_po
 from collections.abc import Sequence
 
 import numpy as np
+from scipy import fft
 
 from app.identification.measurement import TimeRecord
 
@@ -55,14 +56,17 @@ def excited_band(records: Sequence[TimeRecord], inputs: Sequence[str]) -> tuple[
 def _bin_power(
     records: Sequence[TimeRecord], name: str, rate: float, edges: np.ndarray
 ) -> np.ndarray:
-    """Input ``name``'s periodogram summed over the records and over the lines of each bin."""
+    """Input ``name``'s periodogram summed over the records and over the lines of each bin
+    (transformed in single precision on one thread, as the estimate's segments are: the
+    threshold is 30 dB down, far above its round-off)."""
     power = np.zeros(edges.size - 1)
     for record in records:
         values = record.inputs.get(name)
         if values is None:
             continue
-        spectrum = np.abs(np.fft.rfft(values - np.mean(values))) ** 2
-        omega = 2.0 * np.pi * np.fft.rfftfreq(values.size, 1.0 / rate)
+        centred = np.asarray(values - np.mean(values), dtype=np.float32)
+        spectrum = np.abs(fft.rfft(centred, workers=1)) ** 2
+        omega = 2.0 * np.pi * rate * np.arange(spectrum.size) / values.size
         index = np.searchsorted(edges, omega, side="right") - 1
         inside = (index >= 0) & (index < power.size)
         power += np.bincount(index[inside], weights=spectrum[inside], minlength=power.size)
