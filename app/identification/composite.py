@@ -212,24 +212,16 @@ class _Stack:
         saw them at coherence 0.85 where the 25.6 s and 60 s ones saw 0.987 and 0.999, and its
         estimate was 5.6 dB off). A bin whose own matrix is singular (too few lines) vetoes
         nothing."""
-        present, apart = self.present[:, 0, :], self.apart
-        if self.separability is None or self.input_coherence is None:
-            return apart  # one input, or single-input ratios: nothing to separate
-        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
-        vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
-        return own & ~vetoed
-
-    @property
-    def apart(self) -> np.ndarray:
-        """``(K, B)``: the window's bin exists and the inputs are separable there by the pooled
-        test (:data:`INSEPARABLE_COHERENCE`); every present bin with one input or none pooled."""
         present = self.present[:, 0, :]
-        if self.separability is None:
-            return present
+        if self.separability is None or self.input_coherence is None:
+            return present  # one input, or single-input ratios: nothing to separate
         limit = INSEPARABLE_COHERENCE
         pooled, averages = np.nan_to_num(self.separability[:, 0], nan=1.0), self.separability[:, 1]
         error = np.sqrt(2.0) * (1.0 - limit) * np.sqrt(limit / np.maximum(averages, 1.0))
-        return present & (pooled <= limit - 2.0 * error)
+        apart = present & (pooled <= limit - 2.0 * error)
+        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit)
+        vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
+        return own & ~vetoed
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:
