@@ -10,6 +10,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from app.config import get_settings
+from app.schemas.channels import InputName
 from app.schemas.compare import CompareRequest
 from app.services.compare import upload_request
 
@@ -62,12 +63,19 @@ class MeasurementUpload(BaseModel):
         None, description="Time histories: period of a periodic input, s (whole periods)."
     )
 
+    held: list[InputName] | None = Field(
+        None,
+        description="Time histories: inputs held at trim in the records (files) that lack "
+        "their column, as the JSON measurement's held (repeat the field for both).",
+    )
+
     def options(self) -> dict[str, Any]:
         """The measurement's options that were given, in the JSON measurement's names."""
         options: dict[str, Any] = {
             "averages": self.averages,
             "points": self.points,
             "period_s": self.period_s,
+            "held": self.held,
         }
         if self.band_low_rad_s is not None or self.band_high_rad_s is not None:
             options["band_rad_s"] = [self.band_low_rad_s, self.band_high_rad_s]

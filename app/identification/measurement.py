@@ -77,6 +77,9 @@ class Estimation:
     period_detected : True when ``period_s`` was detected from the records, not given
     dropped_pairs : channel name (``"ay"``, the aileron's, ``"ay/delta_r"``) -> why its pair is
         left out of the channels: it keeps fewer than 3 points of (partial) coherence >= 0.6
+    unrecorded : input -> indices of the records without its column (estimated as held at
+        trim there); inputs every record holds are left out
+    held : the inputs the request states were held at trim where a record lacks them
     """
 
     conditioning: str
@@ -89,6 +92,8 @@ class Estimation:
     inseparable_omega: np.ndarray
     period_detected: bool = False
     dropped_pairs: dict[str, str] = field(default_factory=dict)
+    unrecorded: dict[str, tuple[int, ...]] = field(default_factory=dict)
+    held: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ wherever it moves too. Welch segments of several lengths are combined per point
 standard deviation covering its random error and smoothing bias.
 """
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
 from typing import Literal
@@ -40,6 +40,7 @@ from app.identification.compare import (
 )
 from app.identification.composite import combine
 from app.identification.errors import MeasurementError
+from app.identification.held import check_held_names, unrecorded_inputs
 from app.identification.measurement import (
     DB_PER_NEPER,
     ChannelMeasurement,
@@ -147,6 +148,7 @@ def estimate_frequency_response(
     overlap: float = OVERLAP,
     period_s: float | None = None,
     conditioning: Conditioning = "multi_input",
+    held: Collection[str] = (),
 ) -> FrequencyMeasurement:
     """Conditioned estimates of every ``output / input`` pair and their partial coherences,
     from uniformly sampled records.
@@ -162,7 +164,8 @@ def estimate_frequency_response(
     Parameters
     ----------
     records : manoeuvres, all at one sample rate and with the same outputs (rad, rad/s,
-        ft/s^2); an input column a record lacks is taken as held at trim
+        ft/s^2); an input column a record lacks is taken as held at trim (zero), and
+        listed in ``estimation.unrecorded``
     band_rad_s : ``(low, high)`` of the reported grid, rad/s; None: from two cycles of the
         longest window (with ``period_s``, the first harmonic) to ``2 pi * 0.2 * sample_rate``
     points : number of log-spaced bins in the band (default 100); bins that hold no excited
@@ -182,6 +185,8 @@ def estimate_frequency_response(
     conditioning : ``"multi_input"``: each pair conditioned on the other input
         (``H = G_xx^-1 G_xy``); ``"single_input"``: the single-input ratio ``G_iy / G_ii`` of
         each input, biased when both move at once (for comparison)
+    held : inputs the request states were held at trim where a record lacks their column
+        (:mod:`app.identification.held`); each must be lacking in some record
 
     Returns
     -------
@@ -231,6 +236,8 @@ def estimate_frequency_response(
     *Random Data*, 4th ed., Wiley, 2010, ch. 7 (multiple-input systems).
     """
     names = _check_records(records)
+    unrecorded = unrecorded_inputs(records)
+    check_held_names(held, unrecorded)
     if points is not None and points < MIN_USABLE_POINTS:
         raise MeasurementError(f"{points=} must be at least {MIN_USABLE_POINTS}", field="points")
     if conditioning not in ("multi_input", "single_input"):
@@ -299,6 +306,8 @@ def estimate_frequency_response(
         inseparable_omega=composite.inseparable_omega,
         period_detected=period_s is None and plans[0].window == "boxcar",
         dropped_pairs=dropped,
+        unrecorded=unrecorded,
+        held=tuple(name for name in INPUTS if name in held),
     )
     return FrequencyMeasurement(
         omega=composite.omega,

@@ -36,6 +36,9 @@ def nonzero(value: Value) -> bool:
 RUDDER_DERIVATIVES = ("Cy_dr", "Cl_dr", "Cn_dr")
 """Control derivatives of the rudder, per rad."""
 
+CONTROL_DERIVATIVES = {"delta_a": ("Cy_da", "Cl_da", "Cn_da"), "delta_r": RUDDER_DERIVATIVES}
+"""Each input's control derivatives, per rad: the model responds to an input through them."""
+
 WHOLE_AIRFRAME_DERIVATIVES = (
     "Cy_beta", "Cy_p", "Cy_r", "Cl_beta", "Cl_p", "Cl_r", "Cn_beta", "Cn_p", "Cn_r",
     "Cy_da", "Cl_da", "Cn_da", *RUDDER_DERIVATIVES,
@@ -172,6 +175,16 @@ class Aircraft:
     def derivative_names(self) -> tuple[str, ...]:
         """The derivatives a fit may free: the seed form's or the whole airframe's."""
         return SEED_DERIVATIVES if self.has_seed_tail else WHOLE_AIRFRAME_DERIVATIVES
+
+    @property
+    def controlled_inputs(self) -> tuple[str, ...]:
+        """The inputs with a non-zero control derivative (:data:`CONTROL_DERIVATIVES`): those
+        the model responds to."""
+        return tuple(
+            name
+            for name, derivatives in CONTROL_DERIVATIVES.items()
+            if any(nonzero(getattr(self, d)) for d in derivatives)
+        )
 
     def derivative(self, name: str) -> Value:
         """The value of the derivative ``name`` (a seed name such as ``Cl_beta_wf`` too)."""

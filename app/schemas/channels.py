@@ -9,9 +9,11 @@ from app.physics.channels import CHANNEL_PATTERN, DESCRIPTIONS, INPUTS, OUTPUTS,
 
 if TYPE_CHECKING:  # mypy takes no Literal of a variable; pydantic reads the names at runtime
     Output = str
+    InputName = str
 else:
     Output = Literal[OUTPUTS]
-"""An output channel's name: the JSON schema's enum, and a 422 naming the allowed ones."""
+    InputName = Literal[INPUTS]
+"""An output's (an input's) name: the JSON schema's enum, and a 422 naming the allowed ones."""
 
 
 def _channel(name: str) -> str:

@@ -11,7 +11,7 @@ errors are model minus measurement.
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.identification.compare import ChannelComparison, Comparison, FailingBand
 from app.schemas.channels import Channel
@@ -19,6 +19,7 @@ from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     FrequencyResponseMeasurement,
     Measurement,
+    check_inputs_recorded,
 )
 from app.schemas.model import ModelSpec
 
@@ -88,6 +89,12 @@ class CompareRequest(BaseModel):
 
     model: ModelSpec = Field(description="The model: aircraft and effects.")
     measurement: Measurement
+
+    @model_validator(mode="after")
+    def _check_recorded(self) -> "CompareRequest":
+        controlled = self.model.to_model().aircraft.controlled_inputs
+        check_inputs_recorded("CompareRequest", self.measurement, controlled)
+        return self
 
 
 class Summary(BaseModel):
@@ -206,6 +213,19 @@ class CompareResponse(BaseModel):
     verdict: str = Field(description="One sentence: within noise or not, and J's verdict.")
     measurement: FrequencyResponseMeasurement = Field(
         description="The measurement compared (estimated, when time histories were given)."
+    )
+    assumed: dict[str, str] = Field(
+        default_factory=dict,
+        description="What the service assumed of the measurement: per input a time-history "
+        "record lacks, held at trim (zero deflection from trim, rad) where it lacks it, as the "
+        "request states (measurement.held); empty for a measured frequency response or "
+        "records holding both inputs.",
+        examples=[
+            {
+                "delta_a": "not recorded in record(s) 0: held at trim (zero deflection "
+                "from trim) throughout, as the request states (held)"
+            }
+        ],
     )
 
 

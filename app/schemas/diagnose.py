@@ -30,6 +30,7 @@ from app.schemas.measurement import (
     MeasuredRecord,
     Measurement,
     TimeHistoryMeasurement,
+    check_inputs_recorded,
 )
 
 MAX_REPLICATES = 4
@@ -182,6 +183,13 @@ class DiagnoseRequest(FitRequest):
         then those neither the aircraft nor its preset states (``AircraftSpec.unstated``)."""
         unstated = self.model.aircraft.unstated
         return [*self.unknown, *(name for name in unstated if name not in self.unknown)]
+
+    @model_validator(mode="after")
+    def _check_replicates_recorded(self) -> "DiagnoseRequest":
+        controlled = self.model.to_model().aircraft.controlled_inputs
+        for i, replicate in enumerate(self.replicates):
+            check_inputs_recorded("DiagnoseRequest", replicate, controlled, ("replicates", i))
+        return self
 
     @model_validator(mode="after")
     def _check_independent(self) -> "DiagnoseRequest":
@@ -673,7 +681,9 @@ class DiagnoseResponse(BaseModel):
     assumed: dict[str, str] = Field(
         default_factory=dict,
         description="Properties neither the request nor its preset states, by name: the value "
-        "assumed and what the diagnosis did about it.",
+        "assumed and what the diagnosis did about it; and inputs a time-history record lacks "
+        "(delta_a, delta_r), held at trim as the request states (measurement.held), which the "
+        "verdict's explanation repeats.",
     )
     baseline_model: dict[str, Any] = Field(
         description="The baseline fit's model (ModelSpec JSON), ready to POST again."

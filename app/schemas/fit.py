@@ -22,7 +22,11 @@ from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import Channel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
-from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE, Measurement
+from app.schemas.measurement import (
+    EXAMPLE_FREQUENCY_RESPONSE,
+    Measurement,
+    check_inputs_recorded,
+)
 from app.schemas.model import EffectsSpec, ModelSpec
 
 EXAMPLE_ESTIMATE: dict[str, Any] = {
@@ -91,6 +95,12 @@ class FitRequest(BaseModel):
         100, ge=1, le=1000, description="Most iterations (Jacobian evaluations)."
     )
     time_limit_s: Real = Field(10.0, gt=0, le=60, description="Wall-clock budget of the fit, s.")
+
+    @model_validator(mode="after")
+    def _check_recorded(self) -> "FitRequest":
+        controlled = self.model.to_model().aircraft.controlled_inputs
+        check_inputs_recorded(type(self).__name__, self.measurement, controlled)
+        return self
 
     @model_validator(mode="after")
     def _check_parameters(self) -> "FitRequest":
@@ -267,6 +277,19 @@ class FitResponse(BaseModel):
         "[0, 0.98] (dimensionless): neighbouring points of a windowed estimate, or a smooth "
         "misfit, share their error; the standard errors are corrected for it. Null only in "
         "fits a study stored before it was reported.",
+    )
+    assumed: dict[str, str] = Field(
+        default_factory=dict,
+        description="What the service assumed of the measurement: per input a time-history "
+        "record lacks, held at trim (zero deflection from trim, rad) where it lacks it, as the "
+        "request states (measurement.held); empty for a measured frequency response or "
+        "records holding both inputs.",
+        examples=[
+            {
+                "delta_a": "not recorded in record(s) 0: held at trim (zero deflection "
+                "from trim) throughout, as the request states (held)"
+            }
+        ],
     )
 
 

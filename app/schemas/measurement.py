@@ -23,6 +23,7 @@ from pydantic import (
 from app.config import get_settings
 from app.identification.compare import check_usable
 from app.identification.errors import MeasurementError
+from app.identification.held import check_recorded, held_statements
 from app.identification.measurement import (
     ChannelMeasurement,
     FrequencyMeasurement,
@@ -32,7 +33,7 @@ from app.identification.measurement import (
 from app.identification.spectra import OVERLAP, estimate_frequency_response, moving_inputs
 from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
 from app.schemas.aircraft import Finite, Integer, Positive, Real
-from app.schemas.channels import Channel
+from app.schemas.channels import Channel, InputName
 from app.schemas.errors import Location, invalid
 
 MAX_BINS = 10_000
@@ -344,7 +345,9 @@ class MeasuredRecord(BaseModel):
     delta_r: list[Sample] | None = Field(
         None,
         description="Rudder deflection, rad. Both inputs may move at once: each pair is then "
-        "conditioned on the other input. A column a record lacks is taken as held at trim.",
+        "conditioned on the other input. A column a record lacks is estimated as held at trim; "
+        "compared with a model whose aircraft has control derivatives of it, only when the "
+        "measurement's held names it.",
     )
     beta: list[Sample] | None = Field(None, description="Sideslip, rad.")
     p: list[Sample] | None = Field(None, description="Roll rate, rad/s.")
@@ -465,6 +468,17 @@ class TimeHistoryMeasurement(BaseModel):
         "the inputs' cross-spectral matrix), right when both move at once; single_input: each "
         "input's ratio G_iy/G_ii alone, biased when both move (for comparison).",
     )
+    held: list[InputName] = Field(
+        default_factory=list,
+        description="Inputs held at trim (zero deflection from trim) throughout every record "
+        'that lacks their column, as flown: e.g. ["delta_a"] for a rudder sweep flown with '
+        "the stick fixed. Without it, a record lacking an input the model's aircraft has "
+        "control derivatives of (Cy_da, Cl_da, Cn_da; Cy_dr, Cl_dr, Cn_dr) is a 422 at the "
+        "record wherever the measurement meets a model (compare, fit, diagnose, studies): a "
+        "surface not recorded may have moved (a wings-leveller), which biases every pair. Each "
+        "name must be lacking in some record. The answer states it (estimation.assumed).",
+        examples=[["delta_a"]],
+    )
     _measurement: FrequencyMeasurement = PrivateAttr()
 
     @model_validator(mode="after")
@@ -499,6 +513,7 @@ class TimeHistoryMeasurement(BaseModel):
         return estimate_frequency_response(
             records, band_rad_s=band, points=self.points, period_s=self.period_s,
             windows_s=self.windows_s, overlap=self.overlap, conditioning=self.conditioning,
+            held=self.held,
         )  # fmt: skip
 
 
@@ -523,6 +538,21 @@ Measurement = Annotated[
         description="A measured frequency response, or time histories to estimate one from.",
     ),
 ]
+
+
+def check_inputs_recorded(
+    title: str,
+    measurement: "FrequencyResponseMeasurement | TimeHistoryMeasurement",
+    controlled: tuple[str, ...],
+    at: Location = ("measurement",),
+) -> None:
+    """422 at ``<at>.records.<i>.<input>`` when record ``i`` lacks an input of ``controlled``
+    (those the model's aircraft has control derivatives of) that ``held`` does not name
+    (:func:`app.identification.held.check_recorded`)."""
+    try:
+        check_recorded(measurement.to_measurement(), controlled)
+    except MeasurementError as err:
+        raise invalid(title, [((*at, *_location(err.field)), str(err), err.value)]) from err
 
 
 def measurement_data(measured: FrequencyMeasurement) -> dict[str, Any]:
@@ -559,6 +589,10 @@ EXAMPLE_ESTIMATION: dict[str, Any] = {
     "inseparable_omega_rad_s": [],
     "dropped_pairs": {
         "ay": "0 of 3 points with coherence >= 0.6: ay not excited by delta_a in this band"
+    },
+    "assumed": {
+        "delta_a": "not recorded in record(s) 1: held at trim (zero deflection from trim) "
+        "throughout, as the request states (held)"
     },
 }
 
@@ -602,6 +636,12 @@ class Estimation(BaseModel):
         "the band, or too weakly for the noise (ay to an aileron without side force). The other "
         "pairs are estimated as usual; empty when every pair is kept.",
     )
+    assumed: dict[str, str] = Field(
+        default_factory=dict,
+        description="Per input a record lacks, what the estimate assumed of it (held at trim: "
+        "zero deflection from trim, rad) and whether the request stated it (held); empty "
+        "when every record holds both inputs.",
+    )
 
 
 def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
@@ -621,6 +661,7 @@ def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
         "input_coherence": None if e.input_coherence is None else e.input_coherence.tolist(),
         "inseparable_omega_rad_s": e.inseparable_omega.tolist(),
         "dropped_pairs": dict(e.dropped_pairs),
+        "assumed": held_statements(measured),
     }
 
 

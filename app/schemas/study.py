@@ -37,6 +37,7 @@ from app.schemas.measurement import (
     MeasuredRecord,
     Measurement,
     Provenance,
+    check_inputs_recorded,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
@@ -159,6 +160,8 @@ class StudyCreate(BaseModel):
 
     @model_validator(mode="after")
     def _check_verification(self) -> "StudyCreate":
+        controlled = self.model.to_model().aircraft.controlled_inputs
+        check_inputs_recorded("StudyCreate", self.measurement, controlled)
         for i, record in enumerate(self.verification):
             checked_record(record, "StudyCreate", f"verification.{i}")
         return self

@@ -6,6 +6,7 @@ from typing import Any
 from app.identification.compare import compare_model
 from app.identification.csv_io import read_measurement
 from app.identification.errors import MeasurementError
+from app.identification.held import held_statements
 from app.physics.errors import SingularFrequencyError
 from app.schemas import json_text
 from app.schemas.compare import CompareRequest, comparison_data
@@ -52,4 +53,8 @@ def compute(request: CompareRequest) -> dict[str, Any]:
         result = compare_model(request.model.to_model(), measurement)
     except SingularFrequencyError as err:
         raise SingularFrequencyError(str(err), field="measurement.omega_rad_s") from err
-    return {**comparison_data(result), "measurement": measurement_data(measurement)}
+    return {
+        **comparison_data(result),
+        "measurement": measurement_data(measurement),
+        "assumed": held_statements(measurement),
+    }

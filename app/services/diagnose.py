@@ -5,6 +5,7 @@ from dataclasses import asdict
 from typing import Any
 
 from app.identification.diagnose import SIGNIFICANCE, Candidate, Diagnosis, diagnose
+from app.identification.held import held_statements
 from app.identification.measurement import FrequencyMeasurement
 from app.physics.effects import CATALOG
 from app.schemas.compare import comparison_data
@@ -44,8 +45,10 @@ def _measurements(
 
 
 def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
-    """A :class:`Diagnosis` as plain data in the shape of :class:`DiagnoseResponse`."""
+    """A :class:`Diagnosis` as plain data in the shape of :class:`DiagnoseResponse`; what the
+    measurement assumed (inputs held at trim) is in ``assumed`` and closes the explanation."""
     baseline = comparison_data(d.baseline_comparison)
+    held = held_statements(request.measurement.to_measurement())
     return {
         "status": d.status,
         "significance_level": SIGNIFICANCE,
@@ -67,16 +70,24 @@ def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
             "missing_effect": d.missing_effect,
             "kind": d.kind,
             "findings": [asdict(f) for f in d.findings],
-            "explanation": d.explanation,
+            "explanation": _with_held(d.explanation, held),
         },
         "untried": list(d.untried),
         "inapplicable": d.inapplicable,
         "structure": None if d.structure is None else _structure(d),
         "not_tried": d.not_tried,
         "unknown": request.unknown_properties(),
-        "assumed": _assumed(d, request),
+        "assumed": {**_assumed(d, request), **held},
         "baseline_model": fitted_model(request.model, d.baseline.model),
     }
+
+
+def _with_held(explanation: str, held: dict[str, str]) -> str:
+    """The explanation, followed by what the measurement assumed of inputs it lacks."""
+    if not held:
+        return explanation
+    words = "; ".join(f"{name} {statement}" for name, statement in held.items())
+    return f"{explanation} The measurement assumed: {words}."
 
 
 def _structure(d: Diagnosis) -> dict[str, Any]:

@@ -7,6 +7,7 @@ import numpy as np
 
 from app.identification.compare import compare_model
 from app.identification.fit import FitResult, Prior, fit
+from app.identification.held import held_statements
 from app.identification.measurement import FrequencyMeasurement
 from app.physics.model import LateralModel
 from app.schemas.compare import comparison_data
@@ -49,6 +50,7 @@ def compute(request: FitRequest) -> dict[str, Any]:
         "noise_variance_factor": result.noise_variance_factor,
         "degrees_of_freedom": result.degrees_of_freedom,
         "residual_correlation": result.residual.correlation,
+        "assumed": held_statements(measurement),
     }
 
 

@@ -8,6 +8,7 @@ from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
 from app.identification.spectra import plan_segments
 from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
+from app.physics.channels import INPUTS
 from app.physics.errors import PhysicsError, SingularFrequencyError
 from app.physics.model import LateralModel
 from app.schemas.measurement import measurement_data
@@ -75,6 +76,9 @@ def _time_history(model: LateralModel, recipe: TimeHistoryRecipe) -> dict[str, A
         surface=recipe.input.surface,
     )
     data: dict[str, Any] = {"kind": "time_history", "records": [_record_data(r) for r in records]}
+    held = [name for name in INPUTS if name not in records[0].inputs]
+    if held:  # the synthesis holds the surface it does not sweep at trim, and says so
+        data["held"] = held
     band = [float(recipe.input.band_rad_s[0]), float(recipe.input.band_rad_s[1])]
     period = records[0].t.size / recipe.input.sample_rate_hz  # each record is one period
     for options in ({"band_rad_s": band, "period_s": period}, {"band_rad_s": band}):

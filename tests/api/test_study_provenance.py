@@ -43,7 +43,12 @@ def _records() -> list[dict[str, Any]]:
     return records
 
 
-TIME_HISTORY = {"kind": "time_history", "records": _records(), "band_rad_s": list(BAND)}
+TIME_HISTORY = {
+    "kind": "time_history",
+    "records": _records(),
+    "band_rad_s": list(BAND),
+    "held": ["delta_a", "delta_r"],  # each record sweeps one surface, the other held at trim
+}
 BY_CHANNEL = {"p": [0], "r": [0], "p/delta_r": [1], "r/delta_r": [1]}
 
 
