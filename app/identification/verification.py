@@ -14,6 +14,7 @@ import numpy as np
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
 from app.identification.spectra import check_record
+from app.identification.trim import Trim, input_trims
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.model import LateralModel
 from app.physics.simulation import Simulation, simulate
@@ -59,6 +60,7 @@ class Verification:
     ----------
     simulation : the model's response to the record's inputs, from trim
     input_trim : the value taken as trim and removed from each input, rad
+    trims : per recorded input, how its trim was found (:class:`~app.identification.trim.Trim`)
     outputs : per measured output, its :class:`OutputFit`
     jrms : CIFER's ``Jrms`` over the measured outputs (dimensionless)
     """
@@ -67,6 +69,7 @@ class Verification:
     input_trim: dict[str, float]
     outputs: dict[str, OutputFit]
     jrms: float
+    trims: dict[str, Trim]
 
 
 def cifer_weights(units: str) -> dict[str, float]:
@@ -87,6 +90,7 @@ def verify(
     hold: str = "zoh",
     drift: bool = False,
     remove_input_trim: bool = True,
+    trim: Mapping[str, float] | None = None,
     weights: Mapping[str, float] | None = None,
 ) -> Verification:
     """Simulate ``model`` with the record's inputs and compare with its measured outputs.
@@ -97,9 +101,11 @@ def verify(
     record : a uniformly sampled manoeuvre with at least one measured output
     hold : the input hold of the simulation (``"zoh"`` or ``"foh"``)
     drift : also estimate a linear drift per output
-    remove_input_trim : take each input's first sample as its trim and simulate the
-        deflection from it (the aircraft at trim at the first sample); else use the inputs as
-        given
+    remove_input_trim : simulate each input's deflection from its trim (the aircraft at
+        trim at the first sample): the one ``trim`` states, else the mean of the quiet
+        stretch before the excitation, else the record's mean
+        (:func:`~app.identification.trim.input_trim`); false: the inputs as given
+    trim : per input, its stated trim, rad
     weights : per output, the weight of a squared residual in the output's unit; the outputs
         not given keep their :func:`cifer_weights` of the model's aircraft
 
@@ -127,10 +133,9 @@ def verify(
         raise MeasurementError("the record needs a measured output to verify against",
                                field="beta")  # fmt: skip
     t = np.asarray(record.t, dtype=float)
-    inputs = record.input_array()
-    trims = inputs[:, 0] if remove_input_trim else np.zeros(len(INPUTS))
-    simulation = simulate(model, record.step, inputs - trims[:, None], hold=hold)
-    trim = {name: float(trims[INPUTS.index(name)]) for name in record.inputs}
+    trims = input_trims(t, record.inputs, trim, remove=remove_input_trim)
+    levels = np.array([[trims[name].value if name in trims else 0.0] for name in INPUTS])
+    simulation = simulate(model, record.step, record.input_array() - levels, hold=hold)
     weights = {**cifer_weights(model.aircraft.units), **(weights or {})}
     basis = np.stack([np.ones_like(t), t - t[0]], axis=1)[:, : 2 if drift else 1]
     fits = {
@@ -148,7 +153,8 @@ def verify(
                 "values",
                 field=f"record.{name}",
             )
-    return Verification(simulation, trim, fits, jrms)
+    removed = {name: found.value for name, found in trims.items()}
+    return Verification(simulation, removed, fits, jrms, trims)
 
 
 def _fit(

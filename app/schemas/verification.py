@@ -1,6 +1,6 @@
 """The body and the answer of ``POST /v1/verify``: a model against a measured manoeuvre."""
 
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
@@ -8,16 +8,43 @@ from app.config import get_settings
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
 from app.identification.spectra import check_record
+from app.identification.trim import Trim
 from app.identification.verification import Verification
 from app.physics.channels import UNITS
-from app.schemas.aircraft import Positive
-from app.schemas.channels import Output
+from app.schemas.aircraft import Finite, Positive
+from app.schemas.channels import InputName, Output
 from app.schemas.errors import invalid
 from app.schemas.measurement import MeasuredRecord, located
 from app.schemas.model import ModelSpec
 from app.schemas.simulation import EXAMPLE_INPUTS, HOLD_DESCRIPTION, Hold, SimulateResponse
 
 EXAMPLE_RECORD: dict[str, Any] = {**EXAMPLE_INPUTS, "p": [0.0] * 5 + [0.01] * 15}
+
+
+TRIM_DESCRIPTION = (
+    "Per input, its trim as known, in the input's unit (rad for a surface): removed from the "
+    "recorded input before the simulation; an input left out has its trim estimated (see "
+    "remove_input_trim). Each must name a recorded input; with remove_input_trim false, none."
+)
+TrimSpec = dict[InputName, Finite] | None
+
+
+def check_trim(
+    title: str,
+    trim: dict[str, float] | None,
+    record: TimeRecord,
+    remove: bool,
+    at: tuple[str | int, ...],
+) -> None:
+    """422 at ``<at>.<input>`` when a stated trim names an input the record lacks, or when
+    trims are stated but not removed (``remove_input_trim`` false)."""
+    for name, value in (trim or {}).items():
+        if not remove:
+            message = "a trim is stated but remove_input_trim is false: drop one of them"
+            raise invalid(title, [((*at, name), message, value)])
+        if name not in record.inputs:
+            message = f"the record has no {name} column to remove this trim from"
+            raise invalid(title, [((*at, name), message, value)])
 
 
 def checked_record(record: MeasuredRecord, title: str, where: str) -> TimeRecord:
@@ -67,10 +94,14 @@ class VerifyRequest(BaseModel):
     )
     remove_input_trim: bool = Field(
         True,
-        description="Take each input's first sample as its trim and simulate the deflection "
-        "from it (the aircraft at trim at the first sample); false: the inputs are deflections "
-        "from trim already.",
+        description="Simulate each input's deflection from its trim (the aircraft at trim at "
+        "the first sample): the trim stated in `trim`, else the mean of the quiet stretch "
+        "before the excitation (the samples before the input first leaves its initial level "
+        "by more than 5 noise standard deviations, at least max(20 samples, 0.5 s)), else, "
+        "with no quiet stretch, the record's mean; the answer's `trim` says which. False: the "
+        "inputs are deflections from trim already.",
     )
+    trim: TrimSpec = Field(None, description=TRIM_DESCRIPTION, examples=[{"delta_a": 0.011633}])
     weights: dict[Output, Positive] | None = Field(
         None,
         description="Weight of a squared residual per output, in the output's unit; an output "
@@ -82,6 +113,14 @@ class VerifyRequest(BaseModel):
     @model_validator(mode="after")
     def _check(self) -> "VerifyRequest":
         self._record = checked_record(self.record, "VerifyRequest", "record")
+        check_trim("VerifyRequest", self.trim, self._record, self.remove_input_trim, ("trim",))
+        unrecorded = [name for name in self.weights or {} if name not in self._record.outputs]
+        if unrecorded:
+            message = (
+                f"{unrecorded[0]} is weighted but the record has no {unrecorded[0]} column: "
+                "weight only recorded outputs"
+            )
+            raise invalid("VerifyRequest", [(("weights", unrecorded[0]), message, None)])
         return self
 
     def to_record(self) -> TimeRecord:
@@ -116,6 +155,45 @@ class OutputMatch(BaseModel):
     )
 
 
+class TrimOut(BaseModel):
+    """How one input's trim was found."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {"value": 0.011641, "source": "quiet_stretch", "window_s": [0.0, 4.98],
+                 "std_error": 3.2e-5, "note": "the mean of the 250 samples before the "
+                 "excitation"}
+            ]
+        }
+    )  # fmt: skip
+
+    value: float = Field(description="The trim removed, in the input's unit (rad).")
+    source: Literal["stated", "quiet_stretch", "record_mean", "none"] = Field(
+        description="stated: by the request's trim; quiet_stretch: the mean of the samples "
+        "before the excitation (from the first sample to where a 5-sample moving mean last "
+        "crosses the initial level before the input departs from it by more than 5 noise "
+        "standard deviations, the noise 1.4826 MAD of the first 20 samples' differences / "
+        "sqrt 2); record_mean: no quiet stretch of at least max(20 samples, 0.5 s), the "
+        "whole record's mean (right for an excitation about trim); none: not removed."
+    )
+    window_s: tuple[float, float] | None = Field(
+        description="First and last sample time averaged, s (record time); null unless estimated."
+    )
+    std_error: float | None = Field(
+        description="Standard error of the value, in its unit (rad): std / sqrt(n) widened by "
+        "sqrt((1 + rho) / (1 - rho)) for the samples' lag-one correlation rho (clipped to "
+        "[0, 0.98]); null when stated, not removed, or the record's mean."
+    )
+    note: str = Field(description="What was done, in words.")
+
+
+def trim_data(trim: Trim) -> dict[str, Any]:
+    """A :class:`TrimOut` as plain data."""
+    return {"value": trim.value, "source": trim.source, "window_s": trim.window_s,
+            "std_error": trim.std_error, "note": trim.note}  # fmt: skip
+
+
 class VerifyResponse(BaseModel):
     """The model's time-domain match to the record: Jrms, TIC per output and a verdict."""
 
@@ -128,6 +206,7 @@ class VerifyResponse(BaseModel):
                     "output's Theil coefficient is at most 0.25 (good).",
                     "outputs": {"p": OutputMatch.model_config["json_schema_extra"]["examples"][0]},  # type: ignore[index]
                     "input_trim": {"delta_a": 0.0},
+                    "trim": {"delta_a": TrimOut.model_config["json_schema_extra"]["examples"][0]},  # type: ignore[index]
                     "simulation": SimulateResponse.model_config["json_schema_extra"]["examples"][0],  # type: ignore[index]
                 }
             ]
@@ -142,6 +221,10 @@ class VerifyResponse(BaseModel):
     outputs: dict[str, OutputMatch] = Field(description="Each measured output's match.")
     input_trim: dict[str, float] = Field(
         description="The value removed from each input as its trim, rad."
+    )
+    trim: dict[str, TrimOut] = Field(
+        description="Per recorded input, how its trim was found: stated, the quiet stretch's "
+        "mean with its standard error, the record's mean (no quiet stretch), or not removed."
     )
     simulation: SimulateResponse = Field(
         description="The model's response to the record's inputs (from trim), with its method."
@@ -164,4 +247,5 @@ def verification_data(verification: Verification) -> dict[str, Any]:
             for name, f in verification.outputs.items()
         },  # fmt: skip
         "input_trim": verification.input_trim,
+        "trim": {name: trim_data(t) for name, t in verification.trims.items()},
     }

@@ -12,7 +12,8 @@ def compute(request: VerifyRequest) -> dict[str, Any]:
     record = request.to_record()
     verification = verify(
         request.model.to_model(), record, hold=request.hold, drift=request.drift,
-        remove_input_trim=request.remove_input_trim, weights=request.weights,
+        remove_input_trim=request.remove_input_trim, trim=request.trim,
+        weights=request.weights,
     )  # fmt: skip
     return {
         **verification_data(verification),
