@@ -82,7 +82,8 @@ def input_trim(t: np.ndarray, values: np.ndarray, stated: float | None = None) -
     -----
     The quiet stretch's mean ``m = (1/n) sum x_k`` has the standard error
     ``s / sqrt(n) * sqrt((1 + rho) / (1 - rho))``, ``s`` the samples' standard deviation and
-    ``rho`` their lag-one correlation (clipped to [0, 0.98]): the variance of the mean of an
+    ``rho`` their lag-one correlation (corrected for its bias ``-(1 + 4 rho) / n`` about a
+    sample mean, Marriott and Pope 1954, and clipped to [0, 0.98]): the variance of the mean of an
     AR(1) sequence for ``n >> 1 / (1 - rho)`` (Bayley and Hammersley 1946, the effective number
     of samples ``n (1 - rho) / (1 + rho)``), which is the white-noise ``s / sqrt(n)`` for
     uncorrelated noise and wider for filtered noise.
@@ -174,6 +175,7 @@ def mean_std_error(x: np.ndarray) -> float:
     if variance == 0.0:
         return 0.0
     rho = float(np.mean(centred[1:] * centred[:-1])) / variance
+    rho += (1.0 + 4.0 * rho) / x.size  # the estimate's bias about a sample mean
     rho = min(max(rho, 0.0), MAX_CORRELATION)
     std = float(np.std(x, ddof=1))
     return std / np.sqrt(x.size) * float(np.sqrt((1.0 + rho) / (1.0 - rho)))

@@ -128,7 +128,8 @@ VERIFICATION_DESCRIPTION = (
     f"at most {MAX_VERIFICATION_RECORDS}, each at most MAX_SYNTHESIS_SAMPLES samples with an "
     "input and a measured output). Every iteration's model is simulated with each record's "
     "inputs, as POST /v1/verify does with its defaults (zero-order hold, a bias per output, no "
-    "drift, the inputs' first samples as trim, CIFER's weights), and reports its Jrms and worst "
+    "drift, each input's trim the mean of its quiet stretch before the excitation, else the "
+    "record's mean, CIFER's weights), and reports its Jrms and worst "
     "Theil coefficient on it."
 )
 

@@ -63,3 +63,39 @@ def test_a_record_whose_match_overflows_is_a_422_at_its_output(client):
     assert response.status_code == 422, response.text
     assert response.json()["detail"][0]["loc"] == ["body", "record", "p"]
     assert "overflows" in response.json()["detail"][0]["msg"]
+
+
+def test_verify_states_how_it_found_each_trim(client):
+    record = measured_record(client, UNSTEADY)  # the doublet from 1 s, 0.01 rad of trim
+
+    estimated = client.post("/v1/verify", json={"model": UNSTEADY, "record": record}).json()
+    stated = client.post(
+        "/v1/verify", json={"model": UNSTEADY, "record": record, "trim": {"delta_a": 0.01}}
+    ).json()
+
+    found = estimated["trim"]["delta_a"]
+    assert found["source"] == "quiet_stretch"
+    assert found["value"] == pytest.approx(0.01, abs=1e-12)
+    assert found["window_s"] == pytest.approx([T[0], 51.0 - (T[1] - T[0])])
+    assert stated["trim"]["delta_a"]["source"] == "stated"
+    assert stated["trim"]["delta_a"]["std_error"] is None
+
+
+@pytest.mark.parametrize(
+    ("extra", "location", "words"),
+    [
+        ({"trim": {"delta_r": 0.0}}, ["body", "trim", "delta_r"], "no delta_r column"),
+        ({"trim": {"delta_a": 0.01}, "remove_input_trim": False}, ["body", "trim", "delta_a"],
+         "remove_input_trim is false"),
+        ({"weights": {"ay": 1.0}}, ["body", "weights", "ay"], "no ay column"),
+    ],
+)  # fmt: skip
+def test_verify_refuses_a_trim_or_weight_it_cannot_apply(client, extra, location, words):
+    record = measured_record(client, UNSTEADY)
+    record.pop("ay")
+
+    response = client.post("/v1/verify", json={"model": UNSTEADY, "record": record, **extra})
+
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert error["loc"] == location and words in error["msg"]
