@@ -37,6 +37,7 @@ from app.schemas.measurement import (
     MeasuredRecord,
     Measurement,
     Provenance,
+    check_inputs_recorded,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
@@ -127,7 +128,8 @@ VERIFICATION_DESCRIPTION = (
     f"at most {MAX_VERIFICATION_RECORDS}, each at most MAX_SYNTHESIS_SAMPLES samples with an "
     "input and a measured output). Every iteration's model is simulated with each record's "
     "inputs, as POST /v1/verify does with its defaults (zero-order hold, a bias per output, no "
-    "drift, the inputs' first samples as trim, CIFER's weights), and reports its Jrms and worst "
+    "drift, each input's trim the mean of its quiet stretch before the excitation, else the "
+    "record's mean, CIFER's weights), and reports its Jrms and worst "
     "Theil coefficient on it."
 )
 
@@ -159,6 +161,8 @@ class StudyCreate(BaseModel):
 
     @model_validator(mode="after")
     def _check_verification(self) -> "StudyCreate":
+        controlled = self.model.to_model().aircraft.controlled_inputs
+        check_inputs_recorded("StudyCreate", self.measurement, controlled)
         for i, record in enumerate(self.verification):
             checked_record(record, "StudyCreate", f"verification.{i}")
         return self

@@ -7,6 +7,7 @@ import numpy as np
 
 from app.identification.compare import compare_model
 from app.identification.fit import FitResult, Prior, fit
+from app.identification.held import held_statements
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.mode_uncertainty import fitted_modes
 from app.physics.model import LateralModel
@@ -52,6 +53,7 @@ def compute(request: FitRequest) -> dict[str, Any]:
         "degrees_of_freedom": result.degrees_of_freedom,
         "residual_correlation": result.residual.correlation,
         "modes": modes_data(result),
+        "assumed": held_statements(measurement),
     }
 
 
