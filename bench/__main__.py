@@ -6,7 +6,15 @@ the method printed above its table. Add one by appending a line to ``SECTIONS``.
 
 from pathlib import Path
 
-from bench import core, diagnosis, diagnosis_rates, identification, measurements, simulation
+from bench import (
+    core,
+    diagnosis,
+    diagnosis_rates,
+    identification,
+    input_design,
+    measurements,
+    simulation,
+)
 from bench.report import Section, document, markdown_table
 from load import run as load
 
@@ -31,6 +39,7 @@ SECTIONS: list[Section] = [
     ("Measurements: period detection in 1,000,000 samples", measurements.period_detection),
     ("Measurements: POST /v1/compare, 4 channels x 200 frequencies", measurements.compare_latency),
     ("Simulation: 100,000 samples, 2 inputs", simulation.simulation_rows),
+    ("Input design (issue 22): predicted and realised bounds, T-37", input_design.design_rows),
     (load.TITLE, load.rows),
 ]
 

@@ -53,7 +53,7 @@ def sample_count(duration: float, sample_rate: float) -> int:
     return n
 
 
-def _check_band(band: tuple[float, float], n: int, sample_rate: float) -> None:
+def check_band(band: tuple[float, float], n: int, sample_rate: float) -> None:
     """Raise unless ``0 < low < high < Nyquist`` and one period of ``low`` fits in the record."""
     low, high = band
     nyquist = np.pi * sample_rate  # rad/s
@@ -118,7 +118,7 @@ def multisine(
     """
     _check_amplitude(amplitude)
     n = sample_count(duration, sample_rate)
-    _check_band(band, n, sample_rate)
+    check_band(band, n, sample_rate)
     period = n / sample_rate
     bins = np.arange(1, n // 2 + 1)
     omega = 2.0 * np.pi * bins / period
@@ -168,7 +168,7 @@ def chirp(
     """
     _check_amplitude(amplitude)
     n = sample_count(duration, sample_rate)
-    _check_band(band, n, sample_rate)
+    check_band(band, n, sample_rate)
     if sweep not in ("linear", "logarithmic"):
         raise SignalError(f"sweep must be 'linear' or 'logarithmic', got {sweep!r}", field="sweep")
     t = np.arange(n) / sample_rate
