@@ -33,6 +33,7 @@ from app.identification.output_error import recorded_pairs
 from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import FitRequest
 from app.schemas.fit_time_domain import TimeDomainFitRequest
+from app.schemas.input_design import InputDesignRequest
 
 HeavyKind = Literal["fit", "diagnosis", "simulation"]
 
@@ -60,6 +61,17 @@ def check_time_domain_fit_budget(request: TimeDomainFitRequest) -> None:
         ("body", "free"),
         time_samples=sum(len(r.t) for r in request.records),
         free_parameters=max(len(free), 1),
+    )
+
+
+def check_input_design_budget(request: InputDesignRequest) -> None:
+    """422 at ``free`` when harmonics x parameters exceeds ``MAX_IDENTIFICATION_WORK`` (the
+    chirp's information needs the model's derivatives at every harmonic below Nyquist)."""
+    _check_budget(
+        "max_identification_work",
+        ("body", "free"),
+        harmonics=round(request.duration_s * request.sample_rate_hz) // 2,
+        free_parameters=max(len(request.names()), 1),
     )
 
 

@@ -16,6 +16,7 @@ from app.api.routes import (
     frequency_response,
     health,
     imports,
+    input_design,
     measurements,
     ops,
     presets,
@@ -45,6 +46,7 @@ api_router.include_router(effects.router, **COMPUTE)
 api_router.include_router(channels.router, **COMPUTE)
 api_router.include_router(fit.router, **COMPUTE)
 api_router.include_router(fit_time_domain.router, **COMPUTE)
+api_router.include_router(input_design.router, **COMPUTE)
 api_router.include_router(diagnose.router, **COMPUTE)
 api_router.include_router(synthesize.router, **COMPUTE)
 api_router.include_router(compare.router, **COMPUTE)
