@@ -2,6 +2,7 @@
 next manoeuvre, with their predicted Cramer-Rao bounds beside a linear chirp's
 (:mod:`app.identification.input_design`)."""
 
+import math
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -22,6 +23,12 @@ Limit = Annotated[Real, Field(gt=0, allow_inf_nan=False)]
 Noise = Annotated[Real, Field(gt=0, allow_inf_nan=False)]
 
 DEG = 0.017453292519943295  # rad per degree
+
+DEFAULT_BAND = (0.3, 12.0)
+"""rad/s: the default band's edges, inside the record's and the sample rate's reach: the roll,
+Dutch-roll and spiral dynamics of a light aircraft to a fighter lie within it."""
+NYQUIST_SHARE = 0.8
+"""The default band's upper edge is at most this fraction of Nyquist."""
 
 EXAMPLE_REQUEST: dict[str, Any] = {
     "model": {"aircraft": {"preset": "t37"}},
@@ -135,10 +142,12 @@ class InputDesignRequest(BaseModel):
         default_factory=SurfaceAmplitudes,
         description="Peak deflection of each surface, rad, before any scaling to the limits.",
     )
-    band_rad_s: tuple[Positive, Positive] = Field(
-        (0.3, 12.0),
+    band_rad_s: tuple[Positive, Positive] | None = Field(
+        None,
         description="Lower and upper edge of the candidate harmonics, rad/s: the lower at least "
-        "2 pi / duration_s, the upper below Nyquist (pi sample_rate_hz). Default 0.3-12.",
+        "2 pi / duration_s, the upper below Nyquist (pi sample_rate_hz). Null: from "
+        f"max({DEFAULT_BAND[0]}, 2 pi / duration_s) to min({DEFAULT_BAND[1]}, "
+        f"{NYQUIST_SHARE} pi sample_rate_hz); the answer states the band used.",
     )
     limits: ResponseLimits = Field(
         default_factory=ResponseLimits, description="Largest excursions allowed."
@@ -172,6 +181,13 @@ class InputDesignRequest(BaseModel):
         if problems:
             raise invalid("InputDesignRequest", [(loc, msg, None) for loc, msg in problems])
         return self
+
+    def band(self) -> tuple[float, float]:
+        """The band of the candidate harmonics, rad/s (``band_rad_s`` or its default)."""
+        if self.band_rad_s is not None:
+            return float(self.band_rad_s[0]), float(self.band_rad_s[1])
+        low = max(DEFAULT_BAND[0], 2.0 * math.pi / self.duration_s)
+        return low, min(DEFAULT_BAND[1], NYQUIST_SHARE * math.pi * self.sample_rate_hz)
 
     def names(self) -> list[str]:
         """The parameters to resolve (``free``, or the default of the inputs' responses)."""
@@ -253,6 +269,7 @@ class InputDesignResponse(BaseModel):
                     "design": EXAMPLE_EXCITATION,
                     "chirp": EXAMPLE_EXCITATION,
                     "bounds": [EXAMPLE_BOUNDS],
+                    "band_rad_s": [0.3, 12.0],
                     "noise": {"beta": 0.0017, "p": 0.0017, "r": 0.0017, "phi": 0.0017},
                     "assumptions": ["..."],
                 }
@@ -271,6 +288,9 @@ class InputDesignResponse(BaseModel):
         description="A linear chirp over band_rad_s on each flown surface, of the same "
         "duration and peak, all at once (the first input sweeping up, the second down), "
         "cosine-tapered (10 % of the record) and scaled into the same limits."
+    )
+    band_rad_s: tuple[float, float] = Field(
+        description="The band of the candidate harmonics used, rad/s (given or default)."
     )
     bounds: list[ParameterBoundsOut] = Field(description="Design and chirp bounds, side by side.")
     noise: dict[str, float] = Field(

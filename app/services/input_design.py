@@ -15,11 +15,11 @@ def design_of(request: InputDesignRequest) -> InputDesign:
     """The design a request asks for."""
     amplitudes = request.amplitude_rad.model_dump()
     limits = {k: v for k, v in request.limits.model_dump().items() if v is not None}
-    band = (float(request.band_rad_s[0]), float(request.band_rad_s[1]))
     return design_inputs(
         request.model.to_model(), request.names(), request.inputs,
         duration=request.duration_s, sample_rate=request.sample_rate_hz,
-        amplitude=amplitudes, band=band, limits=limits, noise_std=request.noise.measured(),
+        amplitude=amplitudes, band=request.band(), limits=limits,
+        noise_std=request.noise.measured(),
     )  # fmt: skip
 
 
@@ -47,6 +47,7 @@ def compute(request: InputDesignRequest) -> dict[str, Any]:
             bounds_data(name, values[name], design.design.std[name], design.chirp.std[name])
             for name in design.design.std
         ],
+        "band_rad_s": request.band(),
         "noise": request.noise.measured(),
         "assumptions": list(ASSUMPTIONS),
     }
