@@ -114,7 +114,7 @@ def start_at_zero(n: int, bins: np.ndarray, amplitude: np.ndarray, phase: np.nda
 
     A shift ``tau`` (in samples) adds ``2 pi k tau / n`` to harmonic ``k``'s phase: the
     spectrum's magnitudes, hence the peak factor and the orthogonality, are unchanged. The
-    zero crossing of least slope-scaled distance is taken from the samples, then refined by
+    sign change whose sample is nearest zero is taken, then the crossing refined by
     Newton steps on the trigonometric sum itself.
     """
     u = synthesise(n, bins, amplitude, phase)
