@@ -9,7 +9,7 @@ PORT ?= 8000
 UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30 \
 	--http h11 --h11-max-incomplete-event-size 65536
 
-.PHONY: serve test fuzz bench load openapi lint
+.PHONY: serve test quick fuzz bench load openapi lint
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
@@ -28,6 +28,9 @@ serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
 
 test: .stamp-test ## install the test extras and run the whole suite
 	$(BIN)/pytest
+
+quick: .stamp-test ## the tests not marked slow (the unit tests, without the statistical ones)
+	$(BIN)/pytest -m "not slow"
 
 fuzz: .stamp-test ## fuzz every operation of openapi/openapi.json (FUZZ_EXAMPLES per operation, 25)
 	$(BIN)/pytest tests/fuzz/fuzz_openapi.py tests/fuzz/fuzz_hostile.py -p no:logging
