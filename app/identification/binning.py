@@ -296,6 +296,41 @@ def _separability(pilot: _Sums) -> np.ndarray:
     return np.stack([(re12**2 + im12**2) / (g11 * g22), averages])
 
 
+def line_separability(
+    lines: LineSpectra, band: tuple[float, float], points: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The bins of ``lines`` on the grid of ``points`` over ``band`` (rad/s), and at each the
+    input coherence conditioned line by line, pooled over the neighbouring bins that hold
+    :data:`SEPARABILITY_AVERAGES`, with those averages, ``(2, B)``.
+
+    Each line's residual of one input given the other, ``G_11.2 = G_11 - |G_12|^2 / G_22``
+    (the power the other input does not predict at that line, estimated from the line's
+    ``K_e`` equivalent segments, low by ``1 - 1/K_e`` on average), is summed over the pooled
+    lines; the coherence is ``1 - sum G_11.2 / ((1 - 1/K_e) sum G_11)``, the larger of the two
+    inputs' ways round. Unlike the coherence of the summed matrices
+    (:func:`_separability`), this allows the relation between the inputs to vary across the
+    pooled band: an aileron that a wings-leveller drives through the Dutch roll follows the
+    rudder with a phase that turns by 180 degrees across a band the pooling spans."""
+    bins, index = _bin_index(lines.omega, band, points)
+    starts = np.flatnonzero(np.diff(index, prepend=-1))
+    count = np.diff(starts, append=index.size).astype(float)
+    g11, g22 = lines.gxx[0, 0].real, lines.gxx[1, 1].real
+    cross = np.abs(lines.gxx[0, 1]) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        residual = np.stack([g11 - cross / g22, g22 - cross / g11])  # (2, L)
+    residual = np.nan_to_num(np.maximum(residual, 0.0))
+    averages = lines.segment_averages * _line_averages(lines, count)
+    first, stop = _neighbourhoods(averages, SEPARABILITY_AVERAGES)
+    terms = np.concatenate([_bin_sums(starts, np.stack([g11, g22])),
+                            _bin_sums(starts, residual), averages[None]])  # fmt: skip
+    total = np.concatenate([np.zeros((terms.shape[0], 1)), np.cumsum(terms, axis=-1)], axis=-1)
+    power, left, summed = np.split(total[:, stop] - total[:, first], [2, 4])
+    unbiased = 1.0 - 1.0 / max(lines.segment_averages, 1.0 + 1e-9)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        coherence = np.max(1.0 - left / (unbiased * power), axis=0)
+    return bins, np.stack([np.nan_to_num(coherence, nan=1.0), summed[0]])
+
+
 def _bin_index(
     omega: np.ndarray, band: tuple[float, float], points: int
 ) -> tuple[np.ndarray, np.ndarray]:

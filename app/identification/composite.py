@@ -101,13 +101,19 @@ def combine(
     estimates: Sequence[Smoothed],
     lengths_s: Sequence[float],
     time_correlation: np.ndarray,
+    veto: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Composite:
     """Combine the estimates of several windows on one grid (see the module docstring);
     ``lengths_s``: the windows' lengths, s, longest first; ``time_correlation[j, k]`` is
-    ``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of windows ``j, k``. The points are window 0's bins."""
+    ``<c_j c_k> / sqrt(<c_j^2> <c_k^2>)`` of windows ``j, k``. The points are window 0's bins.
+    ``veto``: the bins of a longer window and its input coherence and averages there
+    (:func:`~app.identification.binning.line_separability`, ``(2, B)``): every window's bin
+    where that window finds the inputs inseparable is left out."""
     bins = np.unique(np.concatenate([e.bins for e in estimates]))
     stack = _Stack.of(estimates, bins)
     separable = stack.separable
+    if veto is not None and stack.separability is not None:
+        separable &= ~_inseparable(veto, bins)
     longest = stack.present[0, 0]  # the grid: the bins of the longest window's lines
     present = stack.present & separable[:, None, :] & longest
     kept = present.any(axis=(0, 1))
@@ -215,13 +221,29 @@ class _Stack:
         present = self.present[:, 0, :]
         if self.separability is None or self.input_coherence is None:
             return present  # one input, or single-input ratios: nothing to separate
-        limit = INSEPARABLE_COHERENCE
-        pooled, averages = np.nan_to_num(self.separability[:, 0], nan=1.0), self.separability[:, 1]
-        error = np.sqrt(2.0) * (1.0 - limit) * np.sqrt(limit / np.maximum(averages, 1.0))
-        apart = present & (pooled <= limit - 2.0 * error)
-        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= limit)
+        apart = present & _apart(self.separability[:, 0], self.separability[:, 1])
+        own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
         vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
         return own & ~vetoed
+
+
+def _apart(pooled: np.ndarray, averages: np.ndarray) -> np.ndarray:
+    """Where a pooled input coherence of ``averages`` equivalent averages is below
+    :data:`INSEPARABLE_COHERENCE` by two standard deviations of its estimate."""
+    limit = INSEPARABLE_COHERENCE
+    error = np.sqrt(2.0) * (1.0 - limit) * np.sqrt(limit / np.maximum(averages, 1.0))
+    return np.nan_to_num(pooled, nan=1.0) <= limit - 2.0 * error
+
+
+def _inseparable(veto: tuple[np.ndarray, np.ndarray], bins: np.ndarray) -> np.ndarray:
+    """``(B,)`` over ``bins``: True where the veto window holds the bin and its inputs are not
+    apart there."""
+    held, separability = veto
+    out = np.zeros(bins.size, dtype=bool)
+    where = np.searchsorted(bins, held)
+    inside = (where < bins.size) & (bins[np.minimum(where, bins.size - 1)] == held)
+    out[where[inside]] = ~_apart(*separability)[inside]
+    return out
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:

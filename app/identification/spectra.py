@@ -34,6 +34,7 @@ from scipy import fft, signal
 from app.identification.binning import (
     SEPARABILITY_AVERAGES,
     LineSpectra,
+    line_separability,
     segment_averages,
     smooth,
 )
@@ -266,10 +267,14 @@ def estimate_frequency_response(
     ]
     lengths = [plan.nperseg / plan.sample_rate for plan in plans]
     pairs = [(name, input_name) for name in names for input_name in inputs]
+    veto = None
+    if conditioning == "multi_input" and len(inputs) == 2:
+        veto = _separability_veto(signals, plans, records, points or DEFAULT_POINTS)
     composite = combine(
         estimates,
         lengths,
         time_correlation(plans, [r.t.size for r in records]),
+        veto,
     )
     if composite.omega.size < MIN_USABLE_POINTS:
         first, second = inputs
@@ -857,6 +862,35 @@ class _Signals:
     @cached_property
     def halved(self) -> list[np.ndarray]:
         return [_halve(record) for record in self.full]
+
+
+def _separability_veto(
+    signals: "_Signals", plans: Sequence[SegmentPlan], records: Sequence[TimeRecord], points: int
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The input coherence of the longest Hann window the records allow (half the longest,
+    CIFER's limit), conditioned line by line (:func:`~app.identification.binning.
+    line_separability`), which vetoes the bins where the inputs move together; None when no
+    Hann window of the estimate is shorter, or it holds fewer than 4 segments.
+
+    The inputs of a feedback record are separated by nothing but leakage in short segments:
+    the aileron of a wings-leveller is the loop's response to the rudder, but a segment also
+    holds the loop's ringing from before it began, which its rudder spectrum does not explain.
+    That share falls as the segment lengthens (a rudder chirp flown with a leveller, at 2.5
+    rad/s: 1 - g^2 = 0.5, 0.2 and 0.05 for 6, 13.5 and 33 s segments), while inputs moved
+    independently stay apart at any length. Conditioned on it, the outputs' ringing is taken
+    for the aileron's response: Cn_r was fitted at -0.015 for -0.139, 6 sigma off."""
+    hann = [plan for plan in plans if plan.window == "hann"]
+    sizes = [r.t.size for r in records]
+    n = _fast(max(sizes) // 2)
+    if not hann or n <= hann[0].nperseg:
+        return None
+    noverlap = int(OVERLAP * n)
+    plan = replace(hann[0], nperseg=n, noverlap=noverlap,
+                   segments=_count_segments(sizes, n, noverlap))  # fmt: skip
+    if sum(plan.segments) < MIN_SEGMENTS:
+        return None
+    return line_separability(_line_spectra(signals, 2, plan, conditioned=True), plan.band,
+                             points)  # fmt: skip
 
 
 def _line_spectra(

@@ -74,10 +74,14 @@ def _perturbed(seed: int) -> LateralModel:
 
 
 def test_the_frequency_domain_path_refuses_the_leveller_record() -> None:
-    record = closed_loop_record(1)
-    for conditioning in ("multi_input", "single_input"):
+    """Refused as too correlated, noise or none on the surfaces: what decorrelates the
+    leveller's aileron from the rudder in short segments is the loop's ringing, not an
+    independent input. The single-input ratios separate nothing and are given."""
+    for noise in (SURFACE_NOISE, 0.0):
         with pytest.raises(MeasurementError, match="too correlated"):
-            estimate_frequency_response([record], conditioning=conditioning)
+            estimate_frequency_response([closed_loop_record(1, surface_noise=noise)])
+    single = estimate_frequency_response([closed_loop_record(1)], conditioning="single_input")
+    assert single.estimation.conditioning == "single_input"
 
 
 @pytest.mark.slow
