@@ -105,7 +105,9 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
     suggested = page.evaluate("window.dashboard.diagnosis.verdict.missing_effect")
     assert suggested in ("unsteady_sidewash", "unsteady_tail_sideforce")
     assert suggested in page.inner_text("#add-effect-button")
-    assert page.inner_text("#diagnosis-explanation").startswith("Missing")
+    # The verdict leads with the misfit, then names the effect (issue 21's verdict words).
+    explanation = page.inner_text("#diagnosis-explanation")
+    assert explanation.startswith("The model misses the data") and "Missing: " in explanation
     ranked = page.eval_on_selector_all("#diagnosis-table tbody tr", "rows => rows.length")
     assert ranked >= 2
     shown = page.evaluate("window.dashboard.progress")
