@@ -51,6 +51,17 @@ lags the sampled input by dt/2: 0.23 deg at 8 rad/s at 1000 Hz, 1.9 deg at JSBSi
 120 Hz. The fuel is frozen (``propulsion/fuel_freeze``) so that the mass and CG of the reference
 hold: the ``t6texan2`` feeds from its left tank only, and its CG moving right rolls it ~5 deg
 in 120 s with no input otherwise.
+
+Wings-leveller
+--------------
+``leveller_gains=(k_phi, k_p)`` (rad of aileron per rad of ``phi``, per rad/s of ``p``) closes
+a loop on the aileron: before each integration step its surface deviation from the trim is set
+to ``delta_a = -k_phi phi - k_p p`` (``phi, p`` deviations from the trim, JSBSim's state at the
+step's start) through the same inverse FCS map, so the aileron no longer sweeps (use
+``inputs=("delta_r",)``). The measured aileron position is recorded as always; ``design`` holds
+the open-loop design (zero for the aileron). The unforced flight is then flown with the same
+leveller, and with ``subtract_unforced`` its aileron is subtracted too (superposition: the
+closed-loop response to the rudder alone). None (the default): open loop, as before.
 """
 
 from __future__ import annotations
@@ -243,6 +254,7 @@ def _fly(
     taper_fraction: float,
     knee_rad_s: float | None,
     rudder_per_aileron: float | None,
+    leveller_gains: tuple[float, float] | None = None,
 ) -> Flight:
 
     k = round(integration_rate_hz / sample_rate_hz)
@@ -287,8 +299,14 @@ def _fly(
     cmd_r = [_command(s, commands0["delta_r"], gains["delta_r"]) for s in design["delta_r"]]
     (ca, _), (cr, _) = COMMANDS
     rows = [read()]  # t = 0: the trim
+    phi0, p0 = fdm[PROPERTIES["phi"]], fdm[PROPERTIES["p"]]
     for i in range(1, n_steps + 1):
-        fdm[ca] = cmd_a[i]
+        if leveller_gains is None:
+            fdm[ca] = cmd_a[i]
+        else:  # the wings-leveller, on the state at the step's start
+            k_phi, k_p = leveller_gains
+            surface = -k_phi * (fdm[PROPERTIES["phi"]] - phi0) - k_p * (fdm[PROPERTIES["p"]] - p0)
+            fdm[ca] = _command(surface, commands0["delta_a"], gains["delta_a"])
         fdm[cr] = cmd_r[i]
         fdm.run()  # states at t_i, then the FCS and forces at t_i with the new command
         if i % k == 0:
@@ -349,6 +367,7 @@ def fly_sweeps(
     subtract_unforced: bool = True,
     noise_rms: Mapping[str, float] | None = None,
     seed: int = 0,
+    leveller_gains: tuple[float, float] | None = None,
 ) -> Flight:
     """Trim ``aircraft`` as the reference does, fly surface sweeps, record (see module doc).
 
@@ -365,7 +384,9 @@ def fly_sweeps(
     0.02-0.05 ft/s^2 and the Earth's rotation turns the trim slowly: ``phi`` 0.001 rad, ``psi``
     up to 0.014 rad over 120 s): that drift does not scale with the input, and is removed so.
     Clean flights are cached in-process; the noise is added to a copy.
+    ``leveller_gains=(k_phi, k_p)``: the wings-leveller of the module doc (None: open loop).
     """
+    leveller = None if leveller_gains is None else tuple(float(g) for g in leveller_gains)
     if np.ndim(amplitude_rad) == 0:
         amplitude_rad = (float(amplitude_rad), float(amplitude_rad))
     flight = _fly(
@@ -382,6 +403,7 @@ def fly_sweeps(
         float(taper_fraction),
         None if knee_rad_s is None else float(knee_rad_s),
         None if rudder_per_aileron is None else float(rudder_per_aileron),
+        leveller,
     )
     unforced = _fly(
         flight.trim.aircraft,
@@ -397,8 +419,10 @@ def fly_sweeps(
         0.05,
         None,
         None,
+        leveller,
     )
-    drift = {c: getattr(unforced, c) for c in OUTPUTS + ("psi",)}
+    closed = ("delta_a",) if leveller else ()  # the leveller's aileron of the unforced flight
+    drift = {c: getattr(unforced, c) for c in closed + OUTPUTS + ("psi",)}
     flight = replace(flight, unforced=drift)
     if subtract_unforced:
         minus = {c: getattr(flight, c) - drift[c] for c in drift}
