@@ -4,10 +4,11 @@ aileron, fitted by the time-domain output error:
 
 The flight (:func:`tests.importers.jsbsim_flights.fly_sweeps`): the ``t6texan2`` at 300 ft/s,
 5000 ft (neither the Cessna 172 family nor the 310), a 120 s logarithmic rudder sweep
-0.2-12 rad/s of :data:`RUDDER_AMPLITUDE_RAD` (the default knee at 1 rad/s), the leveller
+0.2-12 rad/s (the default knee at 1 rad/s) of 0.2 deg (the default) and of 1 deg, the leveller
 ``delta_a = -0.5 phi - 0.2 p`` (:data:`LEVELLER`, rad per rad, rad per rad/s) on the aileron,
-100 Hz. Seeded white noise: :data:`NOISE_FRACTION` of each output's RMS, :data:`SURFACE_NOISE`
-rad on both measured surfaces.
+100 Hz. Seeded white noise: :data:`NOISE_FRACTION` of each output's RMS,
+:data:`SURFACE_NOISE_FRACTION` of the rudder amplitude on both measured surfaces. A control
+case: the same 0.2 deg rudder sweep open loop (no leveller, no aileron column).
 
 (a) The frequency-domain estimate of the record
 (:func:`app.identification.spectra.estimate_frequency_response`): what it says.
@@ -20,7 +21,9 @@ linearisation of the same trim expressed in the model's derivatives: the frequen
 of the imported model, the same free set, to the noise-free linearisation
 (:func:`tests.importers.jsbsim_diagnosis.linearisation_measurement`, 10 pairs). Printed per
 derivative: the reference, the stock import, the start, the fit, its stated sigma and
-``z = (fit - ref) / sigma``; then how many are within 2 sigma.
+``z = (fit - ref) / sigma``; then how many are within 2 sigma. A third leveller case starts
+from the unperturbed import (the reference itself: the t6texan2's coefficients are constants
+that the import reproduces), to separate the start from the data.
 """
 
 import time
@@ -42,34 +45,42 @@ from tests.importers.jsbsim_flights import OUTPUTS, fly_sweeps
 
 TRIM = "t6texan2-cruise"
 LEVELLER = (0.5, 0.2)  # k_phi rad/rad, k_p rad/(rad/s)
-RUDDER_AMPLITUDE_RAD = float(np.radians(1.0))
 NOISE_FRACTION = 0.05  # of each output's RMS
-SURFACE_NOISE = 2e-5  # rad
+SURFACE_NOISE_FRACTION = 0.002  # of the rudder amplitude, rad
 PERTURBATION = 0.2
 SEED = 1
+CASES = (  # name, rudder amplitude deg, leveller gains, start perturbed
+    ("leveller, 0.2 deg rudder", 0.2, LEVELLER, True),
+    ("leveller, 1 deg rudder", 1.0, LEVELLER, True),
+    ("leveller, 0.2 deg rudder, from the unperturbed import", 0.2, LEVELLER, False),
+    ("open loop, 0.2 deg rudder (control)", 0.2, None, True),
+)
 
 
-def leveller_flight(seed: int = SEED):
+def leveller_flight(amplitude_deg: float, leveller=LEVELLER, seed: int = SEED):
     """The clean flight and the noisy one (the same cached flight, seeded noise)."""
+    amplitude = float(np.radians(amplitude_deg))
     kwargs = dict(
         inputs=("delta_r",),
-        leveller_gains=LEVELLER,
-        amplitude_rad=(float(np.radians(0.1)), RUDDER_AMPLITUDE_RAD),
+        leveller_gains=leveller,
+        amplitude_rad=(float(np.radians(0.1)), amplitude),
         **_conditions(TRIM),
     )
     clean = fly_sweeps(TRIMS[TRIM][0], **kwargs)
     rms = {o: NOISE_FRACTION * float(np.sqrt(np.mean(getattr(clean, o) ** 2))) for o in OUTPUTS}
-    rms |= {"delta_a": SURFACE_NOISE, "delta_r": SURFACE_NOISE}
+    surface = SURFACE_NOISE_FRACTION * amplitude
+    rms |= {"delta_a": surface, "delta_r": surface}
     return clean, fly_sweeps(TRIMS[TRIM][0], noise_rms=rms, seed=seed, **kwargs)
 
 
-def record_of(flight) -> TimeRecord:
+def record_of(flight, with_aileron: bool = True) -> TimeRecord:
     outputs = {o: np.array(getattr(flight, o)) for o in OUTPUTS}
-    return TimeRecord(np.array(flight.t), np.array(flight.delta_a), outputs,
-                      delta_r=np.array(flight.delta_r))  # fmt: skip
+    aileron = np.array(flight.delta_a) if with_aileron else None
+    return TimeRecord(np.array(flight.t), aileron, outputs, delta_r=np.array(flight.delta_r))
 
 
 def perturbed(model, free, seed: int = SEED):
+    """Each free parameter scaled by a seeded uniform factor in ``1 +- PERTURBATION``."""
     rng = np.random.default_rng(seed + 100)
     values = model.parameter_values()
     return model.with_values(
@@ -83,19 +94,30 @@ def reference_values(free) -> tuple[dict[str, float], object]:
     return {n: e.value for n, e in result.estimates.items()}, result
 
 
-def run(seed: int = SEED) -> dict:
-    """Fly, fit, compare: the figures, by name."""
-    clean, noisy = leveller_flight(seed)
-    record = record_of(noisy)
+def frequency_domain(record: TimeRecord) -> str:
+    """What :func:`estimate_frequency_response` says of the record."""
     try:
-        estimate_frequency_response([record])
-        refusal = None
+        m = estimate_frequency_response([record])
     except MeasurementError as err:
-        refusal = f"{type(err).__name__} ({err.field}): {err}"
+        return f"refused: {type(err).__name__} ({err.field}): {err}"
+    e = m.estimation
+    said = f"accepted, {e.conditioning}, {len(m.channels)} channels, band {e.band}"
+    if e.input_coherence is not None:
+        c = np.asarray(e.input_coherence)
+        said += f", input coherence median {np.median(c):.3f} max {c.max():.3f}"
+    said += f", {np.size(e.inseparable_omega)} inseparable points"
+    return said + (f", dropped {sorted(e.dropped_pairs)}" if e.dropped_pairs else "")
+
+
+def run(amplitude_deg: float, leveller=LEVELLER, perturb: bool = True, seed: int = SEED) -> dict:
+    """Fly, fit, compare: the figures, by name."""
+    clean, noisy = leveller_flight(amplitude_deg, leveller, seed)
+    record = record_of(noisy, with_aileron=leveller is not None)
+    said = frequency_domain(record)
     stock = imported_model(TRIM)
     free = default_free(stock, recorded_pairs([record]))
     ref, ref_fit = reference_values(free)
-    start = perturbed(stock, free, seed)
+    start = perturbed(stock, free, seed) if perturb else stock
     t0 = time.perf_counter()
     result = fit_output_error(start, [record], trim={"delta_a": 0.0, "delta_r": 0.0},
                               time_limit_s=300)  # fmt: skip
@@ -105,20 +127,25 @@ def run(seed: int = SEED) -> dict:
         z = None if estimate.std is None else (estimate.value - ref[name]) / estimate.std
         rows.append((name, ref[name], stock.parameter_values()[name],
                      start.parameter_values()[name], estimate.value, estimate.std, z))  # fmt: skip
-    return {"clean": clean, "noisy": noisy, "refusal": refusal, "ref_fit": ref_fit,
-            "result": result, "rows": rows, "elapsed_s": elapsed}  # fmt: skip
+    determined = [z for *_, z in rows if z is not None]
+    return {"clean": clean, "noisy": noisy, "said": said, "ref_fit": ref_fit,
+            "result": result, "rows": rows, "elapsed_s": elapsed,
+            "within_2": sum(abs(z) < 2.0 for z in determined), "determined": len(determined),
+            "max_z": max((abs(z) for z in determined), default=float("nan"))}  # fmt: skip
 
 
-def report(seed: int = SEED) -> None:
-    t0 = time.perf_counter()
-    out = run(seed)
+def report(name: str, amplitude_deg: float, leveller, perturb: bool, seed: int = SEED) -> dict:
+    out = run(amplitude_deg, leveller, perturb, seed)
     clean, result = out["clean"], out["result"]
-    print(f"{TRIM}: leveller k_phi {LEVELLER[0]}, k_p {LEVELLER[1]}; rudder sweep 120 s "
-          f"0.2-12 rad/s, {np.degrees(RUDDER_AMPLITUDE_RAD):.1f} deg; seed {seed}")  # fmt: skip
-    print(f"  max |phi| {np.degrees(np.abs(clean.phi).max()):.2f} deg, RMS aileron "
-          f"{np.degrees(np.sqrt(np.mean(clean.delta_a**2))):.3f} deg, corr(delta_a, delta_r) "
-          f"{np.corrcoef(clean.delta_a, clean.delta_r)[0, 1]:+.3f}")  # fmt: skip
-    print(f"  (a) frequency domain: {out['refusal'] or 'ACCEPTED (no refusal)'}")
+    gains = "none" if leveller is None else f"k_phi {leveller[0]}, k_p {leveller[1]}"
+    print(f"{TRIM}, {name}: leveller {gains}; 120 s 0.2-12 rad/s; seed {seed}")
+    print(f"  max |phi| {np.degrees(np.abs(clean.phi).max()):.2f} deg, max |beta| "
+          f"{np.degrees(np.abs(clean.beta).max()):.2f} deg, RMS aileron "
+          f"{np.degrees(np.sqrt(np.mean(clean.delta_a**2))):.3f} deg")  # fmt: skip
+    if leveller is not None:
+        r = np.corrcoef(clean.delta_a, clean.delta_r)[0, 1]
+        print(f"  corr(delta_a, delta_r) {r:+.3f}")
+    print(f"  (a) frequency domain: {out['said']}")
     rf = out["ref_fit"]
     print(f"  reference: fit to the linearisation {rf.status}, reduced chi-square "
           f"{rf.chi_square_after / rf.degrees_of_freedom:.3g} (1 % stated std)")  # fmt: skip
@@ -127,27 +154,33 @@ def report(seed: int = SEED) -> None:
         f"  (b) output error: {fitted.status} ({fitted.message}), {fitted.iterations} "
         f"Jacobians, {result.noise_iterations} noise rounds, {out['elapsed_s']:.1f} s"
     )
-    for name, residual in result.outputs.items():
-        drawn = out["noisy"].noise_rms[name]
-        print(f"      {name:3s} noise_std {residual.noise_std:.3g} (drawn {drawn:.3g}), "
+    for channel, residual in result.outputs.items():
+        drawn = out["noisy"].noise_rms[channel]
+        print(f"      {channel:4s} noise_std / drawn {residual.noise_std / drawn:.3f}, "
               f"lag-one {residual.lag_one_correlation:+.2f}")  # fmt: skip
     print(f"  {'':8s} {'ref':>10s} {'stock':>10s} {'start':>10s} {'fit':>10s} {'sigma':>9s}"
           f" {'z':>7s} {'infl':>5s}")  # fmt: skip
-    within, determined = 0, 0
-    for name, r, s, st, v, sd, z in out["rows"]:
-        infl = result.variance_inflation.get(name)
-        zs = "   --" if z is None else f"{z:+7.2f}"
-        print(f"  {name:8s} {r:10.4g} {s:10.4g} {st:10.4g} {v:10.4g} "
+    for par, r, s, st, v, sd, z in out["rows"]:
+        infl = result.variance_inflation.get(par)
+        zs = "     --" if z is None else f"{z:+7.2f}"
+        print(f"  {par:8s} {r:10.4g} {s:10.4g} {st:10.4g} {v:10.4g} "
               f"{sd if sd is not None else float('nan'):9.2g} {zs} "
               f"{infl if infl is not None else float('nan'):5.2f}")  # fmt: skip
-        if z is not None:
-            determined += 1
-            within += abs(z) < 2.0
-    zmax = max(abs(z) for *_, z in out["rows"] if z is not None)
-    total = time.perf_counter() - t0
-    print(f"  within 2 sigma: {within} of {determined} determined "
-          f"({len(out['rows'])} free); max |z| {zmax:.2f}; total {total:.1f} s")  # fmt: skip
+    names = list(fitted.estimates)
+    roll = [names.index(n) for n in ("Cl_p", "Cl_r", "Cl_da", "Cl_beta") if n in names]
+    if len(roll) > 1 and np.all(np.isfinite(fitted.correlation[np.ix_(roll, roll)])):
+        c = fitted.correlation[np.ix_(roll, roll)]
+        worst = np.max(np.abs(c - np.eye(len(roll))))
+        print(f"  max |correlation| among {[names[i] for i in roll]}: {worst:.3f}")
+    undetermined = len(out["rows"]) - out["determined"]
+    print(f"  within 2 sigma: {out['within_2']} of {out['determined']} determined; "
+          f"{undetermined} of {len(out['rows'])} free without a standard error; "
+          f"max |z| {out['max_z']:.2f}")  # fmt: skip
+    return out
 
 
 if __name__ == "__main__":
-    report()
+    t0 = time.perf_counter()
+    for case in CASES:
+        report(*case)
+    print(f"total {time.perf_counter() - t0:.1f} s")
