@@ -18,9 +18,15 @@ from app.schemas.errors import invalid
 from app.schemas.model import ModelSpec
 
 Surface = Literal["delta_a", "delta_r"]
-Amplitude = Annotated[Real, Field(gt=0, le=0.5, allow_inf_nan=False)]
-Limit = Annotated[Real, Field(gt=0, allow_inf_nan=False)]
-Noise = Annotated[Real, Field(gt=0, allow_inf_nan=False)]
+Amplitude = Annotated[Real, Field(ge=1e-6, le=0.5, allow_inf_nan=False)]
+"""A surface peak, rad: from 1e-6 (below any actuator's resolution; smaller inputs leave the
+information matrix at round-off) to 0.5 (29 deg, past any surface's travel)."""
+Limit = Annotated[Real, Field(ge=1e-6, le=10.0, allow_inf_nan=False)]
+"""A response limit, rad or rad/s: from 1e-6 (a tighter one scales the inputs below any
+actuator's resolution) to 10 (573 deg: no limit on a lateral excursion)."""
+Noise = Annotated[Real, Field(ge=1e-12, le=1e3, allow_inf_nan=False)]
+"""A noise std in the output's unit: from 1e-12 (far below any sensor's resolution; its inverse
+square, the weight, stays a finite double) to 1e3 (no lateral output is measured that badly)."""
 
 DEG = 0.017453292519943295  # rad per degree
 
