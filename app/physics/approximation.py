@@ -73,6 +73,11 @@ class Approximation:
     spurious_poles: tuple[complex, ...]
 
 
+MAX_BAND_DECADES = 6
+"""Widest band of an approximation, decades: the lateral modes and the fin's lag lie within
+0.01-100 rad/s (4 decades); a wider band only adds lag states (and overflows past 1e308)."""
+
+
 def approximate(
     model: LateralModel, band_rad_s: tuple[float, float], *, lags_per_decade: float = 2.0
 ) -> Approximation:
@@ -93,6 +98,12 @@ def approximate(
     low, high = band_rad_s
     if not 0 < low < high:
         raise PhysicsError(f"band {band_rad_s} rad/s must have 0 < low < high", field="band_rad_s")
+    if not high / low <= 10.0**MAX_BAND_DECADES:
+        raise PhysicsError(
+            f"band {band_rad_s} rad/s spans more than {MAX_BAND_DECADES} decades: the lateral "
+            "modes and the fin's lag lie within 0.01-100 rad/s, and each decade adds lag states",
+            field="band_rad_s",
+        )
     airframe, filters = split_filters(model)
     top = high * RATE_EXTENSION
     count = max(2, int(np.ceil(lags_per_decade * np.log10(top / low))) + 1)
