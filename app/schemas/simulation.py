@@ -1,5 +1,6 @@
 """The body and the answer of ``POST /v1/simulate``: a model's outputs for measured inputs."""
 
+from collections.abc import Mapping
 from typing import Any, Literal
 
 import numpy as np
@@ -9,12 +10,21 @@ from app.config import get_settings
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
 from app.identification.spectra import check_record
+from app.identification.trim import Trim
 from app.physics.channels import OUTPUTS, UNITS
 from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, Simulation
 from app.schemas.aircraft import Finite
 from app.schemas.errors import invalid
 from app.schemas.measurement import MeasuredRecord, located
 from app.schemas.model import ModelSpec
+from app.schemas.trim import (
+    REMOVE_INPUT_TRIM_DESCRIPTION,
+    TRIM_DESCRIPTION,
+    TrimOut,
+    TrimSpec,
+    check_trim,
+    trim_data,
+)
 
 Hold = Literal["zoh", "foh"]
 
@@ -64,6 +74,12 @@ class SimulateRequest(BaseModel):
         None, description="Rudder deflection from trim, rad; left out: held at trim."
     )
     hold: Hold = Field("zoh", description=HOLD_DESCRIPTION)
+    remove_input_trim: bool = Field(
+        False,
+        description=f"{REMOVE_INPUT_TRIM_DESCRIPTION} Default false here: delta_a and delta_r "
+        "are taken as deflections from trim unless this is true or a trim is stated.",
+    )
+    trim: TrimSpec = Field(None, description=TRIM_DESCRIPTION, examples=[{"delta_a": 0.011633}])
     _record: TimeRecord = PrivateAttr()
 
     @model_validator(mode="after")
@@ -73,7 +89,13 @@ class SimulateRequest(BaseModel):
             message = f"at most {limit} samples (MAX_SYNTHESIS_SAMPLES), got {len(self.t)}"
             raise invalid("SimulateRequest", [(("t",), message, len(self.t))])
         self._record = inputs_record(self.t, self.delta_a, self.delta_r)
+        check_trim("SimulateRequest", self.trim, self._record, self.removes_trim, ("trim",))
         return self
+
+    @property
+    def removes_trim(self) -> bool:
+        """Whether each input's trim is removed: asked for, or implied by a stated trim."""
+        return self.remove_input_trim or bool(self.trim)
 
     def to_record(self) -> TimeRecord:
         """The inputs as the identification layer's record (no outputs)."""
@@ -125,10 +147,19 @@ class SimulateResponse(BaseModel):
         description="Per output, the error bound as a fraction of the output's RMS."
     )
     hold: Hold = Field(description=HOLD_DESCRIPTION)
+    trim: dict[str, TrimOut] = Field(
+        default_factory=dict,
+        description="Per input given, the trim removed from it before the simulation (the "
+        "record's inputs are the deflections simulated): stated, the quiet stretch's mean with "
+        "its standard error, the record's mean, or none (the inputs were deflections already).",
+    )
 
 
-def simulation_data(record: TimeRecord, simulation: Simulation, hold: str) -> dict[str, Any]:
-    """The :class:`SimulateResponse` of a simulation of ``record``'s inputs, as plain data."""
+def simulation_data(
+    record: TimeRecord, simulation: Simulation, hold: str, trims: Mapping[str, Trim] | None = None
+) -> dict[str, Any]:
+    """The :class:`SimulateResponse` of a simulation of ``record``'s inputs (deflections from
+    trim, rad), as plain data; ``trims``: the trim removed from each input before it."""
     signals = {"t": record.t, **record.inputs}
     signals.update({o: simulation.outputs[i] for i, o in enumerate(OUTPUTS)})
     return {
@@ -138,4 +169,5 @@ def simulation_data(record: TimeRecord, simulation: Simulation, hold: str) -> di
         "accuracy": METHODS[simulation.method],
         "relative_error": dict(zip(OUTPUTS, map(float, simulation.relative_error), strict=True)),
         "hold": hold,
+        "trim": {name: trim_data(trim) for name, trim in (trims or {}).items()},
     }

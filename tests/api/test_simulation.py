@@ -34,6 +34,46 @@ def test_simulate_the_steady_navion_matches_lsim(client):
     np.testing.assert_array_equal(body["record"]["t"], T)
 
 
+def lsim_roll_rate(deflection):
+    A, B, C, D = (np.real(m) for m in LateralModel(NAVION).state_space(0.0))
+    _, y, _ = signal.lsim((A, B[:, :1], C, D[:, :1]), deflection, T - T[0], interp=False)
+    return y[:, 1]
+
+
+def test_without_a_trim_the_inputs_are_deflections_and_the_answer_says_so(client):
+    body = simulate(client, NAVION_MODEL).json()
+    assert body["trim"]["delta_a"]["source"] == "none"
+    assert body["trim"]["delta_a"]["value"] == 0.0
+
+
+@pytest.mark.parametrize(
+    ("extra", "source"),
+    [({"trim": {"delta_a": 0.0116}}, "stated"), ({"remove_input_trim": True}, "quiet_stretch")],
+)
+def test_a_surface_position_less_its_trim_is_simulated(client, extra, source):
+    """A surface recorded as its position (trim 0.0116 rad plus the doublet) simulates as the
+    doublet alone, whether the trim is stated or taken from the quiet second before it."""
+    noise = 1e-5 * np.random.default_rng(3).standard_normal(T.size)
+    position = 0.0116 + DOUBLET + noise
+    response = simulate(client, NAVION_MODEL, delta_a=position.tolist(), **extra)
+    assert response.status_code == 200
+    body = response.json()
+    trim = body["trim"]["delta_a"]
+    assert trim["source"] == source
+    assert abs(trim["value"] - 0.0116) < 1e-5
+    expected = lsim_roll_rate(position - trim["value"])
+    np.testing.assert_allclose(body["record"]["p"], expected, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(body["record"]["delta_a"], position - trim["value"], atol=1e-15)
+    untrimmed = lsim_roll_rate(position)
+    assert np.max(np.abs(untrimmed - expected)) > 10 * np.max(np.abs(DOUBLET)) * 0.01
+
+
+def test_a_trim_for_an_input_not_given_is_refused_at_its_field(client):
+    response = simulate(client, NAVION_MODEL, trim={"delta_r": 0.01})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"][:3] == ["body", "trim", "delta_r"]
+
+
 def test_simulate_an_unsteady_model_by_fft_states_its_error(client):
     response = simulate(client, UNSTEADY, hold="foh")
     assert response.status_code == 200
