@@ -34,14 +34,14 @@ from app.schemas.fit import (
 )
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
-    MeasuredRecord,
     Measurement,
     Provenance,
     check_inputs_recorded,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
-from app.schemas.verification import EXAMPLE_RECORD, checked_record
+from app.schemas.trim import TrimOut
+from app.schemas.verification import EXAMPLE_RECORD, VerificationRecord, checked_verification
 
 SCHEMA_VERSION = 1
 """Version of the export document; an import of any other version is refused."""
@@ -128,9 +128,9 @@ VERIFICATION_DESCRIPTION = (
     f"at most {MAX_VERIFICATION_RECORDS}, each at most MAX_SYNTHESIS_SAMPLES samples with an "
     "input and a measured output). Every iteration's model is simulated with each record's "
     "inputs, as POST /v1/verify does with its defaults (zero-order hold, a bias per output, no "
-    "drift, each input's trim the mean of its quiet stretch before the excitation, else the "
-    "record's mean, CIFER's weights), and reports its Jrms and worst "
-    "Theil coefficient on it."
+    "drift, each input's trim as the record states it, else the mean of its quiet stretch "
+    "before the excitation, else the record's mean, CIFER's weights), and reports its Jrms "
+    "and worst Theil coefficient on it."
 )
 
 
@@ -153,7 +153,7 @@ class StudyCreate(BaseModel):
     name: Name
     measurement: Measurement
     model: ModelSpec = Field(description="The starting model (iteration 0).")
-    verification: list[MeasuredRecord] = Field(
+    verification: list[VerificationRecord] = Field(
         default_factory=list,
         max_length=MAX_VERIFICATION_RECORDS,
         description=VERIFICATION_DESCRIPTION,
@@ -163,8 +163,7 @@ class StudyCreate(BaseModel):
     def _check_verification(self) -> "StudyCreate":
         controlled = self.model.to_model().aircraft.controlled_inputs
         check_inputs_recorded("StudyCreate", self.measurement, controlled)
-        for i, record in enumerate(self.verification):
-            checked_record(record, "StudyCreate", f"verification.{i}")
+        checked_verification(self.verification, "StudyCreate")
         return self
 
 
@@ -335,6 +334,11 @@ class RecordMatch(BaseModel):
     tic: dict[str, float] = Field(description="Theil's inequality coefficient per output.")
     worst_tic: float = Field(description="The largest Theil coefficient (<= 0.25-0.3: good).")
     worst_output: str = Field(description="The output with the largest Theil coefficient.")
+    trim: dict[str, TrimOut] = Field(
+        default_factory=dict,
+        description="Per recorded input, the trim removed before the simulation and how it "
+        "was found (stated by the record, the quiet stretch's mean, or the record's mean).",
+    )
 
 
 class IterationOut(BaseModel):

@@ -16,7 +16,6 @@ from app.schemas.errors import Location, invalid
 from app.schemas.fit import fitted_model
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
-    MeasuredRecord,
     Measurement,
     Provenance,
     provenance_data,
@@ -32,7 +31,7 @@ from app.schemas.study import (
     Name,
     Truth,
 )
-from app.schemas.verification import checked_record
+from app.schemas.verification import VerificationRecord, checked_verification
 
 
 class StudyDocument(BaseModel):
@@ -73,7 +72,7 @@ class StudyDocument(BaseModel):
         "what the measurement gives.",
     )
     starting_model: ModelSpec = Field(description="The model the study started from.")
-    verification: list[MeasuredRecord] = Field(
+    verification: list[VerificationRecord] = Field(
         default_factory=list,
         max_length=MAX_VERIFICATION_RECORDS,
         description="The study's verification records (as POST /v1/studies takes them); an "
@@ -84,8 +83,7 @@ class StudyDocument(BaseModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> "StudyDocument":
-        for i, record in enumerate(self.verification):
-            checked_record(record, "StudyDocument", f"verification.{i}")
+        checked_verification(self.verification, "StudyDocument")
         errors = []
         measured = self.measurement.to_measurement()
         errors.extend(_provenance_problems(self.provenance, measured))

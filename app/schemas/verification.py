@@ -53,6 +53,29 @@ def checked_record(record: MeasuredRecord, title: str, where: str) -> TimeRecord
     return result
 
 
+class VerificationRecord(MeasuredRecord):
+    """A study's verification record: a manoeuvre and, per input, its trim where it is known."""
+
+    trim: TrimSpec = Field(
+        None,
+        description="Per input, its trim as known, rad: removed from the recorded input before "
+        "each simulation; an input left out has its trim estimated (the quiet stretch's mean, "
+        "else the record's mean), and each match says which. Each must name a recorded input.",
+        examples=[{"delta_a": 0.011633}],
+    )
+
+
+def checked_verification(records: list[VerificationRecord], title: str) -> list[TimeRecord]:
+    """Each of a study's verification records :func:`checked_record` and its stated trims
+    checked (a 422 at ``verification.<i>.trim.<input>`` for an input the record lacks)."""
+    checked = []
+    for i, record in enumerate(records):
+        result = checked_record(record, title, f"verification.{i}")
+        check_trim(title, record.trim, result, True, ("verification", i, "trim"))
+        checked.append(result)
+    return checked
+
+
 class VerifyRequest(BaseModel):
     """A model and a measured manoeuvre it was not identified from."""
 

@@ -24,7 +24,6 @@ from app.schemas.diagnose import DiagnoseRequest
 from app.schemas.fit import FitRequest, FitResponse, cost_data, fitted_model
 from app.schemas.measurement import (
     FrequencyResponseMeasurement,
-    MeasuredRecord,
     Measurement,
     Provenance,
     measurement_data,
@@ -47,6 +46,8 @@ from app.schemas.study import (
     Truth,
 )
 from app.schemas.study_document import StudyDocument
+from app.schemas.trim import trim_data
+from app.schemas.verification import VerificationRecord
 from app.services import synthesize
 from app.store import Iteration, IterationContent, Study, StudyContent, StudySummary
 
@@ -67,15 +68,17 @@ def verification_matches(model: LateralModel, records: list[Any] | None) -> list
     matches = []
     for i, data in enumerate(records or []):
         try:
-            found = verify(model, MeasuredRecord.model_validate(data).to_record())
+            record = VerificationRecord.model_validate(data)
+            found = verify(model, record.to_record(), trim=record.trim)
         except MeasurementError as err:  # located in the record: "record.p"
             _, _, within = (err.field or "").partition(".")
             raise MeasurementError(str(err), field=f"verification.{i}.{within}".rstrip("."),
                                    value=err.value) from err  # fmt: skip
         tic = {name: f.tic for name, f in found.outputs.items()}
         worst = max(tic, key=tic.__getitem__)
+        trims = {name: trim_data(t) for name, t in found.trims.items()}
         matches.append({"record": i, "jrms": found.jrms, "tic": tic, "worst_tic": tic[worst],
-                        "worst_output": worst})  # fmt: skip
+                        "worst_output": worst, "trim": trims})  # fmt: skip
     return matches
 
 

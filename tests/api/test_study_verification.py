@@ -130,3 +130,37 @@ def test_a_verification_record_whose_match_overflows_is_a_422_at_that_record(cli
     assert response.json()["detail"][0]["loc"] == ["body", "verification", 1, "p"]
     assert "overflows" in response.json()["detail"][0]["msg"]
     assert client.get("/v1/studies").json()["studies"] == []  # nothing half-made is kept
+
+
+def test_a_record_of_surface_positions_with_its_trim_stated_matches_as_deflections(
+    client, store, record
+):
+    """The same manoeuvre recorded as surface positions (trims 0.0116 and -0.004 rad added):
+    with the trims stated it matches exactly as the deflections do (the match says "stated");
+    without them each trim is the quiet stretch's mean, here exact (noise-free record)."""
+    trims = {"delta_a": 0.0116, "delta_r": -0.004}
+    positions = {**record, **{k: (np.asarray(record[k]) + v).tolist() for k, v in trims.items()}}
+    study = create(client, verification=[record, {**positions, "trim": trims}, positions])
+    plain, stated, estimated = study["iterations"][0]["verification"]
+    assert stated["jrms"] == pytest.approx(plain["jrms"], rel=1e-9)
+    assert {k: t["source"] for k, t in stated["trim"].items()} == dict.fromkeys(trims, "stated")
+    assert {k: t["source"] for k, t in estimated["trim"].items()} == dict.fromkeys(
+        trims, "quiet_stretch"
+    )
+    for name, value in trims.items():
+        assert estimated["trim"][name]["value"] == pytest.approx(value, abs=1e-12)
+    assert estimated["jrms"] == pytest.approx(plain["jrms"], rel=1e-6)
+    untrimmed = client.post(
+        "/v1/verify", json={"model": START, "record": positions, "remove_input_trim": False}
+    ).json()
+    assert untrimmed["jrms"] > 2 * plain["jrms"]  # the trims matter: a step of each
+
+
+def test_a_stated_trim_of_an_unrecorded_input_is_a_422_at_it(client, store, record):
+    aileron_only = {k: v for k, v in record.items() if k != "delta_r"}
+    body = {"measurement": MEASUREMENT, "model": START,
+            "verification": [{**aileron_only, "trim": {"delta_r": 0.01}}]}  # fmt: skip
+    response = client.post("/v1/studies", json=body)
+    assert response.status_code == 422, response.text
+    assert response.json()["detail"][0]["loc"][:5] == ["body", "verification", 0, "trim",
+                                                       "delta_r"]  # fmt: skip
