@@ -22,7 +22,7 @@ wherever it moves too. Welch segments of several lengths are combined per point
 standard deviation covering its random error and smoothing bias.
 """
 
-from collections.abc import Collection, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
 from typing import Literal
@@ -56,7 +56,7 @@ from app.identification.measurement import (
     TimeRecord,
 )
 from app.identification.periodicity import MIN_PERIODS, MOVING_FRACTION, detect_period
-from app.physics.channels import DEFAULT_INPUT, INPUTS, STATES, pair_name
+from app.physics.channels import DEFAULT_INPUT, INPUTS, OUTPUTS, STATES, pair_name
 
 Conditioning = Literal["multi_input", "single_input"]
 
@@ -409,21 +409,32 @@ def _lines_in_band(plan: SegmentPlan) -> slice:
 
 # -- checks --------------------------------------------------------------------------------------
 def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
-    """Validate every record; return the output names (the same in every record)."""
+    """Validate every record; return the output names (the same in every record, in any
+    column order), in the order of :data:`~app.physics.channels.OUTPUTS`."""
     if not records:
         raise MeasurementError("at least one record is needed", field="records")
-    names = tuple(records[0].outputs)
-    if not names:
+    held = set(records[0].outputs)
+    if not held:
         raise MeasurementError("the record has no output signal", field="records.0")
     for i, record in enumerate(records):
-        if tuple(record.outputs) != names:
+        if set(record.outputs) != held:
+            common = [o for o in OUTPUTS if o in held & set(record.outputs)]
             raise MeasurementError(
-                f"records.{i} has outputs {list(record.outputs)}, records.0 has {list(names)}; "
-                "every record must hold the same outputs",
+                f"records.{i} has outputs {_ordered(record.outputs)}, records.0 has "
+                f"{_ordered(held)}: the records are pooled into one estimate of every pair, so "
+                "every record must hold the same outputs. Estimate the outputs they share "
+                f"({common}) from all of them, with the other columns left out, and the "
+                "others from the records that hold them, as a separate estimate",
                 field=f"records.{i}",
             )
         check_record(record, f"records.{i}")
-    return names
+    return tuple(_ordered(held))
+
+
+def _ordered(names: Iterable[str]) -> list[str]:
+    """``names`` in the order of :data:`~app.physics.channels.OUTPUTS`."""
+    names = set(names)
+    return [o for o in OUTPUTS if o in names]
 
 
 def moving_inputs(records: Sequence[TimeRecord]) -> dict[str, tuple[int, ...]]:

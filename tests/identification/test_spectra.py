@@ -328,10 +328,23 @@ def test_records_at_different_sample_rates_are_refused():
     assert err.value.field == "records.1.t"
 
 
-def test_records_with_different_outputs_are_refused():
-    other = record(outputs={"r": record().outputs["p"]})
-    with pytest.raises(MeasurementError, match="every record must hold the same outputs"):
-        estimate_frequency_response([record(), other])
+def test_records_with_different_outputs_are_refused_saying_what_they_share():
+    p = record().outputs["p"]
+    both = record(outputs={"p": p, "r": 0.5 * p})
+    with pytest.raises(MeasurementError, match="every record must hold the same outputs") as err:
+        estimate_frequency_response([both, record()])
+    assert err.value.field == "records.1"
+    assert "Estimate the outputs they share (['p'])" in str(err.value)
+
+
+def test_the_order_of_a_records_columns_does_not_matter():
+    p = record().outputs["p"]
+    forward = record(outputs={"p": p, "r": 0.5 * p})
+    backward = record(outputs={"r": 0.5 * p, "p": p})
+    pooled = estimate_frequency_response([forward, backward])
+    alone = estimate_frequency_response([forward, forward])
+    assert list(pooled.channels) == list(alone.channels) == ["p", "r"]
+    np.testing.assert_allclose(pooled.channels["r"].response, alone.channels["r"].response)
 
 
 @pytest.mark.parametrize("band", [(0.001, 1.0), (0.5, 40.0)])
