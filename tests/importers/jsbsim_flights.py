@@ -71,6 +71,7 @@ from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
+from scipy import signal as scipy_signal
 
 from tests.importers.jsbsim_reference import (
     COMMANDS,
@@ -239,23 +240,115 @@ def _command(surface: float, c0: float, gains: tuple[float, float]) -> float:
     return c0 + surface / (gains[1] if surface >= 0.0 else gains[0])
 
 
+@dataclass(frozen=True)
+class Sweep:
+    """The producer of :func:`fly_sweeps`' design: :func:`sweep_design` with these arguments
+    (``band_rad_s, knee_rad_s`` rad/s, ``duration_s`` s, ``amplitude_rad`` rad)."""
+
+    inputs: tuple[str, ...]
+    duration_s: float
+    band_rad_s: tuple[float, float]
+    amplitude_rad: tuple[float, float]
+    taper_fraction: float
+    knee_rad_s: float | None
+    rudder_per_aileron: float | None
+
+    def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        return sweep_design(
+            self.inputs,
+            t,
+            duration_s=self.duration_s,
+            band_rad_s=self.band_rad_s,
+            amplitude_rad=self.amplitude_rad,
+            taper_fraction=self.taper_fraction,
+            knee_rad_s=self.knee_rad_s,
+            rudder_per_aileron=self.rudder_per_aileron,
+        )
+
+
+INTERPOLATIONS = ("periodic", "linear")
+
+
+@dataclass(frozen=True)
+class SurfaceHistory:
+    """The producer of :func:`fly_design`'s design: a given surface history (rad of surface,
+    ``delta_a, delta_r``, sample ``i`` at ``t = i / sample_rate_hz``, Hz), carried to JSBSim's
+    integration grid by ``interpolation``:
+
+    - ``"periodic"``: the band-limited (trigonometric) interpolant of the samples, one period
+      being the whole history (``scipy.signal.resample``). It is the continuous input that
+      :func:`app.identification.synthesize.periodic_response` and the input design's Fisher
+      information assume (``Y_k = T(j omega_k) U_k`` on the record's DFT bins), exact for a
+      multisine whose harmonics lie below Nyquist. A zero-order hold at the record rate would
+      instead delay the input by half a sample (20 ms at 25 Hz: 9 deg of phase at 8 rad/s) and
+      droop it by ``sinc(f / f_s)``, an input error the design does not model.
+    - ``"linear"``: straight lines between the samples (for a history that is not one period
+      of a periodic signal, where the periodic interpolant would ring at the wrap).
+
+    The arrays are kept as tuples so that the flight can be cached by its design.
+    """
+
+    delta_a: tuple[float, ...]
+    delta_r: tuple[float, ...]
+    sample_rate_hz: float
+    interpolation: str = "periodic"
+
+    @classmethod
+    def of(
+        cls, surfaces: Mapping[str, np.ndarray], sample_rate_hz: float, interpolation: str
+    ) -> SurfaceHistory:
+        """From ``input -> samples`` (rad); a surface not given is held at its trim."""
+        unknown = set(surfaces) - set(INPUTS)
+        if unknown or not surfaces:
+            raise ValueError(f"surfaces: give some of {INPUTS}, not {sorted(unknown)}")
+        if interpolation not in INTERPOLATIONS:
+            raise ValueError(f"interpolation={interpolation!r}: one of {INTERPOLATIONS}")
+        n = {np.size(v) for v in surfaces.values()}
+        if len(n) != 1 or min(n) < 2:
+            raise ValueError("surfaces: equal lengths of at least 2 samples")
+        zero = np.zeros(n.pop())
+        a, r = (np.asarray(surfaces.get(i, zero), dtype=float) for i in INPUTS)
+        return cls(tuple(a.tolist()), tuple(r.tolist()), float(sample_rate_hz), interpolation)
+
+    @property
+    def duration_s(self) -> float:
+        """``N / sample_rate_hz``: the periodic history's period (s)."""
+        return len(self.delta_a) / self.sample_rate_hz
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        """The surfaces that move."""
+        return tuple(i for i in INPUTS if np.any(getattr(self, i)))
+
+    def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        out = {}
+        for name in INPUTS:
+            u = np.asarray(getattr(self, name))
+            grid = np.arange(u.size) / self.sample_rate_hz
+            if self.interpolation == "linear":
+                out[name] = np.interp(t, grid, u)
+                continue
+            k = round(1.0 / ((t[1] - t[0]) * self.sample_rate_hz))  # integration steps/sample
+            if not np.allclose(t, np.arange(t.size) / (k * self.sample_rate_hz), atol=1e-9):
+                raise ValueError("periodic interpolation: t must be k-fold the sample grid")
+            fine = scipy_signal.resample(u, u.size * k)  # period N / f_s, k points per sample
+            out[name] = fine[np.arange(t.size) % fine.size]
+        return out
+
+
 @lru_cache(maxsize=32)
 def _fly(
     aircraft: str,
     airspeed_fps: float,
     altitude_ft: float,
     latitude_deg: float,
-    inputs: tuple[str, ...],
-    band_rad_s: tuple[float, float],
+    producer: Sweep | SurfaceHistory,
     duration_s: float,
     sample_rate_hz: float,
     integration_rate_hz: float,
-    amplitude_rad: tuple[float, float],
-    taper_fraction: float,
-    knee_rad_s: float | None,
-    rudder_per_aileron: float | None,
     leveller_gains: tuple[float, float] | None = None,
 ) -> Flight:
+    """Trim, fly ``producer``'s design (surface rad at JSBSim's integration times), record."""
 
     k = round(integration_rate_hz / sample_rate_hz)
     if k < 1 or abs(k * sample_rate_hz - integration_rate_hz) > 1e-9 * integration_rate_hz:
@@ -285,16 +378,7 @@ def _fly(
 
     n_steps = round(duration_s * integration_rate_hz)
     t_fine = np.arange(n_steps + 1) * dt
-    design = sweep_design(
-        inputs,
-        t_fine,
-        duration_s=duration_s,
-        band_rad_s=band_rad_s,
-        amplitude_rad=amplitude_rad,
-        taper_fraction=taper_fraction,
-        knee_rad_s=knee_rad_s,
-        rudder_per_aileron=rudder_per_aileron,
-    )
+    design = producer(t_fine)
     cmd_a = [_command(s, commands0["delta_a"], gains["delta_a"]) for s in design["delta_a"]]
     cmd_r = [_command(s, commands0["delta_r"], gains["delta_r"]) for s in design["delta_r"]]
     (ca, _), (cr, _) = COMMANDS
@@ -340,7 +424,7 @@ def _fly(
         design=sampled,
         trim=trim,
         reference=reference,
-        inputs_flown=inputs,
+        inputs_flown=producer.inputs,
         sample_rate_hz=float(sample_rate_hz),
         integration_rate_hz=float(integration_rate_hz),
     )
@@ -389,37 +473,90 @@ def fly_sweeps(
     leveller = None if leveller_gains is None else tuple(float(g) for g in leveller_gains)
     if np.ndim(amplitude_rad) == 0:
         amplitude_rad = (float(amplitude_rad), float(amplitude_rad))
+    sweep = Sweep(
+        tuple(inputs),
+        float(duration_s),
+        (float(band_rad_s[0]), float(band_rad_s[1])),
+        (float(amplitude_rad[0]), float(amplitude_rad[1])),
+        float(taper_fraction),
+        None if knee_rad_s is None else float(knee_rad_s),
+        None if rudder_per_aileron is None else float(rudder_per_aileron),
+    )
     flight = _fly(
         aircraft,
         float(airspeed_fps),
         float(altitude_ft),
         float(latitude_deg),
-        tuple(inputs),
-        (float(band_rad_s[0]), float(band_rad_s[1])),
+        sweep,
         float(duration_s),
         float(sample_rate_hz),
         float(integration_rate_hz),
-        (float(amplitude_rad[0]), float(amplitude_rad[1])),
-        float(taper_fraction),
-        None if knee_rad_s is None else float(knee_rad_s),
-        None if rudder_per_aileron is None else float(rudder_per_aileron),
         leveller,
     )
+    return _finish(flight, float(duration_s), leveller, subtract_unforced, noise_rms, seed)
+
+
+def fly_design(
+    aircraft: str,
+    surfaces: Mapping[str, np.ndarray],
+    *,
+    airspeed_fps: float,
+    altitude_ft: float,
+    latitude_deg: float,
+    sample_rate_hz: float,
+    interpolation: str = "periodic",
+    integration_rate_hz: float = 1000.0,
+    subtract_unforced: bool = True,
+    noise_rms: Mapping[str, float] | None = None,
+    seed: int = 0,
+    leveller_gains: tuple[float, float] | None = None,
+) -> Flight:
+    """Trim ``aircraft`` as :func:`fly_sweeps` does and fly a given surface history.
+
+    ``surfaces``: ``delta_a`` and/or ``delta_r`` (rad of surface from the trim, a surface not
+    given held at its trim), sample ``i`` at ``t = i / sample_rate_hz`` (Hz), flown for
+    ``N / sample_rate_hz`` s and recorded at ``sample_rate_hz`` (``N + 1`` samples, the last
+    at ``t = N / sample_rate_hz``); ``interpolation`` carries it to the integration grid
+    (:class:`SurfaceHistory`). Everything else as :func:`fly_sweeps`: the FCS inverse map, the
+    leveller (which then replaces the aileron's history), the unforced flight subtracted, the
+    seeded noise, the in-process cache of clean flights.
+    """
+    leveller = None if leveller_gains is None else tuple(float(g) for g in leveller_gains)
+    history = SurfaceHistory.of(surfaces, sample_rate_hz, interpolation)
+    flight = _fly(
+        aircraft,
+        float(airspeed_fps),
+        float(altitude_ft),
+        float(latitude_deg),
+        history,
+        history.duration_s,
+        float(sample_rate_hz),
+        float(integration_rate_hz),
+        leveller,
+    )
+    return _finish(flight, history.duration_s, leveller, subtract_unforced, noise_rms, seed)
+
+
+def _finish(
+    flight: Flight,
+    duration_s: float,
+    leveller: tuple[float, ...] | None,
+    subtract_unforced: bool,
+    noise_rms: Mapping[str, float] | None,
+    seed: int,
+) -> Flight:
+    """The unforced flight (surfaces at trim, the same time, rates and leveller) attached and
+    by ``subtract_unforced`` subtracted, then ``noise_rms`` of seeded noise added."""
     unforced = _fly(
         flight.trim.aircraft,
         flight.trim.airspeed_fps,
         flight.trim.altitude_ft,
         flight.trim.latitude_deg,
-        ("delta_a",),
-        (0.2, 12.0),
-        float(duration_s),
-        float(sample_rate_hz),
-        float(integration_rate_hz),
-        (0.0, 0.0),
-        0.05,
-        None,
-        None,
-        leveller,
+        Sweep(("delta_a",), duration_s, (0.2, 12.0), (0.0, 0.0), 0.05, None, None),
+        duration_s,
+        flight.sample_rate_hz,
+        flight.integration_rate_hz,
+        leveller,  # type: ignore[arg-type]
     )
     closed = ("delta_a",) if leveller else ()  # the leveller's aileron of the unforced flight
     drift = {c: getattr(unforced, c) for c in closed + OUTPUTS + ("psi",)}
