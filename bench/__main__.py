@@ -12,6 +12,7 @@ from bench import (
     diagnosis_rates,
     identification,
     input_design,
+    input_design_flight,
     measurements,
     simulation,
 )
@@ -40,6 +41,10 @@ SECTIONS: list[Section] = [
     ("Measurements: POST /v1/compare, 4 channels x 200 frequencies", measurements.compare_latency),
     ("Simulation: 100,000 samples, 2 inputs", simulation.simulation_rows),
     ("Input design (issue 22): predicted and realised bounds, T-37", input_design.design_rows),
+    (
+        "Input design (issue 22): flown in JSBSim, t6texan2, open loop and with a leveller",
+        input_design_flight.design_rows,
+    ),
     (load.TITLE, load.rows),
 ]
 

@@ -53,6 +53,22 @@ def realised_std(
     clean = sum(
         periodic_response(model, u[i], sample_rate, surface=s) for i, s in enumerate(INPUTS)
     )
+    return scatter(model, names, u, clean, sample_rate, noise_std, runs, seed)
+
+
+def scatter(
+    model: LateralModel,
+    names: Sequence[str],
+    u: np.ndarray,
+    clean: np.ndarray,
+    sample_rate: float,
+    noise_std: Mapping[str, float],
+    runs: int,
+    seed: int,
+) -> dict[str, float]:
+    """Standard deviation of the estimates over ``runs`` records: the clean outputs ``clean``
+    (``(5, N)``, :data:`OUTPUTS`, one period of inputs ``u``, ``(2, N)`` rad) plus new white
+    noise of ``noise_std`` (output's unit) on the outputs it names, seeded by ``seed``."""
     rng = np.random.default_rng(seed)
     channels = [c for c in OUTPUTS if c in noise_std]
     sigma = np.array([noise_std[c] for c in channels])[:, None]
