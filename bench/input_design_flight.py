@@ -4,27 +4,28 @@ wings-leveller on the aileron), the realised scatter of the targeted derivatives
 design's predicted Cramer-Rao bounds.
 
 One clean flight per manoeuvre (flights cost seconds, noise costs nothing): each excitation is
-flown :data:`~app.identification.input_design.FLOWN_PERIODS` periods from the trim, the last
-period is the record (the periodic steady state the bounds assume; the first is its lead-in),
-and :data:`RUNS` records are made of it by adding new white noise of :data:`NOISE` to the
-outputs. Each is fitted as the design's Fisher information assumes: maximum likelihood on the
-record's DFT bins with white output noise (:func:`bench.input_design.fit_record`), the other
-derivatives held at the imported model's values, the inputs the surfaces' recorded positions.
+flown periodically from the trim, :func:`lead_in_periods` periods and then the record (the
+periodic steady state the bounds assume), and :data:`RUNS` records are made of it by adding
+new white noise of :data:`NOISE` to the outputs. Each is fitted as the design's Fisher
+information assumes: maximum likelihood on the record's DFT bins with white output noise
+(:func:`bench.input_design.fit_record`), the other derivatives held at the imported model's
+values, the inputs the surfaces' recorded positions.
 """
 
+import math
 from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 
 from app.identification.input_design import (
-    FLOWN_PERIODS,
     InputDesign,
     design_inputs,
     information,
     predicted_std,
 )
 from app.physics.channels import INPUTS, OUTPUTS
+from app.physics.modes import modes
 from bench.input_design import fit_record, scatter
 from bench.report import Row
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions, imported_model
@@ -93,20 +94,50 @@ def t6_design(inputs: tuple[str, ...] = INPUTS, names: tuple[str, ...] = FREE) -
     )  # fmt: skip
 
 
-def fly(u: np.ndarray, leveller: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
-    """Fly one period ``u`` (``(2, N)`` rad) :data:`FLOWN_PERIODS` times in JSBSim; the last
+LEAD_IN_TIME_CONSTANTS = 3.0
+"""Lead-in of at least 3 time constants of the slowest mode: its transient from the trim is
+then down to ``exp(-3) = 5 %`` in the record. The design's own
+:data:`~app.identification.input_design.FLOWN_PERIODS` (one lead-in period) is too short for
+the t6texan2, whose spiral mode has a 25 s time constant: 30 % of that transient is left."""
+
+
+def lead_in_periods(duration_s: float) -> int:
+    """Periods (of ``duration_s`` s) flown before the record: :data:`LEAD_IN_TIME_CONSTANTS`
+    of the imported model's slowest mode (``-1 / Re`` of its root, s), at least one."""
+    slowest = max(-1.0 / m.eigenvalue.real for m in modes(imported_model(TRIM)))
+    return max(1, math.ceil(LEAD_IN_TIME_CONSTANTS * slowest / duration_s))
+
+
+def fly(
+    u: np.ndarray, leveller: tuple[float, float] | None, lead_in: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fly one period ``u`` (``(2, N)`` rad) ``lead_in + 1`` times in JSBSim; the last
     period's recorded surfaces ``(2, N)`` (rad) and outputs ``(5, N)`` (:data:`OUTPUTS`
     units; deviations from the trim, the unforced flight subtracted)."""
     n = u.shape[1]
-    tiled = {s: np.tile(u[i], FLOWN_PERIODS) for i, s in enumerate(INPUTS) if np.any(u[i])}
+    tiled = {s: np.tile(u[i], lead_in + 1) for i, s in enumerate(INPUTS) if np.any(u[i])}
     flight = fly_design(
         TRIMS[TRIM][0], tiled, sample_rate_hz=SAMPLE_RATE_HZ, leveller_gains=leveller,
         **_conditions(TRIM),
     )  # fmt: skip
-    record = slice((FLOWN_PERIODS - 1) * n, FLOWN_PERIODS * n)
+    record = slice(lead_in * n, (lead_in + 1) * n)
     surfaces = np.vstack([getattr(flight, s)[record] for s in INPUTS])
     outputs = np.vstack([getattr(flight, o)[record] for o in OUTPUTS])
     return surfaces, outputs
+
+
+def clean_bias(
+    surfaces: np.ndarray, outputs: np.ndarray, names: tuple[str, ...]
+) -> dict[str, float]:
+    """The fit of a noise-free record (``surfaces`` rad, ``outputs`` as :func:`fly`) minus the
+    imported model's values (parameter units)."""
+    model = imported_model(TRIM)
+    theta = np.array([model.parameter_values()[p] for p in names])
+    channels = [c for c in OUTPUTS if c in NOISE]
+    sigma = np.array([NOISE[c] for c in channels])
+    rows = [OUTPUTS.index(c) for c in channels]
+    clean = fit_record(model, names, surfaces, outputs[rows], SAMPLE_RATE_HZ, channels, sigma)
+    return dict(zip(names, (clean - theta).tolist(), strict=True))
 
 
 @cache
@@ -118,16 +149,14 @@ def flown(
     surfaces that moved, realise them by fits."""
     model = imported_model(TRIM)
     design = t6_design(("delta_r",), RUDDER_FREE) if leveller else t6_design()
-    surfaces, outputs = fly(getattr(design, excitation).inputs, leveller)
+    lead_in = lead_in_periods(DURATION_S)
+    surfaces, outputs = fly(getattr(design, excitation).inputs, leveller, lead_in)
     theta = np.array([model.parameter_values()[p] for p in names])
     channels = [c for c in OUTPUTS if c in NOISE]
     M = information(model, names, theta, surfaces, SAMPLE_RATE_HZ, NOISE, channels)
     predicted = predicted_std(names, M)
     realised = scatter(model, names, surfaces, outputs, SAMPLE_RATE_HZ, NOISE, RUNS, SEED)
-    sigma = np.array([NOISE[c] for c in channels])
-    rows = [OUTPUTS.index(c) for c in channels]
-    clean = fit_record(model, names, surfaces, outputs[rows], SAMPLE_RATE_HZ, channels, sigma)
-    bias = dict(zip(names, (clean - theta).tolist(), strict=True))
+    bias = clean_bias(surfaces, outputs, names)
     return Flown(surfaces, predicted, realised, bias)  # type: ignore[arg-type]
 
 
@@ -136,20 +165,24 @@ def design_rows() -> list[Row]:
     5000 ft), 6 targeted derivatives (Cl_p, Cn_r, Cn_beta, Cl_beta, Cn_dr, Cl_da; the rest
     held), both surfaces at 0.005 rad peak (no response limit binds, so the designed
     multisines and the linear chirp fly the same peak), 30 s at 25 Hz, band 0.5-12 rad/s,
-    noise 0.0017 rad (rad/s) on beta, p, r, phi. Each manoeuvre is flown twice over from the
+    noise 0.0017 rad (rad/s) on beta, p, r, phi. Each manoeuvre is flown periodically from the
     trim in JSBSim's 6-DOF model (1000 Hz; the surfaces carried by their band-limited
-    interpolant, the FCS inverted at the trim, the unforced flight subtracted), the second
-    period is the record. Realised: the std of 200 frequency-domain maximum-likelihood fits to
-    that record with new noise (seed 22), the inputs the recorded surfaces. Open loop, the
-    prediction is the design's own Cramer-Rao bound. With a wings-leveller (0.5 rad/rad,
-    0.2 rad/(rad/s) on the aileron) the rudder alone is designed, for the 5 derivatives it
-    determines (Cl_da held), and the prediction is the same bound computed from the surfaces
-    that moved (the rudder flown, the leveller's aileron): the sensor noise is added after
-    the flight, so it does not pass through the loop and the recorded aileron is a known,
-    noise-free input. Goals: realised / predicted within 1/1.5..1.5 for every derivative and
-    the design's realised std below the chirp's for every derivative. Context: the clean
-    record's fit minus the imported value, in predicted std (the lateral model's error
-    against the 6-DOF flight), and the leveller flights fitted for Cl_da too."""
+    interpolant, the FCS inverted at the trim, the unforced flight subtracted): 3 lead-in
+    periods (3 time constants of the 25 s spiral mode), then the record. Realised: the std of
+    200 frequency-domain maximum-likelihood fits to that record with new noise (seed 22), the
+    inputs the recorded surfaces. Open loop, the prediction is the design's own Cramer-Rao
+    bound. With a wings-leveller (0.5 rad/rad, 0.2 rad/(rad/s) on the aileron) the rudder
+    alone is designed, for the 5 derivatives it determines (Cl_da held), and the prediction
+    is the same bound computed from the surfaces that moved (the rudder flown, the leveller's
+    aileron): the sensor noise is added after the flight, so it does not pass through the
+    loop and the recorded aileron is a known, noise-free input. Goals: realised / predicted
+    within 1/1.5..1.5 for every derivative, and the design's realised std below the chirp's
+    for every derivative. Context: the clean record's fit minus the imported value, in
+    predicted std (the lateral model's error against the 6-DOF flight: relative to the value
+    it halves with the amplitude, so it is the flight's nonlinearity; the imported model fits
+    JSBSim's own linearisation's periodic response to 0.0 std), the same after one lead-in
+    period (the spiral's transient left in the record), and the leveller flights fitted for
+    Cl_da too."""
     rows = []
     cases = (("open loop", None, FREE), ("leveller", LEVELLER, RUDDER_FREE))
     for case, leveller, names in cases:
@@ -165,6 +198,10 @@ def design_rows() -> list[Row]:
                             "x", f"within 1/{RATIO_GOAL}..{RATIO_GOAL}", within))  # fmt: skip
             z = max(abs(f.bias[p]) / f.predicted[p] for p in names)
             rows.append(Row(f"{case}, {label}: clean fit - imported, largest", z, "std"))
+            if leveller is None:  # the design's own lead-in: FLOWN_PERIODS - 1 = one period
+                short = clean_bias(*fly(getattr(design, label).inputs, None, 1), names)
+                z = max(abs(short[p]) / f.predicted[p] for p in names)
+                rows.append(Row(f"{case}, {label}: the same, one lead-in period", z, "std"))
         gains = [flights["chirp"].realised[p] / flights["design"].realised[p] for p in names]
         rows.append(Row(f"{case}: chirp / design realised std, smallest", min(gains), "x",
                         "> 1", min(gains) > 1))  # fmt: skip
