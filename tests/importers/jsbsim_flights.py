@@ -42,6 +42,14 @@ geometric mean of the band (1.5 rad/s, the t6texan2's Dutch roll) where their co
 ``rudder_per_aileron=k`` instead flies ``delta_r = k delta_a`` (fully correlated: a case that
 a dual-input estimator must flag).
 
+Designed histories
+------------------
+:func:`fly_design` flies a given surface history instead (e.g. the designed multisines of
+``POST /v1/input-design``): rad of surface per input, sampled at the record rate, carried to
+the integration grid by its band-limited periodic interpolant (or linearly: see
+:class:`SurfaceHistory`), then the same trim, FCS inverse map, leveller, unforced flight and
+noise. ``_fly`` takes the design's producer (:class:`Sweep` or :class:`SurfaceHistory`).
+
 Integration
 -----------
 JSBSim's dt is ``1 / integration_rate_hz`` (default 1000 Hz) and every ``k``-th step is
