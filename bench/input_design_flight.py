@@ -4,15 +4,15 @@ wings-leveller on the aileron), the realised scatter of the targeted derivatives
 design's predicted Cramer-Rao bounds.
 
 One clean flight per manoeuvre (flights cost seconds, noise costs nothing): each excitation is
-flown periodically from the trim, :func:`lead_in_periods` periods and then the record (the
-periodic steady state the bounds assume), and :data:`RUNS` records are made of it by adding
+flown periodically from the trim, the design's lead-in (``InputDesign.lead_in``) and then the
+record (the periodic steady state the bounds assume), and :data:`RUNS` records are made of it
+by adding
 new white noise of :data:`NOISE` to the outputs. Each is fitted as the design's Fisher
 information assumes: maximum likelihood on the record's DFT bins with white output noise
 (:func:`bench.input_design.fit_record`), the other derivatives held at the imported model's
 values, the inputs the surfaces' recorded positions.
 """
 
-import math
 from dataclasses import dataclass
 from functools import cache
 
@@ -25,7 +25,6 @@ from app.identification.input_design import (
     predicted_std,
 )
 from app.physics.channels import INPUTS, OUTPUTS
-from app.physics.modes import modes
 from bench.input_design import fit_record, scatter
 from bench.report import Row
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions, imported_model
@@ -94,20 +93,6 @@ def t6_design(inputs: tuple[str, ...] = INPUTS, names: tuple[str, ...] = FREE) -
     )  # fmt: skip
 
 
-LEAD_IN_TIME_CONSTANTS = 3.0
-"""Lead-in of at least 3 time constants of the slowest mode: its transient from the trim is
-then down to ``exp(-3) = 5 %`` in the record. The design's own
-:data:`~app.identification.input_design.FLOWN_PERIODS` (one lead-in period) is too short for
-the t6texan2, whose spiral mode has a 25 s time constant: 30 % of that transient is left."""
-
-
-def lead_in_periods(duration_s: float) -> int:
-    """Periods (of ``duration_s`` s) flown before the record: :data:`LEAD_IN_TIME_CONSTANTS`
-    of the imported model's slowest mode (``-1 / Re`` of its root, s), at least one."""
-    slowest = max(-1.0 / m.eigenvalue.real for m in modes(imported_model(TRIM)))
-    return max(1, math.ceil(LEAD_IN_TIME_CONSTANTS * slowest / duration_s))
-
-
 def fly(
     u: np.ndarray, leveller: tuple[float, float] | None, lead_in: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -149,7 +134,7 @@ def flown(
     surfaces that moved, realise them by fits."""
     model = imported_model(TRIM)
     design = t6_design(("delta_r",), RUDDER_FREE) if leveller else t6_design()
-    lead_in = lead_in_periods(DURATION_S)
+    lead_in = design.lead_in.periods
     surfaces, outputs = fly(getattr(design, excitation).inputs, leveller, lead_in)
     theta = np.array([model.parameter_values()[p] for p in names])
     channels = [c for c in OUTPUTS if c in NOISE]
@@ -198,7 +183,7 @@ def design_rows() -> list[Row]:
                             "x", f"within 1/{RATIO_GOAL}..{RATIO_GOAL}", within))  # fmt: skip
             z = max(abs(f.bias[p]) / f.predicted[p] for p in names)
             rows.append(Row(f"{case}, {label}: clean fit - imported, largest", z, "std"))
-            if leveller is None:  # the design's own lead-in: FLOWN_PERIODS - 1 = one period
+            if leveller is None:  # what one lead-in period leaves of the spiral's transient
                 short = clean_bias(*fly(getattr(design, label).inputs, None, 1), names)
                 z = max(abs(short[p]) / f.predicted[p] for p in names)
                 rows.append(Row(f"{case}, {label}: the same, one lead-in period", z, "std"))

@@ -28,6 +28,7 @@ Y. Yu, "Monotonic convergence of a general algorithm for computing optimal desig
 of Statistics 38 (2010) 1593-1606.
 """
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -46,6 +47,7 @@ from app.identification.signals import chirp, sample_count
 from app.physics.channels import INPUTS, OUTPUTS, PAIRS
 from app.physics.errors import ParameterError, PhysicsError
 from app.physics.model import LateralModel
+from app.physics.modes import modes
 from app.physics.simulation import simulate
 
 FLAT_SHARE = 0.3
@@ -59,9 +61,12 @@ POWER_ITERATIONS = 2000
 POWER_TOLERANCE = 1e-9
 """... which stops when the criterion falls by less than this fraction in one iteration."""
 
-FLOWN_PERIODS = 2
-"""Periods flown from trim to predict the excursions: the record is the second, a periodic
-steady state as the bounds assume; the first is its lead-in."""
+LEAD_IN_TIME_CONSTANTS = 3.0
+"""Lead-in flown before the record, in time constants of the model's slowest stable mode: its
+transient from trim is then down to ``exp(-3) = 5 %`` in the record, which the bounds take as
+the periodic steady state. One period is not enough for a slow spiral: the t6texan2's (25 s)
+left 30 % of its transient in the second of two 30 s periods, and its fit of the noise-free
+JSBSim flight was off by up to 13.7 predicted bounds (5.5 with three lead-in periods)."""
 
 LIMITED = ("beta", "p", "r", "phi")
 """Outputs whose peak may be limited: sideslip and bank (rad), roll and yaw rate (rad/s)."""
@@ -77,8 +82,8 @@ class Excitation:
     scale : factor applied to the requested amplitudes to keep within the response limits
         (1 when none would be exceeded)
     limited_by : the output whose limit set ``scale``; None when ``scale`` is 1
-    peaks : output -> largest ``|x|`` over :data:`FLOWN_PERIODS` periods flown from trim, in
-        the output's unit (rad, rad/s), after scaling
+    peaks : output -> largest ``|x|`` over the lead-in and the record flown from trim
+        (:func:`lead_in`), in the output's unit (rad, rad/s), after scaling
     std : parameter -> predicted standard deviation ``sqrt((M^-1)_pp)``, parameter's unit;
         None when the record does not determine it
     """
@@ -91,12 +96,30 @@ class Excitation:
 
 
 @dataclass(frozen=True)
+class LeadIn:
+    """What the record's periodic steady state waits for.
+
+    Attributes
+    ----------
+    periods : periods flown from trim before the recorded one, at least 1
+    mode : name of the model's slowest stable mode (:func:`~app.physics.modes.modes`); None
+        when it has none
+    time_constant_s : that mode's ``-1 / Re(lambda)``, s; 0 when it has none
+    """
+
+    periods: int
+    mode: str | None
+    time_constant_s: float
+
+
+@dataclass(frozen=True)
 class InputDesign:
     """The designed orthogonal multisines beside a linear chirp of the same length and peak.
 
     Attributes
     ----------
     sample_rate : Hz; sample ``i`` is at ``t = i / sample_rate``
+    lead_in : the periods flown from trim before the one recorded (:func:`lead_in`)
     harmonics : input -> its DFT bins ``k`` (frequency ``2 pi k sample_rate / N`` rad/s)
     power : input -> share of its power at each harmonic (sums to 1)
     relative_peak_factor : input -> that of the design's signal
@@ -105,6 +128,7 @@ class InputDesign:
     """
 
     sample_rate: float
+    lead_in: LeadIn
     harmonics: dict[str, np.ndarray]
     power: dict[str, np.ndarray]
     relative_peak_factor: dict[str, float]
@@ -173,9 +197,11 @@ def design_inputs(
     for rank, i in enumerate(inputs):  # the first input sweeps up, the second down
         sweep = chirp(amplitude[i], band, duration, sample_rate, sweep="linear")
         swept[INPUTS.index(i)] = sweep if rank % 2 == 0 else sweep[::-1]
-    excite = (model, names, theta, sample_rate, limits, noise_std, channels)
+    settling = lead_in(model, duration)
+    excite = (model, names, theta, sample_rate, limits, noise_std, channels, settling.periods)
     return InputDesign(
         sample_rate=sample_rate,
+        lead_in=settling,
         harmonics=bins,
         power=power,
         relative_peak_factor={i: relative_peak_factor(u[INPUTS.index(i)]) for i in inputs},
@@ -183,6 +209,18 @@ def design_inputs(
         design=_excitation(u, *excite),
         chirp=_excitation(swept, *excite),
     )
+
+
+def lead_in(model: LateralModel, duration: float) -> LeadIn:
+    """The lead-in before a record of ``duration`` s: :data:`LEAD_IN_TIME_CONSTANTS` time
+    constants of the model's slowest stable mode, in whole periods, at least one. An unstable
+    mode has no steady state to wait for and is left out."""
+    stable = [m for m in modes(model) if np.isfinite(m.eigenvalue) and m.eigenvalue.real < 0.0]
+    if not stable:
+        return LeadIn(1, None, 0.0)
+    slowest = max(stable, key=lambda m: -1.0 / m.eigenvalue.real)
+    tau = -1.0 / slowest.eigenvalue.real
+    return LeadIn(max(1, math.ceil(LEAD_IN_TIME_CONSTANTS * tau / duration)), slowest.name, tau)
 
 
 def _per_harmonic(
@@ -329,13 +367,15 @@ def _excitation(
     limits: Mapping[str, float],
     noise_std: Mapping[str, float],
     channels: Sequence[str],
+    periods: int,
 ) -> Excitation:
-    """``u`` scaled into the response limits, its excursions and its predicted bounds.
+    """``u`` scaled into the response limits, its excursions (``periods`` of lead-in and the
+    record, flown from trim) and its predicted bounds.
 
     The model is linear in the inputs: every excursion scales with them, so one simulation at
     the requested amplitudes gives the largest scale that keeps every limit.
     """
-    flown = simulate(model, 1.0 / sample_rate, np.tile(u, FLOWN_PERIODS)).outputs
+    flown = simulate(model, 1.0 / sample_rate, np.tile(u, periods + 1)).outputs
     peaks = {c: float(np.max(np.abs(flown[OUTPUTS.index(c)]))) for c in LIMITED}
     ratios = {c: limits[c] / peaks[c] for c in limits if peaks[c] > limits[c]}
     limited_by = min(ratios, key=ratios.__getitem__) if ratios else None

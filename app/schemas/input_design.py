@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.config import get_settings
 from app.identification.fit import default_free, parameter_problems
-from app.identification.input_design import FLAT_SHARE, FLOWN_PERIODS
+from app.identification.input_design import FLAT_SHARE, LEAD_IN_TIME_CONSTANTS, LeadIn, lead_in
 from app.identification.orthogonal_multisine import CLIP_LEVEL
 from app.identification.signals import sample_count
 from app.physics.errors import PhysicsError
@@ -175,14 +175,16 @@ class InputDesignRequest(BaseModel):
         except PhysicsError as err:
             field = err.field or "duration_s"
             raise invalid("InputDesignRequest", [((field,), str(err), None)]) from err
+        model = self.model.to_model()
+        flown = lead_in(model, self.duration_s).periods + 1
         most = get_settings().max_synthesis_samples
-        if samples * FLOWN_PERIODS > most:
+        if samples * flown > most:
             message = (
-                f"{samples} samples flown {FLOWN_PERIODS} times exceed MAX_SYNTHESIS_SAMPLES="
-                f"{most}: shorten the record or lower the rate"
+                f"{samples} samples flown {flown} times (the lead-in the model's slowest mode "
+                f"needs, and the record) exceed MAX_SYNTHESIS_SAMPLES={most}: shorten the "
+                "record or lower the rate"
             )
             raise invalid("InputDesignRequest", [(("duration_s",), message, self.duration_s)])
-        model = self.model.to_model()
         problems = parameter_problems(model, self.names(), {})
         if problems:
             raise invalid("InputDesignRequest", [(loc, msg, None) for loc, msg in problems])
@@ -216,8 +218,8 @@ class ExcitationOut(BaseModel):
         description="The output whose limit set amplitude_scale; null when it is 1."
     )
     peak: dict[str, float] = Field(
-        description=f"Largest |beta| (rad), |p|, |r| (rad/s), |phi| (rad) when the input is "
-        f"flown {FLOWN_PERIODS} times in a row from trim (simulated), after scaling."
+        description="Largest |beta| (rad), |p|, |r| (rad/s), |phi| (rad) when the input is "
+        "flown lead_in_periods + 1 times in a row from trim (simulated), after scaling."
     )
     predicted_std: dict[str, float | None] = Field(
         description="Predicted standard deviation of each parameter, in its unit: the "
@@ -276,6 +278,7 @@ class InputDesignResponse(BaseModel):
                     "chirp": EXAMPLE_EXCITATION,
                     "bounds": [EXAMPLE_BOUNDS],
                     "band_rad_s": [0.3, 12.0],
+                    "lead_in_periods": 1,
                     "noise": {"beta": 0.0017, "p": 0.0017, "r": 0.0017, "phi": 0.0017},
                     "assumptions": ["..."],
                 }
@@ -298,6 +301,12 @@ class InputDesignResponse(BaseModel):
     band_rad_s: tuple[float, float] = Field(
         description="The band of the candidate harmonics used, rad/s (given or default)."
     )
+    lead_in_periods: int = Field(
+        ge=1,
+        description=f"Periods to fly from trim before the recorded one: {LEAD_IN_TIME_CONSTANTS:g} "
+        "time constants (s) of the model's slowest stable mode, at least one, so that its "
+        "transient has decayed to 5 % in the record the bounds assume periodic.",
+    )
     bounds: list[ParameterBoundsOut] = Field(description="Design and chirp bounds, side by side.")
     noise: dict[str, float] = Field(
         description="The output noise std the bounds assume, in each output's unit."
@@ -308,11 +317,31 @@ class InputDesignResponse(BaseModel):
 ASSUMPTIONS = (
     "The model given is the truth: the bounds and excursions are those of its parameters.",
     "The record analysed is one whole period in the periodic steady state: fly the input "
-    f"{FLOWN_PERIODS} times in a row from trim and analyse the last period (the peaks cover "
-    "all of it).",
+    "lead_in_periods + 1 times in a row from trim and analyse the last period (the peaks cover "
+    f"all of it); the lead-in is {LEAD_IN_TIME_CONSTANTS:g} time constants of the model's "
+    "slowest stable mode, at least one period (a shorter one leaves exp(-lead-in / time "
+    "constant) of that mode's transient in the record, which the bounds do not include).",
     "White Gaussian output noise of the stated std, independent between outputs; no "
     "turbulence; the surfaces move exactly as commanded (zero-order hold of the samples).",
     f"Peak factor optimised by time-frequency swapping (clipping at {CLIP_LEVEL} of the "
     "extremes) from Schroeder's phases.",
 )
 """What every answer states it assumed."""
+
+
+def lead_in_statement(settling: LeadIn, duration_s: float) -> str:
+    """The lead-in in words: the mode it waits for and, when that is long, the alternative."""
+    if settling.mode is None:
+        return "The model has no stable mode: its record cannot reach a periodic steady state."
+    words = (
+        f"Lead-in: {settling.periods} period(s), {settling.periods * duration_s:.4g} s, for the "
+        f"{settling.mode.replace('_', ' ')} mode (time constant {settling.time_constant_s:.3g} "
+        "s) to settle to 5 %."
+    )
+    if settling.periods == 1:
+        return words
+    return (
+        f"{words} Flown with less, the record keeps part of that transient: fit it in the "
+        "time domain (POST /v1/fit/time-domain), which starts from trim and needs no steady "
+        "state, rather than as one period of the steady state."
+    )

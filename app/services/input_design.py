@@ -8,7 +8,7 @@ import numpy as np
 
 from app.identification.input_design import Excitation, InputDesign, design_inputs
 from app.physics.channels import INPUTS
-from app.schemas.input_design import ASSUMPTIONS, InputDesignRequest
+from app.schemas.input_design import ASSUMPTIONS, InputDesignRequest, lead_in_statement
 
 
 def design_of(request: InputDesignRequest) -> InputDesign:
@@ -48,8 +48,9 @@ def compute(request: InputDesignRequest) -> dict[str, Any]:
             for name in design.design.std
         ],
         "band_rad_s": request.band(),
+        "lead_in_periods": design.lead_in.periods,
         "noise": request.noise.measured(),
-        "assumptions": list(ASSUMPTIONS),
+        "assumptions": [*ASSUMPTIONS, lead_in_statement(design.lead_in, request.duration_s)],
     }
 
 

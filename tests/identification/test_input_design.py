@@ -107,9 +107,25 @@ def test_design_resolves_every_targeted_parameter_better_than_a_chirp(t37) -> No
         assert design.design.std[name] < design.chirp.std[name], name
 
 
+def test_after_the_lead_in_the_slowest_modes_transient_is_down_to_5_percent(t37) -> None:
+    """The record flown after the lead-in against the same input flown twice as long (whose
+    last period keeps exp(-6) of it): what is left of the first period's transient in bank
+    angle, where the T-37's 318 s spiral shows."""
+    model, design = t37
+    assert design.lead_in.mode == "spiral" and design.lead_in.periods > 1
+    u, n, L = design.design.inputs, design.design.inputs.shape[1], design.lead_in.periods
+    long = simulate(model, 1 / design.sample_rate, np.tile(u, 2 * L + 1)).outputs
+    phi = OUTPUTS.index("phi")
+    left = long[phi, L * n : (L + 1) * n] - long[phi, 2 * L * n :]
+    initial = long[phi, :n] - long[phi, 2 * L * n :]
+    ratio = np.max(np.abs(left)) / np.max(np.abs(initial))
+    assert ratio <= np.exp(-3.0)
+
+
 def test_excursions_are_kept_within_the_limits(t37) -> None:
     model, design = t37
-    flown = simulate(model, 1 / design.sample_rate, np.tile(design.design.inputs, 2)).outputs
+    periods = design.lead_in.periods + 1
+    flown = simulate(model, 1 / design.sample_rate, np.tile(design.design.inputs, periods)).outputs
     peaks = {c: np.max(np.abs(flown[OUTPUTS.index(c)])) for c in LIMITS}
     assert design.design.limited_by is not None  # this case needs scaling
     assert peaks[design.design.limited_by] == pytest.approx(LIMITS[design.design.limited_by])
