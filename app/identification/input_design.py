@@ -61,6 +61,10 @@ POWER_ITERATIONS = 2000
 POWER_TOLERANCE = 1e-9
 """... which stops when the criterion falls by less than this fraction in one iteration."""
 
+MAX_LEAD_IN_PERIODS = 1e9
+"""Cap of the lead-in count, only so that a root at 0 (an infinite time constant) gives a
+number: any lead-in near it exceeds MAX_SYNTHESIS_SAMPLES and is refused."""
+
 LEAD_IN_TIME_CONSTANTS = 3.0
 """Lead-in flown before the record, in time constants of the model's slowest stable mode: its
 transient from trim is then down to ``exp(-3) = 5 %`` in the record, which the bounds take as
@@ -220,7 +224,8 @@ def lead_in(model: LateralModel, duration: float) -> LeadIn:
         return LeadIn(1, None, 0.0)
     slowest = max(stable, key=lambda m: -1.0 / m.eigenvalue.real)
     tau = -1.0 / slowest.eigenvalue.real
-    return LeadIn(max(1, math.ceil(LEAD_IN_TIME_CONSTANTS * tau / duration)), slowest.name, tau)
+    periods = min(LEAD_IN_TIME_CONSTANTS * tau / duration, MAX_LEAD_IN_PERIODS)  # tau may be inf
+    return LeadIn(max(1, math.ceil(periods)), slowest.name, tau)
 
 
 def _per_harmonic(
