@@ -40,7 +40,10 @@ tapered ends, and the input coherence (Hann, a quarter of a 120 s record, 50 % o
 below 0.45 over 0.3-10 rad/s. An up-sweep against a down-sweep would not do: they cross at the
 geometric mean of the band (1.5 rad/s, the t6texan2's Dutch roll) where their coherence is 0.9.
 ``rudder_per_aileron=k`` instead flies ``delta_r = k delta_a`` (fully correlated: a case that
-a dual-input estimator must flag).
+a dual-input estimator must flag). ``rudder_down=True`` flies that up-sweep against a
+down-sweep all the same (issue 22: the aileron up the band, the rudder down the same band over
+the same duration, each tapered and under the knee envelope): an estimator must leave out the
+points near the crossing and separate the inputs elsewhere.
 
 Designed histories
 ------------------
@@ -64,12 +67,13 @@ Wings-leveller
 --------------
 ``leveller_gains=(k_phi, k_p)`` (rad of aileron per rad of ``phi``, per rad/s of ``p``) closes
 a loop on the aileron: before each integration step its surface deviation from the trim is set
-to ``delta_a = -k_phi phi - k_p p`` (``phi, p`` deviations from the trim, JSBSim's state at the
-step's start) through the same inverse FCS map, so the aileron no longer sweeps (use
-``inputs=("delta_r",)``). The measured aileron position is recorded as always; ``design`` holds
-the open-loop design (zero for the aileron). The unforced flight is then flown with the same
-leveller, and with ``subtract_unforced`` its aileron is subtracted too (superposition: the
-closed-loop response to the rudder alone). None (the default): open loop, as before.
+to ``delta_a = design - k_phi phi - k_p p`` (``phi, p`` deviations from the trim, JSBSim's state
+at the step's start) through the same inverse FCS map: with ``inputs=("delta_r",)`` the design
+is zero and the aileron is the leveller's alone; with both inputs the aileron sweep is added to
+it. The measured aileron position is recorded as always; ``design`` holds the open-loop design.
+The unforced flight is then flown with the same leveller, and with ``subtract_unforced`` its
+aileron is subtracted too (superposition: the closed-loop response to the designs alone).
+None (the default): open loop, as before.
 """
 
 from __future__ import annotations
@@ -195,8 +199,13 @@ def sweep_design(
     taper_fraction: float,
     knee_rad_s: float | None,
     rudder_per_aileron: float | None,
+    rudder_down: bool = False,
 ) -> dict[str, np.ndarray]:
-    """The designed surface deflections (rad) of ``delta_a, delta_r`` at times ``t``."""
+    """The designed surface deflections (rad) of ``delta_a, delta_r`` at times ``t`` (s).
+
+    ``rudder_down`` (both inputs only): the rudder sweeps the band once, down from ``band[1]``
+    to ``band[0]`` rad/s over ``duration_s``, while the aileron sweeps it up.
+    """
     once = amplitude_rad[0] * log_sweep(t, duration_s, band_rad_s)
     once *= taper(t, duration_s, taper_fraction)
     once *= knee_envelope(t, duration_s, band_rad_s, knee_rad_s)
@@ -209,6 +218,12 @@ def sweep_design(
         raise ValueError(f"inputs={inputs!r}: ('delta_a',), ('delta_r',) or both")
     if rudder_per_aileron is not None:
         return {"delta_a": once, "delta_r": rudder_per_aileron * once}
+    if rudder_down:
+        down = (band_rad_s[1], band_rad_s[0])
+        rudder = amplitude_rad[1] * log_sweep(t, duration_s, down)
+        rudder *= taper(t, duration_s, taper_fraction)
+        rudder *= knee_envelope(t, duration_s, down, knee_rad_s)
+        return {"delta_a": once, "delta_r": rudder}
     half = duration_s / 2.0
     th = np.mod(t, half)
     th[t >= duration_s] = half  # the last sample ends the second sweep
@@ -260,6 +275,7 @@ class Sweep:
     taper_fraction: float
     knee_rad_s: float | None
     rudder_per_aileron: float | None
+    rudder_down: bool = False
 
     def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
         return sweep_design(
@@ -271,6 +287,7 @@ class Sweep:
             taper_fraction=self.taper_fraction,
             knee_rad_s=self.knee_rad_s,
             rudder_per_aileron=self.rudder_per_aileron,
+            rudder_down=self.rudder_down,
         )
 
 
@@ -398,7 +415,9 @@ def _fly(
         else:  # the wings-leveller, on the state at the step's start
             k_phi, k_p = leveller_gains
             surface = -k_phi * (fdm[PROPERTIES["phi"]] - phi0) - k_p * (fdm[PROPERTIES["p"]] - p0)
-            fdm[ca] = _command(surface, commands0["delta_a"], gains["delta_a"])
+            fdm[ca] = _command(
+                design["delta_a"][i] + surface, commands0["delta_a"], gains["delta_a"]
+            )
         fdm[cr] = cmd_r[i]
         fdm.run()  # states at t_i, then the FCS and forces at t_i with the new command
         if i % k == 0:
@@ -460,14 +479,17 @@ def fly_sweeps(
     noise_rms: Mapping[str, float] | None = None,
     seed: int = 0,
     leveller_gains: tuple[float, float] | None = None,
+    rudder_down: bool = False,
 ) -> Flight:
     """Trim ``aircraft`` as the reference does, fly surface sweeps, record (see module doc).
 
     ``inputs``: ``("delta_a",)``, ``("delta_r",)`` (one sweep, the other surface at its trim) or
-    ``("delta_a", "delta_r")`` (the aileron sweeps once, the rudder twice; or, with
-    ``rudder_per_aileron=k``, ``delta_r = k delta_a``). ``amplitude_rad``: surface amplitude (rad)
-    of ``delta_a, delta_r`` (one number: both). ``noise_rms``: seeded Gaussian noise of the given
-    RMS added to channels by name (``delta_a, delta_r, beta, p, r, phi, ay``, units as recorded).
+    ``("delta_a", "delta_r")`` (the aileron sweeps once, the rudder twice; with
+    ``rudder_down=True`` the rudder sweeps the band once down while the aileron sweeps it up;
+    or, with ``rudder_per_aileron=k``, ``delta_r = k delta_a``). ``amplitude_rad``: surface
+    amplitude (rad) of ``delta_a, delta_r`` (one number: both). ``noise_rms``: seeded Gaussian
+    noise of the given RMS added to channels by name (``delta_a, delta_r, beta, p, r, phi, ay``,
+    units as recorded).
     ``knee_rad_s``: below it the sweep's amplitude is ``amplitude * w(t) / knee`` (None: flat).
 
     ``subtract_unforced``: the outputs are the deviations from the same trim flown for the same
@@ -476,7 +498,8 @@ def fly_sweeps(
     0.02-0.05 ft/s^2 and the Earth's rotation turns the trim slowly: ``phi`` 0.001 rad, ``psi``
     up to 0.014 rad over 120 s): that drift does not scale with the input, and is removed so.
     Clean flights are cached in-process; the noise is added to a copy.
-    ``leveller_gains=(k_phi, k_p)``: the wings-leveller of the module doc (None: open loop).
+    ``leveller_gains=(k_phi, k_p)``: the wings-leveller of the module doc (None: open loop),
+    added to the aileron's design (zero unless ``delta_a`` is in ``inputs``).
     """
     leveller = None if leveller_gains is None else tuple(float(g) for g in leveller_gains)
     if np.ndim(amplitude_rad) == 0:
@@ -489,6 +512,7 @@ def fly_sweeps(
         float(taper_fraction),
         None if knee_rad_s is None else float(knee_rad_s),
         None if rudder_per_aileron is None else float(rudder_per_aileron),
+        bool(rudder_down),
     )
     flight = _fly(
         aircraft,
@@ -526,7 +550,7 @@ def fly_design(
     ``N / sample_rate_hz`` s and recorded at ``sample_rate_hz`` (``N + 1`` samples, the last
     at ``t = N / sample_rate_hz``); ``interpolation`` carries it to the integration grid
     (:class:`SurfaceHistory`). Everything else as :func:`fly_sweeps`: the FCS inverse map, the
-    leveller (which then replaces the aileron's history), the unforced flight subtracted, the
+    leveller (added to the aileron's history), the unforced flight subtracted, the
     seeded noise, the in-process cache of clean flights.
     """
     leveller = None if leveller_gains is None else tuple(float(g) for g in leveller_gains)
