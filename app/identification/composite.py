@@ -236,14 +236,25 @@ def _apart(pooled: np.ndarray, averages: np.ndarray) -> np.ndarray:
 
 
 def _inseparable(veto: tuple[np.ndarray, np.ndarray], bins: np.ndarray) -> np.ndarray:
-    """``(B,)`` over ``bins``: True where the veto window holds the bin and its inputs are not
-    apart there."""
+    """``(B,)`` over ``bins``: True where the veto window finds the inputs not apart at the bin,
+    or, at a bin between two of its lines, at either bin it holds beside it.
+
+    The veto window's lines are further apart than the log bins at low frequency (an 80 s
+    window's every 0.079 rad/s, the bins of 100 over 0.39-12.8 rad/s 0.045 rad/s wide at
+    1.3 rad/s), and the whole record's bins fall between them. Its pooled coherence at a held
+    bin spans the neighbouring bins (:data:`~app.identification.binning.SEPARABILITY_AVERAGES`
+    of them), so the verdicts of the held bins on either side cover the bins between: a bin
+    that neither decided escaped the veto, and two sweeps flown at once, up and down, crossing
+    at 1.1 rad/s next to a Dutch roll at 1.5 rad/s, kept points there 5 dB off at a stated
+    0.4 dB."""
     held, separability = veto
-    out = np.zeros(bins.size, dtype=bool)
-    where = np.searchsorted(bins, held)
-    inside = (where < bins.size) & (bins[np.minimum(where, bins.size - 1)] == held)
-    out[where[inside]] = ~_apart(*separability)[inside]
-    return out
+    if held.size == 0:
+        return np.zeros(bins.size, dtype=bool)
+    together = ~_apart(*separability)
+    above = np.minimum(np.searchsorted(held, bins), held.size - 1)  # first held >= the bin
+    below = np.maximum(np.searchsorted(held, bins, side="right") - 1, 0)  # last held <= it
+    inside = (bins >= held[0]) & (bins <= held[-1])  # beyond its lines the window says nothing
+    return inside & (together[above] | together[below])
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ Hann window's points, before the whole record counted for a chirp that drifts at
 import numpy as np
 import pytest
 
+from app.identification.composite import _inseparable
 from app.identification.spectra import estimate_frequency_response
 from tests.identification import flights
 
@@ -56,3 +57,22 @@ def test_composite_windows_beat_the_single_window_by_the_stated_margin(ratios):
 
 def test_composite_windows_are_never_worse_than_the_single_window(ratios):
     assert max(ratios) < 1.0, ratios
+
+
+def test_a_bin_between_the_veto_windows_lines_takes_the_verdict_of_either_side():
+    """The veto window (half the record) holds lines in bins 10, 12 and 14 only, the inputs
+    together (pooled coherence 0.98 of 25 averages) at 10 and 12, apart (0.5) at 14. Bins 11
+    and 13 lie between its lines: each is left out when the inputs are together on either
+    side, as 13 is beside 12; bins beyond its first and last lines are not its to judge.
+    Before, only the bins it held were vetoed, and the whole record's bins between them were
+    kept: two sweeps flown at once on the t6texan2 kept a point 61 deg off
+    (``tests/importers/test_jsbsim_two_chirps.py``)."""
+    held = np.array([10, 12, 14])
+    separability = np.array([[0.98, 0.98, 0.5], [25.0, 25.0, 25.0]])
+    bins = np.arange(8, 17)
+
+    vetoed = _inseparable((held, separability), bins)
+
+    expected = [False, False, True, True, True, True, False, False, False]
+    np.testing.assert_array_equal(vetoed, expected)
+    assert not _inseparable((held[:0], separability[:, :0]), bins).any()

@@ -43,11 +43,12 @@ import pytest
 
 pytest.importorskip("jsbsim")
 
+import control  # noqa: E402
 import numpy as np  # noqa: E402
 
 from app.identification.errors import MeasurementError  # noqa: E402
 from app.identification.measurement import TimeRecord  # noqa: E402
-from app.identification.spectra import estimate_frequency_response  # noqa: E402
+from app.identification.spectra import estimate_frequency_response, settled  # noqa: E402
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions  # noqa: E402
 from tests.importers.jsbsim_flights import INPUTS, OUTPUTS, fly_sweeps  # noqa: E402
 from tests.importers.jsbsim_reference import frequency_response  # noqa: E402
@@ -72,6 +73,8 @@ issue's acceptance)."""
 MIN_COMPARED = 3
 """Fewest compared points a pair must keep: an RMS over fewer says nothing (as the estimator's
 own rule for a usable pair)."""
+QUIET_S = 5.0
+"""Trim before and after the sweeps of the padded record (as the synthetic twin's)."""
 CORRELATED = 0.5
 """``delta_r = 0.5 delta_a``: the rudder following the aileron (the synthetic twin's case)."""
 
@@ -105,14 +108,9 @@ def two_chirps():
     return _flight(rudder_down=True)
 
 
-@pytest.fixture(scope="module")
-def differences(two_chirps):
-    """Per pair: (points compared, RMS dB, RMS deg, standardized RMS) against the reference on
-    the points of coherence >= 0.9 (as ``test_jsbsim_estimate.py``)."""
-    _, noisy = two_chirps
-    measurement = estimate_frequency_response([_record(noisy)])
-    ref = noisy.reference
-    H = frequency_response(ref.A, ref.B, ref.C, ref.D, measurement.omega)
+def _compared(measurement, H: np.ndarray) -> dict[str, tuple[int, float, float, float]]:
+    """Per pair: (points compared, RMS dB, RMS deg, standardized RMS) against ``H`` (``(5, 2,
+    n)`` on the measurement's grid) on the points of coherence >= 0.9."""
     out = {}
     for name, channel in measurement.channels.items():
         output, _, input_name = name.partition("/")
@@ -124,6 +122,15 @@ def differences(two_chirps):
         rms = [float(np.sqrt(np.mean(x**2))) if x.size else float("nan") for x in (db, deg, z)]
         out[name] = (int(high.sum()), *rms)
     return out
+
+
+@pytest.fixture(scope="module")
+def differences(two_chirps):
+    """The estimate of the record against JSBSim's linearisation (:func:`_compared`)."""
+    _, noisy = two_chirps
+    measurement = estimate_frequency_response([_record(noisy)])
+    ref = noisy.reference
+    return _compared(measurement, frequency_response(ref.A, ref.B, ref.C, ref.D, measurement.omega))
 
 
 def test_the_flown_aileron_is_the_design_plus_the_leveller(two_chirps):
@@ -187,6 +194,40 @@ def test_every_pair_meets_the_accuracy_asked(differences):
 
 def test_the_stated_standard_deviations_cover_the_differences(differences):
     for name, (*_, standardized) in differences.items():
+        assert standardized <= COVERAGE, (name, differences[name])
+
+
+def test_the_same_surfaces_from_trim_to_trim_keep_no_point_by_the_crossing(two_chirps):
+    """The flown surfaces with 5 s of trim before and after, the outputs the linearisation's
+    through python-control (zero-order hold at 100 Hz), 1 % noise: the state settles at the
+    ends, so the whole record is the composite's longest window, whose bins at low frequency
+    lie between the lines of the half-record window that vetoes inseparable ones. Before
+    that veto covered the bins between its lines, a point at 1.30 rad/s (the crossing at 1.1,
+    the Dutch roll at 1.48) was kept at coherence >= 0.9: beta 61 deg RMS off (standardized
+    RMS 15.9), r 21 deg, ay 50 deg. Now the stated errors cover every pair's against the
+    exact response of the same discrete system (standardized RMS 0.15-0.92, at most 1.5), and
+    every pair but one is within 0.6 dB and 4 deg RMS; the aileron's ``ay``, 5 points, is
+    0.61 dB off at a stated 0.6-0.7 dB (its standardized RMS 0.92): the noise of a weak pair,
+    which this test, of the crossing's points, does not bound."""
+    clean, _ = two_chirps
+    ref = clean.reference
+    quiet = np.zeros(round(QUIET_S * clean.sample_rate_hz))
+    u = np.vstack([np.concatenate([quiet, getattr(clean, i), quiet]) for i in INPUTS])
+    t = np.arange(u.shape[1]) / clean.sample_rate_hz
+    sampled = control.c2d(control.ss(ref.A, ref.B, ref.C, ref.D), t[1], "zoh")
+    y = control.forced_response(sampled, T=t, U=u).outputs
+    rng = np.random.default_rng(SEED)
+    y = y + NOISE_FRACTION * np.std(y, axis=1, keepdims=True) * rng.standard_normal(y.shape)
+    record = TimeRecord(t, u[0], dict(zip(OUTPUTS, y, strict=True)), delta_r=u[1])
+    assert settled([record])
+
+    measurement = estimate_frequency_response([record])
+
+    exact = control.frequency_response(sampled, measurement.omega).complex
+    differences = _compared(measurement, exact)
+    assert len(differences) == 10, sorted(differences)
+    for name, (compared, *_, standardized) in differences.items():
+        assert compared >= MIN_COMPARED, (name, differences[name])
         assert standardized <= COVERAGE, (name, differences[name])
 
 
