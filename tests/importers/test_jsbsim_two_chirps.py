@@ -15,7 +15,7 @@ defaults (the user's) and compared, as ``test_jsbsim_estimate.py`` compares, wit
 linearisation of the same trim on every pair's points of coherence >= 0.9.
 
 Measured (``PYTHONPATH=. .venv/bin/python -m pytest -m slow
-tests/importers/test_jsbsim_two_chirps.py``; per pair: points compared of 37, RMS dB, RMS deg,
+tests/importers/test_jsbsim_two_chirps.py``; per pair: points compared of 36, RMS dB, RMS deg,
 standardized RMS):
 
 ====================  ====  =====  =====  ====
@@ -33,10 +33,14 @@ phi/delta_r           10    0.117  0.38   0.17
 ay/delta_r            31    0.130  1.24   0.68
 ====================  ====  =====  =====  ====
 
-The points below 1.94 rad/s are left out as inseparable (0.39-1.75 rad/s: the sweeps cross at
+The points up to 1.94 rad/s are left out as inseparable (0.39-1.94 rad/s: the sweeps cross at
 ``sqrt(0.1 * 12) = 1.1`` rad/s, and the longest Hann window, 32.4 s, resolves no finer than its
 main lobe there). The aileron's ``beta`` and ``ay``, 10 dB under the rudder's, keep few points:
-at 5 % noise (the leveller report's) they keep none at coherence >= 0.9.
+at 5 % noise (the leveller report's) they keep none at coherence >= 0.9. The record's whole
+transform is not among the windows: the aileron sweep ends at 12 rad/s (tapered) and ``p``
+still follows it over the record's last 2 % (16 % of its RMS about a line, against the 10 % of
+``spectra.REST_LEVEL``), so the state has not settled. The same surfaces flown from trim to
+trim are tested below through python-control.
 """
 
 import pytest
