@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.identification.errors import MeasurementError
+from app.physics.closed_loop import Feedback
 
 DB_PER_NEPER = 20.0 / np.log(10.0)  # dB per unit of ln|H|: 8.686
 
@@ -58,13 +59,62 @@ class ChannelMeasurement:
 
 
 @dataclass(frozen=True)
+class FeedbackFit:
+    """The aileron feedback ``delta_a = -(k_beta beta + k_p p + k_r r + k_phi phi)`` fitted to
+    time histories by least squares (:func:`app.identification.feedback.identify_feedback`).
+
+    Attributes
+    ----------
+    feedback : the fitted gains (rad per rad, rad per rad/s); a state not regressed on is 0
+    std : per gain of ``regressors`` (``"k_phi"`` ...), its standard error, the gain's unit,
+        corrected for residuals correlated along time
+    regressors : the states regressed on, in state order
+    r_squared : fraction of the aileron's variance about its record means the feedback
+        explains, 0 to 1
+    residual_rms_rad : RMS of what the feedback leaves of the aileron, rad
+    samples : samples regressed on, over all records
+    variance_inflation : per gain, the ratio of its corrected variance to the white-residual
+        one (1 for white residuals)
+    """
+
+    feedback: Feedback
+    std: dict[str, float]
+    regressors: tuple[str, ...]
+    r_squared: float
+    residual_rms_rad: float
+    samples: int
+    variance_inflation: dict[str, float]
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """The loop a closed-loop estimate's model is closed by.
+
+    Attributes
+    ----------
+    feedback : the gains that close the model's aileron loop wherever the measurement meets a
+        model (compare, fit)
+    source : ``"identified"`` (``fit``'s gains) or ``"stated"`` (the request's)
+    fit : the feedback identified from the records (also when the gains are stated: the two
+        can be set side by side); None when a record lacks what it needs
+    statement : the loop in words, with its fit
+    """
+
+    feedback: Feedback
+    source: str
+    fit: FeedbackFit | None
+    statement: str
+
+
+@dataclass(frozen=True)
 class Estimation:
     """How a frequency response was estimated from time histories.
 
     Attributes
     ----------
-    conditioning : ``"multi_input"`` (each pair conditioned on the other input) or
-        ``"single_input"`` (each input's ratio alone)
+    conditioning : ``"multi_input"`` (each pair conditioned on the other input),
+        ``"single_input"`` (each input's ratio alone) or ``"closed_loop"`` (the rudder the only
+        input, the aileron one of the responses: a loop closed on the aileron)
     inputs : the inputs of the estimate, those that move in some record
     sources : input -> indices of the records in which it moves (the records its pairs are
         estimated from)
@@ -85,6 +135,8 @@ class Estimation:
     unrecorded : input -> indices of the records without its column (estimated as held at
         trim there); inputs every record holds are left out
     held : the inputs the request states were held at trim where a record lacks them
+    closed_loop : for ``conditioning="closed_loop"``, the loop its responses are closed by;
+        None otherwise
     """
 
     conditioning: str
@@ -101,6 +153,7 @@ class Estimation:
     dropped_pairs: dict[str, str] = field(default_factory=dict)
     unrecorded: dict[str, tuple[int, ...]] = field(default_factory=dict)
     held: tuple[str, ...] = ()
+    closed_loop: ClosedLoop | None = None
 
 
 @dataclass(frozen=True)
