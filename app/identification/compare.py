@@ -29,6 +29,7 @@ from app.identification.measurement import (
     h1_relative_error,
 )
 from app.physics.channels import INPUTS, OUTPUTS, PAIRS, pair_name, split_pair
+from app.physics.closed_loop import CLOSED_LOOP_OUTPUTS, close_loop
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
@@ -382,6 +383,10 @@ def inputs_without_control_power(
 def measured_pairs(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, np.ndarray]:
     """The model's response at ``measurement.omega`` for each measured channel, by its name.
 
+    A closed-loop estimate (``estimation.closed_loop``) meets the model with its aileron loop
+    closed by the estimate's feedback (:func:`app.physics.closed_loop.close_loop`): its
+    channels are the closed loop's responses to the rudder.
+
     Raises ``PhysicsError`` (``field="model"``) where a measured pair's response has no finite
     magnitude in dB: an input without control power (a rudder channel on an aircraft with no
     rudder data), or values that overflow.
@@ -389,7 +394,16 @@ def measured_pairs(model: LateralModel, measurement: FrequencyMeasurement) -> di
     with np.errstate(over="ignore", invalid="ignore"):
         response = model.frequency_response(measurement.omega)
     flat = response.reshape(len(PAIRS), -1)
-    pairs = {name: flat[PAIRS.index(pair_name(name))] for name in measurement.channels}
+    loop = None if measurement.estimation is None else measurement.estimation.closed_loop
+    if loop is None:
+        pairs = {name: flat[PAIRS.index(pair_name(name))] for name in measurement.channels}
+    else:
+        with np.errstate(over="ignore", invalid="ignore"):
+            closed = close_loop(response, loop.feedback)
+        pairs = {
+            name: closed[CLOSED_LOOP_OUTPUTS.index(split_pair(pair_name(name))[0])]
+            for name in measurement.channels
+        }
     for name, values in pairs.items():
         bad = ~(np.isfinite(values) & (values != 0))
         if not bad.any():

@@ -16,6 +16,14 @@ from app.identification.measurement import FeedbackFit, TimeRecord
 from app.physics.channels import STATES
 from app.physics.closed_loop import FEEDBACK_INPUT, Feedback
 
+COLLINEAR = 10.0
+"""Variance inflation factor above which a regressor counts as collinear with the others, the
+usual rule of thumb (Klein and Morelli, *Aircraft System Identification*, 2006, ch. 5, on
+data collinearity): noise on the states that the feedback
+did not read (sensors other than the controller's) then biases the gains far beyond their
+stated errors, though not the product ``K x`` along the records, which is what closes the
+model's loop."""
+
 CONDITION_LIMIT = 1e8
 """Largest condition number of the regressors' (scaled) normal matrix for which the gains are
 computed: beyond, two regressors move together (or one not at all) and their gains trade off
@@ -104,7 +112,17 @@ def identify_feedback(
             f"k_{n}": float(c / w) if w > 0 else 1.0
             for n, c, w in zip(names, np.diag(covariance), white, strict=True)
         },
+        collinearity={
+            f"k_{n}": float(v) for n, v in zip(names, _collinearity(X / scale), strict=True)
+        },
     )
+
+
+def _collinearity(X: np.ndarray) -> np.ndarray:
+    """Each column's variance inflation factor: the diagonal of the inverse correlation
+    matrix of the (centred) columns."""
+    correlation = X.T @ X
+    return np.diag(np.linalg.inv(correlation)) * np.diag(correlation)
 
 
 def describe_fit(fit: FeedbackFit, records: int) -> str:
@@ -115,11 +133,20 @@ def describe_fit(fit: FeedbackFit, records: int) -> str:
         for n in fit.regressors
     )
     inflation = max(fit.variance_inflation.values())
+    collinear = [n for n in fit.regressors if fit.collinearity[f"k_{n}"] > COLLINEAR]
+    caution = (
+        f"; {', '.join(collinear)} move together in these records (variance inflation factor "
+        f"above {COLLINEAR:g}): if the recorded states are not what the feedback read, their "
+        "noise biases these gains beyond their errors, though not the aileron they predict"
+        if collinear
+        else ""
+    )
     return (
         f"delta_a = -[{terms}] rad, least squares over {fit.samples} samples of {records} "
         f"record(s), each signal less its record's mean: R^2 = {fit.r_squared:.4f}, residual "
         f"RMS {fit.residual_rms_rad:.3g} rad; standard errors corrected for residuals "
         f"correlated in time (variance up to {inflation:.3g} times the white-noise one)"
+        f"{caution}"
     )
 
 

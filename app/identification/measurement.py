@@ -75,6 +75,8 @@ class FeedbackFit:
     samples : samples regressed on, over all records
     variance_inflation : per gain, the ratio of its corrected variance to the white-residual
         one (1 for white residuals)
+    collinearity : per gain, its regressor's variance inflation factor ``1 / (1 - R_j^2)``,
+        ``R_j^2`` the fraction of that state explained by the other regressors (1: unrelated)
     """
 
     feedback: Feedback
@@ -84,6 +86,7 @@ class FeedbackFit:
     residual_rms_rad: float
     samples: int
     variance_inflation: dict[str, float]
+    collinearity: dict[str, float]
 
 
 @dataclass(frozen=True)

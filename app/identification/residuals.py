@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.identification import compare
+from app.identification.errors import MeasurementError
 from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
 from app.physics.channels import PAIRS, pair_name
 
@@ -66,8 +67,17 @@ class WeightedData:
     def from_measurement(cls, measurement: FrequencyMeasurement) -> "WeightedData":
         """The usable points of ``measurement`` and their standard deviations.
 
-        Raises ``MeasurementError`` when a channel keeps fewer than 3 usable points.
+        Raises ``MeasurementError`` when a channel keeps fewer than 3 usable points, and at
+        ``conditioning`` for a closed-loop estimate (its channels are the closed loop's: a
+        fit of them is not implemented; ``POST /v1/fit/time-domain`` fits such records).
         """
+        if measurement.estimation is not None and measurement.estimation.closed_loop is not None:
+            raise MeasurementError(
+                "a closed-loop estimate (conditioning closed_loop) can be compared with a model "
+                "closed by its feedback, not fitted here: fit its records with POST "
+                "/v1/fit/time-domain (output error, the measured surfaces driving the model)",
+                field="conditioning",
+            )
         compare.check_usable(measurement)
         names = sorted(measurement.channels, key=lambda c: PAIRS.index(pair_name(c)))
         data = [measurement.channels[c] for c in names]

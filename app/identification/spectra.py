@@ -291,8 +291,12 @@ def estimate_frequency_response(
             f"{SEPARABILITY_AVERAGES:g} averages or more). These records give each input's "
             f"response with the other input moving as it was flown ({first}'s with {second} "
             f"following it, H_a + (G_ar / G_aa) H_r): request it with conditioning "
-            "'single_input'. To separate them, send records in which each input moves alone "
-            "with these, or fly the inputs independently",
+            "'single_input'. A rudder sweep flown with a feedback on the aileron (a "
+            "wings-leveller) determines the closed loop's responses to the rudder, "
+            "delta_a/delta_r among them: request conditioning 'closed_loop', compared with the "
+            "model closed by the feedback identified from the records or stated (feedback), "
+            "or fit the records with POST /v1/fit/time-domain. To separate them, send records "
+            "in which each input moves alone with these, or fly the inputs independently",
             field="records",
         )
     dropped = _unusable_pairs(pairs, composite.coherence)

@@ -35,10 +35,9 @@ def _check_channels(channels: Sequence[str], *, pairs: bool) -> tuple[str, ...]:
         if not pairs:
             return c in OUTPUTS
         try:
-            pair_name(c)
+            return pair_name(c) in PAIRS
         except ValueError:
             return False
-        return True
 
     canonical = [pair_name(c) if known(c) else c for c in channels]
     if not all(map(known, channels)) or not channels or len(set(canonical)) != len(canonical):

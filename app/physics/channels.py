@@ -42,8 +42,15 @@ PAIRS = tuple(f"{output}/{input_}" for output in OUTPUTS for input_ in INPUTS)
 SHORT_INPUTS = {"da": "delta_a", "dr": "delta_r"}
 """Short input names accepted in pair names (``"r/dr"``)."""
 
+FEEDBACK_PAIR = "delta_a/delta_r"
+"""The aileron's response to the rudder: a channel of a closed-loop estimate only (a loop
+closed on the aileron, :mod:`app.physics.closed_loop`), never of the open-loop model."""
+
 CHANNEL_PATTERN = f"^({'|'.join(OUTPUTS)})(/({'|'.join((*INPUTS, *SHORT_INPUTS))}))?$"
-"""A regular expression of every channel name :func:`pair_name` accepts."""
+"""A regular expression of every open-loop channel name :func:`pair_name` accepts."""
+
+ANSWER_CHANNEL_PATTERN = f"{CHANNEL_PATTERN}|^delta_a/(delta_r|dr)$"
+"""The same, with :data:`FEEDBACK_PAIR`: the channels an answer may name."""
 
 DEFAULT_INPUT = "delta_a"
 """The input of a bare output name: ``"beta"`` is ``"beta/delta_a"`` (the seed's only input)."""
@@ -51,9 +58,12 @@ DEFAULT_INPUT = "delta_a"
 
 def pair_name(name: str) -> str:
     """The canonical pair of a channel name: ``"beta"`` -> ``"beta/delta_a"``, ``"r/dr"`` ->
-    ``"r/delta_r"``. Raises ``ValueError`` naming the accepted forms for anything else."""
+    ``"r/delta_r"``, ``"delta_a/dr"`` -> :data:`FEEDBACK_PAIR` (a closed-loop estimate's; it is
+    in no :data:`PAIRS`). Raises ``ValueError`` naming the accepted forms for anything else."""
     output, slash, input_ = name.partition("/")
     input_ = SHORT_INPUTS.get(input_, input_) if slash else DEFAULT_INPUT
+    if f"{output}/{input_}" == FEEDBACK_PAIR:
+        return FEEDBACK_PAIR
     if output not in OUTPUTS or input_ not in INPUTS:
         raise ValueError(
             f"unknown channel {name!r}: expected <output>/<input> with output one of "

@@ -5,7 +5,16 @@ from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, WithJsonSchema
 
-from app.physics.channels import CHANNEL_PATTERN, DESCRIPTIONS, INPUTS, OUTPUTS, UNITS, pair_name
+from app.physics.channels import (
+    ANSWER_CHANNEL_PATTERN,
+    CHANNEL_PATTERN,
+    DESCRIPTIONS,
+    FEEDBACK_PAIR,
+    INPUTS,
+    OUTPUTS,
+    UNITS,
+    pair_name,
+)
 
 if TYPE_CHECKING:  # mypy takes no Literal of a variable; pydantic reads the names at runtime
     Output = str
@@ -17,7 +26,16 @@ else:
 
 
 def _channel(name: str) -> str:
-    pair_name(name)  # raises ValueError naming the accepted forms
+    if pair_name(name) == FEEDBACK_PAIR:  # pair_name raises ValueError naming the forms
+        raise ValueError(
+            f"{name!r} is the aileron's response to the rudder, which only a closed-loop "
+            'estimate holds (a time_history measurement with conditioning "closed_loop")'
+        )
+    return name
+
+
+def _answer_channel(name: str) -> str:
+    pair_name(name)
     return name
 
 
@@ -28,6 +46,14 @@ Channel = Annotated[
 ]
 """A frequency-response channel: ``<output>/<input>`` (``"ay/delta_r"``, short ``"ay/dr"``) or
 a bare output, its aileron response (``"beta"``)."""
+
+AnswerChannel = Annotated[
+    str,
+    AfterValidator(_answer_channel),
+    WithJsonSchema({"type": "string", "pattern": ANSWER_CHANNEL_PATTERN}),
+]
+"""A channel of an answer: a :data:`Channel`, or ``"delta_a/delta_r"``, the aileron's response
+to the rudder of a closed-loop estimate (``conditioning: "closed_loop"``)."""
 
 
 class ChannelOut(BaseModel):

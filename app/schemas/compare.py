@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.identification.compare import ChannelComparison, Comparison, FailingBand
-from app.schemas.channels import Channel
+from app.schemas.channels import AnswerChannel
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     FrequencyResponseMeasurement,
@@ -154,7 +154,7 @@ class FailingBandOut(BaseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_BAND]})
 
-    channel: Channel = Field(description="The channel.")
+    channel: AnswerChannel = Field(description="The channel.")
     start_rad_s: float = Field(description="First frequency of the band, rad/s.")
     stop_rad_s: float = Field(description="Last frequency of the band, rad/s.")
     share_of_J: float = Field(description="Fraction of the overall J from the band's points.")
@@ -195,14 +195,14 @@ class CompareResponse(BaseModel):
     )
 
     overall: Summary = Field(description="Over every channel.")
-    channels: dict[Channel, ChannelResult] = Field(description="Per measured channel.")
+    channels: dict[AnswerChannel, ChannelResult] = Field(description="Per measured channel.")
     failing_bands: list[FailingBandOut] = Field(
         description="Bands where the error exceeds the noise, largest share of J first; a run "
         "of at least 3 consecutive used points each beyond the 99 % point of its noise "
         "(chi-square, 2 degrees of freedom; F when the noise scale is estimated), runs at most "
         "3 points apart joined. Empty: the model matches within noise."
     )
-    dropped_points: dict[Channel, int] = Field(
+    dropped_points: dict[AnswerChannel, int] = Field(
         description="Per channel, points left out for coherence below 0.6."
     )
     noise_source: Literal["averages", "given", "residuals", "mixed"] = Field(

@@ -19,7 +19,7 @@ from app.identification.fit import (
 )
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Integer, Positive, Real
-from app.schemas.channels import Channel
+from app.schemas.channels import AnswerChannel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
 from app.schemas.frequency_response import ModeOut
@@ -243,7 +243,7 @@ class Cost(BaseModel):
         description="chi_square / (residuals - free parameters): about 1 when the model is "
         "within the noise (if the noise scale is known)."
     )
-    channels: dict[Channel, ChannelCost] = Field(description="Per measured channel.")
+    channels: dict[AnswerChannel, ChannelCost] = Field(description="Per measured channel.")
 
 
 class PriorTension(BaseModel):

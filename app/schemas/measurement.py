@@ -33,7 +33,7 @@ from app.identification.measurement import (
 from app.identification.spectra import OVERLAP, estimate_frequency_response, moving_inputs
 from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
 from app.schemas.aircraft import Finite, Integer, Positive, Real
-from app.schemas.channels import Channel, InputName
+from app.schemas.channels import AnswerChannel, Channel, InputName
 from app.schemas.errors import Location, invalid
 
 MAX_BINS = 10_000
@@ -648,7 +648,7 @@ class Estimation(BaseModel):
         "point's; a tapered sweep crosses that within 12 % of its end frequency.",
         examples=[[0.042, 12.3]],
     )
-    dropped_pairs: dict[Channel, str] = Field(
+    dropped_pairs: dict[AnswerChannel, str] = Field(
         default_factory=dict,
         description="Pairs left out of the estimate, by channel name (a bare output for the "
         "aileron's), each with why: it keeps fewer than 3 points of partial coherence >= 0.6 "
@@ -700,7 +700,7 @@ class Provenance(BaseModel):
 
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [EXAMPLE_PROVENANCE]})
 
-    records_by_channel: dict[Channel, list[int]] = Field(
+    records_by_channel: dict[AnswerChannel, list[int]] = Field(
         description="Per channel (pair) of the estimate, the indices of the records it was "
         "estimated from: those in which its input moves (estimation.records_by_input)."
     )

@@ -22,7 +22,7 @@ from pydantic import (
 
 from app.identification.diagnose import KNOWN_PROPERTIES
 from app.schemas.aircraft import Real
-from app.schemas.channels import Channel
+from app.schemas.channels import AnswerChannel
 from app.schemas.compare import EXAMPLE_BAND, FailingBandOut
 from app.schemas.diagnose import MAX_REPLICATES, DiagnoseResponse, ToleranceSpec
 from app.schemas.errors import Location, invalid
@@ -417,7 +417,7 @@ class HistoryPoint(BaseModel):
     parent: int | None = Field(description="The iteration it changed.")
     label: str = Field(description="What it changed.")
     J: float = Field(description="Overall J (mean of the channels'), dimensionless.")
-    channels: dict[Channel, float] = Field(description="J per measured channel.")
+    channels: dict[AnswerChannel, float] = Field(description="J per measured channel.")
     chi_square: float = Field(
         description="The weighted chi-square: the error the fit minimises, the diagnosis tests "
         "and the history charts. Adding an effect and refitting never raises it (nested "

@@ -23,16 +23,17 @@ AMPLITUDE = 0.05  # rad of rudder
 
 
 def closed_system(model: LateralModel, feedback: Feedback) -> StateSpace:
-    """The loop closed on ``realise(model)``: outputs ``beta, p, r, phi, ay``, input
-    ``delta_r`` (the second column; the first is zero)."""
+    """The loop closed on ``realise(model)``: outputs ``beta, p, r, phi, ay``; inputs an
+    aileron disturbance ``d`` (rad, added to the feedback's command: ``delta_a = -K y + d``)
+    and ``delta_r``."""
     s = realise(model)
     k = feedback.row[None, :]  # (1, 5)
     assert not np.any(k @ s.D[:, [0]]), "the feedback has no direct path from the aileron"
     b_a, d_a = s.B[:, [0]], s.D[:, [0]]
     A = s.A - b_a @ k @ s.C
-    B = np.hstack([np.zeros_like(b_a), s.B[:, [1]] - b_a @ k @ s.D[:, [1]]])
+    B = np.hstack([b_a, s.B[:, [1]] - b_a @ k @ s.D[:, [1]]])
     C = s.C - d_a @ k @ s.C
-    D = np.hstack([np.zeros_like(d_a), s.D[:, [1]] - d_a @ k @ s.D[:, [1]]])
+    D = np.hstack([d_a, s.D[:, [1]] - d_a @ k @ s.D[:, [1]]])
     return StateSpace(A, B, C, D, s.states)
 
 
@@ -47,23 +48,23 @@ def leveller_record(
 ) -> TimeRecord:
     """A rudder chirp over :data:`SWEEP` flown with ``feedback``, from trim to rest.
 
-    ``noise`` per output (its unit) is white sensor noise on the outputs the loop feeds back
-    too (a leveller acts on what its sensors read); ``surface_noise`` (rad) is white noise of
-    the surface measurements only; ``trim`` (rad) the surfaces' trim deflections."""
+    ``noise`` per output (its unit) is white noise of the sensors, which the leveller reads
+    too: ``delta_a = -K (y + n)``, flown through the loop as the disturbance ``-K n``;
+    ``surface_noise`` (rad) is white noise of the surface measurements only; ``trim`` (rad)
+    the surfaces' trim deflections."""
     quiet = np.zeros(int(2 * RATE))
     rudder = np.concatenate([quiet, chirp(AMPLITUDE, SWEEP, SWEEP_S, RATE), *[quiet] * 4])
     t = np.arange(rudder.size) / RATE
-    y = exact_response(closed_system(model, feedback), 1.0 / RATE, np.stack([0 * rudder, rudder]),
-                       "foh")  # fmt: skip
-    aileron = -feedback.row @ y
     rng = np.random.default_rng(seed)
-    outputs = {
-        o: y[k] + (noise or {}).get(o, 0.0) * rng.standard_normal(t.size)
-        for k, o in enumerate(OUTPUTS)
-    }
+    sensed = np.stack([(noise or {}).get(o, 0.0) * rng.standard_normal(t.size) for o in OUTPUTS])
+    disturbance = -feedback.row @ sensed
+    y = exact_response(closed_system(model, feedback), 1.0 / RATE,
+                       np.stack([disturbance, rudder]), "foh")  # fmt: skip
+    measured = y + sensed
+    aileron = -feedback.row @ measured
     return TimeRecord(
         t,
         aileron + trim[0] + surface_noise * rng.standard_normal(t.size),
-        outputs,
+        {o: measured[k] for k, o in enumerate(OUTPUTS)},
         delta_r=rudder + trim[1] + surface_noise * rng.standard_normal(t.size),
     )

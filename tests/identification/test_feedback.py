@@ -77,3 +77,15 @@ def test_an_unknown_or_missing_regressor_is_located():
     with pytest.raises(MeasurementError) as caught:
         identify_feedback([lacking], regressors=["r"])
     assert caught.value.field == "records.0.r"
+
+
+def test_collinearity_is_the_variance_inflation_factor_of_each_regressor():
+    """Against ``1 / (1 - R_j^2)`` of each state regressed on the others by numpy."""
+    record = leveller_record(TRUTH)
+    fit = identify_feedback([record])
+    X = np.stack([record.outputs[n] - record.outputs[n].mean() for n in fit.regressors], 1)
+    for j, name in enumerate(fit.regressors):
+        others = np.delete(X, j, axis=1)
+        coef = np.linalg.lstsq(others, X[:, j], rcond=None)[0]
+        r2 = 1.0 - np.sum((X[:, j] - others @ coef) ** 2) / np.sum(X[:, j] ** 2)
+        assert fit.collinearity[f"k_{name}"] == pytest.approx(1.0 / (1.0 - r2), rel=1e-8)
