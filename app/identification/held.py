@@ -62,12 +62,16 @@ def check_recorded(measurement: FrequencyMeasurement, controlled: Iterable[str])
 
 def held_statements(measurement: FrequencyMeasurement) -> dict[str, str]:
     """Input -> what the estimate assumed of it where a record lacks its column, in words: held
-    at trim, as the request stated or (when it did not) for this estimate only. Empty for a
-    measured frequency response, or when every record holds both inputs."""
+    at trim, as the request stated or (when it did not) for this estimate only. A closed-loop
+    estimate's aileron is the loop's: ``delta_a`` says which feedback closes the model's loop
+    (``estimation.closed_loop.statement``). Empty for a measured frequency response, or when
+    every record holds both inputs in an open-loop estimate."""
     estimation = measurement.estimation
     if estimation is None:
         return {}
     statements = {}
+    if estimation.closed_loop is not None:
+        statements["delta_a"] = estimation.closed_loop.statement
     for name, indices in estimation.unrecorded.items():
         head = f"not recorded in record(s) {', '.join(str(i) for i in indices)}: held at trim"
         statements[name] = (

@@ -21,6 +21,7 @@ from pydantic import (
 )
 
 from app.config import get_settings
+from app.identification.closed_loop import estimate_closed_loop
 from app.identification.compare import check_usable
 from app.identification.errors import MeasurementError
 from app.identification.held import check_recorded, held_statements
@@ -35,6 +36,7 @@ from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
 from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import AnswerChannel, Channel, InputName
 from app.schemas.errors import Location, invalid
+from app.schemas.feedback import ClosedLoopOut, FeedbackRequest, closed_loop_data
 
 MAX_BINS = 10_000
 """Most log bins an estimate may ask for: a thousand per decade over a decade, finer than any
@@ -462,12 +464,18 @@ class TimeHistoryMeasurement(BaseModel):
         description="Fraction of a Hann segment shared with the next (default 0.8: the "
         "squared windows then sum to a constant, so a sweep weighs alike wherever it falls).",
     )
-    conditioning: Literal["multi_input", "single_input"] = Field(
+    conditioning: Literal["multi_input", "single_input", "closed_loop"] = Field(
         "multi_input",
         description="multi_input: each pair conditioned on the other input (H = Gxx^-1 Gxy over "
         "the inputs' cross-spectral matrix), right when both move at once; single_input: each "
-        "input's ratio G_iy/G_ii alone, biased when both move (for comparison).",
+        "input's ratio G_iy/G_ii alone, biased when both move (for comparison); closed_loop: "
+        "a rudder sweep flown with a feedback on the aileron (a wings-leveller), whose inputs "
+        "cannot be separated: the rudder the only input, the closed loop's responses to it "
+        "(each output per rad of rudder, and delta_a/delta_r, rad/rad), compared with the "
+        "model's loop closed by feedback. Every record needs both delta_a and delta_r.",
+        examples=["closed_loop"],
     )
+    feedback: FeedbackRequest = None
     held: list[InputName] = Field(
         default_factory=list,
         description="Inputs held at trim (zero deflection from trim) throughout every record "
@@ -484,6 +492,11 @@ class TimeHistoryMeasurement(BaseModel):
     @model_validator(mode="after")
     def _build(self) -> "TimeHistoryMeasurement":
         check_size(self.records)
+        if self.feedback is not None and self.conditioning != "closed_loop":
+            message = (
+                'feedback closes a closed-loop estimate\'s model: give conditioning "closed_loop"'
+            )
+            raise invalid("TimeHistoryMeasurement", [(("feedback",), message, None)])
         try:
             self._measurement = self._estimate([r.to_record() for r in self.records])
         except MeasurementError as err:
@@ -510,6 +523,12 @@ class TimeHistoryMeasurement(BaseModel):
     def _estimate(self, records: list[TimeRecord]) -> FrequencyMeasurement:
         """The frequency response of ``records`` with this measurement's options."""
         band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
+        if self.conditioning == "closed_loop":
+            stated = None if isinstance(self.feedback, str | None) else self.feedback.to_feedback()
+            return estimate_closed_loop(
+                records, feedback=stated, band_rad_s=band, points=self.points,
+                period_s=self.period_s, windows_s=self.windows_s, overlap=self.overlap,
+            )  # fmt: skip
         return estimate_frequency_response(
             records, band_rad_s=band, points=self.points, period_s=self.period_s,
             windows_s=self.windows_s, overlap=self.overlap, conditioning=self.conditioning,
@@ -605,9 +624,10 @@ class Estimation(BaseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [EXAMPLE_ESTIMATION]})
 
-    conditioning: Literal["multi_input", "single_input"] = Field(
+    conditioning: Literal["multi_input", "single_input", "closed_loop"] = Field(
         description="multi_input: each pair conditioned on the other input; single_input: each "
-        "input's ratio alone."
+        "input's ratio alone; closed_loop: the rudder the only input, the aileron a response "
+        "(a loop closed on it)."
     )
     inputs: list[str] = Field(description="The inputs that move in some record.")
     records_by_input: dict[str, list[int]] = Field(
@@ -657,6 +677,11 @@ class Estimation(BaseModel):
         "the band, or too weakly for the noise (ay to an aileron without side force). The other "
         "pairs are estimated as usual; empty when every pair is kept.",
     )
+    closed_loop: ClosedLoopOut | None = Field(
+        None,
+        description='With conditioning "closed_loop": the feedback the model\'s loop is closed '
+        "by, where it came from, the records' fit of it and a statement; null otherwise.",
+    )
     assumed: dict[str, str] = Field(
         default_factory=dict,
         description="Per input a record lacks, what the estimate assumed of it (held at trim: "
@@ -684,6 +709,7 @@ def estimation_data(measured: FrequencyMeasurement) -> dict[str, Any] | None:
         "band_rad_s": [float(b) for b in e.band],
         "excited_band_rad_s": [float(b) for b in e.excited_band],
         "dropped_pairs": dict(e.dropped_pairs),
+        "closed_loop": closed_loop_data(e.closed_loop),
         "assumed": held_statements(measured),
     }
 
