@@ -6,6 +6,7 @@ aileron on the measured states over the records gives the gains, and how much of
 they explain (``R^2``) says whether a static state feedback is what was flown.
 """
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -40,7 +41,7 @@ def identify_feedback(
     records : manoeuvres holding ``delta_a`` (rad) and the states regressed on (``beta``,
         ``phi`` rad, ``p``, ``r`` rad/s)
     regressors : the states the aileron is regressed on, any of ``beta, p, r, phi``; None:
-        each of them that every record holds
+        chosen by forward selection among those every record holds (see Notes)
 
     Returns
     -------
@@ -55,6 +56,16 @@ def identify_feedback(
 
     Notes
     -----
+    With ``regressors`` None, the states are the subset that leaves the least residual among
+    those whose variance inflation factors all stay within :data:`COLLINEAR`: the states of a
+    single-input sweep move together (factors of 600 to 40000 for all four on a leveller's
+    rudder sweep), and their gains then trade off, the noise of sensors the feedback did not
+    read biasing them far beyond their errors (a JSBSim leveller record with 5 % sensor
+    noise: ``k_phi`` 0.27 +- 0.002 for 0.5 regressed on all four, 0.499 +- 0.0004 on the
+    ``p``, ``r`` and ``phi`` the subset keeps). A state left out moves with those kept, so the
+    aileron along the records, and the loop the model is closed by, is reproduced without it
+    (``FeedbackFit.left_out``).
+
     Every signal less its record's mean: an intercept per record takes each record's trims
     (the aileron's, the states') and sensor offsets out exactly. The gains are ordinary least
     squares, ``theta = (X^T X)^-1 X^T y``, ``k = -theta``. The residual (what the gains leave
@@ -85,6 +96,13 @@ def identify_feedback(
         columns.append(x - x.mean(axis=0))
         targets.append(y - y.mean())
     X, y = np.concatenate(columns), np.concatenate(targets)
+    if regressors is None:
+        kept = _best_subset(X, y)
+        left_out = tuple(n for k, n in enumerate(names) if k not in kept)
+        names, X = tuple(names[k] for k in kept), X[:, kept]
+        columns = [c[:, kept] for c in columns]
+    else:
+        left_out = ()
     scale = np.sqrt(np.sum(X**2, axis=0))
     if not np.all(scale > 0) or np.linalg.cond(X / scale) ** 2 > CONDITION_LIMIT:
         raise MeasurementError(
@@ -115,7 +133,27 @@ def identify_feedback(
         collinearity={
             f"k_{n}": float(v) for n, v in zip(names, _collinearity(X / scale), strict=True)
         },
+        left_out=left_out,
     )
+
+
+def _best_subset(X: np.ndarray, y: np.ndarray) -> list[int]:
+    """The columns of ``X`` that leave the least residual among the subsets (of every size)
+    whose variance inflation factors all stay within :data:`COLLINEAR`; a column that does not
+    move is in none. Four states make 15 subsets: all are tried."""
+    scale = np.sqrt(np.sum(X**2, axis=0))
+    moving = [k for k in range(X.shape[1]) if scale[k] > 0]
+    best: list[int] = []
+    least = np.inf
+    for size in range(1, len(moving) + 1):
+        for subset in itertools.combinations(moving, size):
+            trial = X[:, list(subset)] / scale[list(subset)]
+            if size > 1 and np.max(_collinearity(trial)) > COLLINEAR:
+                continue
+            residual = y - trial @ np.linalg.lstsq(trial, y, rcond=None)[0]
+            if residual @ residual < least:
+                best, least = list(subset), float(residual @ residual)
+    return best
 
 
 def _collinearity(X: np.ndarray) -> np.ndarray:
@@ -141,6 +179,11 @@ def describe_fit(fit: FeedbackFit, records: int) -> str:
         if collinear
         else ""
     )
+    if fit.left_out:
+        caution += (
+            f"; {', '.join(fit.left_out)} left out, moving with the states kept (variance "
+            f"inflation factor above {COLLINEAR:g}): their gains cannot be told from these"
+        )
     return (
         f"delta_a = -[{terms}] rad, least squares over {fit.samples} samples of {records} "
         f"record(s), each signal less its record's mean: R^2 = {fit.r_squared:.4f}, residual "

@@ -77,6 +77,8 @@ class FeedbackFit:
         one (1 for white residuals)
     collinearity : per gain, its regressor's variance inflation factor ``1 / (1 - R_j^2)``,
         ``R_j^2`` the fraction of that state explained by the other regressors (1: unrelated)
+    left_out : states recorded but not regressed on by the default selection, each moving
+        with those kept (variance inflation factor above 10)
     """
 
     feedback: Feedback
@@ -87,6 +89,7 @@ class FeedbackFit:
     samples: int
     variance_inflation: dict[str, float]
     collinearity: dict[str, float]
+    left_out: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

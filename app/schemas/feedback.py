@@ -19,23 +19,24 @@ Gain = Annotated[Real, Field(ge=-GAIN_BOUND, le=GAIN_BOUND, allow_inf_nan=False)
 EXAMPLE_GAINS: dict[str, Any] = {"k_beta": 0.0, "k_p": 0.2, "k_r": 0.0, "k_phi": 0.5}
 
 EXAMPLE_FIT: dict[str, Any] = {
-    "gains": {"k_beta": 0.0001, "k_p": 0.2001, "k_r": 0.0001, "k_phi": 0.5003},
-    "std": {"k_beta": 0.0003, "k_p": 0.00015, "k_r": 0.00013, "k_phi": 0.0005},
-    "regressors": ["beta", "p", "r", "phi"],
+    "gains": {"k_beta": 0.0, "k_p": 0.1995, "k_r": -0.0001, "k_phi": 0.499},
+    "std": {"k_p": 0.00043, "k_r": 0.00021, "k_phi": 0.00035},
+    "regressors": ["p", "r", "phi"],
     "r_squared": 0.99999,
     "residual_rms_rad": 2e-5,
     "samples": 3500,
-    "variance_inflation": {"k_beta": 1.0, "k_p": 1.0, "k_r": 1.0, "k_phi": 1.0},
-    "collinearity": {"k_beta": 988.0, "k_p": 595.0, "k_r": 883.0, "k_phi": 1134.0},
+    "variance_inflation": {"k_p": 1.0, "k_r": 1.0, "k_phi": 1.0},
+    "collinearity": {"k_p": 4.1, "k_r": 4.6, "k_phi": 1.5},
+    "left_out": ["beta"],
 }
 
 EXAMPLE_CLOSED_LOOP: dict[str, Any] = {
     "feedback": EXAMPLE_FIT["gains"],
     "source": "identified",
     "identified": EXAMPLE_FIT,
-    "statement": "The model's loop is closed by the feedback identified: delta_a = -[(0.0001 "
-    "+- 0.0003) beta + (0.2001 +- 0.00015) p + ...] rad, least squares over 3500 samples of 1 "
-    "record(s), each signal less its record's mean: R^2 = 1.0000, ...",
+    "statement": "The model's loop is closed by the feedback identified: delta_a = -[(0.1995 "
+    "+- 0.00043) p + (-0.0001 +- 0.00021) r + (0.499 +- 0.00035) phi] rad, least squares "
+    "over 12001 samples of 1 record(s), each signal less its record's mean: R^2 = 0.9975, ...",
 }
 
 
@@ -94,6 +95,13 @@ class FeedbackFitOut(BaseModel):
         "other regressors: above 10 the states move together, and noise on states the feedback "
         "did not read would bias the gains beyond their errors (not the aileron they predict)."
     )
+    left_out: list[str] = Field(
+        default_factory=list,
+        description="States recorded but left out of the regression, each moving with those "
+        "kept (variance inflation factor above 10), so their gains cannot be told apart: the "
+        "states kept are the subset leaving the least residual among those whose factors all "
+        "stay within 10.",
+    )
 
 
 class ClosedLoopOut(BaseModel):
@@ -131,6 +139,7 @@ def closed_loop_data(loop: ClosedLoop | None) -> dict[str, Any] | None:
             "samples": fit.samples,
             "variance_inflation": fit.variance_inflation,
             "collinearity": fit.collinearity,
+            "left_out": list(fit.left_out),
         },
         "statement": loop.statement,
     }

@@ -23,7 +23,7 @@ filter)."""
 
 def test_gains_of_a_clean_leveller_record_are_exact():
     record = leveller_record(TRUTH, Feedback(k_beta=0.1, k_p=0.2, k_r=-0.3, k_phi=0.5))
-    fit = identify_feedback([record])
+    fit = identify_feedback([record], regressors=["beta", "p", "r", "phi"])
     for name, value in {"k_beta": 0.1, "k_p": 0.2, "k_r": -0.3, "k_phi": 0.5}.items():
         assert fit.feedback.gains[name] == pytest.approx(value, abs=1e-9)
     assert fit.r_squared == pytest.approx(1.0, abs=1e-12)
@@ -44,7 +44,7 @@ def test_gains_lie_within_their_stated_errors_over_seeds():
         coloured = signal.lfilter([1.0], [1.0, -alpha], white)  # an AR(1) sequence
         noisy = TimeRecord(record.t, record.delta_a + coloured, record.outputs,
                            delta_r=record.delta_r)  # fmt: skip
-        fit = identify_feedback([noisy])
+        fit = identify_feedback([noisy], regressors=["p", "phi"])
         z.append((fit.feedback.k_phi - LEVELLER.k_phi) / fit.std["k_phi"])
         inflation.append(fit.variance_inflation["k_phi"])
     rms = float(np.sqrt(np.mean(np.square(z))))
@@ -82,10 +82,21 @@ def test_an_unknown_or_missing_regressor_is_located():
 def test_collinearity_is_the_variance_inflation_factor_of_each_regressor():
     """Against ``1 / (1 - R_j^2)`` of each state regressed on the others by numpy."""
     record = leveller_record(TRUTH)
-    fit = identify_feedback([record])
+    fit = identify_feedback([record], regressors=["beta", "p", "r", "phi"])
     X = np.stack([record.outputs[n] - record.outputs[n].mean() for n in fit.regressors], 1)
     for j, name in enumerate(fit.regressors):
         others = np.delete(X, j, axis=1)
         coef = np.linalg.lstsq(others, X[:, j], rcond=None)[0]
         r2 = 1.0 - np.sum((X[:, j] - others @ coef) ** 2) / np.sum(X[:, j] ** 2)
         assert fit.collinearity[f"k_{name}"] == pytest.approx(1.0 / (1.0 - r2), rel=1e-8)
+
+
+def test_the_default_subset_leaves_out_states_that_move_with_the_others():
+    """All four states of a rudder sweep move together (factors 600-1100 on this record);
+    the default keeps a subset whose factors stay within 10, and the gains flown."""
+    fit = identify_feedback([leveller_record(TRUTH)])
+    assert fit.left_out and max(fit.collinearity.values()) <= 10.0
+    assert set(fit.regressors) >= {"p", "phi"}
+    assert fit.feedback.k_p == pytest.approx(0.2, abs=1e-9)
+    assert fit.feedback.k_phi == pytest.approx(0.5, abs=1e-9)
+    assert "left out" in describe_fit(fit, 1)
