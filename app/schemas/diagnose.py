@@ -31,6 +31,7 @@ from app.schemas.measurement import (
     Measurement,
     TimeHistoryMeasurement,
     check_inputs_recorded,
+    check_open_loop,
 )
 
 MAX_REPLICATES = 4
@@ -190,6 +191,7 @@ class DiagnoseRequest(FitRequest):
         controlled = self.model.to_model().aircraft.controlled_inputs
         for i, replicate in enumerate(self.replicates):
             check_inputs_recorded("DiagnoseRequest", replicate, controlled, ("replicates", i))
+            check_open_loop("DiagnoseRequest", replicate, ("replicates", i))
         return self
 
     @model_validator(mode="after")

@@ -27,6 +27,7 @@ from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     Measurement,
     check_inputs_recorded,
+    check_open_loop,
 )
 from app.schemas.model import EffectsSpec, ModelSpec
 
@@ -113,6 +114,7 @@ class FitRequest(BaseModel):
     def _check_recorded(self) -> "FitRequest":
         controlled = self.model.to_model().aircraft.controlled_inputs
         check_inputs_recorded(type(self).__name__, self.measurement, controlled)
+        check_open_loop(type(self).__name__, self.measurement)
         return self
 
     @model_validator(mode="after")

@@ -575,6 +575,23 @@ def check_inputs_recorded(
         raise invalid(title, [((*at, *_location(err.field)), str(err), err.value)]) from err
 
 
+def check_open_loop(
+    title: str,
+    measurement: "FrequencyResponseMeasurement | TimeHistoryMeasurement",
+    at: Location = ("measurement",),
+) -> None:
+    """422 at ``<at>.conditioning`` for a closed-loop estimate where a model is fitted to it
+    (fit, diagnose, studies): its frequency-domain fit is not implemented."""
+    if getattr(measurement, "conditioning", None) == "closed_loop":
+        message = (
+            "a closed-loop estimate (conditioning closed_loop) can be compared with a model "
+            "closed by its feedback (POST /v1/compare), not fitted in the frequency domain: "
+            "fit its records with POST /v1/fit/time-domain (output error, the measured "
+            "surfaces driving the model)"
+        )
+        raise invalid(title, [((*at, "conditioning"), message, "closed_loop")])
+
+
 def measurement_data(measured: FrequencyMeasurement) -> dict[str, Any]:
     """A measurement as the JSON of a ``frequency_response`` measurement: magnitude (dB), phase
     unwrapped along frequency (deg), coherence, standard deviations when known, averages."""

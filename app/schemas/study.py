@@ -38,6 +38,7 @@ from app.schemas.measurement import (
     Measurement,
     Provenance,
     check_inputs_recorded,
+    check_open_loop,
 )
 from app.schemas.model import EffectSpec, ModelSpec
 from app.schemas.synthesize import SynthesizeRequest
@@ -163,6 +164,7 @@ class StudyCreate(BaseModel):
     def _check_verification(self) -> "StudyCreate":
         controlled = self.model.to_model().aircraft.controlled_inputs
         check_inputs_recorded("StudyCreate", self.measurement, controlled)
+        check_open_loop("StudyCreate", self.measurement)
         for i, record in enumerate(self.verification):
             checked_record(record, "StudyCreate", f"verification.{i}")
         return self

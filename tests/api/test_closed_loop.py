@@ -78,13 +78,13 @@ def test_a_record_without_the_aileron_is_a_422_at_it(client):
     assert response.json()["detail"][0]["loc"][-3:] == ["records", 0, "delta_a"]
 
 
-def test_fit_refuses_a_closed_loop_estimate_at_conditioning(client):
-    response = client.post(
-        "/v1/fit", json={"model": MODEL, "measurement": _measurement(), "free": ["Cn_r"]}
-    )
+@pytest.mark.parametrize("path", ["/v1/fit", "/v1/diagnose", "/v1/studies"])
+def test_fitting_paths_refuse_a_closed_loop_estimate_at_conditioning(client, path):
+    body = {"model": MODEL, "measurement": _measurement()}
+    response = client.post(path, json=body | ({} if path == "/v1/studies" else {"free": ["Cn_r"]}))
     assert response.status_code == 422
     assert "fit/time-domain" in response.text
-    assert response.json()["detail"][0]["loc"][-1] == "conditioning"
+    assert response.json()["detail"][0]["loc"] == ["body", "measurement", "conditioning"]
 
 
 def test_a_frequency_response_cannot_name_the_aileron_per_rudder(client):
