@@ -497,6 +497,9 @@ class TimeHistoryMeasurement(BaseModel):
                 'feedback closes a closed-loop estimate\'s model: give conditioning "closed_loop"'
             )
             raise invalid("TimeHistoryMeasurement", [(("feedback",), message, None)])
+        if self.held and self.conditioning == "closed_loop":
+            message = "a closed-loop estimate needs both surfaces in every record: none is held"
+            raise invalid("TimeHistoryMeasurement", [(("held",), message, self.held)])
         try:
             self._measurement = self._estimate([r.to_record() for r in self.records])
         except MeasurementError as err:

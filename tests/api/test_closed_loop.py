@@ -61,6 +61,7 @@ def test_a_stated_feedback_without_the_bank_gain_fails(client):
         ({"feedback": {"k_q": 1.0}}, ["feedback", "FeedbackGains", "k_q"]),
         ({"feedback": "fitted"}, ["feedback", "literal['identified']"]),
         ({"conditioning": "multi_input", "feedback": {"k_p": 0.2}}, ["feedback"]),
+        ({"held": ["delta_a"]}, ["held"]),
     ],
 )
 def test_bad_feedback_is_a_422_at_the_field(client, options, location):
