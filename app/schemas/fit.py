@@ -19,7 +19,7 @@ from app.identification.fit import (
 )
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Integer, Positive, Real
-from app.schemas.channels import Channel
+from app.schemas.channels import AnswerChannel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import invalid
 from app.schemas.frequency_response import ModeOut
@@ -27,6 +27,7 @@ from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     Measurement,
     check_inputs_recorded,
+    check_open_loop,
 )
 from app.schemas.model import EffectsSpec, ModelSpec
 
@@ -113,6 +114,7 @@ class FitRequest(BaseModel):
     def _check_recorded(self) -> "FitRequest":
         controlled = self.model.to_model().aircraft.controlled_inputs
         check_inputs_recorded(type(self).__name__, self.measurement, controlled)
+        check_open_loop(type(self).__name__, self.measurement)
         return self
 
     @model_validator(mode="after")
@@ -243,7 +245,7 @@ class Cost(BaseModel):
         description="chi_square / (residuals - free parameters): about 1 when the model is "
         "within the noise (if the noise scale is known)."
     )
-    channels: dict[Channel, ChannelCost] = Field(description="Per measured channel.")
+    channels: dict[AnswerChannel, ChannelCost] = Field(description="Per measured channel.")
 
 
 class PriorTension(BaseModel):
