@@ -417,12 +417,12 @@ def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
     column order), in the order of :data:`~app.physics.channels.OUTPUTS`."""
     if not records:
         raise MeasurementError("at least one record is needed", field="records")
-    held = set(records[0].outputs)
+    held = list(records[0].outputs)
     if not held:
         raise MeasurementError("the record has no output signal", field="records.0")
     for i, record in enumerate(records):
-        if set(record.outputs) != held:
-            common = [o for o in OUTPUTS if o in held & set(record.outputs)]
+        if set(record.outputs) != set(held):
+            common = [o for o in _ordered(held) if o in record.outputs]
             raise MeasurementError(
                 f"records.{i} has outputs {_ordered(record.outputs)}, records.0 has "
                 f"{_ordered(held)}: the records are pooled into one estimate of every pair, so "
@@ -436,9 +436,11 @@ def _check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
 
 
 def _ordered(names: Iterable[str]) -> list[str]:
-    """``names`` in the order of :data:`~app.physics.channels.OUTPUTS`."""
-    names = set(names)
-    return [o for o in OUTPUTS if o in names]
+    """``names`` in the order of :data:`~app.physics.channels.OUTPUTS`, any other (a surface
+    taken as a response, as the closed-loop estimate takes ``delta_a``) after them in its own
+    order."""
+    names = list(names)
+    return [o for o in OUTPUTS if o in names] + [n for n in names if n not in OUTPUTS]
 
 
 def moving_inputs(records: Sequence[TimeRecord]) -> dict[str, tuple[int, ...]]:
