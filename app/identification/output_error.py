@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
+from app.identification.equation_error import equation_error_start
 from app.identification.errors import MeasurementError
 from app.identification.fit import (
     Budget,
@@ -112,6 +113,9 @@ class OutputErrorResult:
     noise_iterations : minimisations run (each with re-estimated noise variances)
     variance_inflation : per parameter, the coloured-residual variance over the white
         Cramer-Rao one (dimensionless); None where the parameter has no standard error
+    start : where the minimisation started: ``"given"`` (the model's values) or
+        ``"equation_error"`` (:mod:`app.identification.equation_error`), whichever had the
+        lower output-error cost
     """
 
     fit: FitResult
@@ -122,6 +126,7 @@ class OutputErrorResult:
     hold: str
     noise_iterations: int
     variance_inflation: dict[str, float | None]
+    start: str = "given"
 
 
 @dataclass(frozen=True)
@@ -188,9 +193,8 @@ def fit_output_error(
             field="free",
         )
     given = np.array([model.parameter_values()[name] for name in names])
-    problem.estimate_noise(given)
     budget = Budget(max_iterations, time_limit_s)
-    theta = np.clip(given, *problem.bounds)
+    theta, start = _start(problem, np.clip(given, *problem.bounds), budget)
     status, message, rounds = "converged", "no free parameters", 0
     while names and rounds < MAX_NOISE_ITERATIONS:
         theta, status, message = solve(problem, theta, budget)
@@ -201,7 +205,34 @@ def fit_output_error(
     return _result(problem, given, theta, status, message, budget.iterations, rounds,
                    trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
                                              for i in INPUTS},
-                   held=held, hold=hold)  # fmt: skip
+                   held=held, hold=hold, start=start)  # fmt: skip
+
+
+def _start(
+    problem: "_OutputErrorProblem", given: np.ndarray, budget: Budget
+) -> tuple[np.ndarray, str]:
+    """The start of the minimisation and its source, ``"given"`` or ``"equation_error"``
+    (:mod:`app.identification.equation_error`): whichever has the lower output-error cost, the
+    noise variances estimated at each (the cost of each in its own maximum-likelihood weights,
+    ``sum_c N_c log R_c``). The noise variances are left at the chosen start's."""
+    records = [(r.dt, r.inputs, dict(zip(r.outputs, r.measured, strict=True)))
+               for r in problem.records]  # fmt: skip
+    estimate = equation_error_start(problem.model, records, problem.names, problem.priors, budget)
+    candidates = [(given, "given")] + ([] if estimate is None else [(estimate, "equation_error")])
+    best: tuple[float, np.ndarray, str] | None = None
+    for theta, source in candidates:
+        try:
+            problem.estimate_noise(theta)
+        except PhysicsError:
+            if source == "given":
+                raise
+            continue
+        cost = problem.log_likelihood_cost(theta)
+        if best is None or cost < best[0]:
+            best = (cost, theta, source)
+    assert best is not None
+    problem.estimate_noise(best[1])
+    return best[1], best[2]
 
 
 def recorded_pairs(records: Sequence[TimeRecord]) -> list[str]:
@@ -260,6 +291,7 @@ class _OutputErrorProblem(ParameterProblem):
             raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
         self.records, self.hold = records, hold
         self.noise = {o: 1.0 for r in records for o in r.outputs}  # R_c, output unit squared
+        self.priors = dict(priors)
 
     @property
     def size(self) -> int:
@@ -310,6 +342,18 @@ class _OutputErrorProblem(ParameterProblem):
             step = high[k] - low[k]
             columns.append((self.data_residuals(high) - self.data_residuals(low)) / step)
         return np.stack(columns, axis=1)
+
+    def log_likelihood_cost(self, theta: np.ndarray) -> float:
+        """``sum_c N_c log R_c`` at the current noise variances, plus the priors' squared
+        residuals at ``theta``: twice the negative log-likelihood, up to a constant, with each
+        ``R_c`` at its maximum-likelihood value (estimated at ``theta``)."""
+        prior = (theta[self.prior_index] - self.prior_mean) / self.prior_std
+        counts: dict[str, int] = {o: 0 for o in self.noise}
+        for record in self.records:
+            for name in record.outputs:
+                counts[name] += record.measured.shape[1]
+        data = sum(counts[o] * math.log(self.noise[o]) for o in self.noise)
+        return data + float(prior @ prior)
 
     def estimate_noise(self, theta: np.ndarray) -> float:
         """Set ``R_c`` to the mean squared residual of each output at ``theta`` (floored at
@@ -377,6 +421,7 @@ def _result(
     trim_source: dict[str, str],
     held: tuple[tuple[str, ...], ...],
     hold: str,
+    start: str,
 ) -> OutputErrorResult:
     """Statistics at the estimate, with the noise variances estimated there."""
     differences = problem.differences(theta)
@@ -412,6 +457,7 @@ def _result(
         held_inputs=held,
         hold=hold,
         noise_iterations=rounds,
+        start=start,
         variance_inflation={name: float(x) if math.isfinite(x) else None
                             for name, x in zip(problem.names, inflation, strict=True)},
     )  # fmt: skip
