@@ -32,7 +32,7 @@ White residuals give ``M^-1``.
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.fft
@@ -51,6 +51,7 @@ from app.identification.fit import (
     solve,
 )
 from app.identification.measurement import TimeRecord
+from app.identification.model_error import halves_model_error_variance
 from app.identification.significance import ResidualStatistics, residual_correlation
 from app.identification.spectra import check_record
 from app.physics.channels import INPUTS, OUTPUTS
@@ -116,6 +117,11 @@ class OutputErrorResult:
     start : where the minimisation started: ``"given"`` (the model's values) or
         ``"equation_error"`` (:mod:`app.identification.equation_error`), whichever had the
         lower output-error cost
+    model_error_std : per parameter, the model-error standard error from the two halves'
+        disagreement (:mod:`app.identification.model_error`), the parameter's unit, included
+        in each estimate's ``std``; None where a half does not determine the parameter; empty
+        when not estimated (``model_error=False``, or a fit or a half's fit that did not
+        converge within the budget)
     """
 
     fit: FitResult
@@ -127,6 +133,7 @@ class OutputErrorResult:
     noise_iterations: int
     variance_inflation: dict[str, float | None]
     start: str = "given"
+    model_error_std: dict[str, float | None] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -150,6 +157,7 @@ def fit_output_error(
     hold: str = DEFAULT_HOLD,
     max_iterations: int = 100,
     time_limit_s: float = 10.0,
+    model_error: bool = True,
 ) -> OutputErrorResult:
     """Estimate the free parameters of ``model`` from time histories by output error.
 
@@ -167,6 +175,9 @@ def fit_output_error(
     hold : the simulation's input hold, ``"zoh"`` or ``"foh"``
     max_iterations : most Jacobian evaluations over all minimisations (>= 1)
     time_limit_s : wall-clock budget, s
+    model_error : add to each standard error the model-error term of the two halves of the
+        records fitted alone (:mod:`app.identification.model_error`; two more fits, from the
+        estimate, within the same budget)
 
     Raises
     ------
@@ -195,17 +206,69 @@ def fit_output_error(
     given = np.array([model.parameter_values()[name] for name in names])
     budget = Budget(max_iterations, time_limit_s)
     theta, start = _start(problem, np.clip(given, *problem.bounds), budget)
+    theta, status, message, rounds = _minimise(problem, theta, budget)
+    iterations = budget.iterations
+    extra = _halves_variance(problem, theta, budget) if model_error and status == "converged" \
+        else None  # fmt: skip
+    return _result(problem, given, theta, status, message, iterations, rounds,
+                   trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
+                                             for i in INPUTS},
+                   held=held, hold=hold, start=start, model_error=extra)  # fmt: skip
+
+
+def _minimise(
+    problem: "_OutputErrorProblem", theta: np.ndarray, budget: Budget
+) -> tuple[np.ndarray, str, str, int]:
+    """Minimise, re-estimating the noise variances after each minimisation until they
+    settle (:data:`NOISE_TOLERANCE`): ``(theta, status, message, minimisations)``."""
     status, message, rounds = "converged", "no free parameters", 0
-    while names and rounds < MAX_NOISE_ITERATIONS:
+    while problem.names and rounds < MAX_NOISE_ITERATIONS:
         theta, status, message = solve(problem, theta, budget)
         rounds += 1
         change = problem.estimate_noise(theta)
         if status != "converged" or change <= NOISE_TOLERANCE:
             break
-    return _result(problem, given, theta, status, message, budget.iterations, rounds,
-                   trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
-                                             for i in INPUTS},
-                   held=held, hold=hold, start=start)  # fmt: skip
+    return theta, status, message, rounds
+
+
+def _halves_variance(
+    problem: "_OutputErrorProblem", theta: np.ndarray, budget: Budget
+) -> np.ndarray | None:
+    """The model-error variance per parameter from the two halves of every record, each
+    fitted alone from ``theta`` (:mod:`app.identification.model_error`); None when a half's
+    fit does not converge within the budget. NaN where a half does not determine one."""
+    fits = []
+    for half in (0, 1):
+        spans = [slice(0, r.measured.shape[1] // 2) if half == 0
+                 else slice(r.measured.shape[1] // 2, None) for r in problem.records]  # fmt: skip
+        segment = problem.segment(spans)
+        if segment.size <= len(problem.names) + segment.biases:
+            return None
+        segment.estimate_noise(theta)
+        estimate, status, _, _ = _minimise(segment, theta.copy(), budget)
+        if status != "converged":
+            return None
+        covariance, _, _, _ = _covariance_at(segment, estimate)
+        fits.append((estimate, np.sqrt(np.diag(covariance))))
+    (first, first_std), (second, second_std) = fits
+    return halves_model_error_variance(first, first_std, second, second_std)
+
+
+def _covariance_at(
+    problem: "_OutputErrorProblem", theta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At ``theta``: the coloured-residual covariance, the white Cramer-Rao one, the data's
+    information and the weighted residuals (module docstring)."""
+    differences = problem.differences(theta)
+    residuals = problem.weighted([e - e.mean(axis=1, keepdims=True) for e in differences])
+    data_jacobian, prior_jacobian = problem.jacobians(theta)
+    information = data_jacobian.T @ data_jacobian
+    prior_information = prior_jacobian.T @ prior_jacobian
+    channels = [len(r.outputs) for r in problem.records]
+    scatter = coloured_scatter(data_jacobian, residuals, problem.runs, channels)
+    covariance = sandwich(information + prior_information, scatter + prior_information)
+    white = sandwich(information + prior_information, information + prior_information)
+    return covariance, white, information, residuals
 
 
 def _start(
@@ -285,17 +348,31 @@ class _OutputErrorProblem(ParameterProblem):
         names: tuple[str, ...],
         priors: Mapping[str, Prior],
         hold: str = DEFAULT_HOLD,
+        spans: Sequence[slice] | None = None,
     ) -> None:
         super().__init__(model, names, priors)
         if hold not in HOLDS:
             raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
         self.records, self.hold = records, hold
+        # the samples of each record scored (simulated from its start all the same)
+        self.spans = list(spans or [slice(None)] * len(records))
         self.noise = {o: 1.0 for r in records for o in r.outputs}  # R_c, output unit squared
         self.priors = dict(priors)
 
+    def segment(self, spans: Sequence[slice]) -> "_OutputErrorProblem":
+        """The same problem scoring only the samples ``spans`` of each record, at the current
+        noise variances."""
+        problem = _OutputErrorProblem(self.model, self.records, self.names, self.priors,
+                                      self.hold, spans)  # fmt: skip
+        problem.noise = dict(self.noise)
+        return problem
+
+    def _length(self, k: int) -> int:
+        return len(range(*self.spans[k].indices(self.records[k].measured.shape[1])))
+
     @property
     def size(self) -> int:
-        return sum(r.measured.size for r in self.records)
+        return sum(len(r.outputs) * self._length(k) for k, r in enumerate(self.records))
 
     @property
     def biases(self) -> int:
@@ -305,14 +382,14 @@ class _OutputErrorProblem(ParameterProblem):
     @property
     def runs(self) -> tuple[int, ...]:
         """Lengths of the consecutive residual blocks that follow one output in time."""
-        return tuple(r.measured.shape[1] for r in self.records for _ in r.outputs)
+        return tuple(self._length(k) for k, r in enumerate(self.records) for _ in r.outputs)
 
     def differences(self, theta: np.ndarray) -> list[np.ndarray]:
         """Per record, ``(outputs, n)``: simulated less measured (the output's unit)."""
         model = self.model.with_values(dict(zip(self.names, theta.tolist(), strict=True)))
         return [
-            simulate(model, r.dt, r.inputs, hold=self.hold).outputs[r.rows] - r.measured
-            for r in self.records
+            (simulate(model, r.dt, r.inputs, hold=self.hold).outputs[r.rows] - r.measured)[:, span]
+            for r, span in zip(self.records, self.spans, strict=True)
         ]
 
     def errors(self, theta: np.ndarray) -> list[np.ndarray]:
@@ -349,9 +426,9 @@ class _OutputErrorProblem(ParameterProblem):
         ``R_c`` at its maximum-likelihood value (estimated at ``theta``)."""
         prior = (theta[self.prior_index] - self.prior_mean) / self.prior_std
         counts: dict[str, int] = {o: 0 for o in self.noise}
-        for record in self.records:
+        for k, record in enumerate(self.records):
             for name in record.outputs:
-                counts[name] += record.measured.shape[1]
+                counts[name] += self._length(k)
         data = sum(counts[o] * math.log(self.noise[o]) for o in self.noise)
         return data + float(prior @ prior)
 
@@ -360,10 +437,10 @@ class _OutputErrorProblem(ParameterProblem):
         :data:`EXACT_ERROR` of the output's RMS); return the largest relative change."""
         squares: dict[str, list[float]] = {o: [] for o in self.noise}
         scale: dict[str, list[float]] = {o: [] for o in self.noise}
-        for e, record in zip(self.errors(theta), self.records, strict=True):
+        for e, record, span in zip(self.errors(theta), self.records, self.spans, strict=True):
             for row, name in enumerate(record.outputs):
                 squares[name].extend(e[row] ** 2)
-                scale[name].extend(record.measured[row] ** 2)
+                scale[name].extend(record.measured[row, span] ** 2)
         change = 0.0
         for name in self.noise:
             floor = EXACT_ERROR**2 * max(float(np.mean(scale[name])), 1e-300)
@@ -422,21 +499,19 @@ def _result(
     held: tuple[tuple[str, ...], ...],
     hold: str,
     start: str,
+    model_error: np.ndarray | None,
 ) -> OutputErrorResult:
-    """Statistics at the estimate, with the noise variances estimated there."""
+    """Statistics at the estimate, with the noise variances estimated there; the
+    model-error variances, where known, added to the coloured-residual ones."""
     differences = problem.differences(theta)
-    residuals = problem.weighted([e - e.mean(axis=1, keepdims=True) for e in differences])
+    covariance, white, information, residuals = _covariance_at(problem, theta)
     before = float(np.sum(problem.data_residuals(np.clip(given, *problem.bounds)) ** 2))
     after = float(residuals @ residuals)
     dof = max(problem.size - theta.size - problem.biases, 1)
-    data_jacobian, prior_jacobian = problem.jacobians(theta)
-    information = data_jacobian.T @ data_jacobian
-    prior_information = prior_jacobian.T @ prior_jacobian
-    channels = [len(r.outputs) for r in problem.records]
-    scatter = coloured_scatter(data_jacobian, residuals, problem.runs, channels)
-    covariance = sandwich(information + prior_information, scatter + prior_information)
-    white = sandwich(information + prior_information, information + prior_information)
-    estimates, correlation = estimates_of(problem, theta, covariance, information)
+    inflation = np.diag(covariance) / np.diag(white)
+    extra = np.zeros(theta.size) if model_error is None else np.nan_to_num(model_error)
+    total = covariance + np.diag(extra)
+    estimates, correlation = estimates_of(problem, theta, total, information)
     statistics = ResidualStatistics(
         chi_square=after, degrees_of_freedom=dof,
         correlation=residual_correlation(residuals, problem.runs), scale_known=False,
@@ -448,7 +523,6 @@ def _result(
         chi_square_after=after, degrees_of_freedom=dof, noise_scale_estimated=True,
         noise_variance_factor=after / dof, residual=statistics, iterations=iterations,
     )  # fmt: skip
-    inflation = np.diag(covariance) / np.diag(white)
     return OutputErrorResult(
         fit=fit,
         outputs=_output_residuals(problem, differences),
@@ -458,6 +532,9 @@ def _result(
         hold=hold,
         noise_iterations=rounds,
         start=start,
+        model_error_std={} if model_error is None else
+            {name: float(math.sqrt(x)) if math.isfinite(x) else None
+             for name, x in zip(problem.names, model_error, strict=True)},
         variance_inflation={name: float(x) if math.isfinite(x) else None
                             for name, x in zip(problem.names, inflation, strict=True)},
     )  # fmt: skip
