@@ -31,6 +31,7 @@ White residuals give ``M^-1``.
 """
 
 import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -69,7 +70,15 @@ NOISE_TOLERANCE = 1e-3
 """The noise variances are re-estimated until none changes by more than this fraction."""
 
 MAX_NOISE_ITERATIONS = 10
-"""Most minimisations, each with the noise variances of the last."""
+"""Most minimisations run to convergence, each with the noise variances of the last."""
+
+RELAXATION_JACOBIANS = 1
+"""Jacobians per minimisation before the noise variances are re-estimated, until one
+minimisation converges within them: the relaxation of Maine and Iliff (RP-1168) and SIDPAC's
+``oe``, which re-estimate ``R`` at every Gauss-Newton step. From a poor start the first ``R``
+is the start's misfit, not the noise: on a JSBSim leveller record it weighted ``p`` and ``phi``
+some 2000 times too little, and a minimisation run to convergence in those weights wandered
+down the roll derivatives' valley (89 Jacobians, then 137 more in the right weights)."""
 
 DIFFERENCE_STEP = 1e-4
 """Central-difference step of a parameter, relative to ``max(|theta|, DIFFERENCE_FLOOR)``:
@@ -221,11 +230,21 @@ def _minimise(
 ) -> tuple[np.ndarray, str, str, int]:
     """Minimise, re-estimating the noise variances after each minimisation until they
     settle (:data:`NOISE_TOLERANCE`): ``(theta, status, message, minimisations)``."""
-    status, message, rounds = "converged", "no free parameters", 0
-    while problem.names and rounds < MAX_NOISE_ITERATIONS:
-        theta, status, message = solve(problem, theta, budget)
+    status, message, rounds, settled = "converged", "no free parameters", 0, 0
+    while problem.names and settled < MAX_NOISE_ITERATIONS:
+        left = budget.max_iterations - budget.iterations
+        step = Budget(min(RELAXATION_JACOBIANS, left), budget.deadline - time.perf_counter())
+        step.jacobian_s = budget.jacobian_s
+        theta, status, message = solve(problem, theta, step)
+        budget.iterations += step.iterations
+        budget.jacobian_s = max(budget.jacobian_s, step.jacobian_s)
         rounds += 1
         change = problem.estimate_noise(theta)
+        if status == "max_iterations" and budget.iterations < budget.max_iterations:
+            continue  # a relaxation step: the noise re-estimated, the minimisation goes on
+        if status == "max_iterations":
+            message = f"stopped after {budget.max_iterations} iterations"
+        settled += 1
         if status != "converged" or change <= NOISE_TOLERANCE:
             break
     return theta, status, message, rounds
