@@ -23,7 +23,35 @@ of the imported model, the same free set, to the noise-free linearisation
 derivative: the reference, the stock import, the start, the fit, its stated sigma and
 ``z = (fit - ref) / sigma``; then how many are within 2 sigma. A third leveller case starts
 from the unperturbed import (the reference itself: the t6texan2's coefficients are constants
-that the import reproduces), to separate the start from the data.
+that the import reproduces), to separate the start from the data. ``sigma`` includes the
+halves' model-error term (``sig_me``, :mod:`app.identification.model_error`); ``z_noME`` is
+``z`` without it. The model-error lines: the clean outputs' RMS miss of a simulation on the
+measured surfaces, at the reference and at the fit, and the share of the miss's energy that
+the fit absorbs into its parameters (which no residual-based sigma can see).
+
+Measured (380 s in all, 2 shared cores), against before this branch (i22-oegap):
+
+- The reference is right: the fit to the linearisation has reduced chi-square 4.7e-8 and is
+  within 8e-6 of the stock import, whose derivatives are the XML's constants.
+- Model error, not the fitter: JSBSim's linearisation misses the clean flight by 2.6 % (p),
+  3.0 % (phi), 0.5 % (beta, r, ay) at 0.2 deg with the leveller; 8.4 % and 10.3 % at 1 deg;
+  1.0 % in every output open loop (larger phi, beta than the 0.2 deg leveller case: not the
+  airframe's amplitude nonlinearity; something of the loop). Its energy is at the Dutch roll
+  (1-3 rad/s: 94-98 %); the fit absorbs 92 % (p), 96 % (phi) of it. On the noise-free flight
+  the fit goes to Cl_da 0.17 (ref 0.29): the bias is there without noise.
+- 0.2 deg, 20 % start: was max_iterations at 100 Jacobians (9 of 15 without a sigma); with
+  the noise relaxation converged in 41 (36 from the stock import), at the stock start's optimum.
+  z before -> after (model-error term): Cl_p +12.5 -> +6.5, Cl_r +10.9 -> +10.5,
+  Cl_da -11.3 -> -9.5, Cl_beta +11.3 -> +9.4, Cl_dr -8.0 -> -3.0, Cn_p +1.9 -> +1.7,
+  Cn_r +1.7 -> +0.7, Cn_da -1.7 -> -0.9, Cn_beta +1.7 -> +0.9, Cn_dr -1.9 -> -0.9,
+  Cy_p +1.9 -> +1.3, Cy_r, Cy_dr, Cy_beta, Cy_da unchanged (|z| <= 0.5). 10 of 15 within
+  2 sigma, as before: the roll derivatives' bias is common to both halves (the roll group is
+  collinear in the closed loop, |corr| 1.000 on the noise alone).
+- 1 deg: was max_iterations (13 of 15 without a sigma); converges in 62 Jacobians, all 15
+  determined, 0 within 2 sigma (max |z| 72, Cl_da 0.001): the 8-10 % model error; the
+  halves' fits did not finish within the 300 s budget (no model-error term).
+- Open loop (control): 5 of 12 within 2 sigma, max |z| 4.6 -> 3.1 (Cn_dr), started from the
+  equation-error estimate, 9 Jacobians.
 """
 
 import time
@@ -35,6 +63,8 @@ from app.identification.fit import default_free, fit
 from app.identification.measurement import TimeRecord
 from app.identification.output_error import fit_output_error, recorded_pairs
 from app.identification.spectra import estimate_frequency_response
+from app.physics.channels import OUTPUTS as ALL_OUTPUTS
+from app.physics.simulation import simulate
 from tests.importers.jsbsim_diagnosis import (
     TRIMS,
     _conditions,
@@ -49,6 +79,9 @@ NOISE_FRACTION = 0.05  # of each output's RMS
 SURFACE_NOISE_FRACTION = 0.002  # of the rudder amplitude, rad
 PERTURBATION = 0.2
 SEED = 1
+MAX_ITERATIONS = 1000
+"""The fit's budget is its time (300 s), not a count: the fit and its halves' fits share the
+Jacobians (41 + 2 x ~20 here; before the noise relaxation the fit alone took 236)."""
 CASES = (  # name, rudder amplitude deg, leveller gains, start perturbed
     ("leveller, 0.2 deg rudder", 0.2, LEVELLER, True),
     ("leveller, 1 deg rudder", 1.0, LEVELLER, True),
@@ -88,6 +121,18 @@ def perturbed(model, free, seed: int = SEED):
     )
 
 
+def miss(model, surfaces, flight, output: str) -> float:
+    """RMS of ``model``'s simulation on the measured ``surfaces`` (a flight: those the fit was
+    given, with their noise) less ``flight``'s ``output`` (less its mean: the fit's bias), over
+    the output's RMS (dimensionless)."""
+    u = np.stack([np.asarray(surfaces.delta_a), np.asarray(surfaces.delta_r)])
+    k = ALL_OUTPUTS.index(output)
+    y = simulate(model, float(flight.t[1] - flight.t[0]), u, hold="foh").outputs[k]
+    measured = np.asarray(getattr(flight, output))
+    e = (y - measured) - np.mean(y - measured)
+    return float(np.sqrt(np.mean(e**2)) / np.sqrt(np.mean(measured**2)))
+
+
 def reference_values(free) -> tuple[dict[str, float], object]:
     """JSBSim's linearisation in the model's derivatives (the frequency-domain fit to it)."""
     result = fit(imported_model(TRIM), linearisation_measurement(TRIM), free, time_limit_s=60)
@@ -120,15 +165,19 @@ def run(amplitude_deg: float, leveller=LEVELLER, perturb: bool = True, seed: int
     start = perturbed(stock, free, seed) if perturb else stock
     t0 = time.perf_counter()
     result = fit_output_error(start, [record], trim={"delta_a": 0.0, "delta_r": 0.0},
-                              time_limit_s=300)  # fmt: skip
+                              time_limit_s=300, max_iterations=MAX_ITERATIONS)  # fmt: skip
     elapsed = time.perf_counter() - t0
+    ref_model = stock.with_values(ref)
     rows = []
     for name, estimate in result.fit.estimates.items():
         z = None if estimate.std is None else (estimate.value - ref[name]) / estimate.std
         rows.append((name, ref[name], stock.parameter_values()[name],
                      start.parameter_values()[name], estimate.value, estimate.std, z))  # fmt: skip
     determined = [z for *_, z in rows if z is not None]
-    return {"clean": clean, "noisy": noisy, "said": said, "ref_fit": ref_fit,
+    return {"clean": clean, "noisy": noisy, "said": said, "ref_fit": ref_fit, "stock": stock,
+            "model_miss": {o: (miss(ref_model, noisy, clean, o),
+                               miss(result.fit.model, noisy, clean, o)) for o in OUTPUTS},
+            "ref_vs_stock": max(abs(ref[n] - stock.parameter_values()[n]) for n in free),
             "result": result, "rows": rows, "elapsed_s": elapsed,
             "within_2": sum(abs(z) < 2.0 for z in determined), "determined": len(determined),
             "max_z": max((abs(z) for z in determined), default=float("nan"))}  # fmt: skip
@@ -148,24 +197,39 @@ def report(name: str, amplitude_deg: float, leveller, perturb: bool, seed: int =
     print(f"  (a) frequency domain: {out['said']}")
     rf = out["ref_fit"]
     print(f"  reference: fit to the linearisation {rf.status}, reduced chi-square "
-          f"{rf.chi_square_after / rf.degrees_of_freedom:.3g} (1 % stated std)")  # fmt: skip
+          f"{rf.chi_square_after / rf.degrees_of_freedom:.3g} (1 % stated std); max "
+          f"|ref - stock import| {out['ref_vs_stock']:.2g}")  # fmt: skip
+    print(
+        "  model error: the clean outputs' RMS miss / output RMS, simulated on the measured "
+        "surfaces, at the reference -> at the fit (share of its energy the fit absorbs):"
+    )
+    for o, (at_ref, at_fit) in out["model_miss"].items():
+        print(f"      {o:4s} {100 * at_ref:.2f} % -> {100 * at_fit:.2f} % "
+              f"({100 * (1 - (at_fit / at_ref) ** 2):.0f} %)")  # fmt: skip
     fitted = result.fit
     print(
         f"  (b) output error: {fitted.status} ({fitted.message}), {fitted.iterations} "
-        f"Jacobians, {result.noise_iterations} noise rounds, {out['elapsed_s']:.1f} s"
+        f"Jacobians, {result.noise_iterations} noise rounds, start {result.start}, "
+        f"{out['elapsed_s']:.1f} s (with the halves' fits)"
     )
     for channel, residual in result.outputs.items():
         drawn = out["noisy"].noise_rms[channel]
         print(f"      {channel:4s} noise_std / drawn {residual.noise_std / drawn:.3f}, "
               f"lag-one {residual.lag_one_correlation:+.2f}")  # fmt: skip
     print(f"  {'':8s} {'ref':>10s} {'stock':>10s} {'start':>10s} {'fit':>10s} {'sigma':>9s}"
-          f" {'z':>7s} {'infl':>5s}")  # fmt: skip
+          f" {'z':>7s} {'infl':>5s} {'sig_me':>8s} {'z_noME':>7s}")  # fmt: skip
     for par, r, s, st, v, sd, z in out["rows"]:
         infl = result.variance_inflation.get(par)
         zs = "     --" if z is None else f"{z:+7.2f}"
+        me = result.model_error_std.get(par)
+        noise_only = None if sd is None else sd**2 - (me or 0.0) ** 2
+        z0 = (
+            "     --" if not noise_only or noise_only <= 0 else f"{(v - r) / noise_only**0.5:+7.2f}"
+        )
         print(f"  {par:8s} {r:10.4g} {s:10.4g} {st:10.4g} {v:10.4g} "
               f"{sd if sd is not None else float('nan'):9.2g} {zs} "
-              f"{infl if infl is not None else float('nan'):5.2f}")  # fmt: skip
+              f"{infl if infl is not None else float('nan'):5.2f} "
+              f"{me if me is not None else float('nan'):8.2g} {z0}")  # fmt: skip
     names = list(fitted.estimates)
     roll = [names.index(n) for n in ("Cl_p", "Cl_r", "Cl_da", "Cl_beta") if n in names]
     if len(roll) > 1 and np.all(np.isfinite(fitted.correlation[np.ix_(roll, roll)])):
