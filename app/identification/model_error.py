@@ -3,9 +3,10 @@
 A model a little wrong (the linear lateral model against a nonlinear 6-DOF flight) biases an
 output-error estimate, and no correction built from the fit's residuals can see most of that
 bias: the fit absorbs the part of the model error that its sensitivities span, and leaves only
-the rest in the residuals. On a JSBSim leveller flight the fit absorbs 93-99 % of the model
-error's energy (docs/estimation.md), and the Morelli-Klein coloured-residual standard errors,
-built from what is left, are 11-15 times smaller than the bias.
+the rest in the residuals. On a JSBSim leveller flight the fit absorbs 92 % (``p``) and 96 %
+(``phi``) of the model error's energy (docs/estimation.md), and the Morelli-Klein
+coloured-residual standard errors, built from what is left, are 11-12.5 times smaller than
+the roll derivatives' bias.
 
 Where the model error varies along the record (a sweep puts different frequencies, and a
 nonlinearity different amplitudes, in different parts of it), the two halves of the record,
