@@ -35,8 +35,13 @@ Measured (380 s in all, 2 shared cores), against before this branch (i22-oegap):
   within 8e-6 of the stock import, whose derivatives are the XML's constants.
 - Model error, not the fitter: JSBSim's linearisation misses the clean flight by 2.6 % (p),
   3.0 % (phi), 0.5 % (beta, r, ay) at 0.2 deg with the leveller; 8.4 % and 10.3 % at 1 deg;
-  1.0 % in every output open loop (larger phi, beta than the 0.2 deg leveller case: not the
-  airframe's amplitude nonlinearity; something of the loop). Its energy is at the Dutch roll
+  1.0 % in every output open loop. By rudder amplitude (lsim of the linearisation on the
+  measured surfaces, /tmp script): leveller 0.05/0.1/0.2 deg p 1.67/1.85/2.46 %, phi
+  1.55/1.85/2.68 %; open loop 0.05/0.2/1 deg p 0.49/1.05/6.2 %: a part growing with the
+  amplitude (the 6-DOF's nonlinearity) on a floor that does not (1.6 % in p, phi with the
+  leveller, 0.5 % open loop: a linear difference between the flight and the linearisation,
+  not found here; the full linearisation, longitudinal states included, misses alike).
+  Its energy is at the Dutch roll
   (1-3 rad/s: 94-98 %); the fit absorbs 92 % (p), 96 % (phi) of it. On the noise-free flight
   the fit goes to Cl_da 0.17 (ref 0.29): the bias is there without noise.
 - 0.2 deg, 20 % start: was max_iterations at 100 Jacobians (9 of 15 without a sigma); with
