@@ -181,3 +181,22 @@ def test_errors_name_the_field() -> None:
     with pytest.raises(MeasurementError) as err:
         fit_output_error(TRUTH, [record], ["Cn_r"], trim={"delta_a": float("nan")})
     assert err.value.field == "trim.delta_a"
+
+
+@pytest.mark.slow
+def test_a_perturbed_start_reaches_the_optimum_of_the_true_start() -> None:
+    """Convergence: from a 20 % start (whose misfit makes the first noise variances far from
+    the noise) the fit ends where the fit from the truth ends, every estimate within 0.05 of
+    its stated sigma (the optimiser's tolerances, far below the noise), for two noise draws.
+    Measured: within 0.001 sigma, with the noise relaxation or without it (and from 50 %
+    starts): on this record the relaxation is not what converges it; on the JSBSim leveller
+    record it is (tests/importers/jsbsim_leveller_report.py: 236 Jacobians -> 41)."""
+    for seed in (2, 6):
+        record = closed_loop_record(seed)
+        kwargs = dict(time_limit_s=60, model_error=False)
+        near = fit_output_error(TRUTH, [record], **kwargs)
+        far = fit_output_error(_perturbed(seed), [record], **kwargs)
+        assert far.fit.status == near.fit.status == "converged"
+        for name, estimate in far.fit.estimates.items():
+            reference = near.fit.estimates[name]
+            assert abs(estimate.value - reference.value) < 0.05 * reference.std, name
