@@ -31,12 +31,14 @@ White residuals give ``M^-1``.
 """
 
 import math
+import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from app.identification.coloured import coloured_scatter
+from app.identification.equation_error import equation_error_start
 from app.identification.errors import MeasurementError
 from app.identification.fit import (
     Budget,
@@ -50,6 +52,7 @@ from app.identification.fit import (
     solve,
 )
 from app.identification.measurement import TimeRecord
+from app.identification.model_error import halves_model_error_variance
 from app.identification.significance import ResidualStatistics, residual_correlation
 from app.identification.spectra import check_record
 from app.physics.channels import INPUTS, OUTPUTS
@@ -67,7 +70,15 @@ NOISE_TOLERANCE = 1e-3
 """The noise variances are re-estimated until none changes by more than this fraction."""
 
 MAX_NOISE_ITERATIONS = 10
-"""Most minimisations, each with the noise variances of the last."""
+"""Most minimisations run to convergence, each with the noise variances of the last."""
+
+RELAXATION_JACOBIANS = 1
+"""Jacobians per minimisation before the noise variances are re-estimated, until one
+minimisation converges within them: the relaxation of Maine and Iliff (RP-1168) and SIDPAC's
+``oe``, which re-estimate ``R`` at every Gauss-Newton step. From a poor start the first ``R``
+is the start's misfit, not the noise: on a JSBSim leveller record it weighted ``p`` and ``phi``
+some 2000 times too little, and a minimisation run to convergence in those weights wandered
+down the roll derivatives' valley (89 Jacobians, then 137 more in the right weights)."""
 
 DIFFERENCE_STEP = 1e-4
 """Central-difference step of a parameter, relative to ``max(|theta|, DIFFERENCE_FLOOR)``:
@@ -112,6 +123,14 @@ class OutputErrorResult:
     noise_iterations : minimisations run (each with re-estimated noise variances)
     variance_inflation : per parameter, the coloured-residual variance over the white
         Cramer-Rao one (dimensionless); None where the parameter has no standard error
+    start : where the minimisation started: ``"given"`` (the model's values) or
+        ``"equation_error"`` (:mod:`app.identification.equation_error`), whichever had the
+        lower output-error cost
+    model_error_std : per parameter, the model-error standard error from the two halves'
+        disagreement (:mod:`app.identification.model_error`), the parameter's unit, included
+        in each estimate's ``std``; None where a half does not determine the parameter; empty
+        when not estimated (``model_error=False``, or a fit or a half's fit that did not
+        converge within the budget)
     """
 
     fit: FitResult
@@ -122,6 +141,8 @@ class OutputErrorResult:
     hold: str
     noise_iterations: int
     variance_inflation: dict[str, float | None]
+    start: str = "given"
+    model_error_std: dict[str, float | None] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -145,6 +166,7 @@ def fit_output_error(
     hold: str = DEFAULT_HOLD,
     max_iterations: int = 100,
     time_limit_s: float = 10.0,
+    model_error: bool = True,
 ) -> OutputErrorResult:
     """Estimate the free parameters of ``model`` from time histories by output error.
 
@@ -162,6 +184,9 @@ def fit_output_error(
     hold : the simulation's input hold, ``"zoh"`` or ``"foh"``
     max_iterations : most Jacobian evaluations over all minimisations (>= 1)
     time_limit_s : wall-clock budget, s
+    model_error : add to each standard error the model-error term of the two halves of the
+        records fitted alone (:mod:`app.identification.model_error`; two more fits, from the
+        estimate, within the same budget)
 
     Raises
     ------
@@ -188,20 +213,108 @@ def fit_output_error(
             field="free",
         )
     given = np.array([model.parameter_values()[name] for name in names])
-    problem.estimate_noise(given)
     budget = Budget(max_iterations, time_limit_s)
-    theta = np.clip(given, *problem.bounds)
-    status, message, rounds = "converged", "no free parameters", 0
-    while names and rounds < MAX_NOISE_ITERATIONS:
-        theta, status, message = solve(problem, theta, budget)
-        rounds += 1
-        change = problem.estimate_noise(theta)
-        if status != "converged" or change <= NOISE_TOLERANCE:
-            break
-    return _result(problem, given, theta, status, message, budget.iterations, rounds,
+    theta, start = _start(problem, np.clip(given, *problem.bounds), budget)
+    theta, status, message, rounds = _minimise(problem, theta, budget)
+    iterations = budget.iterations
+    extra = _halves_variance(problem, theta, budget) if model_error and status == "converged" \
+        else None  # fmt: skip
+    return _result(problem, given, theta, status, message, iterations, rounds,
                    trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
                                              for i in INPUTS},
-                   held=held, hold=hold)  # fmt: skip
+                   held=held, hold=hold, start=start, model_error=extra)  # fmt: skip
+
+
+def _minimise(
+    problem: "_OutputErrorProblem", theta: np.ndarray, budget: Budget
+) -> tuple[np.ndarray, str, str, int]:
+    """Minimise, re-estimating the noise variances after each minimisation until they
+    settle (:data:`NOISE_TOLERANCE`): ``(theta, status, message, minimisations)``."""
+    status, message, rounds, settled = "converged", "no free parameters", 0, 0
+    while problem.names and settled < MAX_NOISE_ITERATIONS:
+        left = budget.max_iterations - budget.iterations
+        step = Budget(min(RELAXATION_JACOBIANS, left), budget.deadline - time.perf_counter())
+        step.jacobian_s = budget.jacobian_s
+        theta, status, message = solve(problem, theta, step)
+        budget.iterations += step.iterations
+        budget.jacobian_s = max(budget.jacobian_s, step.jacobian_s)
+        rounds += 1
+        change = problem.estimate_noise(theta)
+        if status == "max_iterations" and budget.iterations < budget.max_iterations:
+            continue  # a relaxation step: the noise re-estimated, the minimisation goes on
+        if status == "max_iterations":
+            message = f"stopped after {budget.max_iterations} iterations"
+        settled += 1
+        if status != "converged" or change <= NOISE_TOLERANCE:
+            break
+    return theta, status, message, rounds
+
+
+def _halves_variance(
+    problem: "_OutputErrorProblem", theta: np.ndarray, budget: Budget
+) -> np.ndarray | None:
+    """The model-error variance per parameter from the two halves of every record, each
+    fitted alone from ``theta`` (:mod:`app.identification.model_error`); None when a half's
+    fit does not converge within the budget. NaN where a half does not determine one."""
+    fits = []
+    for half in (0, 1):
+        spans = [slice(0, r.measured.shape[1] // 2) if half == 0
+                 else slice(r.measured.shape[1] // 2, None) for r in problem.records]  # fmt: skip
+        segment = problem.segment(spans)
+        if segment.size <= len(problem.names) + segment.biases:
+            return None
+        segment.estimate_noise(theta)
+        estimate, status, _, _ = _minimise(segment, theta.copy(), budget)
+        if status != "converged":
+            return None
+        covariance, _, _, _ = _covariance_at(segment, estimate)
+        fits.append((estimate, np.sqrt(np.diag(covariance))))
+    (first, first_std), (second, second_std) = fits
+    return halves_model_error_variance(first, first_std, second, second_std)
+
+
+def _covariance_at(
+    problem: "_OutputErrorProblem", theta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At ``theta``: the coloured-residual covariance, the white Cramer-Rao one, the data's
+    information and the weighted residuals (module docstring)."""
+    differences = problem.differences(theta)
+    residuals = problem.weighted([e - e.mean(axis=1, keepdims=True) for e in differences])
+    data_jacobian, prior_jacobian = problem.jacobians(theta)
+    information = data_jacobian.T @ data_jacobian
+    prior_information = prior_jacobian.T @ prior_jacobian
+    channels = [len(r.outputs) for r in problem.records]
+    scatter = coloured_scatter(data_jacobian, residuals, problem.runs, channels)
+    covariance = sandwich(information + prior_information, scatter + prior_information)
+    white = sandwich(information + prior_information, information + prior_information)
+    return covariance, white, information, residuals
+
+
+def _start(
+    problem: "_OutputErrorProblem", given: np.ndarray, budget: Budget
+) -> tuple[np.ndarray, str]:
+    """The start of the minimisation and its source, ``"given"`` or ``"equation_error"``
+    (:mod:`app.identification.equation_error`): whichever has the lower output-error cost, the
+    noise variances estimated at each (the cost of each in its own maximum-likelihood weights,
+    ``sum_c N_c log R_c``). The noise variances are left at the chosen start's."""
+    records = [(r.dt, r.inputs, dict(zip(r.outputs, r.measured, strict=True)))
+               for r in problem.records]  # fmt: skip
+    estimate = equation_error_start(problem.model, records, problem.names, problem.priors, budget)
+    candidates = [(given, "given")] + ([] if estimate is None else [(estimate, "equation_error")])
+    best: tuple[float, np.ndarray, str] | None = None
+    for theta, source in candidates:
+        try:
+            problem.estimate_noise(theta)
+        except PhysicsError:
+            if source == "given":
+                raise
+            continue
+        cost = problem.log_likelihood_cost(theta)
+        if best is None or cost < best[0]:
+            best = (cost, theta, source)
+    assert best is not None
+    problem.estimate_noise(best[1])
+    return best[1], best[2]
 
 
 def recorded_pairs(records: Sequence[TimeRecord]) -> list[str]:
@@ -254,16 +367,31 @@ class _OutputErrorProblem(ParameterProblem):
         names: tuple[str, ...],
         priors: Mapping[str, Prior],
         hold: str = DEFAULT_HOLD,
+        spans: Sequence[slice] | None = None,
     ) -> None:
         super().__init__(model, names, priors)
         if hold not in HOLDS:
             raise PhysicsError(f"{hold=} must be one of {HOLDS}", field="hold")
         self.records, self.hold = records, hold
+        # the samples of each record scored (simulated from its start all the same)
+        self.spans = list(spans or [slice(None)] * len(records))
         self.noise = {o: 1.0 for r in records for o in r.outputs}  # R_c, output unit squared
+        self.priors = dict(priors)
+
+    def segment(self, spans: Sequence[slice]) -> "_OutputErrorProblem":
+        """The same problem scoring only the samples ``spans`` of each record, at the current
+        noise variances."""
+        problem = _OutputErrorProblem(self.model, self.records, self.names, self.priors,
+                                      self.hold, spans)  # fmt: skip
+        problem.noise = dict(self.noise)
+        return problem
+
+    def _length(self, k: int) -> int:
+        return len(range(*self.spans[k].indices(self.records[k].measured.shape[1])))
 
     @property
     def size(self) -> int:
-        return sum(r.measured.size for r in self.records)
+        return sum(len(r.outputs) * self._length(k) for k, r in enumerate(self.records))
 
     @property
     def biases(self) -> int:
@@ -273,14 +401,14 @@ class _OutputErrorProblem(ParameterProblem):
     @property
     def runs(self) -> tuple[int, ...]:
         """Lengths of the consecutive residual blocks that follow one output in time."""
-        return tuple(r.measured.shape[1] for r in self.records for _ in r.outputs)
+        return tuple(self._length(k) for k, r in enumerate(self.records) for _ in r.outputs)
 
     def differences(self, theta: np.ndarray) -> list[np.ndarray]:
         """Per record, ``(outputs, n)``: simulated less measured (the output's unit)."""
         model = self.model.with_values(dict(zip(self.names, theta.tolist(), strict=True)))
         return [
-            simulate(model, r.dt, r.inputs, hold=self.hold).outputs[r.rows] - r.measured
-            for r in self.records
+            (simulate(model, r.dt, r.inputs, hold=self.hold).outputs[r.rows] - r.measured)[:, span]
+            for r, span in zip(self.records, self.spans, strict=True)
         ]
 
     def errors(self, theta: np.ndarray) -> list[np.ndarray]:
@@ -311,15 +439,27 @@ class _OutputErrorProblem(ParameterProblem):
             columns.append((self.data_residuals(high) - self.data_residuals(low)) / step)
         return np.stack(columns, axis=1)
 
+    def log_likelihood_cost(self, theta: np.ndarray) -> float:
+        """``sum_c N_c log R_c`` at the current noise variances, plus the priors' squared
+        residuals at ``theta``: twice the negative log-likelihood, up to a constant, with each
+        ``R_c`` at its maximum-likelihood value (estimated at ``theta``)."""
+        prior = (theta[self.prior_index] - self.prior_mean) / self.prior_std
+        counts: dict[str, int] = {o: 0 for o in self.noise}
+        for k, record in enumerate(self.records):
+            for name in record.outputs:
+                counts[name] += self._length(k)
+        data = sum(counts[o] * math.log(self.noise[o]) for o in self.noise)
+        return data + float(prior @ prior)
+
     def estimate_noise(self, theta: np.ndarray) -> float:
         """Set ``R_c`` to the mean squared residual of each output at ``theta`` (floored at
         :data:`EXACT_ERROR` of the output's RMS); return the largest relative change."""
         squares: dict[str, list[float]] = {o: [] for o in self.noise}
         scale: dict[str, list[float]] = {o: [] for o in self.noise}
-        for e, record in zip(self.errors(theta), self.records, strict=True):
+        for e, record, span in zip(self.errors(theta), self.records, self.spans, strict=True):
             for row, name in enumerate(record.outputs):
                 squares[name].extend(e[row] ** 2)
-                scale[name].extend(record.measured[row] ** 2)
+                scale[name].extend(record.measured[row, span] ** 2)
         change = 0.0
         for name in self.noise:
             floor = EXACT_ERROR**2 * max(float(np.mean(scale[name])), 1e-300)
@@ -343,21 +483,20 @@ def _result(
     trim_source: dict[str, str],
     held: tuple[tuple[str, ...], ...],
     hold: str,
+    start: str,
+    model_error: np.ndarray | None,
 ) -> OutputErrorResult:
-    """Statistics at the estimate, with the noise variances estimated there."""
+    """Statistics at the estimate, with the noise variances estimated there; the
+    model-error variances, where known, added to the coloured-residual ones."""
     differences = problem.differences(theta)
-    residuals = problem.weighted([e - e.mean(axis=1, keepdims=True) for e in differences])
+    covariance, white, information, residuals = _covariance_at(problem, theta)
     before = float(np.sum(problem.data_residuals(np.clip(given, *problem.bounds)) ** 2))
     after = float(residuals @ residuals)
     dof = max(problem.size - theta.size - problem.biases, 1)
-    data_jacobian, prior_jacobian = problem.jacobians(theta)
-    information = data_jacobian.T @ data_jacobian
-    prior_information = prior_jacobian.T @ prior_jacobian
-    channels = [len(r.outputs) for r in problem.records]
-    scatter = coloured_scatter(data_jacobian, residuals, problem.runs, channels)
-    covariance = sandwich(information + prior_information, scatter + prior_information)
-    white = sandwich(information + prior_information, information + prior_information)
-    estimates, correlation = estimates_of(problem, theta, covariance, information)
+    inflation = np.diag(covariance) / np.diag(white)
+    extra = np.zeros(theta.size) if model_error is None else np.nan_to_num(model_error)
+    total = covariance + np.diag(extra)
+    estimates, correlation = estimates_of(problem, theta, total, information)
     statistics = ResidualStatistics(
         chi_square=after, degrees_of_freedom=dof,
         correlation=residual_correlation(residuals, problem.runs), scale_known=False,
@@ -369,7 +508,6 @@ def _result(
         chi_square_after=after, degrees_of_freedom=dof, noise_scale_estimated=True,
         noise_variance_factor=after / dof, residual=statistics, iterations=iterations,
     )  # fmt: skip
-    inflation = np.diag(covariance) / np.diag(white)
     return OutputErrorResult(
         fit=fit,
         outputs=_output_residuals(problem, differences),
@@ -378,6 +516,10 @@ def _result(
         held_inputs=held,
         hold=hold,
         noise_iterations=rounds,
+        start=start,
+        model_error_std={} if model_error is None else
+            {name: float(math.sqrt(x)) if math.isfinite(x) else None
+             for name, x in zip(problem.names, model_error, strict=True)},
         variance_inflation={name: float(x) if math.isfinite(x) else None
                             for name, x in zip(problem.names, inflation, strict=True)},
     )  # fmt: skip
