@@ -19,6 +19,7 @@ from app.identification.relevance import MAX_CRAMER_RAO_PERCENT, Tolerance
 from app.identification.significance import ResidualStatistics
 from app.physics.channels import pair_name
 from app.physics.effects import CATALOG, SEED_UNSTEADY
+from app.physics.modes import Mode
 
 if TYPE_CHECKING:
     from app.identification.diagnose import Candidate
@@ -153,12 +154,16 @@ def size_words(c: Candidate) -> str:
         )
     before, after = c.dutch_roll_without, c.dutch_roll_with
     if before is not None and after is not None and effect.changes_dynamics:
-        words += (
-            f"; Dutch roll {before.natural_frequency_rad_s:.3g} rad/s, damping ratio "
-            f"{before.damping_ratio:.3f} without it, {after.natural_frequency_rad_s:.3g} rad/s, "
-            f"{after.damping_ratio:.3f} with it"
-        )
+        words += f"; Dutch roll {_dutch_roll(before)} without it, {_dutch_roll(after)} with it"
     return words
+
+
+def _dutch_roll(mode: Mode) -> str:
+    """The Dutch roll's natural frequency (rad/s) and damping ratio, or why there are none (a
+    fit may move its roots onto the real axis, or the root search may not converge)."""
+    if mode.natural_frequency_rad_s is None or mode.damping_ratio is None:
+        return f"not oscillatory (root {mode.eigenvalue:.3g} 1/s)"
+    return f"{mode.natural_frequency_rad_s:.3g} rad/s, damping ratio {mode.damping_ratio:.3f}"
 
 
 def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:

@@ -185,3 +185,17 @@ def test_a_sensor_lag_on_one_output_is_out_of_catalog_and_its_proposal_reaches_t
     truth = fit(LateralModel(RUDDER, (true_lag,)), data)
     assert refit.chi_square_after - truth.chi_square_after < stats.chi2.isf(0.01, 2)
     assert diagnose(refit.model, data).missing_effect is None
+
+
+@pytest.mark.slow
+def test_a_candidate_that_makes_the_dutch_roll_real_is_explained_not_a_crash():
+    """A hidden 0.08 s actuator lag at coherence 0.95 (30 averages, trial 4 of the diagnosis
+    benchmark): the unsteady sidewash refit puts a Dutch-roll root on the real axis, which the
+    explanation once formatted as a frequency (a TypeError, a 500 in /v1/diagnose)."""
+    from bench.diagnosis import OMEGA, _user_model
+
+    truth = LateralModel(NAVION, (CATALOG["actuator_lag"]({"tau": 0.08}),))
+    data = noisy_frequency_response(truth, OMEGA, 0.95, 30, seed=4)
+    result = diagnose(_user_model(4), data)
+    words = [c.explanation for c in result.ranking if "not oscillatory" in (c.explanation or "")]
+    assert words and all("with it" in w for w in words)
