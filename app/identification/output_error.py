@@ -55,13 +55,11 @@ from app.identification.measurement import TimeRecord
 from app.identification.model_error import halves_model_error_variance
 from app.identification.significance import ResidualStatistics, residual_correlation
 from app.identification.spectra import check_record
+from app.identification.trim import Trim, input_trims
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.errors import ParameterError, PhysicsError
 from app.physics.model import LateralModel
 from app.physics.simulation import EXACT_ERROR, HOLDS, simulate
-
-TRIM_WINDOW_S = 1.0
-"""The default trim of an input is its mean over this first stretch of the record, s."""
 
 DEFAULT_HOLD = "foh"
 """Measured surfaces are samples of continuous signals: joined by straight lines by default."""
@@ -117,7 +115,9 @@ class OutputErrorResult:
         ``sum v^2 / R`` at the final noise variances, ``noise_scale_estimated`` is True
     outputs : output name -> :class:`OutputResidual`
     trims : per record, the input trims subtracted, rad
-    trim_source : per input, ``"stated"`` or ``"first_second_mean"`` (:data:`TRIM_WINDOW_S`)
+    trim_found : per record, how each input's trim was found (:class:`~app.identification.
+        trim.Trim`: stated, the quiet stretch's mean with its standard error, or the record's
+        mean)
     held_inputs : per record, the inputs it lacks, taken as held at trim
     hold : the input hold of the simulation
     noise_iterations : minimisations run (each with re-estimated noise variances)
@@ -136,7 +136,7 @@ class OutputErrorResult:
     fit: FitResult
     outputs: dict[str, OutputResidual]
     trims: tuple[dict[str, float], ...]
-    trim_source: dict[str, str]
+    trim_found: tuple[dict[str, Trim], ...]
     held_inputs: tuple[tuple[str, ...], ...]
     hold: str
     noise_iterations: int
@@ -180,7 +180,8 @@ def fit_output_error(
         recorded outputs and inputs
     priors : parameter name -> :class:`Prior`, each on a free parameter
     trim : input name -> its trim, rad, subtracted from every record; an input not named:
-        its mean over the record's first :data:`TRIM_WINDOW_S` s
+        each record's estimate (:func:`app.identification.trim.input_trim`: the mean of the
+        quiet stretch before the excitation, else the record's mean)
     hold : the simulation's input hold, ``"zoh"`` or ``"foh"``
     max_iterations : most Jacobian evaluations over all minimisations (>= 1)
     time_limit_s : wall-clock budget, s
@@ -200,7 +201,8 @@ def fit_output_error(
         When the starting model's response overflows over a record (``field`` ``model``).
     """
     trim = dict(trim or {})
-    prepared, trims, held = _prepare(records, trim)
+    prepared, found, held = _prepare(records, trim)
+    trims = tuple({name: t.value for name, t in levels.items()} for levels in found)
     names = tuple(default_free(model, recorded_pairs(records)) if free is None else free)
     priors = dict(priors or {})
     for location, message in parameter_problems(model, names, priors):
@@ -220,9 +222,8 @@ def fit_output_error(
     extra = _halves_variance(problem, theta, budget) if model_error and status == "converged" \
         else None  # fmt: skip
     return _result(problem, given, theta, status, message, iterations, rounds,
-                   trims=trims, trim_source={i: "stated" if i in trim else "first_second_mean"
-                                             for i in INPUTS},
-                   held=held, hold=hold, start=start, model_error=extra)  # fmt: skip
+                   trims=trims, trim_found=found, held=held, hold=hold, start=start,
+                   model_error=extra)  # fmt: skip
 
 
 def _minimise(
@@ -324,7 +325,7 @@ def recorded_pairs(records: Sequence[TimeRecord]) -> list[str]:
 
 def _prepare(
     records: Sequence[TimeRecord], trim: Mapping[str, float]
-) -> tuple[list[_Record], tuple[dict[str, float], ...], tuple[tuple[str, ...], ...]]:
+) -> tuple[list[_Record], tuple[dict[str, Trim], ...], tuple[tuple[str, ...], ...]]:
     """Checked records with their inputs less trim; the trims and the held inputs of each."""
     if not records:
         raise MeasurementError("at least one record is needed", field="records")
@@ -340,11 +341,10 @@ def _prepare(
         if not record.outputs:
             raise MeasurementError("the record has no output signal", field=f"records.{i}")
         dt = record.step
-        window = max(1, int(round(TRIM_WINDOW_S / dt)))
-        u = record.input_array()
-        levels = {name: float(trim.get(name, np.mean(u[k, :window])))
-                  for k, name in enumerate(INPUTS) if name in record.inputs}  # fmt: skip
-        u = u - np.array([[levels.get(name, 0.0)] for name in INPUTS])
+        levels = input_trims(np.asarray(record.t, dtype=float), record.inputs, trim)
+        u = record.input_array() - np.array(
+            [[levels[name].value if name in levels else 0.0] for name in INPUTS]
+        )
         outputs = tuple(o for o in OUTPUTS if o in record.outputs)
         measured = np.stack([np.asarray(record.outputs[o], dtype=float) for o in outputs])
         rows = np.array([OUTPUTS.index(o) for o in outputs])
@@ -480,7 +480,7 @@ def _result(
     rounds: int,
     *,
     trims: tuple[dict[str, float], ...],
-    trim_source: dict[str, str],
+    trim_found: tuple[dict[str, Trim], ...],
     held: tuple[tuple[str, ...], ...],
     hold: str,
     start: str,
@@ -512,7 +512,7 @@ def _result(
         fit=fit,
         outputs=_output_residuals(problem, differences),
         trims=trims,
-        trim_source=trim_source,
+        trim_found=trim_found,
         held_inputs=held,
         hold=hold,
         noise_iterations=rounds,

@@ -74,9 +74,12 @@ class Trim:
     note: str
 
 
-def input_trim(t: np.ndarray, values: np.ndarray, stated: float | None = None) -> Trim:
+def input_trim(
+    t: np.ndarray, values: np.ndarray, stated: float | None = None, onset: int | None = None
+) -> Trim:
     """The trim of an input sampled at ``t`` (s): ``stated`` if given, else the mean of the
-    quiet stretch before its excitation (:func:`quiet_stretch`), else the record's mean.
+    quiet stretch before its excitation (:func:`quiet_stretch`), ended at ``onset`` (samples:
+    where another input of the record starts moving) if that is sooner, else the record's mean.
 
     Notes
     -----
@@ -91,6 +94,8 @@ def input_trim(t: np.ndarray, values: np.ndarray, stated: float | None = None) -
     if stated is not None:
         return Trim(float(stated), "stated", None, None, "stated by the request")
     quiet = quiet_stretch(values, float(t[1] - t[0]))
+    if quiet is not None and onset is not None:
+        quiet = min(quiet, onset)
     if quiet is None:
         shortest = max(MIN_QUIET_SAMPLES, int(np.ceil(MIN_QUIET_S / (t[1] - t[0]))))
         return Trim(
@@ -189,8 +194,16 @@ def input_trims(
     remove: bool = True,
 ) -> dict[str, Trim]:
     """Per input, its :class:`Trim` (:func:`input_trim`); with ``remove`` false, 0 (the
-    inputs are deflections from trim already)."""
+    inputs are deflections from trim already).
+
+    The aircraft is at trim only until the first input moves, so every quiet stretch ends at
+    the earliest of the inputs' own: a wings-leveller's aileron, which follows the rudder's
+    response, stays within its noise band for a while after the rudder starts, and its own
+    stretch ran 0.5 s into the manoeuvre, a trim 6 of its standard errors off (issue 22)."""
     if not remove:
         none = Trim(0.0, "none", None, None, "not removed: the inputs are deflections from trim")
         return {name: none for name in inputs}
-    return {name: input_trim(t, x, (stated or {}).get(name)) for name, x in inputs.items()}
+    step = float(t[1] - t[0])
+    ends = [quiet_stretch(np.asarray(x, dtype=float), step) for x in inputs.values()]
+    onset = min((end for end in ends if end is not None), default=None)
+    return {name: input_trim(t, x, (stated or {}).get(name), onset) for name, x in inputs.items()}

@@ -10,7 +10,6 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from app.identification.output_error import TRIM_WINDOW_S
 from app.physics.channels import INPUTS, OUTPUTS
 from app.schemas.aircraft import Finite, Integer, Real
 from app.schemas.errors import invalid
@@ -24,6 +23,7 @@ from app.schemas.fit import (
 )
 from app.schemas.measurement import MeasuredRecord, check_size
 from app.schemas.model import ModelSpec
+from app.schemas.trim import TrimOut
 
 Input = Literal["delta_a", "delta_r"]
 Output = Literal["beta", "p", "r", "phi", "ay"]
@@ -81,8 +81,10 @@ class TimeDomainFitRequest(BaseModel):
     trim: dict[Input, Finite] = Field(
         default_factory=dict,
         description="Trim deflection of an input, rad, subtracted from every record; an input "
-        f"not named: its mean over each record's first {TRIM_WINDOW_S:g} s (which must then be "
-        "at trim).",
+        "not named: each record's estimate, the mean of its quiet stretch before the "
+        "excitation (the samples before the input first leaves its initial level by more than "
+        "5 noise standard deviations, at least max(20 samples, 0.5 s)), else the record's "
+        "mean; the answer's trim says which.",
         examples=[{"delta_a": -0.004, "delta_r": 0.01}],
     )
     hold: Literal["zoh", "foh"] = Field(
@@ -157,7 +159,7 @@ class TimeDomainFitResponse(BaseModel):
                     "variance_inflation": {"Cn_r": 1.1},
                     "outputs": {"r": EXAMPLE_OUTPUT},
                     "trims": [{"delta_a": -0.004, "delta_r": 0.01}],
-                    "trim_source": {"delta_a": "first_second_mean", "delta_r": "stated"},
+                    "trim": [{"delta_a": TrimOut.model_config["json_schema_extra"]["examples"][0]}],  # type: ignore[index]
                     "held_inputs": [[]],
                     "hold": "foh",
                 }
@@ -214,9 +216,9 @@ class TimeDomainFitResponse(BaseModel):
     trims: list[dict[Input, float]] = Field(
         description="Per record, the trim subtracted from each input it holds, rad."
     )
-    trim_source: dict[Input, Literal["stated", "first_second_mean"]] = Field(
-        description="Per input: stated in the request, or each record's mean over its first "
-        f"{TRIM_WINDOW_S:g} s."
+    trim: list[dict[Input, TrimOut]] = Field(
+        description="Per record, how the trim of each input it holds was found: stated, the "
+        "quiet stretch's mean with its standard error, or the record's mean."
     )
     held_inputs: list[list[Input]] = Field(
         description="Per record, the inputs it lacks, taken as held at trim."

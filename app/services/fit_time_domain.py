@@ -7,6 +7,7 @@ from typing import Any
 from app.identification.output_error import fit_output_error
 from app.schemas.fit import fitted_model, priors_of
 from app.schemas.fit_time_domain import TimeDomainFitRequest
+from app.schemas.trim import trim_data
 from app.services.fit import correlation_data, tensions
 
 
@@ -46,7 +47,7 @@ def compute(request: TimeDomainFitRequest) -> dict[str, Any]:
         "variance_inflation": result.variance_inflation,
         "outputs": {name: asdict(o) for name, o in result.outputs.items()},
         "trims": [dict(t) for t in result.trims],
-        "trim_source": result.trim_source,
+        "trim": [{name: trim_data(t) for name, t in found.items()} for found in result.trim_found],
         "held_inputs": [list(h) for h in result.held_inputs],
         "hold": result.hold,
     }

@@ -4,6 +4,9 @@ biases, holds); a fitted model that can be posted again; located 422s."""
 
 from typing import Any
 
+import pytest
+
+from app.identification.trim import input_trims
 from tests.identification.test_output_error import TRIM, TRUTH, closed_loop_record
 
 RECORD = closed_loop_record(11)
@@ -43,7 +46,11 @@ def test_frequency_domain_fit_refuses_what_the_time_domain_fit_estimates(client)
     assert abs(body["chi_square_after"] - 5 * n) < 1e-6 * n  # R is the mean squared residual
     assert body["chi_square_before"] > body["chi_square_after"]
     assert set(body["outputs"]) == {"beta", "p", "r", "phi", "ay"}
-    assert body["trim_source"] == {"delta_a": "first_second_mean", "delta_r": "first_second_mean"}
+    estimated = input_trims(RECORD.t, RECORD.inputs)
+    for name in ("delta_a", "delta_r"):
+        expected = estimated[name]
+        assert body["trim"][0][name]["source"] == expected.source != "stated"
+        assert body["trims"][0][name] == pytest.approx(expected.value, rel=1e-12, abs=1e-15)
     assert body["held_inputs"] == [[]]
     assert body["hold"] == "foh"
     assert body["model"]["aircraft"]["Cn_r"] == body["estimates"]["Cn_r"]["value"]
@@ -56,7 +63,9 @@ def test_stated_trim_is_reported(client) -> None:
     assert response.status_code == 200
     body = response.json()
     assert body["trims"] == [TRIM]
-    assert body["trim_source"] == {"delta_a": "stated", "delta_r": "stated"}
+    assert [{k: t["source"] for k, t in found.items()} for found in body["trim"]] == [
+        {"delta_a": "stated", "delta_r": "stated"}
+    ]
 
 
 def test_bad_input_is_a_422_naming_the_field(client) -> None:

@@ -11,12 +11,12 @@ from scipy import signal
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
 from app.identification.output_error import (
-    TRIM_WINDOW_S,
     coloured_scatter,
     fit_output_error,
 )
 from app.identification.signals import chirp
 from app.identification.spectra import estimate_frequency_response
+from app.identification.trim import input_trims
 from app.physics.channels import OUTPUTS
 from app.physics.errors import ParameterError
 from app.physics.model import LateralModel
@@ -103,13 +103,15 @@ def test_leveller_record_gives_derivatives_within_two_stated_sigma_at_the_normal
     assert z.max() < 3.5
 
 
-def test_default_trim_is_the_first_seconds_mean() -> None:
+def test_default_trim_is_each_records_estimate_and_said() -> None:
+    """Not one sample nor a fixed first second: the trim module's estimate of each input."""
     record = closed_loop_record(7)
     result = fit_output_error(TRUTH, [record], ["Cn_r"], time_limit_s=30)
-    window = int(TRIM_WINDOW_S * RATE)
+    estimated = input_trims(record.t, record.inputs)
     for name in TRIM:
-        assert result.trims[0][name] == pytest.approx(np.mean(getattr(record, name)[:window]))
-    assert result.trim_source == {"delta_a": "first_second_mean", "delta_r": "first_second_mean"}
+        expected, found = estimated[name], result.trim_found[0][name]
+        assert found.source == expected.source != "stated"
+        assert result.trims[0][name] == found.value == expected.value
 
 
 def test_fit_at_the_stated_trim_states_biases_noise_and_white_residuals() -> None:
@@ -139,8 +141,8 @@ def test_stated_trim_is_used_and_said() -> None:
     record = closed_loop_record(8)
     result = fit_output_error(TRUTH, [record], ["Cn_r"], trim={"delta_a": TRIM["delta_a"]})
     assert result.trims[0]["delta_a"] == TRIM["delta_a"]
-    assert result.trim_source["delta_a"] == "stated"
-    assert result.trim_source["delta_r"] == "first_second_mean"
+    assert result.trim_found[0]["delta_a"].source == "stated"
+    assert result.trim_found[0]["delta_r"].source != "stated"
 
 
 def test_coloured_scatter_matches_the_double_sum_over_lags() -> None:

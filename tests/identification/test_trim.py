@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.identification.measurement import TimeRecord
-from app.identification.trim import input_trim
+from app.identification.trim import input_trim, input_trims
 from app.identification.verification import verify
 from app.physics.aircraft import NAVION
 from app.physics.channels import OUTPUTS
@@ -99,6 +99,30 @@ def test_without_a_quiet_stretch_the_record_mean_is_taken_and_said():
 
     assert trim.source == "record_mean" and trim.std_error is None
     assert "no quiet stretch" in trim.note
+
+
+def test_every_quiet_stretch_ends_where_the_first_input_moves():
+    """A rudder chirp from 2 s and an aileron that follows it slowly (a leveller's response,
+    0.3 noise standard deviations per second, inside the 5-sigma band for over a second): the
+    aileron's own stretch runs into the manoeuvre; taken to the rudder's onset it does not, and
+    over 200 seeds its error is within 2 stated standard errors in at least 90 % of them."""
+    rate, noise, trim = 50.0, 1e-4, 0.01
+    t = np.arange(0.0, 10.0, 1 / rate)
+    moving = t >= 2.0
+    inside, own_late = 0, 0
+    for seed in range(200):
+        rng = np.random.default_rng(seed)
+        rudder = np.where(moving, 0.02 * np.sin(3.0 * (t - 2.0)), 0.0)
+        rudder = rudder + noise * rng.standard_normal(t.size)
+        aileron = trim + np.where(moving, 0.3 * noise * (t - 2.0), 0.0)
+        aileron = aileron + noise * rng.standard_normal(t.size)
+        found = input_trims(t, {"delta_a": aileron, "delta_r": rudder})["delta_a"]
+        alone = input_trim(t, aileron)
+        assert found.source == "quiet_stretch" and found.window_s[1] <= 2.0 + 1 / rate
+        own_late += alone.window_s[1] > 2.2
+        inside += abs(found.value - trim) < 2 * found.std_error
+    assert own_late > 100  # the aileron alone looks quiet well past the rudder's onset
+    assert inside >= 180
 
 
 def test_verification_with_the_quiet_stretch_is_closer_to_the_true_trims_than_one_sample():
