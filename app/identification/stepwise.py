@@ -218,31 +218,31 @@ def _enter(
     (:func:`_ladder`)."""
     budget = max(deadline - time.perf_counter(), 1e-3)
     _, free = _assemble(model, terms, current.model)
-    effects = [t for t in left if t in CATALOG]
-    rungs = max((len(CATALOG[e]().values) for e in effects), default=1)
-    ladder = _ladder(model, measurement, data, priors, terms, current,
-                     [t for t in left if t not in CATALOG], rungs, budget)  # fmt: skip
-    trials: list[tuple[str, FitResult, tuple[str, ...]]] = []
-    if ladder:  # the best single derivative correction
-        trials.append((ladder[0][0][-1], ladder[0][1], (ladder[0][0][-1],)))
-    for term in effects:
+    ladder = _Ladder(model, measurement, data, priors, terms, current,
+                     [t for t in left if t not in CATALOG], budget)  # fmt: skip
+    trials: list[tuple[Step, FitResult]] = []
+    if (single := ladder.rung(1)) is not None:  # the best single derivative correction
+        (name,), refit = single
+        drop = current.chi_square_after - refit.chi_square_after
+        trials.append((_step(name, (name,), drop, refit, len(left)), refit))
+    for term in (t for t in left if t in CATALOG):
         trial_model, trial_free = _assemble(model, [*terms, term], current.model)
         added = tuple(n for n in trial_free if n not in free)
         refit = _fit(trial_model, measurement, trial_free, priors, budget)
-        rival = ladder[min(len(added), len(ladder)) - 1][1] if ladder else None
-        if rival is None or _strongly_better(refit, rival):
-            trials.append((term, refit, added))
-    best = None
-    for term, refit, added in trials:
         step = _step(term, added, current.chi_square_after - refit.chi_square_after, refit,
                      len(left))  # fmt: skip
-        if (
-            step.p_value < SIGNIFICANCE
-            and step.delta_bic < 0
-            and (best is None or step.delta_bic < best[0].delta_bic)
-        ):
-            best = (step, refit)
-    return best
+        if not _passes(step):
+            continue  # its rivals need not be fitted
+        rival = ladder.rung(len(added))
+        if rival is None or _strongly_better(refit, rival[1]):
+            trials.append((step, refit))
+    passing = [trial for trial in trials if _passes(trial[0])]
+    return min(passing, key=lambda trial: trial[0].delta_bic) if passing else None
+
+
+def _passes(step: Step) -> bool:
+    """Whether a term's entry passes the F-to-enter test and lowers the BIC."""
+    return step.p_value < SIGNIFICANCE and step.delta_bic < 0
 
 
 def _strongly_better(effect: FitResult, rival: FitResult) -> bool:
@@ -252,37 +252,53 @@ def _strongly_better(effect: FitResult, rival: FitResult) -> bool:
     return rival.chi_square_after - effect.chi_square_after > STRONG_EVIDENCE_BIC * scale
 
 
-def _ladder(
-    model: LateralModel,
-    measurement: FrequencyMeasurement,
-    data: WeightedData,
-    priors: Mapping[str, Prior] | None,
-    terms: list[str],
-    current: FitResult,
-    derivatives: list[str],
-    rungs: int,
-    budget: float,
-) -> list[tuple[tuple[str, ...], FitResult]]:
-    """The best 1, 2, ... ``rungs`` derivative corrections to add, greedily (each screened at
-    the last rung's fit, then refitted): the rivals an effect of as many parameters must beat.
-    A derivative correction is the model's own structure, the simpler explanation; a new
-    physical effect enters only when it explains more than as many of them would."""
-    ladder: list[tuple[tuple[str, ...], FitResult]] = []
-    chosen: tuple[str, ...] = ()
-    last = current
-    for _ in range(min(rungs, len(derivatives))):
-        _, free = _assemble(model, [*terms, *chosen], last.model)
-        picks = _screen(last, data, free, [d for d in derivatives if d not in chosen])
+class _Ladder:
+    """The best 1, 2, ... derivative corrections to add, greedily (each screened at the last
+    rung's fit, then refitted): the rivals an effect of as many parameters must beat. A
+    derivative correction is the model's own structure, the simpler explanation; a new
+    physical effect enters only when it explains more than as many of them would. Rungs are
+    fitted only when asked for: an effect that does not pass the F-to-enter test needs none."""
+
+    def __init__(
+        self,
+        model: LateralModel,
+        measurement: FrequencyMeasurement,
+        data: WeightedData,
+        priors: Mapping[str, Prior] | None,
+        terms: list[str],
+        current: FitResult,
+        derivatives: list[str],
+        budget: float,
+    ) -> None:
+        self.model, self.measurement, self.data, self.priors = model, measurement, data, priors
+        self.terms, self.derivatives, self.budget = terms, derivatives, budget
+        self.rungs: list[tuple[tuple[str, ...], FitResult]] = []
+        self.last, self.exhausted = current, False
+
+    def rung(self, k: int) -> tuple[tuple[str, ...], FitResult] | None:
+        """The best ``k`` corrections (or as many as there are) and their fit; None if none."""
+        while len(self.rungs) < k and not self.exhausted:
+            self._climb()
+        return self.rungs[min(k, len(self.rungs)) - 1] if self.rungs else None
+
+    def _climb(self) -> None:
+        chosen = self.rungs[-1][0] if self.rungs else ()
+        _, free = _assemble(self.model, [*self.terms, *chosen], self.last.model)
+        left = [d for d in self.derivatives if d not in chosen]
+        picks = _screen(self.last, self.data, free, left) if left else []
         if not picks:
-            break
+            self.exhausted = True
+            return
         fits = []
         for pick in picks:
-            trial_model, trial_free = _assemble(model, [*terms, *chosen, pick], last.model)
-            fits.append((pick, _fit(trial_model, measurement, trial_free, priors, budget)))
-        pick, last = min(fits, key=lambda item: item[1].chi_square_after)
-        chosen = (*chosen, pick)
-        ladder.append((chosen, last))
-    return ladder
+            trial_model, trial_free = _assemble(
+                self.model, [*self.terms, *chosen, pick], self.last.model
+            )
+            fits.append(
+                (pick, _fit(trial_model, self.measurement, trial_free, self.priors, self.budget))
+            )
+        pick, self.last = min(fits, key=lambda item: item[1].chi_square_after)
+        self.rungs.append(((*chosen, pick), self.last))
 
 
 def _remove(
