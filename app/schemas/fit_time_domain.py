@@ -162,6 +162,8 @@ class TimeDomainFitResponse(BaseModel):
                     "trim": [{"delta_a": TrimOut.model_config["json_schema_extra"]["examples"][0]}],  # type: ignore[index]
                     "held_inputs": [[]],
                     "hold": "foh",
+                    "start": "equation_error",
+                    "model_error_std": {"Cn_r": 0.0008},
                 }
             ]
         }
@@ -224,3 +226,16 @@ class TimeDomainFitResponse(BaseModel):
         description="Per record, the inputs it lacks, taken as held at trim."
     )
     hold: Literal["zoh", "foh"] = Field(description="The simulation's input hold.")
+    start: Literal["given", "equation_error"] = Field(
+        description="Where the minimisation started: the model's values (given) or the "
+        "equation-error estimate from the measured states, whichever had the lower "
+        "output-error cost."
+    )
+    model_error_std: dict[str, float | None] = Field(
+        description="Per parameter, the model-error standard error from the disagreement of "
+        "the two halves of the records fitted alone, the parameter's unit; already included "
+        "in each estimate's std (added in quadrature). Null where a half does not determine "
+        "the parameter; empty when the fit or a half's fit did not converge within the "
+        "budget. A bias shared by both halves (model error common to the whole record) is "
+        "not seen by it."
+    )

@@ -50,4 +50,6 @@ def compute(request: TimeDomainFitRequest) -> dict[str, Any]:
         "trim": [{name: trim_data(t) for name, t in found.items()} for found in result.trim_found],
         "held_inputs": [list(h) for h in result.held_inputs],
         "hold": result.hold,
+        "start": result.start,
+        "model_error_std": dict(result.model_error_std),
     }

@@ -53,6 +53,10 @@ def test_frequency_domain_fit_refuses_what_the_time_domain_fit_estimates(client)
         assert body["trims"][0][name] == pytest.approx(expected.value, rel=1e-12, abs=1e-15)
     assert body["held_inputs"] == [[]]
     assert body["hold"] == "foh"
+    assert body["start"] in {"given", "equation_error"}
+    assert set(body["model_error_std"]) == set(FREE)  # the halves converged: the term is there
+    for name, extra in body["model_error_std"].items():
+        assert extra is None or 0.0 <= extra <= body["estimates"][name]["std"], name
     assert body["model"]["aircraft"]["Cn_r"] == body["estimates"]["Cn_r"]["value"]
     again = _post(client, model=body["model"], free=["Cn_dr"])
     assert again.status_code == 200
