@@ -162,7 +162,8 @@ def _dutch_roll(mode: Mode) -> str:
     """The Dutch roll's natural frequency (rad/s) and damping ratio, or why there are none (a
     fit may move its roots onto the real axis, or the root search may not converge)."""
     if mode.natural_frequency_rad_s is None or mode.damping_ratio is None:
-        return f"not oscillatory (root {mode.eigenvalue:.3g} 1/s)"
+        root = complex(mode.eigenvalue)
+        return f"not oscillatory (root {root.real if root.imag == 0 else root:.3g} 1/s)"
     return f"{mode.natural_frequency_rad_s:.3g} rad/s, damping ratio {mode.damping_ratio:.3f}"
 
 

@@ -187,15 +187,24 @@ def test_a_sensor_lag_on_one_output_is_out_of_catalog_and_its_proposal_reaches_t
     assert diagnose(refit.model, data).missing_effect is None
 
 
-@pytest.mark.slow
 def test_a_candidate_that_makes_the_dutch_roll_real_is_explained_not_a_crash():
-    """A hidden 0.08 s actuator lag at coherence 0.95 (30 averages, trial 4 of the diagnosis
-    benchmark): the unsteady sidewash refit puts a Dutch-roll root on the real axis, which the
-    explanation once formatted as a frequency (a TypeError, a 500 in /v1/diagnose)."""
-    from bench.diagnosis import OMEGA, _user_model
+    """A refit may put a Dutch-roll root on the real axis (found by make bench: a hidden 0.08 s
+    actuator lag, the unsteady sidewash refit's root at +0.0067 1/s), which the explanation once
+    formatted as a frequency (a TypeError, a 500 in /v1/diagnose). The candidate here is a
+    real diagnosis's, its Dutch roll with the effect replaced by such a root."""
+    from dataclasses import replace
+
+    from app.identification.verdict import size_words
+    from app.physics.modes import Mode
 
     truth = LateralModel(NAVION, (CATALOG["actuator_lag"]({"tau": 0.08}),))
     data = noisy_frequency_response(truth, OMEGA, 0.95, 30, seed=4)
-    result = diagnose(_user_model(4), data)
-    words = [c.explanation for c in result.ranking if "not oscillatory" in (c.explanation or "")]
-    assert words and all("with it" in w for w in words)
+    result = diagnose(LateralModel(NAVION), data)
+    candidate = next(
+        c for c in result.ranking
+        if c.dutch_roll_with is not None and CATALOG[c.effect].changes_dynamics
+    )  # fmt: skip
+    real = Mode("directional", complex(0.0067, 0.0), None, None, -1.0 / 0.0067)
+    words = size_words(replace(candidate, dutch_roll_with=real))
+    assert "not oscillatory (root 0.0067 1/s) with it" in words
+    assert "rad/s, damping ratio" in words  # the Dutch roll without it, as before
