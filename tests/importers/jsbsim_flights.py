@@ -59,7 +59,9 @@ JSBSim's dt is ``1 / integration_rate_hz`` (default 1000 Hz) and every ``k``-th 
 recorded (``k = integration_rate_hz / sample_rate_hz``). The surface set for a step is held over
 it (JSBSim's explicit integrators use the forces of the step's start), a zero-order hold that
 lags the sampled input by dt/2: 0.23 deg at 8 rad/s at 1000 Hz, 1.9 deg at JSBSim's default
-120 Hz. The fuel is frozen (``propulsion/fuel_freeze``) so that the mass and CG of the reference
+120 Hz. Every state is integrated by Adams-Bashforth 3, not JSBSim's default rectangular
+Euler for the rotational rates and attitude (:data:`INTEGRATED`: the first-order scheme's
+error was most of the linear part of the flights' model error). The fuel is frozen (``propulsion/fuel_freeze``) so that the mass and CG of the reference
 hold: the ``t6texan2`` feeds from its left tank only, and its CG moving right rolls it ~5 deg
 in 120 s with no input otherwise.
 
@@ -106,6 +108,15 @@ PROPERTIES = {
     "psi": "attitude/psi-rad",
 }
 FORCE_Y, MASS = "forces/fby-total-lbs", "inertia/mass-slugs"
+ADAMS_BASHFORTH_3 = 4
+INTEGRATED = ("rate/rotational", "rate/translational", "position/rotational",
+              "position/translational")  # fmt: skip
+"""JSBSim integrates every flight's four state groups by Adams-Bashforth 3 (its code 4), not
+its default rectangular Euler for the rotational rates and attitude: a first-order scheme's
+error grows with the step and, at the 1 kHz used here, shifted the Dutch roll enough that the
+linearisation missed a 0.02 deg rudder sweep by 0.46 % (p; 1.63 % with a wings-leveller),
+falling to 0.17 % (0.55 %) at 4 kHz. With Adams-Bashforth 2, 3 or 4 the miss is 0.14 %
+(0.38 %) at 1 kHz and 4 kHz alike: what is left is not the integrator."""
 GAIN_STEP = 1e-3  # normalised command: one-sided steps for the FCS map at the trim
 
 
@@ -392,6 +403,8 @@ def _fly(
         raise RuntimeError("the flight's trim is not the reference's")
     fdm["propulsion/fuel_freeze"] = 1  # mass and CG of the reference's trim
     fdm.set_dt(dt)
+    for name in INTEGRATED:
+        fdm[f"simulation/integrator/{name}"] = ADAMS_BASHFORTH_3
     gains = _fcs_map(aircraft, airspeed_fps, altitude_ft, latitude_deg)
     commands0 = {name: fdm[c] for name, (c, _) in zip(INPUTS, COMMANDS, strict=True)}
     props = [PROPERTIES[c] for c in CHANNELS if c != "ay"]

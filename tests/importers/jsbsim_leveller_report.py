@@ -29,34 +29,27 @@ halves' model-error term (``sig_me``, :mod:`app.identification.model_error`); ``
 measured surfaces, at the reference and at the fit, and the share of the miss's energy that
 the fit absorbs into its parameters (which no residual-based sigma can see).
 
-Measured (380 s in all, 2 shared cores), against before this branch (i22-oegap):
+Measured (117 s in all, 2 shared cores, flights integrated by Adams-Bashforth 3:
+:data:`tests.importers.jsbsim_flights.INTEGRATED`):
 
 - The reference is right: the fit to the linearisation has reduced chi-square 4.7e-8 and is
   within 8e-6 of the stock import, whose derivatives are the XML's constants.
-- Model error, not the fitter: JSBSim's linearisation misses the clean flight by 2.6 % (p),
-  3.0 % (phi), 0.5 % (beta, r, ay) at 0.2 deg with the leveller; 8.4 % and 10.3 % at 1 deg;
-  1.0 % in every output open loop. By rudder amplitude (lsim of the linearisation on the
-  measured surfaces, /tmp script): leveller 0.05/0.1/0.2 deg p 1.67/1.85/2.46 %, phi
-  1.55/1.85/2.68 %; open loop 0.05/0.2/1 deg p 0.49/1.05/6.2 %: a part growing with the
-  amplitude (the 6-DOF's nonlinearity) on a floor that does not (1.6 % in p, phi with the
-  leveller, 0.5 % open loop: a linear difference between the flight and the linearisation,
-  not found here; the full linearisation, longitudinal states included, misses alike).
-  Its energy is at the Dutch roll
-  (1-3 rad/s: 94-98 %); the fit absorbs 92 % (p), 96 % (phi) of it. On the noise-free flight
-  the fit goes to Cl_da 0.17 (ref 0.29): the bias is there without noise.
-- 0.2 deg, 20 % start: was max_iterations at 100 Jacobians (9 of 15 without a sigma); with
-  the noise relaxation converged in 41 (36 from the stock import), at the stock start's optimum.
-  z before -> after (model-error term): Cl_p +12.5 -> +6.5, Cl_r +10.9 -> +10.5,
-  Cl_da -11.3 -> -9.5, Cl_beta +11.3 -> +9.4, Cl_dr -8.0 -> -3.0, Cn_p +1.9 -> +1.7,
-  Cn_r +1.7 -> +0.7, Cn_da -1.7 -> -0.9, Cn_beta +1.7 -> +0.9, Cn_dr -1.9 -> -0.9,
-  Cy_p +1.9 -> +1.3, Cy_r, Cy_dr, Cy_beta, Cy_da unchanged (|z| <= 0.5). 10 of 15 within
-  2 sigma, as before: the roll derivatives' bias is common to both halves (the roll group is
-  collinear in the closed loop, |corr| 1.000 on the noise alone).
-- 1 deg: was max_iterations (13 of 15 without a sigma); converges in 62 Jacobians, all 15
-  determined, 0 within 2 sigma (max |z| 72, Cl_da 0.001): the 8-10 % model error; the
-  halves' fits did not finish within the 300 s budget (no model-error term).
-- Open loop (control): 5 of 12 within 2 sigma, max |z| 4.6 -> 3.1 (Cn_dr), started from the
-  equation-error estimate, 9 Jacobians.
+- The flight's integrator was part of the model error. With JSBSim's default rectangular
+  Euler on the rotational states (1 kHz) the linearisation missed a 0.02 deg rudder sweep by
+  0.46 % in p open loop and 1.63 % with the leveller, 0.17 % and 0.55 % at 4 kHz (a
+  first-order scheme's error); with Adams-Bashforth 2, 3 or 4, 0.14 % and 0.38 % at 1 and
+  4 kHz alike. Open loop at 0.2 deg the output-error fit then has 11 of 12 derivatives within
+  2 sigma, max |z| 2.3 (Cn_dr); with Euler it had 5 of 12, max |z| 3.1.
+- What is left with the leveller is the 6-DOF's nonlinearity, growing with the amplitude: the
+  linearisation misses the 0.2 deg flight by 2.25 % (p), 2.69 % (phi), 0.46 % (beta, r, ay),
+  the 1 deg flight by 8.5 % and 10.2 %. Its energy is at the Dutch roll; the fit absorbs 89 %
+  (p), 96 % (phi) of it into the roll derivatives, whose bias both halves share (the
+  model-error term cannot see it). 0.2 deg: 9 of 15 within 2 sigma, max |z| 10.5 (Cl_r;
+  Cl_p +6.4, Cl_da -9.5, Cl_beta +9.4, Cl_dr -3.2, Cn_p +2.1), from the perturbed start and
+  from the stock import alike. 1 deg: 0 of 15, max |z| 69.
+- Smaller is not the way out: at 0.05 deg (p miss 0.90 %) the fit converges but leaves 6 of
+  15 without a standard error and the rest 10-100 times wider (Cl_p sigma 0.38): the roll
+  group is not determined by so small a closed-loop record.
 """
 
 import time
