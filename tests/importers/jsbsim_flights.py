@@ -61,9 +61,10 @@ it (JSBSim's explicit integrators use the forces of the step's start), a zero-or
 lags the sampled input by dt/2: 0.23 deg at 8 rad/s at 1000 Hz, 1.9 deg at JSBSim's default
 120 Hz. Every state is integrated by Adams-Bashforth 3, not JSBSim's default rectangular
 Euler for the rotational rates and attitude (:data:`INTEGRATED`: the first-order scheme's
-error was most of the linear part of the flights' model error). The fuel is frozen (``propulsion/fuel_freeze``) so that the mass and CG of the reference
-hold: the ``t6texan2`` feeds from its left tank only, and its CG moving right rolls it ~5 deg
-in 120 s with no input otherwise.
+error was most of the linear part of the flights' model error). The fuel is frozen
+(``propulsion/fuel_freeze``) so that the mass and CG of the reference hold: the ``t6texan2``
+feeds from its left tank only, and its CG moving right rolls it ~5 deg in 120 s with no input
+otherwise.
 
 Wings-leveller
 --------------

@@ -52,7 +52,12 @@ Measured (117 s in all, 2 shared cores, flights integrated by Adams-Bashforth 3:
   group is not determined by so small a closed-loop record.
 """
 
+import functools
+import re
+import shutil
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -88,8 +93,35 @@ CASES = (  # name, rudder amplitude deg, leveller gains, start perturbed
 )
 
 
-def leveller_flight(amplitude_deg: float, leveller=LEVELLER, seed: int = SEED):
-    """The clean flight and the noisy one (the same cached flight, seeded noise)."""
+_COPIES = tempfile.TemporaryDirectory(prefix="jsbsim-no-sideslip-drag-")
+
+
+@functools.cache
+def without_sideslip_drag() -> str:
+    """The path of a private copy of the trim's aircraft without its drag due to sideslip
+    (``aero/coefficient/CDbeta``, ``qbar S 0.23 |beta|``, set to 0): every lateral derivative
+    and the trim unchanged (the drag is 0 at ``beta = 0`` and has no slope there), only the
+    airspeed the sweep bleeds off through ``|beta|`` is gone."""
+    import jsbsim
+
+    aircraft = TRIMS[TRIM][0]
+    folder = Path(_COPIES.name) / aircraft
+    shutil.copytree(Path(jsbsim.get_default_root_dir()) / "aircraft" / aircraft, folder)
+    xml = folder / f"{aircraft}.xml"
+    pattern = r'(<function name="aero/coefficient/CDbeta">.*?<value>)[^<]*(</value>)'
+    text, n = re.subn(pattern, r"\g<1>0.0\2", xml.read_text(), count=1, flags=re.S)
+    if n != 1:
+        raise RuntimeError(f"no CDbeta with a constant factor in {xml}")
+    xml.write_text(text)
+    return str(folder)
+
+
+def leveller_flight(
+    amplitude_deg: float, leveller=LEVELLER, seed: int = SEED, aircraft: str | None = None
+):
+    """The clean flight and the noisy one (the same cached flight, seeded noise) of
+    ``aircraft`` (the trim's stock aircraft, or the path of a private copy of it)."""
+    aircraft = aircraft or TRIMS[TRIM][0]
     amplitude = float(np.radians(amplitude_deg))
     kwargs = dict(
         inputs=("delta_r",),
@@ -97,11 +129,11 @@ def leveller_flight(amplitude_deg: float, leveller=LEVELLER, seed: int = SEED):
         amplitude_rad=(float(np.radians(0.1)), amplitude),
         **_conditions(TRIM),
     )
-    clean = fly_sweeps(TRIMS[TRIM][0], **kwargs)
+    clean = fly_sweeps(aircraft, **kwargs)
     rms = {o: NOISE_FRACTION * float(np.sqrt(np.mean(getattr(clean, o) ** 2))) for o in OUTPUTS}
     surface = SURFACE_NOISE_FRACTION * amplitude
     rms |= {"delta_a": surface, "delta_r": surface}
-    return clean, fly_sweeps(TRIMS[TRIM][0], noise_rms=rms, seed=seed, **kwargs)
+    return clean, fly_sweeps(aircraft, noise_rms=rms, seed=seed, **kwargs)
 
 
 def record_of(flight, with_aileron: bool = True) -> TimeRecord:
@@ -152,9 +184,17 @@ def frequency_domain(record: TimeRecord) -> str:
     return said + (f", dropped {sorted(e.dropped_pairs)}" if e.dropped_pairs else "")
 
 
-def run(amplitude_deg: float, leveller=LEVELLER, perturb: bool = True, seed: int = SEED) -> dict:
-    """Fly, fit, compare: the figures, by name."""
-    clean, noisy = leveller_flight(amplitude_deg, leveller, seed)
+def run(
+    amplitude_deg: float,
+    leveller=LEVELLER,
+    perturb: bool = True,
+    seed: int = SEED,
+    aircraft: str | None = None,
+) -> dict:
+    """Fly ``aircraft`` (:func:`leveller_flight`), fit, compare: the figures, by name. The
+    reference is the stock aircraft's linearisation: a copy must not change its lateral
+    derivatives."""
+    clean, noisy = leveller_flight(amplitude_deg, leveller, seed, aircraft)
     record = record_of(noisy, with_aileron=leveller is not None)
     said = frequency_domain(record)
     stock = imported_model(TRIM)
