@@ -19,9 +19,12 @@ Two questions, kept apart because the answers differ:
    (measured: |z| at most 1.6, RMS 0.3-0.8).
 2. **How far is the 6-DOF flight from its linearisation?** On the flights themselves the
    Dutch-roll frequency comes out 0.09-0.13 % low (1.4788-1.4791 against 1.48077 rad/s),
-   4.5-5.6 of the stated sigma: the flight is not the linearisation at that level (the same surfaces
-   through the linear model give -0.4 to +0.5 sigma), and a fit's sigma, from the noise, cannot
-   cover a model error. The test bounds that error by the estimate's accuracy goal (0.15 dB,
+   4.2-5.3 of the stated sigma: the sweep bleeds airspeed through the aircraft's drag due to
+   sideslip (``0.23 |beta|``) as it crosses the Dutch roll, whose frequency is proportional to
+   the airspeed (:mod:`tests.importers.test_jsbsim_leveller`). On a copy without that drag the
+   stated sigma cover the flights' error too (measured over the 8 seeds: standardised RMS
+   0.48-0.89, |z| at most 1.64). A fit's sigma, from the noise, cannot cover the stock
+   flights' model error; the test bounds it by the estimate's accuracy goal (0.15 dB,
    1 deg RMS, issue 10) carried to the modes: near the Dutch roll the phase of a second-order
    response turns by ``1 / (zeta omega_n)`` rad per rad/s, so 1 deg of phase is
    ``zeta omega_n pi / 180`` of frequency (0.0030 rad/s here, 0.20 %); the resonant peak is
@@ -44,6 +47,7 @@ from app.physics.modes import modes  # noqa: E402
 from app.physics.simulation import simulate  # noqa: E402
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions, imported_model  # noqa: E402
 from tests.importers.jsbsim_flights import OUTPUTS, fly_sweeps  # noqa: E402
+from tests.importers.jsbsim_leveller_report import without_sideslip_drag  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
@@ -61,8 +65,9 @@ QUANTITIES = (  # mode, quantity, its standard deviation
 )
 
 
-def _flights():
-    aircraft = TRIMS[TRIM][0]
+def _flights(aircraft: str | None = None):
+    """The aileron and the rudder sweep of ``aircraft`` (the stock aircraft, or a copy's path)."""
+    aircraft = aircraft or TRIMS[TRIM][0]
     return [
         fly_sweeps(aircraft, inputs=i, **_conditions(TRIM)) for i in (("delta_a",), ("delta_r",))
     ]
@@ -81,12 +86,12 @@ def _truth() -> dict[tuple[str, str], float]:
     }
 
 
-def _fitted(seed: int, linear: bool):
+def _fitted(seed: int, linear: bool, aircraft: str | None = None):
     """The fitted modes of the noisy records of the flights (``linear``: outputs simulated)."""
     model = imported_model(TRIM)
     rng = np.random.default_rng(seed)
     records = []
-    for flight in _flights():
+    for flight in _flights(aircraft):
         if linear:
             u = np.vstack([flight.delta_a, flight.delta_r])
             simulated = simulate(model, float(flight.t[1] - flight.t[0]), u, hold="foh")
@@ -122,6 +127,17 @@ def test_the_stated_mode_sigma_cover_the_random_error_of_the_flights_inputs():
     truth = _truth()
     z = np.array([list(_z(_fitted(seed, linear=True), truth).values()) for seed in SEEDS])
     assert np.all(np.isfinite(z))
+    rms = np.sqrt(np.mean(z**2, axis=0))
+    assert np.all(rms <= COVERAGE), dict(zip(QUANTITIES, rms, strict=True))
+    assert np.max(np.abs(z)) <= MAX_Z
+
+
+def test_without_the_sideslip_drag_the_stated_mode_sigma_cover_the_flights_error():
+    """The stock flights' Dutch roll is 4-5 sigma slow because the sweep bleeds airspeed
+    through the drag due to sideslip (module docstring); a copy without it is covered."""
+    truth = _truth()
+    copy = without_sideslip_drag()
+    z = np.array([list(_z(_fitted(s, linear=False, aircraft=copy), truth).values()) for s in SEEDS])
     rms = np.sqrt(np.mean(z**2, axis=0))
     assert np.all(rms <= COVERAGE), dict(zip(QUANTITIES, rms, strict=True))
     assert np.max(np.abs(z)) <= MAX_Z
