@@ -164,6 +164,7 @@ class TimeDomainFitResponse(BaseModel):
                     "hold": "foh",
                     "start": "equation_error",
                     "model_error_std": {"Cn_r": 0.0008},
+                    "assumptions": ["One flight condition over every record: ..."],
                 }
             ]
         }
@@ -238,4 +239,9 @@ class TimeDomainFitResponse(BaseModel):
         "the parameter; empty when the fit or a half's fit did not converge within the "
         "budget. A bias shared by both halves (model error common to the whole record) is "
         "not seen by it."
+    )
+    assumptions: list[str] = Field(
+        description="What the fit assumed that the request did not state, in words: one "
+        "flight condition (airspeed) over the records, exact measured surfaces, no process "
+        "noise, and whether the model-error term is included."
     )

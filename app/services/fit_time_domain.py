@@ -10,6 +10,35 @@ from app.schemas.fit_time_domain import TimeDomainFitRequest
 from app.schemas.trim import trim_data
 from app.services.fit import correlation_data, tensions
 
+CONSTANT_FLIGHT_CONDITION = (
+    "One flight condition over every record: the model's airspeed, altitude and trim. The "
+    "lateral model has no speed of its own, so a record that loses airspeed (a sweep through "
+    "the Dutch roll bleeds it through the drag due to sideslip) has a lower Dutch-roll "
+    "frequency than the model's, which the fit takes into the derivatives; no stated std "
+    "includes that bias (docs/estimation.md, Time-domain output error)."
+)
+EXACT_SURFACES = (
+    "The measured surfaces drive the model as exact inputs: their noise is not modelled, and "
+    "where it is not small against their motion it biases the estimates (an open-loop "
+    "simulation integrates it through a near-neutral spiral)."
+)
+NO_PROCESS_NOISE = (
+    "No process noise: the residuals are the outputs' measurement noise and model error; "
+    "turbulence or a gust makes them coloured, which widens each std (Morelli and Klein) "
+    "but does not remove its bias."
+)
+
+
+def assumptions(model_error_std: dict[str, float | None]) -> list[str]:
+    """What the fit assumed that the request did not state, in words."""
+    said = [CONSTANT_FLIGHT_CONDITION, EXACT_SURFACES, NO_PROCESS_NOISE]
+    if not model_error_std:
+        said.append(
+            "No model-error term: the fit or a half-record's fit did not converge within the "
+            "budget, so each std is the coloured-residual bound alone."
+        )
+    return said
+
 
 def compute(request: TimeDomainFitRequest) -> dict[str, Any]:
     """The :class:`TimeDomainFitResponse` of ``request``, as plain data.
@@ -52,4 +81,5 @@ def compute(request: TimeDomainFitRequest) -> dict[str, Any]:
         "hold": result.hold,
         "start": result.start,
         "model_error_std": dict(result.model_error_std),
+        "assumptions": assumptions(result.model_error_std),
     }

@@ -57,6 +57,9 @@ def test_frequency_domain_fit_refuses_what_the_time_domain_fit_estimates(client)
     assert set(body["model_error_std"]) == set(FREE)  # the halves converged: the term is there
     for name, extra in body["model_error_std"].items():
         assert extra is None or 0.0 <= extra <= body["estimates"][name]["std"], name
+    said = " ".join(body["assumptions"])
+    assert "airspeed" in said and "surfaces" in said and "process noise" in said
+    assert "No model-error term" not in said  # the halves converged
     assert body["model"]["aircraft"]["Cn_r"] == body["estimates"]["Cn_r"]["value"]
     again = _post(client, model=body["model"], free=["Cn_dr"])
     assert again.status_code == 200
@@ -93,3 +96,10 @@ def test_bad_input_is_a_422_naming_the_field(client) -> None:
     response = _post(client, records=[no_output])
     assert response.status_code == 422
     assert response.json()["detail"][0]["loc"][:3] == ["body", "records", 0]
+
+
+def test_a_fit_without_the_model_error_term_says_so() -> None:
+    from app.services.fit_time_domain import assumptions
+
+    assert any("No model-error term" in said for said in assumptions({}))
+    assert not any("No model-error term" in said for said in assumptions({"Cn_r": 1e-3}))
