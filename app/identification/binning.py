@@ -33,7 +33,7 @@ standard deviations account for the three errors the smoothing brings:
   term is computed from the lines and subtracted (:func:`_merge_error`).
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -83,7 +83,8 @@ class LineSpectra:
         not move (biased when both move: for comparison only)
     noise_from_bins : True when each line holds too few segments to measure the noise (one
         transform of each whole record): the noise is then the scatter of a bin's lines about
-        the bin's estimate, which the rectangular window leaves independent
+        a response linear in frequency across the bin (:func:`_local_linear_noise`), which
+        the rectangular window leaves independent
 
     The spectra share one arbitrary scale, which cancels in every ratio.
     """
@@ -357,10 +358,8 @@ def _sums(lines: LineSpectra, scatter: np.ndarray, bins: np.ndarray, kept: np.nd
     fitted = lines.inputs if lines.conditioned else 1  # responses fitted at each line
     averages = lines.segment_averages * _line_averages(lines, count)
     summed_gxx, summed_gxy = _bin_sums(starts, gxx), _bin_sums(starts, gxy)
-    if lines.noise_from_bins:  # the bin's lines about the bin's estimate: count K - q of them
-        binned = replace(lines, gxx=summed_gxx, gxy=summed_gxy,
-                         gyy=_bin_sums(starts, lines.gyy[:, kept]))  # fmt: skip
-        residual, weight = line_noise(binned), np.maximum(count * lines.segments - fitted, 0.0)
+    if lines.noise_from_bins:
+        residual, weight = _local_linear_noise(lines, kept, starts, count, fitted)
         dof = 2.0 * weight
     else:
         independent = 1.0 - fitted / lines.segment_averages  # E[scatter] / (K sigma^2)
@@ -377,6 +376,41 @@ def _sums(lines: LineSpectra, scatter: np.ndarray, bins: np.ndarray, kept: np.nd
         averages=averages,
         variance=np.maximum(spread, 0.0) + lines.window_variance * lines.resolution**2,
     )
+
+
+def _local_linear_noise(
+    lines: LineSpectra, kept: np.ndarray, starts: np.ndarray, count: np.ndarray, fitted: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each bin's noise power from its lines' scatter about a response linear in frequency
+    across the bin, ``(q, C, B)``, and the residual's degrees of freedom per bin ``(B,)``: the
+    local polynomial method (Pintelon et al., *Automatica* 46(1), 2010) at degree 1.
+
+    One transform of a whole record has one segment per line, so the noise is measured across a
+    bin's ``K`` lines. About the bin's single estimate, the scatter would also count how much the
+    response itself changes across the bin (its slope), and state the noise too high where the
+    response is steep; about a line fitted to ``H(omega)`` it counts the noise alone, with
+    ``K - 2 q`` of ``K`` degrees of freedom left. A bin of one line has no slope to fit: its
+    scatter is about its single estimate, ``K - q`` left."""
+    omega, gxx, gxy = lines.omega[kept], lines.gxx[..., kept], lines.gxy[..., kept]
+    gyy = _bin_sums(starts, lines.gyy[:, kept])
+    mean = _bin_sums(starts, omega) / count
+    d = (omega - np.repeat(mean, count.astype(int))) / lines.resolution  # lines from the middle
+    q = lines.inputs
+    top = np.concatenate([gxx, gxx * d], axis=1)
+    gzz = _bin_sums(starts, np.concatenate([top, top * d]))  # (2q, 2q, B): [X, X d] regressors
+    gzy = _bin_sums(starts, np.concatenate([gxy, gxy * d]))  # (2q, C, B)
+    sloped = (count > 1) & (count * lines.segments > 2 * fitted)
+    gzz[q:, :, ~sloped] = gzz[:, q:, ~sloped] = gzy[q:, :, ~sloped] = 0.0  # no slope fitted
+    groups = [np.arange(q)] if lines.conditioned else [np.array([i]) for i in range(q)]
+    residual = np.empty((len(groups), gyy.shape[0], count.size))
+    for i, inputs in enumerate(groups):  # conditioned: one group, the same for every input
+        both = np.concatenate([inputs, inputs + q])
+        a = np.moveaxis(gzz[np.ix_(both, both)], -1, 0)  # (B, 2n, 2n)
+        b = np.moveaxis(gzy[both], -1, 0)  # (B, 2n, C)
+        terms = np.linalg.pinv(a, hermitian=True) @ b  # pinv: zero or rank-deficient slopes
+        residual[i] = np.maximum(gyy - np.real(np.sum(b.conj() * terms, axis=1)).T, 0.0)
+    weight = np.maximum(count * lines.segments - np.where(sloped, 2, 1) * fitted, 0.0)
+    return residual * np.ones((q, 1, 1)), weight
 
 
 def _bin_sums(starts: np.ndarray, values: np.ndarray) -> np.ndarray:
