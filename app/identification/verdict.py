@@ -12,17 +12,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
 
+from app.identification.candidate import Candidate
 from app.identification.compare import J_ACCEPTABLE, J_NEARLY_INDISTINGUISHABLE, Comparison
 from app.identification.relevance import MAX_CRAMER_RAO_PERCENT, Tolerance
 from app.identification.significance import ResidualStatistics
 from app.physics.channels import pair_name
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.modes import Mode
-
-if TYPE_CHECKING:
-    from app.identification.diagnose import Candidate
 
 DISTINGUISHABLE_BIC = 6.0
 """BIC difference above which two candidates count as distinguishable ("strong" evidence,

@@ -9,11 +9,11 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.identification.candidate import SIGNIFICANCE
 from app.identification.diagnose import (
     ALIAS_RESIDUAL,
     DEFAULT_TOLERANCE,
     KNOWN_PROPERTIES,
-    SIGNIFICANCE,
     candidates,
 )
 from app.identification.independence import copied_run, same_response

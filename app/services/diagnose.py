@@ -4,7 +4,8 @@ import math
 from dataclasses import asdict
 from typing import Any
 
-from app.identification.diagnose import SIGNIFICANCE, Candidate, Diagnosis, diagnose
+from app.identification.candidate import SIGNIFICANCE, Candidate
+from app.identification.diagnose import Diagnosis, diagnose
 from app.identification.held import held_statements
 from app.identification.measurement import FrequencyMeasurement
 from app.physics.effects import CATALOG
