@@ -1,14 +1,9 @@
-"""Lateral-dynamics frequency response and model improvement service (seed: J. Aircraft C80-122)."""
+"""Lateral-dynamics frequency response and model improvement (seed: J. Aircraft C80-122).
 
-import numpy  # noqa: F401  (load both BLAS libraries, numpy's and scipy's, before limiting them)
-import scipy.linalg  # noqa: F401
-from threadpoolctl import threadpool_limits
+The core, on numpy and scipy alone: :mod:`app.physics` (the lateral model, its responses and
+modes), :mod:`app.identification` (estimating frequency responses from flight records, fitting,
+diagnosing a missing effect) and :mod:`app.importers` (aircraft from JSBSim). The web service
+(:mod:`app.main`, the ``service`` extra) is built on them; docs/architecture.md maps the layers.
+"""
 
 __version__ = "0.1.0"
-
-# One BLAS thread per request: the service's matrices are small (a fit's Jacobian is about
-# 2000 x 20), and requests already run side by side, so BLAS threads only contend for the
-# cores. With OpenBLAS's default of one thread per core, each spinning while it waits, a
-# diagnosis on a loaded 2-core machine took 5 times as long (an SVD of 2000 x 17: 190 ms
-# against 0.8 ms with one thread).
-threadpool_limits(limits=1, user_api="blas")

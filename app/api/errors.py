@@ -25,6 +25,7 @@ from fastapi.exceptions import RequestValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.physics.errors import PhysicsError
+from app.services.budgets import OverBudgetError
 from app.store import StoreError, StoreUnavailableError
 
 APP_PACKAGE = Path(__file__).resolve().parent.parent
@@ -159,9 +160,17 @@ async def http_error_handler(request: Request, err: Exception) -> Response:
     return await http_exception_handler(request, err)
 
 
+async def over_budget_handler(request: Request, err: Exception) -> Response:
+    """FastAPI's 422 at the body's field that sets the work, of type ``compute_budget``."""
+    assert isinstance(err, OverBudgetError)
+    error = {"loc": ("body", *err.loc), "msg": str(err), "type": "compute_budget"}
+    return await validation_error_handler(request, RequestValidationError([error]))
+
+
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(PhysicsError, physics_error_handler)
+    app.add_exception_handler(OverBudgetError, over_budget_handler)
     app.add_exception_handler(RequestValidationError, validation_error_handler)
     app.add_exception_handler(StoreError, store_error_handler)
     app.add_exception_handler(StarletteHTTPException, http_error_handler)

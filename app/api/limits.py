@@ -1,10 +1,11 @@
-"""Limits on the work of one request: compute budgets checked before computing, and a bounded
-number of concurrent heavy computations (fits, diagnoses), each run with its time limit.
+"""Limits on the work of one request: a bounded number of concurrent heavy computations (fits,
+diagnoses), each run with its time limit (the compute budgets checked before computing are the
+services': :mod:`app.services.budgets`).
 
 Every number is a field of :class:`app.config.Settings` (README, "Limits and configuration").
 Route usage::
 
-    limits.check_fit_budget(request)
+    budgets.check_fit_budget(request)
     with limits.heavy("fit", request.time_limit_s) as time_limit_s:
         result = fit(model, measurement, free, priors, time_limit_s=time_limit_s)
 
@@ -17,97 +18,17 @@ import statistics
 import threading
 import time
 from collections import deque
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import lru_cache
 from typing import Literal
 
 from fastapi import HTTPException, status
-from fastapi.exceptions import RequestValidationError
 
 from app.api.observability import timed_identification
 from app.config import get_settings
-from app.identification.diagnose import candidates
-from app.identification.fit import default_free
-from app.identification.output_error import recorded_pairs
-from app.schemas.diagnose import DiagnoseRequest
-from app.schemas.fit import FitRequest
-from app.schemas.fit_time_domain import TimeDomainFitRequest
-from app.schemas.input_design import InputDesignRequest
 
 HeavyKind = Literal["fit", "diagnosis", "simulation"]
-
-
-def check_frequency_response_budget(points: int, models: int) -> None:
-    """422 at ``frequency`` when ``points x models`` exceeds ``MAX_COMPUTE_POINTS``."""
-    _check_budget("max_compute_points", ("body", "frequency"), frequencies=points, models=models)
-
-
-def check_fit_budget(request: FitRequest) -> None:
-    """422 at ``free`` when measured frequencies x free parameters exceeds
-    ``MAX_IDENTIFICATION_WORK``."""
-    _check_identification_budget(request, candidates=1)
-
-
-def check_time_domain_fit_budget(request: TimeDomainFitRequest) -> None:
-    """422 at ``free`` when time samples x free parameters exceeds ``MAX_IDENTIFICATION_WORK``
-    (each iteration simulates every record twice per free parameter)."""
-    free: Sequence[str] | None = request.free
-    if free is None:
-        pairs = recorded_pairs([r.to_record() for r in request.records])
-        free = default_free(request.model.to_model(), pairs)
-    _check_budget(
-        "max_identification_work",
-        ("body", "free"),
-        time_samples=sum(len(r.t) for r in request.records),
-        free_parameters=max(len(free), 1),
-    )
-
-
-def check_input_design_budget(request: InputDesignRequest) -> None:
-    """422 at ``free`` when harmonics x parameters exceeds ``MAX_IDENTIFICATION_WORK`` (the
-    chirp's information needs the model's derivatives at every harmonic below Nyquist)."""
-    _check_budget(
-        "max_identification_work",
-        ("body", "free"),
-        harmonics=round(request.duration_s * request.sample_rate_hz) // 2,
-        free_parameters=max(len(request.names()), 1),
-    )
-
-
-def check_diagnosis_budget(request: DiagnoseRequest) -> None:
-    """422 at ``free`` when measured frequencies x free parameters x candidate effects exceeds
-    ``MAX_IDENTIFICATION_WORK``."""
-    tried = request.effects
-    if tried is None:
-        tried = candidates(request.model.to_model(), request.unknown_properties())
-    _check_identification_budget(request, candidates=len(tried))
-
-
-def _check_identification_budget(request: FitRequest, *, candidates: int) -> None:
-    measured = request.measurement.to_measurement()
-    model = request.model.to_model()
-    free = default_free(model, measured.channels) if request.free is None else request.free
-    _check_budget(
-        "max_identification_work",
-        ("body", "free"),
-        frequencies=measured.omega.size,
-        free_parameters=max(len(free), 1),
-        candidate_effects=max(candidates, 1),
-    )
-
-
-def _check_budget(setting: str, loc: tuple[str, ...], **factors: int) -> None:
-    limit = getattr(get_settings(), setting)
-    work = math.prod(factors.values())
-    if work <= limit:
-        return
-    terms = " x ".join(f"{value} {name.replace('_', ' ')}" for name, value in factors.items())
-    message = (
-        f"this request needs {terms} = {work} evaluations, over the compute budget "
-        f"{setting.upper()}={limit}: ask for fewer"
-    )
-    raise RequestValidationError([{"loc": loc, "msg": message, "type": "compute_budget"}])
 
 
 MEASURED_DURATIONS = 32

@@ -12,7 +12,8 @@ request id, access log, metrics), takes one of the ``MAX_CONCURRENT_HEAVY`` slot
 take too (:func:`app.api.limits.heavy_slots`: a request waits for it up to
 ``HEAVY_QUEUE_WAIT_S``, then gets a 503 with a measured ``Retry-After``), and hands the
 request's head and body to an idle worker. The worker runs the service's own routes and error
-handlers on it (:func:`app.main.create_worker_app`) and sends the rendered response back. A
+handlers on it (the application that the factory given to :func:`use` builds:
+:func:`app.main.create_worker_app`) and sends the rendered response back. A
 worker that has not answered within ``WORKER_TIME_LIMIT_S`` is killed and replaced, and its
 request is a 503: the limit bounds the work no other limit does (parsing and estimation), and
 stays above the fits' and diagnoses' own limits, at which they stop by themselves.
@@ -35,6 +36,7 @@ import queue
 import signal
 import threading
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from typing import Any
@@ -42,6 +44,7 @@ from typing import Any
 from fastapi import HTTPException, status
 
 from app.api.observability import record_identifications, reported_identifications
+from app.api.threads import one_blas_thread
 from app.config import Settings, get_settings
 
 STARTUP_TIMEOUT_S = 30.0
@@ -93,9 +96,9 @@ class WorkerError(RuntimeError):
 class _Worker:
     """One worker process and this process's end of its pipe."""
 
-    def __init__(self, context: Any) -> None:
+    def __init__(self, context: Any, app_factory: Callable[[], Any]) -> None:
         self.connection, child = context.Pipe()
-        self.process = context.Process(target=serve, args=(child,), daemon=True)
+        self.process = context.Process(target=serve, args=(child, app_factory), daemon=True)
         self.process.start()
         child.close()
         self.ready = False
@@ -130,12 +133,13 @@ class _Worker:
 class WorkerPool:
     """``size`` workers, each answering one request at a time; blocking calls, for a thread."""
 
-    def __init__(self, size: int, settings: Settings) -> None:
+    def __init__(self, size: int, settings: Settings, app_factory: Callable[[], Any]) -> None:
         self.settings = settings
         self._context = multiprocessing.get_context("spawn")
+        self._factory = app_factory
         self._idle: queue.SimpleQueue[_Worker] = queue.SimpleQueue()
         for _ in range(size):
-            self._idle.put(_Worker(self._context))
+            self._idle.put(_Worker(self._context, app_factory))
 
     def answer(self, job: Job, time_limit_s: float) -> Reply:
         """A worker's reply to ``job``; a 503 when none answered within ``time_limit_s``.
@@ -149,7 +153,7 @@ class WorkerPool:
             logger.warning("a worker %s on %s %s: replaced", why, job.scope["method"],
                            job.scope["path"])  # fmt: skip
             worker.stop()
-            worker = _Worker(self._context)
+            worker = _Worker(self._context, self._factory)
             raise HTTPException(
                 status.HTTP_503_SERVICE_UNAVAILABLE,
                 detail=f"the worker handling the request {why} and was stopped; if it ran "
@@ -177,6 +181,15 @@ class WorkerPool:
 
 _pool: WorkerPool | None = None
 _pool_lock = threading.Lock()
+_app_factory: Callable[[], Any] | None = None
+
+
+def use(app_factory: Callable[[], Any]) -> None:
+    """Have the workers answer with the application ``app_factory()`` builds (a module-level
+    function, which ``spawn`` passes to each worker by name): called by the application's own
+    factory (:func:`app.main.create_app`), so that this module imports nothing above it."""
+    global _app_factory
+    _app_factory = app_factory
 
 
 def pool() -> WorkerPool:
@@ -185,9 +198,11 @@ def pool() -> WorkerPool:
     settings = get_settings()
     with _pool_lock:
         if _pool is None or _pool.settings is not settings:
+            if _app_factory is None:
+                raise RuntimeError("no application for the workers: call workers.use() first")
             if _pool is not None:
                 _pool.stop()
-            _pool = WorkerPool(settings.max_concurrent_heavy, settings)
+            _pool = WorkerPool(settings.max_concurrent_heavy, settings, _app_factory)
         return _pool
 
 
@@ -224,17 +239,17 @@ def in_worker() -> bool:
     return _in_worker
 
 
-def serve(connection: Connection) -> None:
-    """A worker's life: import the service, then answer jobs until this process's end of the
-    pipe closes. Ctrl-C is the server's to handle: the worker ignores SIGINT."""
+def serve(connection: Connection, app_factory: Callable[[], Any]) -> None:
+    """A worker's life: build the service's application, then answer jobs until this
+    process's end of the pipe closes. Ctrl-C is the server's to handle: the worker ignores
+    SIGINT. BLAS runs on one thread here, as in the server (:func:`one_blas_thread`)."""
     global _in_worker
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     with contextlib.suppress(OSError):  # a platform without nice: equal priority
         os.nice(WORKER_NICENESS)
     _in_worker = True
-    from app.main import create_worker_app
-
-    app = create_worker_app()
+    one_blas_thread()
+    app = app_factory()
     with asyncio.Runner() as runner:
         connection.send_bytes(_READY)
         while True:

@@ -8,6 +8,7 @@ from app.api import limits
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
 from app.schemas.fit import EXAMPLE_REQUESTS, FitRequest, FitResponse
+from app.services import budgets
 from app.services.fit import compute
 
 router = APIRouter(route_class=StrictJSONRoute, tags=["identification"])
@@ -26,6 +27,6 @@ def fit(
     standard errors, insensitivities, correlation, prior tensions, the cost (J and chi-square)
     and failing bands before and after, the fitted model, and a convergence status; a fit that
     does not converge returns its best point."""
-    limits.check_fit_budget(request)
+    budgets.check_fit_budget(request)
     with limits.heavy("fit", request.time_limit_s) as time_limit_s:
         return FastJSONResponse(compute(request.model_copy(update={"time_limit_s": time_limit_s})))

@@ -12,6 +12,7 @@ from app.schemas.fit_time_domain import (
     TimeDomainFitRequest,
     TimeDomainFitResponse,
 )
+from app.services import budgets
 from app.services.fit_time_domain import compute
 
 router = APIRouter(route_class=StrictJSONRoute, tags=["identification"])
@@ -31,6 +32,6 @@ def fit_time_domain(
     from the residuals; estimates with Cramer-Rao standard errors corrected for coloured
     residuals, the trims and biases used, and a convergence status. Inputs correlated by
     feedback need no separation."""
-    limits.check_time_domain_fit_budget(request)
+    budgets.check_time_domain_fit_budget(request)
     with limits.heavy("fit", request.time_limit_s) as time_limit_s:
         return FastJSONResponse(compute(request.model_copy(update={"time_limit_s": time_limit_s})))

@@ -4,7 +4,6 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body
 
-from app.api import limits
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
 from app.schemas.frequency_response import (
@@ -12,6 +11,7 @@ from app.schemas.frequency_response import (
     FrequencyResponse,
     FrequencyResponseRequest,
 )
+from app.services import budgets
 from app.services.frequency_response import compute
 
 router = APIRouter(route_class=StrictJSONRoute, tags=["frequency response"])
@@ -30,5 +30,5 @@ def frequency_response(
     rudder), and the lateral modes, of the aircraft under each model (default: the seed's
     steady and unsteady models)."""
     points, models = request.frequency.omega_rad_s().size, len(request.to_models())
-    limits.check_frequency_response_budget(points, models)
+    budgets.check_frequency_response_budget(points, models)
     return FastJSONResponse(compute(request))

@@ -7,7 +7,7 @@ from fastapi import APIRouter, HTTPException, status
 from app.api import limits
 from app.api.errors import unprocessable
 from app.api.strict_json import StrictJSONRoute
-from app.importers.jsbsim import JSBSimModelError, JSBSimNotInstalledError, JSBSimTrimError
+from app.importers import JSBSimModelError, JSBSimNotInstalledError, JSBSimTrimError
 from app.schemas.imports import ImportedAircraft, JSBSimImportRequest
 from app.services.imports import import_jsbsim
 

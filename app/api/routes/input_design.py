@@ -9,6 +9,7 @@ from app.api import limits
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
 from app.schemas.input_design import EXAMPLE_REQUESTS, InputDesignRequest, InputDesignResponse
+from app.services import budgets
 from app.services.input_design import compute, csv_text
 
 router = APIRouter(route_class=StrictJSONRoute, tags=["identification"])
@@ -38,7 +39,7 @@ def input_design(
     Cramer-Rao bounds of the parameters to resolve and their phases for a low peak factor,
     scaled into the response limits; the simulated excursions and the predicted bounds
     beside those of a linear chirp of the same length and peak."""
-    limits.check_input_design_budget(request)
+    budgets.check_input_design_budget(request)
     with limits.heavy("simulation"):
         answer = compute(request)
     wants_csv = format == "csv" or (format is None and "text/csv" in (accept or ""))

@@ -1,17 +1,13 @@
 """Operations: liveness and readiness probes for orchestrators, and Prometheus metrics."""
 
 import logging
-from collections.abc import AsyncIterator
-from contextlib import asynccontextmanager
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from anyio.to_thread import current_default_thread_limiter
-from fastapi import APIRouter, FastAPI, Response, status
+from fastapi import APIRouter, Response, status
 from fastapi.responses import JSONResponse
 
-from app.api import workers
 from app.api.deps import get_store
 from app.api.liveness import ThreadProgress
 from app.api.observability import metrics_text
@@ -29,20 +25,7 @@ UNAVAILABLE: dict[int | str, dict[str, Any]] = {
 }
 
 
-@asynccontextmanager
-async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
-    """Size the pool of request threads (``REQUEST_THREADS``) of the server's event loop, and
-    start the worker processes that answer large bodies (stopped at shutdown)."""
-    current_default_thread_limiter().total_tokens = get_settings().request_threads
-    if not workers.in_worker():
-        workers.start()
-    try:
-        yield
-    finally:
-        workers.stop_pool()
-
-
-router = APIRouter(route_class=StrictJSONRoute, tags=["operations"], lifespan=lifespan)
+router = APIRouter(route_class=StrictJSONRoute, tags=["operations"])
 
 
 @lru_cache

@@ -1,25 +1,21 @@
 """Studies: a measurement, a starting model and the iterations that improve it, persisted."""
 
 import logging
-from collections.abc import AsyncIterator
-from contextlib import asynccontextmanager
 from typing import Annotated, Any
 
 from fastapi import (
     APIRouter,
     Body,
     Depends,
-    FastAPI,
     Form,
     HTTPException,
     Query,
     Response,
     status,
 )  # fmt: skip
-from fastapi.concurrency import run_in_threadpool
 
 from app.api import auth, limits
-from app.api.deps import StoreDep, close_stores, get_store
+from app.api.deps import StoreDep
 from app.api.documented import RETRY_AFTER
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
@@ -37,10 +33,11 @@ from app.schemas.study import (
     SyntheticStudyCreate,
 )
 from app.schemas.study_document import StudyDocument
+from app.services import budgets
 from app.services import studies as service
 from app.services.diagnose import compute as diagnose
 from app.services.fit import compute as fit
-from app.store import Store, StoreUnavailableError, StudyContent
+from app.store import Store, StudyContent
 
 STORE_UNAVAILABLE: dict[int | str, dict[str, Any]] = {
     503: {
@@ -52,23 +49,10 @@ STORE_UNAVAILABLE: dict[int | str, dict[str, Any]] = {
 }
 
 
-@asynccontextmanager
-async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
-    """Open the store, creating or migrating its schema, when the service starts; when the
-    database is down, start anyway (``/readyz`` says not ready) and open it on first use."""
-    try:
-        await run_in_threadpool(get_store)
-    except StoreUnavailableError as err:
-        logger.warning("starting without the study store: %s", err)
-    yield
-    close_stores()
-
-
 router = APIRouter(
     route_class=StrictJSONRoute,
     prefix="/v1/studies",
     tags=["studies"],
-    lifespan=lifespan,
     dependencies=[Depends(auth.caller)],
     responses={**auth.UNAUTHORIZED, **STORE_UNAVAILABLE},
 )
@@ -162,7 +146,7 @@ def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> 
     study = store.get_study(study_id)
     with body_errors():
         fitting = service.fit_request(study, request)
-    limits.check_fit_budget(fitting)
+    budgets.check_fit_budget(fitting)
     with limits.heavy("fit", fitting.time_limit_s) as time_limit_s:
         result = fit(fitting.model_copy(update={"time_limit_s": time_limit_s}))
     content = service.next_iteration(study, request, fitting, result)
@@ -180,7 +164,7 @@ def diagnose_latest(
     study = store.get_study(study_id)
     with body_errors():
         diagnosing = service.diagnose_request(study, request or StudyDiagnoseRequest())
-    limits.check_diagnosis_budget(diagnosing)
+    budgets.check_diagnosis_budget(diagnosing)
     with limits.heavy("diagnosis", diagnosing.time_limit_s) as time_limit_s:
         found = diagnose(diagnosing.model_copy(update={"time_limit_s": time_limit_s}))
     number = study.iterations[-1].number
