@@ -1,11 +1,10 @@
 """``python -m bench``: run every section, print its table, write BENCHMARKS.md.
 
-A section is a title and a function returning :class:`bench.report.Row` s; its docstring is
+A section is a title and a function returning :class:`harness.report.Row` s; its docstring is
 the method printed above its table. Add one by appending a line to ``SECTIONS``.
 """
 
-from pathlib import Path
-
+from app.api.threads import one_blas_thread
 from bench import (
     core,
     diagnosis,
@@ -16,7 +15,7 @@ from bench import (
     measurements,
     simulation,
 )
-from bench.report import Section, document, markdown_table
+from harness.report import OUTPUT, Section, document, markdown_table
 from load import run as load
 
 SECTIONS: list[Section] = [
@@ -48,11 +47,11 @@ SECTIONS: list[Section] = [
     (load.TITLE, load.rows),
 ]
 
-OUTPUT = Path(__file__).resolve().parent.parent / "BENCHMARKS.md"
-
 
 def main() -> None:
-    """Run the sections in order, then say which figures miss their goals."""
+    """Run the sections in order (BLAS on one thread, as in the service's processes), then say
+    which figures miss their goals."""
+    one_blas_thread()
     results = []
     for title, measure in SECTIONS:
         print(f"## {title}", flush=True)

@@ -15,9 +15,9 @@ import numpy as np
 from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
-from bench.report import Row
-from bench.server import loopback_server
-from bench.timing import best_of, percentile_ms
+from harness.report import Row
+from harness.server import loopback_server
+from harness.timing import best_of, percentile_ms
 
 GRID_SIZES = (1_000, 100_000)  # frequencies, log-spaced from 0.01 to 100 rad/s
 SPEEDUP_GOAL = 20.0  # unsteady model at 100,000 frequencies vs python-control's steady model

@@ -11,8 +11,8 @@ from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.model import LateralModel
-from bench.report import Row
-from bench.timing import best_of
+from harness.report import Row
+from harness.timing import best_of
 
 OMEGA = np.logspace(np.log10(0.3), np.log10(30.0), 100)  # rad/s
 DIAGNOSIS_GOAL_S = 3.0

@@ -19,8 +19,8 @@ from app.physics.aircraft import NAVION, Aircraft
 from app.physics.channels import PAIRS
 from app.physics.effects import CATALOG
 from app.physics.model import LateralModel
-from bench.report import Row
-from bench.timing import best_of
+from harness.report import Row
+from harness.timing import best_of
 from tests.identification.test_diagnose import OMEGA, perturbed, with_effect
 from tests.identification.test_diagnosis_rates import (
     null_frequency_response_trial,

@@ -13,8 +13,8 @@ from app.identification.residuals import WeightedData
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
 from app.physics.model import LateralModel
-from bench.report import Row
-from bench.timing import best_of
+from harness.report import Row
+from harness.timing import best_of
 
 FREE = (*DEFAULT_FREE_DERIVATIVES, "Cy_beta_v")  # 11 parameters
 OMEGA = np.logspace(-1, np.log10(20.0), 100)  # rad/s

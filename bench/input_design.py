@@ -18,7 +18,7 @@ from app.identification.synthesize import periodic_response
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.model import LateralModel
 from app.schemas.presets import T37
-from bench.report import Row
+from harness.report import Row
 
 FREE = ("Cl_p", "Cl_r", "Cl_da", "Cn_p", "Cn_r", "Cn_da", "Cl_dr", "Cn_dr", "Cl_beta", "Cn_beta")
 NOISE = {"beta": 0.0017, "p": 0.0017, "r": 0.0017, "phi": 0.0017}  # 0.1 deg, 0.1 deg/s

@@ -26,7 +26,7 @@ from app.identification.input_design import (
 )
 from app.physics.channels import INPUTS, OUTPUTS
 from bench.input_design import fit_record, scatter
-from bench.report import Row
+from harness.report import Row
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions, imported_model
 from tests.importers.jsbsim_flights import fly_design
 

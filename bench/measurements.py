@@ -20,9 +20,9 @@ from app.physics.model import LateralModel
 from app.physics.modes import modes
 from app.schemas.measurement import FrequencyResponseMeasurement
 from bench.core import NAVION_WITH_RUDDER
-from bench.report import Row
-from bench.server import loopback_server
-from bench.timing import best_of, percentile_ms
+from harness.report import Row
+from harness.server import loopback_server
+from harness.timing import best_of, percentile_ms
 
 SAMPLES, RATE_HZ = 1_000_000, 100.0  # one record: aileron and four outputs, 10,000 s
 NOISE = {"beta": 1e-4, "p": 1e-3, "r": 3e-4, "phi": 3e-4}  # rad, rad/s

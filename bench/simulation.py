@@ -9,8 +9,8 @@ from app.physics.model import LateralModel
 from app.physics.simulation import simulate
 from app.physics.state_space import realise
 from bench.core import NAVION_WITH_RUDDER
-from bench.report import Row
-from bench.timing import best_of
+from harness.report import Row
+from harness.timing import best_of
 
 SAMPLES, DT = 100_000, 0.02  # 2,000 s at 50 Hz
 REPEATS = 3

@@ -7,8 +7,7 @@ import re
 from collections.abc import Callable
 from datetime import UTC, datetime
 
-from bench.__main__ import OUTPUT
-from bench.report import Row, markdown_table
+from harness.report import OUTPUT, Row, markdown_table
 from load import floods, run
 
 SECTIONS = ((run.TITLE, run.rows), (floods.TITLE, floods.rows))

@@ -15,10 +15,10 @@ from functools import cache
 import httpx
 import numpy as np
 
-from bench.proxy import stalling_proxy
-from bench.report import Row
-from bench.server import Server, loopback_server
-from bench.timing import median_difference_interval, percentile_ms
+from harness.proxy import stalling_proxy
+from harness.report import Row
+from harness.server import Server, loopback_server
+from harness.timing import median_difference_interval, percentile_ms
 from load.mix import REQUESTS
 from load.oracle import KEYS, owner_timings
 

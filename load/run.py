@@ -11,9 +11,9 @@ from dataclasses import dataclass, field
 import httpx
 from prometheus_client.parser import text_string_to_metric_families
 
-from bench.report import Row
-from bench.server import loopback_server
-from bench.timing import percentile_ms
+from harness.report import Row
+from harness.server import loopback_server
+from harness.timing import percentile_ms
 from load.mix import MIX, REQUESTS
 
 WORKERS = int(os.environ.get("LOAD_WORKERS", "2"))

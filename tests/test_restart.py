@@ -11,7 +11,7 @@ from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
 from app.physics.model import LateralModel
 from app.schemas.measurement import measurement_data
-from bench.server import loopback_server
+from harness.server import loopback_server
 from tests.api.test_study_provenance import BY_CHANNEL, MODEL, TIME_HISTORY
 
 MEASUREMENT = measurement_data(

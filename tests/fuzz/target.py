@@ -7,7 +7,7 @@ before it imports the app, so the fuzz modules import the app from here.
 - ``FUZZ_API_KEY``: the service requires that key (``API_KEYS``), and every case sends it.
 - ``FUZZ_STORE``: the study store. ``sqlite`` (the default): a scratch SQLite file. ``down``:
   PostgreSQL stopped, ``DATABASE_URL`` at a closed loopback port. ``hung``: PostgreSQL hung,
-  ``DATABASE_URL`` at a :class:`bench.proxy.StallingProxy` that accepts and never answers. In an
+  ``DATABASE_URL`` at a :class:`harness.proxy.StallingProxy` that accepts and never answers. In an
   outage the schema holds only the ``/v1/studies`` operations, and the store's timeouts are
   small (``STORE_CONNECT_TIMEOUT_S=2``, ``STORE_POOL_TIMEOUT_S=1``).
 """
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import schemathesis
 
-from bench.proxy import StallingProxy
+from harness.proxy import StallingProxy
 
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "25"))
 KEY = os.environ.get("FUZZ_API_KEY")

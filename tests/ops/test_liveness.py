@@ -7,8 +7,8 @@ import time
 import httpx
 
 from app.api.liveness import ThreadProgress
-from bench.proxy import stalling_proxy
-from bench.server import loopback_server
+from harness.proxy import stalling_proxy
+from harness.server import loopback_server
 
 A, B, C = object(), object(), object()
 

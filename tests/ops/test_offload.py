@@ -20,7 +20,7 @@ from fastapi.testclient import TestClient
 from app.api import workers
 from app.config import get_settings
 from app.main import app
-from bench.server import loopback_server
+from harness.server import loopback_server
 
 JSON = {"content-type": "application/json"}
 

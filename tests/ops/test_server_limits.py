@@ -13,7 +13,7 @@ import httpx
 import pytest
 
 from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
-from bench.server import Server, loopback_server
+from harness.server import Server, loopback_server
 
 BODY_READ_TIMEOUT_S = 1.0
 FIT = FIT_EXAMPLES["fit"]["value"]

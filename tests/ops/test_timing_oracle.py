@@ -8,8 +8,8 @@ interval; a real difference fails them all). Before the owner was a condition of
 another key's study of 20,000 points answered about 11 to 40 ms slower, far outside it.
 """
 
-from bench.server import loopback_server
-from bench.timing import median_difference_interval
+from harness.server import loopback_server
+from harness.timing import median_difference_interval
 from load.oracle import KEYS, owner_timings
 
 POINTS = 20_000

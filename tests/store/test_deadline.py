@@ -15,7 +15,7 @@ from sqlalchemy.exc import OperationalError
 
 from app.store import StoreTimeouts, create_store_engine
 from app.store.database import DEADLINE_GRACE_S
-from bench.proxy import StallingProxy, stalling_proxy
+from harness.proxy import StallingProxy, stalling_proxy
 from tests.store.conftest import _postgres
 
 TIMEOUTS = StoreTimeouts(connect_s=2, statement_s=0.5, pool_s=1)

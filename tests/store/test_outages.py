@@ -21,8 +21,8 @@ import pytest
 from sqlalchemy import create_engine, text
 
 from app.store.database import DEADLINE_GRACE_S
-from bench.proxy import StallingProxy, stalling_proxy
-from bench.server import Server, loopback_server
+from harness.proxy import StallingProxy, stalling_proxy
+from harness.server import Server, loopback_server
 from tests.store.conftest import _postgres
 
 TIMEOUTS = {"STORE_CONNECT_TIMEOUT_S": "4", "STORE_POOL_TIMEOUT_S": "1",

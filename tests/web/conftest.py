@@ -1,4 +1,4 @@
-"""A real service (:func:`bench.server.loopback_server`, with its own SQLite file) and a
+"""A real service (:func:`harness.server.loopback_server`, with its own SQLite file) and a
 headless Chromium driven by Playwright, for the dashboard's browser tests."""
 
 from collections.abc import Iterator
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.server import loopback_server
+from harness.server import loopback_server
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [

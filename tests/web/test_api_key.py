@@ -5,7 +5,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from bench.server import loopback_server
+from harness.server import loopback_server
 
 pytestmark = pytest.mark.slow
 

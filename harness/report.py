@@ -6,6 +6,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from importlib import metadata
+from pathlib import Path
+
+OUTPUT = Path(__file__).resolve().parent.parent / "BENCHMARKS.md"
+"""The benchmarks' document: written by ``make bench``, its load sections by ``python -m load``."""
 
 
 @dataclass(frozen=True)
