@@ -356,6 +356,23 @@ def compare_model(model: LateralModel, measurement: FrequencyMeasurement) -> Com
         (``field="model"``) where the model's response has no finite magnitude in dB (see
         :func:`measured_pairs`); ``SingularFrequencyError`` where a measured frequency lands
         on a pole.
+
+    Examples
+    --------
+    The Navion's model against a Navion whose aileron lags by 0.2 s:
+
+    >>> from app.physics import CATALOG, NAVION, LateralModel
+    >>> from app.identification import chirp, compare_model, estimate_frequency_response
+    >>> from app.identification import noisy_time_histories
+    >>> lagging = LateralModel(NAVION, (CATALOG["actuator_lag"]({"tau": 0.2}),))
+    >>> aileron = chirp(0.02, (0.3, 12.0), duration=120.0, sample_rate=50.0)
+    >>> noise = {"beta": 2e-4, "p": 1e-3, "r": 5e-4, "phi": 5e-4}
+    >>> records = noisy_time_histories(lagging, aileron, 50.0, noise, seed=1)
+    >>> comparison = compare_model(LateralModel(NAVION), estimate_frequency_response(records))
+    >>> comparison.J > 100  # CIFER's acceptance limit: the model misses the data
+    True
+    >>> comparison.failing_bands[0].mode  # the mode nearest the worst band
+    'roll'
     """
     return compare(measured_pairs(model, measurement), measurement, modes(model))
 

@@ -297,6 +297,26 @@ def fit(
     (the noise scale when it is unknown, the model error beyond the noise, and the residuals'
     correlation: :class:`~app.identification.significance.ResidualStatistics`), so that data
     and priors are weighed by the information each really holds.
+
+    Examples
+    --------
+    The Navion's default derivatives, refitted to a noisy chirp of itself:
+
+    >>> from app.physics import NAVION, LateralModel
+    >>> from app.identification import chirp, estimate_frequency_response, fit
+    >>> from app.identification import noisy_time_histories
+    >>> model = LateralModel(NAVION)
+    >>> aileron = chirp(0.02, (0.3, 12.0), duration=120.0, sample_rate=50.0)
+    >>> noise = {"beta": 2e-4, "p": 1e-3, "r": 5e-4, "phi": 5e-4}
+    >>> records = noisy_time_histories(model, aileron, 50.0, noise, seed=1)
+    >>> result = fit(model, estimate_frequency_response(records))
+    >>> result.status
+    'converged'
+    >>> for name in ("Cl_p", "Cn_r"):
+    ...     e = result.estimates[name]
+    ...     print(f"{name} = {e.value:.3f} +- {e.std:.3f} (Navion {NAVION.derivative(name)})")
+    Cl_p = -0.493 +- 0.002 (Navion -0.49)
+    Cn_r = -0.092 +- 0.001 (Navion -0.09)
     """
     names = tuple(default_free(model, measurement.channels) if free is None else free)
     priors = dict(priors or {})

@@ -199,6 +199,31 @@ def fit_output_error(
         residuals than free parameters and biases.
     PhysicsError
         When the starting model's response overflows over a record (``field`` ``model``).
+
+    Examples
+    --------
+    Two aileron doublets of 0.02 rad from trim, simulated with a zero-order hold and measured
+    with noise, refitted for the roll damping and the aileron power:
+
+    >>> import numpy as np
+    >>> from app.physics import NAVION, LateralModel, simulate
+    >>> from app.identification import TimeRecord, fit_output_error
+    >>> model, t = LateralModel(NAVION), np.arange(0.0, 30.0, 0.02)  # s
+    >>> def doublet(start):
+    ...     up, down = (t > start) & (t < start + 1), (t >= start + 1) & (t < start + 2)
+    ...     return 0.02 * (up * 1.0 - down)
+    >>> aileron = doublet(2.0) + doublet(17.0)  # rad
+    >>> clean = simulate(model, 0.02, np.vstack([aileron, 0.0 * t])).outputs
+    >>> rng = np.random.default_rng(0)
+    >>> noise = {"beta": 2e-4, "p": 1e-3, "r": 5e-4, "phi": 5e-4}  # rad, rad/s
+    >>> outputs = {c: y + s * rng.standard_normal(t.size)
+    ...            for (c, s), y in zip(noise.items(), clean)}
+    >>> result = fit_output_error(model, [TimeRecord(t, aileron, outputs)], ["Cl_p", "Cl_da"],
+    ...                           hold="zoh")
+    >>> for name, e in result.fit.estimates.items():
+    ...     print(f"{name} = {e.value:.4f} +- {e.std:.4f} (Navion {NAVION.derivative(name)})")
+    Cl_p = -0.4911 +- 0.0009 (Navion -0.49)
+    Cl_da = 0.1544 +- 0.0002 (Navion 0.154)
     """
     trim = dict(trim or {})
     prepared, found, held = _prepare(records, trim)

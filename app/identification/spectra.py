@@ -244,6 +244,21 @@ def estimate_frequency_response(
     *System Identification: A Frequency Domain Approach*, 2nd ed., Wiley, 2012, ch. 2
     (periodic excitations measured over whole periods). J. S. Bendat and A. G. Piersol,
     *Random Data*, 4th ed., Wiley, 2010, ch. 7 (multiple-input systems).
+
+    Examples
+    --------
+    An aileron chirp of the Navion, 0.3-12 rad/s over 120 s at 50 Hz, with sensor noise:
+
+    >>> from app.physics import NAVION, LateralModel
+    >>> from app.identification import chirp, estimate_frequency_response, noisy_time_histories
+    >>> aileron = chirp(0.02, (0.3, 12.0), duration=120.0, sample_rate=50.0)  # rad
+    >>> noise = {"beta": 2e-4, "p": 1e-3, "r": 5e-4, "phi": 5e-4}  # rad, rad/s
+    >>> records = noisy_time_histories(LateralModel(NAVION), aileron, 50.0, noise, seed=1)
+    >>> measurement = estimate_frequency_response(records)
+    >>> sorted(measurement.channels)
+    ['beta', 'p', 'phi', 'r']
+    >>> f"{measurement.omega[0]:.2f}-{measurement.omega[-1]:.2f} rad/s"  # the excited band
+    '0.52-12.02 rad/s'
     """
     names = _check_records(records)
     unrecorded = unrecorded_inputs(records)

@@ -127,6 +127,23 @@ def verify(
        2nd ed., AIAA, 2012, ch. 15 (time-domain verification, Jrms).
     .. [2] R. V. Jategaonkar, *Flight Vehicle System Identification*, 2nd ed., AIAA, 2015,
        sec. 11 (model validation, Theil's inequality coefficient).
+
+    Examples
+    --------
+    The Navion's model against a noisy doublet of itself, in the time domain:
+
+    >>> import numpy as np
+    >>> from app.physics import NAVION, LateralModel, simulate
+    >>> from app.identification import TimeRecord, verify
+    >>> model, t = LateralModel(NAVION), np.arange(0.0, 20.0, 0.02)  # s
+    >>> aileron = 0.02 * (((t > 2) & (t < 3)) * 1.0 - ((t >= 3) & (t < 4)))  # rad
+    >>> clean = simulate(model, 0.02, np.vstack([aileron, 0.0 * t])).outputs
+    >>> rng = np.random.default_rng(0)
+    >>> outputs = {c: y + 1e-3 * rng.standard_normal(t.size)
+    ...            for c, y in zip(("p", "phi"), clean[[1, 3]])}
+    >>> check = verify(model, TimeRecord(t, aileron, outputs))
+    >>> check.jrms < 0.1  # CIFER's Jrms: under 1-2 is a good match
+    True
     """
     check_record(record)
     if not record.outputs:

@@ -14,10 +14,12 @@ from app.importers.jsbsim import (
     JSBSimModelError,
     JSBSimNotInstalledError,
     JSBSimTrimError,
+    aircraft_fields,
     import_jsbsim_aircraft,
 )
 
 __all__ = [
+    "aircraft_fields",
     "JSBSimImportError",
     "JSBSimModelError",
     "JSBSimNotInstalledError",

@@ -117,6 +117,15 @@ def modes(model: LateralModel) -> list[Mode]:
     settled response is no aerodynamics), and a root that the table's precision still leaves
     uncertain by more than ``ROOT_RESOLUTION`` of ``|s|`` is reported as not converged, with
     the reason (:func:`_table_doubt`).
+
+    Examples
+    --------
+    >>> from app.physics import NAVION, LateralModel, modes
+    >>> for mode in modes(LateralModel(NAVION)):
+    ...     print(mode.name, f"{mode.eigenvalue:.3f}")
+    dutch_roll -0.595+4.856j
+    roll -9.238+0.000j
+    spiral 0.026+0.000j
     """
     steady = LateralModel(model.aircraft)
     named = classify(np.linalg.eigvals(steady.state_space(0j)[0]))

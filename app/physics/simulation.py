@@ -113,6 +113,22 @@ def simulate(
     -----
     The state starts at zero at the first sample; an input's first sample that is not zero is
     a step there (for both holds, as ``scipy.signal.lsim``).
+
+    Examples
+    --------
+    The bank angle after a 1 s aileron pulse of 0.01 rad, quasi-steady and with the seed's
+    unsteady tail (a non-rational model: by FFT):
+
+    >>> import numpy as np
+    >>> from app.physics import CATALOG, NAVION, LateralModel, simulate
+    >>> t = np.arange(0.0, 10.0, 0.01)  # s
+    >>> pulse = np.vstack([np.where(t < 1.0, 0.01, 0.0), 0.0 * t])  # delta_a, delta_r, rad
+    >>> tail = (CATALOG["unsteady_sidewash"](), CATALOG["unsteady_tail_sideforce"]())
+    >>> for model in (LateralModel(NAVION), LateralModel(NAVION, tail)):
+    ...     run = simulate(model, 0.01, pulse)
+    ...     print(run.method, f"phi(10 s) = {np.degrees(run.outputs[3, -1]):.2f} deg")
+    exact phi(10 s) = 3.22 deg
+    fft phi(10 s) = 3.22 deg
     """
     u = np.asarray(inputs, dtype=float)
     if u.ndim != 2 or u.shape[0] != len(INPUTS):

@@ -100,6 +100,16 @@ def realise(model: LateralModel) -> StateSpace:
     NotRationalError
         When an effect makes the airframe's terms depend on ``s`` otherwise (``field`` names
         the first such effect): those effects have no exact finite realisation here.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from app.physics import NAVION, LateralModel, realise
+    >>> system = realise(LateralModel(NAVION))
+    >>> system.A.shape, system.B.shape  # states beta, p, r, phi; inputs delta_a, delta_r
+    ((4, 4), (4, 2))
+    >>> np.round(np.sort_complex(np.linalg.eigvals(system.A)), 3)
+    array([-9.238+0.j   , -0.595-4.856j, -0.595+4.856j,  0.026+0.j   ])
     """
     airframe, filters = split_filters(model)
     terms = _affine(airframe)
