@@ -22,9 +22,9 @@ COPY pyproject.toml README.md ./
 COPY app ./app
 RUN python3 -m venv /opt/venv \
     && if [ -n "$OFFLINE" ]; then \
-         /opt/venv/bin/pip install --no-index --find-links /wheelhouse "lateral-dynamics[jsbsim]"; \
+         /opt/venv/bin/pip install --no-index --find-links /wheelhouse "lateral-dynamics[service,jsbsim]"; \
        else \
-         /opt/venv/bin/pip install ".[jsbsim]"; \
+         /opt/venv/bin/pip install ".[service,jsbsim]"; \
        fi
 
 FROM ${BASE_IMAGE}

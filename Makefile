@@ -9,18 +9,21 @@ PORT ?= 8000
 UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30 \
 	--http h11 --h11-max-incomplete-event-size 65536
 
-.PHONY: serve test quick fuzz bench load openapi lint
+.PHONY: help serve test test-fast fuzz bench load openapi lint format
+
+help: ## list the targets
+	@grep -E '^[a-z][a-z-]*:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/' | expand -t 14
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 
 .stamp-runtime: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet -e .
+	$(BIN)/pip install --quiet -e '.[service,jsbsim]'
 	touch $@
 
 .stamp-test: pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet -e '.[test,bench]'
+	$(BIN)/pip install --quiet -e '.[service,jsbsim,test,bench]'
 	touch $@ .stamp-runtime
 
 serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
@@ -29,7 +32,7 @@ serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
 test: .stamp-test ## install the test extras and run the whole suite
 	$(BIN)/pytest
 
-quick: .stamp-test ## the tests not marked slow (the unit tests, without the statistical ones)
+test-fast: .stamp-test ## the tests not marked slow (the unit tests, without the statistical ones)
 	$(BIN)/pytest -m "not slow"
 
 fuzz: .stamp-test ## fuzz every operation of openapi/openapi.json (FUZZ_EXAMPLES per operation, 25)
@@ -44,10 +47,14 @@ load: .stamp-test ## load test: a request mix against a multi-worker server; its
 openapi: .stamp-runtime ## export openapi/openapi.json from the app
 	$(BIN)/python -m app.openapi_export openapi/openapi.json
 
-lint: .stamp-test ## ruff and mypy on app/
-	$(BIN)/ruff check app tests bench load
-	$(BIN)/ruff format --check app tests bench load
+lint: .stamp-test ## ruff (lint and format check) on the code, mypy on app/
+	$(BIN)/ruff check app tests bench load harness
+	$(BIN)/ruff format --check app tests bench load harness
 	$(BIN)/mypy app
+
+format: .stamp-test ## rewrite the code as ruff formats it, and apply ruff's safe fixes
+	$(BIN)/ruff check --fix app tests bench load harness
+	$(BIN)/ruff format app tests bench load harness
 
 .PHONY: image
 image: ## build the container image offline (Debian base, wheelhouse, podman; as root) and check it

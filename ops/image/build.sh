@@ -110,7 +110,7 @@ else
     "$PYTHON" -m pip download --quiet --disable-pip-version-check --dest "$WHEELHOUSE" \
         --only-binary=:all: --implementation cp --python-version 3.11 \
         --abi cp311 --abi abi3 --abi none "${platforms[@]}" --platform any \
-        "$PROJECT_WHEEL[jsbsim]" 2> >(grep -v "^WARNING: Location 'file:" >&2)
+        "$PROJECT_WHEEL[service,jsbsim]" 2> >(grep -v "^WARNING: Location 'file:" >&2)
     echo "$WANT" >"$STAMP"
 fi
 echo "   $(find "$WHEELHOUSE" -name '*.whl' | wc -l) wheels, $(du -sh "$WHEELHOUSE" | cut -f1)"
