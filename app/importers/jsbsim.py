@@ -123,9 +123,15 @@ def _open(
     The aircraft is loaded from a copy of its folder in ``scratch`` without the sockets its
     files may declare (:func:`without_sockets`), and the ``<output>`` files it may declare
     (the shipped B17 writes ``JSBoutB17.csv``) go to ``scratch``: an import never writes into
-    the server's working directory, listens on a port or sends to one.
+    the server's working directory, listens on a port or sends to one. JSBSim's banner is not
+    printed (its process-wide debug level is 0 while the FDM is made, then restored).
     """
-    fdm = jsbsim.FGFDMExec(root_dir)
+    base = jsbsim.FGJSBBase()
+    level, base.debug_lvl = base.debug_lvl, 0
+    try:
+        fdm = jsbsim.FGFDMExec(root_dir)
+    finally:
+        base.debug_lvl = level
     fdm.set_debug_level(0)
     fdm.set_output_path(scratch)
     root = Path(fdm.get_root_dir())
