@@ -22,6 +22,12 @@ EXACT_SURFACES = (
     "where it is not small against their motion it biases the estimates (an open-loop "
     "simulation integrates it through a near-neutral spiral)."
 )
+FROM_REST = (
+    "Every record starts at trim, at rest: each is simulated from zero perturbation at its "
+    "first sample, so a record cut from a manoeuvre already in motion there (its outputs "
+    "moving at the first sample) is misfitted; start each record in a quiet stretch (each "
+    "record's trim says whether one was found)."
+)
 NO_PROCESS_NOISE = (
     "No process noise: the residuals are the outputs' measurement noise and model error; "
     "turbulence or a gust makes them coloured, which widens each std (Morelli and Klein) "
@@ -31,7 +37,7 @@ NO_PROCESS_NOISE = (
 
 def assumptions(model_error_std: dict[str, float | None]) -> list[str]:
     """What the fit assumed that the request did not state, in words."""
-    said = [CONSTANT_FLIGHT_CONDITION, EXACT_SURFACES, NO_PROCESS_NOISE]
+    said = [CONSTANT_FLIGHT_CONDITION, FROM_REST, EXACT_SURFACES, NO_PROCESS_NOISE]
     if not model_error_std:
         said.append(
             "No model-error term: the fit or a half-record's fit did not converge within the "

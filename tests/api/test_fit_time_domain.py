@@ -59,6 +59,7 @@ def test_frequency_domain_fit_refuses_what_the_time_domain_fit_estimates(client)
         assert extra is None or 0.0 <= extra <= body["estimates"][name]["std"], name
     said = " ".join(body["assumptions"])
     assert "airspeed" in said and "surfaces" in said and "process noise" in said
+    assert "at rest" in said  # each record simulated from zero perturbation
     assert "No model-error term" not in said  # the halves converged
     assert body["model"]["aircraft"]["Cn_r"] == body["estimates"]["Cn_r"]["value"]
     again = _post(client, model=body["model"], free=["Cn_dr"])
