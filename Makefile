@@ -48,13 +48,13 @@ openapi: .stamp-runtime ## export openapi/openapi.json from the app
 	$(BIN)/python -m app.openapi_export openapi/openapi.json
 
 lint: .stamp-test ## ruff (lint and format check) on the code, mypy on app/
-	$(BIN)/ruff check app tests bench load harness
-	$(BIN)/ruff format --check app tests bench load harness
+	$(BIN)/ruff check app tests bench load harness reports
+	$(BIN)/ruff format --check app tests bench load harness reports
 	$(BIN)/mypy app
 
 format: .stamp-test ## rewrite the code as ruff formats it, and apply ruff's safe fixes
-	$(BIN)/ruff check --fix app tests bench load harness
-	$(BIN)/ruff format app tests bench load harness
+	$(BIN)/ruff check --fix app tests bench load harness reports
+	$(BIN)/ruff format app tests bench load harness reports
 
 .PHONY: image
 image: ## build the container image offline (Debian base, wheelhouse, podman; as root) and check it

@@ -52,7 +52,7 @@ BAND = (0.5, 12.0)
 mode; below 0.5 rad/s the aileron's power goes into bank angle (``phi = p / (j omega)``)."""
 
 LEVELLER = (0.5, 0.2)
-"""``k_phi`` rad/rad, ``k_p`` rad/(rad/s): the leveller of ``jsbsim_leveller_report``."""
+"""``k_phi`` rad/rad, ``k_p`` rad/(rad/s): the leveller of ``jsbsim_leveller_flights``."""
 
 RUNS, SEED = 200, 22
 """200 records: the sample standard deviation then has a relative error of

@@ -98,7 +98,9 @@ def test_a_layer_imports_only_the_layers_below_it(layer, allowed):
         assert not outside, f"{path.relative_to(APP)} imports {outside}; allowed: {allowed}"
 
 
-@pytest.mark.parametrize("packages", [("app",), ("bench", "load", "harness")])
+@pytest.mark.parametrize(
+    "packages", [("app",), ("bench", "load", "harness"), ("tests", "reports", "bench", "harness")]
+)
 def test_no_module_imports_itself_through_others(packages):
     try:
         graphlib.TopologicalSorter(graph(*packages)).prepare()
@@ -111,6 +113,13 @@ def test_the_benchmarks_and_the_load_tests_share_a_harness_that_imports_neither(
     assert not any(t.startswith(("bench", "load")) for n in edges if n.startswith("harness")
                    for t in edges[n])  # fmt: skip
     assert not any(t.startswith("bench") for n in edges if n.startswith("load") for t in edges[n])
+
+
+def test_no_test_imports_a_report():
+    edges = graph("tests", "reports")
+    assert not any(
+        t.startswith("reports") for n in edges if n.startswith("tests") for t in edges[n]
+    )
 
 
 def test_the_detector_sees_a_circle_through_an_import_inside_a_function(tmp_path):

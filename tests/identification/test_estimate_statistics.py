@@ -4,7 +4,7 @@ chirps, multisines, 3-2-1-1 and doublet-rich records, clean and with noise.
 
 What holds and is asserted: no case is overconfident (every seed below the band's top), and the
 noise-dominated periodic case is inside the band. What does not hold, measured with ``python -m
-tests.identification.statistics_report`` (median of the 20 seeds, band about [0.82, 1.20]): the
+reports.estimate_statistics`` (median of the 20 seeds, band about [0.82, 1.20]): the
 stated errors are conservative on the low side elsewhere. Clean one-shot records 0.10 (chirp:
 its end-matched whole transform, nearly exact, under the 1 % floor), 0.30 (3-2-1-1), 0.22
 (doublets), clean multisine 0.00 (the 1 % floor, stated, over an exact transform); 5 % noise

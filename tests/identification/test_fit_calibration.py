@@ -22,7 +22,7 @@ estimates' correlation ``C``: ``sum z^2`` has mean ``S P`` and variance ``2 sum_
 (Satterthwaite), and the count beyond 2 as Binomial(``S P / a``, 0.0455) scaled by ``a``: the
 correlation of two indicators grows with ``rho^2`` as ``z_j z_k``'s does.
 
-Measured (``python -m tests.identification.test_fit_calibration``, 30 seeds, 390 z per band,
+Measured (``python -m reports.fit_calibration``, 30 seeds, 390 z per band,
 99 % intervals in brackets; ``a`` = 2.1-2.3; the default band is 0.29-11.6 rad/s):
 
 | band, rad/s | RMS z | beyond 2 | whitened RMS | whitened beyond |
@@ -47,7 +47,6 @@ weighting. :func:`test_the_estimate_leaves_no_bias_in_the_derivatives` records t
 expected failure on the bands that reach 12 rad/s.
 """
 
-import sys
 from functools import cache
 
 import control
@@ -226,27 +225,3 @@ def test_the_estimate_leaves_no_bias_in_the_derivatives(band):
     z, _, _ = errors(band)
     limit = stats.norm.isf((1.0 - LEVEL) / 2.0 / (3 * z.shape[1])) / np.sqrt(z.shape[0])
     assert np.all(np.abs(z.mean(axis=0)) <= limit), (z.mean(axis=0).round(2), limit)
-
-
-def main() -> None:
-    names = list(fitted("default", 0).estimates)
-    for band in BANDS:
-        s = summary(band)
-        z, _, _ = errors(band)
-        first = fitted(band, 0)
-        print(
-            f"{band}: RMS z {s['rms_z']:.3f} {chi_square_interval(s['count'], s['scale'])}, "
-            f"beyond 2 {100 * s['beyond_z']:.1f} % "
-            f"{beyond_interval(s['count'], s['scale'])}; whitened RMS {s['rms_w']:.3f} "
-            f"{chi_square_interval(s['count'])}, beyond {100 * s['beyond_w']:.1f} % "
-            f"{beyond_interval(s['count'])}; a = {s['scale']:.2f}; residual rho "
-            f"{first.residual.correlation:.2f}"
-        )
-        print(
-            "  mean z: " + " ".join(f"{n} {m:+.2f}" for n, m in zip(names, z.mean(0), strict=True))
-        )
-
-
-if __name__ == "__main__":
-    main()
-    sys.exit(0)

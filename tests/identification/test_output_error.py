@@ -192,7 +192,7 @@ def test_a_perturbed_start_reaches_the_optimum_of_the_true_start() -> None:
     its stated sigma (the optimiser's tolerances, far below the noise), for two noise draws.
     Measured: within 0.001 sigma, with the noise relaxation or without it (and from 50 %
     starts): on this record the relaxation is not what converges it; on the JSBSim leveller
-    record it is (tests/importers/jsbsim_leveller_report.py: 236 Jacobians -> 41)."""
+    record it is (tests/importers/jsbsim_leveller_flights.py: 236 Jacobians -> 41)."""
     for seed in (2, 6):
         record = closed_loop_record(seed)
         kwargs = dict(time_limit_s=60, model_error=False)

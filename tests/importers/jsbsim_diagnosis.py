@@ -1,7 +1,7 @@
 """The diagnosis on JSBSim data: the importer's model against JSBSim's own responses (issue 11).
 
 Reusable, cached helpers for :mod:`tests.importers.test_jsbsim_diagnosis` and the report
-``python -m tests.importers.jsbsim_diagnosis_report``:
+``python -m reports.jsbsim_diagnosis``:
 
 - :func:`imported_model`: the model built from the aircraft's data, ``import_jsbsim_aircraft``
   in the whole-airframe form (``AircraftSpec(preset=None, tail="none")``), as
@@ -86,24 +86,35 @@ def latitude_deg(altitude_ft: float) -> float:
     return standard_gravity_latitude(fdm, altitude_ft)
 
 
-def _conditions(trim: str) -> dict:
-    aircraft, airspeed, altitude = TRIMS[trim]
+def flight_conditions(airspeed_fps: float, altitude_ft: float) -> dict[str, float]:
+    """The importer's and the flights' test point: true airspeed (ft/s), altitude (ft), and the
+    latitude of JSBSim's standard gravity there (deg)."""
     return {
-        "airspeed_fps": airspeed,
-        "altitude_ft": altitude,
-        "latitude_deg": latitude_deg(altitude),
+        "airspeed_fps": airspeed_fps,
+        "altitude_ft": altitude_ft,
+        "latitude_deg": latitude_deg(altitude_ft),
     }
 
 
 @functools.cache
-def imported_model(trim: str) -> LateralModel:
-    """The service's model of the aircraft from its JSBSim data (whole-airframe form)."""
+def model_of(aircraft: str, airspeed_fps: float, altitude_ft: float) -> LateralModel:
+    """The service's model of a JSBSim aircraft from its data (whole-airframe form, JSBSim's
+    full trim at that test point)."""
     from app.importers.jsbsim import aircraft_fields, import_jsbsim_aircraft
     from app.schemas.aircraft import AircraftSpec
 
-    ac = import_jsbsim_aircraft(TRIMS[trim][0], **_conditions(trim))
+    ac = import_jsbsim_aircraft(aircraft, **flight_conditions(airspeed_fps, altitude_ft))
     fields = aircraft_fields(ac)
     return LateralModel(AircraftSpec(preset=None, tail="none", **fields).to_aircraft())
+
+
+def _conditions(trim: str) -> dict[str, float]:
+    return flight_conditions(*TRIMS[trim][1:])
+
+
+def imported_model(trim: str) -> LateralModel:
+    """The model of :data:`TRIMS` ``[trim]`` (:func:`model_of`)."""
+    return model_of(*TRIMS[trim])
 
 
 def reference(trim: str):

@@ -201,16 +201,24 @@ def taper(t: np.ndarray, duration_s: float, fraction: float) -> np.ndarray:
     return 0.5 * (1.0 - np.cos(np.pi * x))
 
 
+SWEEP_BAND_RAD_S = (0.2, 12.0)
+"""The sweeps' default band, rad/s."""
+SWEEP_TAPER_FRACTION = 0.05
+"""Default share of a sweep in each cosine taper."""
+SWEEP_KNEE_RAD_S = 1.0
+"""Default knee of the sweeps' amplitude schedule, rad/s."""
+
+
 def sweep_design(
     inputs: tuple[str, ...],
     t: np.ndarray,
     *,
     duration_s: float,
-    band_rad_s: tuple[float, float],
     amplitude_rad: tuple[float, float],
-    taper_fraction: float,
-    knee_rad_s: float | None,
-    rudder_per_aileron: float | None,
+    band_rad_s: tuple[float, float] = SWEEP_BAND_RAD_S,
+    taper_fraction: float = SWEEP_TAPER_FRACTION,
+    knee_rad_s: float | None = SWEEP_KNEE_RAD_S,
+    rudder_per_aileron: float | None = None,
     rudder_down: bool = False,
 ) -> dict[str, np.ndarray]:
     """The designed surface deflections (rad) of ``delta_a, delta_r`` at times ``t`` (s).
@@ -481,13 +489,13 @@ def fly_sweeps(
     altitude_ft: float,
     latitude_deg: float,
     inputs: tuple[str, ...] = ("delta_a",),
-    band_rad_s: tuple[float, float] = (0.2, 12.0),
+    band_rad_s: tuple[float, float] = SWEEP_BAND_RAD_S,
     duration_s: float = 120.0,
     sample_rate_hz: float = 100.0,
     integration_rate_hz: float = 1000.0,
     amplitude_rad: float | tuple[float, float] = DEFAULT_AMPLITUDE_RAD,
-    taper_fraction: float = 0.05,
-    knee_rad_s: float | None = 1.0,
+    taper_fraction: float = SWEEP_TAPER_FRACTION,
+    knee_rad_s: float | None = SWEEP_KNEE_RAD_S,
     rudder_per_aileron: float | None = None,
     subtract_unforced: bool = True,
     noise_rms: Mapping[str, float] | None = None,

@@ -39,7 +39,7 @@ from scipy import signal
 from app.identification.measurement import FrequencyMeasurement, TimeRecord
 from app.identification.spectra import estimate_frequency_response
 from app.physics.model import LateralModel
-from tests.importers.jsbsim_diagnosis import BAND, latitude_deg
+from tests.importers.jsbsim_diagnosis import BAND, flight_conditions, model_of
 from tests.importers.jsbsim_flights import (
     DEFAULT_AMPLITUDE_RAD,
     FORCE_Y,
@@ -71,24 +71,12 @@ DESIGN_MATCH_RAD = 1e-9
 
 
 def conditions(trim: str) -> dict[str, float]:
-    _, airspeed, altitude = TRIMS[trim]
-    return {
-        "airspeed_fps": airspeed,
-        "altitude_ft": altitude,
-        "latitude_deg": latitude_deg(altitude),
-    }
+    return flight_conditions(*TRIMS[trim][1:])
 
 
-@functools.cache
 def imported_model(trim: str) -> LateralModel:
-    """The service's model of the aircraft from its JSBSim data (whole-airframe form, JSBSim's
-    full trim), as :func:`tests.importers.jsbsim_diagnosis.imported_model` builds it."""
-    from app.importers.jsbsim import aircraft_fields, import_jsbsim_aircraft
-    from app.schemas.aircraft import AircraftSpec
-
-    ac = import_jsbsim_aircraft(TRIMS[trim][0], **conditions(trim))
-    fields = aircraft_fields(ac)
-    return LateralModel(AircraftSpec(preset=None, tail="none", **fields).to_aircraft())
+    """The model of :data:`TRIMS` ``[trim]`` (:func:`tests.importers.jsbsim_diagnosis.model_of`)."""
+    return model_of(*TRIMS[trim])
 
 
 def first_order_lag(x: np.ndarray, tau: float, rate_hz: float) -> np.ndarray:
@@ -133,16 +121,8 @@ def _fly_commanded(trim: str, inputs: tuple[str, ...], hidden: str) -> dict[str,
     fdm.set_dt(dt)
     n_steps = round(duration * rate)
     t_fine = np.arange(n_steps + 1) * dt
-    design = sweep_design(
-        inputs,
-        t_fine,
-        duration_s=duration,
-        band_rad_s=(0.2, 12.0),
-        amplitude_rad=DEFAULT_AMPLITUDE_RAD,
-        taper_fraction=0.05,
-        knee_rad_s=1.0,
-        rudder_per_aileron=None,
-    )  # fly_sweeps' defaults, as the null flight
+    design = sweep_design(inputs, t_fine, duration_s=duration, amplitude_rad=DEFAULT_AMPLITUDE_RAD)
+    # fly_sweeps' defaults, as the null flight
     for name in INPUTS:
         if np.max(np.abs(design[name][::k] - null.design[name])) > 1e-12:
             raise RuntimeError(f"{name}: the design is not the null flight's")
@@ -300,49 +280,3 @@ def turbulent_measurement(
         for k, inputs in enumerate(SWEEPS)
     ]
     return estimate_frequency_response(records, band_rad_s=BAND)
-
-
-def report(turbulent: bool = False) -> None:
-    """Print, per aircraft and hidden effect, what the diagnosis says: the verdict, what it
-    names (or proposes), its size against the truth, chi-square and J before and after adding
-    it, and the next verdict."""
-    from app.identification.compare import compare_model
-    from app.identification.diagnose import diagnose
-    from app.identification.fit import fit
-    from app.schemas.model import EffectSpec
-
-    for trim in TRIMS:
-        model = imported_model(trim)
-        for hidden in (None, *HIDDEN):
-            data = (turbulent_measurement if turbulent else measurement)(trim, hidden)
-            d = diagnose(model, data)
-            line = f"{trim:6s} {hidden or 'none':13s} {d.kind:22s}"
-            accepted = next((c for c in d.ranking if c.acceptable), None)
-            finding = next((f for f in d.findings if f.kind == "out_of_catalog"), None)
-            if accepted is not None:
-                refit, what = accepted.fit, accepted.effect
-                size = {k: round(e.value, 4) for k, e in accepted.parameters.items()}
-            elif finding is not None and finding.proposal is not None:
-                effect = EffectSpec.model_validate(finding.proposal).to_effect()
-                refit = fit(LateralModel(model.aircraft, (*model.effects, effect)), data)
-                settings = finding.proposal["settings"]
-                what = f"custom_transfer {settings['target']}"
-                size = {"num": settings["numerator"], "den": settings["denominator"]}
-            else:
-                print(
-                    f"{line} chi2 {d.baseline.chi_square_after:.1f} J {d.baseline_comparison.J:.2f}"
-                )
-                continue
-            after = diagnose(refit.model, data)
-            print(
-                f"{line} {what} {size} truth {TRUTH.get(hidden)}; chi2 "
-                f"{d.baseline.chi_square_after:.1f} -> {refit.chi_square_after:.1f}, J "
-                f"{d.baseline_comparison.J:.2f} -> {compare_model(refit.model, data).J:.2f}; "
-                f"next: {after.kind} {after.missing_effect}"
-            )
-
-
-if __name__ == "__main__":
-    import sys
-
-    report(turbulent="--turbulent" in sys.argv)

@@ -102,16 +102,7 @@ def fly_turbulent(
     if manoeuvre == "3211_doublet":
         design = three_two_one_one_doublet(t_fine, amplitude)
     else:
-        design = sweep_design(
-            inputs,
-            t_fine,
-            duration_s=duration_s,
-            band_rad_s=(0.2, 12.0),
-            amplitude_rad=amplitude,
-            taper_fraction=0.05,
-            knee_rad_s=1.0,
-            rudder_per_aileron=None,
-        )
+        design = sweep_design(inputs, t_fine, duration_s=duration_s, amplitude_rad=amplitude)
     channels = INPUTS + OUTPUTS
 
     def read() -> list[float]:

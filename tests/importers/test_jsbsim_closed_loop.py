@@ -2,7 +2,7 @@
 own linearisation with its loop closed by the gains flown (python-control's ``feedback``), and
 compared with the imported model closed by the identified feedback.
 
-The flight: :func:`tests.importers.jsbsim_leveller_report.leveller_flight`, the t6texan2 at
+The flight: :func:`tests.importers.jsbsim_leveller_flights.leveller_flight`, the t6texan2 at
 300 ft/s, 5000 ft, a 120 s rudder sweep 0.2-12 rad/s of 0.2 deg, ``delta_a = -0.5 phi - 0.2 p``
 on the aileron, 100 Hz, 5 % white noise on each output (added to the record, not read by the
 leveller) and on the surfaces.
@@ -26,7 +26,7 @@ from app.identification.closed_loop import estimate_closed_loop  # noqa: E402
 from app.identification.compare import compare_model  # noqa: E402
 from app.physics.closed_loop import CLOSED_LOOP_OUTPUTS, Feedback  # noqa: E402
 from tests.importers.jsbsim_diagnosis import imported_model, reference  # noqa: E402
-from tests.importers.jsbsim_leveller_report import (  # noqa: E402
+from tests.importers.jsbsim_leveller_flights import (  # noqa: E402
     LEVELLER,
     NOISE_FRACTION,
     TRIM,

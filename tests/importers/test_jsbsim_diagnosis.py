@@ -14,7 +14,7 @@ slow trim each; the helpers are :mod:`tests.importers.jsbsim_diagnosis`.
   falls at every step that adds an effect. Also on the clean aileron sweep alone, estimated
   with half-record Hann windows (a larger estimator bias: the issue's "clean aileron chirp").
 
-The report ``python -m tests.importers.jsbsim_diagnosis_report`` prints
+The report ``python -m reports.jsbsim_diagnosis`` prints
 what today's diagnosis says on each case.
 """
 

@@ -213,13 +213,3 @@ def test_noise_is_seeded_per_channel():
     assert np.std(a.r - clean.r) == pytest.approx(1e-3, rel=0.05)
     assert np.std(a.delta_r - clean.delta_r) == pytest.approx(1e-4, rel=0.05)
     np.testing.assert_array_equal(a.p, clean.p)
-
-
-if __name__ == "__main__":  # the figures of the module docstring
-    for name in TRIMS:
-        for o, i in PAIRS:
-            e = pair_errors(name, o, i)
-            print(name, f"{o}/{i}", {k: np.round(v, 3) for k, v in e.items()})
-        for i in INPUTS:
-            nl = _nonlinearity(name, i)
-            print(name, i, "nonlinearity %", {k: round(100 * v, 3) for k, v in nl.items()})

@@ -20,7 +20,7 @@ diagnosis from the imported model (its free parameters refitted), then:
 
 The null control: the same flights without a hidden effect name nothing (both aircraft).
 
-Measured (``python -m tests.importers.jsbsim_hidden``): the delay is named and removed;
+Measured (``python -m reports.jsbsim_hidden``): the delay is named and removed;
 the sensor lag is located in ``p`` and its proposal removes it; the actuator lag is the one
 acceptable candidate, sized within 3 %, removing the misfit, and named (it was
 ``out_of_catalog`` until the verdict stopped weighing a correction outside the catalog against

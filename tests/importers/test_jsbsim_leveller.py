@@ -3,8 +3,8 @@ fitted alone by the time-domain output error (``POST /v1/fit/time-domain``'s
 :func:`~app.identification.output_error.fit_output_error`).
 
 The flight, the noise, the 20 % perturbed start and the reference (JSBSim's linearisation in
-the model's derivatives) are :mod:`tests.importers.jsbsim_leveller_report`'s, which prints
-every figure: ``python -m tests.importers.jsbsim_leveller_report``.
+the model's derivatives) are :mod:`tests.importers.jsbsim_leveller_flights`'s, which prints
+every figure: ``python -m reports.jsbsim_leveller``.
 
 - **Without the drag due to sideslip** (a private copy of the ``t6texan2``, its
   ``qbar S 0.23 |beta|`` drag set to 0, nothing lateral changed): the record alone determines
@@ -25,7 +25,7 @@ import pytest
 
 pytest.importorskip("jsbsim")
 
-from tests.importers.jsbsim_leveller_report import run, without_sideslip_drag  # noqa: E402
+from tests.importers.jsbsim_leveller_flights import run, without_sideslip_drag  # noqa: E402
 
 pytestmark = pytest.mark.slow
 

@@ -47,7 +47,7 @@ from app.physics.modes import modes  # noqa: E402
 from app.physics.simulation import simulate  # noqa: E402
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions, imported_model  # noqa: E402
 from tests.importers.jsbsim_flights import OUTPUTS, fly_sweeps  # noqa: E402
-from tests.importers.jsbsim_leveller_report import without_sideslip_drag  # noqa: E402
+from tests.importers.jsbsim_leveller_flights import without_sideslip_drag  # noqa: E402
 
 pytestmark = pytest.mark.slow
 

@@ -7,7 +7,7 @@ sweep 0.1 -> 12 rad/s up and a rudder sweep 12 -> 0.1 rad/s down at the same tim
 with the wings-leveller ``delta_a += -0.5 phi - 0.2 p`` on the aileron. Seeded white noise of
 1 % of each output's RMS (the synthetic twin of this record,
 ``tests/identification/test_two_inputs_at_once.py``, has "about a hundredth of each output's
-standard deviation") and, as ``tests/importers/jsbsim_leveller_report.py``, 0.2 % of the
+standard deviation") and, as ``tests/importers/jsbsim_leveller_flights.py``, 0.2 % of the
 rudder amplitude on both measured surfaces.
 
 It is estimated by :func:`app.identification.spectra.estimate_frequency_response` at its

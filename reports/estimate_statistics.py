@@ -1,5 +1,5 @@
 """Diagnostics of :mod:`tests.identification.test_estimate_statistics` for the estimator's
-engineer: ``python -m tests.identification.statistics_report [case ...]`` (from the repository
+engineer: ``python -m reports.estimate_statistics [case ...]`` (from the repository
 root) prints, per case and noise level, the 20 reduced chi-squares against their band, the
 largest truth residuals, and per channel and frequency region whether the errors are a bias
 (the same sign in every seed) or a misstated scatter.

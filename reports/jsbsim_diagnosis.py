@@ -1,4 +1,4 @@
-"""What the diagnosis says on JSBSim data: ``python -m tests.importers.jsbsim_diagnosis_report``.
+"""What the diagnosis says on JSBSim data: ``python -m reports.jsbsim_diagnosis``.
 
 Per aircraft x trim (:data:`~tests.importers.jsbsim_diagnosis.TRIMS`) and per data kind
 (``linearisation``: JSBSim's FGLinearization with a stated 1 % standard deviation; ``chirp``:

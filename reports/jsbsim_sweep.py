@@ -1,5 +1,5 @@
 """The whole chain on shipped JSBSim aircraft that no test uses: ``python -m
-tests.importers.jsbsim_sweep_report [trim ...]``.
+reports.jsbsim_sweep [trim ...]``.
 
 For each trim: the import (trim, derivatives), clean aileron and rudder sweeps, their composite
 estimate against JSBSim's own linearisation (per pair, points of coherence >= 0.9: RMS dB,

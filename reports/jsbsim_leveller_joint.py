@@ -1,8 +1,8 @@
 """Issue 22 on JSBSim data, the frequency-domain fit of the leveller record pooled with an
-open-loop aileron record: ``python -m tests.importers.jsbsim_leveller_joint_report``.
+open-loop aileron record: ``python -m reports.jsbsim_leveller_joint``.
 
 The records: the rudder sweep flown with the wings-leveller of
-:mod:`tests.importers.jsbsim_leveller_report` (:func:`~tests.importers.jsbsim_leveller_report.
+:mod:`tests.importers.jsbsim_leveller_flights` (:func:`~tests.importers.jsbsim_leveller_flights.
 leveller_flight`, 0.2 deg, its seeded noise) and an open-loop aileron sweep of the same trim
 (``t6texan2-cruise``, 120 s 0.2-12 rad/s, the default 0.1 deg), with the same noise: 5 % of
 each output's RMS, 0.2 % of the sweep's amplitude on both measured surfaces, the next seed.
@@ -23,7 +23,7 @@ from app.identification.fit import default_free, fit
 from app.identification.spectra import estimate_frequency_response
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions, imported_model
 from tests.importers.jsbsim_flights import OUTPUTS, fly_sweeps
-from tests.importers.jsbsim_leveller_report import (
+from tests.importers.jsbsim_leveller_flights import (
     NOISE_FRACTION,
     SEED,
     SURFACE_NOISE_FRACTION,
