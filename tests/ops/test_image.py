@@ -21,8 +21,8 @@ def test_both_bases_run_the_service_from_one_venv_on_path():
     assert "python3 -m venv /opt/venv" in DOCKERFILE
     assert re.search(r"PATH=/opt/venv/bin:", DOCKERFILE)
     # The offline build installs from the wheelhouse only, the public one from the source.
-    assert '--no-index --find-links /wheelhouse "lateral-dynamics[jsbsim]"' in DOCKERFILE
-    assert 'pip install ".[jsbsim]"' in DOCKERFILE
+    assert '--no-index --find-links /wheelhouse "lateral-dynamics[service,jsbsim]"' in DOCKERFILE
+    assert 'pip install ".[service,jsbsim]"' in DOCKERFILE
 
 
 def test_the_data_volume_and_the_service_user_are_kept():

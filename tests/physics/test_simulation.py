@@ -73,6 +73,26 @@ def steady_matrices(model: LateralModel) -> tuple[np.ndarray, ...]:
     return tuple(np.real(m) for m in model.state_space(0.0))
 
 
+def tail_lag_state_space() -> tuple[np.ndarray, ...]:
+    """``(A, B, C, D)`` of the seed's eq. 14 tail written out with its one lag state:
+    ``Cy_v = Cyv (1 - dsigma) [(1 - y) beta + y w]``, ``w = a / (s + a) beta``, ``a = 2 z V /
+    cv`` (``y = 0.151``, ``z = 0.68``). The tail's share of the beta column of A and C is the
+    steady model's less that of the aircraft without a tail side force."""
+    y, z = 0.151, 0.68
+    a = 2 * z * AIRCRAFT.V / AIRCRAFT.tail_chord
+    A0, B0, C0, D0 = steady_matrices(LateralModel(AIRCRAFT))
+    A_none, _, C_none, _ = steady_matrices(LateralModel(AIRCRAFT.with_values(Cy_beta_v=0.0)))
+    tail_a, tail_c = A0[:, 0] - A_none[:, 0], C0[:, 0] - C_none[:, 0]
+    A = np.zeros((5, 5))
+    A[:4, :4] = A0
+    A[:4, 0] -= y * tail_a
+    A[:4, 4] = y * tail_a
+    A[4, 0], A[4, 4] = a, -a
+    C = np.hstack([C0, (y * tail_c)[:, None]])
+    C[:, 0] -= y * tail_c
+    return A, np.vstack([B0, np.zeros((1, 2))]), C, D0
+
+
 @pytest.mark.parametrize("hold", ["zoh", "foh"])
 @pytest.mark.parametrize("name", list(SIGNALS))
 def test_steady_model_matches_lsim(name, hold):
@@ -181,23 +201,7 @@ def test_beta_dot_derivatives_match_lsim_of_the_descriptor_form_exactly():
 @pytest.mark.parametrize("name", list(SIGNALS))
 def test_the_seed_tail_lag_by_fft_matches_lsim_of_its_lag_state(name, hold):
     model = LateralModel(AIRCRAFT, (CATALOG["unsteady_tail_sideforce"](),))
-    # The seed's eq. 14 tail: Cy_v = Cyv (1 - dsigma) [(1 - y) beta + y w], w = a / (s + a) beta
-    # with a = 2 z V / cv: one lag state. The tail's share of the beta column of A and C is
-    # the steady model's less that of the aircraft without a tail side force.
-    y, z = 0.151, 0.68
-    a = 2 * z * AIRCRAFT.V / AIRCRAFT.tail_chord
-    A0, B0, C0, D0 = steady_matrices(LateralModel(AIRCRAFT))
-    A_none, _, C_none, _ = steady_matrices(LateralModel(AIRCRAFT.with_values(Cy_beta_v=0.0)))
-    tail_a, tail_c = A0[:, 0] - A_none[:, 0], C0[:, 0] - C_none[:, 0]
-    A = np.zeros((5, 5))
-    A[:4, :4] = A0
-    A[:4, 0] -= y * tail_a
-    A[:4, 4] = y * tail_a
-    A[4, 0], A[4, 4] = a, -a
-    C = np.hstack([C0, (y * tail_c)[:, None]])
-    C[:, 0] -= y * tail_c
-    B = np.vstack([B0, np.zeros((1, 2))])
-    reference = lsim(A, B, C, D0, SIGNALS[name], hold)
+    reference = lsim(*tail_lag_state_space(), SIGNALS[name], hold)
     result = simulate(model, DT, SIGNALS[name], hold=hold)
     assert result.method == "fft"
     error = relative(result.outputs, reference)
@@ -297,23 +301,10 @@ def test_a_first_sample_off_trim_is_a_step_there_for_the_fft(hold):
     # As test_the_seed_tail_lag_by_fft_matches_lsim_of_its_lag_state, with inputs that start
     # away from trim: the FOH's line starts at the first sample (nothing before it).
     model = LateralModel(AIRCRAFT, (CATALOG["unsteady_tail_sideforce"](),))
-    y, z = 0.151, 0.68
-    a = 2 * z * AIRCRAFT.V / AIRCRAFT.tail_chord
-    A0, B0, C0, D0 = steady_matrices(LateralModel(AIRCRAFT))
-    A_none, _, C_none, _ = steady_matrices(LateralModel(AIRCRAFT.with_values(Cy_beta_v=0.0)))
-    tail_a, tail_c = A0[:, 0] - A_none[:, 0], C0[:, 0] - C_none[:, 0]
-    A = np.zeros((5, 5))
-    A[:4, :4] = A0
-    A[:4, 0] -= y * tail_a
-    A[:4, 4] = y * tail_a
-    A[4, 0], A[4, 4] = a, -a
-    C = np.hstack([C0, (y * tail_c)[:, None]])
-    C[:, 0] -= y * tail_c
-    B = np.vstack([B0, np.zeros((1, 2))])
     u = np.stack([0.05 * np.cos(T), 0.02 * (1 + np.sin(3 * T))])
     result = simulate(model, DT, u, hold=hold)
     assert result.method == "fft"
-    error = relative(result.outputs, lsim(A, B, C, D0, u, hold))
+    error = relative(result.outputs, lsim(*tail_lag_state_space(), u, hold))
     assert np.all(error < result.relative_error)
     assert np.all(result.relative_error < FFT_BOUND)
 

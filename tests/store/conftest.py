@@ -9,6 +9,7 @@ that does not answer, they fail (CI must not pass by skipping them).
 
 import os
 from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import cache
 from uuid import uuid4
 
@@ -38,25 +39,39 @@ def _postgres() -> tuple[URL | None, str]:
         engine.dispose()
 
 
+def postgres_url() -> URL:
+    """The test PostgreSQL's URL; the test is skipped without one, and fails when
+    ``TEST_DATABASE_URL`` names a server that does not answer."""
+    url, reason = _postgres()
+    if url is None and "TEST_DATABASE_URL" in os.environ:
+        pytest.fail(reason)
+    if url is None:
+        pytest.skip(reason)
+    return url
+
+
+@contextmanager
+def empty_schema() -> Iterator[tuple[URL, str]]:
+    """``(url, schema)``: a schema of its own on the test PostgreSQL, dropped afterwards."""
+    url = postgres_url()
+    schema = f"test_{uuid4().hex[:16]}"
+    admin = create_engine(url)
+    with admin.begin() as connection:
+        connection.execute(text(f"CREATE SCHEMA {schema}"))
+    try:
+        yield url, schema
+    finally:
+        with admin.begin() as connection:
+            connection.execute(text(f"DROP SCHEMA {schema} CASCADE"))
+        admin.dispose()
+
+
 @pytest.fixture(params=["sqlite", "postgresql"])
 def database_url(request: pytest.FixtureRequest, tmp_path) -> Iterator[str]:
     """A URL of an empty database on each backend."""
     if request.param == "sqlite":
         yield f"sqlite:///{tmp_path}/store/studies.db"
         return
-    url, reason = _postgres()
-    if url is None and "TEST_DATABASE_URL" in os.environ:
-        pytest.fail(reason)
-    if url is None:
-        pytest.skip(reason)
-    schema = f"test_{uuid4().hex[:16]}"
-    admin = create_engine(url)
-    with admin.begin() as connection:
-        connection.execute(text(f"CREATE SCHEMA {schema}"))
-    try:
+    with empty_schema() as (url, schema):
         scoped = url.update_query_dict({"options": f"-csearch_path={schema}"})
         yield scoped.render_as_string(hide_password=False)
-    finally:
-        with admin.begin() as connection:
-            connection.execute(text(f"DROP SCHEMA {schema} CASCADE"))
-        admin.dispose()

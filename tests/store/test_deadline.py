@@ -3,7 +3,6 @@ that can be paused: a server that answers gives its own statement timeout first;
 never answers once connected fails each call at the deadline, its connection discarded; a
 call that returned in time is never shut down later."""
 
-import os
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -16,7 +15,7 @@ from sqlalchemy.exc import OperationalError
 from app.store import StoreTimeouts, create_store_engine
 from app.store.database import DEADLINE_GRACE_S
 from harness.proxy import StallingProxy, stalling_proxy
-from tests.store.conftest import _postgres
+from tests.store.conftest import postgres_url
 
 TIMEOUTS = StoreTimeouts(connect_s=2, statement_s=0.5, pool_s=1)
 MARGIN_S = 1.0
@@ -26,11 +25,7 @@ MARGIN_S = 1.0
 @pytest.fixture
 def proxied() -> Iterator[tuple[Engine, StallingProxy]]:
     """An engine with :data:`TIMEOUTS` on the test PostgreSQL through a forwarding proxy."""
-    url, reason = _postgres()
-    if url is None and "TEST_DATABASE_URL" in os.environ:
-        pytest.fail(reason)
-    if url is None:
-        pytest.skip(reason)
+    url = postgres_url()
     with stalling_proxy((url.host or "127.0.0.1", url.port or 5432)) as proxy:
         engine = create_store_engine(url.set(host="127.0.0.1", port=proxy.port), TIMEOUTS)
         try:

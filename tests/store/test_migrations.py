@@ -2,6 +2,7 @@
 
 from datetime import UTC, datetime
 
+import pytest
 from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.config import Config
@@ -45,62 +46,39 @@ def _config(connection) -> Config:
     return config
 
 
-def test_0002_keeps_the_studies_of_0001_with_no_provenance_and_its_downgrade_keeps_them(
-    database_url,
+@pytest.mark.parametrize(
+    ("revision", "before", "column"),
+    [("0002", "0001", "provenance"), ("0003", "0002", "verification")],
+)
+def test_a_migration_keeps_the_studies_with_its_new_column_empty_and_so_does_its_downgrade(
+    database_url, revision, before, column
 ):
+    """Studies stored at ``before`` survive the upgrade with ``column`` NULL, and the downgrade
+    drops the column without copying the table (the iterations' cascade deletes nothing)."""
     engine = create_store_engine(database_url)
-    migrate(engine, "0001")
-    tables = MetaData()
-    tables.reflect(engine)
-    studies, iterations = tables.tables["studies"], tables.tables["iterations"]
-    now = datetime(2026, 12, 13, 5, 30, 7, tzinfo=UTC)
-    with engine.begin() as connection:
-        connection.execute(studies.insert().values(
-            id="a" * 32, created_at=now, measurement={}, measurement_data={}, starting_model={}
-        ))  # fmt: skip
-        connection.execute(iterations.insert().values(
-            study_id="a" * 32, number=0, created_at=now, change={}, model={}, parameters={},
-            costs={}, failing_bands=[],
-        ))  # fmt: skip
-    migrate(engine)
-    with engine.connect() as connection:
-        assert connection.execute(text("SELECT id, provenance FROM studies")).all() == [
-            ("a" * 32, None)
-        ]
-    with engine.begin() as connection:
-        command.downgrade(_config(connection), "0001")
-    assert "provenance" not in {c["name"] for c in inspect(engine).get_columns("studies")}
-    with engine.connect() as connection:  # no copy of the table: the cascade deleted nothing
-        assert connection.execute(select(iterations.c.number)).scalars().all() == [0]
-    engine.dispose()
-
-
-def test_0003_keeps_the_studies_of_0002_with_no_verification_and_its_downgrade_keeps_them(
-    database_url,
-):
-    engine = create_store_engine(database_url)
-    migrate(engine, "0002")
+    migrate(engine, before)
     tables = MetaData()
     tables.reflect(engine)
     studies, iterations = tables.tables["studies"], tables.tables["iterations"]
     now = datetime(2026, 12, 16, 10, 0, 0, tzinfo=UTC)
+    study = revision[-1] * 32
     with engine.begin() as connection:
         connection.execute(studies.insert().values(
-            id="b" * 32, created_at=now, measurement={}, measurement_data={}, starting_model={}
+            id=study, created_at=now, measurement={}, measurement_data={}, starting_model={}
         ))  # fmt: skip
         connection.execute(iterations.insert().values(
-            study_id="b" * 32, number=0, created_at=now, change={}, model={}, parameters={},
+            study_id=study, number=0, created_at=now, change={}, model={}, parameters={},
             costs={}, failing_bands=[],
         ))  # fmt: skip
-    migrate(engine)
+    migrate(engine, revision)
     with engine.connect() as connection:
-        assert connection.execute(text("SELECT id, verification FROM studies")).all() == [
-            ("b" * 32, None)
+        assert connection.execute(text(f"SELECT id, {column} FROM studies")).all() == [
+            (study, None)
         ]
     with engine.begin() as connection:
-        command.downgrade(_config(connection), "0002")
-    assert "verification" not in {c["name"] for c in inspect(engine).get_columns("studies")}
-    with engine.connect() as connection:  # no copy of the table: the cascade deleted nothing
+        command.downgrade(_config(connection), before)
+    assert column not in {c["name"] for c in inspect(engine).get_columns("studies")}
+    with engine.connect() as connection:
         assert connection.execute(select(iterations.c.number)).scalars().all() == [0]
     engine.dispose()
 

@@ -7,23 +7,21 @@ The tests of a store that is down or hung from the start need no database; those
 comes back, or hangs once opened, need the PostgreSQL of ``tests/store/conftest.py``.
 """
 
-import os
 import socket
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from uuid import uuid4
 
 import httpx
 import pytest
-from sqlalchemy import create_engine, text
 
 from app.store.database import DEADLINE_GRACE_S
 from harness.proxy import StallingProxy, stalling_proxy
 from harness.server import Server, loopback_server
-from tests.store.conftest import _postgres
+from tests.store.conftest import empty_schema
 
 TIMEOUTS = {"STORE_CONNECT_TIMEOUT_S": "4", "STORE_POOL_TIMEOUT_S": "1",
             "STORE_STATEMENT_TIMEOUT_S": "2", "ACCESS_LOG": "false"}  # fmt: skip
@@ -47,6 +45,16 @@ POOL_SIZE = 5
 def postgres_url(port: int, database: str = "studies_test", schema: str | None = None) -> str:
     url = f"postgresql+psycopg://studies:studies@127.0.0.1:{port}/{database}"
     return url if schema is None else f"{url}?options=-csearch_path%3D{schema}"
+
+
+def answered_again(get: Callable[[], httpx.Response]) -> httpx.Response:
+    """The first 200 of ``get()`` once the store is back, within 30 s; every answer before
+    it a 503."""
+    deadline = time.monotonic() + 30
+    while (answer := get()).status_code != 200:
+        assert answer.status_code == 503 and time.monotonic() < deadline
+        time.sleep(0.5)
+    return answer
 
 
 def closed_port() -> int:
@@ -86,21 +94,8 @@ def assert_compute_and_probes_answer(
 @pytest.fixture
 def postgres_schema() -> Iterator[tuple[str, int]]:
     """``(schema, port)`` of an empty schema of the test PostgreSQL; skipped without one."""
-    url, reason = _postgres()
-    if url is None and "TEST_DATABASE_URL" in os.environ:
-        pytest.fail(reason)
-    if url is None:
-        pytest.skip(reason)
-    schema = f"test_{uuid4().hex[:16]}"
-    admin = create_engine(url)
-    with admin.begin() as connection:
-        connection.execute(text(f"CREATE SCHEMA {schema}"))
-    try:
+    with empty_schema() as (url, schema):
         yield schema, int(url.port or 5432)
-    finally:
-        with admin.begin() as connection:
-            connection.execute(text(f"DROP SCHEMA {schema} CASCADE"))
-        admin.dispose()
 
 
 def test_a_replica_starts_with_the_store_down_and_answers_503s(tmp_path):
@@ -205,10 +200,7 @@ def test_a_store_that_hangs_once_open_is_a_503_then_recovers(tmp_path, postgres_
             assert_floods_fail_fast_while_compute_answers(server)
 
             proxy.resume()
-            deadline = time.monotonic() + 30
-            while (answer := httpx.get(study, timeout=30)).status_code != 200:
-                assert answer.status_code == 503 and time.monotonic() < deadline
-                time.sleep(0.5)
+            answer = answered_again(partial(httpx.get, study, timeout=30))
             assert answer.json()["id"] == created.json()["id"]
 
 
@@ -246,8 +238,5 @@ def test_a_store_that_hangs_for_good_frees_its_requests_and_connections(tmp_path
                 assert took < connect_s + PROMPT_S, took
 
             proxy.resume()
-            deadline = time.monotonic() + 30
-            while (answer := client.get(study)).status_code != 200:
-                assert answer.status_code == 503 and time.monotonic() < deadline
-                time.sleep(0.5)
+            answer = answered_again(partial(client.get, study))
             assert answer.json()["id"] == created.json()["id"]
