@@ -66,7 +66,7 @@ def error_type(err: PhysicsError) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", name).lower()
 
 
-def unprocessable(detail: list) -> Response:
+def unprocessable(detail: list[dict[str, Any]]) -> Response:
     """A 422 with ``detail``; non-finite inputs echoed in it are written as strings, and a lone
     surrogate in a message or an input (which UTF-8 cannot encode) as its escape ``\\udXXX``."""
     try:

@@ -28,7 +28,7 @@ class StoreReadiness:
 
     check: Callable[[], None]
     _lock: threading.Lock = field(default_factory=threading.Lock)
-    _pending: Future | None = None
+    _pending: Future[None] | None = None
     _started: float = 0.0
     _failure: str | None = None
 
@@ -56,7 +56,7 @@ class StoreReadiness:
             return self._failed(err)
         return None
 
-    def _ended(self, check: Future) -> None:
+    def _ended(self, check: Future[None]) -> None:
         """A check ended: its failure is the answer until one passes."""
         error = check.exception()
         if error is None:

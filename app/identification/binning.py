@@ -35,6 +35,7 @@ standard deviations account for the three errors the smoothing brings:
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import cast
 
 import numpy as np
 
@@ -102,7 +103,7 @@ class LineSpectra:
 
     @property
     def inputs(self) -> int:
-        return self.gxx.shape[0]
+        return int(self.gxx.shape[0])
 
     @property
     def regressors(self) -> np.ndarray:
@@ -124,7 +125,7 @@ class LineSpectra:
         a rectangular window)."""
         leakage = np.abs(np.fft.fft(self.window**2)) ** 2
         rho = leakage[1 : self.window.size // 2 + 1] / leakage[0]
-        return rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1]
+        return np.asarray(rho[: np.flatnonzero(rho > 1e-12).max(initial=-1) + 1])
 
 
 @dataclass(frozen=True)
@@ -172,7 +173,7 @@ class Smoothed:
         """The stated standard deviation: random error (floored at
         :data:`~app.identification.compare.RELATIVE_ERROR_FLOOR`) and bias in quadrature,
         ``(P, B)``."""
-        return np.hypot(np.maximum(self.random, RELATIVE_ERROR_FLOOR), self.bias)
+        return np.asarray(np.hypot(np.maximum(self.random, RELATIVE_ERROR_FLOOR), self.bias))
 
 
 @dataclass(frozen=True)
@@ -208,23 +209,23 @@ class _Sums:
         """Fraction of each output's power the inputs explain, ``(C, B)``."""
         explained = np.real(np.sum(self.gxy.conj() * self.conditioned, axis=0))
         explained = np.maximum(explained, 0.0)
-        return explained / (explained + self.noise[0])
+        return np.asarray(explained / (explained + self.noise[0]))
 
     @property
     def input_coherence(self) -> np.ndarray | None:
         if self.gxx.shape[0] == 1:
             return None
         g = self.gxx
-        return np.abs(g[0, 1]) ** 2 / np.real(g[0, 0] * g[1, 1])
+        return np.asarray(np.abs(g[0, 1]) ** 2 / np.real(g[0, 0] * g[1, 1]))
 
     @property
     def random_error(self) -> np.ndarray:
-        return h1_relative_error(self.coherence, None) / np.sqrt(self.averages)
+        return np.asarray(h1_relative_error(self.coherence, None) / np.sqrt(self.averages))
 
 
 def _diagonal(gxx: np.ndarray) -> np.ndarray:
     """``G_xx`` with its off-diagonal terms set to zero."""
-    return gxx * np.eye(gxx.shape[0])[(...,) + (None,) * (gxx.ndim - 2)]
+    return np.asarray(gxx * np.eye(gxx.shape[0])[(...,) + (None,) * (gxx.ndim - 2)])
 
 
 def _pairs(per_input: np.ndarray) -> np.ndarray:
@@ -236,15 +237,15 @@ def _pairs(per_input: np.ndarray) -> np.ndarray:
 def inverse(gxx: np.ndarray) -> np.ndarray:
     """``G_xx^-1`` of ``(q, q, ...)`` matrices, in closed form for ``q`` = 1 or 2."""
     if gxx.shape[0] == 1:
-        return 1.0 / gxx
+        return np.asarray(1.0 / gxx)
     det = np.real(gxx[0, 0] * gxx[1, 1]) - np.abs(gxx[0, 1]) ** 2
     with np.errstate(divide="ignore", invalid="ignore"):  # collinear inputs: left out later
-        return np.array([[gxx[1, 1], -gxx[0, 1]], [-gxx[1, 0], gxx[0, 0]]]) / det
+        return np.asarray(np.array([[gxx[1, 1], -gxx[0, 1]], [-gxx[1, 0], gxx[0, 0]]]) / det)
 
 
 def solve(gxx: np.ndarray, gxy: np.ndarray) -> np.ndarray:
     """``G_xx^-1 G_xy``: ``(q, q, ...)`` by ``(q, C, ...)`` -> ``(q, C, ...)``."""
-    return np.einsum("ij...,jc...->ic...", inverse(gxx), gxy)
+    return np.asarray(np.einsum("ij...,jc...->ic...", inverse(gxx), gxy))
 
 
 def line_noise(lines: LineSpectra) -> np.ndarray:
@@ -253,7 +254,7 @@ def line_noise(lines: LineSpectra) -> np.ndarray:
     ``G_yy - |G_iy|^2 / G_ii`` per input. At least 0."""
     terms = np.real(lines.gxy.conj() * solve(lines.regressors, lines.gxy))  # (q, C, L)
     explained = np.sum(terms, axis=0, keepdims=True) if lines.conditioned else terms
-    return np.maximum(lines.gyy - explained, 0.0) * np.ones((lines.inputs, 1, 1))
+    return np.asarray(np.maximum(lines.gyy - explained, 0.0) * np.ones((lines.inputs, 1, 1)))
 
 
 def smooth(lines: LineSpectra, band: tuple[float, float], points: int) -> Smoothed:
@@ -426,7 +427,7 @@ def _pooled(noise: np.ndarray, weight: np.ndarray, dof: np.ndarray) -> np.ndarra
     total_noise = np.concatenate([np.zeros((noise.shape[0], 1)), np.cumsum(noise, axis=-1)], -1)
     total_weight = np.concatenate([[0.0], np.cumsum(weight)])
     pooled = total_noise[:, stop] - total_noise[:, first]
-    return pooled / (total_weight[stop] - total_weight[first])
+    return np.asarray(pooled / (total_weight[stop] - total_weight[first]))
 
 
 def _neighbourhoods(amount: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
@@ -515,7 +516,7 @@ def _central_lines(bins: np.ndarray, allowed: np.ndarray) -> np.ndarray:
     start = np.concatenate([[0], np.cumsum(count)[:-1]])
     first = start + (count - allowed) // 2
     index = np.arange(bins.size)
-    return (index >= first[bins]) & (index < first[bins] + allowed[bins])
+    return np.asarray((index >= first[bins]) & (index < first[bins] + allowed[bins]))
 
 
 # -- equivalent number of averages ---------------------------------------------------------------
@@ -525,7 +526,8 @@ def equivalent_averages(count: np.ndarray, rho: np.ndarray) -> np.ndarray:
     count = np.asarray(count, dtype=float)
     j = np.arange(1, rho.size + 1)
     weights = np.clip(1.0 - j / count[..., None], 0.0, None)
-    return count / (1.0 + 2.0 * np.sum(weights * rho, axis=-1))
+    # cast, not np.asarray: a scalar count (segment_averages) gives a numpy scalar, kept so
+    return cast(np.ndarray, count / (1.0 + 2.0 * np.sum(weights * rho, axis=-1)))
 
 
 def segment_averages(window: np.ndarray, noverlap: int, segments: tuple[int, ...]) -> float:

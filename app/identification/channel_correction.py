@@ -54,15 +54,17 @@ def _gain(s: np.ndarray, v: dict[str, float]) -> np.ndarray:
 
 
 def _lag(s: np.ndarray, v: dict[str, float]) -> np.ndarray:
-    return math.log(v["k"]) - np.log(v["tau_s"] * s + 1.0)
+    return np.asarray(math.log(v["k"]) - np.log(v["tau_s"] * s + 1.0))
 
 
 def _delay(s: np.ndarray, v: dict[str, float]) -> np.ndarray:
-    return math.log(v["k"]) - s * v["tau_s"]
+    return np.asarray(math.log(v["k"]) - s * v["tau_s"])
 
 
 def _pole_zero(s: np.ndarray, v: dict[str, float]) -> np.ndarray:
-    return math.log(v["k"]) + np.log(s / v["zero_rad_s"] + 1.0) - np.log(s / v["pole_rad_s"] + 1.0)
+    return np.asarray(
+        math.log(v["k"]) + np.log(s / v["zero_rad_s"] + 1.0) - np.log(s / v["pole_rad_s"] + 1.0)
+    )
 
 
 FORMS: dict[str, tuple[tuple[str, ...], Callable[[np.ndarray, dict[str, float]], np.ndarray]]] = {
@@ -223,7 +225,7 @@ class _CorrectionProblem:
                 logs: np.ndarray, log_T: np.ndarray = log_T, basis: np.ndarray = basis
             ) -> np.ndarray:
                 r = self.residuals(log_T, logs)
-                return r - basis @ (basis.T @ r)
+                return np.asarray(r - basis @ (basis.T @ r))
 
             result = min(
                 (least_squares(projected, np.clip(x, *self.bounds), bounds=self.bounds,

@@ -17,6 +17,7 @@ so a measured phase given on any 360-degree branch never shows as a 360-degree e
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 from scipy import stats
@@ -201,7 +202,8 @@ def usable(coherence: np.ndarray) -> np.ndarray:
 
 def coherence_weight(coherence: np.ndarray) -> np.ndarray:
     """``W_gamma = (1.58 (1 - exp(-gamma^2)))^2``: about 1 at coherence 1, 0.41 at 0.6."""
-    return (1.58 * (1.0 - np.exp(-np.asarray(coherence, dtype=float)))) ** 2
+    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
+    return cast(np.ndarray, (1.58 * (1.0 - np.exp(-np.asarray(coherence, dtype=float)))) ** 2)
 
 
 def random_error(coherence: np.ndarray, averages: float | np.ndarray | None) -> np.ndarray:
@@ -211,7 +213,11 @@ def random_error(coherence: np.ndarray, averages: float | np.ndarray | None) -> 
     rad). ``averages`` may differ per point; None gives the shape for one average, to be scaled.
     """
     n_d = 1.0 if averages is None else np.asarray(averages, dtype=float)
-    return np.maximum(h1_relative_error(coherence, None) / np.sqrt(n_d), RELATIVE_ERROR_FLOOR)
+    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
+    return cast(
+        np.ndarray,
+        np.maximum(h1_relative_error(coherence, None) / np.sqrt(n_d), RELATIVE_ERROR_FLOOR),
+    )
 
 
 def residuals(model: np.ndarray, measured: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -440,7 +446,9 @@ def measured_pairs(model: LateralModel, measurement: FrequencyMeasurement) -> di
     return pairs
 
 
-def _model_channel(model_response: Mapping[str, np.ndarray], name: str, ch: ChannelMeasurement):
+def _model_channel(
+    model_response: Mapping[str, np.ndarray], name: str, ch: ChannelMeasurement
+) -> np.ndarray:
     if name not in model_response:
         raise ValueError(f"the model response lacks the measured channel {name!r}")
     response = np.asarray(model_response[name])
@@ -462,7 +470,7 @@ ChannelNoise = tuple[np.ndarray, np.ndarray, float | None]
 
 
 def _noise(
-    measurement: FrequencyMeasurement, raw: Mapping[str, tuple]
+    measurement: FrequencyMeasurement, raw: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
 ) -> tuple[dict[str, ChannelNoise], str]:
     """Standard deviation of every point, and where it came from (see :func:`compare`)."""
     shapes = {name: _sigmas(ch, measurement.averages) for name, ch in measurement.channels.items()}
@@ -499,7 +507,7 @@ def _sigmas(ch: ChannelMeasurement, averages: float | None) -> tuple[np.ndarray,
     return np.asarray(sigma_db, dtype=float), np.asarray(sigma_deg, dtype=float)
 
 
-def _residual_scale(parts: Mapping[str, tuple]) -> tuple[float, float | None]:
+def _residual_scale(parts: Mapping[str, tuple[np.ndarray, ...]]) -> tuple[float, float | None]:
     """Robust scale ``k`` of the one-average noise shape, and the degrees of freedom behind it.
 
     ``parts``: channel -> (sigma_dB shape, sigma_deg shape, dB residuals, deg residuals,

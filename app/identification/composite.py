@@ -224,7 +224,7 @@ class _Stack:
         apart = present & _apart(self.separability[:, 0], self.separability[:, 1])
         own = apart & (np.nan_to_num(self.input_coherence, nan=1.0) <= INSEPARABLE_COHERENCE)
         vetoed = np.cumsum(present & ~apart, axis=0) > 0  # windows are longest first
-        return own & ~vetoed
+        return np.asarray(own & ~vetoed)
 
 
 def _apart(pooled: np.ndarray, averages: np.ndarray) -> np.ndarray:
@@ -232,7 +232,7 @@ def _apart(pooled: np.ndarray, averages: np.ndarray) -> np.ndarray:
     :data:`INSEPARABLE_COHERENCE` by two standard deviations of its estimate."""
     limit = INSEPARABLE_COHERENCE
     error = np.sqrt(2.0) * (1.0 - limit) * np.sqrt(limit / np.maximum(averages, 1.0))
-    return np.nan_to_num(pooled, nan=1.0) <= limit - 2.0 * error
+    return np.asarray(np.nan_to_num(pooled, nan=1.0) <= limit - 2.0 * error)
 
 
 def _inseparable(veto: tuple[np.ndarray, np.ndarray], bins: np.ndarray) -> np.ndarray:
@@ -254,14 +254,14 @@ def _inseparable(veto: tuple[np.ndarray, np.ndarray], bins: np.ndarray) -> np.nd
     above = np.minimum(np.searchsorted(held, bins), held.size - 1)  # first held >= the bin
     below = np.maximum(np.searchsorted(held, bins, side="right") - 1, 0)  # last held <= it
     inside = (bins >= held[0]) & (bins <= held[-1])  # beyond its lines the window says nothing
-    return inside & (together[above] | together[below])
+    return np.asarray(inside & (together[above] | together[below]))
 
 
 def _correlation(stack: "_Stack", time_correlation: np.ndarray) -> np.ndarray:
     """``rho_jk`` of the windows' random errors at each point, ``(K, K, B)``."""
     band = np.maximum(stack.bandwidth, 1e-300)  # (K, B)
     nested = np.sqrt(np.minimum(band[:, None], band[None]) / np.maximum(band[:, None], band[None]))
-    return nested * time_correlation[:, :, None]
+    return np.asarray(nested * time_correlation[:, :, None])
 
 
 def _length_bias(
@@ -285,7 +285,10 @@ def _length_bias(
     first = np.argmax(rank == 1, axis=0)  # (P, B)
     second = np.argmax(rank == 2, axis=0)
     two = (rank[-1] >= 2) if count > 1 else np.zeros(first.shape, dtype=bool)
-    take = lambda a, k: np.take_along_axis(a, k[None], axis=0)[0]  # noqa: E731
+
+    def take(a: np.ndarray, k: np.ndarray) -> np.ndarray:
+        return np.asarray(np.take_along_axis(a, k[None], axis=0)[0])
+
     g1, g2 = np.log(take(stack.response, first)), np.log(take(stack.response, second))
     s1 = np.where(two, take(stated, first), 0.0)
     s2 = np.where(two, take(stated, second), 0.0)
@@ -295,11 +298,13 @@ def _length_bias(
     excess = np.maximum(np.maximum(d.real**2, d.imag**2) - 9.0 * v, 0.0)
     spacing = np.abs(1.0 / lengths[second] - 1.0 / lengths[first])
     c = np.where(two, np.sqrt(excess) / np.where(two, spacing, 1.0), 0.0)
-    return c[None] / lengths[:, None, None]
+    return np.asarray(c[None] / lengths[:, None, None])
 
 
 def _by_averages(values: np.ndarray, used: np.ndarray, stack: _Stack) -> np.ndarray:
     """``(K, X, B)`` values averaged over the windows used, weighted by their averages."""
     weight = np.where(used, stack.averages, 0.0)[:, None, :]
     total = weight.sum(axis=0)
-    return np.sum(weight * np.nan_to_num(values), axis=0) / np.where(total > 0, total, 1.0)
+    return np.asarray(
+        np.sum(weight * np.nan_to_num(values), axis=0) / np.where(total > 0, total, 1.0)
+    )

@@ -34,6 +34,7 @@ import io
 import math
 import warnings
 from collections.abc import Iterator, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +61,7 @@ LAYOUTS = (
 Row = tuple[int, list[str]]  # (line number, cells)
 
 
-def read_measurement(files: Sequence[tuple[str, str]]) -> dict:
+def read_measurement(files: Sequence[tuple[str, str]]) -> dict[str, Any]:
     """The JSON-shaped measurement of uploaded files ``(file name, text)``.
 
     Returns
@@ -89,7 +90,7 @@ def read_measurement(files: Sequence[tuple[str, str]]) -> dict:
     return {"kind": "frequency_response", **tables[0][1]}
 
 
-def _table(index: int, name: str, text: str) -> tuple[str, dict]:
+def _table(index: int, name: str, text: str) -> tuple[str, dict[str, Any]]:
     where = f"file {index} ({name})"
     field = f"measurement.{index}"
     rows = _rows(text.removeprefix("\ufeff"))
@@ -154,7 +155,7 @@ Columns = dict[str, int]
 """A channel's quantities (``mag_db``, ``phase_deg``, ``coherence``) -> their cell positions."""
 
 
-def _frequency_response(columns: list[str], rows: Iterator[Row]) -> dict:
+def _frequency_response(columns: list[str], rows: Iterator[Row]) -> dict[str, Any]:
     frequency = _frequency_column(columns)
     if "channel" in columns:
         position = _check_header(
@@ -178,7 +179,7 @@ def _frequency_response(columns: list[str], rows: Iterator[Row]) -> dict:
         def channels_of(line: int, cells: list[str]) -> list[tuple[str, Columns]]:
             return wide
 
-    data: dict[str, dict[str, list]] = {}
+    data: dict[str, dict[str, list[float]]] = {}  # channel -> "line" (int), "frequency", ...
     for row in rows:
         cells = _cells(row, len(columns))
         frequency_value = _number(row, frequency, cells[columns.index(frequency)])
@@ -276,7 +277,7 @@ def _wide_column(column: str) -> tuple[str, str]:
     return column, ""
 
 
-def _common_grid(data: dict[str, dict[str, list]], frequency: str) -> list[float]:
+def _common_grid(data: dict[str, dict[str, list[float]]], frequency: str) -> list[float]:
     """The frequencies every channel lists; raise at the first line where a channel departs."""
     (first, reference), *others = data.items()
     grid = reference["frequency"]
@@ -298,7 +299,7 @@ def _common_grid(data: dict[str, dict[str, list]], frequency: str) -> list[float
 
 
 # -- time histories ------------------------------------------------------------------------------
-def _time_history(columns: list[str], rows: Iterator[Row], text: str) -> dict:
+def _time_history(columns: list[str], rows: Iterator[Row], text: str) -> dict[str, list[float]]:
     position = _check_header(columns, TIME_COLUMNS, (*INPUTS, *OUTPUTS))
     if not any(name in position for name in INPUTS):
         raise CsvFormatError(f"line 1: no input column; expected one of {list(INPUTS)}")

@@ -160,7 +160,7 @@ def _collinearity(X: np.ndarray) -> np.ndarray:
     """Each column's variance inflation factor: the diagonal of the inverse correlation
     matrix of the (centred) columns."""
     correlation = X.T @ X
-    return np.diag(np.linalg.inv(correlation)) * np.diag(correlation)
+    return np.asarray(np.diag(np.linalg.inv(correlation)) * np.diag(correlation))
 
 
 def describe_fit(fit: FeedbackFit, records: int) -> str:

@@ -38,7 +38,7 @@ from app.identification.significance import (
 )
 from app.physics.aircraft import SEED_NAMES, Aircraft
 from app.physics.channels import pair_name, split_pair
-from app.physics.effects import CATALOG
+from app.physics.effects import CATALOG, Effect
 from app.physics.errors import ParameterError, PhysicsError, SingularFrequencyError
 from app.physics.model import LateralModel
 
@@ -148,7 +148,7 @@ class FitResult:
         """``(P, P)`` covariance of the estimates, in their units (the sandwich whose diagonal
         gives each ``std``); NaN in the rows and columns of parameters without one."""
         std = np.array([np.nan if e.std is None else e.std for e in self.estimates.values()])
-        return self.correlation * np.outer(std, std)
+        return np.asarray(self.correlation * np.outer(std, std))
 
     @property
     def reduced_chi_square_before(self) -> float:
@@ -456,7 +456,7 @@ class _Problem(ParameterProblem):
         return self.data.jacobian(derivatives)
 
 
-def _bounds(effects: Mapping, name: str) -> tuple[float, float]:
+def _bounds(effects: Mapping[str, Effect], name: str) -> tuple[float, float]:
     """An effect parameter's physical bounds; +-DERIVATIVE_BOUND for an aircraft derivative."""
     effect, _, param = name.rpartition(".")
     if not effect:

@@ -143,7 +143,7 @@ class InputDesign:
     def omega(self, surface: str) -> np.ndarray:
         """The harmonics of ``surface`` in rad/s."""
         n = self.design.inputs.shape[1]
-        return 2.0 * np.pi * self.sample_rate * self.harmonics[surface] / n
+        return np.asarray(2.0 * np.pi * self.sample_rate * self.harmonics[surface] / n)
 
 
 def design_inputs(
@@ -244,7 +244,7 @@ def _per_harmonic(
     omega = 2.0 * np.pi * sample_rate * bins / n
     dT = _response_derivatives(model, names, theta, surface, omega, channels)  # (P, C, K)
     inverse_variance = np.array([noise_std[c] ** -2.0 for c in channels])
-    return 0.5 * n * np.einsum("pck,qck,c->kpq", dT.conj(), dT, inverse_variance).real
+    return np.asarray(0.5 * n * np.einsum("pck,qck,c->kpq", dT.conj(), dT, inverse_variance).real)
 
 
 def _response_derivatives(
@@ -259,7 +259,7 @@ def _response_derivatives(
     log-response derivatives (``dT = T d ln T``)."""
     pairs = np.array([PAIRS.index(f"{c}/{surface}") for c in channels])
     log_T, derivatives = log_response_derivatives(model, omega, names, theta, pairs)
-    dT = np.exp(log_T) * derivatives
+    dT: np.ndarray = np.exp(log_T) * derivatives
     if not np.all(np.isfinite(dT)):
         raise PhysicsError(
             f"the model's responses to {surface} are not finite and nonzero at every designed "
@@ -296,7 +296,7 @@ def information(
         axis=0,
     )
     inverse_variance = np.array([noise_std[c] ** -2.0 for c in channels])
-    return (2.0 / n) * np.einsum("pck,qck,c->pq", np.conj(g), g, inverse_variance).real
+    return np.asarray((2.0 / n) * np.einsum("pck,qck,c->pq", np.conj(g), g, inverse_variance).real)
 
 
 def predicted_std(names: Sequence[str], information: np.ndarray) -> dict[str, float | None]:
@@ -360,7 +360,9 @@ def optimal_power(
 
 def _total(per_bin: Mapping[str, np.ndarray], power: Mapping[str, np.ndarray]) -> np.ndarray:
     """``sum_i sum_k w_ik M_ik``."""
-    return np.sum([np.einsum("k,kpq->pq", power[i], m) for i, m in per_bin.items()], axis=0)
+    return np.asarray(
+        np.sum([np.einsum("k,kpq->pq", power[i], m) for i, m in per_bin.items()], axis=0)
+    )
 
 
 def _excitation(

@@ -77,12 +77,14 @@ def log_response(
     Real part ``ln|T|`` (Np), imaginary part the phase (rad, principal branch); ``pairs``
     indexes :data:`~app.physics.channels.PAIRS` (the measured input/output pairs).
     """
-    return np.log(_pairs(model.response(1j * np.asarray(omega, dtype=float), values), pairs))
+    return np.asarray(
+        np.log(_pairs(model.response(1j * np.asarray(omega, dtype=float), values), pairs))
+    )
 
 
 def _pairs(response: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     """The ``(outputs, inputs, ...)`` response flattened to ``PAIRS`` and indexed by ``pairs``."""
-    return response.reshape(-1, *response.shape[2:])[pairs]
+    return np.asarray(response.reshape(-1, *response.shape[2:])[pairs])
 
 
 def log_response_derivatives(
@@ -166,7 +168,7 @@ def _derivative(T: np.ndarray, T0: np.ndarray, steps: np.ndarray) -> np.ndarray:
         safe = np.where(total == 0, 1.0, total)
         return np.where(total == 0, 0.0, 2.0 * u * v / (d * safe))
     radius = abs(steps[0])
-    return np.einsum("cqn,q->cn", T, (steps / radius).conj()) / (steps.size * radius)
+    return np.asarray(np.einsum("cqn,q->cn", T, (steps / radius).conj()) / (steps.size * radius))
 
 
 def _evaluate(

@@ -2,6 +2,7 @@
 error, and the time histories of a manoeuvre."""
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -272,4 +273,5 @@ def h1_relative_error(coherence: np.ndarray, averages: float | None) -> np.ndarr
     """
     gamma2 = np.clip(np.asarray(coherence, dtype=float), 1e-12, 1.0)
     n_d = 1.0 if averages is None else float(averages)
-    return np.sqrt((1.0 - gamma2) / gamma2) / np.sqrt(2.0 * n_d)
+    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
+    return cast(np.ndarray, np.sqrt((1.0 - gamma2) / gamma2) / np.sqrt(2.0 * n_d))

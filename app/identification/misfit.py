@@ -233,7 +233,7 @@ def _linearization(fit: FitResult, data: WeightedData) -> tuple[np.ndarray, Line
 
 def _per_point(data: WeightedData, residuals: np.ndarray) -> np.ndarray:
     """``r_mag^2 + r_phase^2`` per pair and frequency, ``(C, n)``; 0 at unusable points."""
-    return _unflatten(data, residuals**2).sum(axis=0)
+    return np.asarray(_unflatten(data, residuals**2).sum(axis=0))
 
 
 def _unflatten(data: WeightedData, vector: np.ndarray) -> np.ndarray:

@@ -23,6 +23,8 @@ about twice it; ``phi`` the normal density), and sometimes much more; it never l
 standard error.
 """
 
+from typing import cast
+
 import numpy as np
 
 
@@ -34,4 +36,5 @@ def halves_model_error_variance(
     (NaN where a half does not determine the parameter: the result is NaN there)."""
     d = np.asarray(first, dtype=float) - np.asarray(second, dtype=float)
     v = np.asarray(first_std, dtype=float) ** 2 + np.asarray(second_std, dtype=float) ** 2
-    return np.maximum(d**2 - v, 0.0) / 4.0
+    # cast, not np.asarray: scalar estimates give a numpy scalar, returned as such
+    return cast(np.ndarray, np.maximum(d**2 - v, 0.0) / 4.0)

@@ -70,7 +70,9 @@ def schroeder_phases(power: np.ndarray) -> np.ndarray:
     """
     p = np.asarray(power, dtype=float) / np.sum(power)
     k = np.arange(1, p.size + 1)
-    return -2.0 * np.pi * np.array([np.sum((kk - k[: kk - 1]) * p[: kk - 1]) for kk in k])
+    return np.asarray(
+        -2.0 * np.pi * np.array([np.sum((kk - k[: kk - 1]) * p[: kk - 1]) for kk in k])
+    )
 
 
 def synthesise(n: int, bins: np.ndarray, amplitude: np.ndarray, phase: np.ndarray) -> np.ndarray:
@@ -128,4 +130,4 @@ def start_at_zero(n: int, bins: np.ndarray, amplitude: np.ndarray, phase: np.nda
         value = np.sum(amplitude * np.cos(w * tau + phase))
         slope = -np.sum(amplitude * w * np.sin(w * tau + phase))
         tau -= value / slope
-    return np.angle(np.exp(1j * (phase + w * tau)))
+    return np.asarray(np.angle(np.exp(1j * (phase + w * tau))))

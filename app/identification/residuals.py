@@ -13,6 +13,7 @@ the comparison's failing bands judge a model by the same standard deviations.
 """
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -135,4 +136,5 @@ def _sigmas(channel: ChannelMeasurement, averages: float | None) -> tuple[np.nda
 
 def wrap(angle: np.ndarray) -> np.ndarray:
     """``angle`` (rad) wrapped into ``[-pi, pi)``: a phase difference on any 360-degree branch."""
-    return np.mod(np.asarray(angle) + np.pi, 2.0 * np.pi) - np.pi
+    # cast, not np.asarray: a scalar angle gives a numpy scalar, returned as such
+    return cast(np.ndarray, np.mod(np.asarray(angle) + np.pi, 2.0 * np.pi) - np.pi)

@@ -84,7 +84,7 @@ def _check_amplitude(amplitude: float) -> None:
 def _to_peak(u: np.ndarray, amplitude: float) -> np.ndarray:
     """Remove the mean, then scale so that ``max |u| = amplitude``."""
     u = u - u.mean()
-    return u * (amplitude / np.max(np.abs(u)))
+    return np.asarray(u * (amplitude / np.max(np.abs(u))))
 
 
 def multisine(

@@ -25,7 +25,7 @@ standard deviation covering its random error and smoothing bias.
 from collections.abc import Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -362,7 +362,7 @@ def estimate_frequency_response(
 
 
 def _detected_periodic_plan(
-    records: Sequence[TimeRecord], options: dict
+    records: Sequence[TimeRecord], options: dict[str, Any]
 ) -> list[SegmentPlan] | None:
     """The plan of whole periods when no window is given and the inputs repeat
     (:func:`~app.identification.periodicity.detect_period`); None otherwise, or when the
@@ -383,7 +383,7 @@ def _detected_periodic_plan(
 @lru_cache(maxsize=32)
 def window_samples(name: str, n: int) -> np.ndarray:
     """The periodic window ``name`` (``"hann"``, ``"boxcar"``) of ``n`` samples, read-only."""
-    window = signal.get_window(name, n)
+    window: np.ndarray = signal.get_window(name, n)
     window.setflags(write=False)
     return window
 
@@ -637,7 +637,7 @@ def _settled(values: np.ndarray, edge: int) -> bool:
 def _about_line(values: np.ndarray) -> np.ndarray:
     """``values`` less their least-squares straight line over their own samples."""
     n = np.arange(values.size) - (values.size - 1) / 2.0
-    return values - np.mean(values) - n * (n @ values) / (n @ n)
+    return np.asarray(values - np.mean(values) - n * (n @ values) / (n @ n))
 
 
 def end_matched(record: np.ndarray, edge: int) -> np.ndarray:
@@ -672,7 +672,7 @@ def _line_at(values: np.ndarray, offset: float) -> np.ndarray:
     """Per row of ``values``, its least-squares straight line at ``offset`` samples from the
     middle of its samples."""
     k = np.arange(values.shape[1]) - (values.shape[1] - 1) / 2.0
-    return np.mean(values, axis=1) + offset * (values @ k) / (k @ k)
+    return np.asarray(np.mean(values, axis=1) + offset * (values @ k) / (k @ k))
 
 
 def plan_windows(
@@ -861,7 +861,11 @@ def _check_band(band: tuple[float, float], rate: float, longest: int) -> None:
 
 
 def _check_segments(
-    segments: Sequence[int], sizes: Sequence[int], nperseg: int, rate: float, band: tuple
+    segments: Sequence[int],
+    sizes: Sequence[int],
+    nperseg: int,
+    rate: float,
+    band: tuple[float, float],
 ) -> None:
     if sum(segments) >= MIN_SEGMENTS:
         return
@@ -1006,7 +1010,7 @@ def time_correlation(plans: Sequence[SegmentPlan], sizes: Sequence[int]) -> np.n
             _add_coverage(coverage[k, start : start + size], plan, count)
     gram = coverage @ coverage.T
     norm = np.sqrt(np.diag(gram))
-    return gram / np.outer(norm, norm)
+    return np.asarray(gram / np.outer(norm, norm))
 
 
 def _add_coverage(out: np.ndarray, plan: SegmentPlan, count: int) -> None:
@@ -1112,7 +1116,7 @@ def half_band() -> np.ndarray:
     offsets = 2 * np.arange(1, HALF_BAND_TAPS + 1) - 1
     reach = int(offsets[-1])
     window = signal.windows.kaiser(2 * reach + 1, HALF_BAND_BETA)[reach + offsets]
-    coefficients = 0.5 * np.sinc(offsets / 2.0) * window
+    coefficients: np.ndarray = 0.5 * np.sinc(offsets / 2.0) * window
     coefficients.setflags(write=False)
     return coefficients
 
@@ -1130,4 +1134,4 @@ def _halve(signals: np.ndarray) -> np.ndarray:
     even, odd = signals[:, 0::2], signals[:, 1::2]
     filtered = signal.oaconvolve(odd, kernel[None], mode="full", axes=-1)
     start = coefficients.size - 1
-    return 0.5 * even + filtered[:, start : start + even.shape[1]]
+    return np.asarray(0.5 * even + filtered[:, start : start + even.shape[1]])

@@ -172,7 +172,7 @@ def output_noise_coherence(response: np.ndarray, peak: float | np.ndarray) -> np
         )
     magnitude2 = np.abs(response) ** 2
     floor = np.max(magnitude2) * (1.0 - peak.flat[0]) / peak.flat[0]
-    return np.maximum(magnitude2 / (magnitude2 + floor), MIN_MODEL_COHERENCE)
+    return np.asarray(np.maximum(magnitude2 / (magnitude2 + floor), MIN_MODEL_COHERENCE))
 
 
 def periodic_response(

@@ -183,7 +183,7 @@ def mean_std_error(x: np.ndarray) -> float:
     rho += (1.0 + 4.0 * rho) / x.size  # the estimate's bias about a sample mean
     rho = min(max(rho, 0.0), MAX_CORRELATION)
     std = float(np.std(x, ddof=1))
-    return std / np.sqrt(x.size) * float(np.sqrt((1.0 + rho) / (1.0 - rho)))
+    return float(std / np.sqrt(x.size) * float(np.sqrt((1.0 + rho) / (1.0 - rho))))
 
 
 def input_trims(

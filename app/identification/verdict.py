@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from app.identification.candidate import Candidate
 from app.identification.compare import J_ACCEPTABLE, J_NEARLY_INDISTINGUISHABLE, Comparison
@@ -52,7 +53,7 @@ class Finding:
     kind: str
     effects: tuple[str, ...]
     explanation: str
-    proposal: dict | None = None
+    proposal: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -68,7 +69,7 @@ class Leftover:
     """
 
     description: str
-    proposal: dict | None
+    proposal: dict[str, Any] | None
     chi_square_after: float | None
     parameters: int | None
 
@@ -488,7 +489,10 @@ def _named(
 
 
 def _named_together(
-    baseline: ResidualStatistics, best: Candidate, also: Sequence[Candidate], findings: list
+    baseline: ResidualStatistics,
+    best: Candidate,
+    also: Sequence[Candidate],
+    findings: list[Finding],
 ) -> Verdict:
     """Several effects the data ask for together, each significant beside the others."""
     others = ", ".join(c.effect for c in also)

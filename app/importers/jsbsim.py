@@ -177,7 +177,7 @@ def _effective_gravity(fdm: Any) -> float:
     """JSBSim's gravity at its present position less the vertical centrifugal term, ft/s^2."""
     latitude = fdm["position/lat-geod-rad"]
     centrifugal = EARTH_RATE_RAD_S**2 * fdm["position/radius-to-vehicle-ft"] * math.cos(latitude)
-    return fdm["accelerations/gravity-ft_sec2"] - centrifugal * math.cos(latitude)
+    return float(fdm["accelerations/gravity-ft_sec2"] - centrifugal * math.cos(latitude))
 
 
 def standard_gravity_latitude(fdm: Any, altitude_ft: float) -> float:
@@ -286,10 +286,12 @@ def _lateral_residual(fdm: Any, airspeed_fps: float) -> float:
     (ft/s^2) beyond the Coriolis acceleration ``2 Omega x V``, whose lateral part (up to
     ``2 Omega V``, 0.04 ft/s^2 at 300 ft/s) a level trim leaves: constant, not part of the
     Jacobian."""
-    return max(
-        abs(fdm["accelerations/vdot-ft_sec2"]) - 2.0 * EARTH_RATE_RAD_S * airspeed_fps,
-        abs(fdm["accelerations/pdot-rad_sec2"]),
-        abs(fdm["accelerations/rdot-rad_sec2"]),
+    return float(
+        max(
+            abs(fdm["accelerations/vdot-ft_sec2"]) - 2.0 * EARTH_RATE_RAD_S * airspeed_fps,
+            abs(fdm["accelerations/pdot-rad_sec2"]),
+            abs(fdm["accelerations/rdot-rad_sec2"]),
+        )
     )
 
 
@@ -317,7 +319,9 @@ def _central(fdm: Any, prop: str, value: float, step: float) -> tuple[float, flo
     return tuple((a - b) / (2.0 * step) for a, b in zip(plus, minus, strict=True))  # type: ignore[return-value]
 
 
-def _surface(fdm: Any, command: str, position: str, value: float) -> tuple[float, tuple]:
+def _surface(
+    fdm: Any, command: str, position: str, value: float
+) -> tuple[float, tuple[float, float, float]]:
     """Gain rad/norm of a surface's position to its command, and the force derivatives per rad."""
     try:
         fdm[position]
@@ -336,7 +340,9 @@ def _surface(fdm: Any, command: str, position: str, value: float) -> tuple[float
     return gain, tuple(d / gain for d in per_command)
 
 
-def _derivatives(fdm: Any, trim: _Trim, S: float, b: float) -> tuple[dict[str, float], dict]:
+def _derivatives(
+    fdm: Any, trim: _Trim, S: float, b: float
+) -> tuple[dict[str, float], dict[str, float]]:
     """Whole-airframe non-dimensional derivatives, and the command-to-surface gains."""
     force, moment = trim.qbar * S, trim.qbar * S * b
     rate = 2.0 * trim.V / b  # d/d(p b/2V) = (2V/b) d/dp

@@ -3,6 +3,7 @@ one import, answered as one marked line of JSON on stdout (:mod:`app.importers.i
 
 import json
 import sys
+from typing import Any
 
 from app.importers.isolated import RESULT_MARKER
 from app.importers.jsbsim import JSBSimImportError, import_jsbsim_aircraft
@@ -17,7 +18,7 @@ def main() -> None:
             airspeed_fps=request["airspeed_fps"],
             altitude_ft=request["altitude_ft"],
         )
-        answer: dict = {"fields": fields}
+        answer: dict[str, Any] = {"fields": fields}
     except (JSBSimImportError, ValueError) as err:
         answer = {"error": type(err).__name__, "message": str(err)}
     print(RESULT_MARKER + json.dumps(answer), flush=True)

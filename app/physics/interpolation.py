@@ -149,7 +149,7 @@ def _passes(nodes: np.ndarray, tolerance: float, floor: np.ndarray) -> np.ndarra
     predicted = _apply(_check_weights(), nodes[:, ::2])
     error = np.abs(predicted - nodes[:, 1::2]).max(axis=(1, 3))
     scale = np.maximum(np.abs(nodes).max(axis=(1, 3)), floor)
-    return np.all(error <= tolerance * scale, axis=1)
+    return np.asarray(np.all(error <= tolerance * scale, axis=1))
 
 
 def _halves(starts: np.ndarray, nodes: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
@@ -167,7 +167,9 @@ def _apply(weights: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     nodes, ...)``): ``(blocks, bins, ...)``, real and imaginary parts by one real product."""
     shape = nodes.shape
     flat = np.ascontiguousarray(nodes).reshape(*shape[:2], math.prod(shape[2:])).view(float)
-    return (weights @ flat).view(complex).reshape(shape[0], weights.shape[0], *shape[2:])
+    return np.asarray(
+        (weights @ flat).view(complex).reshape(shape[0], weights.shape[0], *shape[2:])
+    )
 
 
 @cache
@@ -181,7 +183,7 @@ def _difference_weights(stride: int) -> np.ndarray:
     """Those of :func:`_weights` less those of the interpolant through the even nodes."""
     coarser = np.zeros((BLOCK * stride, BLOCK + 1))
     coarser[:, ::2] = lagrange_weights(BLOCK // 2 + 1, np.arange(BLOCK * stride) / (2 * stride))
-    return _weights(stride) - coarser
+    return np.asarray(_weights(stride) - coarser)
 
 
 @cache

@@ -8,6 +8,7 @@ the product of inertia), each effect adding to or replacing some of the terms.
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -21,6 +22,10 @@ SINGULAR_TOLERANCE = 1e-13
 
 CONTROLS = ("da", "dr")
 """The derivative suffixes of the inputs ``delta_a``, ``delta_r``."""
+
+Row3 = tuple[Value, Value, Value]
+Matrix3 = tuple[Row3, Row3, Row3]
+"""A 3x3 matrix as its rows, each entry a value or an array over frequency."""
 
 
 @dataclass(frozen=True)
@@ -149,7 +154,9 @@ class LateralModel:
         )
         return LateralModel(self.aircraft.with_values(**aircraft_values), effects)
 
-    def _split(self, values: Mapping[str, Value]) -> tuple[dict, dict[str, dict]]:
+    def _split(
+        self, values: Mapping[str, Value]
+    ) -> tuple[dict[str, Value], dict[str, dict[str, Value]]]:
         aircraft_values: dict[str, Value] = {}
         effect_values: dict[str, dict[str, Value]] = {}
         effects = {e.name: e for e in self.effects}
@@ -195,7 +202,10 @@ class LateralModel:
         r = StateSpaceRows.assemble(aircraft, t)
         k = Kinematics.of(aircraft)
         z = np.zeros(np.broadcast_shapes(np.shape(s), np.shape(r.Yb), np.shape(r.Lb)))
-        row = lambda *entries: np.stack([z + e for e in entries], -1)  # noqa: E731
+
+        def row(*entries: Value) -> np.ndarray:
+            return np.stack([z + e for e in entries], -1)
+
         A = np.stack([
             row(r.Yb, r.Yp + k.sin_alpha, r.Yr - k.cos_alpha, k.gravity_term),
             row(r.Lb, r.Lp, r.Lr, 0.0), row(r.Nb, r.Np, r.Nr, 0.0), row(0.0, 1.0, k.tan_theta, 0.0),
@@ -216,7 +226,7 @@ class LateralModel:
     # -- solution ---------------------------------------------------------------------------
     def _reduced(
         self, s: np.ndarray, values: Mapping[str, Value] | None
-    ) -> tuple[Aircraft, LateralTerms, StateSpaceRows, Kinematics, tuple]:
+    ) -> tuple[Aircraft, LateralTerms, StateSpaceRows, Kinematics, Matrix3]:
         """The 3x3 matrix left of ``s I - A(s)`` after ``phi = (p + tan(t0) r) / s``."""
         aircraft, terms = self._resolve(s, values)
         r = StateSpaceRows.assemble(aircraft, terms)
@@ -232,7 +242,8 @@ class LateralModel:
     def characteristic(self, s: Value) -> np.ndarray:
         """``det(s I - A(s))`` at each ``s`` (1/s^4): ``s`` times the reduced 3x3 determinant."""
         s = np.asarray(s, dtype=complex)
-        return s * _determinant(self._reduced(s, None)[4])
+        # cast, not np.asarray: a scalar s gives a numpy scalar, returned as such
+        return cast(np.ndarray, s * _determinant(self._reduced(s, None)[4]))
 
     def response(self, s: np.ndarray, values: Mapping[str, Value] | None = None) -> np.ndarray:
         """``y / u`` at ``s``: shape ``(5, 2, ..., n)``, outputs ``beta, p, r, phi, ay`` by inputs
@@ -280,7 +291,7 @@ class LateralModel:
         return self.response(1j * np.asarray(omega, dtype=float))
 
 
-def _adjugate(matrix: tuple) -> list[list[Value]]:
+def _adjugate(matrix: Matrix3) -> list[list[Value]]:
     """The adjugate of a 3x3 ``matrix`` (of arrays): ``adj[i][j]`` is cofactor ``(j, i)``."""
     (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
     return [
@@ -290,14 +301,14 @@ def _adjugate(matrix: tuple) -> list[list[Value]]:
     ]
 
 
-def _determinant(matrix: tuple) -> Value:
+def _determinant(matrix: Matrix3) -> Value:
     """Determinant of a 3x3 ``matrix`` (of arrays), expanded along its first column."""
     (m11, m12, m13), (m21, m22, m23), (m31, m32, m33) = matrix
     return (m11 * (m22 * m33 - m23 * m32) + m21 * (m13 * m32 - m12 * m33)
             + m31 * (m12 * m23 - m13 * m22))  # fmt: skip
 
 
-def _check_regular(s: np.ndarray, det: np.ndarray, *rows: tuple) -> None:
+def _check_regular(s: np.ndarray, det: np.ndarray, *rows: Row3) -> None:
     """Raise ``SingularFrequencyError`` where ``det`` vanishes relative to the rows' norms."""
     scale = np.ones(np.shape(det))
     for row in rows:

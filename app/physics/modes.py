@@ -276,4 +276,4 @@ def _roots_right_of(model: LateralModel, x: float) -> int:
     with np.errstate(all="ignore"):
         ratio = model.characteristic(s) / (s + 10.0) ** 4
     phase = np.unwrap(np.angle(ratio))
-    return round(-(phase[-1] - phase[0]) / (2.0 * np.pi))
+    return int(round(-(phase[-1] - phase[0]) / (2.0 * np.pi)))

@@ -150,7 +150,7 @@ def _simulate_by_fft(model: LateralModel, dt: float, u: np.ndarray, hold: str) -
     reference = _high_frequency_reference(model, dt, model_growth)
 
     def rest(s: np.ndarray) -> np.ndarray:
-        return model.response(s) - reference.response(s)
+        return np.asarray(model.response(s) - reference.response(s))
 
     convolution = fft_responses(
         rest, dt, u, hold, (OVERSAMPLING, OVERSAMPLING // 2),
@@ -167,7 +167,7 @@ def _simulate_by_fft(model: LateralModel, dt: float, u: np.ndarray, hold: str) -
 
 def _rms(y: np.ndarray) -> np.ndarray:
     """The RMS of each row of ``y``."""
-    return np.sqrt(np.mean(y**2, axis=1))
+    return np.asarray(np.sqrt(np.mean(y**2, axis=1)))
 
 
 def discretise(A: np.ndarray, B: np.ndarray, dt: float, hold: str) -> tuple[np.ndarray, ...]:
@@ -252,7 +252,7 @@ def _delayed_response(
                    + g02 @ second_start + g12 @ (second_end - second_start))  # fmt: skip
         at_sample = first_start
     states = _propagate(phi, forcing.T)  # (n, states)
-    return system.C @ states.T + system.D[:, inputs] @ at_sample
+    return np.asarray(system.C @ states.T + system.D[:, inputs] @ at_sample)
 
 
 def _shift(u: np.ndarray, d: int) -> np.ndarray:
@@ -270,7 +270,7 @@ def _propagate(phi: np.ndarray, forcing: np.ndarray) -> np.ndarray:
         modal = forcing @ np.linalg.inv(vectors).T
         for j, eigenvalue in enumerate(eigenvalues):
             modal[:, j] = signal.lfilter([0.0, 1.0], [1.0, -eigenvalue], modal[:, j])
-        return (modal @ vectors.T).real
+        return np.asarray((modal @ vectors.T).real)
     states = np.empty_like(forcing)
     x = np.zeros(forcing.shape[1])
     for k in range(forcing.shape[0]):
@@ -379,7 +379,7 @@ class _Grid:
 
     def laplace(self, k: np.ndarray) -> np.ndarray:
         """The Laplace variable of bins ``k``, rad/s."""
-        return self.sigma + 2j * np.pi * k / (self.samples * self.dt)
+        return np.asarray(self.sigma + 2j * np.pi * k / (self.samples * self.dt))
 
 
 def _phase(delay: np.ndarray, s: np.ndarray) -> np.ndarray | float:
@@ -404,18 +404,18 @@ def _held_input(
 
 def _zero_order_hold(z: np.ndarray) -> np.ndarray:
     """``(1 - exp(-z)) / z``: a sample held for ``dt``, per ``dt``."""
-    return -np.expm1(-z) / z
+    return np.asarray(-np.expm1(-z) / z)
 
 
 def _triangle(z: np.ndarray) -> np.ndarray:
     """``(sinh(z / 2) / (z / 2))^2 = (exp(z) - 2 + exp(-z)) / z^2``: the FOH's triangle from
     ``-dt`` to ``dt``, per ``dt`` (the first form loses no digits at small ``z``)."""
-    return (np.sinh(z / 2) / (z / 2)) ** 2
+    return np.asarray((np.sinh(z / 2) / (z / 2)) ** 2)
 
 
 def _leading_ramp(z: np.ndarray) -> np.ndarray:
     """``(exp(z) - 1 - z) / z^2``: the triangle's half before its sample, per ``dt``."""
-    return (np.expm1(z) - z) / z**2
+    return np.asarray((np.expm1(z) - z) / z**2)
 
 
 def _aliases(
@@ -433,7 +433,7 @@ def _aliases(
     s = grid.laplace(np.concatenate([band * grid.samples + k, (band + 1) * grid.samples - k]))
     values = transfer(s)
     held = np.concatenate([values * kernel(s * grid.dt) for kernel in kernels], axis=1)
-    pairs = (held[..., : k.size] + np.conj(held[..., k.size :])).transpose(2, 0, 1)
+    pairs: np.ndarray = (held[..., : k.size] + np.conj(held[..., k.size :])).transpose(2, 0, 1)
     if np.any(pair_delay):
         pairs *= np.exp(np.multiply.outer(grid.laplace(k), pair_delay))
     return pairs

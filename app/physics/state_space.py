@@ -76,7 +76,9 @@ class StateSpace:
             right = np.linalg.solve(vectors, self.B) if vectors.size else self.B[:0]
             poles = 1.0 / (s[None, :] - eigenvalues[:, None])  # (states, n)
             residues = left[:, :, None] * right[None]  # (outputs, states, inputs)
-            transfer = np.tensordot(residues, poles, axes=([1], [0])) + self.D[..., None]
+            transfer: np.ndarray = (
+                np.tensordot(residues, poles, axes=([1], [0])) + self.D[..., None]
+            )
         else:
             n = self.A.shape[0]
             resolvent = s[:, None, None] * np.eye(n) - self.A
@@ -85,7 +87,7 @@ class StateSpace:
         if not self.delayed:
             return transfer
         delay = np.add.outer(np.asarray(self.output_delay_s), np.asarray(self.input_delay_s))
-        return transfer * np.exp(-delay[..., None] * s)
+        return np.asarray(transfer * np.exp(-delay[..., None] * s))
 
 
 def realise(model: LateralModel) -> StateSpace:

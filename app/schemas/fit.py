@@ -21,7 +21,7 @@ from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import AnswerChannel
 from app.schemas.compare import FailingBandOut
-from app.schemas.errors import invalid
+from app.schemas.errors import Location, invalid
 from app.schemas.frequency_response import ModeOut
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
@@ -142,12 +142,12 @@ def check_parameters(title: str, request: Any) -> None:
         raise invalid(title, [(loc, msg, _at(request, loc)) for loc, msg in problems])
 
 
-def _at(request: Any, location: tuple) -> Any:
+def _at(request: Any, location: Location) -> Any:
     """The input value at ``location`` (``("free", 2)``, ``("priors", name, "std")``)."""
     if location[0] == "free":
         return request.free[location[1]] if request.free and len(location) > 1 else request.free
     prior = request.priors[location[1]]
-    return getattr(prior, location[2]) if len(location) > 2 else prior.model_dump()
+    return getattr(prior, str(location[2])) if len(location) > 2 else prior.model_dump()
 
 
 class EstimateOut(BaseModel):

@@ -213,10 +213,10 @@ class MeasuredChannel(BaseModel):
     def response(self) -> np.ndarray:
         """Complex ``x / delta_a``."""
         if self.real is not None and self.imag is not None:
-            return np.asarray(self.real) + 1j * np.asarray(self.imag)
+            return np.asarray(np.asarray(self.real) + 1j * np.asarray(self.imag))
         assert self.magnitude_db is not None and self.phase_deg is not None
-        return 10.0 ** (np.asarray(self.magnitude_db) / 20.0) * np.exp(
-            1j * np.radians(self.phase_deg)
+        return np.asarray(
+            10.0 ** (np.asarray(self.magnitude_db) / 20.0) * np.exp(1j * np.radians(self.phase_deg))
         )
 
 

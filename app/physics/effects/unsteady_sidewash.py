@@ -2,6 +2,7 @@
 
 import math
 from collections.abc import Mapping
+from typing import cast
 
 import numpy as np
 from scipy import special
@@ -44,7 +45,8 @@ def shifted_exponential_integral(s: np.ndarray, T0: Value) -> np.ndarray:
     """
     s = np.asarray(s)
     if not np.isrealobj(T0):
-        return np.exp(-s * T0) * special.expi(s * T0)
+        # cast, not np.asarray: a scalar s gives a numpy scalar, returned as such
+        return cast(np.ndarray, np.exp(-s * T0) * special.expi(s * T0))
     z = np.asarray(s * T0, dtype=complex)
     if not np.any(z.real):
         return _on_the_axis(z.imag)
@@ -76,7 +78,8 @@ def _series(delta: np.ndarray, w: np.ndarray) -> np.ndarray:
 def _on_the_axis(x: np.ndarray) -> np.ndarray:
     """``exp(-j x) Ei(j x)`` for real ``x``."""
     si, ci = special.sici(np.abs(x))
-    return np.exp(-1j * x) * (ci + 1j * np.sign(x) * (si + np.pi / 2))
+    # cast, not np.asarray: a scalar x gives a numpy scalar, returned as such
+    return cast(np.ndarray, np.exp(-1j * x) * (ci + 1j * np.sign(x) * (si + np.pi / 2)))
 
 
 class UnsteadySidewash(Effect):
