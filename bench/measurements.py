@@ -11,8 +11,9 @@ from scipy import signal
 from app.identification.compare import compare
 from app.identification.measurement import FrequencyMeasurement, TimeRecord
 from app.identification.periodicity import detect_period
+from app.identification.segment_plans import OVERLAP
 from app.identification.signals import multisine
-from app.identification.spectra import OVERLAP, estimate_frequency_response
+from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import noisy_time_histories, periodic_response
 from app.physics.aircraft import NAVION
 from app.physics.channels import INPUTS, OUTPUTS, STATES, pair_name

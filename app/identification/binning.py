@@ -39,8 +39,7 @@ from typing import cast
 
 import numpy as np
 
-from app.identification.compare import RELATIVE_ERROR_FLOOR
-from app.identification.measurement import h1_relative_error
+from app.identification.measurement import RELATIVE_ERROR_FLOOR, h1_relative_error
 
 NOISE_DOF = 100.0
 """Degrees of freedom of each point's noise power, pooled over neighbouring bins: the squared
@@ -171,7 +170,7 @@ class Smoothed:
     @property
     def std_log(self) -> np.ndarray:
         """The stated standard deviation: random error (floored at
-        :data:`~app.identification.compare.RELATIVE_ERROR_FLOOR`) and bias in quadrature,
+        :data:`~app.identification.measurement.RELATIVE_ERROR_FLOOR`) and bias in quadrature,
         ``(P, B)``."""
         return np.asarray(np.hypot(np.maximum(self.random, RELATIVE_ERROR_FLOOR), self.bias))
 

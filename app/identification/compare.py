@@ -17,17 +17,19 @@ so a measured phase given on any 360-degree branch never shows as a 360-degree e
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import cast
 
 import numpy as np
 from scipy import stats
 
-from app.identification.errors import MeasurementError
 from app.identification.measurement import (
     DB_PER_NEPER,
+    RELATIVE_ERROR_FLOOR,
     ChannelMeasurement,
     FrequencyMeasurement,
-    h1_relative_error,
+    check_usable,
+    coherence_weight,
+    random_error,
+    usable,
 )
 from app.physics.channels import INPUTS, OUTPUTS, PAIRS, pair_name, split_pair
 from app.physics.closed_loop import CLOSED_LOOP_OUTPUTS, close_loop
@@ -35,18 +37,8 @@ from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
 
-COHERENCE_THRESHOLD = 0.6
-"""Points with a smaller magnitude-squared coherence are left out of J and of every test."""
-
 PHASE_WEIGHT = 0.01745
 """dB^2 per deg^2 in J: 1 dB of magnitude error costs as much as 7.57 deg of phase error."""
-
-MIN_USABLE_POINTS = 3
-"""Fewest points with coherence >= 0.6 a channel must keep to be compared or fitted."""
-
-RELATIVE_ERROR_FLOOR = 0.01
-"""No point is trusted better than 1 % (0.087 dB, 0.57 deg): sensor calibration and bias
-errors remain when the coherence is 1 and the random error formula gives zero."""
 
 SIGNIFICANCE = 0.01
 """Per-point probability that pure measurement noise is flagged as significant."""
@@ -195,31 +187,6 @@ class Comparison:
 
 
 # -- the building blocks (also used by the fit) ------------------------------------------------
-def usable(coherence: np.ndarray) -> np.ndarray:
-    """True where the magnitude-squared coherence is at least 0.6 (the point enters J)."""
-    return np.asarray(coherence) >= COHERENCE_THRESHOLD
-
-
-def coherence_weight(coherence: np.ndarray) -> np.ndarray:
-    """``W_gamma = (1.58 (1 - exp(-gamma^2)))^2``: about 1 at coherence 1, 0.41 at 0.6."""
-    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
-    return cast(np.ndarray, (1.58 * (1.0 - np.exp(-np.asarray(coherence, dtype=float)))) ** 2)
-
-
-def random_error(coherence: np.ndarray, averages: float | np.ndarray | None) -> np.ndarray:
-    """Relative random error ``eps`` of an H1 estimate (``h1_relative_error``), floored at 1 %.
-
-    ``eps`` is the standard deviation of ``ln|H|`` (``8.686 eps`` dB) and of the phase (``eps``
-    rad). ``averages`` may differ per point; None gives the shape for one average, to be scaled.
-    """
-    n_d = 1.0 if averages is None else np.asarray(averages, dtype=float)
-    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
-    return cast(
-        np.ndarray,
-        np.maximum(h1_relative_error(coherence, None) / np.sqrt(n_d), RELATIVE_ERROR_FLOOR),
-    )
-
-
 def residuals(model: np.ndarray, measured: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Model minus measurement: magnitude in dB and phase in deg wrapped into [-180, 180)."""
     ratio = np.asarray(model) / np.asarray(measured)
@@ -248,37 +215,6 @@ def cost(model_response: Mapping[str, np.ndarray], measurement: FrequencyMeasure
         points = point_cost(*residuals(model_response[name], ch.response), ch.coherence)
         per_channel.append(channel_cost(points, ch.coherence))
     return float(np.mean(per_channel))
-
-
-def check_usable(
-    measurement: FrequencyMeasurement, field: str = "channels.{channel}.coherence"
-) -> None:
-    """Raise ``MeasurementError`` unless every channel keeps at least 3 points of coherence
-    >= 0.6; ``field`` is the error's location, ``{channel}`` standing for the channel's name."""
-    if not measurement.channels:
-        raise MeasurementError("the measurement has no channel", field="channels")
-    for name, ch in measurement.channels.items():
-        check_usable_channel(name, ch.coherence, field.format(channel=name))
-
-
-def check_usable_channel(name: str, coherence: np.ndarray, field: str) -> None:
-    """Raise ``MeasurementError`` (at ``field``) unless channel ``name`` keeps at least 3
-    points of coherence >= 0.6 (a NaN coherence is not usable)."""
-    if (shortfall := usable_shortfall(coherence)) is not None:
-        raise MeasurementError(
-            f"channel {name!r} has {shortfall}; at least {MIN_USABLE_POINTS} are needed (drop the "
-            "channel, or excite it more strongly in this band)",
-            field=field,
-        )
-
-
-def usable_shortfall(coherence: np.ndarray) -> str | None:
-    """``"<kept> of <n> points with coherence >= 0.6"`` when a channel keeps fewer than 3
-    usable points (a NaN coherence is not usable); None when it keeps enough."""
-    kept = int(np.count_nonzero(usable(coherence)))
-    if kept >= MIN_USABLE_POINTS:
-        return None
-    return f"{kept} of {np.size(coherence)} points with coherence >= {COHERENCE_THRESHOLD}"
 
 
 # -- the comparison ------------------------------------------------------------------------------

@@ -8,7 +8,7 @@ AIAA 2012, ch. 8), the estimates of every window length on one log grid are comb
 and pair, each weighted by its inverse random-error variance. Here:
 
 - the weights are the random errors' own; the 1 % floor of a stated error (a calibration
-  tolerance, :data:`~app.identification.compare.RELATIVE_ERROR_FLOOR`) applies to the
+  tolerance, :data:`~app.identification.measurement.RELATIVE_ERROR_FLOOR`) applies to the
   combination, and to the tests of a window's bias, not to the weights: floored alike, a
   window of coherence 0.77 would weigh as much as one of 0.998;
 - the points are the bins that hold lines of the longest window: between its lines, at low
@@ -43,7 +43,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from app.identification.binning import Smoothed
-from app.identification.compare import RELATIVE_ERROR_FLOOR
+from app.identification.measurement import RELATIVE_ERROR_FLOOR
 
 BIAS_LIMIT = 1.0
 """A window counts at a point where its estimated bias is at most this many random errors:

@@ -275,3 +275,72 @@ def h1_relative_error(coherence: np.ndarray, averages: float | None) -> np.ndarr
     n_d = 1.0 if averages is None else float(averages)
     # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
     return cast(np.ndarray, np.sqrt((1.0 - gamma2) / gamma2) / np.sqrt(2.0 * n_d))
+
+
+# -- which points count: the coherence rules ------------------------------------------------
+COHERENCE_THRESHOLD = 0.6
+"""Points with a smaller magnitude-squared coherence are left out of J, of the fit and of
+every test."""
+
+MIN_USABLE_POINTS = 3
+"""Fewest points with coherence >= 0.6 a channel must keep to be compared or fitted."""
+
+RELATIVE_ERROR_FLOOR = 0.01
+"""No point is trusted better than 1 % (0.087 dB, 0.57 deg): sensor calibration and bias
+errors remain when the coherence is 1 and the random error formula gives zero."""
+
+
+def usable(coherence: np.ndarray) -> np.ndarray:
+    """True where the magnitude-squared coherence is at least 0.6 (the point enters J)."""
+    return np.asarray(coherence) >= COHERENCE_THRESHOLD
+
+
+def usable_shortfall(coherence: np.ndarray) -> str | None:
+    """``"<kept> of <n> points with coherence >= 0.6"`` when a channel keeps fewer than 3
+    usable points (a NaN coherence is not usable); None when it keeps enough."""
+    kept = int(np.count_nonzero(usable(coherence)))
+    if kept >= MIN_USABLE_POINTS:
+        return None
+    return f"{kept} of {np.size(coherence)} points with coherence >= {COHERENCE_THRESHOLD}"
+
+
+def check_usable(
+    measurement: FrequencyMeasurement, field: str = "channels.{channel}.coherence"
+) -> None:
+    """Raise ``MeasurementError`` unless every channel keeps at least 3 points of coherence
+    >= 0.6; ``field`` is the error's location, ``{channel}`` standing for the channel's name."""
+    if not measurement.channels:
+        raise MeasurementError("the measurement has no channel", field="channels")
+    for name, ch in measurement.channels.items():
+        check_usable_channel(name, ch.coherence, field.format(channel=name))
+
+
+def check_usable_channel(name: str, coherence: np.ndarray, field: str) -> None:
+    """Raise ``MeasurementError`` (at ``field``) unless channel ``name`` keeps at least 3
+    points of coherence >= 0.6 (a NaN coherence is not usable)."""
+    if (shortfall := usable_shortfall(coherence)) is not None:
+        raise MeasurementError(
+            f"channel {name!r} has {shortfall}; at least {MIN_USABLE_POINTS} are needed (drop the "
+            "channel, or excite it more strongly in this band)",
+            field=field,
+        )
+
+
+def coherence_weight(coherence: np.ndarray) -> np.ndarray:
+    """``W_gamma = (1.58 (1 - exp(-gamma^2)))^2``: about 1 at coherence 1, 0.41 at 0.6."""
+    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
+    return cast(np.ndarray, (1.58 * (1.0 - np.exp(-np.asarray(coherence, dtype=float)))) ** 2)
+
+
+def random_error(coherence: np.ndarray, averages: float | np.ndarray | None) -> np.ndarray:
+    """Relative random error ``eps`` of an H1 estimate (``h1_relative_error``), floored at 1 %.
+
+    ``eps`` is the standard deviation of ``ln|H|`` (``8.686 eps`` dB) and of the phase (``eps``
+    rad). ``averages`` may differ per point; None gives the shape for one average, to be scaled.
+    """
+    n_d = 1.0 if averages is None else np.asarray(averages, dtype=float)
+    # cast, not np.asarray: a scalar coherence gives a numpy scalar, returned as such
+    return cast(
+        np.ndarray,
+        np.maximum(h1_relative_error(coherence, None) / np.sqrt(n_d), RELATIVE_ERROR_FLOOR),
+    )

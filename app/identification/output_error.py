@@ -53,8 +53,8 @@ from app.identification.fit import (
 )
 from app.identification.measurement import TimeRecord
 from app.identification.model_error import halves_model_error_variance
+from app.identification.records import check_record
 from app.identification.significance import ResidualStatistics, residual_correlation
-from app.identification.spectra import check_record
 from app.identification.trim import Trim, input_trims
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.errors import ParameterError, PhysicsError

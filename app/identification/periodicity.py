@@ -50,12 +50,12 @@ from app.identification.signals import MIN_SAMPLES
 MIN_PERIODS = 2
 """Fewest whole periods of its input a record must hold: repetition is seen only over an
 overlap of at least one period, and the exact estimate needs two periods to measure the noise
-(``spectra.MIN_PERIODS``). Lags up to ``N // MIN_PERIODS`` of the shortest record are searched,
+(:data:`MIN_PERIODS`). Lags up to ``N // MIN_PERIODS`` of the shortest record are searched,
 so every record holds a whole multiple (at least two) of the period found."""
 
 MOVING_FRACTION = 0.01
 """An input is tested when its standard deviation exceeds 1 % of the larger input's, as the
-estimate decides which inputs move (``spectra.MOVING_FRACTION``); a held input is sensor noise
+estimate decides which inputs move (:data:`MOVING_FRACTION`); a held input is sensor noise
 about trim, which never repeats."""
 
 INPUT_NOISE_RMS = 0.2

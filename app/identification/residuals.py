@@ -17,9 +17,15 @@ from typing import cast
 
 import numpy as np
 
-from app.identification import compare
 from app.identification.errors import MeasurementError
-from app.identification.measurement import DB_PER_NEPER, ChannelMeasurement, FrequencyMeasurement
+from app.identification.measurement import (
+    DB_PER_NEPER,
+    ChannelMeasurement,
+    FrequencyMeasurement,
+    check_usable,
+    random_error,
+    usable,
+)
 from app.physics.channels import PAIRS, pair_name
 
 
@@ -79,7 +85,7 @@ class WeightedData:
                 "/v1/fit/time-domain (output error, the measured surfaces driving the model)",
                 field="conditioning",
             )
-        compare.check_usable(measurement)
+        check_usable(measurement)
         names = sorted(measurement.channels, key=lambda c: PAIRS.index(pair_name(c)))
         data = [measurement.channels[c] for c in names]
         sigmas = [_sigmas(channel, measurement.averages) for channel in data]
@@ -88,7 +94,7 @@ class WeightedData:
             omega=np.asarray(measurement.omega, dtype=float),
             names=tuple(names),
             pairs=np.array([PAIRS.index(pair_name(c)) for c in names], dtype=int),
-            usable=np.stack([compare.usable(channel.coherence) for channel in data]),
+            usable=np.stack([usable(channel.coherence) for channel in data]),
             log_magnitude=np.log(np.abs(response)),
             phase=np.angle(response),
             sigma_log_magnitude=np.stack([s[0] for s in sigmas]),
@@ -128,7 +134,7 @@ class WeightedData:
 def _sigmas(channel: ChannelMeasurement, averages: float | None) -> tuple[np.ndarray, np.ndarray]:
     """Standard deviations of ``ln|T|`` (Np) and of the phase (rad) of one channel: the given
     ones, else the H1 random error (coherence 1 gives the 1 % floor, a finite weight)."""
-    eps = compare.random_error(channel.coherence, averages)
+    eps = random_error(channel.coherence, averages)
     magnitude = eps if channel.std_magnitude_db is None else channel.std_magnitude_db / DB_PER_NEPER
     phase = eps if channel.std_phase_deg is None else np.deg2rad(channel.std_phase_deg)
     return np.broadcast_to(magnitude, eps.shape), np.broadcast_to(phase, eps.shape)

@@ -13,7 +13,7 @@ import numpy as np
 
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
-from app.identification.spectra import check_record
+from app.identification.records import check_record
 from app.identification.trim import Trim, input_trims
 from app.physics.channels import INPUTS, OUTPUTS
 from app.physics.model import LateralModel

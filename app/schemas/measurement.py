@@ -22,7 +22,6 @@ from pydantic import (
 
 from app.config import get_settings
 from app.identification.closed_loop import estimate_closed_loop
-from app.identification.compare import check_usable
 from app.identification.errors import MeasurementError
 from app.identification.held import check_recorded, held_statements
 from app.identification.measurement import (
@@ -30,8 +29,10 @@ from app.identification.measurement import (
     FrequencyMeasurement,
     TimeRecord,
     check_grid,
+    check_usable,
 )
-from app.identification.spectra import OVERLAP, estimate_frequency_response, moving_inputs
+from app.identification.segment_plans import OVERLAP
+from app.identification.spectra import estimate_frequency_response
 from app.physics.channels import OUTPUTS, channel_name, pair_name, split_pair
 from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import AnswerChannel, Channel, InputName
@@ -501,7 +502,7 @@ class TimeHistoryMeasurement(BaseModel):
             message = "a closed-loop estimate needs both surfaces in every record: none is held"
             raise invalid("TimeHistoryMeasurement", [(("held",), message, self.held)])
         try:
-            self._measurement = self._estimate([r.to_record() for r in self.records])
+            self._measurement = self.estimate([r.to_record() for r in self.records])
         except MeasurementError as err:
             raise located("TimeHistoryMeasurement", err) from err
         return self
@@ -510,21 +511,9 @@ class TimeHistoryMeasurement(BaseModel):
         """The estimated frequency response."""
         return self._measurement
 
-    def per_record(self) -> list[FrequencyMeasurement] | None:
-        """One estimate per record, with the same options, when there are two or more records
-        and each moves the same inputs (replicates of one test point: another run, another
-        flight); None otherwise, or when a record alone is too short to estimate."""
-        records = [r.to_record() for r in self.records]
-        moving = moving_inputs(records)
-        if len(records) < 2 or any(len(used) != len(records) for used in moving.values()):
-            return None
-        try:
-            return [self._estimate([record]) for record in records]
-        except MeasurementError:
-            return None
-
-    def _estimate(self, records: list[TimeRecord]) -> FrequencyMeasurement:
-        """The frequency response of ``records`` with this measurement's options."""
+    def estimate(self, records: list[TimeRecord]) -> FrequencyMeasurement:
+        """The frequency response of ``records`` (any of this measurement's, or others) with this
+        measurement's options (band, points, windows, overlap, conditioning, held inputs)."""
         band = None if self.band_rad_s is None else (self.band_rad_s[0], self.band_rad_s[1])
         if self.conditioning == "closed_loop":
             stated = None if isinstance(self.feedback, str | None) else self.feedback.to_feedback()

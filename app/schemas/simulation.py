@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 from app.config import get_settings
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
-from app.identification.spectra import check_record
+from app.identification.records import check_record
 from app.identification.trim import Trim
 from app.physics.channels import OUTPUTS, UNITS
 from app.physics.simulation import EXACT_ERROR, OVERSAMPLING, Simulation

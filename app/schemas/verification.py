@@ -7,7 +7,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 from app.config import get_settings
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
-from app.identification.spectra import check_record
+from app.identification.records import check_record
 from app.identification.verification import Verification
 from app.physics.channels import UNITS
 from app.schemas.aircraft import Positive

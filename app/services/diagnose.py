@@ -6,8 +6,10 @@ from typing import Any
 
 from app.identification.candidate import SIGNIFICANCE, Candidate
 from app.identification.diagnose import Diagnosis, diagnose
+from app.identification.errors import MeasurementError
 from app.identification.held import held_statements
 from app.identification.measurement import FrequencyMeasurement
+from app.identification.records import moving_inputs
 from app.physics.effects import CATALOG
 from app.schemas.compare import comparison_data
 from app.schemas.diagnose import DiagnoseRequest
@@ -40,10 +42,24 @@ def _measurements(
         and not replicates
         and isinstance(measured, TimeHistoryMeasurement)
     ):
-        per_record = measured.per_record()
+        per_record = _per_record(measured)
         if per_record is not None:
             return per_record[0], per_record[1:]
     return measured.to_measurement(), replicates
+
+
+def _per_record(measured: TimeHistoryMeasurement) -> list[FrequencyMeasurement] | None:
+    """One estimate per record, with the measurement's options, when there are two or more
+    records and each moves the same inputs (replicates of one test point: another run, another
+    flight); None otherwise, or when a record alone is too short to estimate."""
+    records = [r.to_record() for r in measured.records]
+    moving = moving_inputs(records)
+    if len(records) < 2 or any(len(used) != len(records) for used in moving.values()):
+        return None
+    try:
+        return [measured.estimate([record]) for record in records]
+    except MeasurementError:
+        return None
 
 
 def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:

@@ -6,7 +6,7 @@ import numpy as np
 
 from app.identification.errors import MeasurementError
 from app.identification.measurement import TimeRecord
-from app.identification.spectra import plan_segments
+from app.identification.segment_plans import plan_segments
 from app.identification.synthesize import noisy_frequency_response, noisy_time_histories
 from app.physics.channels import INPUTS
 from app.physics.errors import PhysicsError, SingularFrequencyError

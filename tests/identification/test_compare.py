@@ -11,9 +11,7 @@ import numpy as np
 import pytest
 
 from app.identification.compare import (
-    COHERENCE_THRESHOLD,
     FailingBand,
-    check_usable,
     compare,
     cost,
     describe,
@@ -21,8 +19,10 @@ from app.identification.compare import (
 )
 from app.identification.errors import MeasurementError
 from app.identification.measurement import (
+    COHERENCE_THRESHOLD,
     ChannelMeasurement,
     FrequencyMeasurement,
+    check_usable,
     h1_relative_error,
 )
 from app.physics.aircraft import NAVION

@@ -5,7 +5,8 @@ import numpy as np
 
 from app.identification.excitation import excited_band
 from app.identification.measurement import TimeRecord
-from app.identification.spectra import TOP_OF_BAND, estimate_frequency_response
+from app.identification.segment_plans import TOP_OF_BAND
+from app.identification.spectra import estimate_frequency_response
 from tests.identification.flights import DT, OUTPUTS, RATE_HZ, simulate
 from tests.identification.test_two_inputs_at_once import SENSOR_NOISE, TAPER_S, sweep
 

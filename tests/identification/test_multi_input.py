@@ -21,8 +21,9 @@ import pytest
 from scipy import signal
 
 from app.identification.errors import MeasurementError
+from app.identification.half_rate import HALF_RATE_SAMPLES
 from app.identification.measurement import DB_PER_NEPER, TimeRecord
-from app.identification.spectra import HALF_RATE_SAMPLES, estimate_frequency_response
+from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import periodic_response
 from app.physics.aircraft import NAVION
 from app.physics.model import LateralModel

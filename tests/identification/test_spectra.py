@@ -10,17 +10,13 @@ import numpy as np
 import pytest
 from scipy import signal as scipy_signal
 
-from app.identification import signals, spectra
+from app.identification import end_matching, half_rate, signals
 from app.identification.errors import MeasurementError
+from app.identification.half_rate import HALF_BAND_PASS, HALF_RATE_SAMPLES, half_band
 from app.identification.measurement import DB_PER_NEPER, TimeRecord
 from app.identification.residuals import WeightedData
-from app.identification.spectra import (
-    HALF_BAND_PASS,
-    TARGET_SEGMENTS,
-    estimate_frequency_response,
-    half_band,
-    plan_segments,
-)
+from app.identification.segment_plans import TARGET_SEGMENTS, plan_segments
+from app.identification.spectra import estimate_frequency_response
 from app.identification.synthesize import noisy_time_histories
 from app.physics.aircraft import NAVION
 from app.physics.channels import STATES
@@ -206,8 +202,8 @@ def test_long_windows_transformed_at_half_the_rate_move_the_estimate_by_round_of
     )
     halved = estimate_frequency_response(records)
     windows = halved.estimation.windows_s
-    assert sum(w * 100.0 >= spectra.HALF_RATE_SAMPLES for w in windows) == 2
-    monkeypatch.setattr(spectra, "HALF_RATE_SAMPLES", 10**12)  # every window at the full rate
+    assert sum(w * 100.0 >= HALF_RATE_SAMPLES for w in windows) == 2
+    monkeypatch.setattr(half_rate, "HALF_RATE_SAMPLES", 10**12)  # every window at the full rate
     full = estimate_frequency_response(records)
 
     np.testing.assert_allclose(halved.omega, full.omega, rtol=1e-8)
@@ -402,7 +398,7 @@ def test_an_end_matched_record_drifting_in_a_slow_mode_transforms_to_h_u_within_
     kicked by a doublet and still drifting at the record's end (``y(T)`` a sixth of its peak).
     Its plain transform is ``H U`` plus the transient ``z (y_0 - y_N) / (z - a)``; end-matched,
     what is left of the transient is at most ``|lambda / (j w - lambda)|`` of it, as
-    :func:`spectra.end_matched` states, at every line of 0.3-10 rad/s."""
+    :func:`end_matching.end_matched` states, at every line of 0.3-10 rad/s."""
     lam, ts, n = -0.01, 0.01, 12_000
     a, t = np.exp(lam * ts), np.arange(n) * ts
     b = 1.0 - a
@@ -418,7 +414,7 @@ def test_an_end_matched_record_drifting_in_a_slow_mode_transforms_to_h_u_within_
     assert y[n] > 0.1 * y.max()  # still drifting
 
     plain = np.abs(np.fft.rfft(y[:n])[band] - exact)
-    matched = spectra.end_matched(np.vstack([u, y[:n]]), int(spectra.REST_FRACTION * n))
+    matched = end_matching.end_matched(np.vstack([u, y[:n]]), int(end_matching.REST_FRACTION * n))
     left = np.abs(np.fft.rfft(matched[1])[band] - exact)
 
     np.testing.assert_allclose(plain, transient, rtol=1e-6)
@@ -430,7 +426,7 @@ def test_an_end_matched_record_of_a_held_step_transforms_to_h_u_exactly():
     """The same recursion with a fast mode (``lambda = -2`` 1/s), its input stepped to 1 at 5 s
     and held: the record ends at the new equilibrium, ``y(T) = H(1) u(T)``. Its plain transforms
     leave ``(H - H(1)) u(T) z / (z - 1)``-sized transients; end-matched, input and output alike,
-    ``Y = H U`` to round-off, as :func:`spectra.end_matched` states."""
+    ``Y = H U`` to round-off, as :func:`end_matching.end_matched` states."""
     lam, ts, n = -2.0, 0.01, 12_000
     a, t = np.exp(lam * ts), np.arange(n) * ts
     b = 1.0 - a
@@ -444,7 +440,7 @@ def test_an_end_matched_record_of_a_held_step_transforms_to_h_u_exactly():
     assert abs(y[n] - 1.0) < 1e-12  # at its equilibrium
 
     plain = np.abs(np.fft.rfft(y[:n])[band] - H * np.fft.rfft(u)[band])
-    matched = spectra.end_matched(np.vstack([u, y[:n]]), int(spectra.REST_FRACTION * n))
+    matched = end_matching.end_matched(np.vstack([u, y[:n]]), int(end_matching.REST_FRACTION * n))
     U, Y = (np.fft.rfft(row)[band] for row in matched)
 
     assert plain.min() > 1.0  # the held step's transient, in DFT units

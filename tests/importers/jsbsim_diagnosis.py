@@ -11,7 +11,7 @@ Reusable, cached helpers for :mod:`tests.importers.test_jsbsim_diagnosis` and th
   ``FrequencyMeasurement``: all 10 pairs (both inputs, 5 outputs) at :data:`POINTS` log-spaced
   frequencies over :data:`BAND`, coherence 1, and a stated standard deviation of
   :data:`STD_FLOOR` (1 %: ``8.686 x 0.01 = 0.0869 dB`` and ``0.573 deg``) at every point.
-  The floor is the project's own ``compare.RELATIVE_ERROR_FLOOR``, the accuracy no point is
+  The floor is the project's own ``measurement.RELATIVE_ERROR_FLOOR``, the accuracy no point is
   trusted beyond (sensor calibration): the diagnosis' statistics need a scale, and with it the
   importer's model, which agrees with the linearisation within 0.1 dB and 0.5 deg over
   0.1-20 rad/s (``test_jsbsim.py``), sits within about one standard deviation everywhere.
@@ -38,10 +38,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.identification.compare import RELATIVE_ERROR_FLOOR
 from app.identification.diagnose import Diagnosis, diagnose
 from app.identification.measurement import (
     DB_PER_NEPER,
+    RELATIVE_ERROR_FLOOR,
     ChannelMeasurement,
     FrequencyMeasurement,
     TimeRecord,

@@ -30,8 +30,9 @@ pytest.importorskip("jsbsim")
 
 import numpy as np  # noqa: E402
 
+from app.identification.end_matching import settled  # noqa: E402
 from app.identification.measurement import TimeRecord  # noqa: E402
-from app.identification.spectra import estimate_frequency_response, settled  # noqa: E402
+from app.identification.spectra import estimate_frequency_response  # noqa: E402
 from tests.importers.jsbsim_flights import OUTPUTS  # noqa: E402
 from tests.importers.jsbsim_reference import frequency_response  # noqa: E402
 from tests.importers.test_jsbsim_flights import _fly  # noqa: E402

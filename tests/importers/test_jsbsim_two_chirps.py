@@ -39,7 +39,7 @@ main lobe there). The aileron's ``beta`` and ``ay``, 10 dB under the rudder's, k
 at 5 % noise (the leveller report's) they keep none at coherence >= 0.9. The record's whole
 transform is not among the windows: the aileron sweep ends at 12 rad/s (tapered) and ``p``
 still follows it over the record's last 2 % (16 % of its RMS about a line, against the 10 % of
-``spectra.REST_LEVEL``), so the state has not settled. The same surfaces flown from trim to
+``end_matching.REST_LEVEL``), so the state has not settled. The same surfaces flown from trim to
 trim are tested below through python-control.
 """
 
@@ -50,9 +50,10 @@ pytest.importorskip("jsbsim")
 import control  # noqa: E402
 import numpy as np  # noqa: E402
 
+from app.identification.end_matching import settled  # noqa: E402
 from app.identification.errors import MeasurementError  # noqa: E402
 from app.identification.measurement import TimeRecord  # noqa: E402
-from app.identification.spectra import estimate_frequency_response, settled  # noqa: E402
+from app.identification.spectra import estimate_frequency_response  # noqa: E402
 from tests.importers.jsbsim_diagnosis import TRIMS, _conditions  # noqa: E402
 from tests.importers.jsbsim_flights import INPUTS, OUTPUTS, fly_sweeps  # noqa: E402
 from tests.importers.jsbsim_reference import frequency_response  # noqa: E402
