@@ -5,25 +5,38 @@ refitted with the same free parameters plus the effect's; see :mod:`app.identifi
 for the tests (likelihood ratio or F, Bonferroni-corrected; BIC; identifiability; plausibility).
 """
 
+import math
+from dataclasses import asdict
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from app.identification.candidate import SIGNIFICANCE
+from app.identification.candidate import SIGNIFICANCE, Candidate
 from app.identification.diagnose import (
     ALIAS_RESIDUAL,
     DEFAULT_TOLERANCE,
     KNOWN_PROPERTIES,
+    Diagnosis,
     candidates,
 )
+from app.identification.held import held_statements
 from app.identification.independence import copied_run, same_response
 from app.identification.relevance import Tolerance
 from app.identification.replication import POWER, VERDICTS
 from app.physics.effects import CATALOG
 from app.schemas.aircraft import Real
-from app.schemas.compare import FailingBandOut
+from app.schemas.compare import FailingBandOut, comparison_data
 from app.schemas.errors import Location, invalid
-from app.schemas.fit import EXAMPLE_COST, EXAMPLE_FITTED_MODE, Cost, FitRequest, FittedModeOut
+from app.schemas.fit import (
+    EXAMPLE_COST,
+    EXAMPLE_FITTED_MODE,
+    Cost,
+    FitRequest,
+    FittedModeOut,
+    cost_data,
+    fitted_model,
+    modes_data,
+)
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     FrequencyResponseMeasurement,
@@ -705,3 +718,133 @@ class DiagnoseResponse(BaseModel):
         "POST /v1/fit's modes). Null only in diagnoses a study stored before they were "
         "reported.",
     )
+
+
+def diagnosis_data(d: Diagnosis, request: DiagnoseRequest) -> dict[str, Any]:
+    """A :class:`Diagnosis` as plain data in the shape of :class:`DiagnoseResponse`; what the
+    measurement assumed (inputs held at trim) is in ``assumed`` and closes the explanation."""
+    baseline = comparison_data(d.baseline_comparison)
+    accepted = next((c for c in d.ranking if c.acceptable), None)
+    held = held_statements(request.measurement.to_measurement())
+    return {
+        "status": d.status,
+        "significance_level": SIGNIFICANCE,
+        "baseline": cost_data(
+            baseline, d.baseline.chi_square_after, d.baseline.reduced_chi_square_after
+        ),
+        "failing_bands": baseline["failing_bands"],
+        "noise_scale_estimated": d.baseline.noise_scale_estimated,
+        "misfit": {
+            "reduced_chi_square": d.baseline_residual.reduced_chi_square,
+            "noise_limit": d.baseline_residual.upper_limit,
+            "within_noise": d.baseline_residual.within_noise,
+            "residual_correlation": d.baseline_residual.correlation,
+        },
+        "tolerance": asdict(d.tolerance),
+        "replicates": d.replicates,
+        "ranking": [_candidate(c, c is accepted) for c in d.ranking],
+        "verdict": {
+            "missing_effect": d.missing_effect,
+            "kind": d.kind,
+            "findings": [asdict(f) for f in d.findings],
+            "explanation": _with_held(d.explanation, held),
+        },
+        "untried": list(d.untried),
+        "inapplicable": d.inapplicable,
+        "structure": None if d.structure is None else _structure(d),
+        "not_tried": d.not_tried,
+        "unknown": request.unknown_properties(),
+        "assumed": {**_assumed(d, request), **held},
+        "baseline_model": fitted_model(request.model, d.baseline.model),
+        "baseline_modes": modes_data(d.baseline),
+    }
+
+
+def _with_held(explanation: str, held: dict[str, str]) -> str:
+    """The explanation, followed by what the measurement assumed of inputs it lacks."""
+    if not held:
+        return explanation
+    words = "; ".join(f"{name} {statement}" for name, statement in held.items())
+    return f"{explanation} The measurement assumed: {words}."
+
+
+def _structure(d: Diagnosis) -> dict[str, Any]:
+    """The stepwise selection's steps, and what the baseline fit did to the derivatives it
+    freed: each one's shift from its given value, % and in sigma."""
+    assert d.structure is not None
+    s = d.structure
+    shifts = []
+    for name, initial in s.given_values.items():
+        estimate = d.baseline.estimates[name]
+        change = estimate.value - initial
+        shifts.append({
+            "parameter": name, "given": initial, "fitted": estimate.value,
+            "percent": 100.0 * change / abs(initial) if initial else None,
+            "sigma": change / estimate.std if estimate.std else None,
+        })  # fmt: skip
+    return {
+        "chi_square_given": s.chi_square_given,
+        "steps": [asdict(step) for step in s.steps],
+        "derivatives": list(s.derivatives),
+        "effects": list(s.effects),
+        "shifts": shifts,
+        "status": s.status,
+    }
+
+
+def _assumed(d: Diagnosis, request: DiagnoseRequest) -> dict[str, str]:
+    """What the diagnosis assumed of each property the aircraft does not state, and did."""
+    aircraft = request.model.aircraft
+    source = "the request" + ("" if aircraft.preset is None else f" or preset {aircraft.preset!r}")
+    tried = {c.effect for c in d.ranking}
+    notes = {}
+    for name in aircraft.unstated:
+        corrections = [e for e, effect in CATALOG.items() if effect.corrects_known == name]
+        head = f"not stated (by {source}): {getattr(aircraft, name):g} assumed"
+        left = [e for e in corrections if e not in tried]
+        if not left:
+            notes[name] = f"{head}, and its correction {' and '.join(corrections)} tried"
+            continue
+        why = "; ".join(f"{e}: {d.not_tried.get(e, 'not reached (time limit)')}" for e in left)
+        notes[name] = f"{head} and unknown, but its correction was not tried ({why})"
+    return notes
+
+
+def _candidate(c: Candidate, accepted: bool) -> dict[str, Any]:
+    """One :class:`CandidateOut`; the modes with their sigma only for the ``accepted`` one."""
+    comparison = comparison_data(c.comparison)
+    r = c.relevance
+    return {
+        "effect": c.effect,
+        "description": CATALOG[c.effect].description,
+        "parameters": {n: {"value": e.value, "std": e.std} for n, e in c.parameters.items()},
+        "held": list(c.held),
+        "added_parameters": c.added_parameters,
+        "delta_chi_square": c.delta_chi_square,
+        "statistic": c.statistic,
+        "p_value": c.p_value,
+        "delta_bic": c.delta_bic,
+        "identifiable": c.identifiable,
+        "aliases": list(c.aliases),
+        "plausible": c.plausible,
+        "fit_status": c.fit.status,
+        "after": cost_data(comparison, c.fit.chi_square_after, c.fit.reduced_chi_square_after),
+        "failing_bands_after": comparison["failing_bands"],
+        "finding": c.finding,
+        "share_of_excess": c.share_of_excess,
+        "correlation_factor": c.residual.correlation_factor,
+        "magnitude_change_db": r.magnitude_change_db,
+        "phase_change_deg": r.phase_change_deg,
+        "largest_shift": None
+        if r.largest_shift is None
+        else {
+            "parameter": r.largest_shift,
+            "percent": r.shift_percent,
+            "sigma": r.shift_sigma if math.isfinite(r.shift_sigma) else None,
+        },
+        "undetermined": list(r.undetermined),
+        "practical": r.practical,
+        "replication": [asdict(x) for x in c.replication],
+        "explanation": c.explanation,
+        "modes": modes_data(c.fit) if accepted else None,
+    }

@@ -9,20 +9,23 @@ see :mod:`app.identification.fit`. The answer's J and failing bands are those of
 
 from typing import Any, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.identification.fit import (
     DEFAULT_FREE_DERIVATIVES,
+    FitResult,
     Prior,
     default_free,
     parameter_problems,
 )
+from app.identification.mode_uncertainty import fitted_modes
 from app.physics.model import LateralModel
 from app.schemas.aircraft import Finite, Integer, Positive, Real
 from app.schemas.channels import AnswerChannel
 from app.schemas.compare import FailingBandOut
 from app.schemas.errors import Location, invalid
-from app.schemas.frequency_response import ModeOut
+from app.schemas.frequency_response import ModeOut, mode_data
 from app.schemas.measurement import (
     EXAMPLE_FREQUENCY_RESPONSE,
     Measurement,
@@ -67,6 +70,10 @@ EXAMPLE_REQUESTS: dict[str, Any] = {
         },
     },
 }
+
+TENSION_SIGMA = 3.0
+"""Estimates further than this many prior standard deviations from the prior mean are listed
+in ``prior_tension``."""
 
 
 class PriorSpec(BaseModel):
@@ -376,3 +383,34 @@ def fitted_model(spec: ModelSpec, model: LateralModel) -> dict[str, Any]:
     fitted = model.aircraft
     aircraft.update({name: float(fitted.derivative(name)) for name in fitted.derivative_names})
     return {"aircraft": aircraft, **EffectsSpec.from_model(model).model_dump()}
+
+
+def modes_data(result: FitResult, field: str = "model") -> list[dict[str, Any]]:
+    """The :class:`FittedModeOut` of each mode of a fit's model, as plain data (a root that
+    is not finite: ``PhysicsError`` at ``field``)."""
+    return [
+        {
+            **mode_data("fitted", u.mode, field=field),
+            "natural_frequency_std_rad_s": u.natural_frequency_std_rad_s,
+            "damping_ratio_std": u.damping_ratio_std,
+            "time_constant_std_s": u.time_constant_std_s,
+            "std_note": u.std_note,
+        }
+        for u in fitted_modes(result)
+    ]
+
+
+def correlation_data(result: FitResult) -> dict[str, Any]:
+    """A :class:`~app.schemas.fit.Correlation` of the estimates, as plain data."""
+    matrix = [[float(x) if np.isfinite(x) else None for x in row] for row in result.correlation]
+    return {"names": list(result.estimates), "matrix": matrix}
+
+
+def tensions(result: FitResult, priors: dict[str, Prior]) -> list[dict[str, Any]]:
+    """The estimates beyond :data:`TENSION_SIGMA` of their prior, as plain data."""
+    return [
+        {"parameter": name, "value": e.value, "prior_mean": priors[name].mean,
+         "prior_std": priors[name].std, "sigma": e.prior_tension_sigma}
+        for name, e in result.estimates.items()
+        if e.prior_tension_sigma is not None and abs(e.prior_tension_sigma) > TENSION_SIGMA
+    ]  # fmt: skip

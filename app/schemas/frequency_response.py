@@ -3,11 +3,14 @@ aircraft under several models (sets of effects)."""
 
 from typing import Annotated, Any, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, StringConstraints, model_validator
 
 from app.physics.aircraft import Aircraft
 from app.physics.effects import CATALOG, SEED_UNSTEADY
+from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
+from app.physics.modes import Mode
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.frequency import FrequencySpec
 from app.schemas.model import EffectSpec, EffectsSpec, build_model
@@ -290,3 +293,23 @@ class FinOut(BaseModel):
         description="Which of the seed's unsteady effects can act on this aircraft, and why "
         "the others cannot."
     )
+
+
+def mode_data(name: str, mode: Mode, *, field: str | None = None) -> dict[str, Any]:
+    """One mode of model ``name`` as plain data; raises ``PhysicsError`` at ``field``
+    (default ``models.<name>``) if not finite."""
+    numbers = (mode.natural_frequency_rad_s, mode.damping_ratio, mode.time_constant_s)
+    if not np.isfinite([mode.eigenvalue, *(x for x in numbers if x is not None)]).all():
+        raise PhysicsError(
+            f"model {name!r}: the {mode.name} root search ended at {mode.eigenvalue}, which "
+            "is not finite (inputs that overflow double precision)",
+            field=field or f"models.{name}",
+        )
+    return {
+        "name": mode.name,
+        "eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag},
+        "natural_frequency_rad_s": mode.natural_frequency_rad_s,
+        "damping_ratio": mode.damping_ratio,
+        "time_constant_s": mode.time_constant_s,
+        "converged": mode.converged,
+    }

@@ -3,21 +3,20 @@
 from dataclasses import asdict
 from typing import Any
 
-import numpy as np
-
 from app.identification.compare import compare_model
-from app.identification.fit import FitResult, Prior, fit
+from app.identification.fit import fit
 from app.identification.held import held_statements
 from app.identification.measurement import FrequencyMeasurement
-from app.identification.mode_uncertainty import fitted_modes
 from app.physics.model import LateralModel
 from app.schemas.compare import comparison_data
-from app.schemas.fit import FitRequest, cost_data, fitted_model
-from app.services.frequency_response import mode_data
-
-TENSION_SIGMA = 3.0
-"""Estimates further than this many prior standard deviations from the prior mean are listed
-in ``prior_tension``."""
+from app.schemas.fit import (
+    FitRequest,
+    correlation_data,
+    cost_data,
+    fitted_model,
+    modes_data,
+    tensions,
+)
 
 
 def compute(request: FitRequest) -> dict[str, Any]:
@@ -57,37 +56,6 @@ def compute(request: FitRequest) -> dict[str, Any]:
     }
 
 
-def modes_data(result: FitResult, field: str = "model") -> list[dict[str, Any]]:
-    """The :class:`FittedModeOut` of each mode of a fit's model, as plain data (a root that
-    is not finite: ``PhysicsError`` at ``field``)."""
-    return [
-        {
-            **mode_data("fitted", u.mode, field=field),
-            "natural_frequency_std_rad_s": u.natural_frequency_std_rad_s,
-            "damping_ratio_std": u.damping_ratio_std,
-            "time_constant_std_s": u.time_constant_std_s,
-            "std_note": u.std_note,
-        }
-        for u in fitted_modes(result)
-    ]
-
-
 def comparison_of(model: LateralModel, measurement: FrequencyMeasurement) -> dict[str, Any]:
     """POST /v1/compare's answer for ``model``, as plain data."""
     return comparison_data(compare_model(model, measurement))
-
-
-def correlation_data(result: FitResult) -> dict[str, Any]:
-    """A :class:`~app.schemas.fit.Correlation` of the estimates, as plain data."""
-    matrix = [[float(x) if np.isfinite(x) else None for x in row] for row in result.correlation]
-    return {"names": list(result.estimates), "matrix": matrix}
-
-
-def tensions(result: FitResult, priors: dict[str, Prior]) -> list[dict[str, Any]]:
-    """The estimates beyond :data:`TENSION_SIGMA` of their prior, as plain data."""
-    return [
-        {"parameter": name, "value": e.value, "prior_mean": priors[name].mean,
-         "prior_std": priors[name].std, "sigma": e.prior_tension_sigma}
-        for name, e in result.estimates.items()
-        if e.prior_tension_sigma is not None and abs(e.prior_tension_sigma) > TENSION_SIGMA
-    ]  # fmt: skip

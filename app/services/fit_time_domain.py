@@ -5,10 +5,9 @@ from dataclasses import asdict
 from typing import Any
 
 from app.identification.output_error import fit_output_error
-from app.schemas.fit import fitted_model, priors_of
+from app.schemas.fit import correlation_data, fitted_model, priors_of, tensions
 from app.schemas.fit_time_domain import TimeDomainFitRequest
 from app.schemas.trim import trim_data
-from app.services.fit import correlation_data, tensions
 
 CONSTANT_FLIGHT_CONDITION = (
     "One flight condition over every record: the model's airspeed, altitude and trim. The "

@@ -10,9 +10,9 @@ from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.errors import PhysicsError
 from app.physics.fin import FinShare
 from app.physics.model import LateralModel
-from app.physics.modes import Mode, modes
+from app.physics.modes import modes
 from app.schemas.aircraft import AircraftSpec
-from app.schemas.frequency_response import FrequencyResponseRequest
+from app.schemas.frequency_response import FrequencyResponseRequest, mode_data
 from app.schemas.model import EffectsSpec
 
 
@@ -126,24 +126,4 @@ def bode(name: str, model: LateralModel, omega: np.ndarray) -> dict[str, dict[st
         }
         for k in inputs
         for o, output in enumerate(OUTPUTS)
-    }
-
-
-def mode_data(name: str, mode: Mode, *, field: str | None = None) -> dict[str, Any]:
-    """One mode of model ``name`` as plain data; raises ``PhysicsError`` at ``field``
-    (default ``models.<name>``) if not finite."""
-    numbers = (mode.natural_frequency_rad_s, mode.damping_ratio, mode.time_constant_s)
-    if not np.isfinite([mode.eigenvalue, *(x for x in numbers if x is not None)]).all():
-        raise PhysicsError(
-            f"model {name!r}: the {mode.name} root search ended at {mode.eigenvalue}, which "
-            "is not finite (inputs that overflow double precision)",
-            field=field or f"models.{name}",
-        )
-    return {
-        "name": mode.name,
-        "eigenvalue": {"real": mode.eigenvalue.real, "imag": mode.eigenvalue.imag},
-        "natural_frequency_rad_s": mode.natural_frequency_rad_s,
-        "damping_ratio": mode.damping_ratio,
-        "time_constant_s": mode.time_constant_s,
-        "converged": mode.converged,
     }
