@@ -5,7 +5,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from fastapi import HTTPException, UploadFile, status
+from fastapi import Form, HTTPException, UploadFile, status
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -13,6 +13,10 @@ from app.config import get_settings
 from app.schemas.channels import InputName
 from app.schemas.compare import CompareRequest
 from app.services.compare import upload_request
+
+MULTIPART = Form(media_type="multipart/form-data")
+"""How an upload route declares its form: multipart (files), which its OpenAPI then says,
+rather than FastAPI's default for a form model, application/x-www-form-urlencoded."""
 
 
 @contextmanager

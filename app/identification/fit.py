@@ -152,8 +152,10 @@ class FitResult:
 
     @property
     def reduced_chi_square_before(self) -> float:
-        """``chi_square_before / degrees_of_freedom``."""
-        return self.chi_square_before / self.degrees_of_freedom
+        """The starting model's reduced chi-square: its parameters are given, not fitted, so
+        ``chi_square_before`` over every data residual (``degrees_of_freedom`` plus the free
+        parameters), as a study reports the same model before any fit."""
+        return self.chi_square_before / (self.degrees_of_freedom + len(self.estimates))
 
     @property
     def reduced_chi_square_after(self) -> float:

@@ -37,6 +37,11 @@ MAX_INSENSITIVITY_PERCENT = 10.0
 """A parameter whose insensitivity exceeds this share of its value is not determined."""
 
 
+RESOLVED_SIGMA = 2.0
+"""A derivative's value is resolved from zero beyond this many of its standard errors (|value|
+/ std > 2: a two-sided 95 % test that it is not zero)."""
+
+
 @dataclass(frozen=True)
 class Tolerance:
     """The modelling tolerance: below it an effect is minor (module docstring).
@@ -74,6 +79,16 @@ class Relevance:
     largest_shift: str | None
     shift_percent: float
     shift_sigma: float
+
+    @property
+    def shift_resolved(self) -> bool:
+        """Whether the shifted derivative's baseline value is resolved from zero (beyond
+        :data:`RESOLVED_SIGMA` standard errors): only then is a shift in % a measure; a value
+        near zero moves by hundreds of % for any change, and its shift is told in sigma."""
+        return self.shift_percent > 0.0 and 100.0 * self.shift_sigma / self.shift_percent > (
+            RESOLVED_SIGMA
+        )
+
     undetermined: tuple[str, ...]
     practical: bool
 

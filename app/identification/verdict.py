@@ -177,8 +177,13 @@ def explain(c: Candidate, baseline: Comparison, tolerance: Tolerance) -> str:
         f"Delta BIC = {c.delta_bic:+.1f}; it changes the fitted response by up to "
         f"{r.magnitude_change_db:.2g} dB and {r.phase_change_deg:.2g} deg"
     )
-    if r.largest_shift is not None:
+    if r.largest_shift is not None and r.shift_resolved:
         words += f" and {r.largest_shift} by {r.shift_percent:.2g} %"
+    elif r.largest_shift is not None:
+        words += (
+            f" and {r.largest_shift} by {r.shift_sigma:.2g} sigma (its value is within "
+            "2 sigma of zero, where a percentage is no measure)"
+        )
     finding = c.finding
     if not c.identifiable:
         words += (
@@ -308,7 +313,13 @@ def _decide(evidence: Evidence) -> Verdict:
             f"{_not_tried_words(evidence)}"
         )
         return Verdict("out_of_catalog", None, [*misfit, *findings], words)
-    if residual.within_noise:
+    if residual.within_noise and findings:
+        quality = (
+            "within the noise as a whole (its reduced chi-square is inside the band noise "
+            "allows), yet the test of a candidate's own signature, finer than that of the whole "
+            "misfit, finds more"
+        )
+    elif residual.within_noise:
         quality = "adequate within the noise"
     elif not residual.scale_known:
         quality = (

@@ -316,7 +316,10 @@ class ShiftOut(BaseModel):
     )
 
     parameter: str = Field(description="Its name.")
-    percent: float = Field(description="Its shift, % of its baseline value.")
+    percent: float | None = Field(
+        description="Its shift, % of its baseline value; null when that value is within 2 of "
+        "its standard errors of zero (a percentage of a value near zero is no measure: see sigma)."
+    )
     sigma: float | None = Field(
         description="Its shift over its standard error (corrected for model error and "
         "correlated residuals); null when it has none."
@@ -839,7 +842,7 @@ def _candidate(c: Candidate, accepted: bool) -> dict[str, Any]:
         if r.largest_shift is None
         else {
             "parameter": r.largest_shift,
-            "percent": r.shift_percent,
+            "percent": r.shift_percent if r.shift_resolved else None,
             "sigma": r.shift_sigma if math.isfinite(r.shift_sigma) else None,
         },
         "undetermined": list(r.undetermined),

@@ -110,7 +110,8 @@ def build_model(
 
 
 class EffectsSpec(BaseModel):
-    """A model on the request's aircraft: the list of effects added to it."""
+    """A model on the request's aircraft: an object ``{"effects": [...]}`` whose ``effects``
+    are added to it (``{"effects": []}``: the aircraft alone); a bare list is not a model."""
 
     model_config = ConfigDict(
         extra="forbid",
@@ -123,6 +124,17 @@ class EffectsSpec(BaseModel):
     )
 
     effects: EffectList
+
+    @model_validator(mode="before")
+    @classmethod
+    def _an_object(cls, value: Any) -> Any:
+        """A bare list of effects gets a 422 that says how to write the model."""
+        if isinstance(value, list):
+            raise ValueError(
+                'a model is an object {"effects": [...]}, not a bare list: write '
+                '{"effects": [{"name": "unsteady_sidewash"}]} (or {"effects": []})'
+            )
+        return value
 
     @classmethod
     def from_model(cls, model: LateralModel) -> "EffectsSpec":

@@ -2,11 +2,11 @@
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body, Form
+from fastapi import APIRouter, Body
 
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
-from app.api.uploads import MeasurementUpload
+from app.api.uploads import MULTIPART, MeasurementUpload
 from app.schemas.compare import EXAMPLE_REQUESTS, CompareRequest, CompareResponse
 from app.services.compare import compute
 
@@ -34,6 +34,6 @@ def compare(
     response_class=FastJSONResponse,
     summary="Compare a model with an uploaded CSV measurement",
 )
-def compare_upload(form: Annotated[MeasurementUpload, Form()]) -> FastJSONResponse:
+def compare_upload(form: Annotated[MeasurementUpload, MULTIPART]) -> FastJSONResponse:
     """As POST /v1/compare, with the measurement uploaded as CSV (multipart form)."""
     return FastJSONResponse(compute(form.parsed()))

@@ -7,7 +7,6 @@ from fastapi import (
     APIRouter,
     Body,
     Depends,
-    Form,
     HTTPException,
     Query,
     Response,
@@ -19,7 +18,7 @@ from app.api.deps import StoreDep
 from app.api.documented import RETRY_AFTER
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
-from app.api.uploads import MeasurementUpload, body_errors
+from app.api.uploads import MULTIPART, MeasurementUpload, body_errors
 from app.schemas.study import (
     History,
     IterationOut,
@@ -84,7 +83,7 @@ class StudyUpload(MeasurementUpload):
     status_code=status.HTTP_201_CREATED,
     summary="Create a study from an uploaded CSV measurement",
 )
-def create_study_from_upload(form: Annotated[StudyUpload, Form()], store: StoreDep) -> StudyOut:
+def create_study_from_upload(form: Annotated[StudyUpload, MULTIPART], store: StoreDep) -> StudyOut:
     """As POST /v1/studies, with the measurement uploaded as CSV (multipart form) and stored
     as ingested: time histories stay time histories."""
     parsed = form.parsed()
