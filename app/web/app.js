@@ -42,12 +42,15 @@ function clearError() {
   editor.markInvalid([]);
 }
 
-// Run an action of a button or form; one at a time (a second click while one runs does
-// nothing); its error is shown.
+// Run an action of a button or form; one at a time: while one runs the buttons are shown
+// disabled (body[data-acting]) and a click on one does nothing; its error is shown. Work the
+// page does by itself (the Bode plots redrawn after an edit) disables nothing: the edit's
+// change event fires as the pointer leaves the field for a button, and that click must land.
 let running = false;
 async function act(action) {
   if (running) return;
   running = true;
+  document.body.dataset.acting = "true";
   clearError();
   try {
     await action();
@@ -55,6 +58,7 @@ async function act(action) {
     showError(error);
   } finally {
     running = false;
+    delete document.body.dataset.acting;
   }
 }
 

@@ -254,3 +254,19 @@ def test_a_study_with_a_verification_record_overlays_measured_and_simulated_outp
     assert len(rows) == 1 and rows[0].startswith("0 (baseline)")
     assert jrms >= 0.01 and f"{jrms:.2f} (" in rows[0]  # formatCost: two decimals
     screenshot("dashboard-verification")
+
+
+def test_the_first_click_after_editing_a_field_is_not_lost(page):
+    """Editing a field, then clicking "Create a study from the file": the field's change
+    event (on the click's mousedown) starts the Bode redraw, and the click still creates the
+    study. It was lost: while any request ran, the page's buttons took no pointer events."""
+    wait_for_bode(page, 1)
+    csv = {"name": "steady-r.csv", "mimeType": "text/csv", "buffer": STEADY_YAW_RATE_CSV.encode()}
+    page.set_input_files("#csv-file", files=[csv])
+    page.fill("#param-Cn_r", "-0.1")
+    page.click("#upload-button")
+    page.wait_for_function("window.dashboard.bodeDrawn >= 2")  # the edit was taken
+    page.wait_for_function(
+        "window.dashboard.history && window.dashboard.history.length === 1", timeout=15_000
+    )
+    assert page.evaluate("window.dashboard.study.name") == "steady-r.csv"
