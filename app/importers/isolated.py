@@ -11,6 +11,7 @@ import importlib.util
 import json
 import subprocess
 import sys
+from pathlib import Path
 from typing import Any
 
 from app.importers.jsbsim import (
@@ -33,11 +34,28 @@ ERRORS: dict[str, type[JSBSimImportError]] = {
 }
 
 
+def jsbsim_root() -> Path:
+    """The installed jsbsim package's folder (its ``aircraft/``, ``engine/``, ``systems/``),
+    found without loading JSBSim; ``JSBSimNotInstalledError`` without the extra."""
+    spec = importlib.util.find_spec("jsbsim")
+    if spec is None or spec.origin is None:
+        raise JSBSimNotInstalledError(NOT_INSTALLED)
+    return Path(spec.origin).parent
+
+
 def import_jsbsim_isolated(
-    aircraft: str, *, airspeed_fps: float, altitude_ft: float, time_limit_s: float = TIME_LIMIT_S
+    aircraft: str,
+    *,
+    airspeed_fps: float,
+    altitude_ft: float,
+    latitude_deg: float | None = None,
+    flaps_norm: float = 0.0,
+    gear_down: bool = False,
+    time_limit_s: float = TIME_LIMIT_S,
 ) -> dict[str, Any]:
     """:func:`~app.importers.jsbsim.import_jsbsim_aircraft` of a shipped aircraft ``aircraft``
-    at ``airspeed_fps`` (ft/s) and ``altitude_ft`` (ft), run in a child process.
+    at ``airspeed_fps`` (ft/s), ``altitude_ft`` (ft), ``latitude_deg`` (deg; None: where the
+    gravity is the model's), flaps (``flaps_norm``, 0-1) and gear, run in a child process.
 
     Raises the importer's errors as the child raised them; ``JSBSimTrimError`` when the child
     runs past ``time_limit_s`` (s), ``JSBSimModelError`` when it dies without an answer.
@@ -46,9 +64,10 @@ def import_jsbsim_isolated(
     # library, once loaded on a worker thread, faults when the interpreter shuts down
     if importlib.util.find_spec("jsbsim") is None:
         raise JSBSimNotInstalledError(NOT_INSTALLED)
-    request = json.dumps(
-        {"aircraft": aircraft, "airspeed_fps": airspeed_fps, "altitude_ft": altitude_ft}
-    )
+    request = json.dumps({
+        "aircraft": aircraft, "airspeed_fps": airspeed_fps, "altitude_ft": altitude_ft,
+        "latitude_deg": latitude_deg, "flaps_norm": flaps_norm, "gear_down": gear_down,
+    })  # fmt: skip
     try:
         done = subprocess.run(
             [sys.executable, "-m", "app.importers.worker", request],

@@ -86,6 +86,21 @@ class JSBSimTrimError(JSBSimImportError, RuntimeError):
 
 
 @dataclass(frozen=True)
+class Configuration:
+    """The aircraft's configuration at the trim: flap command (normalised, 0 up to 1 fully
+    down) and landing gear."""
+
+    flaps_norm: float = 0.0
+    gear_down: bool = False
+
+    @property
+    def words(self) -> str:
+        """The configuration in words, for the description and the trim's errors."""
+        flaps = "flaps up" if self.flaps_norm == 0.0 else f"flaps {self.flaps_norm:g} (of full)"
+        return f"{flaps}, gear {'down' if self.gear_down else 'up'}"
+
+
+@dataclass(frozen=True)
 class _Trim:
     """The trimmed flight condition, as JSBSim reports it."""
 
@@ -201,11 +216,18 @@ def standard_gravity_latitude(fdm: Any, altitude_ft: float) -> float:
     return 0.5 * (low + high)
 
 
-def _trim(fdm: Any, airspeed_fps: float, altitude_ft: float, latitude_deg: float) -> _Trim:
-    """Trim straight and level, gear and flaps up: wings level with the lateral controls
-    centred (JSBSim's longitudinal trim) when that leaves no lateral acceleration; else (an
-    asymmetric aircraft: a propeller's torque and slipstream) JSBSim's full trim, whose aileron,
-    rudder and bank balance it, within :data:`MAX_TRIM_BANK_RAD` of wings level."""
+def _trim(
+    fdm: Any,
+    airspeed_fps: float,
+    altitude_ft: float,
+    latitude_deg: float,
+    configuration: Configuration,
+) -> _Trim:
+    """Trim straight and level, flaps and gear as ``configuration`` sets them: wings level with
+    the lateral controls centred (JSBSim's longitudinal trim) when that leaves no lateral
+    acceleration; else (an asymmetric aircraft: a propeller's torque and slipstream) JSBSim's
+    full trim, whose aileron, rudder and bank balance it, within :data:`MAX_TRIM_BANK_RAD` of
+    wings level."""
     for prop, value in {
         "ic/lat-geod-deg": latitude_deg,
         "ic/long-gc-deg": 0.0,
@@ -218,15 +240,15 @@ def _trim(fdm: Any, airspeed_fps: float, altitude_ft: float, latitude_deg: float
         "ic/p-rad_sec": 0.0,
         "ic/q-rad_sec": 0.0,
         "ic/r-rad_sec": 0.0,
-        "fcs/flap-cmd-norm": 0.0,
-        "gear/gear-cmd-norm": 0.0,
+        "fcs/flap-cmd-norm": configuration.flaps_norm,
+        "gear/gear-cmd-norm": 1.0 if configuration.gear_down else 0.0,
         AILERON_COMMAND: 0.0,
         RUDDER_COMMAND: 0.0,
     }.items():
         fdm[prop] = value
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
-    condition = f"{airspeed_fps=} ft/s, {altitude_ft=} ft"
+    condition = f"{airspeed_fps=} ft/s, {altitude_ft=} ft, {configuration.words}"
     _do_trim(fdm, 0, condition)  # tLongitudinal: alpha, throttle and pitch; beta, phi, p, r 0
     full = _lateral_residual(fdm, airspeed_fps) > TRIM_RESIDUAL_LIMIT
     if full:
@@ -462,6 +484,8 @@ def import_jsbsim_aircraft(
     altitude_ft: float,
     latitude_deg: float | None = None,
     root_dir: str | None = None,
+    flaps_norm: float = 0.0,
+    gear_down: bool = False,
 ) -> dict[str, Any]:
     """Trim a JSBSim aircraft in straight level flight and return its lateral aircraft fields.
 
@@ -483,6 +507,10 @@ def import_jsbsim_aircraft(
     root_dir : str, optional
         A JSBSim root folder (with ``aircraft/``, ``engine/``, ``systems/``); the package's own
         when ``None``.
+    flaps_norm : float, optional
+        Flap command, normalised: 0 (up, the default) to 1 (fully down), ``fcs/flap-cmd-norm``.
+    gear_down : bool, optional
+        Landing gear down (``gear/gear-cmd-norm`` 1); up by default.
 
     Returns
     -------
@@ -530,30 +558,38 @@ def import_jsbsim_aircraft(
         raise ValueError(f"{airspeed_fps=} must be a positive true airspeed in ft/s")
     if not math.isfinite(altitude_ft):
         raise ValueError(f"{altitude_ft=} must be a finite altitude in ft")
+    if not 0.0 <= flaps_norm <= 1.0:
+        raise ValueError(f"{flaps_norm=} must be a normalised flap command in [0, 1]")
     jsbsim = _load_jsbsim()
     with tempfile.TemporaryDirectory(prefix="jsbsim-output-") as scratch:
         try:
             return _fields(*_open(jsbsim, aircraft, root_dir, scratch), airspeed_fps, altitude_ft,
-                           latitude_deg)  # fmt: skip
+                           latitude_deg, Configuration(flaps_norm, gear_down))  # fmt: skip
         except jsbsim.BaseError as err:  # a file JSBSim loads but cannot run (a missing property)
             raise JSBSimModelError(f"JSBSim cannot run {str(aircraft)!r}: {err}") from err
 
 
 def _fields(
-    fdm: Any, xml: Path, airspeed_fps: float, altitude_ft: float, latitude_deg: float | None
+    fdm: Any,
+    xml: Path,
+    airspeed_fps: float,
+    altitude_ft: float,
+    latitude_deg: float | None,
+    configuration: Configuration,
 ) -> dict[str, Any]:
     """The trim of a loaded aircraft and its lateral fields (:func:`import_jsbsim_aircraft`)."""
     if latitude_deg is None:
         latitude_deg = standard_gravity_latitude(fdm, altitude_ft)
-    trim = _trim(fdm, airspeed_fps, altitude_ft, latitude_deg)
+    trim = _trim(fdm, airspeed_fps, altitude_ft, latitude_deg, configuration)
     S, b = fdm["metrics/Sw-sqft"], fdm["metrics/bw-ft"]
     derivatives, gains = _derivatives(fdm, trim, S, b)
     fin = fin_geometry(fdm)
     description = (
         f"JSBSim {fdm.get_version().split()[0]} aircraft {xml.parent.name}/{xml.name} "
         f"({_file_revision(xml)}), trimmed straight and level at {trim.V:g} ft/s true airspeed, "
-        f"{trim.altitude_ft:g} ft, latitude {trim.latitude_deg:.2f} deg (effective gravity "
-        f"{trim.gravity:.3f} ft/s^2){_full_trim_text(trim, gains)}; derivatives by central "
+        f"{trim.altitude_ft:g} ft, {configuration.words}, latitude {trim.latitude_deg:.2f} deg "
+        f"(effective gravity {trim.gravity:.3f} ft/s^2){_full_trim_text(trim, gains)}; "
+        "derivatives by central "
         "differences of JSBSim's body-axis aerodynamic forces and moments about the CG; "
         f"delta_a = {AILERON_POSITION} ({gains['delta_a']:.4g} rad per unit {AILERON_COMMAND}), "
         f"delta_r = {RUDDER_POSITION} ({gains['delta_r']:.4g} rad per unit {RUDDER_COMMAND})."

@@ -1,5 +1,6 @@
-"""``python -m app.importers.worker '{"aircraft": ..., "airspeed_fps": ..., "altitude_ft": ...}'``:
-one import, answered as one marked line of JSON on stdout (:mod:`app.importers.isolated`)."""
+"""``python -m app.importers.worker '<JSON>'``: one import (the request's ``aircraft``,
+``airspeed_fps``, ``altitude_ft`` and optional ``latitude_deg``, ``flaps_norm``, ``gear_down``),
+answered as one marked line of JSON on stdout (:mod:`app.importers.isolated`)."""
 
 import json
 import sys
@@ -17,6 +18,9 @@ def main() -> None:
             request["aircraft"],
             airspeed_fps=request["airspeed_fps"],
             altitude_ft=request["altitude_ft"],
+            latitude_deg=request.get("latitude_deg"),
+            flaps_norm=request.get("flaps_norm", 0.0),
+            gear_down=request.get("gear_down", False),
         )
         answer: dict[str, Any] = {"fields": fields}
     except (JSBSimImportError, ValueError) as err:

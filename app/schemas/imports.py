@@ -15,7 +15,16 @@ class JSBSimImportRequest(BaseModel):
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={
-            "examples": [{"aircraft": "t6texan2", "airspeed_fps": 300.0, "altitude_ft": 5000.0}]
+            "examples": [
+                {"aircraft": "t6texan2", "airspeed_fps": 300.0, "altitude_ft": 5000.0},
+                {
+                    "aircraft": "t6texan2",
+                    "airspeed_fps": 200.0,
+                    "altitude_ft": 3000.0,
+                    "flaps_norm": 1.0,
+                    "gear_down": True,
+                },
+            ]
         },
     )
 
@@ -28,6 +37,39 @@ class JSBSimImportRequest(BaseModel):
     airspeed_fps: Real = Field(gt=0, le=MAX_AIRSPEED_FPS, description="Trim true airspeed, ft/s.")
     altitude_ft: Real = Field(
         ge=-1000.0, le=100000.0, description="Trim altitude, ft (standard atmosphere, no wind)."
+    )
+    flaps_norm: Real = Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="Flap command, normalised: 0 up (default) to 1 fully down (JSBSim's "
+        "fcs/flap-cmd-norm); the flaps are at it when trimmed.",
+    )
+    gear_down: bool = Field(
+        False, description="Landing gear down (default up); its drag and moments are trimmed."
+    )
+    latitude_deg: Real | None = Field(
+        None,
+        ge=-90.0,
+        le=90.0,
+        description="Geodetic latitude of the trim, deg; null (default): where JSBSim's gravity "
+        "less the centrifugal term is the model's 32.174 ft/s^2 at that altitude. Elsewhere "
+        "JSBSim's gravity differs from the model's, and the description gives it.",
+    )
+
+
+class JSBSimCatalog(BaseModel):
+    """The aircraft that ship with the server's jsbsim package."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"version": "1.3.3", "aircraft": ["737", "c172p"]}]}
+    )
+
+    version: str = Field(description="The jsbsim package's version.")
+    aircraft: list[str] = Field(
+        description="The names POST /v1/aircraft/jsbsim takes: each folder of the package's "
+        "aircraft/ that holds <name>/<name>.xml, sorted case-insensitively. Not every one trims "
+        "or has a static flight-control map: the import says why when it does not."
     )
 
 

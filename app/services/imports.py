@@ -1,8 +1,9 @@
 """Import an aircraft from JSBSim (the optional extra ``jsbsim``)."""
 
+from importlib import metadata
 from typing import Any
 
-from app.importers.isolated import import_jsbsim_isolated
+from app.importers.isolated import import_jsbsim_isolated, jsbsim_root
 from app.importers.jsbsim import aircraft_fields
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.imports import JSBSimImportRequest
@@ -15,11 +16,22 @@ def import_jsbsim(request: JSBSimImportRequest) -> dict[str, Any]:
     importer's ``JSBSimNotInstalledError``, ``JSBSimModelError`` and ``JSBSimTrimError``.
     """
     fields = import_jsbsim_isolated(
-        request.aircraft, airspeed_fps=request.airspeed_fps, altitude_ft=request.altitude_ft
-    )
+        request.aircraft, airspeed_fps=request.airspeed_fps, altitude_ft=request.altitude_ft,
+        latitude_deg=request.latitude_deg, flaps_norm=request.flaps_norm,
+        gear_down=request.gear_down,
+    )  # fmt: skip
     aircraft = AircraftSpec(preset=None, tail="none", **aircraft_fields(fields))
     return {
         "description": fields["description"],
         "aircraft": aircraft.model_dump(),
         "fin": fields["fin"],
     }
+
+
+def jsbsim_catalog() -> dict[str, Any]:
+    """The :class:`~app.schemas.imports.JSBSimCatalog` of the installed jsbsim package, read
+    from its files without loading JSBSim into this process. Raises the importer's
+    ``JSBSimNotInstalledError`` without the extra."""
+    root = jsbsim_root()
+    names = [d.name for d in (root / "aircraft").iterdir() if (d / f"{d.name}.xml").is_file()]
+    return {"version": metadata.version("jsbsim"), "aircraft": sorted(names, key=str.lower)}

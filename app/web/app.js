@@ -120,6 +120,7 @@ async function loadStudyList() {
 const editor = new ModelEditor({
   presetSelect: $("preset-select"),
   presetDescription: $("preset-description"),
+  caption: $("model-caption"),
   aircraftFields: $("aircraft-editor"),
   effectFields: $("effect-editor"),
   onChange: redrawBode,
@@ -183,9 +184,43 @@ $("add-effect-button").addEventListener("click", step(() => study.addSuggested()
 $("refit-button").addEventListener("click", step(() => study.refit()));
 $("reveal-button").addEventListener("click", () => act(() => study.reveal()));
 
+// The JSBSim aircraft the server can import; without the extra the form says how to get it.
+async function loadJsbsimCatalog() {
+  try {
+    const { aircraft, version } = await get("/v1/aircraft/jsbsim", "Listing JSBSim's aircraft");
+    $("jsbsim-aircraft").replaceChildren(...aircraft.map((name) => new Option(name, name)));
+    $("jsbsim-aircraft").value = aircraft.includes("t6texan2") ? "t6texan2" : aircraft[0];
+    $("import-note").textContent = `JSBSim ${version}: ${aircraft.length} aircraft.`;
+  } catch (error) {
+    if (!(error instanceof ApiError) || error.status !== 501) throw error;
+    $("import-button").disabled = true;
+    $("import-note").textContent = `${error.message} (make serve installs it).`;
+  }
+}
+
+$("import-form").addEventListener("submit", (event) => {
+  event.preventDefault();
+  act(async () => {
+    const body = {
+      aircraft: $("jsbsim-aircraft").value,
+      airspeed_fps: Number($("jsbsim-airspeed").value),
+      altitude_ft: Number($("jsbsim-altitude").value),
+      flaps_norm: Number($("jsbsim-flaps").value),
+      gear_down: $("jsbsim-gear").checked,
+    };
+    const answer = await post("/v1/aircraft/jsbsim", body, "Trimming the aircraft in JSBSim");
+    dashboard.imported = answer;
+    const gear = body.gear_down ? ", gear down" : "";
+    const flaps = body.flaps_norm ? `, flaps ${body.flaps_norm}` : "";
+    const name = `JSBSim ${body.aircraft} at ${body.airspeed_fps} ft/s, ${body.altitude_ft} ft${flaps}${gear}`;
+    editor.addImported(name, answer);
+  });
+});
+
 act(async () => {
   await loadChannels();
   await editor.load();
   renderCatalog(editor.effects);
+  await loadJsbsimCatalog();
   await loadStudyList();
 });

@@ -29,8 +29,8 @@ function inputValue(input) {
 }
 
 export class ModelEditor {
-  constructor({ presetSelect, presetDescription, aircraftFields, effectFields, onChange }) {
-    Object.assign(this, { presetSelect, presetDescription, aircraftFields, effectFields });
+  constructor({ presetSelect, presetDescription, caption, aircraftFields, effectFields, onChange }) {
+    Object.assign(this, { presetSelect, presetDescription, caption, aircraftFields, effectFields });
     this.onChange = onChange;
     this.presets = [];
     this.effects = [];
@@ -56,13 +56,43 @@ export class ModelEditor {
     return this.effects.find((effect) => effect.name === name);
   }
 
+  // The chosen entry: a preset of GET /v1/presets, or an aircraft imported here.
+  current() {
+    return this.presets.find((p) => p.name === this.presetSelect.value);
+  }
+
+  // An aircraft of POST /v1/aircraft/jsbsim, added to the choices as `name` and chosen.
+  addImported(name, answer) {
+    this.presets = this.presets.filter((p) => p.name !== name);
+    this.presets.push({ name, description: answer.description, aircraft: answer.aircraft,
+      imported: true });
+    [...this.presetSelect.options].filter((o) => o.value === name).forEach((o) => o.remove());
+    this.presetSelect.append(new Option(name, name));
+    this.presetSelect.value = name;
+    this.reset();
+  }
+
   // Redraw the fields with the chosen preset's values and the effects' defaults.
   reset() {
-    const preset = this.presets.find((p) => p.name === this.presetSelect.value);
-    this.presetDescription.textContent = preset.description;
-    this.renderAircraft(preset.aircraft);
+    this.renderAircraft(this.current().aircraft);
     this.renderEffects();
+    this.describe();
     this.onChange();
+  }
+
+  // The caption and the description follow the aircraft in use: its name, and the fields
+  // edited away from its values.
+  describe() {
+    const entry = this.current();
+    const given = entry.aircraft;
+    const edited = [...this.aircraftFields.querySelectorAll("input")]
+      .filter((input) => inputValue(input) !== given[input.dataset.field])
+      .map((input) => input.dataset.field);
+    const models = this.hasSeedTail() ? "steady and unsteady models" : "model";
+    this.caption.textContent = `${entry.name}, ${models}${edited.length ? " (edited)" : ""}`;
+    this.presetDescription.textContent = edited.length
+      ? `${entry.description} Edited here: ${edited.join(", ")}.`
+      : entry.description;
   }
 
   renderAircraft(aircraft) {
@@ -73,7 +103,10 @@ export class ModelEditor {
         const title = this.descriptions[name]?.description ?? name;
         const input = numberInput(`param-${name}`, value, title);
         input.dataset.field = name;
-        input.addEventListener("change", () => this.onChange());
+        input.addEventListener("change", () => {
+          this.describe();
+          this.onChange();
+        });
         labelled(this.aircraftFields, input, name);
       });
   }
@@ -106,9 +139,13 @@ export class ModelEditor {
     });
   }
 
-  // AircraftSpec: the preset plus every field as edited.
+  // AircraftSpec: the preset (none for an imported aircraft, which brings its form) plus every
+  // field as edited.
   aircraft() {
-    const spec = { preset: this.presetSelect.value };
+    const entry = this.current();
+    const spec = entry.imported
+      ? Object.fromEntries(Object.entries(entry.aircraft).filter(([k]) => NON_NUMERIC.has(k)))
+      : { preset: entry.name };
     this.aircraftFields.querySelectorAll("input").forEach((input) => {
       spec[input.dataset.field] = inputValue(input);
     });
@@ -117,8 +154,7 @@ export class ModelEditor {
 
   // Whether the chosen preset has the seed's separately modelled vertical tail.
   hasSeedTail() {
-    const preset = this.presets.find((p) => p.name === this.presetSelect.value);
-    return preset.aircraft.tail === "seed";
+    return this.current().aircraft.tail === "seed";
   }
 
   // The effects of the seed's unsteady model, with the parameters as edited; null for an

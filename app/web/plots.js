@@ -14,11 +14,19 @@ let COLUMNS = [];
 
 const SYMBOLS = { beta: "β", phi: "φ", delta_a: "δa", delta_r: "δr" };
 
-// "β / δa (rad/rad)", "p / δa ((rad/s)/rad)": the response's name and unit.
+// A channel's unit in the page's units (the aircraft fields are imperial): GET /v1/channels
+// gives both for ay, "ft/s^2 (m/s^2 in SI)".
+export function imperialUnit(unit) {
+  return unit.replace(/ \([^()]* in SI\)$/, "");
+}
+
+// "β / δa<br>(rad/rad)", "p / δa<br>((rad/s)/rad)": the response's name over its unit, on two
+// lines so that ten columns' titles do not run into each other.
 function responseTitle(output, input) {
   const symbol = (channel) => SYMBOLS[channel.name] ?? channel.name;
-  const unit = output.unit.includes("/") ? `(${output.unit})` : output.unit;
-  return `${symbol(output)} / ${symbol(input)} (${unit}/${input.unit})`;
+  const own = imperialUnit(output.unit);
+  const unit = own.includes("/") ? `(${own})` : own;
+  return `${symbol(output)} / ${symbol(input)}<br>(${unit}/${imperialUnit(input.unit)})`;
 }
 
 export async function loadChannels() {
@@ -66,7 +74,7 @@ function gridLayout(rows, height) {
   const layout = {
     height,
     grid: { rows: rows.length, columns: COLUMNS.length, pattern: "independent" },
-    margin: { l: 60, r: 20, t: 40, b: 90 },
+    margin: { l: 60, r: 20, t: 60, b: 90 },
     legend: { orientation: "h", x: 0, y: 0, yref: "container", yanchor: "bottom" },
     annotations: [],
     hovermode: "closest",
@@ -89,7 +97,9 @@ function gridLayout(rows, height) {
       xref: `x${axisSuffix(0, c)} domain`,
       yref: `y${axisSuffix(0, c)} domain`,
       x: 0.5,
-      y: 1.12,
+      y: 1.02,
+      yanchor: "bottom",
+      font: { size: 11 },
     });
   });
   return layout;

@@ -50,8 +50,9 @@ def test_bode_plots_show_the_seed_dutch_roll_and_its_unsteady_peak(page, screens
         "document.getElementById('bode-plot').layout.annotations.map(a => a.text)"
     )
     # one column per output of GET /v1/channels, titled with the response's unit
-    assert titles == ["β / δa (rad/rad)", "p / δa ((rad/s)/rad)", "r / δa ((rad/s)/rad)",
-                      "φ / δa (rad/rad)", "ay / δa ((ft/s^2 (m/s^2 in SI))/rad)"]  # fmt: skip
+    # on two lines (ten columns' titles ran into each other), in the page's (imperial) unit
+    assert titles == ["β / δa<br>(rad/rad)", "p / δa<br>((rad/s)/rad)", "r / δa<br>((rad/s)/rad)",
+                      "φ / δa<br>(rad/rad)", "ay / δa<br>((ft/s^2)/rad)"]  # fmt: skip
     screenshot("dashboard-model")
 
 
@@ -205,7 +206,7 @@ def test_a_whole_airframe_preset_shows_both_controls_and_no_unsteady_model(page)
     titles = page.evaluate(
         "document.getElementById('bode-plot').layout.annotations.map(a => a.text)"
     )
-    assert len(titles) == 10 and "r / δr ((rad/s)/rad)" in titles
+    assert len(titles) == 10 and "r / δr<br>((rad/s)/rad)" in titles
     assert page.locator("#param-Cn_dr").input_value() == "-0.0365"
     assert page.locator("#param-lv").count() == 0  # no tail geometry to invent
 
@@ -270,3 +271,33 @@ def test_the_first_click_after_editing_a_field_is_not_lost(page):
         "window.dashboard.history && window.dashboard.history.length === 1", timeout=15_000
     )
     assert page.evaluate("window.dashboard.study.name") == "steady-r.csv"
+
+
+def test_a_jsbsim_aircraft_imported_in_the_page_becomes_the_model(page, screenshot):
+    """Issue 24: import in the page, no derivative typed. The fields hold the importer's own
+    values (run here in process), the caption and the Bode plots follow the aircraft, and an
+    edit is said in the caption."""
+    pytest.importorskip("jsbsim")
+    from app.importers import import_jsbsim_aircraft
+
+    wait_for_bode(page, 1)
+    page.wait_for_function("document.getElementById('jsbsim-aircraft').options.length > 10")
+    page.select_option("#jsbsim-aircraft", "t6texan2")
+    page.fill("#jsbsim-airspeed", "300")
+    page.fill("#jsbsim-altitude", "5000")
+    drawn = page.evaluate("window.dashboard.bodeDrawn")
+    page.click("#import-button")
+    traces = wait_for_bode(page, drawn + 1)
+    expected = import_jsbsim_aircraft("t6texan2", airspeed_fps=300.0, altitude_ft=5000.0)
+    for name in ("Cn_beta", "Cl_p", "Cn_r", "mass", "V"):
+        shown = float(page.input_value(f"#param-{name}"))
+        assert shown == pytest.approx(expected[name], rel=1e-12), name
+    assert page.inner_text("#model-caption").startswith("JSBSim t6texan2 at 300 ft/s, 5000 ft")
+    assert "t6texan2/t6texan2.xml" in page.inner_text("#preset-description")
+    assert {t["name"] for t in traces} == {"steady"}  # a whole airframe: no seed unsteady model
+    page.fill("#param-Cn_r", "-0.2")
+    page.dispatch_event("#param-Cn_r", "change")
+    wait_for_bode(page, drawn + 2)
+    assert page.inner_text("#model-caption").endswith("(edited)")
+    assert "Edited here: Cn_r." in page.inner_text("#preset-description")
+    screenshot("dashboard-jsbsim-import")

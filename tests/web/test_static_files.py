@@ -43,3 +43,11 @@ def test_page_fetches_nothing_from_outside_the_service():
 def test_dashboard_routes_are_not_in_the_openapi_schema(server):
     paths = httpx.get(f"{server}/openapi.json").json()["paths"]
     assert not [path for path in paths if path == "/" or path.startswith("/web")]
+
+
+def test_the_csv_help_names_every_column_a_record_may_hold():
+    """Issue 24: the upload's help left out delta_r and ay."""
+    page = (Path(__file__).resolve().parents[2] / "app" / "web" / "index.html").read_text()
+    help_text = page.split('id="csv-format"', 1)[1].split("</p>", 1)[0]
+    for column in ("delta_a", "delta_r", "beta,p,r,phi,ay"):
+        assert column in help_text, column
