@@ -135,6 +135,8 @@ const study = new StudyView(
     verificationTable: $("verification-table"),
     verificationPlot: $("verification-plot"),
     diagnosisTable: $("diagnosis-table"),
+    fitTable: $("fit-table"),
+    fitModes: $("fit-modes-table"),
     diagnosisExplanation: $("diagnosis-explanation"),
     revealOutput: $("reveal-output"),
     diagnose: $("diagnose-button"),
@@ -213,14 +215,19 @@ $("import-form").addEventListener("submit", (event) => {
     const gear = body.gear_down ? ", gear down" : "";
     const flaps = body.flaps_norm ? `, flaps ${body.flaps_norm}` : "";
     const name = `JSBSim ${body.aircraft} at ${body.airspeed_fps} ft/s, ${body.altitude_ft} ft${flaps}${gear}`;
-    editor.addImported(name, answer);
+    editor.useAircraft(name, answer.description, answer.aircraft);
   });
 });
 
-act(async () => {
-  await loadChannels();
-  await editor.load();
-  renderCatalog(editor.effects);
-  await loadJsbsimCatalog();
-  await loadStudyList();
-});
+// The page's own start: not a user's action, so it disables no button while it runs.
+(async () => {
+  try {
+    await loadChannels();
+    await editor.load();
+    renderCatalog(editor.effects);
+    await loadJsbsimCatalog();
+    await loadStudyList();
+  } catch (error) {
+    showError(error);
+  }
+})();

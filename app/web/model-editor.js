@@ -43,7 +43,7 @@ export class ModelEditor {
       get("/v1/effects", "Loading the effect catalog"),
       get("/openapi.json", "Loading field descriptions"),
     ]);
-    Object.assign(this, { presets, effects });
+    Object.assign(this, { presets: presets.map((p) => ({ ...p, preset: p.name })), effects });
     this.descriptions = openapi.components?.schemas?.AircraftSpec?.properties ?? {};
     this.presetSelect.replaceChildren(
       ...presets.map((preset) => new Option(preset.name, preset.name)),
@@ -61,11 +61,14 @@ export class ModelEditor {
     return this.presets.find((p) => p.name === this.presetSelect.value);
   }
 
-  // An aircraft of POST /v1/aircraft/jsbsim, added to the choices as `name` and chosen.
-  addImported(name, answer) {
+  // An aircraft (an AircraftSpec: of POST /v1/aircraft/jsbsim, or a study's model), added to
+  // the choices as `name` and chosen; a spec on a preset is that preset's values with its own.
+  useAircraft(name, description, spec) {
+    const base = spec.preset ? this.presets.find((p) => p.name === spec.preset)?.aircraft : {};
+    const given = Object.fromEntries(Object.entries(spec).filter(([, v]) => v !== null));
+    const aircraft = { ...base, ...given };
     this.presets = this.presets.filter((p) => p.name !== name);
-    this.presets.push({ name, description: answer.description, aircraft: answer.aircraft,
-      imported: true });
+    this.presets.push({ name, description, aircraft, preset: spec.preset ?? null });
     [...this.presetSelect.options].filter((o) => o.value === name).forEach((o) => o.remove());
     this.presetSelect.append(new Option(name, name));
     this.presetSelect.value = name;
@@ -143,9 +146,10 @@ export class ModelEditor {
   // field as edited.
   aircraft() {
     const entry = this.current();
-    const spec = entry.imported
-      ? Object.fromEntries(Object.entries(entry.aircraft).filter(([k]) => NON_NUMERIC.has(k)))
-      : { preset: entry.name };
+    const spec = entry.preset
+      ? { preset: entry.preset }
+      : { ...Object.fromEntries(Object.entries(entry.aircraft).filter(([k]) => NON_NUMERIC.has(k))),
+          preset: null };
     this.aircraftFields.querySelectorAll("input").forEach((input) => {
       spec[input.dataset.field] = inputValue(input);
     });

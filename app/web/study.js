@@ -4,6 +4,7 @@
 
 import { get, post, request } from "./api.js";
 import { clearDiagnosis, renderDiagnosis } from "./diagnosis.js";
+import { renderFit } from "./fit-tables.js";
 import { formatCost } from "./format.js";
 import { drawStudyOverlay } from "./overlay.js";
 import { drawHistory, drawVerification } from "./plots.js";
@@ -86,8 +87,19 @@ export class StudyView {
     await this.show(await get(`/v1/studies/${id}`, "Loading the study"));
   }
 
+  // A study shown is the page's workspace: section 1 takes its latest model's aircraft, and
+  // the starting-model checklist its effects.
   async show(study) {
     Object.assign(this.state, { study, diagnosis: null, previous: null });
+    const model = this.latest().model;
+    this.editor.useAircraft(`study “${study.name ?? study.id.slice(0, 8)}”, ${modelLabel(this.latest())}`,
+      `The aircraft of ${modelLabel(this.latest())} of study ${study.id.slice(0, 8)}…` +
+      (model.aircraft.preset ? ` (preset ${model.aircraft.preset} with its values).` : "."),
+      model.aircraft);
+    const effects = new Set(model.effects.map((e) => e.name));
+    this.el.startEffects.querySelectorAll("input").forEach((box) => {
+      box.checked = effects.has(box.value);
+    });
     clearDiagnosis(this.el.diagnosisTable, this.el.diagnosisExplanation);
     this.el.revealOutput.hidden = true;
     await this.refresh();
@@ -104,6 +116,8 @@ export class StudyView {
     const { study } = this.state;
     const latest = this.latest();
     this.summarise(study, latest);
+    const parent = study.iterations.find((it) => it.number === latest.parent);
+    renderFit(this.el.fitTable, this.el.fitModes, latest.fit, parent?.parameters);
     this.el.diagnose.disabled = false;
     this.el.refit.disabled = false;
     this.el.reveal.disabled = !study.challenge;

@@ -140,6 +140,20 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
         }"""
     )
     assert drawn == pytest.approx(expected, abs=1e-9)
+    # The fitted model on the page: every free parameter with its sigma and change, and the
+    # modes with theirs, as the stored iteration holds them.
+    fit = page.evaluate("window.dashboard.study.iterations[1].fit")
+    rows = page.eval_on_selector_all(
+        "#fit-table tbody tr", "rows => rows.map(r => [...r.cells].map(c => c.textContent))"
+    )
+    assert [r[0] for r in rows] == list(fit["estimates"])
+    for name, value, std, *_ in rows:
+        assert float(value) == pytest.approx(fit["estimates"][name]["value"], rel=1e-3), name
+        assert float(std) == pytest.approx(fit["estimates"][name]["std"], rel=0.051), name  # 2 digits
+    modes = page.eval_on_selector_all(
+        "#fit-modes-table tbody tr", "rows => rows.map(r => r.cells[1].textContent)"
+    )
+    assert len(modes) == len(fit["modes"]) and any("±" in m for m in modes)
     screenshot("dashboard-challenge")
 
 
@@ -301,3 +315,27 @@ def test_a_jsbsim_aircraft_imported_in_the_page_becomes_the_model(page, screensh
     assert page.inner_text("#model-caption").endswith("(edited)")
     assert "Edited here: Cn_r." in page.inner_text("#preset-description")
     screenshot("dashboard-jsbsim-import")
+
+
+def test_a_stored_study_opened_from_the_list_brings_its_aircraft_to_section_1(page):
+    """Issue 24: a study opened from the list left section 1 on the Navion; its aircraft is
+    now the model there, named after the study."""
+    wait_for_bode(page, 1)
+    page.select_option("#preset-select", "t37")
+    wait_for_bode(page, 2)
+    csv = {"name": "t37-r.csv", "mimeType": "text/csv", "buffer": STEADY_YAW_RATE_CSV.encode()}
+    page.set_input_files("#csv-file", files=[csv])
+    page.click("#upload-button")
+    page.wait_for_function("window.dashboard.history && window.dashboard.history.length === 1")
+    wait_idle(page)
+    study_id = page.evaluate("window.dashboard.study.id")
+    page.reload()
+    wait_for_bode(page, 1)
+    assert page.input_value("#param-Cl_beta_wf") != ""  # the Navion again, after the reload
+    page.select_option("#study-picker", study_id)
+    drawn = page.evaluate("window.dashboard.bodeDrawn")
+    page.click("#open-button")
+    wait_for_bode(page, drawn + 1)
+    assert page.input_value("#param-Cn_dr") == "-0.0365"  # the T-37's, not the Navion's 0
+    assert page.locator("#param-Cl_beta_wf").count() == 0  # a whole airframe
+    assert page.inner_text("#model-caption").startswith("study “t37-r.csv”")
