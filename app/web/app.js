@@ -6,6 +6,7 @@ import { formatCost } from "./format.js";
 import { ModelEditor } from "./model-editor.js";
 import { renderModes } from "./modes-table.js";
 import { drawBode, loadChannels } from "./plots.js";
+import { downloadReport } from "./report.js";
 import { StudyView } from "./study.js";
 
 const $ = (id) => document.getElementById(id);
@@ -143,6 +144,7 @@ const study = new StudyView(
     addEffect: $("add-effect-button"),
     refit: $("refit-button"),
     reveal: $("reveal-button"),
+    report: $("report-button"),
   },
   editor,
   dashboard,
@@ -185,6 +187,9 @@ $("diagnose-button").addEventListener("click", step(() => study.diagnose()));
 $("add-effect-button").addEventListener("click", step(() => study.addSuggested()));
 $("refit-button").addEventListener("click", step(() => study.refit()));
 $("reveal-button").addEventListener("click", () => act(() => study.reveal()));
+$("report-button").addEventListener("click", () => act(async () => {
+  dashboard.report = await downloadReport(dashboard.study);
+}));
 
 // The JSBSim aircraft the server can import; without the extra the form says how to get it.
 async function loadJsbsimCatalog() {

@@ -121,6 +121,7 @@ export class StudyView {
     this.el.diagnose.disabled = false;
     this.el.refit.disabled = false;
     this.el.reveal.disabled = !study.challenge;
+    this.el.report.disabled = false;
     this.el.addEffect.disabled = true;
     await Promise.all(
       [this.drawOverlay(latest), this.drawHistory(), this.drawVerification(latest)]);

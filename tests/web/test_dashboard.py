@@ -87,7 +87,7 @@ def wait_idle(page, timeout_ms: float = 60_000) -> None:
     )
 
 
-def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screenshot):
+def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screenshot, tmp_path):
     wait_for_bode(page, 1)
     page.select_option("#challenge-effect", "unsteady_sidewash")
     page.fill("#challenge-seed", "1")
@@ -149,12 +149,42 @@ def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screensh
     assert [r[0] for r in rows] == list(fit["estimates"])
     for name, value, std, *_ in rows:
         assert float(value) == pytest.approx(fit["estimates"][name]["value"], rel=1e-3), name
-        assert float(std) == pytest.approx(fit["estimates"][name]["std"], rel=0.051), name  # 2 digits
+        assert float(std) == pytest.approx(fit["estimates"][name]["std"], rel=0.051), (
+            name
+        )  # 2 digits
     modes = page.eval_on_selector_all(
         "#fit-modes-table tbody tr", "rows => rows.map(r => r.cells[1].textContent)"
     )
     assert len(modes) == len(fit["modes"]) and any("±" in m for m in modes)
     screenshot("dashboard-challenge")
+
+    # The report: one self-contained HTML file that opens in Chromium with its figures drawn
+    # (SVG data URLs: no request leaves the file) and the page's tables and verdict.
+    with page.expect_download() as download:
+        page.click("#report-button")
+    saved = tmp_path / download.value.suggested_filename
+    download.value.save_as(saved)
+    report = page.context.new_page()
+    requests: list[str] = []
+    report.on(
+        "request", lambda r: requests.append(r.url) if not r.url.startswith("data:") else None
+    )
+    report.goto(saved.as_uri())
+    images = report.eval_on_selector_all(
+        "img", "imgs => imgs.map(i => [i.complete, i.naturalWidth, i.src.split(',')[0]])"
+    )
+    assert len(images) >= 3 and all(done and width > 0 for done, width, _ in images)
+    assert {src for *_, src in images} == {"data:image/svg+xml"}
+    assert requests == [saved.as_uri()]
+    shown = report.eval_on_selector_all(
+        "#fit-table tbody tr", "rows => rows.map(r => [...r.cells].map(c => c.textContent))"
+    )
+    assert shown == rows
+    assert page.inner_text("#diagnosis-explanation") in report.inner_text("body")
+    assert "plotly.js" in report.inner_text("body") and page.evaluate(
+        "window.dashboard.study.id"
+    ) in report.inner_text("body")
+    report.close()
 
 
 # MODEL.md's reference table, steady model: r / delta_a at five frequencies (dB, deg).
