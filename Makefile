@@ -32,8 +32,11 @@ serve: .stamp-runtime ## install and run the service on http://127.0.0.1:8000
 test: .stamp-test ## install the test extras and run the whole suite
 	$(BIN)/pytest
 
-test-fast: .stamp-test ## the tests not marked slow (the unit tests, without the statistical ones)
-	$(BIN)/pytest -m "not slow"
+UNIT_TESTS := tests/physics tests/identification tests/properties tests/test_examples.py \
+	tests/test_layering.py
+
+test-fast: .stamp-test ## the unit tests of the core, not the slow ones (about 2 min)
+	$(BIN)/pytest -m "not slow" $(UNIT_TESTS)
 
 fuzz: .stamp-test ## fuzz every operation of openapi/openapi.json (FUZZ_EXAMPLES per operation, 25)
 	$(BIN)/pytest tests/fuzz/fuzz_openapi.py tests/fuzz/fuzz_hostile.py -p no:logging
