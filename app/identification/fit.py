@@ -627,6 +627,8 @@ def _covariance(information: np.ndarray) -> np.ndarray:
     scale = np.sqrt(np.diag(information))
     covariance = np.full_like(information, np.nan)
     known = np.flatnonzero(scale > 0)
+    if not known.size:  # nothing the data depend on (a degenerate aircraft): all undetermined
+        return covariance
     unit = information[np.ix_(known, known)] / np.outer(scale[known], scale[known])
     eigenvalues, vectors = np.linalg.eigh(unit)
     null = eigenvalues < MIN_CONDITION * eigenvalues[-1]

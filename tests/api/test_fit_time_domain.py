@@ -104,3 +104,15 @@ def test_a_fit_without_the_model_error_term_says_so() -> None:
 
     assert any("No model-error term" in said for said in assumptions({}))
     assert not any("No model-error term" in said for said in assumptions({"Cn_r": 1e-3}))
+
+
+def test_an_aircraft_nothing_depends_on_is_answered_with_no_std(client) -> None:
+    """The fuzzer's case: the OpenAPI example's record on a Navion of span 5e-324, whose
+    outputs depend on no free parameter. It was a 500 (an empty eigendecomposition); every
+    estimate is now undetermined, and says so."""
+    from app.schemas.fit_time_domain import EXAMPLE_REQUESTS
+
+    body = {**EXAMPLE_REQUESTS["leveller"]["value"], "model": {"aircraft": {"span": 5e-324}}}
+    response = client.post("/v1/fit/time-domain", json=body)
+    assert response.status_code == 200, response.text
+    assert all(e["std"] is None for e in response.json()["estimates"].values())

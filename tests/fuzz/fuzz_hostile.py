@@ -60,6 +60,13 @@ def with_json_body(ctx: Any) -> bool:
     return "application/json" in content
 
 
+def without_multipart_body(ctx: Any) -> bool:
+    """Whether the operation of a schemathesis filter's ``ctx`` takes no multipart form (the
+    uploads): a generated one may hold a number for a file, which httpx cannot encode."""
+    content = ctx.operation.definition.raw.get("requestBody", {}).get("content", {})
+    return "multipart/form-data" not in content
+
+
 # -- JSON text changed in one place ----------------------------------------------------------------
 def emit(value: Any, at: tuple | None = None, raw: str = "") -> str:
     """``value`` as JSON text, the value at the path ``at`` (when given) written as ``raw``."""
@@ -193,10 +200,12 @@ def test_a_hostile_json_body_is_a_422_or_a_documented_answer_of_strict_json(case
         assert response.json()["detail"][0]["type"] == "json_invalid", response.text[:300]
 
 
-@schema.parametrize()
+@schema.include(without_multipart_body).parametrize()
 @schema.given(data=st.data())
 @FUZZ_SETTINGS
 def test_a_request_head_over_max_header_bytes_is_a_431_and_under_it_is_answered(case, data):
+    # The head's limit is the middleware's, before any route: every operation but the two
+    # uploads tests it (test_every_answer_is_documented_and_no_5xx fuzzes those).
     over = data.draw(st.booleans(), "over")
     margin = data.draw(st.integers(1, 4 * HEADER_LIMIT) if over else st.integers(0, 256), "margin")
     head = client.build_request(**transport_kwargs(case)).headers
