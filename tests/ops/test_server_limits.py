@@ -16,6 +16,7 @@ from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
 from harness.server import Server, loopback_server
 
 BODY_READ_TIMEOUT_S = 1.0
+PROBE_TIMEOUT_S = 1.0  # Kubernetes' default timeoutSeconds: a slower probe restarts the replica
 FIT = FIT_EXAMPLES["fit"]["value"]
 
 
@@ -49,10 +50,13 @@ def read_answer(sock: socket.socket, timeout_s: float) -> bytes:
 
 
 def assert_probes_answer_fast(server: Server) -> None:
-    for probe in ("/livez", "/health"):
-        start = time.perf_counter()
-        assert httpx.get(f"{server.url}{probe}", timeout=5).status_code == 200
-        assert time.perf_counter() - start < 0.5, probe
+    """Each probe answers, on a new connection as a kubelet's, within its default timeout. The
+    client is built first: building one (its TLS context) took 0.03-0.06 s here, more on CI."""
+    with httpx.Client(limits=httpx.Limits(max_keepalive_connections=0), timeout=5) as client:
+        for probe in ("/livez", "/health"):
+            start = time.perf_counter()
+            assert client.get(f"{server.url}{probe}").status_code == 200
+            assert time.perf_counter() - start < PROBE_TIMEOUT_S, probe
 
 
 def test_headers_over_max_header_bytes_are_a_431(server):
