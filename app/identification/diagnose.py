@@ -29,7 +29,7 @@ sees the model and the measurements, never how the data was made.
 
 import math
 import time
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -68,6 +68,11 @@ reproduced signature."""
 
 DEFAULT_TOLERANCE = Tolerance()
 """The modelling tolerance of :mod:`app.identification.relevance`: 0.5 dB, 3.8 deg, 10 %."""
+
+Progress = Callable[[str, int, int], None]
+"""Told as each stage of :func:`diagnose` starts: what it does, how many stages are done, and
+how many there are (the stepwise selection, the baseline fit, a refit per candidate). It may
+raise to stop the diagnosis there: the exception propagates."""
 
 KNOWN_PROPERTIES = ("Ixz",)
 """Aircraft properties known from weight and balance, which an effect may correct only when
@@ -209,6 +214,7 @@ def diagnose(
     tolerance: Tolerance = DEFAULT_TOLERANCE,
     unknown: Collection[str] = (),
     time_limit_s: float = 30.0,
+    progress: Progress | None = None,
 ) -> Diagnosis:
     """Rank the catalog's effects by how well each explains what ``model`` misses.
 
@@ -227,6 +233,7 @@ def diagnose(
     unknown : known properties (:data:`KNOWN_PROPERTIES`) the user marks unknown, so that the
         effects correcting them are tried
     time_limit_s : wall-clock budget, s; candidates not reached are listed as untried
+    progress : told as each stage starts (:data:`Progress`)
 
     Returns
     -------
@@ -255,8 +262,11 @@ def diagnose(
     """
     deadline = time.perf_counter() + time_limit_s
     tried = list(candidates(model, unknown) if effects is None else effects)
+    stages = len(tried) + (1 if free is None else 0) + 1
+    report = progress or (lambda stage, done, total: None)
     structure = None
     if free is None:
+        report("selecting the free derivatives (stepwise)", 0, stages)
         structure = select(model, measurement, tried, priors, time_limit_s=time_limit_s / 2)
         own = [name for name in model.parameter_values() if "." in name]
         held_with_prior = [n for n in priors or {} if n not in structure.derivatives + tuple(own)]
@@ -267,6 +277,7 @@ def diagnose(
             structure = replace(structure, status="fallback")
     else:
         names = tuple(free)
+    report("fitting the model without a new effect", stages - len(tried) - 1, stages)
     baseline = fit(model, measurement, names, priors, time_limit_s=time_limit_s)
     baseline_comparison = compare_model(baseline.model, measurement)
     data = WeightedData.from_measurement(measurement)
@@ -282,10 +293,11 @@ def diagnose(
     }  # fmt: skip
     bases: dict[frozenset[str], _Context] = {frozenset(): context}
     ranking, untried = [], []
-    for effect in tried:
+    for done, effect in enumerate(tried, start=stages - len(tried)):
         if deadline <= time.perf_counter():
             untried.append(effect)
             continue
+        report(f"trying {effect}", done, stages)
         # An effect the selection entered beside others is judged by what it adds to them,
         # and every other candidate by what it adds to all of them. With one selected effect
         # every candidate has the same baseline, so a rival of it (an actuator lag beside a

@@ -2,7 +2,7 @@
 
 from typing import Any
 
-from app.identification.diagnose import diagnose
+from app.identification.diagnose import Progress, diagnose
 from app.identification.errors import MeasurementError
 from app.identification.measurement import FrequencyMeasurement
 from app.identification.records import moving_inputs
@@ -10,14 +10,15 @@ from app.schemas.diagnose import DiagnoseRequest, diagnosis_data
 from app.schemas.measurement import TimeHistoryMeasurement
 
 
-def compute(request: DiagnoseRequest) -> dict[str, Any]:
-    """The :class:`DiagnoseResponse` of ``request``, as plain data."""
+def compute(request: DiagnoseRequest, progress: Progress | None = None) -> dict[str, Any]:
+    """The :class:`DiagnoseResponse` of ``request``, as plain data; ``progress`` is told as
+    each stage starts."""
     measurement, replicates = _measurements(request)
     diagnosis = diagnose(
         request.model.to_model(), measurement, request.free,
         request.to_priors(), effects=request.effects, replicates=replicates,
         tolerance=request.tolerance.to_tolerance(), unknown=request.unknown_properties(),
-        time_limit_s=request.time_limit_s,
+        time_limit_s=request.time_limit_s, progress=progress,
     )  # fmt: skip
     return diagnosis_data(diagnosis, request)
 

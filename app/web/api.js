@@ -33,27 +33,44 @@ export function setApiKey(key) {
 
 export const apiKey = () => sessionStorage.getItem(KEY_STORAGE) ?? "";
 
+const NDJSON = "application/x-ndjson";
+
+// Requests in flight: id -> { label, done, total, cancel }; done/total are the service's
+// stages (a streamed request), cancel aborts a request the service stops when it is closed.
 const tasks = new Map();
 let nextTask = 0;
 const busyListeners = [];
 
-// fn(labels) is called with the labels of the requests in flight (empty when idle).
+// fn(tasks) is called with the requests in flight (empty when idle), each
+// { label, done, total, cancel }.
 export function onBusy(fn) {
   busyListeners.push(fn);
 }
 
-function setBusy(id, label) {
-  if (label === null) tasks.delete(id);
-  else tasks.set(id, label);
+function setBusy(id, task) {
+  if (task === null) tasks.delete(id);
+  else tasks.set(id, task);
   busyListeners.forEach((fn) => fn([...tasks.values()]));
 }
 
-// method, path, and a JSON-able body or a FormData; label names the work for the progress line.
-export async function request(method, path, body, label = "Working") {
+// Cancel every cancellable request in flight (its promise rejects with a Cancelled).
+export function cancelAll() {
+  tasks.forEach((task) => task.cancel?.());
+}
+
+export class Cancelled extends Error {}
+
+// method, path, and a JSON-able body or a FormData; label names the work for the progress
+// line. With streamed, the service streams its stages (application/x-ndjson): the line shows
+// each as it starts, and the request can be cancelled (cancelAll), which stops the work.
+export async function request(method, path, body, label = "Working", { streamed = false } = {}) {
   const id = nextTask++;
-  setBusy(id, label);
+  const abort = streamed ? new AbortController() : null;
+  const task = { label, done: null, total: null, cancel: abort && (() => abort.abort()) };
+  setBusy(id, task);
   try {
-    const init = { method, headers: { Accept: "application/json" } };
+    const init = { method, headers: { Accept: streamed ? NDJSON : "application/json" } };
+    if (abort) init.signal = abort.signal;
     if (apiKey()) init.headers["X-API-Key"] = apiKey();
     if (body instanceof FormData) {
       init.body = body;
@@ -62,13 +79,41 @@ export async function request(method, path, body, label = "Working") {
       init.headers["Content-Type"] = "application/json";
     }
     const response = await fetch(path, init);
-    const data = response.status === 204 ? null : await response.json().catch(() => null);
+    const streaming = response.ok && response.headers.get("Content-Type")?.startsWith(NDJSON);
+    const data = streaming
+      ? await outcome(response, (event) => setBusy(id, { ...task, label:
+          `${label}: ${event.stage} (${event.done + 1} of ${event.total})`,
+          done: event.done, total: event.total }))
+      : response.status === 204 ? null : await response.json().catch(() => null);
     if (!response.ok) throw new ApiError(response.status, data?.detail ?? response.statusText);
     return data;
+  } catch (error) {
+    if (error?.name === "AbortError") throw new Cancelled(`${label}: cancelled`);
+    throw error;
   } finally {
     setBusy(id, null);
   }
 }
 
+// The answer of a stream of events: each progress event to onProgress, then the result's body
+// (or the error event as an ApiError).
+async function outcome(response, onProgress) {
+  const reader = response.body.pipeThrough(new TextDecoderStream()).getReader();
+  let buffered = "";
+  for (;;) {
+    const { value, done } = await reader.read();
+    if (done) throw new Error("the service ended the stream without an answer");
+    buffered += value;
+    const lines = buffered.split("\n");
+    buffered = lines.pop();
+    for (const line of lines.filter(Boolean)) {
+      const event = JSON.parse(line);
+      if (event.event === "progress") onProgress(event);
+      else if (event.event === "error") throw new ApiError(event.status, event.body?.detail);
+      else return event.body;
+    }
+  }
+}
+
 export const get = (path, label) => request("GET", path, undefined, label);
-export const post = (path, body, label) => request("POST", path, body, label);
+export const post = (path, body, label, options) => request("POST", path, body, label, options);

@@ -1,7 +1,7 @@
 // The dashboard's entry point: wires the model editor, the study and the figures to the page.
 // window.dashboard holds the last answers of the service, for people and tests to inspect.
 
-import { ApiError, apiKey, get, onBusy, post, setApiKey } from "./api.js";
+import { ApiError, Cancelled, apiKey, cancelAll, get, onBusy, post, setApiKey } from "./api.js";
 import { formatCost } from "./format.js";
 import { ModelEditor } from "./model-editor.js";
 import { renderModes } from "./modes-table.js";
@@ -17,10 +17,17 @@ const FREQUENCY = { start: 0.1, stop: 100.0, points: 400, spacing: "log" };
 export const dashboard = { bode: null, bodeDrawn: 0, errors: 0, progress: [] };
 window.dashboard = dashboard;
 
-function showProgress(labels) {
+// The progress line: what is in flight, the stages done of a streamed request, and Cancel
+// while a request the service can stop is in flight.
+function showProgress(tasks) {
+  const labels = tasks.map((task) => task.label);
   const busy = labels.length > 0;
   $("progress").hidden = !busy;
   $("progress-label").textContent = busy ? `${labels.join(", ")}…` : "";
+  const staged = tasks.find((task) => task.total !== null);
+  $("progress-bar").hidden = !staged;
+  if (staged) Object.assign($("progress-bar"), { max: staged.total, value: staged.done });
+  $("cancel-button").hidden = !tasks.some((task) => task.cancel);
   labels.filter((label) => !dashboard.progress.includes(label)).forEach((label) => {
     dashboard.progress.push(label);
   });
@@ -56,7 +63,7 @@ async function act(action) {
   try {
     await action();
   } catch (error) {
-    showError(error);
+    if (!(error instanceof Cancelled)) showError(error);
   } finally {
     running = false;
     delete document.body.dataset.acting;
@@ -169,6 +176,7 @@ $("api-key").addEventListener("change", (event) => {
   act(loadStudyList);
 });
 $("error-dismiss").addEventListener("click", clearError);
+$("cancel-button").addEventListener("click", cancelAll);
 $("reset-parameters").addEventListener("click", () => editor.reset());
 onSubmit("upload-form", () => study.createFromCsv($("csv-file").files, $("csv-averages").value));
 onSubmit("challenge-form", () => {

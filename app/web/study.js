@@ -2,7 +2,7 @@
 // show the latest iteration against the measurement, diagnose it, add an effect and refit,
 // and chart the error at every iteration. Every step is one or two calls of the public API.
 
-import { get, post, request } from "./api.js";
+import { Cancelled, get, post, request } from "./api.js";
 import { clearDiagnosis, renderDiagnosis } from "./diagnosis.js";
 import { renderFit } from "./fit-tables.js";
 import { formatCost } from "./format.js";
@@ -207,10 +207,20 @@ export class StudyView {
   }
 
   // Diagnose the latest iteration; the service stores the diagnosis on it.
+  // It streams its stages; cancelled, it stores nothing and the page says so.
   async diagnose() {
     const { study } = this.state;
-    const iteration = await post(`/v1/studies/${study.id}/diagnose`, {},
-      "Running the diagnosis (a refit per candidate effect)");
+    let iteration;
+    try {
+      iteration = await post(`/v1/studies/${study.id}/diagnose`, {},
+        "Running the diagnosis (a refit per candidate effect)", { streamed: true });
+    } catch (error) {
+      if (!(error instanceof Cancelled)) throw error;
+      this.el.diagnosisExplanation.textContent =
+        "Diagnosis cancelled: the service stops it at its next stage and stores nothing " +
+        "(a diagnosis that had already finished stays stored).";
+      return;
+    }
     study.iterations[study.iterations.length - 1] = iteration;
     const answer = iteration.diagnosis;
     this.state.diagnosis = answer;

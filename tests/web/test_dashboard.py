@@ -1,5 +1,7 @@
 """The dashboard in headless Chromium against a real service: what a person sees and does."""
 
+import re
+
 import pytest
 
 from app.physics.channels import OUTPUTS
@@ -87,13 +89,18 @@ def wait_idle(page, timeout_ms: float = 60_000) -> None:
     )
 
 
-def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screenshot, tmp_path):
+def create_sidewash_challenge(page, seed: int) -> None:
+    """Create, in the page, a challenge hiding the sidewash lag, and wait for its first plots."""
     wait_for_bode(page, 1)
     page.select_option("#challenge-effect", "unsteady_sidewash")
-    page.fill("#challenge-seed", "1")
+    page.fill("#challenge-seed", str(seed))
     page.click("#challenge-button")
     page.wait_for_function("window.dashboard.history && window.dashboard.history.length === 1")
     wait_idle(page)
+
+
+def test_challenge_diagnosis_and_the_added_effect_lower_the_error(page, screenshot, tmp_path):
+    create_sidewash_challenge(page, seed=1)
     # The steady model misses the sidewash lag: the overlay shades where it fails.
     assert page.evaluate("document.getElementById('overlay-plot').layout.shapes.length") > 0
     (baseline,) = history_costs(page)
@@ -369,3 +376,34 @@ def test_a_stored_study_opened_from_the_list_brings_its_aircraft_to_section_1(pa
     assert page.input_value("#param-Cn_dr") == "-0.0365"  # the T-37's, not the Navion's 0
     assert page.locator("#param-Cl_beta_wf").count() == 0  # a whole airframe
     assert page.inner_text("#model-caption").startswith("study “t37-r.csv”")
+
+
+def test_the_diagnosis_shows_the_services_stages_and_can_be_cancelled(page, screenshot):
+    create_sidewash_challenge(page, seed=2)
+
+    # Cancel as soon as it starts (in one turn of the page's script: no race with the answer).
+    page.evaluate("""() => {
+        document.getElementById("diagnose-button").click();
+        document.getElementById("cancel-button").click();
+    }""")
+    wait_idle(page)
+    assert page.inner_text("#diagnosis-explanation").startswith("Diagnosis cancelled")
+    assert page.is_hidden("#error-box") and page.is_hidden("#cancel-button")
+    assert page.is_hidden("#diagnosis-table")
+
+    # Run to its end: the progress line showed each of the service's stages, in order.
+    page.click("#diagnose-button")
+    page.wait_for_selector("#add-effect-button:not([disabled])", timeout=60_000)
+    staged = [
+        re.fullmatch(r"Running the diagnosis.*: (.+) \((\d+) of (\d+)\)", label)
+        for label in page.evaluate("window.dashboard.progress")
+    ]
+    staged = [(m[1], int(m[2]), int(m[3])) for m in staged if m]
+    ranked = page.evaluate("window.dashboard.diagnosis.ranking.map(c => c.effect)")
+    total = staged[-1][2]  # the selection, the baseline's fit, then a refit per candidate
+    run = staged[-total:]
+    assert [done for _, done, _ in run] == list(range(1, total + 1))
+    tried = {stage.removeprefix("trying ") for stage, _, _ in run if stage.startswith("trying ")}
+    assert tried == set(ranked) and total == len(ranked) + 2
+    assert page.is_hidden("#cancel-button") and page.is_hidden("#progress-bar")
+    screenshot("dashboard-diagnosis-done")

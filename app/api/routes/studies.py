@@ -1,5 +1,6 @@
 """Studies: a measurement, a starting model and the iterations that improve it, persisted."""
 
+import contextlib
 import logging
 from typing import Annotated, Any
 
@@ -9,11 +10,12 @@ from fastapi import (
     Depends,
     HTTPException,
     Query,
+    Request,
     Response,
     status,
 )  # fmt: skip
 
-from app.api import auth, limits
+from app.api import auth, limits, progress
 from app.api.deps import StoreDep
 from app.api.documented import RETRY_AFTER
 from app.api.responses import FastJSONResponse
@@ -152,22 +154,40 @@ def add_iteration(study_id: str, request: IterationRequest, store: StoreDep) -> 
     return service.iteration_out(store.add_iteration(study_id, content))
 
 
-@router.post("/{study_id}/diagnose", responses=NOT_FOUND, summary="Diagnose the latest model")
+@router.post(
+    "/{study_id}/diagnose",
+    response_model=IterationOut,
+    responses={**NOT_FOUND, **progress.STREAMED},
+    summary="Diagnose the latest model",
+)
 def diagnose_latest(
     study_id: str,
     store: StoreDep,
+    http: Request,
     request: Annotated[StudyDiagnoseRequest | None, Body()] = None,
-) -> IterationOut:
+) -> Any:
     """Diagnose the latest iteration's model (as POST /v1/diagnose, with that iteration's
-    free set and priors) and store the diagnosis on that iteration."""
+    free set and priors) and store the diagnosis on that iteration. With ``Accept:
+    application/x-ndjson`` the answer is a stream of progress events, then the iteration;
+    closing the connection cancels the diagnosis and stores nothing."""
     study = store.get_study(study_id)
     with body_errors():
         diagnosing = service.diagnose_request(study, request or StudyDiagnoseRequest())
     budgets.check_diagnosis_budget(diagnosing)
-    with limits.heavy("diagnosis", diagnosing.time_limit_s) as time_limit_s:
-        found = diagnose(diagnosing.model_copy(update={"time_limit_s": time_limit_s}))
     number = study.iterations[-1].number
-    return service.iteration_out(store.set_diagnosis(study_id, number, found))
+    slot = contextlib.ExitStack()
+    time_limit_s = slot.enter_context(limits.heavy("diagnosis", diagnosing.time_limit_s))
+
+    def diagnosed(told: progress.Progress | None = None) -> IterationOut:
+        found = diagnose(diagnosing.model_copy(update={"time_limit_s": time_limit_s}), told)
+        return service.iteration_out(store.set_diagnosis(study_id, number, found))
+
+    if progress.wants_progress(http):
+        return progress.stream(
+            http, lambda told: diagnosed(told).model_dump(mode="json"), slot.close
+        )
+    with slot:
+        return diagnosed()
 
 
 @router.get("/{study_id}/history", responses=NOT_FOUND, summary="The error at each iteration")
