@@ -7,6 +7,7 @@ aircraft in a fresh interpreter (``python -m app.importers.worker``), reads back
 line of JSON, and kills the process when it runs past its time limit.
 """
 
+import dataclasses
 import importlib.util
 import json
 import subprocess
@@ -14,13 +15,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from app.importers.jsbsim import (
-    NOT_INSTALLED,
+from app.importers.configuration import Configuration
+from app.importers.errors import (
     JSBSimImportError,
+    JSBSimLoadingError,
     JSBSimModelError,
     JSBSimNotInstalledError,
     JSBSimTrimError,
 )
+from app.importers.jsbsim import CLEAN, NOT_INSTALLED
 
 RESULT_MARKER = "@@app.importers.result@@ "
 """Prefix of the worker's one line of JSON on stdout (JSBSim prints its banner there too)."""
@@ -30,7 +33,8 @@ TIME_LIMIT_S = 30.0
 interpreter with JSBSim about 1 s, so this only stops a JSBSim that hangs."""
 
 ERRORS: dict[str, type[JSBSimImportError]] = {
-    error.__name__: error for error in (JSBSimModelError, JSBSimTrimError, JSBSimNotInstalledError)
+    error.__name__: error
+    for error in (JSBSimModelError, JSBSimTrimError, JSBSimNotInstalledError, JSBSimLoadingError)
 }
 
 
@@ -49,13 +53,13 @@ def import_jsbsim_isolated(
     airspeed_fps: float,
     altitude_ft: float,
     latitude_deg: float | None = None,
-    flaps_norm: float = 0.0,
-    gear_down: bool = False,
+    configuration: Configuration = CLEAN,
     time_limit_s: float = TIME_LIMIT_S,
 ) -> dict[str, Any]:
     """:func:`~app.importers.jsbsim.import_jsbsim_aircraft` of a shipped aircraft ``aircraft``
     at ``airspeed_fps`` (ft/s), ``altitude_ft`` (ft), ``latitude_deg`` (deg; None: where the
-    gravity is the model's), flaps (``flaps_norm``, 0-1) and gear, run in a child process.
+    gravity is the model's) and ``configuration`` (flaps, gear, fuel, payload), run in a child
+    process.
 
     Raises the importer's errors as the child raised them; ``JSBSimTrimError`` when the child
     runs past ``time_limit_s`` (s), ``JSBSimModelError`` when it dies without an answer.
@@ -66,7 +70,7 @@ def import_jsbsim_isolated(
         raise JSBSimNotInstalledError(NOT_INSTALLED)
     request = json.dumps({
         "aircraft": aircraft, "airspeed_fps": airspeed_fps, "altitude_ft": altitude_ft,
-        "latitude_deg": latitude_deg, "flaps_norm": flaps_norm, "gear_down": gear_down,
+        "latitude_deg": latitude_deg, "configuration": dataclasses.asdict(configuration),
     })  # fmt: skip
     try:
         done = subprocess.run(
@@ -84,5 +88,6 @@ def import_jsbsim_isolated(
         )
     answer = json.loads(lines[-1].removeprefix(RESULT_MARKER))
     if "error" in answer:
-        raise ERRORS.get(answer["error"], JSBSimModelError)(answer["message"])
+        error = ERRORS.get(answer["error"], JSBSimModelError)
+        raise error(answer["message"], field=answer.get("field"))
     return dict(answer["fields"])

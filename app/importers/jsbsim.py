@@ -42,6 +42,12 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from app.importers.configuration import Configuration, load, loading, loading_words
+from app.importers.errors import JSBSimModelError, JSBSimNotInstalledError, JSBSimTrimError
+
+CLEAN = Configuration()
+"""Flaps and gear up, fuel and payload as the file loads them."""
+
 G_FT_S2 = 32.174
 """Standard gravity, ft/s^2, as in the physics core's lateral equations."""
 
@@ -67,37 +73,6 @@ MAX_TRIM_BANK_RAD = math.radians(5.0)
 """Largest bank, and sideslip, of a full (asymmetric) trim, rad: the model is linearised about
 wings-level flight without sideslip, and drops terms of order ``1 - cos`` of them (0.4 % at
 5 deg). A propeller's torque is balanced by a few tenths of a degree of aileron and no bank."""
-
-
-class JSBSimImportError(Exception):
-    """Base class of the JSBSim importer's errors."""
-
-
-class JSBSimNotInstalledError(JSBSimImportError, ImportError):
-    """The optional extra ``jsbsim`` is not installed (the API answers 501)."""
-
-
-class JSBSimModelError(JSBSimImportError, ValueError):
-    """The aircraft cannot be loaded, or it lacks a property the importer needs."""
-
-
-class JSBSimTrimError(JSBSimImportError, RuntimeError):
-    """JSBSim cannot trim the aircraft in straight level flight at the requested condition."""
-
-
-@dataclass(frozen=True)
-class Configuration:
-    """The aircraft's configuration at the trim: flap command (normalised, 0 up to 1 fully
-    down) and landing gear."""
-
-    flaps_norm: float = 0.0
-    gear_down: bool = False
-
-    @property
-    def words(self) -> str:
-        """The configuration in words, for the description and the trim's errors."""
-        flaps = "flaps up" if self.flaps_norm == 0.0 else f"flaps {self.flaps_norm:g} (of full)"
-        return f"{flaps}, gear {'down' if self.gear_down else 'up'}"
 
 
 @dataclass(frozen=True)
@@ -463,7 +438,7 @@ def fin_geometry(fdm: Any) -> dict[str, Any]:
 def aircraft_fields(imported: dict[str, Any]) -> dict[str, Any]:
     """The :class:`~app.schemas.aircraft.AircraftSpec` fields of an import's answer: the
     aircraft's, with the fin's values the file gives (``fin["found"]``)."""
-    fields = {k: v for k, v in imported.items() if k not in ("description", "fin")}
+    fields = {k: v for k, v in imported.items() if k not in ("description", "loading", "fin")}
     return {**fields, **imported["fin"]["found"]}
 
 
@@ -484,8 +459,7 @@ def import_jsbsim_aircraft(
     altitude_ft: float,
     latitude_deg: float | None = None,
     root_dir: str | None = None,
-    flaps_norm: float = 0.0,
-    gear_down: bool = False,
+    configuration: Configuration = CLEAN,
 ) -> dict[str, Any]:
     """Trim a JSBSim aircraft in straight level flight and return its lateral aircraft fields.
 
@@ -507,10 +481,11 @@ def import_jsbsim_aircraft(
     root_dir : str, optional
         A JSBSim root folder (with ``aircraft/``, ``engine/``, ``systems/``); the package's own
         when ``None``.
-    flaps_norm : float, optional
-        Flap command, normalised: 0 (up, the default) to 1 (fully down), ``fcs/flap-cmd-norm``.
-    gear_down : bool, optional
-        Landing gear down (``gear/gear-cmd-norm`` 1); up by default.
+    configuration : Configuration, optional
+        Flaps (``fcs/flap-cmd-norm``, 0 up by default, to 1 fully down), landing gear
+        (``gear/gear-cmd-norm``, up by default), fuel (a fraction of each tank's capacity) and
+        payload (lbs by point-mass name); fuel and payload not given stay as the file loads
+        them (:mod:`app.importers.configuration`).
 
     Returns
     -------
@@ -519,10 +494,11 @@ def import_jsbsim_aircraft(
         ``span`` (``b``, ft), ``wing_area`` (``S``, ft^2), ``V`` (ft/s), ``rho`` (slug/ft^3),
         ``alpha0``, ``theta0`` (rad), the 15 whole-airframe derivatives ``Cy_beta`` ... ``Cn_dr``
         (body axes, about the CG, per rad, rates by ``b/2V``), ``description`` (the JSBSim
-        version, the aircraft file and its revision, the trim, the command-to-surface gains,
-        where the fin's values came from) and ``fin`` (:func:`fin_geometry`: the fin fields
-        the file gives, those it does not, and why). :func:`aircraft_fields` drops the last
-        two.
+        version, the aircraft file and its revision, the trim, the weight and CG, the
+        command-to-surface gains, where the fin's values came from), ``loading`` (the weight
+        and balance JSBSim computed: :func:`~app.importers.configuration.loading`) and ``fin``
+        (:func:`fin_geometry`: the fin fields the file gives, those it does not, and why).
+        :func:`aircraft_fields` drops the last three.
 
     Raises
     ------
@@ -534,6 +510,8 @@ def import_jsbsim_aircraft(
     JSBSimTrimError
         JSBSim cannot trim it level at that airspeed and altitude, or only with more than
         :data:`MAX_TRIM_BANK_RAD` of bank or sideslip.
+    JSBSimLoadingError
+        The fuel or payload does not fit the aircraft (no tanks; no point mass of that name).
 
     Notes
     -----
@@ -558,13 +536,13 @@ def import_jsbsim_aircraft(
         raise ValueError(f"{airspeed_fps=} must be a positive true airspeed in ft/s")
     if not math.isfinite(altitude_ft):
         raise ValueError(f"{altitude_ft=} must be a finite altitude in ft")
-    if not 0.0 <= flaps_norm <= 1.0:
-        raise ValueError(f"{flaps_norm=} must be a normalised flap command in [0, 1]")
+    if not 0.0 <= configuration.flaps_norm <= 1.0:
+        raise ValueError(f"{configuration.flaps_norm=} must be a normalised flap command in [0, 1]")
     jsbsim = _load_jsbsim()
     with tempfile.TemporaryDirectory(prefix="jsbsim-output-") as scratch:
         try:
             return _fields(*_open(jsbsim, aircraft, root_dir, scratch), airspeed_fps, altitude_ft,
-                           latitude_deg, Configuration(flaps_norm, gear_down))  # fmt: skip
+                           latitude_deg, configuration)  # fmt: skip
         except jsbsim.BaseError as err:  # a file JSBSim loads but cannot run (a missing property)
             raise JSBSimModelError(f"JSBSim cannot run {str(aircraft)!r}: {err}") from err
 
@@ -580,14 +558,17 @@ def _fields(
     """The trim of a loaded aircraft and its lateral fields (:func:`import_jsbsim_aircraft`)."""
     if latitude_deg is None:
         latitude_deg = standard_gravity_latitude(fdm, altitude_ft)
+    load(fdm, xml, configuration)
     trim = _trim(fdm, airspeed_fps, altitude_ft, latitude_deg, configuration)
+    weight_and_balance = loading(fdm, xml)
     S, b = fdm["metrics/Sw-sqft"], fdm["metrics/bw-ft"]
     derivatives, gains = _derivatives(fdm, trim, S, b)
     fin = fin_geometry(fdm)
     description = (
         f"JSBSim {fdm.get_version().split()[0]} aircraft {xml.parent.name}/{xml.name} "
         f"({_file_revision(xml)}), trimmed straight and level at {trim.V:g} ft/s true airspeed, "
-        f"{trim.altitude_ft:g} ft, {configuration.words}, latitude {trim.latitude_deg:.2f} deg "
+        f"{trim.altitude_ft:g} ft, {configuration.words}, {loading_words(weight_and_balance)}, "
+        f"latitude {trim.latitude_deg:.2f} deg "
         f"(effective gravity {trim.gravity:.3f} ft/s^2){_full_trim_text(trim, gains)}; "
         "derivatives by central "
         "differences of JSBSim's body-axis aerodynamic forces and moments about the CG; "
@@ -607,5 +588,6 @@ def _fields(
         "theta0": trim.theta0,
         **derivatives,
         "description": f"{description} {fin['explanation']}",
+        "loading": weight_and_balance,
         "fin": fin,
     }

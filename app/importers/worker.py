@@ -1,13 +1,16 @@
 """``python -m app.importers.worker '<JSON>'``: one import (the request's ``aircraft``,
-``airspeed_fps``, ``altitude_ft`` and optional ``latitude_deg``, ``flaps_norm``, ``gear_down``),
+``airspeed_fps``, ``altitude_ft``, ``latitude_deg`` and ``configuration``, as
+:mod:`app.importers.isolated` writes it),
 answered as one marked line of JSON on stdout (:mod:`app.importers.isolated`)."""
 
 import json
 import sys
 from typing import Any
 
+from app.importers.configuration import Configuration
+from app.importers.errors import JSBSimImportError
 from app.importers.isolated import RESULT_MARKER
-from app.importers.jsbsim import JSBSimImportError, import_jsbsim_aircraft
+from app.importers.jsbsim import import_jsbsim_aircraft
 
 
 def main() -> None:
@@ -19,12 +22,13 @@ def main() -> None:
             airspeed_fps=request["airspeed_fps"],
             altitude_ft=request["altitude_ft"],
             latitude_deg=request.get("latitude_deg"),
-            flaps_norm=request.get("flaps_norm", 0.0),
-            gear_down=request.get("gear_down", False),
+            configuration=Configuration(**request["configuration"]),
         )
         answer: dict[str, Any] = {"fields": fields}
     except (JSBSimImportError, ValueError) as err:
         answer = {"error": type(err).__name__, "message": str(err)}
+        if isinstance(err, JSBSimImportError):
+            answer["field"] = err.field
     print(RESULT_MARKER + json.dumps(answer), flush=True)
 
 

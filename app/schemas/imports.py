@@ -1,12 +1,19 @@
 """The body and the answer of ``POST /v1/aircraft/jsbsim``: an aircraft of JSBSim's data set,
 trimmed, as an :class:`~app.schemas.aircraft.AircraftSpec` in the whole-airframe form."""
 
-from pydantic import BaseModel, ConfigDict, Field
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 from app.schemas.aircraft import AircraftSpec, Real
 
 MAX_AIRSPEED_FPS = 3000.0
 """Largest trim airspeed asked of JSBSim, ft/s (Mach 2.7 at sea level)."""
+
+MAX_POINT_MASS_LBS = 1.0e6
+"""Largest weight of one point mass, lbs (a loaded airliner's whole payload is ~1e5)."""
+
+PointMassName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
 
 
 class JSBSimImportRequest(BaseModel):
@@ -23,6 +30,13 @@ class JSBSimImportRequest(BaseModel):
                     "altitude_ft": 3000.0,
                     "flaps_norm": 1.0,
                     "gear_down": True,
+                },
+                {
+                    "aircraft": "J3Cub",
+                    "airspeed_fps": 110.0,
+                    "altitude_ft": 2000.0,
+                    "fuel_fraction": 0.5,
+                    "payload_lbs": {"Pilot": 200.0},
                 },
             ]
         },
@@ -55,6 +69,20 @@ class JSBSimImportRequest(BaseModel):
         description="Geodetic latitude of the trim, deg; null (default): where JSBSim's gravity "
         "less the centrifugal term is the model's 32.174 ft/s^2 at that altitude. Elsewhere "
         "JSBSim's gravity differs from the model's, and the description gives it.",
+    )
+    fuel_fraction: Real | None = Field(
+        None,
+        ge=0.0,
+        le=1.0,
+        description="Fuel in every tank as a fraction of its capacity (0 empty to 1 full); "
+        "null (default): as the file loads it. The answer's loading gives each tank.",
+    )
+    payload_lbs: dict[PointMassName, Real] = Field(
+        default_factory=dict,
+        max_length=64,
+        description="Weight of point masses of the file's <mass_balance> by name, lbs (e.g. "
+        "{'Pilot': 200}), at the locations the file gives; the others as the file loads them. "
+        "The answer's loading names them all; an unknown name is a 422 that lists them.",
     )
 
 
@@ -103,6 +131,44 @@ class ImportedFin(BaseModel):
     explanation: str = Field(description="Where the values came from and why the rest is missing.")
 
 
+class ImportedTank(BaseModel):
+    """One fuel tank at the trim."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"contents_lbs": 18.75, "capacity_lbs": 75.0}]}
+    )
+
+    contents_lbs: float = Field(description="Fuel in the tank, lbs.")
+    capacity_lbs: float = Field(description="The tank's capacity, lbs.")
+
+
+class ImportedLoading(BaseModel):
+    """The weight and balance JSBSim computed at the trim, from the fuel and payload asked
+    for and the file's own values for the rest."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "weight_lbs": 1020.97,
+                    "cg_in": {"x": 1.86, "y": 0.0, "z": -25.8},
+                    "tanks": [{"contents_lbs": 18.75, "capacity_lbs": 75.0}],
+                    "payload_lbs": {"Pilot": 237.22},
+                }
+            ]
+        }
+    )
+
+    weight_lbs: float = Field(description="Gross weight, lbs.")
+    cg_in: dict[str, float] = Field(
+        description="Centre of gravity x, y, z in the file's structural frame, in."
+    )
+    tanks: list[ImportedTank] = Field(description="Each fuel tank, in the file's order.")
+    payload_lbs: dict[str, float] = Field(
+        description="Every point mass of the file by name, lbs: the names payload_lbs takes."
+    )
+
+
 class ImportedAircraft(BaseModel):
     """The imported aircraft, ready to POST as a model's aircraft."""
 
@@ -113,6 +179,12 @@ class ImportedAircraft(BaseModel):
                     "description": "JSBSim 1.3.3 aircraft t6texan2/t6texan2.xml (revision "
                     "1.14), trimmed straight and level at 300 ft/s true airspeed, 5000 ft, ...",
                     "aircraft": {"preset": None, "tail": "none", "mass": 186.486, "Ixz": 997.41},
+                    "loading": {
+                        "weight_lbs": 6000.0,
+                        "cg_in": {"x": 189.0, "y": 0.0, "z": -2.0},
+                        "tanks": [{"contents_lbs": 500.0, "capacity_lbs": 500.0}] * 2,
+                        "payload_lbs": {},
+                    },
                     "fin": {
                         "found": {"tail_area": 50.0, "wing_chord": 5.27},
                         "missing": ["lv", "Zv", "tail_chord", "Cy_beta_v", "dsigma_dbeta"],
@@ -131,6 +203,10 @@ class ImportedAircraft(BaseModel):
     aircraft: AircraftSpec = Field(
         description="The aircraft in the whole-airframe form (tail 'none', preset null), "
         "imperial units: derivatives about the CG in body axes at the trim."
+    )
+    loading: ImportedLoading = Field(
+        description="Weight, CG, fuel per tank and payload per point mass at the trim, as "
+        "JSBSim computed them (the aircraft's mass and inertias follow from them)."
     )
     fin: ImportedFin = Field(
         description="The vertical fin as the file gives it: the values found, the fields "

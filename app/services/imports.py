@@ -3,8 +3,8 @@
 from importlib import metadata
 from typing import Any
 
+from app.importers import Configuration, aircraft_fields
 from app.importers.isolated import import_jsbsim_isolated, jsbsim_root
-from app.importers.jsbsim import aircraft_fields
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.imports import JSBSimImportRequest
 
@@ -13,17 +13,21 @@ def import_jsbsim(request: JSBSimImportRequest) -> dict[str, Any]:
     """The :class:`~app.schemas.imports.ImportedAircraft` of ``request``, as plain data.
 
     The import runs in a process of its own (:mod:`app.importers.isolated`). Raises the
-    importer's ``JSBSimNotInstalledError``, ``JSBSimModelError`` and ``JSBSimTrimError``.
+    importer's errors (``JSBSimImportError`` and its kin, each with its request ``field``).
     """
+    configuration = Configuration(
+        flaps_norm=request.flaps_norm, gear_down=request.gear_down,
+        fuel_fraction=request.fuel_fraction, payload_lbs=request.payload_lbs,
+    )  # fmt: skip
     fields = import_jsbsim_isolated(
         request.aircraft, airspeed_fps=request.airspeed_fps, altitude_ft=request.altitude_ft,
-        latitude_deg=request.latitude_deg, flaps_norm=request.flaps_norm,
-        gear_down=request.gear_down,
+        latitude_deg=request.latitude_deg, configuration=configuration,
     )  # fmt: skip
     aircraft = AircraftSpec(preset=None, tail="none", **aircraft_fields(fields))
     return {
         "description": fields["description"],
         "aircraft": aircraft.model_dump(),
+        "loading": fields["loading"],
         "fin": fields["fin"],
     }
 

@@ -213,21 +213,58 @@ async function loadJsbsimCatalog() {
   }
 }
 
+// The point masses of the aircraft last imported, one field each, for the next import.
+function showPayload(payload) {
+  const fields = Object.entries(payload).flatMap(([name, weight], i) => {
+    const input = Object.assign(document.createElement("input"), {
+      type: "number", step: "any", min: "0", id: `jsbsim-payload-${i}`, value: weight,
+    });
+    input.dataset.pointMass = name;
+    const label = Object.assign(document.createElement("label"), {
+      htmlFor: input.id, textContent: name,
+    });
+    return [label, input];
+  });
+  const box = $("jsbsim-payload");
+  box.replaceChildren(box.querySelector("legend"), ...fields);
+  box.hidden = fields.length === 0;
+}
+
+const describeLoading = ({ weight_lbs, cg_in, tanks, payload_lbs }) => {
+  const fuel = tanks.reduce((sum, t) => sum + t.contents_lbs, 0);
+  const capacity = tanks.reduce((sum, t) => sum + t.capacity_lbs, 0);
+  const masses = Object.entries(payload_lbs).map(([n, w]) => `${n} ${w.toFixed(0)} lbs`);
+  return `Weight ${weight_lbs.toFixed(0)} lbs, CG x ${cg_in.x.toFixed(1)} in` +
+    (tanks.length ? `; fuel ${fuel.toFixed(0)} of ${capacity.toFixed(0)} lbs` : "; no fuel tank") +
+    (masses.length ? `; point masses ${masses.join(", ")}` : "") + ".";
+};
+
+$("jsbsim-aircraft").addEventListener("change", () => showPayload({}));
+
 $("import-form").addEventListener("submit", (event) => {
   event.preventDefault();
   act(async () => {
+    const fuel = $("jsbsim-fuel").value;
+    const payload = Object.fromEntries([...$("jsbsim-payload").querySelectorAll("input")]
+      .map((input) => [input.dataset.pointMass, Number(input.value)]));
     const body = {
       aircraft: $("jsbsim-aircraft").value,
       airspeed_fps: Number($("jsbsim-airspeed").value),
       altitude_ft: Number($("jsbsim-altitude").value),
       flaps_norm: Number($("jsbsim-flaps").value),
       gear_down: $("jsbsim-gear").checked,
+      fuel_fraction: fuel === "" ? null : Number(fuel),
+      payload_lbs: payload,
     };
     const answer = await post("/v1/aircraft/jsbsim", body, "Trimming the aircraft in JSBSim");
     dashboard.imported = answer;
+    showPayload(answer.loading.payload_lbs);
+    $("import-note").textContent = describeLoading(answer.loading);
     const gear = body.gear_down ? ", gear down" : "";
     const flaps = body.flaps_norm ? `, flaps ${body.flaps_norm}` : "";
-    const name = `JSBSim ${body.aircraft} at ${body.airspeed_fps} ft/s, ${body.altitude_ft} ft${flaps}${gear}`;
+    const weight = `, ${answer.loading.weight_lbs.toFixed(0)} lbs`;
+    const name = `JSBSim ${body.aircraft} at ${body.airspeed_fps} ft/s, ${body.altitude_ft} ft` +
+      `${flaps}${gear}${weight}`;
     editor.useAircraft(name, answer.description, answer.aircraft);
   });
 });

@@ -324,6 +324,15 @@ def test_the_first_click_after_editing_a_field_is_not_lost(page):
     assert page.evaluate("window.dashboard.study.name") == "steady-r.csv"
 
 
+def choose_jsbsim_test_point(page, aircraft: str, airspeed_fps: int, altitude_ft: int) -> None:
+    """Fill the page's import form: a JSBSim aircraft, its airspeed (ft/s) and altitude (ft)."""
+    wait_for_bode(page, 1)
+    page.wait_for_function("document.getElementById('jsbsim-aircraft').options.length > 10")
+    page.select_option("#jsbsim-aircraft", aircraft)
+    page.fill("#jsbsim-airspeed", str(airspeed_fps))
+    page.fill("#jsbsim-altitude", str(altitude_ft))
+
+
 def test_a_jsbsim_aircraft_imported_in_the_page_becomes_the_model(page, screenshot):
     """Issue 24: import in the page, no derivative typed. The fields hold the importer's own
     values (run here in process), the caption and the Bode plots follow the aircraft, and an
@@ -331,11 +340,7 @@ def test_a_jsbsim_aircraft_imported_in_the_page_becomes_the_model(page, screensh
     pytest.importorskip("jsbsim")
     from app.importers import import_jsbsim_aircraft
 
-    wait_for_bode(page, 1)
-    page.wait_for_function("document.getElementById('jsbsim-aircraft').options.length > 10")
-    page.select_option("#jsbsim-aircraft", "t6texan2")
-    page.fill("#jsbsim-airspeed", "300")
-    page.fill("#jsbsim-altitude", "5000")
+    choose_jsbsim_test_point(page, "t6texan2", airspeed_fps=300, altitude_ft=5000)
     drawn = page.evaluate("window.dashboard.bodeDrawn")
     page.click("#import-button")
     traces = wait_for_bode(page, drawn + 1)
@@ -407,3 +412,37 @@ def test_the_diagnosis_shows_the_services_stages_and_can_be_cancelled(page, scre
     assert tried == set(ranked) and total == len(ranked) + 2
     assert page.is_hidden("#cancel-button") and page.is_hidden("#progress-bar")
     screenshot("dashboard-diagnosis-done")
+
+
+def test_the_import_sets_fuel_and_payload_and_says_the_weight_and_cg(page, screenshot):
+    """Issue 24: a test point's weight and balance. The page lists the file's point masses
+    after an import; changed, with the fuel, they are the next import's, whose mass and
+    inertias are the importer's own at that loading."""
+    pytest.importorskip("jsbsim")
+    from app.importers import Configuration, import_jsbsim_aircraft
+
+    choose_jsbsim_test_point(page, "J3Cub", airspeed_fps=110, altitude_ft=2000)
+    assert page.is_hidden("#jsbsim-payload")
+    page.click("#import-button")
+    page.wait_for_selector("#jsbsim-payload-0")
+    assert page.inner_text("#jsbsim-payload label") == "Pilot"
+    assert float(page.input_value("#jsbsim-payload-0")) == pytest.approx(137.22)
+
+    page.fill("#jsbsim-payload-0", "237.22")
+    page.fill("#jsbsim-fuel", "0.25")
+    drawn = page.evaluate("window.dashboard.bodeDrawn")
+    page.click("#import-button")
+    wait_for_bode(page, drawn + 1)
+    loading = Configuration(fuel_fraction=0.25, payload_lbs={"Pilot": 237.22})
+    expected = import_jsbsim_aircraft(
+        "J3Cub", airspeed_fps=110.0, altitude_ft=2000.0, configuration=loading
+    )
+    for name in ("mass", "Ix", "Iz", "Ixz", "alpha0", "Cl_p"):
+        assert float(page.input_value(f"#param-{name}")) == pytest.approx(expected[name]), name
+    weight = expected["loading"]["weight_lbs"]
+    assert page.inner_text("#import-note").startswith(f"Weight {weight:.0f} lbs, CG x ")
+    assert "point masses Pilot 237 lbs" in page.inner_text("#import-note")
+    assert f"JSBSim J3Cub at 110 ft/s, 2000 ft, {weight:.0f} lbs" in page.inner_text(
+        "#model-caption"
+    )
+    screenshot("dashboard-import-loading")

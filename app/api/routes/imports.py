@@ -7,7 +7,7 @@ from fastapi import APIRouter, HTTPException, status
 from app.api import limits
 from app.api.errors import unprocessable
 from app.api.strict_json import StrictJSONRoute
-from app.importers import JSBSimModelError, JSBSimNotInstalledError, JSBSimTrimError
+from app.importers import JSBSimImportError, JSBSimNotInstalledError
 from app.schemas.imports import ImportedAircraft, JSBSimCatalog, JSBSimImportRequest
 from app.services.imports import import_jsbsim, jsbsim_catalog
 
@@ -45,18 +45,15 @@ def import_from_jsbsim(request: JSBSimImportRequest) -> Any:
     """Trim a JSBSim aircraft in straight level flight, flaps and gear as asked, and return
     it in the whole-airframe form: derivatives about the CG in body axes from central
     differences of JSBSim's aerodynamic forces and moments, mass properties with Ixz =
-    -JSBSim's tensor element, alpha0 and theta0 (docs/model.md). A point JSBSim cannot trim is
-    a 422 at airspeed_fps that says so, with the configuration."""
+    -JSBSim's tensor element, alpha0 and theta0 (docs/model.md), with the weight and balance
+    (fuel and payload as asked, the rest as the file loads it). A point JSBSim cannot trim is
+    a 422 at airspeed_fps that says so, with the configuration; a fuel or payload that does
+    not fit the aircraft a 422 at its field."""
     try:
         with limits.heavy("fit"):  # a trim holds a slot of the heavy work, as a fit does
             return import_jsbsim(request)
     except JSBSimNotInstalledError as err:
         raise HTTPException(status.HTTP_501_NOT_IMPLEMENTED, str(err)) from err
-    except JSBSimModelError as err:
-        return unprocessable(
-            [{"loc": ["body", "aircraft"], "msg": str(err), "type": "value_error"}]
-        )
-    except JSBSimTrimError as err:
-        return unprocessable(
-            [{"loc": ["body", "airspeed_fps"], "msg": str(err), "type": "value_error"}]
-        )
+    except JSBSimImportError as err:
+        loc = ["body", *err.field.split(".", 1)]
+        return unprocessable([{"loc": loc, "msg": str(err), "type": "value_error"}])
