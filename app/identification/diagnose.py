@@ -47,6 +47,7 @@ from app.identification.significance import ResidualStatistics, drop_test
 from app.identification.stepwise import Structure, correctable_derivatives, select
 from app.identification.verdict import Evidence, Finding, Leftover, decide, explain
 from app.physics.effects import CATALOG, Effect
+from app.physics.effects import inapplicable as inapplicable_to
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
 from app.physics.modes import Mode, modes
@@ -144,13 +145,8 @@ def candidates(model: LateralModel, unknown: Collection[str] = ()) -> list[str]:
 
 def inapplicable(model: LateralModel) -> dict[str, str]:
     """The catalog effects (without required settings) that cannot act on ``model``'s
-    aircraft, each with the reason (:meth:`Effect.why_inapplicable`)."""
-    reasons = {
-        name: effect().why_inapplicable(model.aircraft)
-        for name, effect in CATALOG.items()
-        if not effect.required_settings
-    }
-    return {name: reason for name, reason in reasons.items() if reason}
+    aircraft, each with the reason (:func:`app.physics.effects.inapplicable`)."""
+    return inapplicable_to(model.aircraft)
 
 
 def not_tried(

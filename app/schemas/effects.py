@@ -1,11 +1,14 @@
-"""The catalog of physical effects (``GET /v1/effects``)."""
+"""The catalog of physical effects (``GET /v1/effects``), and which of them can act on an
+aircraft (``POST /v1/effects/applicability``)."""
 
 import inspect
 from dataclasses import asdict
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.physics.effects import CATALOG, Effect, Parameter
+from app.physics.aircraft import Aircraft
+from app.physics.effects import CATALOG, Effect, Parameter, inapplicable
+from app.schemas.aircraft import AircraftSpec
 
 
 class ParameterOut(BaseModel):
@@ -113,6 +116,50 @@ class EffectOut(BaseModel):
             optional_settings=list(effect.optional_settings),
             parameters=[ParameterOut.from_parameter(p) for p in effect.parameters],
         )
+
+
+class ApplicabilityRequest(BaseModel):
+    """An aircraft, to ask which effects of the catalog can act on it."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"aircraft": {"preset": "t37"}}]},
+    )
+
+    aircraft: AircraftSpec = Field(description="The aircraft, as a model takes it.")
+
+
+class Applicability(BaseModel):
+    """Whether one effect can act on the aircraft, and if not why."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "name": "unsteady_tail_sideforce",
+                    "applies": False,
+                    "reason": "it acts on the vertical tail, and the aircraft does not give "
+                    "the tail's Zv, Cy_beta_v, tail_chord (a whole airframe's fin: "
+                    "docs/model.md (F1))",
+                }
+            ]
+        }
+    )
+
+    name: str = Field(description="The effect's name.")
+    applies: bool = Field(description="Whether a model of this aircraft may add it.")
+    reason: str | None = Field(description="Why it cannot act (what the aircraft lacks); null.")
+
+
+def applicability(aircraft: Aircraft) -> list[Applicability]:
+    """Each effect without required settings (those with settings depend on them), whether
+    it can act on ``aircraft`` and, if not, why."""
+    reasons = inapplicable(aircraft)
+    return [
+        Applicability(name=name, applies=name not in reasons, reason=reasons.get(name))
+        for name, effect in CATALOG.items()
+        if not effect.required_settings
+    ]
 
 
 def catalog() -> list[EffectOut]:

@@ -265,7 +265,7 @@ $("import-form").addEventListener("submit", (event) => {
     const weight = `, ${answer.loading.weight_lbs.toFixed(0)} lbs`;
     const name = `JSBSim ${body.aircraft} at ${body.airspeed_fps} ft/s, ${body.altitude_ft} ft` +
       `${flaps}${gear}${weight}`;
-    editor.useAircraft(name, answer.description, answer.aircraft);
+    await editor.useAircraft(name, answer.description, answer.aircraft);
   });
 });
 

@@ -1,16 +1,23 @@
 // The preset picker and the parameter editor: builds the ModelSpec pieces that every request
 // sends (an aircraft, and the effects of the unsteady model), from GET /v1/presets and
-// GET /v1/effects, with field descriptions (units) from the OpenAPI document.
+// GET /v1/effects, with field descriptions (units) from the OpenAPI document. The unsteady
+// model holds the seed's tail effects that can act on the aircraft in use, as
+// POST /v1/effects/applicability says: any aircraft whose fin is given.
 
-import { get } from "./api.js";
+import { get, post } from "./api.js";
 
 export const SEED_UNSTEADY = ["unsteady_sidewash", "unsteady_tail_sideforce"];
 
 const NON_NUMERIC = new Set(["preset", "tail", "units", "tail_moment_reference"]);
 
+// A whole airframe's fin (docs/model.md (F1)): shown even when not given (blank, sent as
+// null), so that the user can give the unsteady tail what it needs.
+const FIN_FIELDS = ["tail_area", "lv", "Zv", "tail_chord", "wing_chord", "Cy_beta_v",
+  "dsigma_dbeta", "tail_span", "tail_sweep"];
+
 function numberInput(id, value, title) {
   const input = document.createElement("input");
-  Object.assign(input, { type: "number", id, step: "any", value: String(value), title });
+  Object.assign(input, { type: "number", id, step: "any", value: String(value ?? ""), title });
   return input;
 }
 
@@ -22,8 +29,9 @@ function labelled(container, input, text) {
 }
 
 // The value of a number input; text that is not a number is sent as it is, so that the
-// service's 422 names the field.
+// service's 422 names the field; a blank optional field is null (not given).
 function inputValue(input) {
+  if (input.dataset.optional && input.value.trim() === "") return null;
   const number = Number(input.value);
   return input.value.trim() !== "" && Number.isFinite(number) ? number : input.value;
 }
@@ -35,6 +43,7 @@ export class ModelEditor {
     this.presets = [];
     this.effects = [];
     this.descriptions = {};
+    this.inapplicable = {}; // seed tail effect -> why it cannot act on the aircraft in use
   }
 
   async load() {
@@ -49,7 +58,7 @@ export class ModelEditor {
       ...presets.map((preset) => new Option(preset.name, preset.name)),
     );
     this.presetSelect.addEventListener("change", () => this.reset());
-    this.reset();
+    await this.reset();
   }
 
   effect(name) {
@@ -72,13 +81,19 @@ export class ModelEditor {
     [...this.presetSelect.options].filter((o) => o.value === name).forEach((o) => o.remove());
     this.presetSelect.append(new Option(name, name));
     this.presetSelect.value = name;
-    this.reset();
+    return this.reset();
   }
 
   // Redraw the fields with the chosen preset's values and the effects' defaults.
-  reset() {
+  async reset() {
     this.renderAircraft(this.current().aircraft);
-    this.renderEffects();
+    this.effectFields.querySelectorAll("fieldset").forEach((node) => node.remove());
+    await this.aircraftChanged();
+  }
+
+  // The unsteady effects that apply to the aircraft as edited, then the caption and the plots.
+  async aircraftChanged() {
+    await this.renderEffects();
     this.describe();
     this.onChange();
   }
@@ -89,9 +104,9 @@ export class ModelEditor {
     const entry = this.current();
     const given = entry.aircraft;
     const edited = [...this.aircraftFields.querySelectorAll("input")]
-      .filter((input) => inputValue(input) !== given[input.dataset.field])
+      .filter((input) => inputValue(input) !== (given[input.dataset.field] ?? null))
       .map((input) => input.dataset.field);
-    const models = this.hasSeedTail() ? "steady and unsteady models" : "model";
+    const models = this.unsteadyNames().length ? "steady and unsteady models" : "model";
     this.caption.textContent = `${entry.name}, ${models}${edited.length ? " (edited)" : ""}`;
     this.presetDescription.textContent = edited.length
       ? `${entry.description} Edited here: ${edited.join(", ")}.`
@@ -100,25 +115,44 @@ export class ModelEditor {
 
   renderAircraft(aircraft) {
     this.aircraftFields.querySelectorAll("label, input").forEach((node) => node.remove());
-    Object.entries(aircraft)
-      .filter(([name, value]) => !NON_NUMERIC.has(name) && value !== null) // null: the other form
-      .forEach(([name, value]) => {
-        const title = this.descriptions[name]?.description ?? name;
-        const input = numberInput(`param-${name}`, value, title);
-        input.dataset.field = name;
-        input.addEventListener("change", () => {
-          this.describe();
-          this.onChange();
-        });
-        labelled(this.aircraftFields, input, name);
-      });
+    const fin = aircraft.tail === "none" ? FIN_FIELDS : [];
+    const shown = Object.entries(aircraft)
+      .filter(([name, value]) => !NON_NUMERIC.has(name) && (value !== null || fin.includes(name)));
+    const blank = fin.filter((name) => !(name in aircraft)).map((name) => [name, null]);
+    [...shown, ...blank].forEach(([name, value]) => {
+      const title = this.descriptions[name]?.description ?? name;
+      const input = numberInput(`param-${name}`, value, title);
+      input.dataset.field = name;
+      if (fin.includes(name)) Object.assign(input, { placeholder: "not given" });
+      if (fin.includes(name)) input.dataset.optional = "true";
+      input.addEventListener("change", () => this.aircraftChanged());
+      labelled(this.aircraftFields, input, name);
+    });
   }
 
-  // One group per effect of the unsteady model; inputs are bounded by the catalog's bounds.
-  renderEffects() {
-    this.effectFields.querySelectorAll("fieldset").forEach((node) => node.remove());
-    if (!this.hasSeedTail()) return; // the seed's tail effects need the seed's tail
-    SEED_UNSTEADY.map((name) => this.effect(name)).forEach((effect) => {
+  // One group per seed tail effect that can act on the aircraft as edited (the service says
+  // which), its inputs bounded by the catalog's bounds and keeping their edited values; a note
+  // says what the others need.
+  async renderEffects() {
+    try {
+      const answers = await post("/v1/effects/applicability", { aircraft: this.aircraft() },
+        "Checking which tail effects apply");
+      this.inapplicable = Object.fromEntries(answers.filter((a) => !a.applies)
+        .map((a) => [a.name, a.reason]));
+    } catch {
+      // An aircraft the service refuses: the plots' own request shows its 422.
+      this.inapplicable = Object.fromEntries(SEED_UNSTEADY.map((n) => [n, "see the error"]));
+    }
+    const edited = Object.fromEntries([...this.effectFields.querySelectorAll("input")]
+      .map((input) => [input.id, input.value]));
+    this.effectFields.querySelectorAll("fieldset, .tail-note").forEach((node) => node.remove());
+    const missing = SEED_UNSTEADY.filter((name) => name in this.inapplicable);
+    if (missing.length) {
+      const note = Object.assign(document.createElement("p"), { className: "hint tail-note" });
+      note.textContent = missing.map((n) => `No ${n}: ${this.inapplicable[n]}.`).join(" ");
+      this.effectFields.append(note);
+    }
+    this.unsteadyNames().map((name) => this.effect(name)).forEach((effect) => {
       const group = document.createElement("fieldset");
       group.className = "parameter-grid";
       const legend = document.createElement("legend");
@@ -128,7 +162,8 @@ export class ModelEditor {
       effect.parameters.forEach((parameter) => {
         const bounds = `[${parameter.lower}, ${parameter.upper}]`;
         const title = `${parameter.description} (unit ${parameter.unit}; bounds ${bounds})`;
-        const input = numberInput(`param-${effect.name}-${parameter.name}`, parameter.default, title);
+        const id = `param-${effect.name}-${parameter.name}`;
+        const input = numberInput(id, edited[id] ?? parameter.default, title);
         Object.assign(input, { min: parameter.lower, max: parameter.upper });
         Object.assign(input.dataset, {
           field: `${effect.name}.${parameter.name}`,
@@ -156,16 +191,17 @@ export class ModelEditor {
     return spec;
   }
 
-  // Whether the chosen preset has the seed's separately modelled vertical tail.
-  hasSeedTail() {
-    return this.current().aircraft.tail === "seed";
+  // The seed's tail effects that can act on the aircraft as edited.
+  unsteadyNames() {
+    return SEED_UNSTEADY.filter((name) => !(name in this.inapplicable));
   }
 
-  // The effects of the seed's unsteady model, with the parameters as edited; null for an
-  // aircraft without the seed's tail, which has no unsteady model.
+  // The effects of the unsteady model, with the parameters as edited; null for an aircraft
+  // none of whose tail effects can act (no fin given), which has no unsteady model.
   unsteadyEffects() {
-    if (!this.hasSeedTail()) return null;
-    return SEED_UNSTEADY.map((name) => {
+    const names = this.unsteadyNames();
+    if (!names.length) return null;
+    return names.map((name) => {
       const params = {};
       this.effectFields.querySelectorAll(`input[data-effect="${name}"]`).forEach((input) => {
         params[input.dataset.parameter] = inputValue(input);

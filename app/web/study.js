@@ -92,7 +92,7 @@ export class StudyView {
   async show(study) {
     Object.assign(this.state, { study, diagnosis: null, previous: null });
     const model = this.latest().model;
-    this.editor.useAircraft(`study “${study.name ?? study.id.slice(0, 8)}”, ${modelLabel(this.latest())}`,
+    await this.editor.useAircraft(`study “${study.name ?? study.id.slice(0, 8)}”, ${modelLabel(this.latest())}`,
       `The aircraft of ${modelLabel(this.latest())} of study ${study.id.slice(0, 8)}…` +
       (model.aircraft.preset ? ` (preset ${model.aircraft.preset} with its values).` : "."),
       model.aircraft);

@@ -259,7 +259,12 @@ def test_a_whole_airframe_preset_shows_both_controls_and_no_unsteady_model(page)
     )
     assert len(titles) == 10 and "r / δr<br>((rad/s)/rad)" in titles
     assert page.locator("#param-Cn_dr").input_value() == "-0.0365"
-    assert page.locator("#param-lv").count() == 0  # no tail geometry to invent
+    # No fin is invented: its fields are blank, and the note says what the tail effects need.
+    assert page.input_value("#param-lv") == ""
+    assert page.get_attribute("#param-lv", "placeholder") == "not given"
+    assert "No unsteady_tail_sideforce: it acts on the vertical tail" in page.inner_text(
+        "#effect-editor"
+    )
 
 
 def test_a_study_with_a_verification_record_overlays_measured_and_simulated_outputs(
@@ -446,3 +451,55 @@ def test_the_import_sets_fuel_and_payload_and_says_the_weight_and_cg(page, scree
         "#model-caption"
     )
     screenshot("dashboard-import-loading")
+
+
+def test_a_whole_airframe_given_its_fin_shows_the_model_with_and_without_the_unsteady_tail(
+    page, screenshot
+):
+    """Issue 24: "with and without" the unsteady tail for any aircraft that has one. The J3Cub
+    import gives its fin's area and arm; given the rest, the tail's lag is an unsteady model
+    beside the steady one, equal to it where the lag has died out (docs/model.md (F1):
+    D(0) = 0) and apart from it near the Dutch roll."""
+    pytest.importorskip("jsbsim")
+    choose_jsbsim_test_point(page, "J3Cub", airspeed_fps=110, altitude_ft=2000)
+    drawn = page.evaluate("window.dashboard.bodeDrawn")
+    page.click("#import-button")
+    wait_for_bode(page, drawn + 1)
+    note = page.inner_text("#effect-editor")
+    assert "No unsteady_tail_sideforce:" in note and "Zv" in note and "Cy_beta_v" in note
+
+    for field, value in {"Zv": "2.5", "tail_chord": "3.0", "Cy_beta_v": "-2.0"}.items():
+        drawn = page.evaluate("window.dashboard.bodeDrawn")
+        page.fill(f"#param-{field}", value)
+        page.dispatch_event(f"#param-{field}", "change")
+        page.wait_for_function(f"window.dashboard.bodeDrawn > {drawn}")
+    wait_idle(page)
+    page.wait_for_selector("#param-unsteady_tail_sideforce-y")
+    assert "No unsteady_sidewash: the aircraft's dsigma_dbeta is 0" in page.inner_text(
+        "#effect-editor"
+    )
+    traces = plotted(page, "bode-plot")
+    assert {t["name"] for t in traces} == {"steady", "unsteady"}
+    assert page.inner_text("#model-caption").endswith("steady and unsteady models (edited)")
+    steady = bode_trace(traces, "steady", "r", 0)  # r / delta_a
+    unsteady = bode_trace(traces, "unsteady", "r", 0)
+    gap = [abs(a - b) for a, b in zip(steady["y"], unsteady["y"], strict=True)]
+    slow = [g for w, g in zip(steady["x"], gap, strict=True) if w <= 0.2]
+    assert max(slow) < 1e-3 and max(gap) > 30 * max(slow)  # dB: equal at rest, not in motion
+    # The unsteady curve is the imported aircraft with the fin typed and the lag's defaults.
+    expected = page.evaluate(
+        """async omega => {
+            const aircraft = {...window.dashboard.imported.aircraft,
+                              Zv: 2.5, tail_chord: 3.0, Cy_beta_v: -2.0};
+            const answer = await (await fetch("/v1/frequency-response", {
+                method: "POST", headers: {"Content-Type": "application/json"},
+                body: JSON.stringify({aircraft, frequency: {omega},
+                    models: {m: {effects: [{name: "unsteady_tail_sideforce"}]}}})})).json();
+            return answer.responses.m.r.magnitude_db;
+        }""",
+        unsteady["x"],
+    )
+    assert unsteady["y"] == pytest.approx(expected, abs=1e-9)
+    modes = page.eval_on_selector_all("#modes-table tbody tr", "rows => rows.length")
+    assert modes == 6  # dutch roll, roll, spiral, of each model
+    screenshot("dashboard-whole-airframe-unsteady-tail")

@@ -3,6 +3,7 @@
 Adding an effect: write one module with a subclass of :class:`Effect` and list it here.
 """
 
+from app.physics.aircraft import Aircraft
 from app.physics.effects.actuator_lag import ActuatorLag
 from app.physics.effects.aileron_sideforce import AileronSideforce
 from app.physics.effects.base import ChannelFilter, Effect, Parameter
@@ -37,4 +38,16 @@ CATALOG: dict[str, type[Effect]] = {
 SEED_UNSTEADY = ("unsteady_sidewash", "unsteady_tail_sideforce")
 """The two effects of the seed's unsteady model, with the seed's parameter values as defaults."""
 
-__all__ = ["CATALOG", "SEED_UNSTEADY", "ChannelFilter", "Effect", "Parameter"]
+
+def inapplicable(aircraft: Aircraft) -> dict[str, str]:
+    """The catalog effects (without required settings) that cannot act on ``aircraft``, each
+    with the reason (:meth:`Effect.why_inapplicable`)."""
+    reasons = {
+        name: effect().why_inapplicable(aircraft)
+        for name, effect in CATALOG.items()
+        if not effect.required_settings
+    }
+    return {name: reason for name, reason in reasons.items() if reason}
+
+
+__all__ = ["CATALOG", "SEED_UNSTEADY", "ChannelFilter", "Effect", "Parameter", "inapplicable"]
