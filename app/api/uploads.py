@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from app.config import get_settings
 from app.schemas.channels import InputName
 from app.schemas.compare import CompareRequest
-from app.services.compare import upload_request
+from app.services.compare import upload_records, upload_request
 
 MULTIPART = Form(media_type="multipart/form-data")
 """How an upload route declares its form: multipart (files), which its OpenAPI then says,
@@ -91,6 +91,13 @@ class MeasurementUpload(BaseModel):
         files = [(f.filename or f"file {i}", _text(f)) for i, f in enumerate(self.measurement)]
         with body_errors():
             return upload_request(self.model, files, self.options())
+
+
+def records_of(uploads: list[UploadFile], field: str) -> list[dict[str, list[float]]]:
+    """The time-history records of the files of form field ``field``, one per file (a 413
+    past MAX_BODY_BYTES, a 422 at ``<field>.<index>``)."""
+    files = [(f.filename or f"file {i}", _text(f)) for i, f in enumerate(uploads)]
+    return upload_records(files, field)
 
 
 def _text(upload: UploadFile) -> str:

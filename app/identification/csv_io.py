@@ -90,9 +90,29 @@ def read_measurement(files: Sequence[tuple[str, str]]) -> dict[str, Any]:
     return {"kind": "frequency_response", **tables[0][1]}
 
 
-def _table(index: int, name: str, text: str) -> tuple[str, dict[str, Any]]:
+def read_records(files: Sequence[tuple[str, str]], field: str) -> list[dict[str, list[float]]]:
+    """The time-history records of uploaded files ``(file name, text)``, one per file, for a
+    form field other than the measurement (``field``: a study's ``verification``).
+
+    Raises
+    ------
+    CsvFormatError
+        naming the file and line; ``field`` is ``<field>.<file index>``
+    """
+    tables = [_table(i, name, text, field) for i, (name, text) in enumerate(files)]
+    for index, (kind, _) in enumerate(tables):
+        if kind != "time_history":
+            what = kind.replace("_", " ")
+            message = f"file {index} ({files[index][0]}) is a {what}, not a record"
+            raise CsvFormatError(message, field=f"{field}.{index}")
+    return [record for _, record in tables]
+
+
+def _table(
+    index: int, name: str, text: str, form_field: str = "measurement"
+) -> tuple[str, dict[str, Any]]:
     where = f"file {index} ({name})"
-    field = f"measurement.{index}"
+    field = f"{form_field}.{index}"
     rows = _rows(text.removeprefix("\ufeff"))
     header = next(rows, None)
     if header is None:

@@ -4,7 +4,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from app.identification.compare import compare_model
-from app.identification.csv_io import read_measurement
+from app.identification.csv_io import read_measurement, read_records
 from app.identification.errors import MeasurementError
 from app.identification.held import held_statements
 from app.physics.errors import SingularFrequencyError
@@ -37,6 +37,15 @@ def upload_request(
     return CompareRequest.model_validate(
         {"model": model, "measurement": {**measurement, **options}}
     )
+
+
+def upload_records(files: Sequence[tuple[str, str]], field: str) -> list[dict[str, Any]]:
+    """The time-history records of CSV files ``(name, text)`` uploaded as form field
+    ``field``; a ``pydantic.ValidationError`` located at ``<field>.<file index>``."""
+    try:
+        return read_records(files, field)
+    except MeasurementError as err:
+        raise located("StudyUpload", err) from err
 
 
 def compute(request: CompareRequest) -> dict[str, Any]:

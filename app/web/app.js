@@ -178,7 +178,8 @@ $("api-key").addEventListener("change", (event) => {
 $("error-dismiss").addEventListener("click", clearError);
 $("cancel-button").addEventListener("click", cancelAll);
 $("reset-parameters").addEventListener("click", () => editor.reset());
-onSubmit("upload-form", () => study.createFromCsv($("csv-file").files, $("csv-averages").value));
+onSubmit("upload-form", () => study.createFromCsv($("csv-file").files, $("csv-averages").value,
+  $("verification-file").files));
 onSubmit("challenge-form", () => {
   const seed = $("challenge-seed").value;
   const coherence = Number($("challenge-coherence").value);

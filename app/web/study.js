@@ -43,11 +43,13 @@ export class StudyView {
 
   // CSV upload: POST /v1/studies/upload stores the file(s) as ingested (time histories stay
   // time histories) with the starting model.
-  async createFromCsv(files, averages) {
+  // From CSV files: the measurement's, and records held out of the fit to verify it on.
+  async createFromCsv(files, averages, verification = []) {
     const form = new FormData();
     form.append("model", JSON.stringify(this.startingModel()));
     form.append("name", [...files].map((file) => file.name).join(", "));
     [...files].forEach((file) => form.append("measurement", file));
+    [...verification].forEach((file) => form.append("verification", file));
     if (averages !== "") form.append("averages", averages);
     await this.show(await request("POST", "/v1/studies/upload", form, "Creating the study"));
   }

@@ -1,6 +1,8 @@
 """A study's verification records through the ASGI app: every iteration's Jrms and worst
 Theil coefficient on time histories the fits never see, beside its frequency-domain error."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -164,3 +166,46 @@ def test_a_stated_trim_of_an_unrecorded_input_is_a_422_at_it(client, store, reco
     assert response.status_code == 422, response.text
     assert response.json()["detail"][0]["loc"][:5] == ["body", "verification", 0, "trim",
                                                        "delta_r"]  # fmt: skip
+
+
+# The study's frequency-response measurement as the upload takes it (one row per channel and
+# frequency); iteration 0 is the starting model whatever the measurement.
+FR_CSV = "\n".join(
+    ["omega_rad_s,channel,mag_db,phase_deg"]
+    + [
+        f"{w!r},{name},{m!r},{p!r}"
+        for name, channel in MEASUREMENT["channels"].items()
+        for w, m, p in zip(MEASUREMENT["omega_rad_s"], channel["magnitude_db"],
+                           channel["phase_deg"], strict=True)
+    ]
+)  # fmt: skip
+
+
+def csv_of(record: dict) -> str:
+    """A record as the upload takes it: a header, then one row per sample."""
+    names = list(record)
+    rows = zip(*(record[n] for n in names), strict=True)
+    return "\n".join([",".join(names), *(",".join(repr(v) for v in row) for row in rows)])
+
+
+def test_an_upload_with_a_verification_file_stores_it_as_the_json_body_would(client, store, record):
+    form = {"model": json.dumps(START), "name": "flight 7"}
+    files = [("measurement", ("fr.csv", FR_CSV, "text/csv")),
+             ("verification", ("doublets.csv", csv_of(record), "text/csv"))]  # fmt: skip
+    uploaded = client.post("/v1/studies/upload", data=form, files=files)
+    assert uploaded.status_code == 201, uploaded.text
+    posted = create(client, verification=[record])
+
+    assert uploaded.json()["verification"] == [record]  # repr() round-trips every float
+    [match] = uploaded.json()["iterations"][0]["verification"]
+    assert match["jrms"] == pytest.approx(posted["iterations"][0]["verification"][0]["jrms"])
+
+
+def test_a_verification_file_that_is_not_a_record_is_a_422_at_it(client, store):
+    files = [("measurement", ("fr.csv", FR_CSV, "text/csv")),
+             ("verification", ("fr.csv", FR_CSV, "text/csv"))]  # fmt: skip
+    response = client.post("/v1/studies/upload", data={"model": "{}", "name": "x"}, files=files)
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert error["loc"] == ["body", "verification", 0] and "not a record" in error["msg"]
+    assert client.get("/v1/studies").json()["studies"] == []

@@ -12,15 +12,17 @@ from fastapi import (
     Query,
     Request,
     Response,
+    UploadFile,
     status,
 )  # fmt: skip
+from pydantic import Field
 
 from app.api import auth, limits, progress
 from app.api.deps import StoreDep
 from app.api.documented import RETRY_AFTER
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
-from app.api.uploads import MULTIPART, MeasurementUpload, body_errors
+from app.api.uploads import MULTIPART, MeasurementUpload, body_errors, records_of
 from app.schemas.study import (
     History,
     IterationOut,
@@ -74,10 +76,16 @@ def create_study(request: StudyCreate, store: StoreDep) -> StudyOut:
 
 
 class StudyUpload(MeasurementUpload):
-    """A multipart form: the study's name, the starting model as JSON text, and the
-    measurement as CSV file(s) with its options."""
+    """A multipart form: the study's name, the starting model as JSON text, the measurement
+    as CSV file(s) with its options, and optional verification records."""
 
     name: Name
+    verification: list[UploadFile] = Field(
+        default_factory=list,
+        description="Time-history records held out of the fit (CSV, one record per file, as "
+        "the measurement's): every iteration is simulated on each and compared with it, as "
+        "the JSON body's verification.",
+    )
 
 
 @router.post(
@@ -90,7 +98,9 @@ def create_study_from_upload(form: Annotated[StudyUpload, MULTIPART], store: Sto
     as ingested: time histories stay time histories."""
     parsed = form.parsed()
     with body_errors():
-        request = StudyCreate(name=form.name, measurement=parsed.measurement, model=parsed.model)
+        verification = records_of(form.verification, "verification")
+        request = StudyCreate(name=form.name, measurement=parsed.measurement, model=parsed.model,
+                              verification=verification)  # fmt: skip
     return _created(store, service.new_study(request))
 
 
