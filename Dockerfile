@@ -47,7 +47,9 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
     CMD ["python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/health', timeout=4)"]
 # JSON access lines come from the app. On SIGTERM uvicorn gives requests in flight up to 30 s;
 # docker stop waits 10 s before SIGKILL unless told otherwise: `docker stop -t 35`.
-# h11 (not httptools, which bounds no header) stops reading a request head at 64 KiB.
+# h11 (not httptools, which bounds no header) stops reading a request head at 64 KiB, and
+# app.api.head_timeout closes a connection whose head is not complete within 5 s.
 CMD ["uvicorn", "app.main:app", "--host", "0.0.0.0", "--port", "8000", \
      "--no-access-log", "--timeout-graceful-shutdown", "30", \
-     "--http", "h11", "--h11-max-incomplete-event-size", "65536"]
+     "--http", "app.api.head_timeout:BoundedHeadH11Protocol", \
+     "--h11-max-incomplete-event-size", "65536", "--timeout-keep-alive", "5"]
