@@ -3,7 +3,7 @@
 from importlib import metadata
 from typing import Any
 
-from app.importers import Configuration, aircraft_fields
+from app.importers import Configuration, JSBSimModelError, aircraft_fields
 from app.importers.isolated import import_jsbsim_isolated, jsbsim_root
 from app.schemas.aircraft import AircraftSpec
 from app.schemas.imports import JSBSimImportRequest
@@ -14,7 +14,15 @@ def import_jsbsim(request: JSBSimImportRequest) -> dict[str, Any]:
 
     The import runs in a process of its own (:mod:`app.importers.isolated`). Raises the
     importer's errors (``JSBSimImportError`` and its kin, each with its request ``field``).
+    A name is looked up among the package's aircraft only (:func:`jsbsim_catalog`), never as
+    a folder of the server's working directory.
     """
+    shipped = jsbsim_catalog()["aircraft"]
+    if request.aircraft not in shipped:
+        raise JSBSimModelError(
+            f"{request.aircraft!r} is not one of the {len(shipped)} aircraft of the server's "
+            "jsbsim package (GET /v1/aircraft/jsbsim lists them; names are case-sensitive)"
+        )
     configuration = Configuration(
         flaps_norm=request.flaps_norm, gear_down=request.gear_down,
         fuel_fraction=request.fuel_fraction, payload_lbs=request.payload_lbs,

@@ -1,5 +1,7 @@
 """Persistence of studies (SQLAlchemy 2, schema migrated by Alembic): SQLite or PostgreSQL."""
 
+import logging
+
 from sqlalchemy.exc import DBAPIError
 
 from app.store.database import StoreTimeouts, create_store_engine, migrate
@@ -16,6 +18,8 @@ from app.store.repository import (
 )
 from app.store.tables import Iteration, Study
 
+logger = logging.getLogger(__name__)
+
 
 def open_store(url: str, timeouts: StoreTimeouts | None = None) -> Store:
     """Connect to the store at ``url`` and bring its schema to the latest revision.
@@ -31,7 +35,10 @@ def open_store(url: str, timeouts: StoreTimeouts | None = None) -> Store:
         migrate(engine)
     except DBAPIError as err:
         engine.dispose()
-        raise StoreUnavailableError(f"the study store cannot be opened: {err.orig}") from err
+        logger.warning("the study store cannot be opened: %s", err.orig)
+        raise StoreUnavailableError(
+            "the study store cannot be opened; the server's log has the database's message"
+        ) from err
     return Store(engine, slot_timeout_s=timeouts.pool_s)
 
 

@@ -20,6 +20,7 @@ the client's deadline when the server cannot answer at all, a pool exhausted) is
 """
 
 import copy
+import logging
 import random
 import re
 import threading
@@ -38,6 +39,8 @@ from sqlalchemy.orm import Session, load_only, selectinload, sessionmaker
 
 from app.store.tables import ID_LENGTH, Iteration, Study, utc_now
 
+logger = logging.getLogger(__name__)
+
 WRITE_ATTEMPTS = 20
 """Tries to insert an iteration before giving up on a study that concurrent writers keep
 extending (each try takes the then-next number)."""
@@ -54,11 +57,23 @@ class StoreError(Exception):
     """Base class of the store's errors."""
 
 
+SHOWN_ID_CHARS = 64
+"""Longest id a 404 quotes in full (a study id is 32 characters): a longer one is cut, so that
+an answer never echoes an id the size of the request."""
+
+
+def shown_id(study_id: str) -> str:
+    """``study_id`` quoted for a message, cut to :data:`SHOWN_ID_CHARS` with its length."""
+    if len(study_id) <= SHOWN_ID_CHARS:
+        return repr(study_id)
+    return f"{study_id[:SHOWN_ID_CHARS]!r}... ({len(study_id)} characters)"
+
+
 class StudyNotFoundError(StoreError, LookupError):
     """No study has the given id."""
 
     def __init__(self, study_id: str) -> None:
-        super().__init__(f"no study with id {study_id!r}")
+        super().__init__(f"no study with id {shown_id(study_id)}")
         self.study_id = study_id
 
 
@@ -72,6 +87,11 @@ class WriteConflictError(StoreError):
 
 class StoreUnavailableError(StoreError):
     """The database did not answer in time, or refused: the operation did not happen."""
+
+
+STORE_FAILED = "the study store failed; the server's log has the database's message"
+"""What a client is told of a database error: the driver's message names the database's
+address and port, which only the operator needs (it is logged)."""
 
 
 @dataclass(frozen=True)
@@ -143,7 +163,8 @@ class Store:
         except DBAPIError as err:
             if isinstance(err, IntegrityError):
                 raise
-            raise StoreUnavailableError(f"the study store failed: {_first_line(err)}") from err
+            logger.warning("the study store failed: %s", _first_line(err))
+            raise StoreUnavailableError(STORE_FAILED) from err
         finally:
             self._slots.release()
 
@@ -265,7 +286,8 @@ class Store:
             )
             row = session.scalars(query).one_or_none()
             if row is None:
-                raise IterationNotFoundError(f"study {study_id!r} has no iteration {number}")
+                missing = f"study {shown_id(study_id)} has no iteration {number}"
+                raise IterationNotFoundError(missing)
             row.diagnosis = diagnosis
         return row
 

@@ -2,6 +2,7 @@
 POST again; 501 without the optional extra, 422s naming the field."""
 
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -47,6 +48,23 @@ def test_an_unknown_aircraft_is_a_422_at_aircraft(client):
 
     assert response.status_code == 422, response.text
     assert response.json()["detail"][0]["loc"] == ["body", "aircraft"]
+
+
+@pytest.mark.parametrize("name", ["app", "tests", "docs"])
+def test_a_folder_of_the_working_directory_is_not_an_aircraft(client, name, monkeypatch):
+    """Names are looked up in the jsbsim package only: the server's own folders (it runs from
+    the checkout) never reach JSBSim's loader, which is not even started."""
+    pytest.importorskip("jsbsim")
+    monkeypatch.chdir(Path(__file__).resolve().parents[2])
+    started = []
+    monkeypatch.setattr("subprocess.run", lambda *a, **k: started.append(a))
+
+    response = client.post(URL, json={**T6, "aircraft": name})
+
+    assert response.status_code == 422, response.text
+    [error] = response.json()["detail"]
+    assert error["loc"] == ["body", "aircraft"] and "is not one of the" in error["msg"]
+    assert started == []
 
 
 @pytest.mark.parametrize("name", ["../t6texan2", "aircraft/T37", "", "a" * 65])

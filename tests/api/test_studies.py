@@ -401,3 +401,12 @@ def test_a_fit_stored_before_residual_correlation_was_reported_still_reads(clien
     assert response.status_code == 200, response.text
     fitted = response.json()["iterations"][1]["fit"]
     assert fitted["residual_correlation"] is None and fitted["estimates"]["Cn_r"]["std"] > 0
+
+
+def test_a_404_quotes_a_long_id_cut_not_whole(client, store):
+    long_id = "a" * 20_000
+    for path in (f"/v1/studies/{long_id}", f"/v1/studies/{long_id}/history"):
+        response = client.get(path)
+        assert response.status_code == 404
+        assert len(response.content) < 300 and "(20000 characters)" in response.json()["detail"]
+    assert repr(MISSING) in client.get(f"/v1/studies/{MISSING}").json()["detail"]  # short: whole

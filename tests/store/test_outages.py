@@ -7,6 +7,7 @@ The tests of a store that is down or hung from the start need no database; those
 comes back, or hangs once opened, need the PostgreSQL of ``tests/store/conftest.py``.
 """
 
+import re
 import socket
 import threading
 import time
@@ -70,9 +71,12 @@ def timed(call, *args, **kwargs) -> tuple[httpx.Response, float]:
 
 
 def assert_unavailable(response: httpx.Response) -> None:
+    """A 503 with Retry-After that names the store but not where it is (the log does)."""
     assert response.status_code == 503, response.text
     assert int(response.headers["retry-after"]) >= 1
-    assert "store" in response.json()["detail"]
+    detail = response.json()["detail"]
+    assert "store" in detail
+    assert not re.search(r"\d+\.\d+\.\d+\.\d+|port \d+|localhost", detail), detail
 
 
 def assert_compute_and_probes_answer(
