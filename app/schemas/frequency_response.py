@@ -7,6 +7,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, StringConstraints, model_validator
 
 from app.physics.aircraft import Aircraft
+from app.physics.channels import DEFAULT_INPUT, INPUTS, OUTPUTS
 from app.physics.effects import CATALOG, SEED_UNSTEADY
 from app.physics.errors import PhysicsError
 from app.physics.model import LateralModel
@@ -16,6 +17,16 @@ from app.schemas.frequency import FrequencySpec
 from app.schemas.model import EffectSpec, EffectsSpec, build_model
 
 ModelName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
+
+PAIRS = tuple(
+    output if input_ == DEFAULT_INPUT else f"{output}/{input_}"
+    for input_ in INPUTS
+    for output in OUTPUTS
+)
+"""Every input/output pair as the answer names it: a bare output for the aileron's response,
+``"<output>/delta_r"`` for the rudder's."""
+
+PairName = Literal[PAIRS]  # type: ignore[valid-type]
 
 DEFAULT_MODELS = {
     "steady": EffectsSpec(effects=[]),
@@ -81,6 +92,14 @@ class FrequencyResponseRequest(BaseModel):
     frequency: FrequencySpec = Field(
         default_factory=lambda: FrequencySpec(start=0.1, stop=100.0, points=500),
         description="The frequencies; default: 500 log-spaced from 0.1 to 100 rad/s.",
+    )
+    pairs: list[PairName] | None = Field(
+        None,
+        min_length=1,
+        max_length=len(PAIRS),
+        description="The input/output pairs to answer, as the answer names them ('r' for "
+        "r/delta_a, 'r/delta_r'); null (default): every pair of an input the aircraft has "
+        "control power for. A dashboard plotting two curves asks for those two.",
     )
     _models: dict[str, LateralModel] = PrivateAttr()
 

@@ -1,5 +1,6 @@
 """``POST /v1/frequency-response``: Bode data and modes of one aircraft under several models."""
 
+from collections.abc import Collection
 from typing import Any
 
 import numpy as np
@@ -28,7 +29,7 @@ def compute(request: FrequencyResponseRequest) -> dict[str, Any]:
     models = request.to_models()
     return {
         "omega_rad_s": omega.tolist(),
-        **evaluate(models, omega),
+        **evaluate(models, omega, request.pairs),
         "fin": fin_data(request.aircraft),
         "resolved": resolved(request),
     }
@@ -53,8 +54,11 @@ def fin_data(spec: AircraftSpec) -> dict[str, Any]:
     }
 
 
-def evaluate(models: dict[str, LateralModel], omega: np.ndarray) -> dict[str, Any]:
-    """The ``responses`` and ``modes`` of every model at ``omega`` (rad/s).
+def evaluate(
+    models: dict[str, LateralModel], omega: np.ndarray, pairs: Collection[str] | None = None
+) -> dict[str, Any]:
+    """The ``responses`` (of ``pairs`` only, when given) and ``modes`` of every model at
+    ``omega`` (rad/s).
 
     Raises
     ------
@@ -64,7 +68,9 @@ def evaluate(models: dict[str, LateralModel], omega: np.ndarray) -> dict[str, An
     try:
         with np.errstate(over="raise", invalid="raise"):
             return {
-                "responses": {name: bode(name, m, omega) for name, m in models.items()},
+                "responses": {
+                    name: _only(bode(name, m, omega), pairs) for name, m in models.items()
+                },
                 "modes": {
                     name: [mode_data(name, x) for x in modes(m)] for name, m in models.items()
                 },
@@ -75,6 +81,12 @@ def evaluate(models: dict[str, LateralModel], omega: np.ndarray) -> dict[str, An
             "values and of the frequencies",
             field="aircraft",
         ) from err
+
+
+def _only(responses: dict[str, Any], pairs: Collection[str] | None) -> dict[str, Any]:
+    """``responses`` restricted to ``pairs`` (all of them when None); a pair of an input
+    without control power is absent either way (:func:`bode`)."""
+    return responses if pairs is None else {k: v for k, v in responses.items() if k in pairs}
 
 
 def resolved(request: FrequencyResponseRequest) -> dict[str, Any]:

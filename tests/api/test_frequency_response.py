@@ -321,3 +321,22 @@ def test_custom_transfer_on_a_sensor_lags_that_output_only(client):
     assert lagged["p"]["phase_deg"][0] - steady["p"]["phase_deg"][0] == pytest.approx(-45.0)
     assert all(lagged[o] == steady[o] for o in ("beta", "r", "phi", "ay"))
     assert body["modes"]["lagged"] == body["modes"]["steady"]
+
+
+def test_only_the_pairs_asked_for_are_answered_and_equal_to_the_whole_answer(client):
+    body = {"aircraft": {"preset": "t37"}, "frequency": {"start": 0.1, "stop": 20.0, "points": 200}}
+    whole = client.post("/v1/frequency-response", json=body).json()
+    some = client.post("/v1/frequency-response", json={**body, "pairs": ["r", "p/delta_r"]})
+    assert some.status_code == 200, some.text
+    for name, responses in some.json()["responses"].items():
+        assert set(responses) == {"r", "p/delta_r"}
+        assert responses == {k: whole["responses"][name][k] for k in responses}
+    whole_bytes = len(client.post("/v1/frequency-response", json=body).content)
+    assert len(some.content) < 0.3 * whole_bytes  # 2 of the 10 pairs: the answer shrinks
+
+
+def test_an_unknown_pair_is_a_422_at_it(client):
+    body = {"aircraft": {"preset": "t37"}, "pairs": ["r", "yaw/delta_r"]}
+    response = client.post("/v1/frequency-response", json=body)
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "pairs", 1]
