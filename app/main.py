@@ -14,7 +14,7 @@ from app.api import auth, errors, workers
 from app.api.deps import close_stores, get_store
 from app.api.main import api_router
 from app.api.middleware import BodyReadTimeout, BodySizeLimit, HeaderSizeLimit
-from app.api.observability import RequestObservation, configure_logging
+from app.api.observability import RequestObservation, UnhandledErrors, configure_logging
 from app.api.threads import one_blas_thread
 from app.config import get_settings
 from app.store import StoreUnavailableError
@@ -52,10 +52,11 @@ def _application(lifespan: Lifespan | None = None) -> FastAPI:
 @asynccontextmanager
 async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
     """The server's start and stop: BLAS on one thread; the pool of request threads sized
-    (``REQUEST_THREADS``); the worker processes that answer large bodies started; the study
-    store opened, its schema created or migrated (when the database is down, the service
-    starts anyway, ``/readyz`` says not ready, and the store opens on first use). At the
-    stop, the workers are stopped and the stores' connections closed."""
+    (``REQUEST_THREADS``); the worker processes that answer large bodies started (``/readyz``
+    says not ready until they are); the study store opened, its schema created or migrated
+    (when the database is down, the service starts anyway, ``/readyz`` says not ready, and the
+    store opens on first use). At the stop, the workers are stopped and the stores'
+    connections closed."""
     one_blas_thread()
     current_default_thread_limiter().total_tokens = get_settings().request_threads
     workers.start()
@@ -76,6 +77,7 @@ def create_app() -> FastAPI:
     settings = get_settings()
     workers.use(create_worker_app)
     app = _application(lifespan)
+    app.add_middleware(UnhandledErrors)  # innermost: its 500 passes through the CORS middleware
     app.add_middleware(BodyReadTimeout, timeout_s=settings.body_read_timeout_s)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     app.add_middleware(HeaderSizeLimit, max_bytes=settings.max_header_bytes)

@@ -9,8 +9,10 @@ Metrics (``GET /metrics``):
 - ``identification_duration_seconds{kind}``: wall-clock duration of fits and diagnoses
   (``kind`` is ``fit`` or ``diagnosis``).
 
-``route`` is the matched route's template (``/v1/presets/{name}``), or ``unmatched``, so that
-the number of series stays bounded whatever paths clients try. With several worker processes
+``route`` is the matched route's template (``/v1/presets/{name}``), or ``unmatched``;
+``method`` is one of :data:`METHODS`, or ``other``; ``status`` is a status the service chose: so
+the number of series stays bounded whatever paths and methods clients try (the log line keeps
+the request's own method and path). With several worker processes
 per server, set ``PROMETHEUS_MULTIPROC_DIR`` to an empty folder shared by the workers, and
 ``/metrics`` aggregates them (prometheus_client's multiprocess mode).
 """
@@ -43,6 +45,11 @@ REQUEST_ID_PATTERN = re.compile(r"[A-Za-z0-9._:-]{1,128}")
 ACCESS_LOGGER = "app.access"
 ERROR_LOGGER = "app.errors"
 
+METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS", "CONNECT",
+                     "TRACE"})  # fmt: skip
+"""The methods HTTP defines (RFC 9110, PATCH: RFC 5789): the ``method`` label's values, with
+``other`` for any other token a client sends."""
+
 REQUESTS = Counter("http_requests_total", "HTTP requests answered.", ["method", "route", "status"])
 LATENCY = Histogram(
     "http_request_duration_seconds",
@@ -63,39 +70,33 @@ class RequestObservation:
 
     The request id is the client's ``X-Request-ID`` when it is a plain token (letters, digits,
     ``._:-``, at most 128 characters), otherwise a new UUID; the response carries it in the
-    same header, and the log line holds it. An exception that escapes the app is logged as a
-    JSON line with the request id and its traceback, and answered with a JSON 500 naming the
-    request id (when no response has started), instead of Starlette's plain-text one.
+    same header, the log line holds it, and so does the scope's ``state`` (``request_id``), for
+    :class:`UnhandledErrors`, which answers the app's unhandled exceptions.
     """
 
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
         self.logger = logging.getLogger(ACCESS_LOGGER)
-        self.errors = logging.getLogger(ERROR_LOGGER)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
         request_id = _request_id(scope)
+        scope.setdefault("state", {})["request_id"] = request_id
         header = (REQUEST_ID_HEADER.lower().encode(), request_id.encode())
-        status, started = 500, False  # unless the app starts a response
+        status = 500  # unless the app starts a response
         start = time.perf_counter()
 
         async def send_with_id(message: Message) -> None:
-            nonlocal status, started
+            nonlocal status
             if message["type"] == "http.response.start":
-                status, started = message["status"], True
+                status = message["status"]
                 message["headers"] = [*message.get("headers", ()), header]
             await send(message)
 
         try:
             await self.app(scope, receive, send_with_id)
-        except Exception:
-            self.errors.exception("unhandled error", extra={"request_id": request_id})
-            if started:  # nothing more can be sent
-                raise
-            await _internal_error(send_with_id, request_id)
         finally:
             self.observe(scope, request_id, status, time.perf_counter() - start)
 
@@ -103,8 +104,9 @@ class RequestObservation:
         """Count the request, time it, and write its log line."""
         route = getattr(scope.get("route"), "path", "unmatched")
         method = scope["method"]
-        REQUESTS.labels(method, route, str(status)).inc()
-        LATENCY.labels(method, route).observe(duration_s)
+        label = method if method in METHODS else "other"
+        REQUESTS.labels(label, route, str(status)).inc()
+        LATENCY.labels(label, route).observe(duration_s)
         if self.logger.isEnabledFor(logging.INFO):
             self.logger.info(
                 "request",
@@ -117,6 +119,48 @@ class RequestObservation:
                     "duration_ms": round(duration_s * 1e3, 3),
                 },
             )
+
+
+class UnhandledErrors:
+    """ASGI middleware: an exception that escapes the app is logged as a JSON line with the
+    request id (set by :class:`RequestObservation`) and its traceback, and answered with a
+    JSON 500 naming the request id when no response has started (else raised again: nothing
+    more can be sent), instead of Starlette's plain-text one. Added inside the CORS middleware,
+    so that the 500 carries its headers as every other answer does: Starlette renders the
+    unhandled errors outside every middleware."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+        self.errors = logging.getLogger(ERROR_LOGGER)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def send_tracked(message: Message) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, receive, send_tracked)
+        except Exception:
+            request_id = scope["state"]["request_id"]
+            self.errors.exception("unhandled error", extra={"request_id": request_id})
+            if started:
+                raise
+            await _internal_error(send, request_id)
+
+
+async def _internal_error(send: Send, request_id: str) -> None:
+    """A JSON 500 that names the request id (the log line with the traceback holds it too)."""
+    body = json.dumps({"detail": f"internal error; request id {request_id}"}).encode()
+    await send({"type": "http.response.start", "status": 500,
+                "headers": [(b"content-type", b"application/json"),
+                            (b"content-length", str(len(body)).encode())]})  # fmt: skip
+    await send({"type": "http.response.body", "body": body})
 
 
 def _request_id(scope: Scope) -> str:
@@ -178,15 +222,6 @@ def metrics_text() -> bytes:
 # -- JSON logs --------------------------------------------------------------------------------
 RECORD_FIELDS = frozenset(vars(logging.LogRecord("", 0, "", 0, "", None, None))) | {"message"}
 """Attributes every log record has; the others are a call's ``extra`` fields."""
-
-
-async def _internal_error(send: Send, request_id: str) -> None:
-    """A JSON 500 that names the request id (the log line with the traceback holds it too)."""
-    body = json.dumps({"detail": f"internal error; request id {request_id}"}).encode()
-    await send({"type": "http.response.start", "status": 500,
-                "headers": [(b"content-type", b"application/json"),
-                            (b"content-length", str(len(body)).encode())]})  # fmt: skip
-    await send({"type": "http.response.body", "body": body})
 
 
 class JSONFormatter(logging.Formatter):

@@ -11,7 +11,14 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from prometheus_client import REGISTRY
 
-from app.api.observability import ACCESS_LOGGER, ERROR_LOGGER, JSONFormatter, RequestObservation
+from app.api import workers
+from app.api.observability import (
+    ACCESS_LOGGER,
+    ERROR_LOGGER,
+    JSONFormatter,
+    RequestObservation,
+    UnhandledErrors,
+)
 from app.config import get_settings
 from app.main import app, create_app
 from app.schemas.fit import EXAMPLE_REQUESTS as FIT_EXAMPLES
@@ -122,12 +129,12 @@ def test_readiness_is_200_when_the_store_answers(tmp_path, monkeypatch):
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path}/ready.db")
     get_settings.cache_clear()
     try:
-        response = TestClient(create_app()).get("/readyz")
+        response = TestClient(create_app()).get("/readyz")  # no lifespan: no workers to wait for
     finally:
         get_settings.cache_clear()
 
     assert response.status_code == 200
-    assert response.json() == {"status": "ready", "checks": {"store": "ok"}}
+    assert response.json() == {"status": "ready", "checks": {"store": "ok", "workers": "ok"}}
 
 
 def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
@@ -150,6 +157,7 @@ def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
 def test_readiness_is_503_when_the_sqlite_file_is_damaged_after_start(
     monkeypatch, tmp_path, damage
 ):
+    monkeypatch.setattr(workers, "start", lambda: None)  # the store's readiness alone
     folder = tmp_path / "store"
     folder.mkdir()
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{folder}/ready.db")
@@ -177,7 +185,8 @@ def test_an_unhandled_error_is_a_json_500_and_a_json_log_line_with_the_request_i
     def boom() -> None:
         raise RuntimeError("a bug")
 
-    app.add_middleware(RequestObservation)  # as app.main adds it
+    app.add_middleware(UnhandledErrors)  # as app.main adds them
+    app.add_middleware(RequestObservation)
 
     stream = io.StringIO()
     handler = logging.StreamHandler(stream)
@@ -196,3 +205,44 @@ def test_an_unhandled_error_is_a_json_500_and_a_json_log_line_with_the_request_i
     assert response.headers["x-request-id"] == "trace-42"
     (line,) = [json.loads(text) for text in stream.getvalue().splitlines()]
     assert line["request_id"] == "trace-42" and "RuntimeError: a bug" in line["exception"]
+
+
+def test_an_unhandled_error_is_a_500_with_the_cors_headers(monkeypatch):
+    """The 500 passes through the CORS middleware as every other answer does, without the
+    traceback."""
+    origin = "https://dash.example.com"
+    monkeypatch.setenv("CORS_ORIGINS", f'["{origin}"]')
+    get_settings.cache_clear()
+    try:
+        app = create_app()
+    finally:
+        get_settings.cache_clear()
+
+    @app.get("/boom")
+    def boom() -> None:
+        raise RuntimeError("a bug")
+
+    client = TestClient(app, raise_server_exceptions=False)
+    answered = client.get("/health", headers={"Origin": origin})
+    failed = client.get("/boom", headers={"Origin": origin, "X-Request-ID": "trace-43"})
+
+    assert answered.headers["access-control-allow-origin"] == origin
+    assert failed.status_code == 500
+    assert failed.headers["access-control-allow-origin"] == origin
+    assert (
+        failed.headers["access-control-expose-headers"]
+        == answered.headers["access-control-expose-headers"]
+    )
+    assert failed.json() == {"detail": "internal error; request id trace-43"}
+    assert failed.headers["x-request-id"] == "trace-43"
+
+
+def test_made_up_methods_share_one_series():
+    labels = {"route": "/health", "status": "405"}
+    before = sample("http_requests_total", method="other", **labels)
+
+    for method in ("M000001", "BREW", "PROPFIND"):
+        assert client.request(method, "/health").status_code == 405
+
+    assert sample("http_requests_total", method="other", **labels) == before + 3
+    assert sample("http_requests_total", method="BREW", **labels) == 0

@@ -1,6 +1,7 @@
 """Limits of the transport, through a real server (uvicorn on loopback, started as ``make serve``
 starts it): request heads bounded in size, request bodies in the time they may take to arrive,
-the probes answering meanwhile, and the Retry-After of a flood of fits."""
+the probes answering meanwhile, the metrics bounded whatever methods clients send, and the
+Retry-After of a flood of fits."""
 
 import contextlib
 import math
@@ -112,6 +113,24 @@ def test_many_stalled_bodies_neither_stall_the_probes_nor_outlive_the_timeout(se
 
     assert {status_of(a) for a in answers} == {408}
     assert_probes_answer_fast(server)
+
+
+def test_made_up_methods_do_not_grow_the_metrics(server):
+    """Each method a client makes up was a series of its own: 20,000 took /metrics from 40 KB
+    to 35.7 MB. They are all ``method="other"`` now."""
+    metrics = f"{server.url}/metrics"
+    httpx.get(metrics)  # its own series exists before the size is taken
+    before = len(httpx.get(metrics).content)
+    for number in range(200):
+        with socket.create_connection(address(server)) as sock:
+            sock.sendall(f"M{number:06d} /health HTTP/1.1\r\nHost: x\r\n"
+                         "Connection: close\r\n\r\n".encode())  # fmt: skip
+            assert status_of(read_answer(sock, 5.0)) == 405
+    text = httpx.get(metrics).text
+
+    assert 'http_requests_total{method="other",route="/health",status="405"} 200.0' in text
+    assert "M000000" not in text
+    assert len(text.encode()) - before < 4096  # one new series, its histogram: about 2.5 KB
 
 
 def test_the_retry_after_of_a_flood_of_fits_is_the_measured_fit_duration(tmp_path):
