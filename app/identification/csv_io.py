@@ -24,6 +24,10 @@ Two kinds, told apart by the header (line 1):
   empty or ``nan`` cell is a missing sample: the estimation refuses the gap by its sample
   index and time.
 
+Lines end in LF, CRLF or a bare CR. A number is written in ASCII as a data system writes it
+(digits, sign, decimal point, exponent; ``nan``, ``inf``), a header has at most
+:data:`MAX_COLUMNS` columns and a cell at most :data:`MAX_CELL_CHARS` characters.
+
 Layout errors (a missing or unknown column, a non-numeric cell, a ragged row) raise
 :class:`CsvFormatError` naming the file and the line; the values themselves are checked where
 the JSON measurement is.
@@ -32,7 +36,9 @@ the JSON measurement is.
 import csv
 import io
 import math
+import re
 import warnings
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -57,6 +63,19 @@ LAYOUTS = (
     f"a frequency response ({FREQUENCY_LAYOUTS}) or a time history (t, any of "
     f"{','.join(INPUTS)} and any of {','.join(OUTPUTS)})"
 )
+
+MAX_COLUMNS = 2 * (1 + len(OUTPUTS) * len(INPUTS) * len(QUANTITIES))
+"""Most columns a header may have, 62: twice the widest layout's (the wide frequency response,
+its frequency and 3 columns for each of the 5 x 2 pairs), so that a file with a few columns too
+many is still told which; a longer header is refused before any check of its columns."""
+MAX_CELL_CHARS = csv.field_size_limit()
+"""Most characters of a cell: the CSV reader's limit (its default, 131072), far above any
+number or column name."""
+NUMBER = re.compile(
+    r"[+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?|nan|inf|infinity)", re.ASCII | re.IGNORECASE
+)
+"""A number as a data system writes it: ASCII digits, a sign, a decimal point and an exponent,
+or ``nan`` / ``inf`` (``float()`` would also take ``1_000`` and the digits of other scripts)."""
 
 Row = tuple[int, list[str]]  # (line number, cells)
 
@@ -114,11 +133,11 @@ def _table(
     where = f"file {index} ({name})"
     field = f"{form_field}.{index}"
     rows = _rows(text.removeprefix("\ufeff"))
-    header = next(rows, None)
-    if header is None:
-        raise CsvFormatError(f"{where} is empty", field=field)
-    line, columns = header[0], [c.strip() for c in header[1]]
     try:
+        header = next(rows, None)
+        if header is None:
+            raise CsvFormatError("it is empty")
+        line, columns = header[0], _header(header)
         if any(c in FREQUENCY_COLUMNS for c in columns):
             return "frequency_response", _frequency_response(columns, rows)
         if "t" in columns:
@@ -129,20 +148,44 @@ def _table(
 
 
 def _rows(text: str) -> Iterator[Row]:
-    """``(line number, cells)`` of each non-blank row."""
-    reader = csv.reader(io.StringIO(text))
-    for cells in reader:
-        if any(cell.strip() for cell in cells):
-            yield reader.line_num, cells
+    """``(line number, cells)`` of each non-blank row (lines ended by LF, CRLF or CR); raise
+    at a cell over :data:`MAX_CELL_CHARS` characters, the one row the CSV reader refuses."""
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        for cells in reader:
+            if any(cell.strip() for cell in cells):
+                yield reader.line_num, cells
+    except csv.Error:  # reading lines as they are (newline=""), the one error it raises
+        raise CsvFormatError(
+            f"line {reader.line_num}: a cell is longer than {MAX_CELL_CHARS} characters, the "
+            "most a cell may have"
+        ) from None
+
+
+def _header(row: Row) -> list[str]:
+    """The column names of the header row; raise past :data:`MAX_COLUMNS` columns."""
+    line, cells = row
+    if len(cells) > MAX_COLUMNS:
+        raise CsvFormatError(
+            f"line {line}: the header has {len(cells)} columns; at most {MAX_COLUMNS} (twice "
+            f"the widest layout's, a wide frequency response of every pair); expected {LAYOUTS}"
+        )
+    return [c.strip() for c in cells]
+
+
+def _repeated(columns: list[str]) -> list[str]:
+    """The column names given more than once, sorted."""
+    return sorted(c for c, count in Counter(columns).items() if count > 1)
 
 
 def _check_header(
     columns: list[str], required: Sequence[str], optional: Sequence[str]
 ) -> dict[str, int]:
     """Column name -> position; raise on a missing, unknown or repeated column."""
-    repeated = sorted({c for c in columns if columns.count(c) > 1})
-    missing = [c for c in required if c not in columns]
-    unknown = [c for c in columns if c not in (*required, *optional)]
+    given, known = set(columns), {*required, *optional}
+    repeated = _repeated(columns)
+    missing = [c for c in required if c not in given]
+    unknown = [c for c in columns if c not in known]
     expected = ",".join(required) + "".join(f"[,{c}]" for c in optional)
     for problem, names in (("repeated", repeated), ("missing", missing), ("unknown", unknown)):
         if names:
@@ -162,12 +205,12 @@ def _cells(row: Row, width: int) -> list[str]:
 def _number(row: Row, column: str, cell: str, *, blank_is_gap: bool = False) -> float:
     if blank_is_gap and cell == "":
         return float("nan")
-    try:
-        return float(cell)
-    except ValueError:
+    if NUMBER.fullmatch(cell) is None:
         raise CsvFormatError(
-            f"line {row[0]}, column {column!r}: {cell!r} is not a number"
-        ) from None
+            f"line {row[0]}, column {column!r}: {cell!r} is not a number (ASCII digits, sign, "
+            "decimal point and exponent, or nan)"
+        )
+    return float(cell)
 
 
 # -- frequency responses -------------------------------------------------------------------------
@@ -245,7 +288,7 @@ def _channel(line: int, name: str) -> str:
 
 def _wide_header(columns: list[str], frequency: str) -> dict[str, Columns]:
     """Channel -> its quantities' positions, from the columns ``<channel>_<quantity>``."""
-    repeated = sorted({c for c in columns if columns.count(c) > 1})
+    repeated = _repeated(columns)
     if repeated:
         raise CsvFormatError(f"line 1: repeated column(s) {repeated}")
     channels: dict[str, Columns] = {}
@@ -348,7 +391,8 @@ def _fast_table(text: str, width: int) -> np.ndarray | None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-            table = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
+            lines = io.StringIO(text, newline="")  # LF, CRLF or CR
+            table = np.loadtxt(lines, delimiter=",", skiprows=1, ndmin=2)
     except ValueError:
         return None
     return table if table.shape[1] == width or table.size == 0 else None

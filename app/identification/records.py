@@ -17,10 +17,17 @@ MIN_SAMPLES = 16
 UNIFORM_TOLERANCE = 0.01
 """Largest departure of one sampling step from the record's mean step, as a fraction of it."""
 
+MAX_SAMPLE = 1e9
+"""Largest magnitude of an input or output sample an estimate takes, in the signal's unit (rad,
+rad/s, ft/s^2 or m/s^2): no flight signal comes near it, and the estimate transforms the
+signals in single precision (largest 3.4e38), whose squared spectral lines stay finite for
+records of up to 1e9 samples of this size."""
+
 
 def check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
-    """Validate every record; return the output names (the same in every record, in any
-    column order), in the order of :data:`~app.physics.channels.OUTPUTS`."""
+    """Validate every record for an estimate (:func:`check_record`, and every input and output
+    sample within :data:`MAX_SAMPLE`); return the output names (the same in every record, in
+    any column order), in the order of :data:`~app.physics.channels.OUTPUTS`."""
     if not records:
         raise MeasurementError("at least one record is needed", field="records")
     held = list(records[0].outputs)
@@ -38,7 +45,22 @@ def check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
                 field=f"records.{i}",
             )
         check_record(record, f"records.{i}")
+        for name, values in (*record.inputs.items(), *record.outputs.items()):
+            _check_magnitude(np.asarray(values, dtype=float), record.t, f"records.{i}.{name}")
     return tuple(ordered_outputs(held))
+
+
+def _check_magnitude(values: np.ndarray, t: np.ndarray, field: str) -> None:
+    """Raise at the first sample of ``values`` beyond :data:`MAX_SAMPLE` (``t``: times, s)."""
+    beyond = np.abs(values) > MAX_SAMPLE
+    if beyond.any():
+        k = int(np.argmax(beyond))
+        raise MeasurementError(
+            f"sample {k} (t = {t[k]:.6g} s) is {values[k]:.6g}, out of the range an estimate "
+            f"takes, +-{MAX_SAMPLE:g} (in rad, rad/s, ft/s^2 or m/s^2; its transforms are in "
+            "single precision, whose range such values overflow): check the signal's unit",
+            field=field,
+        )
 
 
 def ordered_outputs(names: Iterable[str]) -> list[str]:

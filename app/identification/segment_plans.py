@@ -238,6 +238,8 @@ def plan_windows(
     rate = sample_rate(records)
     if windows_s is None:
         sizes = [r.t.size for r in records]
+        if band_rad_s is not None:  # before the windows its low edge sets
+            _check_band(band_rad_s, rate, max(sizes))
         lengths = _default_windows(sizes, overlap, band_rad_s or _top_only(rate, excited), rate)
         hann = _plans(records, lengths, band_rad_s, overlap, excited)
         if not settled(records):

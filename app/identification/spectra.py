@@ -262,7 +262,8 @@ def estimate_frequency_response(
             "in which each input moves alone with these, or fly the inputs independently",
             field="records",
         )
-    dropped = _unusable_pairs(pairs, composite.coherence)
+    still = {name for name in names if all(np.ptp(r.outputs[name]) == 0 for r in records)}
+    dropped = _unusable_pairs(pairs, composite.coherence, still)
     if len(dropped) == len(pairs):
         name, input_name = pairs[0]
         reasons = "; ".join(f"{pair_name(pair)} ({why})" for pair, why in dropped.items())
@@ -309,16 +310,21 @@ def estimate_frequency_response(
     )
 
 
-def _unusable_pairs(pairs: Sequence[tuple[str, str]], coherence: np.ndarray) -> dict[str, str]:
+def _unusable_pairs(
+    pairs: Sequence[tuple[str, str]], coherence: np.ndarray, still: Collection[str]
+) -> dict[str, str]:
     """The pairs (``(output, input)``, each with its row of ``coherence``) that keep fewer
     than 3 points of coherence >= 0.6, by channel name, each with why (a NaN coherence, that
-    of a constant output, is not usable)."""
+    of a constant output, is not usable); ``still``: the outputs constant in every record."""
     dropped = {}
     for (output, input_name), row in zip(pairs, coherence, strict=True):
         if (shortfall := usable_shortfall(row)) is not None:
-            dropped[_channel(output, input_name)] = (
-                f"{shortfall}: {output} not excited by {input_name} in this band"
+            why = (
+                f"{output} does not move (it is constant in every record)"
+                if output in still
+                else f"{output} not excited by {input_name} in this band"
             )
+            dropped[_channel(output, input_name)] = f"{shortfall}: {why}"
     return dropped
 
 

@@ -104,8 +104,15 @@ def approximate(
             "modes and the fin's lag lie within 0.01-100 rad/s, and each decade adds lag states",
             field="band_rad_s",
         )
-    airframe, filters = split_filters(model)
     top = high * RATE_EXTENSION
+    if not np.isfinite(top):
+        raise PhysicsError(
+            f"band {band_rad_s} rad/s: the lag rates reach {RATE_EXTENSION:g} times its upper "
+            "frequency, which overflows double precision; the lateral modes and the fin's lag "
+            "lie within 0.01-100 rad/s",
+            field="band_rad_s",
+        )
+    airframe, filters = split_filters(model)
     count = max(2, int(np.ceil(lags_per_decade * np.log10(top / low))) + 1)
     rates = np.geomspace(low, top, count)
     matrices, states = _fitted_airframe(airframe, np.geomspace(low, high, FIT_POINTS), rates)

@@ -270,10 +270,19 @@ def fastest_growth(model: LateralModel) -> float:
 
 
 def _roots_right_of(model: LateralModel, x: float) -> int:
-    """The number of roots of ``det(s I - A(s))`` with ``Re s > x`` (see :func:`fastest_growth`)."""
+    """The number of roots of ``det(s I - A(s))`` with ``Re s > x`` (1/s; see
+    :func:`fastest_growth`); raise ``PhysicsError`` at ``model`` when the determinant is not
+    finite on that line (values of extreme magnitude), which leaves its phase undefined."""
     omega = np.geomspace(1e-6, 1e5, 4000)
     s = x + 1j * np.concatenate([-omega[::-1], [0.0], omega])
     with np.errstate(all="ignore"):
         ratio = model.characteristic(s) / (s + 10.0) ** 4
+    if not np.all(np.isfinite(ratio)):
+        raise PhysicsError(
+            f"det(s I - A(s)) overflows double precision on the line Re s = {x:.6g} 1/s, where "
+            "the model's growth is sought: check the magnitudes of the aircraft's values and of "
+            "the effects' parameters",
+            field="model",
+        )
     phase = np.unwrap(np.angle(ratio))
     return int(round(-(phase[-1] - phase[0]) / (2.0 * np.pi)))

@@ -180,12 +180,28 @@ def discretise(A: np.ndarray, B: np.ndarray, dt: float, hold: str) -> tuple[np.n
     first block row holds ``Phi = exp(A dt)``, ``Gamma0 = int_0^dt exp(A t) dt B`` and
     ``Gamma1``. A zero-order hold has ``Gamma1 = 0``. Valid for unstable ``A`` (a divergent
     spiral) as for stable ones.
+
+    Raises
+    ------
+    PhysicsError
+        At ``model`` when the transition is not finite in double precision: ``A`` (1/s) or
+        ``B`` (per s and unit of input) of extreme magnitude (a derivative of 1e300, a mass of
+        1e-300), whose exponential over ``dt`` (s) overflows.
     """
     n, m = B.shape
     block = np.zeros((n + 2 * m, n + 2 * m))
     block[:n, :n], block[:n, n : n + m] = A * dt, B * dt
     block[n : n + m, n + m :] = np.eye(m)
-    exponential = expm(block)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused just below
+        exponential = expm(block)
+    if not np.all(np.isfinite(exponential)):
+        raise PhysicsError(
+            f"the model's transition over {dt:.6g} s (a sample or part of one) overflows double "
+            f"precision: its state space reaches {np.max(np.abs(A)):.3g} 1/s in A and "
+            f"{np.max(np.abs(B), initial=0.0):.3g} in B (values of extreme magnitude); check the "
+            "magnitudes of the aircraft's values and of the effects' parameters",
+            field="model",
+        )
     gamma1 = exponential[:n, n + m :] if hold == "foh" else np.zeros((n, m))
     return exponential[:n, :n], exponential[:n, n : n + m], gamma1
 
