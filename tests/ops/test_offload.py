@@ -126,7 +126,7 @@ def test_livez_stays_responsive_under_a_flood_of_large_time_histories(tmp_path):
     latencies_ms: list[float] = []
     with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
         probes = httpx.Client(base_url=server.url, timeout=30)
-        probes.get("/livez")
+        until_ready(probes)  # traffic comes once ready: the workers' start is not the flood's
         with ThreadPoolExecutor(12) as pool:
             flood = [pool.submit(httpx.post, f"{server.url}/v1/compare", **post) for _ in range(24)]
             while not all(f.done() for f in flood):
@@ -222,6 +222,18 @@ def test_a_worker_that_ended_as_it_was_handed_a_request_hands_it_to_another(
     assert "ended (killed by SIGKILL) before it took POST /v1/compare" in log.getvalue()
 
 
+def until_ready(probes: httpx.Client) -> tuple[list[httpx.Response], httpx.Response]:
+    """Poll ``/readyz`` until it is a 200 (within the workers' start-up limit): its 503s, and
+    the 200."""
+    starting = []
+    deadline = time.monotonic() + workers.STARTUP_TIMEOUT_S
+    while (ready := probes.get("/readyz")).status_code != 200:
+        starting.append(ready)
+        assert time.monotonic() < deadline, ready.text
+        time.sleep(0.05)
+    return starting, ready
+
+
 def test_readyz_is_a_503_until_the_workers_are_ready_then_a_large_body_is_prompt(tmp_path):
     """The first probe, some 0.1 s after the server's start, finds the workers importing the
     service (2-6 s); from the first 200, a 1 MB time history is answered within 1.5 s (it took
@@ -230,12 +242,7 @@ def test_readyz_is_a_503_until_the_workers_are_ready_then_a_large_body_is_prompt
     expected = get_settings().max_concurrent_heavy
     with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
         probes = httpx.Client(base_url=server.url, timeout=10)
-        starting = []
-        deadline = time.monotonic() + workers.STARTUP_TIMEOUT_S
-        while (ready := probes.get("/readyz")).status_code != 200:
-            starting.append(ready)
-            assert time.monotonic() < deadline, ready.text
-            time.sleep(0.05)
+        starting, ready = until_ready(probes)
         start = time.perf_counter()
         answer = httpx.post(f"{server.url}/v1/compare", content=body, headers=JSON, timeout=30)
         took = time.perf_counter() - start
