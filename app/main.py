@@ -52,11 +52,10 @@ def _application(lifespan: Lifespan | None = None) -> FastAPI:
 @asynccontextmanager
 async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
     """The server's start and stop: BLAS on one thread; the pool of request threads sized
-    (``REQUEST_THREADS``); the worker processes that answer large bodies started (``/readyz``
-    says not ready until they are); the study store opened, its schema created or migrated
-    (when the database is down, the service starts anyway, ``/readyz`` says not ready, and the
-    store opens on first use). At the stop, the workers are stopped and the stores'
-    connections closed."""
+    (``REQUEST_THREADS``); the worker processes that answer large bodies started; the study
+    store opened, its schema created or migrated (when the database is down, the service
+    starts anyway, ``/readyz`` says not ready, and the store opens on first use). At the
+    stop, the workers are stopped and the stores' connections closed."""
     one_blas_thread()
     current_default_thread_limiter().total_tokens = get_settings().request_threads
     workers.start()

@@ -11,7 +11,7 @@ from collections.abc import Awaitable, Callable
 import anyio.to_thread
 from fastapi import Request, Response
 
-from app.api import worker_process, workers
+from app.api import workers
 from app.api.limits import heavy_slots
 from app.config import get_settings
 
@@ -20,13 +20,13 @@ Handler = Callable[[Request], Awaitable[Response]]
 
 async def handle(handler: Handler, request: Request) -> Response:
     """``handler(request)``, or its response from a worker when the request's body is large."""
-    if worker_process.in_worker() or not _may_have_large_body(request):
+    if workers.in_worker() or not _may_have_large_body(request):
         return await handler(request)
     body = await request.body()
     if len(body) < get_settings().offload_body_bytes:
         return await handler(request)
-    scope = {key: request.scope[key] for key in worker_process.SCOPE_KEYS if key in request.scope}
-    reply = await anyio.to_thread.run_sync(_answered_by_a_worker, worker_process.Job(scope, body))
+    scope = {key: request.scope[key] for key in workers.SCOPE_KEYS if key in request.scope}
+    reply = await anyio.to_thread.run_sync(_answered_by_a_worker, workers.Job(scope, body))
     response = Response(content=reply.body, status_code=reply.status)
     response.raw_headers = reply.headers
     return response
@@ -39,7 +39,7 @@ def _may_have_large_body(request: Request) -> bool:
     return "transfer-encoding" in request.headers
 
 
-def _answered_by_a_worker(job: worker_process.Job) -> worker_process.Reply:
+def _answered_by_a_worker(job: workers.Job) -> workers.Reply:
     """``job`` answered by a worker once a slot is free (a 503 when none frees in time)."""
     time_limit_s = get_settings().worker_time_limit_s
     with heavy_slots().slot(time_limit_s):

@@ -34,14 +34,8 @@ class Readiness(BaseModel):
     model_config = ConfigDict(
         json_schema_extra={
             "examples": [
-                {"status": "ready", "checks": {"store": "ok", "workers": "ok"}},
-                {
-                    "status": "unavailable",
-                    "checks": {
-                        "store": "ok",
-                        "workers": "starting: 1 of 2 worker processes ready",
-                    },
-                },
+                {"status": "ready", "checks": {"store": "ok"}},
+                {"status": "unavailable", "checks": {"store": "unreachable (OperationalError)"}},
             ]
         }
     )
@@ -50,6 +44,5 @@ class Readiness(BaseModel):
         description="``ready`` when every check passed (HTTP 200), else ``unavailable`` (503)."
     )
     checks: dict[str, str] = Field(
-        description="Per dependency (``store``: the study database; ``workers``: the worker "
-        "processes that answer large bodies), ``ok`` or what failed."
+        description="Per dependency (``store``: the study database), ``ok`` or what failed."
     )

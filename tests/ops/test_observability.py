@@ -11,7 +11,6 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from prometheus_client import REGISTRY
 
-from app.api import workers
 from app.api.observability import (
     ACCESS_LOGGER,
     ERROR_LOGGER,
@@ -129,12 +128,12 @@ def test_readiness_is_200_when_the_store_answers(tmp_path, monkeypatch):
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path}/ready.db")
     get_settings.cache_clear()
     try:
-        response = TestClient(create_app()).get("/readyz")  # no lifespan: no workers to wait for
+        response = TestClient(create_app()).get("/readyz")
     finally:
         get_settings.cache_clear()
 
     assert response.status_code == 200
-    assert response.json() == {"status": "ready", "checks": {"store": "ok", "workers": "ok"}}
+    assert response.json() == {"status": "ready", "checks": {"store": "ok"}}
 
 
 def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
@@ -157,7 +156,6 @@ def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
 def test_readiness_is_503_when_the_sqlite_file_is_damaged_after_start(
     monkeypatch, tmp_path, damage
 ):
-    monkeypatch.setattr(workers, "start", lambda: None)  # the store's readiness alone
     folder = tmp_path / "store"
     folder.mkdir()
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{folder}/ready.db")

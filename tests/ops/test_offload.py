@@ -1,13 +1,10 @@
 """Large request bodies are decoded, validated and answered by worker processes
 (:mod:`app.api.workers`): in process, the same answer as this process gives, within the
-workers' time limit, with their identifications in this process's metrics, and a worker that
-dies replaced; through a real server, the workers' start with it, at a lower priority,
-``/readyz`` waiting for them, a worker killed while idle replaced before a request meets it,
-and the probes' latency under a flood of large time histories."""
+workers' time limit, with their identifications in this process's metrics; through a real
+server, the workers' start with it, at a lower priority, and the probes' latency under a flood
+of large time histories."""
 
-import io
 import json
-import logging
 import multiprocessing
 import os
 import signal
@@ -20,15 +17,12 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from app.api import worker_process, workers
+from app.api import workers
 from app.config import get_settings
 from app.main import app
 from harness.server import loopback_server
 
 JSON = {"content-type": "application/json"}
-A_START_S = 15
-"""More than a worker takes to start, s (2-6 s on two busy cores): the bound of the
-``Retry-After`` of a 503 of a worker that was replaced."""
 
 
 @pytest.fixture
@@ -47,12 +41,12 @@ def settings_from(monkeypatch):
 
 
 @pytest.fixture
-def answered_by_workers(monkeypatch) -> list[worker_process.Job]:
+def answered_by_workers(monkeypatch) -> list[workers.Job]:
     """The jobs that the workers answer."""
-    jobs: list[worker_process.Job] = []
+    jobs: list[workers.Job] = []
     answer = workers.answer
 
-    def recorded(job: worker_process.Job, time_limit_s: float) -> worker_process.Reply:
+    def recorded(job: workers.Job, time_limit_s: float) -> workers.Reply:
         jobs.append(job)
         return answer(job, time_limit_s)
 
@@ -88,9 +82,8 @@ def test_a_worker_past_its_time_limit_is_replaced_and_its_request_is_a_503(setti
     stopped = client.post("/v1/compare", content=slow, headers=JSON)
     took = time.perf_counter() - start
 
-    assert stopped.status_code == 503
-    assert "WORKER_TIME_LIMIT_S=0.3 s and was killed" in stopped.json()["detail"]
-    assert 1 <= int(stopped.headers["Retry-After"]) <= A_START_S  # the replacement's start
+    assert stopped.status_code == 503 and "Retry-After" in stopped.headers
+    assert "WORKER_TIME_LIMIT_S=0.3" in stopped.json()["detail"]
     assert took < 1.5
     assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
 
@@ -126,7 +119,7 @@ def test_livez_stays_responsive_under_a_flood_of_large_time_histories(tmp_path):
     latencies_ms: list[float] = []
     with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
         probes = httpx.Client(base_url=server.url, timeout=30)
-        until_ready(probes)  # traffic comes once ready: the workers' start is not the flood's
+        probes.get("/livez")
         with ThreadPoolExecutor(12) as pool:
             flood = [pool.submit(httpx.post, f"{server.url}/v1/compare", **post) for _ in range(24)]
             while not all(f.done() for f in flood):
@@ -164,7 +157,7 @@ def test_the_workers_start_with_the_server_at_a_lower_priority(tmp_path):
         server_priority = os.getpriority(os.PRIO_PROCESS, server.process.pid)
         deadline = time.monotonic() + workers.STARTUP_TIMEOUT_S
         while not all(os.getpriority(os.PRIO_PROCESS, pid) == server_priority
-                      + worker_process.WORKER_NICENESS for pid in found):  # fmt: skip
+                      + workers.WORKER_NICENESS for pid in found):  # fmt: skip
             assert time.monotonic() < deadline, [os.getpriority(os.PRIO_PROCESS, p) for p in found]
             time.sleep(0.1)
 
@@ -182,110 +175,6 @@ def test_a_worker_that_dies_is_replaced_and_its_request_is_a_503(settings_from):
         os.kill(worker.pid, signal.SIGKILL)
         died = answer.result(timeout=30)
 
-    assert died.status_code == 503
-    assert "died (killed by SIGKILL) before it answered" in died.json()["detail"]
-    assert "smaller" not in died.json()["detail"]
-    assert 1 <= int(died.headers["Retry-After"]) <= A_START_S
+    assert died.status_code == 503 and "Retry-After" in died.headers
+    assert f"ended (exit code -{signal.SIGKILL})" in died.json()["detail"]
     assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
-
-
-def test_a_worker_that_ended_as_it_was_handed_a_request_hands_it_to_another(
-    settings_from, monkeypatch
-):
-    """The instant between the pool's check that the worker lives and the job's sending: the
-    job goes to the replacement, and the request is answered."""
-    settings_from(OFFLOAD_BODY_BYTES="65536", MAX_CONCURRENT_HEAVY="1")
-    client = TestClient(app)
-    quick = time_history_body(3_000)
-    assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
-    checkout = workers.WorkerPool._checkout
-    killed: list[int] = []
-
-    def dies_once_handed(pool: workers.WorkerPool):
-        worker = checkout(pool)
-        if not killed:
-            killed.append(worker.process.pid)
-            os.kill(worker.process.pid, signal.SIGKILL)
-            worker.process.join()
-        return worker
-
-    monkeypatch.setattr(workers.WorkerPool, "_checkout", dies_once_handed)
-    log = io.StringIO()
-    handler = logging.StreamHandler(log)
-    logging.getLogger(workers.__name__).addHandler(handler)
-    try:
-        answered = client.post("/v1/compare", content=quick, headers=JSON)
-    finally:
-        logging.getLogger(workers.__name__).removeHandler(handler)
-
-    assert answered.status_code == 200
-    assert "ended (killed by SIGKILL) before it took POST /v1/compare" in log.getvalue()
-
-
-def until_ready(probes: httpx.Client) -> tuple[list[httpx.Response], httpx.Response]:
-    """Poll ``/readyz`` until it is a 200 (within the workers' start-up limit): its 503s, and
-    the 200."""
-    starting = []
-    deadline = time.monotonic() + workers.STARTUP_TIMEOUT_S
-    while (ready := probes.get("/readyz")).status_code != 200:
-        starting.append(ready)
-        assert time.monotonic() < deadline, ready.text
-        time.sleep(0.05)
-    return starting, ready
-
-
-def test_readyz_is_a_503_until_the_workers_are_ready_then_a_large_body_is_prompt(tmp_path):
-    """The first probe, some 0.1 s after the server's start, finds the workers importing the
-    service (2-6 s); from the first 200, a 1 MB time history is answered within 1.5 s (it took
-    4-10.7 s when the probe did not wait for them)."""
-    body = time_history_body(20_000)
-    expected = get_settings().max_concurrent_heavy
-    with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
-        probes = httpx.Client(base_url=server.url, timeout=10)
-        starting, ready = until_ready(probes)
-        start = time.perf_counter()
-        answer = httpx.post(f"{server.url}/v1/compare", content=body, headers=JSON, timeout=30)
-        took = time.perf_counter() - start
-        assert len(spawned_workers(server.process.pid)) == expected
-
-    print(f"{len(starting)} probes 503 while the workers started; then {len(body)} bytes "
-          f"answered in {took:.2f} s")  # fmt: skip
-    assert starting, "ready before its workers could have started"
-    assert {r.status_code for r in starting} == {503}
-    checks = starting[0].json()["checks"]
-    assert checks["store"] == "ok"
-    assert checks["workers"].startswith("starting: ")
-    assert f"of {expected} worker processes ready" in checks["workers"]
-    assert ready.json() == {"status": "ready", "checks": {"store": "ok", "workers": "ok"}}
-    assert answer.status_code == 200 and took < 1.5, took
-
-
-def test_workers_killed_while_idle_are_replaced_before_a_request_meets_them(tmp_path):
-    """Every worker killed while idle: the next large body is answered (by a replacement), and
-    ``/readyz`` says why it is a 503 until the replacements are ready."""
-    quick = time_history_body(3_000)
-    with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
-        probes = httpx.Client(base_url=server.url, timeout=10)
-        deadline = time.monotonic() + workers.STARTUP_TIMEOUT_S
-        while probes.get("/readyz").status_code != 200:
-            assert time.monotonic() < deadline
-            time.sleep(0.05)
-        killed = spawned_workers(server.process.pid)
-        for pid in killed:
-            os.kill(pid, signal.SIGKILL)
-        with ThreadPoolExecutor(1) as pool:
-            answer = pool.submit(httpx.post, f"{server.url}/v1/compare", content=quick,
-                                 headers=JSON, timeout=60)  # fmt: skip
-            readiness = []
-            while (ready := probes.get("/readyz")).status_code != 200 or not readiness:
-                if ready.status_code == 503:
-                    readiness.append(ready.json()["checks"]["workers"])
-                assert time.monotonic() < deadline + workers.STARTUP_TIMEOUT_S, readiness
-                time.sleep(0.05)
-            answered = answer.result(timeout=60)
-        replacements = spawned_workers(server.process.pid)
-
-    assert answered.status_code == 200, answered.text
-    # seen by the supervisor ("while idle") or by the request ("before it took POST ...")
-    assert any("(killed by SIGKILL)" in why for why in readiness), readiness
-    assert len(replacements) == len(killed) and not set(replacements) & set(killed)

@@ -8,7 +8,6 @@ from typing import Any
 from fastapi import APIRouter, Response, status
 from fastapi.responses import JSONResponse
 
-from app.api import workers
 from app.api.deps import get_store
 from app.api.liveness import ThreadProgress
 from app.api.observability import metrics_text
@@ -53,21 +52,16 @@ async def livez() -> Response:
 
 @router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")
 async def readyz() -> Response:
-    """200 when the study store answers a read of its studies table and every worker process
-    for large bodies is ready; 503 when the store does not answer or takes over 2 s, or while
-    workers start (at the server's start, or replacing one that died), each check saying
-    what failed (a load balancer then sends this replica no traffic). Once a store check
-    failed, the probe answers 503 at once, each time starting the next check when none runs,
-    until a check passes."""
-    store = await readiness_of(get_settings().database_url, check_store).problem()
-    starting = workers.problem()
-    if store is not None:
-        logger.warning("readiness: the store failed its check: %s", store)
-    checks = {"store": store or "ok", "workers": starting or "ok"}
-    if store is not None or starting is not None:
-        body = Readiness(status="unavailable", checks=checks)
+    """Check that the study store answers a read of its studies table: 200 when it does, 503
+    when it does not or takes over 2 s (a load balancer then sends this replica no traffic).
+    Once a check failed, the probe answers 503 at once, each time starting the next check
+    when none runs, until a check passes."""
+    problem = await readiness_of(get_settings().database_url, check_store).problem()
+    if problem is not None:
+        logger.warning("readiness: the store failed its check: %s", problem)
+        body = Readiness(status="unavailable", checks={"store": problem})
         return JSONResponse(body.model_dump(), status_code=status.HTTP_503_SERVICE_UNAVAILABLE)
-    return JSONResponse(Readiness(status="ready", checks=checks).model_dump())
+    return JSONResponse(Readiness(status="ready", checks={"store": "ok"}).model_dump())
 
 
 def check_store() -> None:
