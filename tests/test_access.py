@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from app.api import workers
 from app.config import get_settings
 from app.main import create_app
 from app.schemas.measurement import EXAMPLE_FREQUENCY_RESPONSE
@@ -37,6 +38,7 @@ def service(monkeypatch, tmp_path) -> Iterator[Service]:
 
     yield configured
     get_settings.cache_clear()
+    workers.stop_pool()
 
 
 def bearer(key: str) -> dict[str, str]:
@@ -175,8 +177,10 @@ def test_require_key_for_compute_closes_the_compute_endpoints_only(service):
     assert refused.status_code == 401 and "www-authenticate" in refused.headers
     assert served.status_code == 200
     assert client.get("/v1/presets").status_code == 401
-    for probe in ("/health", "/livez", "/readyz", "/metrics"):
+    for probe in ("/health", "/livez", "/metrics"):
         assert client.get(probe).status_code == 200, probe
+    readiness = client.get("/readyz")  # a 503 while the workers start: not a 401
+    assert readiness.status_code in (200, 503) and "checks" in readiness.json()
 
 
 def test_keys_are_read_from_a_file_without_its_comments(service, tmp_path: Path):

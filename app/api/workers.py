@@ -27,18 +27,21 @@ comes first.
 """
 
 import asyncio
+import atexit
 import contextlib
 import logging
+import math
 import multiprocessing
 import os
 import pickle
 import queue
 import signal
 import threading
+import time
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from multiprocessing.connection import Connection
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from fastapi import HTTPException, status
@@ -94,35 +97,61 @@ class WorkerError(RuntimeError):
 
 
 class _Worker:
-    """One worker process and this process's end of its pipe."""
+    """One worker process and this process's end of its pipe. Its lock is held while it
+    answers a job and while it is checked or replaced, so that a check never meets a job."""
 
     def __init__(self, context: Any, app_factory: Callable[[], Any]) -> None:
-        self.connection, child = context.Pipe()
-        self.process = context.Process(target=serve, args=(child, app_factory), daemon=True)
+        self._context, self._factory = context, app_factory
+        self.lock = threading.Lock()
+        self.start_s = STARTUP_TIMEOUT_S  # until one start is measured
+        self._spawn()
+
+    def _spawn(self) -> None:
+        self.connection, child = self._context.Pipe()
+        self.process = self._context.Process(target=serve, args=(child, self._factory), daemon=True)
         self.process.start()
         child.close()
         self.ready = False
+        self._spawned = time.monotonic()
 
     def answer(self, job: bytes, time_limit_s: float) -> Reply:
         """The worker's reply to ``job``; raises :class:`_NoAnswerError` when it gave none within
         ``time_limit_s`` (counted once it is ready) or ended."""
         try:
-            if not self.started():
+            if not self.started(STARTUP_TIMEOUT_S):
                 raise _NoAnswerError(f"did not start within {STARTUP_TIMEOUT_S:g} s")
             self.connection.send_bytes(job)
             if not self.connection.poll(time_limit_s):
-                raise _NoAnswerError(f"ran past WORKER_TIME_LIMIT_S={time_limit_s:g} s")
+                raise _NoAnswerError(f"ran past WORKER_TIME_LIMIT_S={time_limit_s:g} s and "
+                                     "was killed")  # fmt: skip
             reply: Reply = pickle.loads(self.connection.recv_bytes())
         except (EOFError, OSError) as err:
             self.process.join(1.0)
-            raise _NoAnswerError(f"ended (exit code {self.process.exitcode})") from err
+            raise _NoAnswerError(f"died ({self.how_it_ended()}) before it answered") from err
         return reply
 
-    def started(self) -> bool:
-        """Whether the worker said it is ready, waiting up to ``STARTUP_TIMEOUT_S`` for it."""
-        if not self.ready and self.connection.poll(STARTUP_TIMEOUT_S):
+    def started(self, wait_s: float) -> bool:
+        """Whether the worker said it is ready, waiting up to ``wait_s`` for it (s)."""
+        if not self.ready and self.connection.poll(wait_s):
             self.ready = self.connection.recv_bytes() == _READY
+            self.start_s = time.monotonic() - self._spawned
         return self.ready
+
+    def ended(self) -> bool:
+        """Whether the process has ended (without reaping it: safe beside ``join``)."""
+        return bool(wait([self.process.sentinel], 0))
+
+    def how_it_ended(self) -> str:
+        self.process.join(1.0)  # it has ended: this reaps it, for its exit code
+        code = self.process.exitcode
+        if code is not None and code < 0:
+            return f"killed by {signal.Signals(-code).name}"
+        return f"exit code {code}"
+
+    def replace(self) -> None:
+        """Stop the process and start another in its place."""
+        self.stop()
+        self._spawn()
 
     def stop(self) -> None:
         self.process.kill()
@@ -131,15 +160,24 @@ class _Worker:
 
 
 class WorkerPool:
-    """``size`` workers, each answering one request at a time; blocking calls, for a thread."""
+    """``size`` workers, each answering one request at a time; blocking calls, for a thread.
+
+    A worker found ended while idle is replaced: by the pool's watcher thread, which sleeps
+    until a worker's process ends (or a second passes), by :meth:`readiness`, or, at the
+    latest, when a request is handed to it, which then waits for the replacement's start
+    rather than fail.
+    """
 
     def __init__(self, size: int, settings: Settings, app_factory: Callable[[], Any]) -> None:
         self.settings = settings
-        self._context = multiprocessing.get_context("spawn")
-        self._factory = app_factory
+        context = multiprocessing.get_context("spawn")
+        self._workers = [_Worker(context, app_factory) for _ in range(size)]
         self._idle: queue.SimpleQueue[_Worker] = queue.SimpleQueue()
-        for _ in range(size):
-            self._idle.put(_Worker(self._context, app_factory))
+        for worker in self._workers:
+            self._idle.put(worker)
+        self._replaced: str | None = None
+        self._stopped = threading.Event()
+        threading.Thread(target=self._watch, name="workers-watch", daemon=True).start()
 
     def answer(self, job: Job, time_limit_s: float) -> Reply:
         """A worker's reply to ``job``; a 503 when none answered within ``time_limit_s``.
@@ -148,35 +186,77 @@ class WorkerPool:
         """
         worker = self._idle.get()
         try:
-            return worker.answer(pickle.dumps(job, pickle.HIGHEST_PROTOCOL), time_limit_s)
-        except _NoAnswerError as why:
-            logger.warning("a worker %s on %s %s: replaced", why, job.scope["method"],
-                           job.scope["path"])  # fmt: skip
-            worker.stop()
-            worker = _Worker(self._context, self._factory)
-            raise HTTPException(
-                status.HTTP_503_SERVICE_UNAVAILABLE,
-                detail=f"the worker handling the request {why} and was stopped; if it ran "
-                "out of time, send a smaller request (fewer samples, fewer free parameters)",
-                headers={"Retry-After": str(max(1, round(time_limit_s)))},
-            ) from None
+            with worker.lock:
+                if worker.ended():
+                    self._replace(worker, "ended", f"before it took {_request(job)}")
+                try:
+                    return worker.answer(pickle.dumps(job, pickle.HIGHEST_PROTOCOL),
+                                         time_limit_s)  # fmt: skip
+                except _NoAnswerError as why:
+                    self._replace(worker, str(why), f"on {_request(job)}")
+                    raise HTTPException(
+                        status.HTTP_503_SERVICE_UNAVAILABLE,
+                        detail=f"the worker handling the request {why}; it is replaced",
+                        headers={"Retry-After": str(max(1, math.ceil(worker.start_s)))},
+                    ) from None
         finally:
             self._idle.put(worker)
 
+    def readiness(self) -> str | None:
+        """None when every worker is ready or busy; else what is not, for ``/readyz``."""
+        ready = 0
+        for worker in self._workers:
+            if not worker.lock.acquire(blocking=False):
+                ready += 1  # busy with a job: it was ready
+                continue
+            try:
+                if worker.ended():
+                    self._replace(worker, "ended", "while idle")
+                ready += worker.started(0)
+            finally:
+                worker.lock.release()
+        if ready == len(self._workers):
+            return None
+        why = f" (replacing one that {self._replaced})" if self._replaced else ""
+        return f"starting: {ready} of {len(self._workers)} worker processes ready{why}"
+
     def wait_ready(self) -> None:
-        """Wait until every idle worker has started (up to ``STARTUP_TIMEOUT_S`` each)."""
-        for worker in [self._idle.get() for _ in range(self._idle.qsize())]:
-            with contextlib.suppress(EOFError, OSError):  # its first job will replace it
-                worker.started()
-            self._idle.put(worker)
+        """Wait until every worker has started (up to ``STARTUP_TIMEOUT_S`` each)."""
+        for worker in self._workers:
+            with worker.lock:
+                worker.started(STARTUP_TIMEOUT_S)
+
+    def _replace(self, worker: _Worker, why: str, when: str) -> None:
+        """Replace ``worker`` (its lock held), saying why in the log and in readiness."""
+        if why == "ended":
+            why = f"ended ({worker.how_it_ended()})"
+        logger.warning("a worker %s %s: replaced", why, when)
+        self._replaced = f"{why} {when}"
+        worker.replace()
+
+    def _watch(self) -> None:
+        """Replace the idle workers whose process ended, as soon as it ended."""
+        while not self._stopped.is_set():
+            running = [worker.process.sentinel for worker in self._workers if not worker.ended()]
+            wait(running, timeout=1.0)  # an ended busy worker is its request's to replace
+            for worker in self._workers:
+                if worker.ended() and worker.lock.acquire(blocking=False):
+                    try:
+                        if not self._stopped.is_set() and worker.ended():
+                            self._replace(worker, "ended", "while idle")
+                    finally:
+                        worker.lock.release()
 
     def stop(self) -> None:
         """Stop every idle worker (the busy ones end with this process)."""
-        while True:
-            try:
-                self._idle.get_nowait().stop()
-            except queue.Empty:
-                return
+        self._stopped.set()
+        for worker in self._workers:
+            if worker.lock.acquire(blocking=False):
+                worker.stop()
+
+
+def _request(job: Job) -> str:
+    return f"{job.scope['method']} {job.scope['path']}"
 
 
 _pool: WorkerPool | None = None
@@ -208,11 +288,17 @@ def pool() -> WorkerPool:
 
 def start() -> None:
     """Start this process's workers in the background (at the server's start)."""
-    threading.Thread(target=lambda: pool().wait_ready(), name="workers-start", daemon=True).start()
+    threading.Thread(target=pool, name="workers-start", daemon=True).start()
 
 
+def readiness() -> str | None:
+    """None when the workers are ready; else what is not (``/readyz``'s workers check)."""
+    return pool().readiness()
+
+
+@atexit.register  # before multiprocessing's own handler ends the workers: no replacement
 def stop_pool() -> None:
-    """Stop the workers (at shutdown)."""
+    """Stop the workers (at shutdown, and at the interpreter's exit)."""
     global _pool
     with _pool_lock:
         if _pool is not None:

@@ -34,8 +34,14 @@ class Readiness(BaseModel):
     model_config = ConfigDict(
         json_schema_extra={
             "examples": [
-                {"status": "ready", "checks": {"store": "ok"}},
-                {"status": "unavailable", "checks": {"store": "unreachable (OperationalError)"}},
+                {"status": "ready", "checks": {"store": "ok", "workers": "ok"}},
+                {
+                    "status": "unavailable",
+                    "checks": {
+                        "store": "unreachable (OperationalError)",
+                        "workers": "starting: 1 of 2 worker processes ready",
+                    },
+                },
             ]
         }
     )
@@ -44,5 +50,6 @@ class Readiness(BaseModel):
         description="``ready`` when every check passed (HTTP 200), else ``unavailable`` (503)."
     )
     checks: dict[str, str] = Field(
-        description="Per dependency (``store``: the study database), ``ok`` or what failed."
+        description="Per dependency (``store``: the study database; ``workers``: the worker "
+        "processes that answer large bodies), ``ok`` or what failed."
     )

@@ -4,13 +4,15 @@ import io
 import json
 import logging
 import re
+import time
 from collections.abc import Iterator
 
 import pytest
-from fastapi import FastAPI
+from fastapi import FastAPI, Response
 from fastapi.testclient import TestClient
 from prometheus_client import REGISTRY
 
+from app.api import workers
 from app.api.observability import (
     ACCESS_LOGGER,
     ERROR_LOGGER,
@@ -128,12 +130,24 @@ def test_readiness_is_200_when_the_store_answers(tmp_path, monkeypatch):
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path}/ready.db")
     get_settings.cache_clear()
     try:
-        response = TestClient(create_app()).get("/readyz")
+        with TestClient(create_app()) as client:
+            response = ready(client)
     finally:
         get_settings.cache_clear()
+        workers.stop_pool()
 
     assert response.status_code == 200
-    assert response.json() == {"status": "ready", "checks": {"store": "ok"}}
+    assert response.json() == {"status": "ready", "checks": {"store": "ok", "workers": "ok"}}
+
+
+def ready(client: TestClient) -> Response:
+    """The first ``/readyz`` 200, once the workers have started (some 2-6 s)."""
+    deadline = time.monotonic() + workers.STARTUP_TIMEOUT_S
+    while (response := client.get("/readyz")).status_code != 200:
+        assert response.json()["checks"]["workers"] != "ok", response.text
+        assert time.monotonic() < deadline, response.text
+        time.sleep(0.05)
+    return response
 
 
 def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
@@ -144,6 +158,7 @@ def test_readiness_is_503_when_the_store_is_unreachable(monkeypatch):
         response = TestClient(create_app()).get("/readyz")
     finally:
         get_settings.cache_clear()
+        workers.stop_pool()
 
     assert response.status_code == 503
     body = response.json()
@@ -162,7 +177,7 @@ def test_readiness_is_503_when_the_sqlite_file_is_damaged_after_start(
     get_settings.cache_clear()
     try:
         with TestClient(create_app()) as client:
-            assert client.get("/readyz").status_code == 200
+            assert ready(client).status_code == 200
             for path in folder.iterdir():
                 if damage == "overwrite":
                     path.write_bytes(b"not a database" * 512)
@@ -171,6 +186,7 @@ def test_readiness_is_503_when_the_sqlite_file_is_damaged_after_start(
             response = client.get("/readyz")
     finally:
         get_settings.cache_clear()
+        workers.stop_pool()
 
     assert response.status_code == 503
     assert response.json()["checks"]["store"].startswith("unreachable")

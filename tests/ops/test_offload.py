@@ -1,8 +1,9 @@
 """Large request bodies are decoded, validated and answered by worker processes
 (:mod:`app.api.workers`): in process, the same answer as this process gives, within the
-workers' time limit, with their identifications in this process's metrics; through a real
-server, the workers' start with it, at a lower priority, and the probes' latency under a flood
-of large time histories."""
+workers' time limit, with their identifications in this process's metrics, and a worker that
+dies replaced; through a real server, the workers' start with it, at a lower priority,
+``/readyz`` waiting for them, a worker killed while idle replaced before a request meets it,
+and the probes' latency under a flood of large time histories."""
 
 import json
 import multiprocessing
@@ -23,6 +24,9 @@ from app.main import app
 from harness.server import loopback_server
 
 JSON = {"content-type": "application/json"}
+A_START_S = 15
+"""More than a worker takes to start, s (2-6 s on two busy cores): the bound of the
+``Retry-After`` of a 503 of a worker that was replaced."""
 
 
 @pytest.fixture
@@ -82,8 +86,9 @@ def test_a_worker_past_its_time_limit_is_replaced_and_its_request_is_a_503(setti
     stopped = client.post("/v1/compare", content=slow, headers=JSON)
     took = time.perf_counter() - start
 
-    assert stopped.status_code == 503 and "Retry-After" in stopped.headers
-    assert "WORKER_TIME_LIMIT_S=0.3" in stopped.json()["detail"]
+    assert stopped.status_code == 503
+    assert "WORKER_TIME_LIMIT_S=0.3 s and was killed" in stopped.json()["detail"]
+    assert 1 <= int(stopped.headers["Retry-After"]) <= A_START_S  # the replacement's start
     assert took < 1.5
     assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
 
@@ -175,6 +180,85 @@ def test_a_worker_that_dies_is_replaced_and_its_request_is_a_503(settings_from):
         os.kill(worker.pid, signal.SIGKILL)
         died = answer.result(timeout=30)
 
-    assert died.status_code == 503 and "Retry-After" in died.headers
-    assert f"ended (exit code -{signal.SIGKILL})" in died.json()["detail"]
+    assert died.status_code == 503
+    assert "died (killed by SIGKILL) before it answered" in died.json()["detail"]
+    assert "smaller" not in died.json()["detail"]
+    assert 1 <= int(died.headers["Retry-After"]) <= A_START_S
     assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
+
+
+def test_a_worker_that_ended_before_it_was_handed_a_request_is_replaced_first(settings_from):
+    """No watcher or probe saw the death (killed, then handed the request at once): the
+    request waits for the replacement and is answered."""
+    settings_from(OFFLOAD_BODY_BYTES="65536", MAX_CONCURRENT_HEAVY="1")
+    client = TestClient(app)
+    quick = time_history_body(3_000)
+    assert client.post("/v1/compare", content=quick, headers=JSON).status_code == 200
+    (worker,) = multiprocessing.active_children()
+    pool = workers.pool()
+    with pool._workers[0].lock:  # the watcher cannot take it meanwhile
+        os.kill(worker.pid, signal.SIGKILL)
+        worker.join()
+    answered = client.post("/v1/compare", content=quick, headers=JSON)
+
+    assert answered.status_code == 200, answered.text
+    assert worker.pid not in [child.pid for child in multiprocessing.active_children()]
+
+
+def wait_until_ready(probes: httpx.Client, within_s: float) -> list[httpx.Response]:
+    """The 503s ``/readyz`` answers (every 0.05 s) before its first 200, within ``within_s``."""
+    deadline = time.monotonic() + within_s
+    starting = []
+    while (ready := probes.get("/readyz")).status_code != 200:
+        starting.append(ready)
+        assert time.monotonic() < deadline, ready.text
+        time.sleep(0.05)
+    assert ready.json() == {"status": "ready", "checks": {"store": "ok", "workers": "ok"}}
+    return starting
+
+
+def test_readyz_is_a_503_until_the_workers_are_ready_then_a_large_body_is_prompt(tmp_path):
+    """The first probe, some 0.1 s after the server's start, finds the workers importing the
+    service (2-6 s); from the first 200, a 1 MB time history is answered within 1.5 s (the
+    issue's acceptance; it took 4-10.7 s when the probe did not wait for them)."""
+    body = time_history_body(20_000)
+    expected = get_settings().max_concurrent_heavy
+    with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
+        probes = httpx.Client(base_url=server.url, timeout=10)
+        starting = wait_until_ready(probes, workers.STARTUP_TIMEOUT_S)
+        start = time.perf_counter()
+        answer = httpx.post(f"{server.url}/v1/compare", content=body, headers=JSON, timeout=30)
+        took = time.perf_counter() - start
+        assert len(spawned_workers(server.process.pid)) == expected
+
+    print(f"{len(starting)} probes 503 while the workers started; then {len(body)} bytes "
+          f"answered in {took:.2f} s")  # fmt: skip
+    assert starting, "ready before its workers could have started"
+    assert {r.status_code for r in starting} == {503}
+    checks = starting[0].json()["checks"]
+    assert checks["store"] == "ok"
+    assert checks["workers"].startswith("starting: ")
+    assert f"of {expected} worker processes ready" in checks["workers"]
+    assert answer.status_code == 200 and took < 1.5, took
+
+
+def test_workers_killed_while_idle_are_replaced_before_a_request_meets_them(tmp_path):
+    """Every worker killed while idle: the watcher replaces them at once, ``/readyz`` says why
+    it is a 503 until the replacements are ready, and the next large body is answered."""
+    quick = time_history_body(3_000)
+    with loopback_server(environment={"ACCESS_LOG": "false"}, log=tmp_path / "log") as server:
+        probes = httpx.Client(base_url=server.url, timeout=10)
+        wait_until_ready(probes, workers.STARTUP_TIMEOUT_S)
+        killed = spawned_workers(server.process.pid)
+        for pid in killed:
+            os.kill(pid, signal.SIGKILL)
+        time.sleep(0.2)  # the watcher wakes as a worker's process ends
+        replacing = probes.get("/readyz")
+        wait_until_ready(probes, workers.STARTUP_TIMEOUT_S)
+        replacements = spawned_workers(server.process.pid)
+        answered = httpx.post(f"{server.url}/v1/compare", content=quick, headers=JSON)
+
+    assert replacing.status_code == 503
+    assert "killed by SIGKILL) while idle" in replacing.json()["checks"]["workers"]
+    assert answered.status_code == 200, answered.text
+    assert len(replacements) == len(killed) and not set(replacements) & set(killed)

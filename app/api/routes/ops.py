@@ -8,6 +8,7 @@ from typing import Any
 from fastapi import APIRouter, Response, status
 from fastapi.responses import JSONResponse
 
+from app.api import workers
 from app.api.deps import get_store
 from app.api.liveness import ThreadProgress
 from app.api.observability import metrics_text
@@ -52,16 +53,21 @@ async def livez() -> Response:
 
 @router.get("/readyz", responses=UNAVAILABLE, summary="Readiness probe")
 async def readyz() -> Response:
-    """Check that the study store answers a read of its studies table: 200 when it does, 503
-    when it does not or takes over 2 s (a load balancer then sends this replica no traffic).
-    Once a check failed, the probe answers 503 at once, each time starting the next check
-    when none runs, until a check passes."""
-    problem = await readiness_of(get_settings().database_url, check_store).problem()
-    if problem is not None:
-        logger.warning("readiness: the store failed its check: %s", problem)
-        body = Readiness(status="unavailable", checks={"store": problem})
-        return JSONResponse(body.model_dump(), status_code=status.HTTP_503_SERVICE_UNAVAILABLE)
-    return JSONResponse(Readiness(status="ready", checks={"store": "ok"}).model_dump())
+    """200 when the study store answers a read of its studies table within 2 s and every
+    worker process that answers large bodies is ready (or busy); else 503, naming what is
+    not (a load balancer then sends this replica no traffic). Once a store check failed, the
+    probe answers 503 at once, each time starting the next check when none runs, until a
+    check passes. A worker found dead while idle is replaced, and the probe is a 503 until
+    its replacement is ready."""
+    store = await readiness_of(get_settings().database_url, check_store).problem()
+    pool = workers.readiness()
+    if store is not None:
+        logger.warning("readiness: the store failed its check: %s", store)
+    checks = {"store": store or "ok", "workers": pool or "ok"}
+    if store is None and pool is None:
+        return JSONResponse(Readiness(status="ready", checks=checks).model_dump())
+    body = Readiness(status="unavailable", checks=checks)
+    return JSONResponse(body.model_dump(), status_code=status.HTTP_503_SERVICE_UNAVAILABLE)
 
 
 def check_store() -> None:
