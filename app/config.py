@@ -59,6 +59,14 @@ class Settings(BaseSettings):
         description="Compute budget of one frequency-response request: frequencies x models "
         "(each model evaluated at each frequency); above it the request is a 422.",
     )
+    max_answer_points: int = Field(
+        200_000,
+        gt=0,
+        description="Largest frequency-response answer: frequencies x models x input/output "
+        "pairs (each point 4 numbers, about 78 bytes of JSON); above it the request is a 422. "
+        "The default answers every pair of one model on the largest grid "
+        "(max_frequency_points), about 16 MB: no larger than the largest body accepted.",
+    )
     max_identification_work: int = Field(
         200_000,
         gt=0,

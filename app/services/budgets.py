@@ -25,9 +25,19 @@ class OverBudgetError(ValueError):
         self.loc = loc
 
 
-def check_frequency_response_budget(points: int, models: int) -> None:
-    """422 at ``frequency`` when ``points x models`` exceeds ``MAX_COMPUTE_POINTS``."""
+def check_frequency_response_budget(points: int, models: int, pairs: int) -> None:
+    """422 at ``frequency`` when ``points x models`` exceeds ``MAX_COMPUTE_POINTS``, or the
+    answer's ``points x models x pairs`` exceeds ``MAX_ANSWER_POINTS``."""
     _check_budget("max_compute_points", ("frequency",), frequencies=points, models=models)
+    _check_budget(
+        "max_answer_points",
+        ("frequency",),
+        noun="answered points (4 numbers each)",
+        advice="ask for fewer frequencies or models, or only the pairs you need ('pairs')",
+        frequencies=points,
+        models=models,
+        pairs=pairs,
+    )
 
 
 def check_fit_budget(request: FitRequest) -> None:
@@ -84,14 +94,21 @@ def _check_identification_budget(request: FitRequest, *, candidates: int) -> Non
     )
 
 
-def _check_budget(setting: str, loc: tuple[str, ...], **factors: int) -> None:
+def _check_budget(
+    setting: str,
+    loc: tuple[str, ...],
+    *,
+    noun: str = "evaluations",
+    advice: str = "ask for fewer",
+    **factors: int,
+) -> None:
     limit = getattr(get_settings(), setting)
     work = math.prod(factors.values())
     if work <= limit:
         return
     terms = " x ".join(f"{value} {name.replace('_', ' ')}" for name, value in factors.items())
     message = (
-        f"this request needs {terms} = {work} evaluations, over the compute budget "
-        f"{setting.upper()}={limit}: ask for fewer"
+        f"this request needs {terms} = {work} {noun}, over the budget "
+        f"{setting.upper()}={limit}: {advice}"
     )
     raise OverBudgetError(message, loc=loc)

@@ -95,6 +95,44 @@ def test_frequency_response_at_the_budget_is_served(service):
     assert client.post("/v1/frequency-response", json={"frequency": frequency}).status_code == 200
 
 
+def test_an_answer_over_max_answer_points_is_a_422_unless_it_asks_for_fewer_pairs(service):
+    """The issue's 218-byte request of 20,000 points x 5 models (78 MB of answer): a 422 at
+    ``frequency``; the same grid of 2 pairs of one model is answered."""
+    client = service()
+    lags = [{"name": "actuator_lag", "params": {"tau": tau}} for tau in (0.05, 0.1, 0.2, 0.4)]
+    models = {"steady": {"effects": []}} | {f"lag {i}": {"effects": [lag]} for i, lag in
+                                             enumerate(lags)}  # fmt: skip
+    frequency = {"start": 0.1, "stop": 100.0, "points": 20_000}
+    body = {"frequency": frequency, "models": models}
+
+    refused = client.post("/v1/frequency-response", json=body)
+    served = client.post("/v1/frequency-response", json={
+        "frequency": frequency, "models": {"steady": models["steady"]}, "pairs": ["p", "r"]})  # fmt: skip
+
+    assert refused.status_code == 422, refused.text
+    [error] = refused.json()["detail"]
+    assert error["loc"] == ["body", "frequency"] and error["type"] == "compute_budget"
+    assert "20000 frequencies x 5 models x 10 pairs = 1000000" in error["msg"]
+    assert "MAX_ANSWER_POINTS=200000" in error["msg"] and "'pairs'" in error["msg"]
+    assert served.status_code == 200, served.text
+
+
+def test_the_largest_answer_within_the_budget_is_no_larger_than_the_largest_body(service):
+    """MAX_ANSWER_POINTS' stated reason: every pair of one model on the largest grid fits,
+    and is at most MAX_BODY_BYTES (16 MiB) of JSON."""
+    client = service()
+    settings = get_settings()
+    frequency = {"start": 0.01, "stop": 100.0, "points": settings.max_frequency_points}
+    body = {"aircraft": {"preset": "t37"}, "frequency": frequency,
+            "models": {"steady": {"effects": []}}}  # fmt: skip
+
+    answer = client.post("/v1/frequency-response", json=body)
+
+    assert answer.status_code == 200, answer.text
+    assert len(answer.json()["responses"]["steady"]) == 10
+    assert len(answer.content) <= settings.max_body_bytes, len(answer.content)
+
+
 def test_a_fit_over_the_identification_budget_is_a_422_naming_it(service):
     client = service(MAX_IDENTIFICATION_WORK=FIT_POINTS - 1)
 

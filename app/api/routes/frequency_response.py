@@ -8,6 +8,7 @@ from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
 from app.schemas.frequency_response import (
     EXAMPLE_REQUESTS,
+    PAIRS,
     FrequencyResponse,
     FrequencyResponseRequest,
 )
@@ -30,5 +31,6 @@ def frequency_response(
     rudder), and the lateral modes, of the aircraft under each model (default: the seed's
     steady and unsteady models)."""
     points, models = request.frequency.omega_rad_s().size, len(request.to_models())
-    budgets.check_frequency_response_budget(points, models)
+    pairs = len(PAIRS) if request.pairs is None else len(set(request.pairs))
+    budgets.check_frequency_response_budget(points, models, pairs)
     return FastJSONResponse(compute(request))
