@@ -48,8 +48,8 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
 # JSON access lines come from the app. On SIGTERM uvicorn gives requests in flight up to 30 s;
 # docker stop waits 10 s before SIGKILL unless told otherwise: `docker stop -t 35`.
 # h11 (not httptools, which bounds no header) stops reading a request head at 64 KiB, and
-# app.api.head_timeout closes a connection whose head is not complete within 5 s.
+# app.api.connection_timeouts closes a connection whose head is not complete within 5 s, or that reads none of its answer for RESPONSE_WRITE_TIMEOUT_S.
 CMD ["uvicorn", "app.main:app", "--host", "0.0.0.0", "--port", "8000", \
      "--no-access-log", "--timeout-graceful-shutdown", "30", \
-     "--http", "app.api.head_timeout:BoundedHeadH11Protocol", \
+     "--http", "app.api.connection_timeouts:TimedH11Protocol", \
      "--h11-max-incomplete-event-size", "65536", "--timeout-keep-alive", "5"]

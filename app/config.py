@@ -29,6 +29,15 @@ class Settings(BaseSettings):
         description="Longest a request body may take to arrive, s, from the first read; a "
         "client that stalls past it gets a 408 and its connection is closed.",
     )
+    response_write_timeout_s: float = Field(
+        30.0,
+        gt=0,
+        description="Longest a client may read none of an answer whose unread part is over the "
+        "connection's buffer mark (64 KiB), s; past it the connection is aborted and the "
+        "answer's memory freed. The servers started by make and the image apply it "
+        "(app.api.connection_timeouts); as long as body_read_timeout_s, the time a client has "
+        "to send.",
+    )
     offload_body_bytes: int = Field(
         64 * 1024,
         gt=0,

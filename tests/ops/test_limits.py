@@ -106,8 +106,8 @@ def test_an_answer_over_max_answer_points_is_a_422_unless_it_asks_for_fewer_pair
     body = {"frequency": frequency, "models": models}
 
     refused = client.post("/v1/frequency-response", json=body)
-    served = client.post("/v1/frequency-response", json={
-        "frequency": frequency, "models": {"steady": models["steady"]}, "pairs": ["p", "r"]})  # fmt: skip
+    few = {"frequency": frequency, "models": {"steady": models["steady"]}, "pairs": ["p", "r"]}
+    served = client.post("/v1/frequency-response", json=few)
 
     assert refused.status_code == 422, refused.text
     [error] = refused.json()["detail"]
