@@ -98,15 +98,19 @@ class HeavySlots:
         """Whole seconds until a slot should be free for one more request (at least 1).
 
         A computation is expected to take the median of the latest measured durations (its
-        time limit until any was measured) and never past its time limit: the earliest
-        running one ends then, and each ``slots`` requests already waiting take one more such
-        duration.
+        time limit until any was measured) and never past its time limit; one that has
+        already run past that median is expected to run as long again as it has run (the
+        median remaining life of a duration with a heavy tail), never past its time limit: a
+        slot held 30 s by an outlier is not announced free in 1 s. The earliest running one
+        ends then, and each ``slots`` requests already waiting take one more typical duration.
         """
         now = time.monotonic()
         with self._lock:
             typical = statistics.median(self._durations) if self._durations else None
             ends = [
-                deadline if typical is None else min(start + typical, deadline)
+                deadline
+                if typical is None
+                else min(max(start + typical, now + (now - start)), deadline)
                 for start, deadline in self._running.values()
             ]
             waiting = self._waiting

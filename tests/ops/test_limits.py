@@ -239,6 +239,21 @@ def test_retry_after_is_the_measured_duration_not_the_time_limit(clock):
     assert refusal.value.headers == {"Retry-After": "2"}  # 2 s expected, 0.5 s done: 1.5 s
 
 
+def test_retry_after_of_a_slot_held_past_the_typical_duration_is_not_1_s(clock):
+    """The issue's case: slots held 60 s by outliers (70,000-column uploads) while fits take
+    0.5 s. Each such slot is expected to run as long again as it has run, within its limit."""
+    slots = HeavySlots(1, wait_s=0, max_waiting=0)
+    measure(slots, clock, 0.5, 0.5, 0.5)
+
+    with slots.slot(60.0):
+        clock.now += 20.0
+        at_20_s = slots.retry_after_s()
+        clock.now += 35.0
+        at_55_s = slots.retry_after_s()
+
+    assert (at_20_s, at_55_s) == (20, 5)  # 20 s more; then only the 5 s to the time limit
+
+
 def test_retry_after_counts_the_requests_already_waiting(clock):
     slots = HeavySlots(2, wait_s=0, max_waiting=8)
     measure(slots, clock, 3.0, 3.0, 3.0)
