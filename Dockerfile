@@ -48,8 +48,8 @@ HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
 # JSON access lines come from the app. On SIGTERM uvicorn gives requests in flight up to 30 s;
 # docker stop waits 10 s before SIGKILL unless told otherwise: `docker stop -t 35`.
 # h11 (not httptools, which bounds no header) stops reading a request head at 64 KiB, and
-# app.api.connection_timeouts closes a connection whose head is not complete within 5 s, or that reads none of its answer for RESPONSE_WRITE_TIMEOUT_S.
+# app.api.connections closes a connection whose head is not complete within 5 s, one that reads none of its answer for RESPONSE_WRITE_TIMEOUT_S, and the oldest idle one past MAX_CONNECTIONS.
 CMD ["uvicorn", "app.main:app", "--host", "0.0.0.0", "--port", "8000", \
      "--no-access-log", "--timeout-graceful-shutdown", "30", \
-     "--http", "app.api.connection_timeouts:TimedH11Protocol", \
+     "--http", "app.api.connections:BoundedH11Protocol", \
      "--h11-max-incomplete-event-size", "65536", "--timeout-keep-alive", "5"]

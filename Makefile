@@ -6,9 +6,9 @@ HOST ?= 127.0.0.1
 PORT ?= 8000
 # The app writes its own JSON access lines; on SIGTERM, requests in flight get 30 s to finish.
 # h11 (not httptools, which bounds no header) stops reading a request head at 64 KiB, and
-# app.api.connection_timeouts closes a connection whose head is not complete within 5 s, or that reads none of its answer for RESPONSE_WRITE_TIMEOUT_S.
+# app.api.connections closes a connection whose head is not complete within 5 s, one that reads none of its answer for RESPONSE_WRITE_TIMEOUT_S, and the oldest idle one past MAX_CONNECTIONS.
 UVICORN_OPTIONS := --no-access-log --timeout-graceful-shutdown 30 \
-	--http app.api.connection_timeouts:TimedH11Protocol --h11-max-incomplete-event-size 65536 \
+	--http app.api.connections:BoundedH11Protocol --h11-max-incomplete-event-size 65536 \
 	--timeout-keep-alive 5
 
 .PHONY: help serve test test-fast fuzz bench load openapi lint format

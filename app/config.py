@@ -35,8 +35,16 @@ class Settings(BaseSettings):
         description="Longest a client may read none of an answer whose unread part is over the "
         "connection's buffer mark (64 KiB), s; past it the connection is aborted and the "
         "answer's memory freed. The servers started by make and the image apply it "
-        "(app.api.connection_timeouts); as long as body_read_timeout_s, the time a client has "
+        "(app.api.connections); as long as body_read_timeout_s, the time a client has "
         "to send.",
+    )
+    max_connections: int | None = Field(
+        None,
+        gt=0,
+        description="Most open client connections of one server process; past it each new "
+        "connection closes the longest idle one (app.api.connections, in the servers started "
+        "by make and the image), so that the descriptors never run out and probes are "
+        "answered. Default: the descriptor limit (RLIMIT_NOFILE) less 256.",
     )
     offload_body_bytes: int = Field(
         64 * 1024,

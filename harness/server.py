@@ -17,7 +17,7 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 STARTUP_TIMEOUT_S = 60.0
 HTTP_OPTIONS = (
-    "--http", "app.api.connection_timeouts:TimedH11Protocol",
+    "--http", "app.api.connections:BoundedH11Protocol",
     "--h11-max-incomplete-event-size", "65536", "--timeout-keep-alive", "5",
 )  # fmt: skip
 """As ``make serve`` runs uvicorn: h11, whose request head stops at 64 KiB and must be complete

@@ -1,5 +1,5 @@
-"""uvicorn's h11 protocol with request heads and answers bounded in time: ``--http
-app.api.connection_timeouts:TimedH11Protocol``.
+"""uvicorn's h11 protocol with connections bounded in number and in time: ``--http
+app.api.connections:BoundedH11Protocol``.
 
 **Heads.** uvicorn closes a keep-alive connection that stays idle for ``--timeout-keep-alive``
 seconds after a response, but not one that has sent nothing since it opened, nor one that sends
@@ -16,10 +16,19 @@ nothing held 2.2 GB for as long as they stayed. Here, once the buffer is over it
 mark (the transport paused writing), it must shrink within ``RESPONSE_WRITE_TIMEOUT_S`` seconds,
 and again every as many seconds until it is drained, else the connection is aborted and the
 buffer freed: a client that reads slowly keeps its answer, one that stops reading loses it.
+
+**Number.** Past ``MAX_CONNECTIONS`` open connections (by default the process's descriptor
+limit less :data:`RESERVED_DESCRIPTORS`), each new connection closes the one that has been idle
+(waiting for a request head) the longest: the descriptors never run out, so a probe's
+connection is accepted and answered under any number of idle ones. Connections busy with a
+request are never closed for room; their number is bounded by the request threads and the
+body, head and write timeouts. uvicorn's own ``--limit-concurrency`` is no help here: past it,
+it answers every request a 503, the probes included.
 """
 
 import asyncio
 import logging
+import resource
 
 import h11
 from uvicorn.protocols.http.h11_impl import H11Protocol
@@ -28,19 +37,49 @@ from app.config import get_settings
 
 logger = logging.getLogger(__name__)
 
+RESERVED_DESCRIPTORS = 256
+"""Descriptors kept for other than client connections under the default ``MAX_CONNECTIONS``:
+the listening socket, the store's connections (5 pooled, 5 waiting), each worker's pipe and
+process sentinel, log files, libraries' files; a server at rest holds 24 (``ls
+/proc/<pid>/fd``)."""
 
-class TimedH11Protocol(H11Protocol):
+
+def max_connections() -> int:
+    """``MAX_CONNECTIONS``, or the descriptor limit (``RLIMIT_NOFILE``, soft) less
+    :data:`RESERVED_DESCRIPTORS`, at least 1."""
+    configured = get_settings().max_connections
+    if configured is not None:
+        return configured
+    soft, _ = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft == resource.RLIM_INFINITY:
+        soft = 1 << 20
+    return max(1, soft - RESERVED_DESCRIPTORS)
+
+
+class BoundedH11Protocol(H11Protocol):
     """:class:`H11Protocol` that closes a connection whose next request head is not complete
-    within ``timeout_keep_alive`` seconds, or whose client stops reading its answer for
-    ``RESPONSE_WRITE_TIMEOUT_S`` seconds."""
+    within ``timeout_keep_alive`` seconds, one whose client stops reading its answer for
+    ``RESPONSE_WRITE_TIMEOUT_S`` seconds, and the longest idle one past ``MAX_CONNECTIONS``."""
 
     _head_timer: asyncio.TimerHandle | None = None
     _write_timer: asyncio.TimerHandle | None = None
     _buffered = 0
+    _idle: "dict[BoundedH11Protocol, None]" = {}
+    """This process's connections waiting for a request head, the longest waiting first."""
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
+        self._make_room()
         self._arm()
+
+    def _make_room(self) -> None:
+        """Close the longest idle connections while more than ``MAX_CONNECTIONS`` are open."""
+        excess = len(self.connections) - max_connections()
+        while excess > 0 and self._idle:
+            oldest = next(iter(self._idle))
+            oldest._disarm()
+            oldest.transport.close()
+            excess -= 1
 
     def data_received(self, data: bytes) -> None:
         super().data_received(data)
@@ -69,14 +108,16 @@ class TimedH11Protocol(H11Protocol):
     def _arm(self) -> None:
         self._disarm()
         self._head_timer = self.loop.call_later(self.timeout_keep_alive, self._head_timed_out)
+        self._idle[self] = None
 
     def _disarm(self) -> None:
+        self._idle.pop(self, None)
         if self._head_timer is not None:
             self._head_timer.cancel()
             self._head_timer = None
 
     def _head_timed_out(self) -> None:
-        self._head_timer = None
+        self._disarm()
         if not self.transport.is_closing() and self.conn.their_state is h11.IDLE:
             logger.debug("closing %s: no complete request head in time", self.client)
             self.transport.close()

@@ -1,10 +1,11 @@
-"""Connections bounded in time (app/api/connection_timeouts.py), through a real server started
+"""Connections bounded in time (app/api/connections.py), through a real server started
 as ``make serve`` starts it: a connection that sends nothing, or half a head, is closed after
 the 5 s keep-alive timeout; one that completes its head in time is answered and kept alive;
 many such idle connections leave the probes answering; a client that stops reading its answer
 loses it after the write timeout, and one that reads slowly does not."""
 
 import contextlib
+import select
 import socket
 import time
 
@@ -142,3 +143,33 @@ def test_a_client_that_reads_slowly_gets_its_whole_answer(write_timed_server):
         took = time.perf_counter() - start
     assert received == length
     assert took > 2 * WRITE_TIMEOUT_S, took  # the timeout was live throughout
+
+
+def closed_by_the_server(sockets: list[socket.socket]) -> list[bool]:
+    """Which of ``sockets`` the server has closed (readable within 0.2 s: the server sends
+    nothing else to a connection that sent nothing)."""
+    readable, _, _ = select.select(sockets, [], [], 0.2)
+    return [sock in readable for sock in sockets]
+
+
+def test_past_max_connections_the_longest_idle_ones_make_room_for_the_probes():
+    """The issue's 20,400 idle connections against 20,000 descriptors, scaled down: 300 idle
+    connections against MAX_CONNECTIONS=100. Each new one closes the longest idle one, so the
+    probes are answered, and the newest idle connections are the ones kept."""
+    environment = {"ACCESS_LOG": "false", "MAX_CONNECTIONS": "100"}
+    with loopback_server(environment=environment, log_level="warning") as running:
+        host, port = running.url.removeprefix("http://").split(":")
+        idle = [socket.create_connection((host, int(port))) for _ in range(300)]
+        try:
+            probes = []
+            for _ in range(3):
+                start = time.perf_counter()
+                assert httpx.get(f"{running.url}/livez", timeout=5).status_code == 200
+                probes.append(time.perf_counter() - start)
+            closed = closed_by_the_server(idle)  # well within the 5 s head timeout
+        finally:
+            for sock in idle:
+                sock.close()
+    assert max(probes) < 1.0, probes  # Kubernetes' default probe timeout
+    assert sum(not c for c in closed) <= 100
+    assert all(closed[:150]) and not any(closed[-50:])  # the oldest went first
