@@ -19,6 +19,7 @@ lag-one correlation along frequency and ``s^2`` their variance beyond the noise
 noise give ``R = I``, ``s^2 = 1``: the Cramer-Rao bound.
 """
 
+import contextlib
 import math
 import time
 from collections.abc import Collection, Mapping, Sequence
@@ -331,15 +332,16 @@ def fit(
             "(two per usable point)",
             field="free",
         )
+    problem = _Problem(model, data, names, priors)
+    given = np.array([model.parameter_values()[name] for name in names])
+    start = np.clip(given, *problem.bounds)
+    before = _starting_cost(problem, given, start)
     for name in inputs_without_control_power(model, measurement):
         raise PhysicsError(
             f"the measurement holds responses to {name}, and the model's are zero: "
             + NO_CONTROL_POWER.format(input=name),
             field="model",
         )
-    problem = _Problem(model, data, names, priors)
-    given = np.array([model.parameter_values()[name] for name in names])
-    before = _chi_square(problem, given)
     if not math.isfinite(before):
         raise PhysicsError(
             "the starting model's response is not finite at the measured frequencies (inputs "
@@ -348,7 +350,6 @@ def fit(
         )
     if not names:  # the model as given: its statistics, nothing estimated
         return _result(problem, given, before, "converged", "no free parameters", 0)
-    start = np.clip(given, *problem.bounds)
     budget = Budget(max_iterations, time_limit_s)
     theta, status, message = solve(problem, start, budget)
     if priors and status == "converged":
@@ -469,6 +470,34 @@ def _bounds(effects: Mapping[str, Effect], name: str) -> tuple[float, float]:
 
 def _chi_square(problem: ParameterProblem, theta: np.ndarray) -> float:
     return float(np.sum(problem.data_residuals(theta) ** 2))
+
+
+def _starting_cost(problem: ParameterProblem, given: np.ndarray, start: np.ndarray) -> float:
+    """``chi^2`` at the model's own values ``given``, once the model's response there and its
+    derivatives at the clipped start ``start`` are found to be computed without overflow.
+
+    Raises
+    ------
+    PhysicsError
+        At ``model`` when either overflows double precision: values of extreme magnitude (a
+        control derivative of 1e300, whose response's sensitivities overflow; a roll damping
+        of 1e300, whose ``s I - A`` overflows in its norms), which would hand the optimiser
+        infinities.
+    """
+    try:
+        with np.errstate(over="raise", divide="ignore", invalid="ignore"):
+            before = _chi_square(problem, given)
+            with contextlib.suppress(*problem.trial_errors):  # solve's to meet, as a trial's
+                problem.jacobians(start)
+    except FloatingPointError as err:
+        raise PhysicsError(
+            f"the model's response at the measured frequencies, or its derivatives with respect "
+            f"to the free parameters, overflow double precision ({err}): values of extreme "
+            "magnitude; check the magnitudes of the aircraft's values and of the effects' "
+            "parameters",
+            field="model",
+        ) from err
+    return before
 
 
 class _BudgetSpentError(Exception):

@@ -23,11 +23,19 @@ rad/s, ft/s^2 or m/s^2): no flight signal comes near it, and the estimate transf
 signals in single precision (largest 3.4e38), whose squared spectral lines stay finite for
 records of up to 1e9 samples of this size."""
 
+MIN_SPAN = float(np.finfo(np.float32).tiny)
+"""Smallest peak-to-peak span, in the signal's unit, of an input or output sample that moves:
+the smallest normal single-precision magnitude, 1.2e-38. The estimate transforms each signal
+less its mean in single precision; below this its samples underflow (to subnormals of a few
+digits, then to zero), and its spectrum would be that of their rounding. Above it, every
+sample is rounded within 6e-8 of the span, as a signal of any other scale."""
+
 
 def check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
-    """Validate every record for an estimate (:func:`check_record`, and every input and output
-    sample within :data:`MAX_SAMPLE`); return the output names (the same in every record, in
-    any column order), in the order of :data:`~app.physics.channels.OUTPUTS`."""
+    """Validate every record for an estimate (:func:`check_record`, every input and output
+    sample within :data:`MAX_SAMPLE`, and every signal that moves spanning at least
+    :data:`MIN_SPAN`); return the output names (the same in every record, in any column
+    order), in the order of :data:`~app.physics.channels.OUTPUTS`."""
     if not records:
         raise MeasurementError("at least one record is needed", field="records")
     held = list(records[0].outputs)
@@ -46,7 +54,9 @@ def check_records(records: Sequence[TimeRecord]) -> tuple[str, ...]:
             )
         check_record(record, f"records.{i}")
         for name, values in (*record.inputs.items(), *record.outputs.items()):
-            _check_magnitude(np.asarray(values, dtype=float), record.t, f"records.{i}.{name}")
+            values = np.asarray(values, dtype=float)
+            _check_magnitude(values, record.t, f"records.{i}.{name}")
+            _check_span(values, f"records.{i}.{name}")
     return tuple(ordered_outputs(held))
 
 
@@ -59,6 +69,19 @@ def _check_magnitude(values: np.ndarray, t: np.ndarray, field: str) -> None:
             f"sample {k} (t = {t[k]:.6g} s) is {values[k]:.6g}, out of the range an estimate "
             f"takes, +-{MAX_SAMPLE:g} (in rad, rad/s, ft/s^2 or m/s^2; its transforms are in "
             "single precision, whose range such values overflow): check the signal's unit",
+            field=field,
+        )
+
+
+def _check_span(values: np.ndarray, field: str) -> None:
+    """Raise when ``values`` move, but span less than :data:`MIN_SPAN` (their unit)."""
+    span = float(np.ptp(values))
+    if 0.0 < span < MIN_SPAN:
+        raise MeasurementError(
+            f"the samples span {span:.6g} peak to peak, below {MIN_SPAN:.3g}, the smallest "
+            "normal magnitude of the single precision in which an estimate transforms them (in "
+            "rad, rad/s, ft/s^2 or m/s^2): they underflow there, so their spectrum cannot be "
+            "estimated; check the signal's unit",
             field=field,
         )
 

@@ -239,6 +239,21 @@ GROWTH_RESOLUTION = 1e-3
 MAX_GROWTH = 1e3
 """Fastest growth, 1/s, :func:`fastest_growth` looks for."""
 
+LINE_FREQUENCIES = (1e-6, 1e5, 4000)
+"""Lowest and highest frequency, rad/s, and number of points of the line up which
+:func:`_roots_right_of` counts roots: 364 points per decade, geometrically spaced. The highest
+is raised, at the same density, past the model's roots (:func:`_line_frequencies`)."""
+
+LINE_LIMIT = 1e80
+"""Highest frequency, rad/s, of that line: past 1.3e77 ``s^4`` overflows double precision, so a
+model whose roots may lie beyond has a determinant that is not finite there, and is refused."""
+
+ROOT_BOUND_MARGIN = 10.0
+"""The line is followed to this many times :func:`_root_bound`: the phase of each root's factor
+``s - r`` (either side of the line) then turns within ``2 atan(1 / 9)``, 0.22 rad, of its whole
+half turn, the four roots' within 0.9 rad, and the count (of whole turns) rounds right. A root
+beyond the line's end would turn it by nothing, and leave the count half a turn off."""
+
 
 def fastest_growth(model: LateralModel) -> float:
     """An upper bound, within ``GROWTH_RESOLUTION``, of the real parts of all roots of
@@ -248,7 +263,14 @@ def fastest_growth(model: LateralModel) -> float:
     mode of the steady aircraft), so the bound is checked by the argument principle: the
     number of roots right of the line ``Re s = x`` is ``-1 / (2 pi)`` times the change of
     ``arg[det(s I - A(s)) / (s + 10)^4]`` up that line (the ratio tends to a constant far
-    from the origin). When some are, the line is moved right, doubling, then bisected.
+    from the origin: the line is followed past every root, :func:`_line_frequencies`). When
+    some are, the line is moved right, doubling, then bisected.
+
+    Raises
+    ------
+    PhysicsError
+        At ``model`` when a root lies right of ``Re s = MAX_GROWTH``, or when the determinant
+        overflows on the line (:func:`_roots_right_of`).
     """
     growth = max((m.eigenvalue.real for m in modes(model) if m.converged), default=0.0)
     low = max(growth, 0.0) + GROWTH_RESOLUTION
@@ -259,7 +281,9 @@ def fastest_growth(model: LateralModel) -> float:
         if high > MAX_GROWTH:
             raise PhysicsError(
                 f"the model grows faster than {MAX_GROWTH:g}/s: a root of det(s I - A(s)) "
-                "lies far right of its modes",
+                f"lies right of Re s = {high:.6g} 1/s, a divergence too fast to simulate (its "
+                "response overflows double precision within a second); check the magnitudes "
+                "of the aircraft's values and of the effects' parameters",
                 field="model",
             )
         low, high = high, 2.0 * high + 1.0
@@ -273,7 +297,7 @@ def _roots_right_of(model: LateralModel, x: float) -> int:
     """The number of roots of ``det(s I - A(s))`` with ``Re s > x`` (1/s; see
     :func:`fastest_growth`); raise ``PhysicsError`` at ``model`` when the determinant is not
     finite on that line (values of extreme magnitude), which leaves its phase undefined."""
-    omega = np.geomspace(1e-6, 1e5, 4000)
+    omega = _line_frequencies(model, x)
     s = x + 1j * np.concatenate([-omega[::-1], [0.0], omega])
     with np.errstate(all="ignore"):
         ratio = model.characteristic(s) / (s + 10.0) ** 4
@@ -286,3 +310,30 @@ def _roots_right_of(model: LateralModel, x: float) -> int:
         )
     phase = np.unwrap(np.angle(ratio))
     return int(round(-(phase[-1] - phase[0]) / (2.0 * np.pi)))
+
+
+def _line_frequencies(model: LateralModel, x: float) -> np.ndarray:
+    """The frequencies, rad/s, of the line ``Re s = x`` (1/s) up which :func:`_roots_right_of`
+    follows the phase: :data:`LINE_FREQUENCIES`, extended at the same density to
+    :data:`ROOT_BOUND_MARGIN` times :func:`_root_bound` when that lies higher (at most to
+    :data:`LINE_LIMIT`)."""
+    low, high, count = LINE_FREQUENCIES
+    bound = ROOT_BOUND_MARGIN * _root_bound(model, x + 1j * np.geomspace(low, high, count))
+    top = min(bound, LINE_LIMIT) if bound > high else high
+    points = count * (np.log(top) - np.log(low)) / (np.log(high) - np.log(low))
+    return np.geomspace(low, top, int(np.ceil(points)))
+
+
+def _root_bound(model: LateralModel, s: np.ndarray) -> float:
+    """A bound, 1/s, on the modulus of the roots of ``det(s I - A(s))``: the largest row sum
+    of ``|A(s)|`` over ``s`` (1/s, samples of a line).
+
+    A root is an eigenvalue of ``A`` at itself, so its modulus is at most that matrix's
+    infinity norm there. The steady aircraft's ``A`` is constant, and the bound strict; an
+    effect's terms (lags, delays, indicial responses that settle) are bounded and settle to
+    their high-frequency limits within the frequencies sampled, so the line's largest holds
+    them too wherever the steady terms put a root far out. A roll damping of +1e10 puts the
+    roll root near +2e11/s, far beyond :data:`LINE_FREQUENCIES` alone.
+    """
+    with np.errstate(all="ignore"):  # an overflow: the determinant's, refused by the caller
+        return float(np.max(np.sum(np.abs(model.state_space(s)[0]), axis=-1)))
