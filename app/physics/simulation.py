@@ -21,7 +21,7 @@ from scipy import signal
 from scipy.linalg import expm
 
 from app.physics.channels import INPUTS, OUTPUTS
-from app.physics.errors import NotRationalError, PhysicsError
+from app.physics.errors import NotRationalError, PhysicsError, SingularFrequencyError
 from app.physics.interpolation import interpolate_adaptively
 from app.physics.model import LateralModel
 from app.physics.modes import fastest_growth
@@ -138,7 +138,15 @@ def simulate(
     try:
         system = realise(model)
     except NotRationalError:
-        return _simulate_by_fft(model, dt, u, hold)
+        try:
+            return _simulate_by_fft(model, dt, u, hold)
+        except SingularFrequencyError as err:  # not at a frequency the request gave
+            raise PhysicsError(
+                "the model's s I - A(s) is singular on the line of frequencies the FFT "
+                f"evaluates it on ({err}); the model has a pole there: check the "
+                "aircraft's values and the effects' parameters",
+                field="model",
+            ) from err
     y = _finite(exact_response(system, dt, u, hold), dt)
     return Simulation(y, "exact", np.full(len(OUTPUTS), EXACT_ERROR))
 

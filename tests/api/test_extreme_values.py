@@ -10,6 +10,7 @@ from scipy import signal
 
 from app.identification.synthesize import noisy_frequency_response
 from app.physics.aircraft import NAVION
+from app.physics.errors import SingularFrequencyError
 from app.physics.model import LateralModel
 from app.physics.modes import MAX_GROWTH
 from app.schemas.fit_time_domain import EXAMPLE_REQUESTS as TIME_DOMAIN_EXAMPLES
@@ -87,3 +88,20 @@ def test_samples_small_but_within_single_precision_give_the_scaled_estimate(clie
     np.testing.assert_allclose(p["magnitude_db"], np.add(plain["magnitude_db"], gain_db), atol=1e-5)
     np.testing.assert_allclose(p["phase_deg"], plain["phase_deg"], atol=1e-4)
     np.testing.assert_allclose(p["coherence"], plain["coherence"], atol=1e-6)
+
+
+def test_a_pole_met_by_the_simulation_is_refused_at_the_model_not_at_frequency(client, monkeypatch):
+    """A simulation takes no frequencies: a singular ``s I - A(s)`` on the FFT's own line is
+    the model's to fix, located at ``model`` (it was at ``body.frequency``, no such field)."""
+
+    def singular(self, s):
+        raise SingularFrequencyError("s I - A(s) is singular at s = 1j rad/s", field="frequency")
+
+    monkeypatch.setattr(LateralModel, "response", singular)
+    model = {"aircraft": {"preset": "navion"}, "effects": [{"name": "unsteady_sidewash"}]}
+    response = client.post("/v1/simulate", json={"model": model, **EXAMPLE_INPUTS})
+
+    assert response.status_code == 422, response.text
+    error = response.json()["detail"][0]
+    assert error["loc"] == ["body", "model"]
+    assert "singular" in error["msg"] and "FFT" in error["msg"]
