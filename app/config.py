@@ -54,6 +54,15 @@ class Settings(BaseSettings):
         "at once, so that they do not hold up the server's process (the probes, small "
         "requests).",
     )
+    offload_answer_points: int = Field(
+        50_000,
+        gt=0,
+        description="Frequency-response answers of at least this many points (frequencies x "
+        "models x pairs; about 4 MB of JSON) are built by a worker process, like large "
+        "bodies: building and rendering one holds an interpreter some 13 ms (50 ms for the "
+        "16 MB of max_answer_points), which in the server's process would delay the probes. "
+        "The default request (500 frequencies x 2 models x 10 pairs) is answered in process.",
+    )
     max_synthesis_samples: int = Field(
         100_000,
         gt=0,

@@ -3,7 +3,9 @@
 A request whose body holds at least ``OFFLOAD_BODY_BYTES`` is read on the event loop (bounded
 by ``MAX_BODY_BYTES`` and ``BODY_READ_TIMEOUT_S``), then answered whole, from decoding to the
 rendered response, by a worker process, under one of the ``MAX_CONCURRENT_HEAVY`` slots that
-fits take too, within ``WORKER_TIME_LIMIT_S``. The other requests are answered here.
+fits take too, within ``WORKER_TIME_LIMIT_S``. A route whose small request asks for a large
+answer hands it to a worker the same way (:func:`by_a_worker`). The other requests are
+answered here.
 """
 
 from collections.abc import Awaitable, Callable
@@ -25,8 +27,16 @@ async def handle(handler: Handler, request: Request) -> Response:
     body = await request.body()
     if len(body) < get_settings().offload_body_bytes:
         return await handler(request)
+    return await by_a_worker(request)
+
+
+async def by_a_worker(request: Request) -> Response:
+    """The response to ``request`` (its body read), rendered by a worker process: for a large
+    body, or a route's large answer, whose building would hold this process's interpreter
+    (and delay the probes) for tens of milliseconds."""
     scope = {key: request.scope[key] for key in workers.SCOPE_KEYS if key in request.scope}
-    reply = await anyio.to_thread.run_sync(_answered_by_a_worker, workers.Job(scope, body))
+    job = workers.Job(scope, await request.body())
+    reply = await anyio.to_thread.run_sync(_answered_by_a_worker, job)
     response = Response(content=reply.body, status_code=reply.status)
     response.raw_headers = reply.headers
     return response

@@ -76,6 +76,43 @@ def test_a_worker_answers_a_large_body_as_this_process_does(settings_from, answe
     assert "X-Request-ID" in there[1].headers  # this process's middleware applied to it
 
 
+def test_a_large_answer_to_a_small_request_is_built_by_a_worker(settings_from, answered_by_workers):
+    """OFFLOAD_ANSWER_POINTS: 2,000 frequencies x 1 model x 10 pairs = 20,000 points (1.6 MB
+    of JSON from a 150-byte body) go to a worker; the answer is the one this process gives."""
+    body = {"aircraft": {"preset": "t37"}, "models": {"steady": {"effects": []}},
+            "frequency": {"start": 0.01, "stop": 100.0, "points": 2_000}}  # fmt: skip
+    client = TestClient(app)
+    settings_from(OFFLOAD_ANSWER_POINTS="20001")
+    here = client.post("/v1/frequency-response", json=body)
+    assert answered_by_workers == []
+    settings_from(OFFLOAD_ANSWER_POINTS="20000")
+    there = client.post("/v1/frequency-response", json=body)
+
+    assert len(answered_by_workers) == 1
+    assert len(answered_by_workers[0].body) < 200
+    assert there.status_code == here.status_code == 200
+    assert there.json() == here.json()
+
+
+def test_a_large_study_is_read_and_rendered_by_a_worker(settings_from, answered_by_workers):
+    """A study whose stored measurement reaches OFFLOAD_BODY_BYTES: its GET and its export
+    (bodiless requests) are answered by a worker, as this process answers them."""
+    client = TestClient(app)
+    settings_from(OFFLOAD_BODY_BYTES=str(64 * 1024 * 1024))
+    created = client.post("/v1/studies", content=time_history_body(20_000), headers=JSON)
+    assert created.status_code == 201, created.text
+    url = f"/v1/studies/{created.json()['id']}"
+    here = [client.get(url), client.get(f"{url}/export")]
+    assert answered_by_workers == []
+    settings_from(OFFLOAD_BODY_BYTES="65536")
+    there = [client.get(url), client.get(f"{url}/export")]
+
+    assert [job.scope["path"] for job in answered_by_workers] == [url, f"{url}/export"]
+    assert [r.status_code for r in there] == [200, 200]
+    assert [r.json() for r in there] == [r.json() for r in here]
+    assert client.get("/v1/studies/" + "0" * 32).status_code == 404  # found out in process
+
+
 def test_a_worker_past_its_time_limit_is_replaced_and_its_request_is_a_503(settings_from):
     settings_from(OFFLOAD_BODY_BYTES="65536", WORKER_TIME_LIMIT_S="0.3", MAX_CONCURRENT_HEAVY="1")
     client = TestClient(app)
