@@ -32,7 +32,7 @@ from datetime import datetime
 from typing import Any
 from uuid import uuid4
 
-from sqlalchemy import Engine, func, select
+from sqlalchemy import Engine, Text, cast, func, select
 from sqlalchemy.exc import DBAPIError, IntegrityError
 from sqlalchemy.exc import TimeoutError as PoolTimeoutError
 from sqlalchemy.orm import Session, load_only, selectinload, sessionmaker
@@ -201,6 +201,24 @@ class Store:
         """The study with all its iterations, in order."""
         with self._transaction() as session:
             return self._require(session, study_id, selectinload(Study.iterations))
+
+    def stored_size(self, study_id: str) -> int:
+        """Characters of the study's measurement and verification records as stored (their
+        JSON): most of what reading the study costs, found without reading it. Raises
+        :class:`StudyNotFoundError` as :meth:`get_study` does (another owner's study too)."""
+        if not STUDY_ID.fullmatch(study_id):
+            raise StudyNotFoundError(study_id)
+        size = func.length(cast(Study.measurement, Text)) + func.coalesce(
+            func.length(cast(Study.verification, Text)), 0
+        )
+        query = select(size).where(Study.id == study_id)
+        if self.owner is not None:
+            query = query.where(Study.owner == self.owner)
+        with self._transaction() as session:
+            stored = session.scalar(query)
+        if stored is None:
+            raise StudyNotFoundError(study_id)
+        return int(stored)
 
     def list_studies(self, *, limit: int, offset: int = 0) -> list[StudySummary]:
         """Studies, newest first, each with its iteration count and latest iteration."""

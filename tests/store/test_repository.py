@@ -1,5 +1,6 @@
 """The store's operations on both backends: round trips, numbering, concurrency, errors."""
 
+import json
 import math
 import threading
 from datetime import UTC, datetime
@@ -120,9 +121,28 @@ def test_unknown_study_is_reported_by_every_operation(store):
         lambda: store.set_diagnosis(missing, 0, {}),
         lambda: store.reveal(missing),
         lambda: store.delete_study(missing),
+        lambda: store.stored_size(missing),
     ):
         with pytest.raises(StudyNotFoundError, match=missing):
             operation()
+
+
+def test_the_stored_size_is_the_length_of_the_measurements_json_without_reading_them(store):
+    """What decides whether a worker renders the study: about the JSON of the measurement and
+    of the verification records (each backend writes its own spacing), another owner's None."""
+    records = [{"t": [0.0, 0.01], "delta_a": [0.0, 0.1]}] * 50
+    content = StudyContent(MEASUREMENT, RESOLVED, MODEL, verification=records)
+    bare = new_study(store)
+    verified = store.create_study(content, [step(1.0)])
+
+    size = store.stored_size(bare.id)
+    with_records = store.stored_size(verified.id)
+
+    compact = len(json.dumps(MEASUREMENT, separators=(",", ":")))
+    assert compact <= size <= len(json.dumps(MEASUREMENT)) + 4
+    assert with_records - size >= len(json.dumps(records, separators=(",", ":")))
+    with pytest.raises(StudyNotFoundError):
+        store.owned_by("someone else").stored_size(bare.id)
 
 
 @pytest.mark.parametrize("odd", ["\x00", "a\x00b", "x" * 32, "0" * 33, ""])

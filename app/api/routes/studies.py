@@ -2,6 +2,7 @@
 
 import contextlib
 import logging
+from collections.abc import Callable
 from typing import Annotated, Any
 
 from fastapi import (
@@ -15,14 +16,17 @@ from fastapi import (
     UploadFile,
     status,
 )  # fmt: skip
+from fastapi.concurrency import run_in_threadpool
 from pydantic import Field
 
-from app.api import auth, limits, progress
+from app.api import auth, limits, offload, progress
 from app.api.deps import StoreDep
 from app.api.documented import RETRY_AFTER
 from app.api.responses import FastJSONResponse
 from app.api.strict_json import StrictJSONRoute
 from app.api.uploads import MULTIPART, MeasurementUpload, body_errors, records_of
+from app.api.workers import in_worker
+from app.config import get_settings
 from app.schemas.study import (
     History,
     IterationOut,
@@ -130,10 +134,15 @@ def list_studies(
 
 
 @router.get("/{study_id}", response_model=StudyOut, responses=NOT_FOUND, summary="Get a study")
-def get_study(study_id: str, store: StoreDep) -> FastJSONResponse:
+async def get_study(study_id: str, store: StoreDep, http: Request) -> Response:
     """The study, whole: measurement, starting model and every iteration."""
-    study = service.study_out(store.get_study(study_id))
-    return FastJSONResponse(study.model_dump(mode="json"))
+
+    def rendered() -> FastJSONResponse:
+        return FastJSONResponse(
+            service.study_out(store.get_study(study_id)).model_dump(mode="json")
+        )
+
+    return await _rendered_where_it_costs_least(study_id, store, http, rendered)
 
 
 @router.delete(
@@ -211,10 +220,28 @@ def history(study_id: str, store: StoreDep) -> History:
 @router.get(
     "/{study_id}/export", response_model=StudyDocument, responses=NOT_FOUND, summary="Export"
 )
-def export_study(study_id: str, store: StoreDep) -> FastJSONResponse:
+async def export_study(study_id: str, store: StoreDep, http: Request) -> Response:
     """The whole study as one JSON document (schema_version 1) that POST /v1/studies/import
     takes back; a challenge's truth only once revealed."""
-    return FastJSONResponse(service.document(store.get_study(study_id)))
+
+    def rendered() -> FastJSONResponse:
+        return FastJSONResponse(service.document(store.get_study(study_id)))
+
+    return await _rendered_where_it_costs_least(study_id, store, http, rendered)
+
+
+async def _rendered_where_it_costs_least(
+    study_id: str, store: Store, http: Request, rendered: Callable[[], Response]
+) -> Response:
+    """``rendered()`` on a request thread, or the whole request answered by a worker process
+    when the study's stored measurements reach ``OFFLOAD_BODY_BYTES``: decoding and rendering
+    megabytes of JSON would hold this process's interpreter (8 GETs of a 29 MB study at once
+    held ``/livez`` for 2.2 s), as a large body's decoding would."""
+    if not in_worker():
+        size = await run_in_threadpool(store.stored_size, study_id)  # a 404 when not found
+        if size >= get_settings().offload_body_bytes:
+            return await offload.by_a_worker(http)
+    return await run_in_threadpool(rendered)
 
 
 @router.post(
