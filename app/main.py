@@ -11,6 +11,7 @@ from fastapi.middleware.cors import CORSMiddleware
 
 from app import __version__
 from app.api import auth, errors, workers
+from app.api.collector import freeze_start_up_objects
 from app.api.deps import close_stores, get_store
 from app.api.main import api_router
 from app.api.middleware import BodyReadTimeout, BodySizeLimit, HeaderSizeLimit
@@ -54,7 +55,8 @@ async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
     """The server's start and stop: BLAS on one thread; the pool of request threads sized
     (``REQUEST_THREADS``); the worker processes that answer large bodies started; the study
     store opened, its schema created or migrated (when the database is down, the service
-    starts anyway, ``/readyz`` says not ready, and the store opens on first use). At the
+    starts anyway, ``/readyz`` says not ready, and the store opens on first use); the objects
+    of the start frozen out of the garbage collector (:func:`freeze_start_up_objects`). At the
     stop, the workers are stopped and the stores' connections closed."""
     one_blas_thread()
     current_default_thread_limiter().total_tokens = get_settings().request_threads
@@ -63,6 +65,7 @@ async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
         await run_in_threadpool(get_store)
     except StoreUnavailableError as err:
         logger.warning("starting without the study store: %s", err)
+    freeze_start_up_objects()
     try:
         yield
     finally:

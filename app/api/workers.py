@@ -46,6 +46,7 @@ from typing import Any
 
 from fastapi import HTTPException, status
 
+from app.api.collector import freeze_start_up_objects
 from app.api.observability import record_identifications, reported_identifications
 from app.api.threads import one_blas_thread
 from app.config import Settings, get_settings
@@ -336,6 +337,7 @@ def serve(connection: Connection, app_factory: Callable[[], Any]) -> None:
     _in_worker = True
     one_blas_thread()
     app = app_factory()
+    freeze_start_up_objects()
     with asyncio.Runner() as runner:
         connection.send_bytes(_READY)
         while True:
