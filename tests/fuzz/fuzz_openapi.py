@@ -2,7 +2,8 @@
 
 Run by ``make fuzz`` with :mod:`tests.fuzz.fuzz_hostile` (not by ``make test``: the file names
 are outside pytest's ``test_*.py`` pattern). Every answer must be a non-5xx status that the
-operation documents, with a body and headers that match its schema.
+operation documents, with a body and headers that match its schema (and ``/readyz`` may be a
+503 while its workers start).
 
 The environment chooses the run (:mod:`tests.fuzz.target`): ``FUZZ_EXAMPLES`` bounds the
 generated cases per operation (default 25); with ``FUZZ_API_KEY`` set, the service requires
@@ -40,7 +41,18 @@ def only_a_store_503(ctx: CheckContext, response: Response, case: Case) -> None:
         assert "retry-after" in response.headers, "a 503 without Retry-After"
 
 
-CHECKS = [only_a_store_503 if OUTAGE else not_a_server_error, *DOCUMENTED]
+def no_5xx_but_a_starting_replica(ctx: CheckContext, response: Response, case: Case) -> None:
+    """No 5xx, but the documented 503 of ``/readyz`` while the worker processes start: each
+    case runs the app's lifespan afresh (schemathesis' ASGI client), which starts them, and a
+    replica is not ready until they are (its body's ``checks`` say so)."""
+    if case.path == "/readyz" and response.status_code == 503:
+        workers = response.json()["checks"].get("workers", "")
+        assert workers.startswith("starting: "), response.text
+        return
+    not_a_server_error(ctx, response, case)
+
+
+CHECKS = [only_a_store_503 if OUTAGE else no_5xx_but_a_starting_replica, *DOCUMENTED]
 PHASES = (Phase.generate,) if OUTAGE else tuple(Phase)
 """In an outage, only the ``FUZZ_EXAMPLES`` generated cases: not the documented examples nor the
 coverage cases (hundreds), since each case may wait for the connect timeout."""
