@@ -297,7 +297,29 @@ class AircraftSpec(BaseModel):
         if self.tail == "none":
             self._resolve_fin()
         self._check_pairs()
+        self._check_scales()
         return self
+
+    def _check_scales(self) -> None:
+        """Raise when a scale of the equations of motion leaves double precision: the dynamic
+        pressure's moment ``rho V^2 S b / 2`` over ``Ix`` and ``Iz`` (1/s^2), ``rho V S / 2m``
+        (1/s), ``b / 2V`` (s), ``g / V`` (1/s) and ``Ixz^2 / (Ix Iz)`` (docs/model.md
+        (E2)-(E3)). A speed of 1e155 ft/s squares past 1.8e308, which was a 500 wherever the
+        model was evaluated."""
+        a = self.to_aircraft()
+        scales: tuple[float, ...]
+        try:
+            moment = 0.5 * a.rho * a.V**2 * a.wing_area * a.span
+            scales = (moment / a.Ix, moment / a.Iz, a.rho * a.V * a.wing_area / (2.0 * a.mass),
+                      a.span / (2.0 * a.V), a.gravity / a.V, a.Ixz**2 / (a.Ix * a.Iz))  # fmt: skip
+        except (OverflowError, ZeroDivisionError):
+            scales = (math.inf,)
+        if not all(math.isfinite(x) for x in scales):
+            raise ValueError(
+                "the aircraft's values overflow double precision in the equations of motion "
+                "(rho V^2 S b / 2I, rho V S / 2m, b / 2V, g / V, Ixz^2 / Ix Iz): check the "
+                "magnitudes of V, rho, wing_area, span, mass, Ix, Iz and Ixz"
+            )
 
     def _resolve_fin(self) -> None:
         """A whole airframe's fin: estimate ``Cy_beta_v`` from the geometry when not given,

@@ -105,3 +105,21 @@ def test_a_pole_met_by_the_simulation_is_refused_at_the_model_not_at_frequency(c
     error = response.json()["detail"][0]
     assert error["loc"] == ["body", "model"]
     assert "singular" in error["msg"] and "FFT" in error["msg"]
+
+
+@pytest.mark.parametrize("aircraft", [{"V": 1e155}, {"V": 1e300}, {"Ix": 1e-320}])
+@pytest.mark.parametrize("path", ["/v1/models/state-space", "/v1/simulate", "/v1/fit"])
+def test_an_aircraft_whose_scales_overflow_is_refused_at_the_aircraft(client, aircraft, path):
+    """Found by the hostile fuzz: a speed whose square leaves double precision (a Python
+    OverflowError in the dynamic pressure) was a 500 wherever the model was evaluated (fit,
+    diagnose, compare, simulate, studies, state space)."""
+    body = {"model": {"aircraft": {"preset": "navion", **aircraft}}}
+    if path == "/v1/simulate":
+        body |= EXAMPLE_INPUTS
+    elif path == "/v1/fit":
+        body["measurement"] = MEASUREMENT
+    response = client.post(path, json=body)
+
+    assert response.status_code == 422, response.text
+    error = response.json()["detail"][0]
+    assert error["loc"] == ["body", "model", "aircraft"] and "double precision" in error["msg"]
